@@ -1,0 +1,445 @@
+"""The compiled form of a dexlang program: a typed, JSON-able intermediate representation.
+
+This is the contract between the language front end (``syntax`` + ``semantics``) and every
+later stage (kinematics, forces, insertion, runtime).  Everything here is resolved and in SI
+units (m, rad, s, N, N·m, kg), ROS REP 103 style; vectors are ``numpy`` float arrays.
+Unless a field says otherwise, positions and directions are in the hand frame ``C_h``
+(report sec. 3.1: "the robot hand is represented by the frame C_h fixed at the hand base").
+
+Frames used below (report sec. 3.2, 3.3):
+
+* ``C_h`` hand frame; ``C_b_i`` base frame of finger *i*; ``C_f_i`` the frame at the end of
+  finger *i*'s last link; ``C_o`` the object frame (origin at the shape's geometric centre,
+  see :class:`ObjectDef`); ``C_o_i`` / ``C_t_i`` contact frames on object / fingertip.
+
+Decisions the report leaves open, made here:
+
+* Joint chains are URDF-like: each joint has a fixed ``origin`` transform from the previous
+  frame (finger base for the first joint) and rotates about ``axis`` (unit, in its own frame).
+  The fingertip frame ``C_f`` is ``tip_origin`` after the last joint.  The Karlsruhe finger of
+  sec. 7 is ``Rz(th1) Tx(l1) Rx(90deg) Rz(th2) Tx(l2) Rz(th3) Tx(l3)``.
+* The fingertip is a hemisphere of radius ``tip_radius`` whose centre is the origin of ``C_f``
+  and whose dome faces ``+x`` of ``C_f`` (the direction of the last link).
+* The object frame's origin is the shape's geometric centre; ``com`` is the centre of mass in
+  that frame (the report puts ``C_o`` at the centre of mass: with ``com = 0`` they coincide).
+  External moments are always about the object frame's origin.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, is_dataclass
+from enum import Enum
+from typing import Any, Literal
+
+import numpy as np
+
+from dexlang.errors import SourceSpan
+
+__all__ = [
+    "Transform",
+    "JointDef",
+    "FingerDef",
+    "HandDef",
+    "ShapeKind",
+    "ObjectDef",
+    "TablePlane",
+    "HoleBlock",
+    "EnvironmentPart",
+    "ContactDef",
+    "GraspDef",
+    "TimeLaw",
+    "MotionSpec",
+    "Trajectory",
+    "ForceArea",
+    "SpectrumRef",
+    "ForceSpec",
+    "SensorRef",
+    "Comparison",
+    "BoolOp",
+    "SensorExpr",
+    "SensorSpec",
+    "StiffnessSpec",
+    "MoveKind",
+    "Move",
+    "Program",
+    "to_jsonable",
+]
+
+
+@dataclass(frozen=True)
+class Transform:
+    """A rigid transform: ``position`` (3,) in m and ``rotation`` (3, 3) of a child frame in its parent."""
+
+    position: np.ndarray
+    rotation: np.ndarray
+
+    @staticmethod
+    def identity() -> Transform:
+        return Transform(np.zeros(3), np.eye(3))
+
+    def as_matrix(self) -> np.ndarray:
+        """The 4x4 homogeneous matrix."""
+        m = np.eye(4)
+        m[:3, :3] = self.rotation
+        m[:3, 3] = self.position
+        return m
+
+
+@dataclass(frozen=True)
+class JointDef:
+    """A revolute joint (report sec. 3.2, Fig. 3).
+
+    ``origin``: the joint frame in the previous frame at zero angle; ``axis``: unit rotation
+    axis in the joint frame; ``limits``: [lo, hi] rad; ``torque_limits``: [lo, hi] N·m.
+    """
+
+    name: str
+    origin: Transform
+    axis: np.ndarray
+    limits: tuple[float, float]
+    torque_limits: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class FingerDef:
+    """One finger: base transform ``A_b,h``/``h r_b,h`` (report sec. 3.2), joints, tip."""
+
+    name: str
+    base: Transform
+    joints: tuple[JointDef, ...]
+    tip_origin: Transform
+    tip_radius: float
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class HandDef:
+    """A hand: fingers as branches from ``C_h``.
+
+    ``urdf``: when the hand comes from a URDF file (absolute path), ``fingers`` still lists
+    each finger with its ``tip_radius``; ``urdf_tip_frames`` names each finger's fingertip
+    frame in that URDF, in finger order, and ``joints`` may be empty (the kinematic core reads
+    them from the URDF).
+    """
+
+    name: str
+    fingers: tuple[FingerDef, ...]
+    urdf: str | None = None
+    urdf_tip_frames: tuple[str, ...] = ()
+    sensors: tuple[str, ...] = ("object_wrench", "contact_force", "joint_torque", "object_position")
+    span: SourceSpan | None = None
+
+    def finger_index(self, name: str) -> int:
+        return [f.name for f in self.fingers].index(name)
+
+
+class ShapeKind(str, Enum):
+    SPHERE = "sphere"
+    CYLINDER = "cylinder"
+    BOX = "box"
+    ELLIPSOID = "ellipsoid"
+
+
+@dataclass(frozen=True)
+class ObjectDef:
+    """The manipulated object.
+
+    Dimensions by shape: sphere ``radius``; cylinder ``radius`` and ``length`` (axis = object
+    z, centred on the origin); box ``half_extents`` (3,); ellipsoid ``half_extents`` (semi-axes).
+    ``pose``: the object frame in the hand frame at the start of the program.
+    """
+
+    name: str
+    shape: ShapeKind
+    mass: float
+    com: np.ndarray
+    pose: Transform
+    radius: float | None = None
+    length: float | None = None
+    half_extents: np.ndarray | None = None
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class TablePlane:
+    """A table: the half space below the plane through ``point`` with unit upward ``normal``."""
+
+    name: str
+    point: np.ndarray
+    normal: np.ndarray
+    stiffness: float  # N/m, contact stiffness of the surface
+    mu: float
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class HoleBlock:
+    """A block with a chamfered cylindrical hole.
+
+    ``pose``: the hole frame in the hand frame; its origin is the centre of the hole's mouth on
+    the block's top face, its z axis the hole axis pointing out of the hole.  ``chamfer_width``
+    is the radial width of the chamfer, ``chamfer_angle`` its angle from the hole axis.
+    ``size``: block half extents (m) for display and collision.
+    """
+
+    name: str
+    pose: Transform
+    diameter: float
+    depth: float
+    chamfer_width: float
+    chamfer_angle: float
+    size: np.ndarray
+    stiffness: float
+    mu: float
+    span: SourceSpan | None = None
+
+
+EnvironmentPart = TablePlane | HoleBlock
+
+
+@dataclass(frozen=True)
+class ContactDef:
+    """A pre-selected contact (report sec. 3, 4.1).
+
+    ``surface``: which analytic surface of the object: ``"sphere"``, ``"side"``, ``"top"``,
+    ``"bottom"`` (cylinder), ``"+x"``, ``"-x"``, ``"+y"``, ``"-y"``, ``"+z"``, ``"-z"`` (box
+    faces), ``"ellipsoid"``.  ``params``: the surface's own parameters ``xi`` as the user wrote
+    them, converted to SI (sphere and ellipsoid: longitude, latitude rad; cylinder side: angle
+    rad, height m; caps and box faces: two in-plane coordinates m).
+    """
+
+    finger: str
+    surface: str
+    params: tuple[float, float]
+    model: Literal["P", "PF", "SF"]
+    mu: float
+    mu_n: float
+    f_max: float
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class GraspDef:
+    name: str
+    contacts: tuple[ContactDef, ...]
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class TimeLaw:
+    """How progress ``sigma(t)`` in [0, 1] runs over ``duration`` s.
+
+    ``profile``: ``linear`` (constant speed), ``trapezoidal`` (``accel_fraction`` of the time
+    accelerating and the same decelerating), ``quintic`` (zero velocity and acceleration at both
+    ends).  ``dt``: the sampling step in s.
+    """
+
+    duration: float
+    profile: Literal["linear", "trapezoidal", "quintic"]
+    dt: float
+    accel_fraction: float = 0.25
+
+
+@dataclass(frozen=True)
+class MotionSpec:
+    """A screw motion (report sec. 3.1): rotation by ``angle`` about the axis through ``point``
+    with unit ``direction``, and translation by ``distance`` along it.
+
+    Translations have ``angle = 0``; rotations ``distance = 0``.  ``frame``: ``"object"`` (the
+    report's form: axis in ``C_o`` at the move's start) or ``"hand"`` (axis in ``C_h``).
+    """
+
+    kind: Literal["translate", "rotate", "screw"]
+    frame: Literal["hand", "object"]
+    point: np.ndarray
+    direction: np.ndarray
+    angle: float
+    distance: float
+    time_law: TimeLaw
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A sampled object trajectory in the hand frame.
+
+    ``times`` (N,) s from the move's start; ``positions`` (N, 3) ``h r_o,h``; ``rotations``
+    (N, 3, 3) ``A_o,h``; ``twists`` (N, 6) the object's (v, w): linear velocity of the object
+    origin and angular velocity, hand frame, m/s and rad/s.
+    """
+
+    times: np.ndarray
+    positions: np.ndarray
+    rotations: np.ndarray
+    twists: np.ndarray
+
+
+@dataclass(frozen=True)
+class ForceArea:
+    """A 6-D box of external wrenches on the object (report sec. 5, 7): [fx fy fz mx my mz].
+
+    ``lo``/``hi`` (6,) N and N·m, in the object frame, moments about its origin.  ``vertices``
+    (2^k, 6): the box corners over its k non-degenerate axes (64 or 8 in sec. 7).
+    ``hull_equations``: the convex hull's facets (A x + b <= 0 rows as scipy returns them) in
+    the subspace of the non-degenerate axes when k >= 2, else ``None``.
+    """
+
+    lo: np.ndarray
+    hi: np.ndarray
+    vertices: np.ndarray
+    hull_equations: np.ndarray | None
+    axes: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class SpectrumRef:
+    """``spectrum(...)`` in a force spec: the insertion simulator's reaction spectrum.
+
+    ``hole``: the environment part; ``tolerances``: name -> [lo, hi] in SI, names among
+    ``x y z`` (m) and ``phi_x phi_y phi_z`` (rad), hole frame; ``runs``: how many runs.
+    """
+
+    hole: str
+    tolerances: dict[str, tuple[float, float]]
+    runs: int
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class ForceSpec:
+    """The sum of a constant wrench (e.g. the weight), a force area and a spectrum reference.
+
+    ``constant`` (6,): external wrench in the object frame at the move's start (the weight
+    ``m g`` is rotated into the object frame by the runtime at each step when ``weight``).
+    """
+
+    constant: np.ndarray
+    weight: bool
+    area: ForceArea | None
+    spectrum: SpectrumRef | None
+
+
+@dataclass(frozen=True)
+class SensorRef:
+    """One sensor reading.
+
+    ``kind``: ``object_wrench`` (``component`` 0..5 = fx fy fz mx my mz, N / N·m, object frame),
+    ``contact_force`` (``finger``; ``component`` 0..2 = x y z hand frame or 3 = normal, -1 =
+    magnitude), ``joint_torque`` (``finger``, ``joint`` index, N·m), ``object_position``
+    (``component`` 0..2, m, hand frame).
+    """
+
+    kind: Literal["object_wrench", "contact_force", "joint_torque", "object_position"]
+    component: int
+    finger: str | None = None
+    joint: int | None = None
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class Comparison:
+    sensor: SensorRef
+    op: Literal["<", "<=", ">", ">="]
+    threshold: float
+    text: str  # the condition as the user wrote it, for messages
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class BoolOp:
+    op: Literal["and", "or"]
+    operands: tuple[SensorExpr, ...]
+
+
+SensorExpr = Comparison | BoolOp
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    condition: SensorExpr
+    timeout: float | None  # s, None = no timeout
+
+
+@dataclass(frozen=True)
+class StiffnessSpec:
+    """The compliance law of a COMPLIANT_MOVE.
+
+    ``diagonal`` (6,): translational N/m (x, y, z) and rotational N·m/rad (about x, y, z),
+    in the object frame at ``center`` (the compliance centre, object frame, m).  ``lateral`` and
+    ``angular`` are the Whitney model's K_x and K_theta (taken from the diagonal's x and y
+    rotational entries when only the diagonal is given).
+    """
+
+    lateral: float
+    angular: float
+    center: np.ndarray
+    diagonal: np.ndarray
+
+
+class MoveKind(str, Enum):
+    FREE = "FREE_MOVE"
+    GUARDED = "GUARDED_MOVE"
+    COMPLIANT = "COMPLIANT_MOVE"
+
+
+@dataclass(frozen=True)
+class Move:
+    """One move after task expansion.
+
+    ``trajectory``: the nominal sampled trajectory, anchored at the nominal pose that the
+    previous moves end in (the runtime re-anchors it when a guarded move stops early).
+    ``call_stack``: the task calls that led here, outermost first, e.g. ``("main", "insert")``.
+    ``insertion_error``: for a compliant move into a hole, the actual initial error of this run
+    (name -> value, names as in :class:`SpectrumRef`), else empty.
+    """
+
+    index: int
+    kind: MoveKind
+    motion: MotionSpec
+    trajectory: Trajectory
+    force: ForceSpec
+    grasp: str
+    sensor: SensorSpec | None = None
+    stiffness: StiffnessSpec | None = None
+    hole: str | None = None
+    insertion_error: dict[str, float] = field(default_factory=dict)
+    call_stack: tuple[str, ...] = ()
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class Program:
+    """A whole checked and compiled program."""
+
+    file: str
+    hand: HandDef
+    object: ObjectDef
+    environment: tuple[EnvironmentPart, ...]
+    grasps: dict[str, GraspDef]
+    moves: tuple[Move, ...]
+
+    def grasp_of(self, move: Move) -> GraspDef:
+        return self.grasps[move.grasp]
+
+    def to_json(self) -> dict[str, Any]:
+        """The compiled form as plain JSON data (format ``dexlang.compiled/1``)."""
+        data = to_jsonable(self)
+        data["format"] = "dexlang.compiled/1"
+        data["units"] = "SI"
+        return data
+
+
+def to_jsonable(value: Any) -> Any:
+    """Convert IR values (dataclasses, arrays, enums, tuples, dicts) to plain JSON data."""
+    if is_dataclass(value) and not isinstance(value, type):
+        return {f.name: to_jsonable(getattr(value, f.name)) for f in fields(value)}
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Enum):
+        return value.value
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    if isinstance(value, dict):
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_jsonable(v) for v in value]
+    return value

@@ -1,0 +1,164 @@
+"""The error hierarchy of dexlang.
+
+Every error dexlang raises on purpose derives from :class:`DexError`.  Three families:
+
+* :class:`SourceError` - a problem in the user's program text.  It carries a
+  :class:`SourceSpan` (file, line, column) and renders like a compiler::
+
+      programs/bad.dex:4:12: error: unknown finger 'thumbb'
+          contact thumbb on side(0 deg, 10 mm) model PF mu 0.4 fmax 5 N
+                  ^^^^^^
+      hint: did you mean 'thumb'?
+
+  Several independent source errors are collected in one :class:`SourceErrors`.
+* :class:`UsageError` - a bad command line or REPL command (exit status 2).
+* :class:`PhysicsError` - the program is well formed but its physics is not
+  feasible (a pose out of reach, a singular finger, a grasp that cannot hold,
+  a jam).  It holds the failing data as attributes (``step``, ``finger``, ...)
+  so that callers can report or inspect it.
+
+Exit statuses used by the command line: 1 for program and physics errors, 2 for usage errors.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+__all__ = [
+    "DexError",
+    "SourceSpan",
+    "SourceError",
+    "SourceErrors",
+    "UsageError",
+    "PhysicsError",
+    "render_caret",
+]
+
+
+class DexError(Exception):
+    """Root of every error dexlang raises deliberately."""
+
+    exit_status: int = 1
+
+    def render(self) -> str:
+        """The text a user sees for this error (no traceback)."""
+        return f"error: {self}"
+
+
+@dataclass(frozen=True)
+class SourceSpan:
+    """A region of a source file; lines and columns count from 1, ``end_*`` is exclusive."""
+
+    file: str
+    line: int
+    column: int
+    end_line: int | None = None
+    end_column: int | None = None
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}:{self.column}"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"file": self.file, "line": self.line, "column": self.column}
+
+
+def render_caret(source_line: str, column: int, width: int = 1) -> str:
+    """The source line and a caret line under ``column`` (1-based), ``width`` carets wide."""
+    line = source_line.rstrip("\n").expandtabs(1)
+    width = max(1, min(width, max(1, len(line) - column + 1)))
+    return f"    {line}\n    {' ' * (column - 1)}{'^' * width}"
+
+
+class SourceError(DexError):
+    """An error at a place in the user's program text.
+
+    ``source_line`` is the text of the offending line (filled in by whoever has the
+    source, so that rendering needs no file access); ``hint`` is a likely fix.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        span: SourceSpan | None,
+        *,
+        hint: str | None = None,
+        source_line: str | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.message = message
+        self.span = span
+        self.hint = hint
+        self.source_line = source_line
+
+    def render(self) -> str:
+        if self.span is None:
+            head = f"error: {self.message}"
+        else:
+            head = f"{self.span}: error: {self.message}"
+        parts = [head]
+        if self.span is not None and self.source_line is not None:
+            width = 1
+            if self.span.end_line == self.span.line and self.span.end_column:
+                width = self.span.end_column - self.span.column
+            parts.append(render_caret(self.source_line, self.span.column, width))
+        if self.hint:
+            parts.append(f"hint: {self.hint}")
+        return "\n".join(parts)
+
+    def __str__(self) -> str:
+        return self.render()
+
+
+class SourceErrors(DexError):
+    """Several independent :class:`SourceError` s found in one run, in source order."""
+
+    def __init__(self, errors: list[SourceError]) -> None:
+        self.errors = sorted(
+            errors,
+            key=lambda e: (e.span.file, e.span.line, e.span.column) if e.span else ("", 0, 0),
+        )
+        super().__init__(f"{len(self.errors)} error(s)")
+
+    def render(self) -> str:
+        return "\n".join(e.render() for e in self.errors)
+
+    def __str__(self) -> str:
+        return self.render()
+
+
+class UsageError(DexError):
+    """A bad command line or REPL command."""
+
+    exit_status = 2
+
+
+class PhysicsError(DexError):
+    """Infeasible physics: the program is well formed but cannot be executed.
+
+    Keyword arguments become attributes and are listed in :meth:`render`, e.g.
+    ``PhysicsError("contact out of reach", step=0, finger="f1", distance=0.012)``.
+    ``span`` (optional) points at the move or grasp in the source that failed.
+    """
+
+    def __init__(self, message: str, *, span: SourceSpan | None = None, **data: Any) -> None:
+        super().__init__(message)
+        self.message = message
+        self.span = span
+        self.data = data
+        for key, value in data.items():
+            setattr(self, key, value)
+
+    def render(self) -> str:
+        where = f"{self.span}: " if self.span else ""
+        details = ", ".join(f"{k}={_fmt(v)}" for k, v in self.data.items())
+        return f"{where}error: {self.message}" + (f" ({details})" if details else "")
+
+    def __str__(self) -> str:
+        return self.render()
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
