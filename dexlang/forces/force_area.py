@@ -1,0 +1,117 @@
+"""Force areas (report sec. 5) and the robust constraint system (sec. 6.3 with Rule 3).
+
+* ``EA`` is the convex hull of the external wrench vertices ``w_k`` (object frame, moment about
+  the object origin), ``ES = {-w_k}`` the compensating object forces, ``MS = G*(ES)`` the
+  manipulation forces ``f_p^k = -G* w_k`` and ``MA = CH(MS)``.
+* One internal force ``lambda`` must hold for every wrench of ``EA`` (Rule 3, range
+  compensation).  For one wrench the linearised system is (sec. 6.3)
+  ``H N lambda >= g + H G* w``.
+
+Why the vertices suffice
+------------------------
+The right-hand side ``g + H G* w`` is affine in ``w``.  Any ``w`` in ``EA`` is a convex
+combination ``sum_k theta_k w_k`` (``theta_k >= 0``, ``sum theta_k = 1``), so row by row
+``(g + H G* w)_r = sum_k theta_k (g + H G* w_k)_r <= max_k (g + H G* w_k)_r``.  A ``lambda``
+that satisfies every row at every vertex satisfies it everywhere in ``EA``; conversely the
+vertices are in ``EA``.  (This is false for the true cones' margins only in the sense that they
+are concave, not affine, in ``w``; feasibility over ``EA`` still follows from the vertices by
+convexity of the cones.)  Hence the robust problem over all ``K`` vertices collapses, row by row,
+to **one worst-case right-hand side** ``rhs_r = max_k (g + H G* w_k)_r`` and the robust LP has
+only as many rows as the single-wrench one.
+
+Row normalisation
+-----------------
+``d_k`` of sec. 6.3 is made a geometric distance in ``lambda`` space: each row ``r`` is divided
+by ``|(H N)_r|``, so ``d_r(lambda) = ((H N)_r lambda - rhs_r) / |(H N)_r|`` is the signed
+Euclidean distance from ``lambda`` to the row's hyperplane (N for the squeeze basis).  Rows
+that ``lambda`` cannot move (``|(H N)_r| ~ 0``) are divided by ``|H_r|`` instead (a distance in
+contact-force space), or left as they are when that is zero too.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "box_vertices",
+    "manipulation_forces",
+    "RobustSystem",
+    "robust_system",
+    "interior_points",
+]
+
+
+def box_vertices(lo: np.ndarray, hi: np.ndarray, unique: bool = False) -> np.ndarray:
+    """The ``2^6 = 64`` vertices (64, 6) of the wrench box ``[lo, hi]`` (axis order
+    fx, fy, fz, mx, my, mz).  Zero-width axes give duplicate vertices unless ``unique``
+    (then ``2^(number of non-degenerate axes)``, e.g. the report's 8)."""
+    lo = np.asarray(lo, dtype=float)
+    hi = np.asarray(hi, dtype=float)
+    corners = np.array(list(itertools.product((0, 1), repeat=6)), dtype=float)
+    v = lo + corners * (hi - lo)
+    if unique:
+        v = np.unique(v, axis=0)
+    return v
+
+
+def manipulation_forces(g_star: np.ndarray, wrenches: np.ndarray) -> np.ndarray:
+    """``f_p^k = G* (-w_k)`` (S, K, m) for ``G*`` (S, m, 6) and wrenches (S, K, 6) or (K, 6)."""
+    w = np.asarray(wrenches, dtype=float)
+    if w.ndim == 2:
+        return -np.einsum("smj,kj->skm", g_star, w)
+    return -np.einsum("smj,skj->skm", g_star, w)
+
+
+@dataclass
+class RobustSystem:
+    """The normalised robust system ``A lambda - t >= b`` for a batch of steps.
+
+    ``a`` (S, R, ndim) and ``b`` (S, R): normalised rows and worst-case right-hand sides;
+    ``b_all`` (S, R, K) the per-vertex normalised right-hand sides; ``worst_vertex`` (S, R)
+    the vertex giving each row's worst case; ``norms`` (S, R) the divisors; ``finite`` (S, R)
+    rows with a finite right-hand side (infinite torque limits are ignored)."""
+
+    a: np.ndarray
+    b: np.ndarray
+    b_all: np.ndarray
+    worst_vertex: np.ndarray
+    norms: np.ndarray
+    finite: np.ndarray
+
+    def margins(self, lam: np.ndarray) -> np.ndarray:
+        """``d_r(lambda)`` (S, R) at the worst vertex (``+inf`` for ignored rows)."""
+        return np.einsum("srn,sn->sr", self.a, lam) - self.b
+
+    def objective(self, lam: np.ndarray) -> np.ndarray:
+        """``d(lambda) = min_r min_k d_r,k(lambda)`` (S,)."""
+        return self.margins(lam).min(axis=-1)
+
+
+def robust_system(h: np.ndarray, g: np.ndarray, n: np.ndarray, g_star: np.ndarray,
+                  wrenches: np.ndarray, tiny: float = 1e-12) -> RobustSystem:
+    """Build :class:`RobustSystem` from ``H`` (S,R,m), ``g`` (S,R), ``N`` (S,m,ndim),
+    ``G*`` (S,m,6) and the vertices ``w_k`` ((K,6) shared or (S,K,6) per step)."""
+    hn = h @ n
+    w = np.asarray(wrenches, dtype=float)
+    hg = h @ g_star
+    hgw = np.einsum("srj,kj->srk", hg, w) if w.ndim == 2 else np.einsum("srj,skj->srk", hg, w)
+    rhs = g[..., None] + hgw
+    nrm = np.linalg.norm(hn, axis=-1)
+    hnrm = np.linalg.norm(h, axis=-1)
+    scale = np.maximum(np.abs(hn).max(axis=(-1, -2), keepdims=True), 1e-300)[..., 0]
+    div = np.where(nrm > tiny * scale, nrm, np.where(hnrm > 0, hnrm, 1.0))
+    finite = np.isfinite(g)
+    b_all = rhs / div[..., None]
+    worst = b_all.argmax(axis=-1)
+    b = np.take_along_axis(b_all, worst[..., None], axis=-1)[..., 0]
+    return RobustSystem(a=hn / div[..., None], b=b, b_all=b_all, worst_vertex=worst, norms=div, finite=finite)
+
+
+def interior_points(vertices: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
+    """``count`` random points (count, 6) strictly inside the convex hull of ``vertices``
+    (random Dirichlet convex combinations)."""
+    theta = rng.dirichlet(np.ones(len(vertices)), size=count)
+    return theta @ np.asarray(vertices, dtype=float)

@@ -1,0 +1,69 @@
+"""Per-step input geometry of the force core (everything comes from the kinematic core)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+__all__ = ["StepGeometry", "stack_geometries"]
+
+
+@dataclass
+class StepGeometry:
+    """One motion step.
+
+    ``contact_positions`` (n, 3): contact points ``o r_oi,o`` in the OBJECT frame, m.
+    ``contact_rotations`` (n, 3, 3): ``A_oi,o``, columns = contact-frame x, y, z axes in the
+    object frame; z is the object's OUTWARD normal.
+    ``jacobians``: per finger (6, jno_i), rows 0-2 linear, 3-5 angular Jacobian of the finger
+    body point at the contact, HAND frame (Pinocchio LOCAL_WORLD_ALIGNED).
+    ``object_rotation`` (3, 3): ``A_o,h`` (object-frame components to hand-frame components).
+    ``torque_limits``: per finger (jno_i, 2) ``[tau_min, tau_max]`` N m (``+-inf`` allowed).
+    """
+
+    contact_positions: np.ndarray
+    contact_rotations: np.ndarray
+    jacobians: list[np.ndarray]
+    object_rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    torque_limits: list[np.ndarray] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.contact_positions = np.asarray(self.contact_positions, dtype=float).reshape(-1, 3)
+        n = self.contact_positions.shape[0]
+        self.contact_rotations = np.asarray(self.contact_rotations, dtype=float).reshape(n, 3, 3)
+        self.object_rotation = np.asarray(self.object_rotation, dtype=float).reshape(3, 3)
+        self.jacobians = [np.asarray(j, dtype=float).reshape(6, -1) for j in self.jacobians]
+        if len(self.jacobians) != n:
+            raise ValueError(f"{len(self.jacobians)} Jacobians for {n} contacts")
+        if not self.torque_limits:
+            self.torque_limits = [np.tile([-np.inf, np.inf], (j.shape[1], 1)) for j in self.jacobians]
+        self.torque_limits = [np.asarray(t, dtype=float).reshape(-1, 2) for t in self.torque_limits]
+        for i, (j, t) in enumerate(zip(self.jacobians, self.torque_limits)):
+            if t.shape[0] != j.shape[1]:
+                raise ValueError(f"finger {i}: {t.shape[0]} torque limits for {j.shape[1]} joints")
+
+    @property
+    def fno(self) -> int:
+        return self.contact_positions.shape[0]
+
+    @property
+    def jno(self) -> tuple[int, ...]:
+        return tuple(j.shape[1] for j in self.jacobians)
+
+
+def stack_geometries(geoms: Sequence[StepGeometry]) -> dict[str, object]:
+    """Stack steps with the same finger layout into batched arrays (leading axis S)."""
+    jno = geoms[0].jno
+    for k, g in enumerate(geoms):
+        if g.jno != jno:
+            raise ValueError(f"step {k}: joints per finger {g.jno} differ from step 0 {jno}")
+    return {
+        "positions": np.stack([g.contact_positions for g in geoms]),
+        "rotations": np.stack([g.contact_rotations for g in geoms]),
+        "object_rotation": np.stack([g.object_rotation for g in geoms]),
+        "jacobians": [np.stack([g.jacobians[i] for g in geoms]) for i in range(len(jno))],
+        "torque_limits": [np.stack([g.torque_limits[i] for g in geoms]) for i in range(len(jno))],
+        "jno": jno,
+    }

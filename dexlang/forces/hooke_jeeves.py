@@ -1,0 +1,110 @@
+"""Hooke-Jeeves pattern search for the internal force (report sec. 6.3, refs. [17], [23], [24]).
+
+Maximises ``d(lambda) = min_r (a_r . lambda - b_r)`` (rows normalised and collapsed over the
+force-area vertices, see :mod:`dexlang.forces.force_area`), a continuous, piecewise linear,
+non-differentiable function, from an arbitrary start point (which need not be feasible).
+
+The classic method: *exploratory moves* along each search direction in turn (+h, then -h,
+keeping any improvement), then *pattern moves* ``x_p = x + (x - x_base)`` for as long as the
+exploration around ``x_p`` keeps improving; when the exploration around the base fails the step
+``h`` is halved, down to ``h_min``.
+
+On a max-min function plain coordinate search can stall on a *ridge* (two active rows meet
+along a line no coordinate axis follows): every axis move lowers one of them.  So, as a
+documented extension, after convergence the search restarts from its end point with the
+direction set rotated (a fixed sequence of random orthonormal frames) and step ``h0 / 4``;
+it stops after ``restarts`` consecutive restarts that gain less than ``h_min``.  Each evaluation
+of ``d`` is vectorised over all rows (and so all vertices).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["HJResult", "hooke_jeeves", "maximise_min_distance"]
+
+
+@dataclass
+class HJResult:
+    """``x`` the best point, ``value`` its objective, ``evaluations`` and ``restarts`` used."""
+
+    x: np.ndarray
+    value: float
+    evaluations: int
+    restarts: int
+
+
+def hooke_jeeves(fun, x0: np.ndarray, h0: float, h_min: float, directions: np.ndarray | None = None,
+                 max_evals: int = 100_000) -> tuple[np.ndarray, float, int]:
+    """Maximise ``fun`` from ``x0``: classic Hooke-Jeeves with direction set ``directions``
+    (rows; default the coordinate axes).  Returns ``(x, f(x), evaluations)``."""
+    x0 = np.asarray(x0, dtype=float)
+    dirs = np.eye(x0.size) if directions is None else np.asarray(directions, dtype=float)
+    evals = 0
+
+    def f(x: np.ndarray) -> float:
+        nonlocal evals
+        evals += 1
+        return float(fun(x))
+
+    def explore(x: np.ndarray, fx: float, h: float) -> tuple[np.ndarray, float]:
+        x = x.copy()
+        for d in dirs:
+            for sgn in (1.0, -1.0):
+                xt = x + sgn * h * d
+                ft = f(xt)
+                if ft > fx:
+                    x, fx = xt, ft
+                    break
+        return x, fx
+
+    base, fb = x0.copy(), f(x0)
+    h = float(h0)
+    while h >= h_min and evals < max_evals:
+        x, fx = explore(base, fb, h)
+        if fx > fb:
+            while evals < max_evals:  # pattern moves
+                xp = x + (x - base)
+                base, fb = x, fx
+                x, fx = explore(xp, f(xp), h)
+                if fx <= fb:
+                    break
+        else:
+            h *= 0.5
+    return base, fb, evals
+
+
+def maximise_min_distance(a: np.ndarray, b: np.ndarray, x0: np.ndarray | None = None, h0: float | None = None,
+                          h_min: float | None = None, restarts: int = 6, seed: int = 0,
+                          max_evals: int = 200_000) -> HJResult:
+    """Maximise ``min_r (a_r . x - b_r)`` for ``a`` (R, n), ``b`` (R,) by Hooke-Jeeves.
+
+    ``h0`` defaults to ``max |b|`` (the problem's force scale), ``h_min`` to ``1e-9 h0``; the
+    start point to the origin (no internal force)."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    n = a.shape[1]
+    if n == 0:
+        return HJResult(np.zeros(0), float(np.min(-b)) if b.size else np.inf, 0, 0)
+    scale = float(np.max(np.abs(b))) if b.size else 1.0
+    scale = scale if scale > 0 else 1.0
+    h0 = scale if h0 is None else float(h0)
+    h_min = 1e-9 * h0 if h_min is None else float(h_min)
+    fun = lambda x: np.min(a @ x - b)  # noqa: E731
+    x = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
+    x, fx, evals = hooke_jeeves(fun, x, h0, h_min, max_evals=max_evals)
+    rng = np.random.default_rng(seed)
+    quiet = 0
+    used = 0
+    while quiet < restarts and evals < max_evals:
+        q, _ = np.linalg.qr(rng.normal(size=(n, n)))
+        xn, fn, e = hooke_jeeves(fun, x, h0 / 4, h_min, directions=q.T, max_evals=max_evals - evals)
+        evals += e
+        used += 1
+        if fn > fx + h_min:
+            x, fx, quiet = xn, fn, 0
+        else:
+            quiet += 1
+    return HJResult(x, fx, evals, used)

@@ -1,0 +1,76 @@
+"""Bases of the internal (grasp) force space ``f_h = N lambda`` (report sec. 4.3).
+
+Two bases, recorded in every result as ``lambda_basis``:
+
+``"pairwise-squeeze"``
+    Used when every contact is a point contact with friction (PF) and the squeezes between
+    all pairs of contacts are a basis of the null space of ``G`` (fno = 2, 3, or 4 in general
+    position: ``fno (fno - 1) / 2 == ndim``).  Column ``(i, j)``, ``i < j``, in pair order
+    (0,1), (0,2), ..., (1,2), ...: finger ``i`` pushes with 1 N along ``e_ij`` (unit vector from
+    contact ``i`` to contact ``j``) and finger ``j`` with 1 N along ``-e_ij``.  Forces cancel and,
+    being collinear, so do their moments, hence ``G N = 0`` exactly.  ``lambda_ij`` is then the
+    squeeze between the two contacts in **newtons**, positive = compressive (fingers pushing
+    towards each other), as sec. 7's ``(lambda_1, lambda_2, lambda_3) = (5400, 6300, 5200) mN``.
+``"orthonormal"``
+    Otherwise (P or SF contacts, five or more fingers, degenerate placements): the right
+    singular vectors of ``G`` for its zero singular values, ``N^T N = I``; ``lambda`` has the
+    units of ``f`` (N, and N m for SF torsion components).
+
+``N* `` (the right generalised inverse of the basis, sec. 5: ``lambda_opt = N* f_h,opt``) is
+the Moore-Penrose inverse; for the orthonormal basis ``N* = N^T``.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from dexlang.forces.contact_models import ContactSpec
+from dexlang.forces.grip import ContactLayout, null_space
+
+__all__ = ["BASES", "pair_list", "squeeze_basis", "internal_basis", "basis_pseudo_inverse"]
+
+BASES: tuple[str, ...] = ("pairwise-squeeze", "orthonormal")
+
+
+def pair_list(fno: int) -> list[tuple[int, int]]:
+    """The finger pairs ``(i, j)``, ``i < j``, in the column order of the squeeze basis."""
+    return [(i, j) for i in range(fno) for j in range(i + 1, fno)]
+
+
+def squeeze_basis(positions: np.ndarray, rotations: np.ndarray, layout: ContactLayout) -> np.ndarray:
+    """Pairwise squeeze vectors (S, sum cmod, npairs) in contact-frame components (all PF)."""
+    s, n = positions.shape[:2]
+    pairs = pair_list(n)
+    out = np.zeros((s, layout.ncomp, len(pairs)))
+    for k, (i, j) in enumerate(pairs):
+        e = positions[:, j] - positions[:, i]
+        e = e / np.linalg.norm(e, axis=-1, keepdims=True)
+        out[:, layout.col[i], k] = np.einsum("sba,sb->sa", rotations[:, i], e)
+        out[:, layout.col[j], k] = -np.einsum("sba,sb->sa", rotations[:, j], e)
+    return out
+
+
+def internal_basis(g: np.ndarray, positions: np.ndarray, rotations: np.ndarray, layout: ContactLayout,
+                   prefer: str = "pairwise-squeeze") -> tuple[np.ndarray, str, int]:
+    """``(N, basis_name, ndim)`` for a batch of grips ``G`` (S, 6, m).
+
+    The squeeze basis is used when ``prefer == "pairwise-squeeze"``, every contact is PF, the
+    number of pairs equals ``ndim`` and the squeezes have full rank ``ndim`` at every step;
+    otherwise the orthonormal basis."""
+    n_orth, ndim = null_space(g)
+    specs: Sequence[ContactSpec] = layout.specs
+    fno = len(specs)
+    if prefer == "pairwise-squeeze" and all(sp.model == "PF" for sp in specs) and fno >= 2 \
+            and fno * (fno - 1) // 2 == ndim and ndim > 0:
+        sq = squeeze_basis(positions, rotations, layout)
+        sv = np.linalg.svd(sq, compute_uv=False)
+        if np.all(sv[..., -1] > 1e-8 * sv[..., 0]):
+            return sq, "pairwise-squeeze", ndim
+    return n_orth, "orthonormal", ndim
+
+
+def basis_pseudo_inverse(n: np.ndarray) -> np.ndarray:
+    """``N*`` (S, ndim, m): Moore-Penrose inverse of the basis (``N* N = I``)."""
+    return np.linalg.pinv(n)

@@ -1,0 +1,165 @@
+"""The exact robust optimum: sec. 6.3's max-min problem as a linear programme (epigraph form).
+
+Problem, per step (rows already normalised and collapsed over the force-area vertices, see
+:mod:`dexlang.forces.force_area`)::
+
+    maximise t   over (lambda, t)   subject to   a_r . lambda - t >= b_r,   r = 1..R
+
+Its optimum ``t*`` is ``max_lambda d(lambda)`` of sec. 6.3 over the whole force area.  The
+report judged the problem out of reach of the simplex method because ``d`` is neither linear
+nor differentiable; in epigraph form it is a plain LP in ``ndim + 1`` variables.
+
+Solver: a **batched dual simplex** (all steps advance together as numpy arrays).  The LP dual
+is ``min -b^T y  s.t.  A^T y = 0, sum y = 1, y >= 0``: a basis is ``ndim + 1`` rows whose
+multipliers ``y`` are a convex combination of their normals ``a_r`` that sums to zero.  Adding
+``ndim + 1`` artificial rows whose normals are a regular simplex (``e_1..e_n`` and
+``-(e_1+..+e_n)/sqrt(n)``) with right-hand side ``-L`` (``L`` huge, never binding) gives a dual
+feasible starting basis, so no phase 1 is needed.  Each iteration solves the ``(n+1) x (n+1)``
+active system for the vertex ``x = (lambda, t)``, lets the most violated row enter (Dantzig)
+and the ratio test choose the leaving row; after ``4 R`` iterations a step switches to
+Bland's rule, which cannot cycle.  At termination every row is satisfied by ``x`` (primal
+feasibility) and ``y >= 0`` (dual feasibility): ``x`` is optimal, exactly (a basic solution),
+not to a search tolerance.  A final artificial row with ``y > 0`` means the internal force is
+unbounded in some direction (no finite constraint limits it).
+
+:func:`linprog_stacked` is the reference: ``scipy.optimize.linprog`` (HiGHS) on the *stacked*
+problem with one row per (constraint, vertex), ``R K`` rows, as a direct transcription would be.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["LPSolution", "solve_maxmin", "linprog_stacked"]
+
+
+@dataclass
+class LPSolution:
+    """Batched LP result: ``lam`` (S, ndim), ``t`` (S,), ``basis`` (S, ndim+1) row indices
+    (``>= R`` are artificial), ``y`` (S, ndim+1) dual weights, ``iterations`` (S,),
+    ``unbounded`` (S,) bool, ``converged`` (S,) bool."""
+
+    lam: np.ndarray
+    t: np.ndarray
+    basis: np.ndarray
+    y: np.ndarray
+    iterations: np.ndarray
+    unbounded: np.ndarray
+    converged: np.ndarray
+
+
+def _artificial(n: int) -> np.ndarray:
+    art = np.zeros((n + 1, n))
+    art[:n] = np.eye(n)
+    art[n] = -1.0 / np.sqrt(n)
+    return art
+
+
+def solve_maxmin(a: np.ndarray, b: np.ndarray, *, tol: float = 1e-11, big: float = 1e7,
+                 max_iter: int | None = None) -> LPSolution:
+    """Solve ``max t s.t. a_r . lam - t >= b_r`` for a batch: ``a`` (S, R, n), ``b`` (S, R).
+
+    Rows with ``b = -inf`` are ignored.  ``tol`` and ``big`` are relative to the scale
+    ``max |b|`` of each step (the problem is solved scaled to unit size and scaled back)."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    s_count, r_count, n = a.shape
+    fin = np.isfinite(b)
+    scale = np.where(fin, np.abs(b), 0.0).max(axis=1) if r_count else np.zeros(s_count)
+    scale = np.where(scale > 0, scale, 1.0)
+    bs = np.where(fin, b / scale[:, None], -np.inf)
+    if n == 0:
+        t = np.where(fin, -bs, np.inf).min(axis=1) if r_count else np.full(s_count, np.inf)
+        return LPSolution(np.zeros((s_count, 0)), t * scale, np.zeros((s_count, 1), int), np.ones((s_count, 1)),
+                          np.zeros(s_count, int), ~np.isfinite(t), np.ones(s_count, bool))
+    d = n + 1
+    art = _artificial(n)
+    a_full = np.concatenate([a, np.broadcast_to(art, (s_count, d, n))], axis=1)
+    m_full = np.concatenate([a_full, -np.ones((s_count, r_count + d, 1))], axis=2)  # rows of M = [a, -1]
+    b_full = np.concatenate([bs, np.full((s_count, d), -big)], axis=1)
+    total = r_count + d
+    basis = np.broadcast_to(np.arange(r_count, total), (s_count, d)).copy()
+    y = np.empty((s_count, d))
+    y[:, :n] = 1.0 / (n + np.sqrt(n))
+    y[:, n] = np.sqrt(n) / (n + np.sqrt(n))
+    active = np.ones(s_count, bool)
+    iters = np.zeros(s_count, int)
+    bland_after = 4 * total
+    max_iter = max_iter or 50 * total
+    idx = np.arange(s_count)
+    x = np.zeros((s_count, d))
+    for it in range(max_iter):
+        act = np.nonzero(active)[0]
+        if act.size == 0:
+            break
+        bas = basis[act]
+        mb = m_full[act[:, None], bas]  # (s, d, d)
+        xb = np.linalg.solve(mb, b_full[act[:, None], bas][..., None])[..., 0]
+        x[act] = xb
+        slack = np.einsum("srd,sd->sr", m_full[act], xb) - b_full[act]
+        slack[:, r_count:] = np.maximum(slack[:, r_count:], 0.0)  # artificial rows never enter
+        if it < bland_after:
+            enter = slack.argmin(axis=1)
+        else:
+            viol = slack < -tol
+            enter = np.where(viol.any(axis=1), viol.argmax(axis=1), slack.argmin(axis=1))
+        smin = slack[np.arange(act.size), enter]
+        done = smin >= -tol
+        if done.any():
+            active[act[done]] = False
+            keep = ~done
+            act, bas, mb, enter = act[keep], bas[keep], mb[keep], enter[keep]
+            if act.size == 0:
+                break
+        col = m_full[act, enter]  # (s, d)
+        w = np.linalg.solve(np.swapaxes(mb, 1, 2), col[..., None])[..., 0]
+        ya = y[act]
+        pos = w > 1e-12
+        ratio = np.where(pos, ya / np.where(pos, w, 1.0), np.inf)
+        if it < bland_after:
+            leave = ratio.argmin(axis=1)
+        else:
+            rmin = ratio.min(axis=1, keepdims=True)
+            ties = ratio <= rmin * (1 + 1e-12) + 1e-300
+            leave = np.where(ties, bas, np.iinfo(np.int64).max).argmin(axis=1)
+        theta = ratio[np.arange(act.size), leave]
+        bad = ~np.isfinite(theta)
+        if bad.any():  # dual unbounded: cannot happen (the primal is always feasible); stop those
+            active[act[bad]] = False
+        ok = ~bad
+        act, leave, theta, w, ya = act[ok], leave[ok], theta[ok], w[ok], ya[ok]
+        ya = ya - theta[:, None] * w
+        ya[np.arange(act.size), leave] = theta
+        y[act] = np.maximum(ya, 0.0)
+        basis[act, leave] = enter[ok]
+        iters[act] += 1
+    converged = ~active
+    unbounded = ((basis >= r_count) & (y > 1e-9)).any(axis=1)
+    lam = x[:, :n] * scale[:, None]
+    t = x[:, n] * scale
+    del idx
+    return LPSolution(lam, t, basis, y, iters, unbounded, converged)
+
+
+def linprog_stacked(a: np.ndarray, b_all: np.ndarray) -> tuple[np.ndarray, float]:
+    """Reference solve of ONE step with ``scipy.optimize.linprog`` (HiGHS) on the stacked problem.
+
+    ``a`` (R, n) normalised rows, ``b_all`` (R, K) per-vertex normalised right-hand sides: one
+    inequality ``a_r . lam - t >= b_rk`` per (row, vertex).  Returns ``(lam, t)``."""
+    from scipy.optimize import linprog
+
+    r_count, n = a.shape
+    k = b_all.shape[1]
+    keep = np.isfinite(b_all[:, 0])
+    a = a[keep]
+    b_all = b_all[keep]
+    a_ub = np.concatenate([-np.repeat(a, k, axis=0), np.ones((a.shape[0] * k, 1))], axis=1)
+    b_ub = -b_all.reshape(-1)
+    c = np.zeros(n + 1)
+    c[-1] = -1.0
+    res = linprog(c, A_ub=a_ub, b_ub=b_ub, bounds=[(None, None)] * (n + 1), method="highs")
+    if res.status != 0:
+        raise RuntimeError(f"linprog failed: {res.message}")
+    return res.x[:n], float(res.x[n])
