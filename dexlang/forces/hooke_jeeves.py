@@ -9,12 +9,19 @@ keeping any improvement), then *pattern moves* ``x_p = x + (x - x_base)`` for as
 exploration around ``x_p`` keeps improving; when the exploration around the base fails the step
 ``h`` is halved, down to ``h_min``.
 
-On a max-min function plain coordinate search can stall on a *ridge* (two active rows meet
-along a line no coordinate axis follows): every axis move lowers one of them.  So, as a
-documented extension, after convergence the search restarts from its end point with the
-direction set rotated (a fixed sequence of random orthonormal frames) and step ``h0 / 4``;
-it stops after ``restarts`` consecutive restarts that gain less than ``h_min``.  Each evaluation
-of ``d`` is vectorised over all rows (and so all vertices).
+On a max-min function plain coordinate search stalls on *ridges* (several active rows meet
+along a line no search direction follows: every move lowers one of them); on the 6-dimensional
+null space of a four-finger grasp it stopped at a negative margin where the optimum is +0.145 N.
+Two documented extensions keep the method a pattern search and remove the stall:
+
+1. *continuation on a smoothed objective*: first maximise ``softmin_tau(z) = -tau log sum
+   exp(-z/tau)`` (smooth, concave, ``min z - tau log R <= softmin_tau <= min z``) for
+   ``tau = h0/10, h0/100, ...``, each level warm-started from the previous one;
+2. *rotated restarts*: after the final classic run on ``d`` itself, restart from the end point
+   with the direction set rotated (a fixed sequence of random orthonormal frames) and step
+   ``h0 / 4``; stop after ``restarts`` consecutive restarts that gain less than ``h_min``.
+
+Each evaluation of ``d`` is vectorised over all rows (and so all force-area vertices).
 """
 
 from __future__ import annotations
@@ -23,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["HJResult", "hooke_jeeves", "maximise_min_distance"]
+__all__ = ["HJResult", "hooke_jeeves", "softmin", "maximise_min_distance"]
 
 
 @dataclass
@@ -76,13 +83,25 @@ def hooke_jeeves(fun, x0: np.ndarray, h0: float, h_min: float, directions: np.nd
     return base, fb, evals
 
 
+def softmin(z: np.ndarray, tau: float) -> float:
+    """``-tau log sum exp(-z / tau)``: a smooth concave lower bound of ``min z`` within
+    ``tau log len(z)``."""
+    m = z.min()
+    return float(m - tau * np.log(np.exp(-(z - m) / tau).sum()))
+
+
 def maximise_min_distance(a: np.ndarray, b: np.ndarray, x0: np.ndarray | None = None, h0: float | None = None,
                           h_min: float | None = None, restarts: int = 6, seed: int = 0,
-                          max_evals: int = 200_000) -> HJResult:
+                          smoothing_levels: int = 6, max_evals: int = 400_000) -> HJResult:
     """Maximise ``min_r (a_r . x - b_r)`` for ``a`` (R, n), ``b`` (R,) by Hooke-Jeeves.
 
     ``h0`` defaults to ``max |b|`` (the problem's force scale), ``h_min`` to ``1e-9 h0``; the
-    start point to the origin (no internal force)."""
+    start point to the origin (no internal force).
+
+    Ridges: besides the rotated restarts (module docstring), the search is first run on the
+    smoothed objective ``softmin_tau`` for ``tau = h0 10^-1 ... 10^-smoothing_levels`` (warm
+    started from level to level; a smooth concave function has no ridge on which coordinate
+    search can stall), then on the true ``d`` itself."""
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
     n = a.shape[1]
@@ -94,7 +113,16 @@ def maximise_min_distance(a: np.ndarray, b: np.ndarray, x0: np.ndarray | None = 
     h_min = 1e-9 * h0 if h_min is None else float(h_min)
     fun = lambda x: np.min(a @ x - b)  # noqa: E731
     x = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
-    x, fx, evals = hooke_jeeves(fun, x, h0, h_min, max_evals=max_evals)
+    evals = 0
+    h = h0
+    for level in range(1, smoothing_levels + 1):
+        tau = h0 * 10.0 ** (-level)
+        x, _, e = hooke_jeeves(lambda z, tau=tau: softmin(a @ z - b, tau), x, h, max(h_min, 1e-3 * tau),
+                               max_evals=max_evals - evals)
+        evals += e
+        h = max(10 * tau, h_min)
+    x, fx, e = hooke_jeeves(fun, x, h, h_min, max_evals=max_evals - evals)
+    evals += e
     rng = np.random.default_rng(seed)
     quiet = 0
     used = 0

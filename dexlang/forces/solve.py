@@ -159,7 +159,7 @@ def _diagnose(batch: StepBatch) -> dict[str, np.ndarray]:
     h2, _ = _h_g_with_specs(batch, [replace(s, mu=2 * s.mu, mu_n=2 * s.mu_n) for s in specs])
     dh = h2 - batch.h
     _, g2 = _h_g_with_specs(batch, [replace(s, f_max=2 * s.f_max) for s in specs])
-    dg = np.where(np.isfinite(batch.gvec), g2 - batch.gvec, 0.0)
+    dg = np.subtract(g2, batch.gvec, out=np.zeros_like(g2), where=np.isfinite(batch.gvec))
 
     def make_mu(fac: np.ndarray) -> RobustSystem:
         return robust_system(batch.h + (fac - 1.0)[:, None, None] * dh, batch.gvec, batch.n, batch.g_star, verts)
