@@ -1,0 +1,83 @@
+"""``dex preview FILE``: plan a program and show it in the browser (Viser).
+
+:func:`add_parser` registers the subcommand on the ``dex`` argument parser; it imports
+nothing heavy, so ``dex`` starts without Viser.  The handler :func:`run_preview` compiles and
+plans the program, starts the preview server on ``--host`` (127.0.0.1 unless told otherwise)
+and ``--port`` (8080; the next free port when taken), prints the URL and serves until
+interrupted.  With ``--record OUT.viser`` it writes a recording that Viser's client replays
+offline and exits.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import threading
+from pathlib import Path
+from typing import Any
+
+__all__ = ["add_parser", "run_preview", "plan_for_preview", "METHODS"]
+
+METHODS = ("lp", "hooke-jeeves", "planning")
+
+
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Add the ``preview`` subcommand to ``subparsers`` (from ``ArgumentParser.add_subparsers``).
+
+    The parser's ``handler`` default is :func:`run_preview` (``args.handler(args) -> int``).
+    """
+    parser = subparsers.add_parser(
+        "preview",
+        help="plan a program and show it in the browser",
+        description="Plan FILE and serve an interactive 3-D preview of the plan (Viser).",
+    )
+    parser.add_argument("file", metavar="FILE", help="the .dex program")
+    parser.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080; the next free one if taken)")
+    parser.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1, loopback only)")
+    parser.add_argument("--record", metavar="OUT.viser", help="write a .viser recording of the whole plan and exit")
+    parser.add_argument("--method", choices=METHODS, default="lp", help="internal-force method (default lp)")
+    parser.set_defaults(handler=run_preview)
+    return parser
+
+
+def plan_for_preview(path: str | Path, method: str) -> tuple[dict[str, Any], Any, Any]:
+    """Compile and plan ``path``: ``(plan JSON, Program, HandModel)``."""
+    from dexlang.compiled import compile_file
+    from dexlang.kinematics import HandModel
+    from dexlang.runtime import plan_program
+
+    program = compile_file(str(path))
+    plan = plan_program(program, method)
+    hand_model = HandModel.from_def(program.hand, Path(program.file).parent)
+    return plan.to_json(), program, hand_model
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    """SIGTERM handler: stop serving as Ctrl-C would."""
+    raise KeyboardInterrupt
+
+
+def run_preview(args: argparse.Namespace) -> int:
+    """Handler of ``dex preview``; returns the exit status."""
+    from dexlang.preview.server import start_preview
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _interrupt)
+    plan, program, hand_model = plan_for_preview(args.file, args.method)
+    if plan.get("status") == "failed" and plan.get("error"):
+        print(f"warning: the plan stopped early: {plan['error'].get('message', '')}", file=sys.stderr)
+    preview = start_preview(plan, program, hand_model, host=args.host, port=args.port)
+    try:
+        if args.record:
+            out = preview.record(args.record)
+            print(f"wrote {out} ({preview.step_count} steps)", flush=True)
+            return 0
+        print(f"dexlang preview of {args.file}: {preview.url}", flush=True)
+        print("press Ctrl-C to stop", flush=True)
+        threading.Event().wait()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        preview.stop()
+    return 0

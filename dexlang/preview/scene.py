@@ -1,0 +1,403 @@
+"""The 3-D scene of a plan in Viser, in the hand frame ``C_h``, and its per-step update.
+
+Scene node names (server side, stable, used by the tests):
+
+* ``/hand/palm``; per finger ``/hand/<finger>/link<k>`` and ``/hand/<finger>/joint<k>``
+  (``k`` from 1, placed at Pinocchio's ``oMi`` of the link's joint) and ``/hand/<finger>/tip``
+  (the fingertip hemisphere at ``C_f``); URDF visual meshes as ``/hand/visual/<name>``;
+* ``/object`` (the object frame ``C_o``) with ``/object/shape``;
+* ``/environment/<name>`` (table slab, hole block); ``/path/object`` (the planned path);
+* per contact finger ``/contacts/<finger>`` (contact frame: z = the object's outward normal)
+  with ``cone_true``, ``cone_linear`` and ``point``; ``/forces/<finger>/manipulation``,
+  ``/forces/<finger>/grasp`` (drawn tip to tail: their sum ends at the contact) and
+  ``/forces/<finger>/total``;
+* ``/wrench/force`` and ``/wrench/moment`` (the external wrench at the object origin);
+* frames on demand under ``/frames/`` (hand, object, fingertips, contacts).
+
+:meth:`PreviewScene.show_step` moves node poses and arrow end points inside one
+``server.atomic()`` block; colours are only sent when they change.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+import trimesh
+import viser
+import viser.transforms as vtf
+
+from dexlang.preview import colors
+from dexlang.preview import meshes
+from dexlang.preview.plan_view import PlanView
+from dexlang.preview.skeleton import HandSkeleton, load_urdf_visuals
+
+__all__ = ["ConeMode", "SceneScales", "PreviewScene"]
+
+ConeMode = Literal["true", "linearised", "both", "none"]
+
+
+def _wxyz(rotation: np.ndarray) -> np.ndarray:
+    """Quaternion (w, x, y, z) of a rotation matrix."""
+    return vtf.SO3.from_matrix(np.asarray(rotation, dtype=float)).wxyz
+
+
+def _finite(vector: np.ndarray) -> bool:
+    return bool(np.all(np.isfinite(vector)))
+
+
+@dataclass(frozen=True)
+class SceneScales:
+    """Sizes derived from the plan: lengths in m, arrow scales in m/N and m/(N·m)."""
+
+    extent: float
+    link_radius: float
+    cone_height: float
+    force: float
+    moment: float
+
+    @staticmethod
+    def of(view: PlanView, skeleton: HandSkeleton) -> SceneScales:
+        """Scales that keep the largest force arrow at 40 % of the scene extent."""
+        extent = view.extent()
+        link = skeleton.link_length_scale()
+        forces = [np.nan_to_num(np.linalg.norm(t.force, axis=1)) for t in view.contacts.values()]
+        forces.append(np.nan_to_num(np.linalg.norm(view.external[:, :3], axis=1)))
+        biggest = max((float(np.max(f, initial=0.0)) for f in forces), default=0.0)
+        moment = float(np.max(np.nan_to_num(np.linalg.norm(view.external[:, 3:], axis=1)), initial=0.0))
+        return SceneScales(
+            extent=extent,
+            link_radius=max(0.08 * link, 0.002),
+            cone_height=0.25 * extent,
+            force=0.4 * extent / biggest if biggest > 0 else 0.0,
+            moment=0.3 * extent / moment if moment > 0 else 0.0,
+        )
+
+
+@dataclass
+class _ContactNodes:
+    frame: viser.FrameHandle
+    cone_true: viser.MeshHandle
+    cone_linear: viser.MeshHandle
+    point: viser.IcosphereHandle
+    manipulation: viser.ArrowsHandle
+    grasp: viser.ArrowsHandle
+    total: viser.ArrowsHandle
+    axes: viser.FrameHandle
+    last_color: tuple[int, int, int] | None = None
+
+
+@dataclass
+class _Visibility:
+    frames: bool = False
+    cone_mode: ConeMode = "true"
+    forces: bool = True
+    problems: list[str] = field(default_factory=list)
+
+
+class PreviewScene:
+    """Builds the scene for ``view`` on ``server`` and moves it to any step."""
+
+    def __init__(self, server: viser.ViserServer, view: PlanView, skeleton: HandSkeleton, urdf: str | None = None) -> None:
+        self.server = server
+        self.view = view
+        self.skeleton = skeleton
+        self.scales = SceneScales.of(view, skeleton)
+        self.state = _Visibility()
+        self.step = 0
+        self._nodes: dict[str, Any] = {}
+        self.margin_reference = self._margin_reference()
+        self._build(urdf)
+        self.show_step(0)
+
+    # ------------------------------------------------------------------ building
+    def _add(self, handle: Any) -> Any:
+        self._nodes[handle.name] = handle
+        return handle
+
+    def _margin_reference(self) -> float:
+        """The margin that counts as comfortable: the plan's largest finite margin."""
+        finite = self.view.margins[np.isfinite(self.view.margins)]
+        top = float(np.max(finite)) if finite.size else 0.0
+        return top if top > 0 else 1.0
+
+    def _build(self, urdf: str | None) -> None:
+        scene = self.server.scene
+        scene.set_up_direction(tuple(self._up()))
+        with self.server.atomic():
+            self._add(scene.add_frame("/hand", show_axes=False))
+            self._build_hand(urdf)
+            self._build_object()
+            self._build_environment()
+            self._build_path()
+            self._build_contacts()
+            self._build_wrench()
+            self._build_frames()
+        self._place_camera()
+
+    def _up(self) -> np.ndarray:
+        """The scene's up direction: the table normal, else the hole axis, else the hand's z."""
+        for part in self.view.environment:
+            if part.get("kind") == "table":
+                return np.asarray(part["normal"], dtype=float)
+        for part in self.view.environment:
+            if part.get("kind") == "hole":
+                return np.asarray(part["pose"]["rotation"], dtype=float)[:, 2]
+        return np.array([0.0, 0.0, 1.0])
+
+    def _place_camera(self) -> None:
+        up = self._up() / np.linalg.norm(self._up())
+        target = self.view.object_positions[0]
+        side = meshes.rotation_z_to(up)[:, 0]
+        offset = 2.2 * self.scales.extent * (0.8 * side - 0.8 * np.cross(up, side) + 0.6 * up)
+        camera = self.server.initial_camera
+        camera.look_at = tuple(target)
+        camera.position = tuple(target + offset)
+        camera.up = tuple(up)
+        camera.near = 0.002
+        camera.far = 50.0
+
+    def _mesh(self, name: str, mesh: trimesh.Trimesh, color: tuple[int, int, int], **kwargs: Any) -> viser.MeshHandle:
+        return self._add(
+            self.server.scene.add_mesh_simple(
+                name, np.asarray(mesh.vertices, dtype=np.float32), np.asarray(mesh.faces, dtype=np.uint32), color=color, **kwargs
+            )
+        )
+
+    def _build_hand(self, urdf: str | None) -> None:
+        sk, sc = self.skeleton, self.scales
+        self._mesh("/hand/palm", meshes.palm_mesh(sk.base_points, 1.2 * sc.link_radius, 2.5 * sc.link_radius), colors.PALM)
+        for link in sk.links:
+            finger = sk.finger_names[link.finger]
+            self._mesh(f"/hand/{finger}/link{link.index + 1}", meshes.link_cylinder(link.vector, sc.link_radius), colors.LINK)
+            self._mesh(
+                f"/hand/{finger}/joint{link.index + 1}",
+                meshes.joint_cylinder(link.axis, 1.5 * sc.link_radius, 3.5 * sc.link_radius),
+                colors.JOINT,
+            )
+        radii = [float(f.get("tip_radius", sc.link_radius * 2)) for f in self.view.hand["fingers"]]
+        for i, finger in enumerate(sk.finger_names):
+            self._mesh(f"/hand/{finger}/tip", meshes.hemisphere(radii[i]), colors.TIP)
+        self.visuals = []
+        if urdf:
+            self.visuals, self.state.problems = load_urdf_visuals(sk.model, urdf)
+            for visual in self.visuals:
+                self._add(self.server.scene.add_mesh_trimesh(f"/hand/visual/{visual.name}", visual.mesh))
+
+    def _build_object(self) -> None:
+        self._add(self.server.scene.add_frame("/object", show_axes=False))
+        self._mesh("/object/shape", meshes.object_mesh(self.view.object), colors.OBJECT, opacity=0.85)
+
+    def _build_environment(self) -> None:
+        for part in self.view.environment:
+            name = f"/environment/{part.get('name', part.get('kind'))}"
+            if part.get("kind") == "table":
+                self._build_table(name, part)
+            elif part.get("kind") == "hole":
+                pose = part["pose"]
+                block = meshes.hole_block(
+                    float(part["diameter"]),
+                    float(part["depth"]),
+                    float(part.get("chamfer_width", 0.0)),
+                    float(part.get("chamfer_angle", 0.0)),
+                    np.asarray(part["size"], dtype=float),
+                )
+                self._mesh(name, block, colors.HOLE, wxyz=_wxyz(pose["rotation"]), position=np.asarray(pose["position"], dtype=float))
+
+    def _build_table(self, name: str, part: dict[str, Any]) -> None:
+        normal = np.asarray(part["normal"], dtype=float)
+        point = np.asarray(part["point"], dtype=float)
+        centre = self.view.object_positions[0]
+        centre = centre - np.dot(centre - point, normal) * normal
+        slab = meshes.table_slab(3.0 * self.scales.extent, 0.05 * self.scales.extent)
+        self._mesh(name, slab, colors.TABLE, wxyz=_wxyz(meshes.rotation_z_to(normal)), position=centre, opacity=0.9)
+
+    def _build_path(self) -> None:
+        points = self.view.object_positions
+        if len(points) < 2:
+            return
+        segments = np.stack([points[:-1], points[1:]], axis=1)
+        self._add(
+            self.server.scene.add_line_segments(
+                "/path/object", segments, colors.PATH, thickness=2.0, thickness_units="screen"
+            )
+        )
+
+    def _build_contacts(self) -> None:
+        scene, sc = self.server.scene, self.scales
+        self.contacts: dict[str, _ContactNodes] = {}
+        zero = np.zeros((1, 2, 3), dtype=np.float32)
+        shaft = 0.03 * sc.extent
+        for finger, track in self.view.contacts.items():
+            frame = self._add(scene.add_frame(f"/contacts/{finger}", show_axes=False))
+            cone = self._mesh(
+                f"/contacts/{finger}/cone_true", meshes.friction_cone(track.mu, sc.cone_height), (40, 180, 40), opacity=0.35, side="double"
+            )
+            pyramid = self._mesh(
+                f"/contacts/{finger}/cone_linear", meshes.friction_pyramid(track.mu, sc.cone_height), (40, 180, 40),
+                opacity=0.3, side="double", wireframe=True, visible=False,
+            )
+            point = self._add(scene.add_icosphere(f"/contacts/{finger}/point", radius=0.12 * shaft * 4, color=colors.TOTAL))
+            arrows = {
+                role: self._add(
+                    scene.add_arrows(
+                        f"/forces/{finger}/{role}", zero, color, shaft_radius=shaft * (0.25 if role == "total" else 0.35),
+                        head_radius=shaft * 0.8, head_length=shaft * 2.0,
+                    )
+                )
+                for role, color in (("manipulation", colors.MANIPULATION), ("grasp", colors.GRASP), ("total", colors.TOTAL))
+            }
+            axes = self._add(scene.add_frame(f"/frames/contacts/{finger}", axes_length=0.5 * sc.cone_height, axes_radius=0.02 * sc.cone_height, visible=False))
+            self.contacts[finger] = _ContactNodes(frame, cone, pyramid, point, arrows["manipulation"], arrows["grasp"], arrows["total"], axes)
+
+    def _build_wrench(self) -> None:
+        zero = np.zeros((1, 2, 3), dtype=np.float32)
+        shaft = 0.04 * self.scales.extent
+        self.wrench = {
+            role: self._add(
+                self.server.scene.add_arrows(
+                    f"/wrench/{role}", zero, color, shaft_radius=0.3 * shaft, head_radius=0.7 * shaft, head_length=1.6 * shaft
+                )
+            )
+            for role, color in (("force", colors.WRENCH_FORCE), ("moment", colors.WRENCH_MOMENT))
+        }
+
+    def _build_frames(self) -> None:
+        scene, length = self.server.scene, 0.3 * self.scales.extent
+        radius = 0.03 * length
+        self.frames = {
+            "hand": self._add(scene.add_frame("/frames/hand", axes_length=length, axes_radius=radius, visible=False)),
+            "object": self._add(scene.add_frame("/frames/object", axes_length=length, axes_radius=radius, visible=False)),
+        }
+        for finger in self.skeleton.finger_names:
+            self.frames[f"tip:{finger}"] = self._add(
+                scene.add_frame(f"/frames/tips/{finger}", axes_length=0.5 * length, axes_radius=radius, visible=False)
+            )
+
+    # ------------------------------------------------------------------ queries
+    def node_names(self) -> list[str]:
+        """Names of every scene node the preview created."""
+        return sorted(self._nodes)
+
+    def node(self, name: str) -> Any:
+        """The handle of scene node ``name``."""
+        return self._nodes[name]
+
+    # ------------------------------------------------------------------ options
+    def set_frames_visible(self, visible: bool) -> None:
+        """Show or hide every frame under ``/frames/`` (and move them to the current step)."""
+        self.state.frames = visible
+        with self.server.atomic():
+            for handle in self.frames.values():
+                handle.visible = visible
+            for nodes in self.contacts.values():
+                nodes.axes.visible = visible
+        self.show_step(self.step)
+
+    def set_cone_mode(self, mode: ConeMode) -> None:
+        """Which friction cones to draw: the true cone, the linearised pyramid, both or none."""
+        self.state.cone_mode = mode
+        self.show_step(self.step)
+
+    def set_forces_visible(self, visible: bool) -> None:
+        """Show or hide the contact force and external wrench arrows."""
+        self.state.forces = visible
+        self.show_step(self.step)
+
+    # ------------------------------------------------------------------ per step
+    def show_step(self, step: int) -> None:
+        """Move the whole scene to plan step ``step``."""
+        step = int(np.clip(step, 0, self.view.step_count - 1))
+        self.step = step
+        with self.server.atomic():
+            self._show_hand(step)
+            self._show_object(step)
+            self._show_contacts(step)
+            self._show_wrench(step)
+            if self.state.frames:
+                self._show_frames(step)
+
+    def _show_hand(self, step: int) -> None:
+        view, sk = self.view, self.skeleton
+        placements = sk.placements([view.joints[i][step] for i in range(len(sk.finger_names))])
+        for link in sk.links:
+            finger = sk.finger_names[link.finger]
+            pose = placements[link.joint_id]
+            wxyz, position = _wxyz(pose[:3, :3]), pose[:3, 3]
+            for kind in ("link", "joint"):
+                node = self._nodes[f"/hand/{finger}/{kind}{link.index + 1}"]
+                node.wxyz, node.position = wxyz, position
+        for i, finger in enumerate(sk.finger_names):
+            node = self._nodes[f"/hand/{finger}/tip"]
+            node.wxyz, node.position = _wxyz(view.tip_rotations[i, step]), view.tip_positions[i, step]
+        for visual in self.visuals:
+            pose = placements.get(visual.joint_id, np.eye(4)) @ visual.placement
+            node = self._nodes[f"/hand/visual/{visual.name}"]
+            node.wxyz, node.position = _wxyz(pose[:3, :3]), pose[:3, 3]
+
+    def _show_object(self, step: int) -> None:
+        node = self._nodes["/object"]
+        node.wxyz = _wxyz(self.view.object_rotations[step])
+        node.position = self.view.object_positions[step]
+
+    def _show_contacts(self, step: int) -> None:
+        mode, scale = self.state.cone_mode, self.scales.force
+        margin_fraction = float(self.view.margins[step]) / self.margin_reference
+        for finger, nodes in self.contacts.items():
+            track = self.view.contacts[finger]
+            present = bool(track.present[step]) and _finite(track.point[step]) and _finite(track.normal[step])
+            nodes.frame.visible = present
+            if not present:
+                for arrow in (nodes.manipulation, nodes.grasp, nodes.total):
+                    arrow.visible = False
+                continue
+            p, n, tx = track.point[step], track.normal[step], track.tangent_x[step]
+            rotation = np.column_stack([tx, np.cross(n, tx), n])
+            nodes.frame.wxyz, nodes.frame.position = _wxyz(rotation), p
+            nodes.cone_true.visible = mode in ("true", "both")
+            nodes.cone_linear.visible = mode in ("linearised", "both")
+            color = colors.margin_color(min(float(track.friction_slack()[step]), margin_fraction))
+            if color != nodes.last_color:
+                nodes.cone_true.color = color
+                nodes.cone_linear.color = color
+                nodes.last_color = color
+            self._place_force_arrows(nodes, p, track.force_manipulation[step], track.force_grasp[step], scale)
+            if self.state.frames:
+                nodes.axes.wxyz, nodes.axes.position = _wxyz(rotation), p
+
+    def _place_force_arrows(self, nodes: _ContactNodes, p: np.ndarray, f_p: np.ndarray, f_h: np.ndarray, scale: float) -> None:
+        """Grasp part then manipulation part, tip to tail, the sum ending at the contact point."""
+        f_p, f_h = np.nan_to_num(f_p), np.nan_to_num(f_h)
+        tail_total = p - scale * (f_p + f_h)
+        tail_manip = p - scale * f_p
+        segments = {
+            "grasp": (tail_total, tail_manip),
+            "manipulation": (tail_manip, p),
+            "total": (tail_total, p),
+        }
+        for role, (a, b) in segments.items():
+            arrow = getattr(nodes, role)
+            visible = self.state.forces and float(np.linalg.norm(b - a)) > 1e-6
+            arrow.visible = visible
+            if visible:
+                arrow.points = np.array([[a, b]], dtype=np.float32)
+
+    def _show_wrench(self, step: int) -> None:
+        origin = self.view.object_positions[step]
+        wrench = np.nan_to_num(self.view.external[step])
+        for role, vector, scale in (("force", wrench[:3], self.scales.force), ("moment", wrench[3:], self.scales.moment)):
+            arrow = self.wrench[role]
+            tip = origin + scale * vector
+            visible = self.state.forces and float(np.linalg.norm(tip - origin)) > 1e-6
+            arrow.visible = visible
+            if visible:
+                arrow.points = np.array([[origin, tip]], dtype=np.float32)
+
+    def _show_frames(self, step: int) -> None:
+        view = self.view
+        self.frames["object"].wxyz = _wxyz(view.object_rotations[step])
+        self.frames["object"].position = view.object_positions[step]
+        for i, finger in enumerate(self.skeleton.finger_names):
+            node = self.frames[f"tip:{finger}"]
+            node.wxyz, node.position = _wxyz(view.tip_rotations[i, step]), view.tip_positions[i, step]

@@ -1,0 +1,265 @@
+"""The preview server: a Viser server showing one plan, with its timeline, panels and recorder.
+
+:func:`start_preview` takes the plan's JSON form (``dexlang.plan/1``), the compiled program and
+the hand's kinematic model, starts ``viser.ViserServer`` on ``host`` (loopback by default) and
+returns a :class:`PreviewServer`.  The timeline (play/pause, step slider, speed, jump to a move)
+and the option checkboxes live in the GUI panel; a background thread advances the step while
+playing.  :meth:`PreviewServer.update` swaps in a new plan (the REPL keeps the preview in step
+with its session that way) and :meth:`PreviewServer.record` writes a ``.viser`` recording.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import viser
+
+from dexlang.compiled.ir import Program
+from dexlang.errors import DexError
+from dexlang.preview.fig8 import Fig8Renderer
+from dexlang.preview.plan_view import PlanView
+from dexlang.preview.plots import PlanPlots
+from dexlang.preview.scene import ConeMode, PreviewScene
+from dexlang.preview.skeleton import HandSkeleton
+
+__all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "PreviewServer", "start_preview"]
+
+DEFAULT_HOST = "127.0.0.1"
+DEFAULT_PORT = 8080
+_FRAME_PERIOD = 1.0 / 30.0
+_PANEL_PERIOD = 0.25  # s between plot-cursor and Fig. 8 refreshes while playing
+
+
+class _Timeline:
+    """The timeline controls in the GUI panel.  ``on_step`` is called with the chosen step."""
+
+    def __init__(self, server: viser.ViserServer, view: PlanView, preview: PreviewServer) -> None:
+        self.view = view
+        gui = server.gui
+        last = view.step_count - 1
+        with gui.add_folder("Timeline"):
+            self.play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
+            self.slider = gui.add_slider("step", min=0, max=max(last, 1), step=1, initial_value=0, disabled=last == 0)
+            self.speed = gui.add_slider("speed", min=0.1, max=5.0, step=0.1, initial_value=1.0)
+            labels = tuple(view.move_label(k) for k in range(len(view.moves))) or ("(no moves)",)
+            self.jump = gui.add_dropdown("jump to move", labels, initial_value=labels[0])
+            self.status = gui.add_markdown(view.status_text(0))
+        with gui.add_folder("Display"):
+            self.frames = gui.add_checkbox("frames", initial_value=False)
+            self.cones = gui.add_dropdown("friction cones", ("true", "linearised", "both", "none"), initial_value="true")
+            self.forces = gui.add_checkbox("forces", initial_value=True)
+        self.play.on_click(lambda _: preview.toggle_play())
+        self.slider.on_update(lambda _: preview._on_slider(int(self.slider.value)))
+        self.jump.on_update(lambda _: preview._jump(labels.index(self.jump.value)))
+        self.frames.on_update(lambda _: preview.scene.set_frames_visible(bool(self.frames.value)))
+        self.cones.on_update(lambda _: preview.scene.set_cone_mode(self._cone_mode()))
+        self.forces.on_update(lambda _: preview.scene.set_forces_visible(bool(self.forces.value)))
+
+    def _cone_mode(self) -> ConeMode:
+        value = str(self.cones.value)
+        return value if value in ("true", "linearised", "both", "none") else "true"  # type: ignore[return-value]
+
+    def show_playing(self, playing: bool) -> None:
+        """Relabel the play button."""
+        self.play.label = "Pause" if playing else "Play"
+        self.play.icon = viser.Icon.PLAYER_PAUSE if playing else viser.Icon.PLAYER_PLAY
+
+
+class PreviewServer:
+    """A running preview.  ``port``/``host``/``url`` say where; ``set_step`` moves the scene."""
+
+    def __init__(self, server: viser.ViserServer, plan: dict[str, Any], program: Program | None, hand_model: Any) -> None:
+        self.server = server
+        self.host = server.get_host()
+        self.port = int(server.get_port())
+        self._lock = threading.RLock()
+        self._playing = threading.Event()
+        self._stopping = threading.Event()
+        self._panel_time = 0.0
+        self._load(plan, program, hand_model)
+        self._thread = threading.Thread(target=self._play_loop, name="dexlang-preview-play", daemon=True)
+        self._thread.start()
+
+    # ------------------------------------------------------------------ set-up
+    def _load(self, plan: dict[str, Any], program: Program | None, hand_model: Any) -> None:
+        """Build scene, timeline and panels for ``plan``."""
+        view = PlanView.from_json(plan)
+        skeleton = HandSkeleton(hand_model)
+        if tuple(view.finger_names) != skeleton.finger_names:
+            raise DexError(
+                f"the plan's fingers {list(view.finger_names)} do not match the hand model's {list(skeleton.finger_names)}"
+            )
+        urdf = program.hand.urdf if program is not None else None
+        self.view = view
+        self.program = program
+        self.scene = PreviewScene(self.server, view, skeleton, urdf)
+        self.timeline = _Timeline(self.server, view, self)
+        with self.server.gui.add_folder("Fig. 8: friction cones"):
+            self.fig8 = Fig8Renderer(view)
+            self.fig8_image = self.server.gui.add_image(self.fig8.render(0), label="tangential force in each cone")
+        self.plots = PlanPlots(self.server, view)
+        self.step = 0
+
+    @property
+    def url(self) -> str:
+        """The address to open in a browser."""
+        host = "127.0.0.1" if self.host in ("", "0.0.0.0", "localhost") else self.host
+        return f"http://{host}:{self.port}/"
+
+    @property
+    def step_count(self) -> int:
+        """Steps in the current plan."""
+        return self.view.step_count
+
+    @property
+    def playing(self) -> bool:
+        """Whether the timeline is playing."""
+        return self._playing.is_set()
+
+    # ------------------------------------------------------------------ timeline
+    def set_step(self, step: int) -> None:
+        """Show plan step ``step`` (clamped) with its panels, and move the slider there."""
+        step = int(np.clip(step, 0, self.step_count - 1))
+        with self._lock:
+            self._show(step, panels=True)
+            self.timeline.slider.value = step
+
+    def _show(self, step: int, panels: bool = True) -> None:
+        """Move scene and status to ``step``; refresh the plots and Fig. 8 when ``panels``."""
+        with self._lock:
+            self.step = step
+            self.scene.show_step(step)
+            self.timeline.status.content = self.view.status_text(step)
+            if panels or time.monotonic() - self._panel_time > _PANEL_PERIOD:
+                self._panel_time = time.monotonic()
+                self.plots.set_step(step)
+                self.fig8_image.image = self.fig8.render(step)
+
+    def _on_slider(self, step: int) -> None:
+        """A slider move: show the step unless it is the one already shown."""
+        if step != self.step:
+            self._show(step, panels=True)
+
+    def _jump(self, move: int) -> None:
+        if 0 <= move < len(self.view.moves):
+            self.set_step(int(self.view.moves[move].get("first_step", 0)))
+
+    def play(self) -> None:
+        """Start playing from the current step (from the start when at the end)."""
+        if self.step >= self.step_count - 1:
+            self.set_step(0)
+        self._playing.set()
+        self.timeline.show_playing(True)
+
+    def pause(self) -> None:
+        """Stop playing at the current step."""
+        self._playing.clear()
+        self.timeline.show_playing(False)
+        self.set_step(self.step)
+
+    def toggle_play(self) -> None:
+        """Play when paused, pause when playing."""
+        if self.playing:
+            self.pause()
+        else:
+            self.play()
+
+    def _play_loop(self) -> None:
+        """Advance the step in plan time times the speed while playing."""
+        plan_time, last = 0.0, time.monotonic()
+        while not self._stopping.is_set():
+            now = time.monotonic()
+            if self._playing.is_set():
+                with self._lock:
+                    plan_time = max(plan_time, float(self.view.times[self.step]))
+                    plan_time += (now - last) * float(self.timeline.speed.value)
+                    step = self.view.step_at_time(plan_time)
+                    if step != self.step:
+                        self._show(step, panels=False)
+                        self.timeline.slider.value = step
+                    if step >= self.step_count - 1:
+                        self._playing.clear()
+                        self.timeline.show_playing(False)
+                        self._show(step, panels=True)
+            else:
+                plan_time = float(self.view.times[self.step]) if self.step < self.step_count else 0.0
+            last = now
+            time.sleep(_FRAME_PERIOD)
+
+    # ------------------------------------------------------------------ plans
+    def update(self, plan: dict[str, Any], program: Program | None, hand_model: Any) -> None:
+        """Replace the shown plan (scene and GUI are rebuilt) and go to its last step."""
+        with self._lock:
+            self._playing.clear()
+            self.server.gui.reset()
+            self.server.scene.reset()
+            self._load(plan, program, hand_model)
+            self.set_step(self.step_count - 1)
+
+    def node_names(self) -> list[str]:
+        """Names of the scene nodes this preview created."""
+        return self.scene.node_names()
+
+    def node_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """``(wxyz, position)`` of scene node ``name`` as the server last sent them."""
+        node = self.scene.node(name)
+        return np.asarray(node.wxyz, dtype=float), np.asarray(node.position, dtype=float)
+
+    def record(self, path: str | Path, speed: float = 1.0) -> Path:
+        """Write the whole plan as a ``.viser`` recording that Viser's client replays offline.
+
+        The scene is stepped through every plan step, sleeping the plan's time between steps
+        (divided by ``speed``); the preview is left at the last step.
+        """
+        out = Path(path)
+        with self._lock:
+            self._playing.clear()
+            self.scene.show_step(0)
+            serializer = self.server.get_scene_serializer()
+            times = self.view.times
+            for step in range(1, self.step_count):
+                serializer.insert_sleep(max(float(times[step] - times[step - 1]), 0.0) / speed)
+                self.scene.show_step(step)
+            self.step = self.step_count - 1
+            data = serializer.serialize()
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_bytes(data)
+        return out
+
+    def stop(self) -> None:
+        """Stop playing and shut the server down."""
+        self._stopping.set()
+        self._playing.clear()
+        self._thread.join(timeout=2.0)
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.server.stop()
+
+
+def start_preview(
+    plan: dict[str, Any],
+    program: Program | None,
+    hand_model: Any,
+    *,
+    host: str = DEFAULT_HOST,
+    port: int = DEFAULT_PORT,
+) -> PreviewServer:
+    """Start a Viser server on ``host:port`` (the next free port if taken) showing ``plan``.
+
+    ``plan`` is a ``dexlang.plan/1`` dict (``Plan.to_json()``), ``program`` the compiled program
+    (for the URDF of a URDF hand; may be None), ``hand_model`` its
+    :class:`dexlang.kinematics.HandModel`.
+    """
+    with contextlib.redirect_stdout(io.StringIO()):  # viser prints a banner; callers print the URL
+        server = viser.ViserServer(host=host, port=port, verbose=False)
+    try:
+        server.gui.configure_theme(control_width="large", show_logo=False, show_share_button=False)
+        return PreviewServer(server, plan, program, hand_model)
+    except BaseException:
+        server.stop()
+        raise
