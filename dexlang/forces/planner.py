@@ -41,7 +41,17 @@ Searches (Rules 2-5), vectorised over candidates x vertices on the matrix
 
 Sec. 7 comparison (peg-in-hole, :func:`dexlang.forces.examples.peg_grasp`)
 --------------------------------------------------------------------------
-SEC7_COMPARISON_PLACEHOLDER
+Parameters (the report gives none of them): three PF contacts at 90/210/330 deg on a 10 mm
+radius peg, ``mu = 0.4``, ``f_max = 10 N``, contact plane through the object origin; force area
+``fx in [0, 0.55] N, fz in [0, 0.32] N, my in [-0.033, 0] N m``.  This planner gives the
+stability interval ``[0, 1033] mN`` (report ``[0, 1100]``) and, after 7 bisections at
+``eps0 = 0.01``, ``lambda = (4464, 4464, 4558) mN`` for the squeezes of the pairs (1,2), (1,3),
+(2,3) (report ``(5400, 6300, 5200) mN``); with the 64-vertex area with small extra ranges
+``(4452, 4481, 4552) mN``, ``psi_max = 1004 mN``.  Same size because ``my`` on a 10 mm grip
+radius needs ~3.3 N of axial friction, i.e. ~3.3 N / mu of squeeze; the differences come from the
+unstated parameters and from the report's most stable search failing (ours succeeds, and every
+bisection step then fails, so ``f_h,opt`` is the most stable force).  The full table and the
+reasoning are in ``tests/forces/test_forces_sec7_peg.py``.
 """
 
 from __future__ import annotations
