@@ -43,7 +43,7 @@ from dexlang.insertion.geometry import (
     Phase,
     jamming_parallelogram,
 )
-from dexlang.insertion.statics import State, evaluate
+from dexlang.insertion.statics import State, evaluate, two_point_tilt
 
 __all__ = [
     "InsertionEvent",
@@ -280,97 +280,152 @@ def simulate_batch(
     runs = e0.shape[0]
     lg = comp.center_height
 
-    # ---- 1. internal grid of tip depths (per run: l = a + base) ------------------------------
+    # ---- 1-2. the path on an internal grid of tip depths; events located by bisection -------
     pad = 0.05 * lg + 1e-3
     lo = float(s_req[0]) - pad
     hi = float(s_req[-1]) + pad
-    n_grid = int(min(_GRID_MAX, max(200, math.ceil((hi - lo) / _GRID_STEP) + 1)))
-    base = np.linspace(lo, hi, n_grid)
-    L = a[:, None] + base[None, :]
-    E = np.broadcast_to(e0[:, None], L.shape)
-    T = np.broadcast_to(th0[:, None], L.shape)
-    st = evaluate(geom, comp, E.ravel(), T.ravel(), L.ravel())
-    ok = st.ok.reshape(L.shape)
-    wedge = (st.wedge & st.ok).reshape(L.shape)
-    bottom = st.bottom.reshape(L.shape)
-    stop = ~ok | wedge | bottom
-    has_stop = stop.any(axis=1)
-    first = np.where(has_stop, np.argmax(stop, axis=1), n_grid)
-
-    # ---- 2. locate the event depth by bisection ----------------------------------------------
-    kind = np.full(runs, "", dtype=object)
-    l_end = np.full(runs, np.inf)
-    ev_idx = np.nonzero(has_stop)[0]
-    if ev_idx.size:
-        fi = first[ev_idx]
-        if np.any(fi == 0):
-            k = int(ev_idx[np.argmax(fi == 0)])
+    A = a[:, None]
+    for _attempt in range(8):
+        n_grid = int(min(_GRID_MAX, max(200, math.ceil((hi - lo) / _GRID_STEP) + 1)))
+        base = np.linspace(lo, hi, n_grid)
+        L = A + base[None, :]
+        E = np.broadcast_to(e0[:, None], L.shape).ravel()
+        T = np.broadcast_to(th0[:, None], L.shape).ravel()
+        st = evaluate(geom, comp, E, T, L.ravel())
+        stop = (~st.ok | (st.wedge & st.ok) | st.bottom).reshape(L.shape)
+        has_stop = stop.any(axis=1)
+        first = np.where(has_stop, np.argmax(stop, axis=1), n_grid)
+        if np.any(has_stop & (first == 0)):
+            k = int(np.argmax(has_stop & (first == 0)))
             raise PhysicsError(
                 "the insertion is already blocked at the first commanded depth; start the "
                 "stroke above the hole",
                 run=k,
                 depth=float(s_req[0]),
             )
-        l_bad = L[ev_idx, fi]
-        l_good = L[ev_idx, fi - 1]
-        ee, tt = e0[ev_idx], th0[ev_idx]
-        for _ in range(40):
-            mid = 0.5 * (l_good + l_bad)
-            sm = evaluate(geom, comp, ee, tt, mid)
-            bad = ~sm.ok | (sm.wedge & sm.ok) | sm.bottom
-            l_bad = np.where(bad, mid, l_bad)
-            l_good = np.where(bad, l_good, mid)
-        sb = evaluate(geom, comp, ee, tt, l_bad)
-        sg = evaluate(geom, comp, ee, tt, l_good)
-        for j, run in enumerate(ev_idx):
-            if sb.ok[j] and sb.wedge[j]:
-                kind[run] = "wedge"
-            elif sg.bottom[j] or (sb.bottom[j] and sb.ok[j]):
-                kind[run] = "bottom"
-            else:
-                kind[run] = "jam"
-        # the wedge state is the first two-point state; the others end at the last equilibrium
-        l_end[ev_idx] = np.where(kind[ev_idx] == "wedge", l_bad, l_good)
+        kind = np.full(runs, "", dtype=object)
+        l_end = np.full(runs, np.inf)
+        l_bad_all = np.full(runs, np.nan)
+        ev_idx = np.nonzero(has_stop)[0]
+        if ev_idx.size:
+            fi = first[ev_idx]
+            l_bad = L[ev_idx, fi]
+            l_good = L[ev_idx, fi - 1]
+            ee, tt = e0[ev_idx], th0[ev_idx]
+            for _ in range(40):
+                mid = 0.5 * (l_good + l_bad)
+                sm = evaluate(geom, comp, ee, tt, mid)
+                bad = ~sm.ok | (sm.wedge & sm.ok) | sm.bottom
+                l_bad = np.where(bad, mid, l_bad)
+                l_good = np.where(bad, l_good, mid)
+            sb = evaluate(geom, comp, ee, tt, l_bad)
+            sg = evaluate(geom, comp, ee, tt, l_good)
+            for j, run in enumerate(ev_idx):
+                if sb.ok[j] and sb.wedge[j]:
+                    kind[run] = "wedge"
+                elif sg.bottom[j] or (sb.bottom[j] and sb.ok[j]):
+                    kind[run] = "bottom"
+                else:
+                    kind[run] = "jam"
+            # a wedge state is the first two-point state; the others end at the last equilibrium
+            l_end[ev_idx] = np.where(kind[ev_idx] == "wedge", l_bad, l_good)
+            l_bad_all[ev_idx] = l_bad
+        # commanded s(l) on the grid, made monotone
+        s_grid = _s_of(comp, T, np.broadcast_to(A, L.shape).ravel(), st, L.ravel()).reshape(L.shape)
+        before = L <= l_end[:, None]
+        s_grid = np.maximum.accumulate(np.where(before, s_grid, -np.inf), axis=1)
+        covered = has_stop | (s_grid[:, -1] >= s_req[-1])
+        if covered.all():
+            break
+        # a soft axial support lags: extend the grid until the command is covered
+        hi += 2.0 * float(np.max(s_req[-1] - s_grid[~covered, -1])) + pad
+    else:
+        raise PhysicsError(
+            "the tip lags the commanded stroke too far (axial support too soft)",
+            k_axial=comp.k_axial,
+        )
 
-    # ---- 3. commanded s(l) on the grid, monotone, inverted -----------------------------------
-    s_grid = _s_of(comp, T.ravel(), np.broadcast_to(a[:, None], L.shape).ravel(), st, L.ravel())
-    s_grid = s_grid.reshape(L.shape)
-    before = L <= l_end[:, None]
-    s_grid = np.where(before, s_grid, -np.inf)
-    s_grid = np.maximum.accumulate(s_grid, axis=1)
-    s_grid[~before] = np.inf  # interpolation never reaches past the event
-    # end point: the event state itself
+    # ---- 3. invert s(l) --------------------------------------------------------------------
     ev_s = np.full(runs, np.inf)
     if ev_idx.size:
         se = evaluate(geom, comp, e0[ev_idx], th0[ev_idx], l_end[ev_idx])
-        ev_s[ev_idx] = _s_of(comp, th0[ev_idx], a[ev_idx], se, l_end[ev_idx])
-        ev_s[ev_idx] = np.maximum(ev_s[ev_idx], np.max(np.where(before[ev_idx], s_grid[ev_idx], -np.inf), axis=1))
+        last = np.max(np.where(before[ev_idx], s_grid[ev_idx], -np.inf), axis=1)
+        ev_s[ev_idx] = np.maximum(_s_of(comp, th0[ev_idx], a[ev_idx], se, l_end[ev_idx]), last)
     l_req = np.empty((runs, s_req.size))
     for k in range(runs):
         m = before[k]
-        sg = s_grid[k, m]
+        sgk = s_grid[k, m]
         lk = L[k, m]
         if np.isfinite(l_end[k]):
-            sg = np.append(sg, ev_s[k])
+            sgk = np.append(sgk, ev_s[k])
             lk = np.append(lk, l_end[k])
         # strictly increasing abscissae for np.interp (flat parts: take the deepest l)
-        keep = np.append(np.diff(sg) > 0, True)
-        l_req[k] = np.interp(s_req, sg[keep], lk[keep])
+        keep = np.append(np.diff(sgk) > 0, True)
+        l_req[k] = np.interp(s_req, sgk[keep], lk[keep])
     valid = s_req[None, :] <= ev_s[:, None]
     l_req = np.where(valid, l_req, l_end[:, None])
 
     # ---- 4. exact states at the requested depths ---------------------------------------------
-    Er = np.broadcast_to(e0[:, None], l_req.shape).ravel()
-    Tr = np.broadcast_to(th0[:, None], l_req.shape).ravel()
-    sr = evaluate(geom, comp, Er, Tr, l_req.ravel())
     shape = l_req.shape
+    Er = np.broadcast_to(e0[:, None], shape).ravel()
+    Tr = np.broadcast_to(th0[:, None], shape).ravel()
+    Ar = np.broadcast_to(A, shape).ravel()
+    lf = l_req.ravel().copy()
+    vf = valid.ravel()
+    lcap = np.broadcast_to(l_end[:, None], shape).ravel()
+    sr = evaluate(geom, comp, Er, Tr, lf)
+    # polish the linear interpolation: Newton on s(l) = s_req (s(l) has kinks at phase changes)
+    s_target = np.broadcast_to(s_req[None, :], shape).ravel()
+    resid = _s_of(comp, Tr, Ar, sr, lf) - s_target
+    ok0 = sr.ok
+    polished = False
+    for _ in range(3):
+        todo = vf & ok0 & (np.abs(resid) > 1e-10)
+        if not todo.any():
+            break
+        idx = np.nonzero(todo)[0]
+        h = 1e-8
+        sp = evaluate(geom, comp, Er[idx], Tr[idx], lf[idx] + h)
+        slope = (_s_of(comp, Tr[idx], Ar[idx], sp, lf[idx] + h) - s_target[idx] - resid[idx]) / h
+        slope = np.where(slope > 1e-3, slope, 1.0)
+        l_new = np.minimum(lf[idx] - resid[idx] / slope, lcap[idx])
+        sn = evaluate(geom, comp, Er[idx], Tr[idx], l_new)
+        rn = _s_of(comp, Tr[idx], Ar[idx], sn, l_new) - s_target[idx]
+        better = sn.ok & (np.abs(rn) < np.abs(resid[idx]))
+        lf[idx[better]] = l_new[better]
+        resid[idx[better]] = rn[better]
+        polished |= bool(better.any())
+        if not better.any():
+            break
+    l_req = lf.reshape(shape)
+    if polished:
+        sr = evaluate(geom, comp, Er, Tr, lf)
+    # a jam window narrower than the grid spacing, met by a requested sample: the event is there
+    badr = valid & ~sr.ok.reshape(shape)
+    if badr.any():
+        for k in np.nonzero(badr.any(axis=1))[0]:
+            i = int(np.argmax(badr[k]))
+            if i == 0:
+                raise PhysicsError(
+                    "the insertion is already blocked at the first commanded depth; start "
+                    "the stroke above the hole",
+                    run=int(k),
+                    depth=float(s_req[0]),
+                )
+            valid[k, i:] = False
+            kind[k] = "jam"
+            l_bad_all[k] = l_req[k, i]
+            l_end[k] = l_req[k, i - 1]
+            ev_s[k] = s_req[i - 1]
+            l_req[k, i:] = l_end[k]
+        sr = evaluate(geom, comp, Er, Tr, l_req.ravel())
+        ev_idx = np.nonzero(kind != "")[0]
+        se = evaluate(geom, comp, e0[ev_idx], th0[ev_idx], l_end[ev_idx])
+
     phase = sr.phase.reshape(shape).copy()
-    for k in np.nonzero(has_stop)[0]:
-        code = {"jam": Phase.JAMMED, "wedge": Phase.WEDGED, "bottom": Phase.INSERTED}[kind[k]]
-        phase[k, ~valid[k]] = code
-        if kind[k] == "jam":
-            # a jam sample (no equilibrium) at the very end of the stroke: hold the last state
-            phase[k, valid[k] & (sr.phase.reshape(shape)[k] == Phase.JAMMED)] = code
+    codes = {"jam": Phase.JAMMED, "wedge": Phase.WEDGED, "bottom": Phase.INSERTED}
+    for k in ev_idx:
+        phase[k, ~valid[k]] = codes[kind[k]]
     res = BatchResult(
         command=np.broadcast_to(s_req, shape).copy(),
         depth=l_req,
@@ -394,14 +449,25 @@ def simulate_batch(
         event_command=ev_s,
     )
     if ev_idx.size:
+        # a jam at two-point onset: the limit of the wrench ratio for an ever harder push with
+        # the peg spanning the bore, (0, -L_g sin(theta_2) / r)
+        th2 = two_point_tilt(geom, l_bad_all[ev_idx])
+        side = np.where(se.theta != 0, np.sign(se.theta), np.where(e0[ev_idx] < 0, 1.0, -1.0))
+        at_tp = np.isfinite(th2) & (np.abs(se.theta) >= th2 - 1e-6)
+        tp_limit = np.where(
+            np.isfinite(se.tp_limit),
+            se.tp_limit,
+            np.where(at_tp, -lg * np.sin(side * np.nan_to_num(th2)) / geom.peg_radius, np.nan),
+        )
+        ev_phase = np.where(at_tp | (se.phase == Phase.TWO_POINT), int(Phase.TWO_POINT), se.phase)
         res.event_state = {
             "run": ev_idx,
             "fx": se.fx,
             "fz": se.fz,
             "my": se.my,
             "theta": se.theta,
-            "phase": se.phase,
-            "tp_limit": se.tp_limit,
+            "phase": ev_phase,
+            "tp_limit": tp_limit,
             "mode": se.mode,
         }
     return res

@@ -95,7 +95,7 @@ import numpy as np
 
 from dexlang.insertion.geometry import Compliance, PegHoleGeometry, Phase
 
-__all__ = ["Mode", "MODE_PHASE", "State", "evaluate"]
+__all__ = ["Mode", "MODE_PHASE", "State", "evaluate", "penetration", "two_point_tilt"]
 
 _TOL = 1e-9  # m, geometric tolerance of contact/penetration tests
 _FTOL = 1e-12  # N, force sign tolerance
@@ -395,6 +395,22 @@ def _pinned(c: _Ctx) -> _Cand:
     )
 
 
+def two_point_tilt(geom: PegHoleGeometry, l: np.ndarray) -> np.ndarray:
+    """Tilt magnitude [rad] at which a peg with its tip at depth ``l`` [m] spans the bore
+    (side on one mouth edge, opposite corner on the opposite wall):
+    ``(l + r sin(theta)) tan(theta) + 2 r cos(theta) = D``; ``~ c D / l`` at small angles.
+    ``nan`` where it has no solution in ``(0, 0.5]`` rad (``l`` too small)."""
+    r, D = geom.peg_radius, geom.hole_diameter
+    l = np.asarray(l, dtype=float)
+
+    def f(th):
+        return (l + r * np.sin(th)) * np.tan(th) + 2 * r * np.cos(th) - D
+
+    th0 = np.clip((D - 2 * r) / np.maximum(l, 1e-9), 1e-9, 0.5)
+    th, conv = _newton(f, th0)
+    return np.where(conv & (th > 0) & (th <= 0.5 + 1e-12), th, np.nan)
+
+
 def _two_point(c: _Ctx) -> _Cand:
     r, R, D, l, mu, kx, kt, lg = c.r, c.R, c.D, c.l, c.mu, c.kx, c.kt, c.lg
     n = c.n
@@ -485,6 +501,8 @@ def _flush(c: _Ctx) -> _Cand:
         N1 = (b2 + m2 * b1) / det
         N2 = (-b2 - m1 * b1) / det
     own = (l > _TOL) & (l <= c.H) & np.isfinite(N1) & (N1 >= -_FTOL) & (N2 >= -_FTOL)
+    N1 = np.where(own, N1, 0.0)
+    N2 = np.where(own, N2, 0.0)
     fx = -(N1 + N2)
     fz = mu * (N1 + N2)
     my = N1 * m1 + N2 * m2
