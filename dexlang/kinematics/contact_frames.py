@@ -1,0 +1,66 @@
+"""Contact frames ``C_o_i`` / ``C_t_i`` and the contact angle ``gamma_i`` (report sec. 3.3, 3.4).
+
+Sec. 3.3: the contact frame on a surface is the rotation that takes ``z = (0, 0, 1)`` to the
+outward unit normal ``n`` about the axis ``d = (z x n) / sin(delta)`` by ``delta = acos(z . n)``:
+``A = R(d, delta)``.  Its columns are the frame's x, y, z axes, z being the normal.  Where
+``n = -z`` the axis is undefined; there the rotation by pi about x is taken (the limit along
+the ``x`` meridian).
+
+Sec. 3.4: ``gamma_i`` is the angle between the x axes of ``C_t_i`` and ``C_o_i`` and
+``A_o,t = [[cos g, sin g, 0], [sin g, -cos g, 0], [0, 0, -1]]``.  The report writes
+``gamma = acos(x_t . x_o)``, which loses the sign; here ``gamma = atan2(x_o . y_t, x_o . x_t)``
+in (-pi, pi], so that ``A_o,t`` is exactly ``A_t,h^T A_o,h`` when the normals are antiparallel
+(its columns are the axes of ``C_o_i`` in ``C_t_i``) and ``|gamma|`` is the report's value.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["normal_frames", "contact_angles", "contact_rotation_ot"]
+
+_ANTIPODE = 1e-12
+
+
+def normal_frames(n: np.ndarray) -> np.ndarray:
+    """``R(d, delta)`` taking z to each unit normal: (m, 3) -> (m, 3, 3) (report sec. 3.3).
+
+    Rodrigues' formula with ``k = z x n``, ``c = z . n``: ``R = I + S(k) + S(k)^2 / (1 + c)``.
+    """
+    n = np.asarray(n, dtype=float)
+    nx, ny, nz = n[:, 0], n[:, 1], n[:, 2]
+    c = nz
+    flip = c < -1.0 + _ANTIPODE
+    f = 1.0 / np.where(flip, 1.0, 1.0 + c)
+    # k = (-ny, nx, 0); S(k)^2 = k k^T - |k|^2 I.
+    out = np.empty((n.shape[0], 3, 3))
+    out[:, 0, 0] = 1.0 - nx * nx * f
+    out[:, 0, 1] = -nx * ny * f
+    out[:, 0, 2] = nx
+    out[:, 1, 0] = -nx * ny * f
+    out[:, 1, 1] = 1.0 - ny * ny * f
+    out[:, 1, 2] = ny
+    out[:, 2, 0] = -nx
+    out[:, 2, 1] = -ny
+    out[:, 2, 2] = c
+    if np.any(flip):
+        out[flip] = np.diag([1.0, -1.0, -1.0])
+    return out
+
+
+def contact_angles(x_t: np.ndarray, y_t: np.ndarray, x_o: np.ndarray) -> np.ndarray:
+    """Signed ``gamma_i`` (m,) from the hand-frame axes ``x_t``, ``y_t`` of ``C_t`` and ``x_o`` of ``C_o``."""
+    return np.arctan2(np.einsum("ij,ij->i", x_o, y_t), np.einsum("ij,ij->i", x_o, x_t))
+
+
+def contact_rotation_ot(gamma: np.ndarray) -> np.ndarray:
+    """The report's ``A_o,t`` (m, 3, 3) for contact angles ``gamma`` (m,) (sec. 3.4)."""
+    g = np.asarray(gamma, dtype=float)
+    c, s = np.cos(g), np.sin(g)
+    out = np.zeros((g.shape[0], 3, 3))
+    out[:, 0, 0] = c
+    out[:, 0, 1] = s
+    out[:, 1, 0] = s
+    out[:, 1, 1] = -c
+    out[:, 2, 2] = -1.0
+    return out

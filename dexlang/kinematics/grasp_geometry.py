@@ -1,0 +1,406 @@
+"""The geometry of a grasp: contacts bound to fingers and surfaces, and the rolling system M', R'.
+
+For one configuration ``(theta, eta, xi)`` and object pose ``(h r_o,h, A_o,h)`` this module
+evaluates, for all contacts at once (report sec. 3.3):
+
+* the fingertip pose ``C_f`` (one ``pinocchio.computeJointJacobians`` for the whole hand);
+* the fingertip and object contact points, normals and surface Jacobians, rotated into ``C_h``;
+* the (9 x (jno_i + 4)) matrix ``M'_i`` and the right-hand side ``R'_i (v, w)``:
+
+  ``M'_i = [[J_c,               0,          0        ],``
+  ``        [0,                 A_f J_r^t, -A_o J_r^o],``
+  ``        [-S(n_t) J_w,       A_f J_n^t,  A_o J_n^o]]``
+  ``R'_i (v, w) = (v - S(A_o r_o) w, 0, S(n_o) w)``
+
+  where ``J_c = J_v - S(A_f r_t) J_w`` is the Jacobian of the fingertip body point at the
+  contact and ``n_t = A_f n_t^f``, ``n_o = A_o n_o^o`` are hand-frame normals.  The report
+  writes ``A_f S(r) J_w``; with ``J_w`` in the hand frame the consistent operator is
+  ``S(A_f r) = A_f S(r) A_f^T``, which is what is used.
+
+The system is solved in dimensionless form: rows 0-5 (velocities, m/s) are divided by the
+finger's characteristic length ``L_i`` (:attr:`HandModel.reach`) and length-valued object
+parameters are measured in their natural scale (:attr:`Surface.param_scale`).  The solution
+is the least-squares one, the left generalised inverse ``*M' = (M'^T M')^-1 M'^T`` of the
+report, evaluated batched over fingers with equal ``jno`` (normal equations; a finger with
+more unknowns than independent equations uses the pseudo-inverse, i.e. the minimum-norm rate).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from dexlang.compiled.ir import GraspDef, ObjectDef
+from dexlang.errors import DexError, PhysicsError
+from dexlang.kinematics.contact_frames import contact_angles, contact_rotation_ot, normal_frames
+from dexlang.kinematics.hand_model import HandModel
+from dexlang.kinematics.spatial import skew_batch
+from dexlang.kinematics.state import KinematicState
+from dexlang.kinematics.surfaces import HemisphereTip, Surface, object_surface
+
+__all__ = ["GraspGeometry", "Evaluation", "FingerGroup"]
+
+# Row-major index pattern of the unit-sphere pack [n, dn/du, dn/dv] from [c1, s1, c2, s2, 1, 0].
+_SPH_A = np.array([0, 1, 0, 1, 0, 1, 3, 5, 2])
+_SPH_B = np.array([2, 2, 3, 2, 2, 3, 4, 5, 4])
+_SPH_SIGN = np.array([1.0, -1.0, -1.0, 1.0, 1.0, -1.0, 1.0, 0.0, 1.0])
+
+
+def _unit_sphere_pack_fast(uv: np.ndarray, buf: np.ndarray) -> np.ndarray:
+    """(m, 3, 3) ``[n, dn/du, dn/dv]`` of the unit sphere, with few numpy calls.
+
+    Same values as :func:`dexlang.kinematics.surfaces._unit_sphere_pack` (tested); ``buf`` is a
+    (m, 6) scratch array whose last two columns hold 1 and 0.
+    """
+    buf[:, 0] = np.cos(uv[:, 0])
+    buf[:, 1] = np.sin(uv[:, 0])
+    buf[:, 2] = np.cos(uv[:, 1])
+    buf[:, 3] = np.sin(uv[:, 1])
+    return (buf[:, _SPH_A] * buf[:, _SPH_B] * _SPH_SIGN).reshape(-1, 3, 3)
+
+
+@dataclass(frozen=True)
+class FingerGroup:
+    """Contacts whose fingers have the same number of joints ``jno`` (solved as one batch)."""
+
+    rows: np.ndarray | slice  # contact rows of this group
+    jno: int
+    v_index: np.ndarray  # (n_g, jno) columns of data.J (= q indices) per contact
+    q_index: np.ndarray  # (n_g * jno,) flattened q indices
+    weights: np.ndarray  # (n_g, 9, jno + 4) row * column scale
+    row_scale: np.ndarray  # (n_g, 9)
+    col_scale: np.ndarray  # (n_g, jno + 4)
+    underdetermined: bool
+
+
+@dataclass(eq=False)
+class Evaluation:
+    """Geometry and the rolling system at one configuration and object pose (all contacts)."""
+
+    q: np.ndarray
+    eta: np.ndarray
+    xi: np.ndarray
+    position: np.ndarray
+    rotation: np.ndarray
+    tip_pos: np.ndarray  # (n, 3) C_f origins of the contact fingers
+    tip_rot: np.ndarray  # (n, 3, 3)
+    tip_pack: np.ndarray  # (n, 3, 3) [n_t, dn_t/de1, dn_t/de2] in C_f
+    tip_normal: np.ndarray  # (n, 3) hand
+    tip_point: np.ndarray  # (n, 3) hand, contact point on the fingertip
+    obj_pack: np.ndarray  # (n, 3, 6) object surface pack in C_o
+    obj_point: np.ndarray  # (n, 3) hand, contact point on the object
+    obj_vec: np.ndarray  # (n, 3) A_o o r_o_i,o (hand-frame vector from the object origin)
+    obj_normal: np.ndarray  # (n, 3) hand
+    skews: np.ndarray  # (2, n, 3, 3): S(A_o r_o), S(n_o) for R'
+    lin: list[np.ndarray]  # per group (n_g, 3, jno) contact-point linear Jacobian
+    ang: list[np.ndarray]  # per group (n_g, 3, jno) angular Jacobian
+    M: list[np.ndarray]  # per group (n_g, 9, jno + 4), in SI
+
+
+class GraspGeometry:
+    """A grasp's contacts bound to a hand model and an object (report sec. 3.3).
+
+    ``contact_fingers``: finger index of each contact row (rows are ordered like the hand's
+    fingers); ``surfaces``: the object surface of each contact; ``tips``: fingertip
+    hemispheres.  Fingers without a contact keep their joint angles.
+    """
+
+    def __init__(self, hand: HandModel, obj: ObjectDef, grasp: GraspDef) -> None:
+        self.hand = hand
+        self.obj = obj
+        self.grasp = grasp
+        by_finger: dict[int, int] = {}
+        for k, c in enumerate(grasp.contacts):
+            i = hand.finger_index(c.finger)
+            if i in by_finger:
+                raise DexError(f"grasp '{grasp.name}': finger '{c.finger}' has two contacts")
+            by_finger[i] = k
+        if not by_finger:
+            raise DexError(f"grasp '{grasp.name}' has no contacts")
+        order = sorted(by_finger)
+        self.contact_fingers: tuple[int, ...] = tuple(order)
+        self.contacts = tuple(grasp.contacts[by_finger[i]] for i in order)
+        self.contact_finger_names: tuple[str, ...] = tuple(hand.finger_names[i] for i in order)
+        self.n = len(order)
+        self.surfaces: tuple[Surface, ...] = tuple(object_surface(obj, c.surface) for c in self.contacts)
+        self.tips: tuple[HemisphereTip, ...] = tuple(HemisphereTip(hand.tip_radius[i]) for i in order)
+        self.radius = hand.tip_radius[list(order)].copy()
+        self.xi0 = np.array([c.params for c in self.contacts], dtype=float).reshape(self.n, 2)
+        self.tip_joint_ids = [hand.tip_joint_ids[i] for i in order]
+        self.tip_R = hand.tip_placements[list(order)][:, :3, :3].copy()
+        self.tip_p = hand.tip_placements[list(order)][:, :3, 3:4].copy()
+        self._sph_buf = np.zeros((self.n, 6))
+        self._sph_buf[:, 4] = 1.0
+        # Object surfaces grouped by identity of kind (one pack call per distinct surface).
+        groups: dict[int, list[int]] = {}
+        keys: list[Surface] = []
+        for k, s in enumerate(self.surfaces):
+            for gi, ref in enumerate(keys):
+                if ref is s or _same_surface(ref, s):
+                    groups[gi].append(k)
+                    break
+            else:
+                keys.append(s)
+                groups[len(keys) - 1] = [k]
+        self._surface_groups: list[tuple[Surface, np.ndarray | slice]] = [
+            (keys[g], slice(None) if len(rows) == self.n else np.asarray(rows)) for g, rows in groups.items()
+        ]
+        # Finger groups by jno.
+        by_jno: dict[int, list[int]] = {}
+        for k, i in enumerate(order):
+            by_jno.setdefault(hand.jno[i], []).append(k)
+        self.groups: list[FingerGroup] = []
+        reach = hand.reach[list(order)]
+        for jno, rows in sorted(by_jno.items()):
+            rows_a = np.asarray(rows)
+            vidx = np.array(
+                [np.arange(hand.joint_slices[order[k]].start, hand.joint_slices[order[k]].stop) for k in rows]
+            ).reshape(len(rows), jno)
+            row_scale = np.ones((len(rows), 9))
+            row_scale[:, :6] = 1.0 / reach[rows_a, None]
+            col_scale = np.ones((len(rows), jno + 4))
+            col_scale[:, jno + 2 :] = np.array([self.surfaces[k].param_scale for k in rows])
+            self.groups.append(
+                FingerGroup(
+                    rows=slice(None) if len(rows) == self.n else rows_a,
+                    jno=jno,
+                    v_index=vidx,
+                    q_index=vidx.ravel(),
+                    weights=row_scale[:, :, None] * col_scale[:, None, :],
+                    row_scale=row_scale,
+                    col_scale=col_scale,
+                    underdetermined=jno + 4 > 7,
+                )
+            )
+        self.reach = reach
+
+    # ------------------------------------------------------------------ evaluation
+    def object_pack(self, xi: np.ndarray) -> np.ndarray:
+        """(n, 3, 6) object surface packs ``[r, J_r, n, J_n]`` in ``C_o`` at ``xi``."""
+        if len(self._surface_groups) == 1:
+            s, _ = self._surface_groups[0]
+            return s.pack(xi)
+        out = np.empty((self.n, 3, 6))
+        for s, rows in self._surface_groups:
+            out[rows] = s.pack(xi[rows])
+        return out
+
+    def evaluate(
+        self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray, position: np.ndarray, rotation: np.ndarray
+    ) -> Evaluation:
+        """Everything at one configuration: one Pinocchio call, then batched numpy."""
+        hand = self.hand
+        pin.computeJointJacobians(hand.model, hand.data, q)
+        omi = hand.data.oMi
+        ids = self.tip_joint_ids
+        rj = np.array([omi[j].rotation for j in ids])
+        pj = np.array([omi[j].translation for j in ids])
+        tip_rot = rj @ self.tip_R
+        tip_pos = pj + (rj @ self.tip_p)[:, :, 0]
+        tip_pack = _unit_sphere_pack_fast(eta, self._sph_buf)
+        h_t = tip_rot @ tip_pack  # hand-frame [n_t, A_f dn/de1, A_f dn/de2]
+        tip_normal = h_t[:, :, 0]
+        tip_point = tip_pos + self.radius[:, None] * tip_normal
+        obj_pack = self.object_pack(xi)
+        h_o = rotation @ obj_pack  # hand-frame [A r, A J_r, A n, A J_n]
+        obj_vec = h_o[:, :, 0]
+        obj_normal = h_o[:, :, 3]
+        obj_point = position + obj_vec
+        n = self.n
+        sk = skew_batch(np.concatenate([tip_point, tip_normal, obj_vec, obj_normal])).reshape(4, n, 3, 3)
+        jw = np.asarray(hand.data.J)
+        lins: list[np.ndarray] = []
+        angs: list[np.ndarray] = []
+        ms: list[np.ndarray] = []
+        for g in self.groups:
+            cols = jw[:, g.v_index]  # (6, n_g, jno)
+            ang = cols[3:].transpose(1, 0, 2)
+            rows = g.rows
+            sa = sk[0:2, rows] @ ang  # S(p_c) J_w, S(n_t) J_w
+            lin = cols[:3].transpose(1, 0, 2) - sa[0]
+            jno = g.jno
+            m = np.zeros((ang.shape[0], 9, jno + 4))
+            m[:, 0:3, :jno] = lin
+            m[:, 6:9, :jno] = -sa[1]
+            ht = h_t[rows]
+            ho = h_o[rows]
+            m[:, 3:6, jno : jno + 2] = self.radius[rows, None, None] * ht[:, :, 1:3]
+            m[:, 3:6, jno + 2 :] = -ho[:, :, 1:3]
+            m[:, 6:9, jno : jno + 2] = ht[:, :, 1:3]
+            m[:, 6:9, jno + 2 :] = ho[:, :, 4:6]
+            lins.append(lin)
+            angs.append(ang)
+            ms.append(m)
+        return Evaluation(
+            q=q,
+            eta=eta,
+            xi=xi,
+            position=position,
+            rotation=rotation,
+            tip_pos=tip_pos,
+            tip_rot=tip_rot,
+            tip_pack=tip_pack,
+            tip_normal=tip_normal,
+            tip_point=tip_point,
+            obj_pack=obj_pack,
+            obj_point=obj_point,
+            obj_vec=obj_vec,
+            obj_normal=obj_normal,
+            skews=sk[2:4],
+            lin=lins,
+            ang=angs,
+            M=ms,
+        )
+
+    def rhs(self, ev: Evaluation, twist: np.ndarray) -> np.ndarray:
+        """``R'_i (v, w)`` for all contacts: (n, 9)."""
+        w = twist[3:]
+        sw = ev.skews @ w  # (2, n, 3)
+        b = np.zeros((self.n, 9))
+        b[:, 0:3] = twist[:3] - sw[0]
+        b[:, 6:9] = sw[1]
+        return b
+
+    def rates(self, ev: Evaluation, twist: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(theta_dot (nq,), eta_dot (n, 2), xi_dot (n, 2))`` from ``*M'_i R'_i (v, w)`` (sec. 3.3)."""
+        b = self.rhs(ev, twist)
+        qdot = np.zeros(self.hand.nq)
+        etadot = np.empty((self.n, 2))
+        xidot = np.empty((self.n, 2))
+        for g, m in zip(self.groups, ev.M, strict=True):
+            x = _lsq(m * g.weights, b[g.rows] * g.row_scale, g.underdetermined) * g.col_scale
+            jno = g.jno
+            qdot[g.q_index] = x[:, :jno].ravel()
+            etadot[g.rows] = x[:, jno : jno + 2]
+            xidot[g.rows] = x[:, jno + 2 :]
+        return qdot, etadot, xidot
+
+    def sigma_min(self, ev: Evaluation) -> np.ndarray:
+        """Smallest singular value (n,) of each dimensionless ``M'_i`` (singularity measure)."""
+        out = np.empty(self.n)
+        for g, m in zip(self.groups, ev.M, strict=True):
+            ms = m * g.weights
+            if g.underdetermined:
+                s = np.linalg.svd(ms, compute_uv=False)
+                out[g.rows] = s[:, 6]  # rank 7 is the full rank of the rolling system
+            else:
+                ev_ = np.linalg.eigvalsh(ms.transpose(0, 2, 1) @ ms)
+                out[g.rows] = np.sqrt(np.maximum(ev_[:, 0], 0.0))
+        return out
+
+    def residual(self, ev: Evaluation) -> np.ndarray:
+        """Contact residual (n, 6): point mismatch (fingertip - object, m) and ``n_t + n_o``."""
+        return np.concatenate([ev.tip_point - ev.obj_point, ev.tip_normal + ev.obj_normal], axis=1)
+
+    def newton_correction(self, ev: Evaluation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One Gauss-Newton projection step back onto the contact manifold, object held fixed.
+
+        The residual's Jacobian in ``(theta, eta, xi)`` is ``M'`` with its first two row blocks
+        added: ``[[J_c, A_f J_r^t, -A_o J_r^o], [-S(n_t) J_w, A_f J_n^t, A_o J_n^o]]``.  The
+        minimum-norm (dimensionless) correction is returned as ``(dq, deta, dxi)``.
+        """
+        res = self.residual(ev)
+        dq = np.zeros(self.hand.nq)
+        deta = np.empty((self.n, 2))
+        dxi = np.empty((self.n, 2))
+        for g, m in zip(self.groups, ev.M, strict=True):
+            k = np.concatenate([m[:, 0:3] + m[:, 3:6], m[:, 6:9]], axis=1)
+            rs = np.concatenate([g.row_scale[:, 0:3], g.row_scale[:, 6:9]], axis=1)
+            ks = k * rs[:, :, None] * g.col_scale[:, None, :]
+            x = -(np.linalg.pinv(ks, rcond=1e-10) @ (res[g.rows] * rs)[:, :, None])[:, :, 0] * g.col_scale
+            jno = g.jno
+            dq[g.q_index] = x[:, :jno].ravel()
+            deta[g.rows] = x[:, jno : jno + 2]
+            dxi[g.rows] = x[:, jno + 2 :]
+        return dq, deta, dxi
+
+    # ------------------------------------------------------------------ states
+    def make_state(self, ev: Evaluation, t: float, twist: np.ndarray, sigma: np.ndarray | None = None) -> KinematicState:
+        """The full :class:`KinematicState` (derived contact data of sec. 3.3/3.4) of ``ev``."""
+        hand = self.hand
+        n = self.n
+        # Fingertip poses of all fingers (the data holds this configuration's placements).
+        if hand.fno == n:
+            order = np.asarray(self.contact_fingers)
+            fp = np.empty((n, 3))
+            fr = np.empty((n, 3, 3))
+            fp[order] = ev.tip_pos
+            fr[order] = ev.tip_rot
+        else:
+            pin.forwardKinematics(hand.model, hand.data, ev.q)
+            fp, fr = hand._tip_poses_from_data(range(hand.fno))
+        a_oi = normal_frames(ev.obj_pack[:, :, 3])  # A_o_i,o in C_o
+        a_ti = normal_frames(ev.tip_pack[:, :, 0])  # A_t_i,f in C_f
+        x_o = a_oi[:, :, 0] @ ev.rotation.T
+        ht = ev.tip_rot @ a_ti
+        gamma = contact_angles(ht[:, :, 0], ht[:, :, 1], x_o)
+        jac = []
+        for g, lin, ang in zip(self.groups, ev.lin, ev.ang, strict=True):
+            jac.append(np.concatenate([lin, ang], axis=1))
+        if len(self.groups) == 1:
+            jacobians = tuple(jac[0])
+        else:
+            rows_of: list[np.ndarray] = [None] * n  # type: ignore[list-item]
+            for g, j in zip(self.groups, jac, strict=True):
+                for r, jj in zip(np.arange(n)[g.rows], j, strict=True):
+                    rows_of[int(r)] = jj
+            jacobians = tuple(rows_of)
+        tip_centers = ev.tip_pos
+        gap = np.einsum("ij,ij->i", tip_centers - ev.obj_point, ev.obj_normal) - self.radius
+        mismatch = np.linalg.norm(ev.tip_point - ev.obj_point, axis=1)
+        return KinematicState(
+            t=float(t),
+            q=ev.q,
+            eta=ev.eta,
+            xi=ev.xi,
+            gamma=gamma,
+            contact_fingers=self.contact_fingers,
+            contact_finger_names=self.contact_finger_names,
+            joint_slices=hand.joint_slices,
+            object_position=ev.position,
+            object_rotation=ev.rotation,
+            twist=np.asarray(twist, dtype=float),
+            contact_points=ev.obj_point,
+            tip_contact_points=ev.tip_point,
+            normals=ev.obj_normal,
+            tip_normals=ev.tip_normal,
+            tip_centers=tip_centers,
+            contact_points_object=ev.obj_pack[:, :, 0],
+            tip_points_finger=self.radius[:, None] * ev.tip_pack[:, :, 0],
+            contact_rotations=a_oi,
+            tip_contact_rotations=a_ti,
+            A_ot=contact_rotation_ot(gamma),
+            gap=gap,
+            mismatch=mismatch,
+            fingertip_positions=fp,
+            fingertip_rotations=fr,
+            jacobians=jacobians,
+            sigma_min=self.sigma_min(ev) if sigma is None else sigma,
+            cache=ev,
+        )
+
+    def check_finite(self, *arrays: np.ndarray, t: float, step: int | None) -> None:
+        """Raise instead of letting a NaN or infinity through."""
+        for a in arrays:
+            if not np.all(np.isfinite(a)):
+                raise PhysicsError("numerical failure in the rolling computation", step=step, time=t)
+
+
+def _lsq(m: np.ndarray, b: np.ndarray, underdetermined: bool) -> np.ndarray:
+    """Batched least-squares solution of ``m x = b``: (k, 9, u), (k, 9) -> (k, u)."""
+    if underdetermined:
+        return (np.linalg.pinv(m, rcond=1e-12) @ b[:, :, None])[:, :, 0]
+    mt = m.transpose(0, 2, 1)
+    return np.linalg.solve(mt @ m, mt @ b[:, :, None])[:, :, 0]
+
+
+def _same_surface(a: Surface, b: Surface) -> bool:
+    """Whether two surfaces evaluate identically (same class, name and parameters)."""
+    if type(a) is not type(b) or a.name != b.name:
+        return False
+    va, vb = vars(a), vars(b)
+    if va.keys() != vb.keys():
+        return False
+    return all(np.array_equal(np.asarray(va[k]), np.asarray(vb[k])) for k in va)

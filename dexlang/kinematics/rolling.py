@@ -1,0 +1,267 @@
+"""Rolling fingertips: RK4 integration of ``theta``, ``eta``, ``xi`` along an object path.
+
+Report sec. 3.3: the rates follow from the object twist through the 9 x 7 system
+``M'_i (theta_dot, eta_dot, xi_dot) = R'_i (v, w)`` solved with the left generalised inverse,
+"performed four times for each motion step" by the Runge-Kutta algorithm.  Each step here is
+the classical RK4 with stages at ``t``, ``t + dt/2`` (twice) and ``t + dt``; the stage at ``t``
+reuses the evaluation stored in the incoming state, so a step costs exactly four evaluations
+(three stages and the evaluation of the new state).
+
+Drift correction: the contact conditions (coincident contact points, antiparallel normals) are
+holonomic and drift at the integrator's truncation error.  After every step, when the residual
+exceeds ``correction_tol`` the state is projected back with Gauss-Newton steps (object pose
+fixed, minimum-norm dimensionless correction, see
+:meth:`~dexlang.kinematics.grasp_geometry.GraspGeometry.newton_correction`).  Pure rolling
+itself (equal velocities of the contact points) is non-holonomic and is only integrated.
+
+Checks after every step (a :class:`~dexlang.errors.PhysicsError` with ``step``, ``time``,
+``finger`` and ``value``; the run stops there, never with NaNs): a joint beyond its limits;
+loss of reach (the fingertip cannot be brought back onto the object, or the contact left the
+fingertip hemisphere or the object surface patch); a singular finger (the smallest singular
+value of the dimensionless ``M'_i`` below ``singular_threshold``).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol
+
+import numpy as np
+
+from dexlang.compiled.ir import GraspDef, ObjectDef
+from dexlang.errors import PhysicsError
+from dexlang.kinematics.grasp_geometry import Evaluation, GraspGeometry
+from dexlang.kinematics.hand_model import HandModel
+from dexlang.kinematics.run import KinematicRun
+from dexlang.kinematics.state import KinematicState
+
+__all__ = ["ObjectPath", "RollingIntegrator", "DEFAULT_SINGULAR_THRESHOLD"]
+
+DEFAULT_SINGULAR_THRESHOLD = 1e-3
+"""Default bound on the smallest singular value of the dimensionless ``M'_i``."""
+
+
+class ObjectPath(Protocol):
+    """An object trajectory: ``path(t) -> (position (3,), rotation (3, 3), twist (6,), ...)``.
+
+    All in the hand frame; ``twist = (v, w)`` with ``v`` the velocity of the object origin.
+    :class:`dexlang.motion` paths (``ScrewPath``, ``SampledPath``) satisfy it.
+    """
+
+    duration: float
+
+    def __call__(self, t: float) -> Any: ...
+
+
+def _pose(path: ObjectPath, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    out = path(t)
+    return (
+        np.asarray(out[0], dtype=float),
+        np.asarray(out[1], dtype=float),
+        np.asarray(out[2], dtype=float),
+    )
+
+
+class RollingIntegrator:
+    """Integrates a grasp along an object path with rolling fingertips (report sec. 3.3, 3.4).
+
+    ``singular_threshold``: bound on ``sigma_min`` of the dimensionless ``M'_i``;
+    ``correction_tol``: contact residual (m, and for ``|n_t + n_o|``) above which the drift
+    correction runs; ``reach_tol``: residual (m) still left after the correction that means the
+    finger can no longer follow the object; ``limit_tol``: rad beyond a joint limit tolerated.
+    """
+
+    def __init__(
+        self,
+        hand_model: HandModel,
+        obj: ObjectDef,
+        grasp: GraspDef,
+        singular_threshold: float = DEFAULT_SINGULAR_THRESHOLD,
+        correction_tol: float = 1e-10,
+        reach_tol: float = 1e-6,
+        limit_tol: float = 1e-9,
+        max_newton: int = 5,
+    ) -> None:
+        self.hand = hand_model
+        self.geometry = GraspGeometry(hand_model, obj, grasp)
+        self.singular_threshold = float(singular_threshold)
+        self.correction_tol = float(correction_tol)
+        self.reach_tol = float(reach_tol)
+        self.limit_tol = float(limit_tol)
+        self.max_newton = int(max_newton)
+        g = self.geometry
+        self._contact_q = np.concatenate([np.arange(s.start, s.stop) for s in
+                                          (hand_model.joint_slices[i] for i in g.contact_fingers)])
+        self._lower = hand_model.lower
+        self._upper = hand_model.upper
+
+    # ------------------------------------------------------------------ building states
+    def settle(
+        self,
+        q: np.ndarray,
+        eta: np.ndarray,
+        xi: np.ndarray,
+        position: np.ndarray,
+        rotation: np.ndarray,
+        twist: np.ndarray,
+        t: float,
+        step: int | None = None,
+        move: int | None = None,
+    ) -> KinematicState:
+        """Evaluate a configuration, correct its drift, check it and return the full state."""
+        g = self.geometry
+        ev = g.evaluate(q, eta, xi, position, rotation)
+        ev = self._correct(ev, t, step, move)
+        sigma = g.sigma_min(ev)
+        self._check(ev, sigma, t, step, move)
+        return g.make_state(ev, t, twist, sigma)
+
+    def _residual_size(self, ev: Evaluation) -> tuple[float, float]:
+        res = self.geometry.residual(ev)
+        return float(np.max(np.abs(res[:, :3]))), float(np.max(np.abs(res[:, 3:])))
+
+    def _correct(self, ev: Evaluation, t: float, step: int | None, move: int | None) -> Evaluation:
+        g = self.geometry
+        pos_err, n_err = self._residual_size(ev)
+        it = 0
+        while (pos_err > self.correction_tol or n_err > self.correction_tol) and it < self.max_newton:
+            dq, deta, dxi = g.newton_correction(ev)
+            ev = g.evaluate(ev.q + dq, ev.eta + deta, ev.xi + dxi, ev.position, ev.rotation)
+            pos_err, n_err = self._residual_size(ev)
+            it += 1
+        if not (np.isfinite(pos_err) and np.isfinite(n_err)):
+            raise PhysicsError("numerical failure in the rolling computation", step=step, time=t, move=move)
+        if pos_err > self.reach_tol or n_err > self.reach_tol * 10.0:
+            res = g.residual(ev)
+            k = int(np.argmax(np.linalg.norm(res[:, :3], axis=1)))
+            raise PhysicsError(
+                "loss of reach: the fingertip cannot stay on the object",
+                step=step,
+                time=t,
+                move=move,
+                finger=g.contact_finger_names[k],
+                value=float(np.linalg.norm(res[k, :3])),
+            )
+        return ev
+
+    def _check(self, ev: Evaluation, sigma: np.ndarray, t: float, step: int | None, move: int | None) -> None:
+        g = self.geometry
+        q = ev.q
+        hand = self.hand
+        over = (q < self._lower - self.limit_tol) | (q > self._upper + self.limit_tol)
+        if np.any(over[self._contact_q]):
+            j = int(self._contact_q[np.argmax(over[self._contact_q])])
+            i = next(i for i, s in enumerate(hand.joint_slices) if s.start <= j < s.stop)
+            k = j - hand.joint_slices[i].start
+            raise PhysicsError(
+                "joint limit",
+                step=step,
+                time=t,
+                move=move,
+                finger=hand.finger_names[i],
+                joint=hand.joint_names[i][k],
+                value=float(q[j]),
+                limit=float(self._lower[j] if q[j] < self._lower[j] else self._upper[j]),
+            )
+        for k in range(g.n):
+            tip_margin = float(g.tips[k].margin(ev.eta[k : k + 1])[0])
+            if tip_margin < 0.0:
+                raise PhysicsError(
+                    "loss of reach: the contact left the fingertip hemisphere",
+                    step=step, time=t, move=move, finger=g.contact_finger_names[k], value=tip_margin,
+                )
+            obj_margin = float(g.surfaces[k].margin(ev.xi[k : k + 1])[0])
+            if obj_margin < 0.0:
+                raise PhysicsError(
+                    f"loss of reach: the contact left the object surface '{g.surfaces[k].name}'",
+                    step=step, time=t, move=move, finger=g.contact_finger_names[k], value=obj_margin,
+                )
+        if np.any(sigma < self.singular_threshold):
+            k = int(np.argmin(sigma))
+            raise PhysicsError(
+                "singular finger: the rolling system M' lost rank",
+                step=step, time=t, move=move, finger=g.contact_finger_names[k], value=float(sigma[k]),
+                threshold=self.singular_threshold,
+            )
+
+    # ------------------------------------------------------------------ integration
+    def _rates(self, ev: Evaluation, twist: np.ndarray, t: float, step: int | None,
+               move: int | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        try:
+            qd, ed, xd = self.geometry.rates(ev, twist)
+        except np.linalg.LinAlgError:
+            sigma = self.geometry.sigma_min(ev)
+            k = int(np.argmin(sigma))
+            raise PhysicsError(
+                "singular finger: the rolling system M' lost rank",
+                step=step, time=t, move=move, finger=self.geometry.contact_finger_names[k],
+                value=float(sigma[k]), threshold=self.singular_threshold,
+            ) from None
+        if not (np.all(np.isfinite(qd)) and np.all(np.isfinite(ed)) and np.all(np.isfinite(xd))):
+            raise PhysicsError("numerical failure in the rolling computation", step=step, time=t, move=move)
+        return qd, ed, xd
+
+    def step(
+        self,
+        state: KinematicState,
+        path: ObjectPath,
+        t: float,
+        dt: float,
+        step: int | None = None,
+        move: int | None = None,
+    ) -> KinematicState:
+        """One RK4 step from ``state`` (at time ``t``) to ``t + dt``, then drift correction."""
+        g = self.geometry
+        ev1 = state.cache
+        if not isinstance(ev1, Evaluation):
+            ev1 = g.evaluate(state.q, state.eta, state.xi, state.object_position, state.object_rotation)
+        q, eta, xi = state.q, state.eta, state.xi
+        h = 0.5 * dt
+        p_h, r_h, w_h = _pose(path, t + h)
+        p_e, r_e, w_e = _pose(path, t + dt)
+        q1, e1, x1 = self._rates(ev1, state.twist, t, step, move)
+        ev = g.evaluate(q + h * q1, eta + h * e1, xi + h * x1, p_h, r_h)
+        q2, e2, x2 = self._rates(ev, w_h, t + h, step, move)
+        ev = g.evaluate(q + h * q2, eta + h * e2, xi + h * x2, p_h, r_h)
+        q3, e3, x3 = self._rates(ev, w_h, t + h, step, move)
+        ev = g.evaluate(q + dt * q3, eta + dt * e3, xi + dt * x3, p_e, r_e)
+        q4, e4, x4 = self._rates(ev, w_e, t + dt, step, move)
+        s = dt / 6.0
+        qn = q + s * (q1 + 2.0 * (q2 + q3) + q4)
+        en = eta + s * (e1 + 2.0 * (e2 + e3) + e4)
+        xn = xi + s * (x1 + 2.0 * (x2 + x3) + x4)
+        return self.settle(qn, en, xn, p_e, r_e, w_e, t + dt, step, move)
+
+    def run(
+        self,
+        state0: KinematicState,
+        path: ObjectPath,
+        times: np.ndarray,
+        step_offset: int = 0,
+        move: int | None = None,
+    ) -> KinematicRun:
+        """Integrate from ``state0`` over the step times ``times`` (path time, increasing).
+
+        ``states[k]`` is at ``times[k]``; plan step numbers are ``step_offset + k``.  The start
+        state is re-anchored on the path's pose at ``times[0]`` (and corrected) when it differs.
+        Raises :class:`PhysicsError` at the first failing step.
+        """
+        times = np.asarray(times, dtype=float)
+        if times.ndim != 1 or times.size == 0:
+            raise ValueError("times must be a non-empty 1-D array")
+        if np.any(np.diff(times) <= 0.0):
+            raise ValueError("times must increase strictly")
+        p0, r0, w0 = _pose(path, float(times[0]))
+        state = self.settle(state0.q, state0.eta, state0.xi, p0, r0, w0, float(times[0]), step_offset, move)
+        states = [state]
+        for k in range(1, times.size):
+            t = float(times[k - 1])
+            state = self.step(state, path, t, float(times[k]) - t, step_offset + k, move)
+            states.append(state)
+        return KinematicRun(
+            states=tuple(states),
+            first_step=step_offset,
+            move=move,
+            finger_names=self.hand.finger_names,
+            joint_names=self.hand.joint_names,
+            limits=self.hand.limits,
+        )

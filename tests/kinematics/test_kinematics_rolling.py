@@ -1,0 +1,238 @@
+"""RollingIntegrator (report sec. 3.3, 3.4): RK4 order, contact and rolling invariants, errors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from kinematics_testlib import (
+    FINGER_ANGLES,
+    MM,
+    GraspDef,
+    contact,
+    ellipsoid_grasp,
+    ellipsoid_object,
+    karlsruhe_hand,
+    peg,
+    peg_trajectory,
+    screw_path,
+    side_grasp,
+    sphere_grasp,
+    sphere_object,
+)
+
+from dexlang.errors import PhysicsError
+from dexlang.kinematics import HandModel, KinematicRun, RollingIntegrator, initial_state
+
+CASES = [
+    ("sphere", sphere_object(), sphere_grasp()),
+    ("peg", peg(), side_grasp()),
+    ("ellipsoid", ellipsoid_object(), ellipsoid_grasp()),
+]
+
+
+def start(hm: HandModel, obj, grasp):
+    return initial_state(hm, obj, (obj.pose.position, obj.pose.rotation), grasp)
+
+
+@pytest.mark.parametrize("name,obj,grasp", CASES, ids=[c[0] for c in CASES])
+def test_rk4_error_falls_16x_when_the_step_halves(karlsruhe_model: HandModel, name, obj, grasp) -> None:
+    s0 = start(karlsruhe_model, obj, grasp)
+    # Drift correction off: the pure RK4 truncation error is measured.
+    integ = RollingIntegrator(karlsruhe_model, obj, grasp, correction_tol=1.0, reach_tol=1.0)
+    path = screw_path(obj, [0.3, 1.0, 0.2], np.radians(20.0), 0.01, duration=1.0, smooth=False)
+
+    def final(n: int) -> np.ndarray:
+        s = integ.run(s0, path, np.linspace(0.0, 1.0, n + 1)).states[-1]
+        return np.concatenate([s.q, s.eta.ravel(), s.xi.ravel()])
+
+    ref = final(640)
+    e10, e20, e40 = (np.max(np.abs(final(n) - ref)) for n in (10, 20, 40))
+    assert 12.0 < e10 / e20 < 20.0
+    assert 12.0 < e20 / e40 < 20.0
+
+
+def test_rolling_system_is_consistent_and_matches_state(karlsruhe_model: HandModel) -> None:
+    obj, grasp = peg(), side_grasp()
+    s0 = start(karlsruhe_model, obj, grasp)
+    integ = RollingIntegrator(karlsruhe_model, obj, grasp)
+    g = integ.geometry
+    ev = s0.cache
+    twist = np.array([0.01, -0.02, 0.005, 0.3, -0.1, 0.2])
+    qd, ed, xd = g.rates(ev, twist)
+    b = g.rhs(ev, twist)
+    for k, i in enumerate(s0.contact_fingers):
+        x = np.concatenate([qd[karlsruhe_model.joint_slices[i]], ed[k], xd[k]])
+        m = ev.M[0][k]
+        assert m.shape == (9, 7)
+        # The 9 equations in 7 unknowns are consistent: the least-squares solution solves them.
+        np.testing.assert_allclose(m @ x, b[k], atol=1e-12)
+        # No slip: fingertip body point velocity at the contact equals the object point velocity.
+        v_tip = s0.jacobians[k][:3] @ qd[karlsruhe_model.joint_slices[i]]
+        v_obj = twist[:3] + np.cross(twist[3:], s0.contact_points[k] - s0.object_position)
+        np.testing.assert_allclose(v_tip, v_obj, atol=1e-12)
+        # State Jacobians are the point Jacobians of the HandModel at the contact.
+        np.testing.assert_allclose(
+            s0.jacobians[k], karlsruhe_model.point_jacobian(s0.q, i, s0.tip_contact_points[k]), atol=1e-14
+        )
+
+
+def run_peg(hm: HandModel, integ: RollingIntegrator, s0) -> list[KinematicRun]:
+    runs = []
+    offset = 0
+    state = s0
+    for path, n in peg_trajectory(peg()):
+        run = integ.run(state, path, np.linspace(0.0, path.duration, n + 1), step_offset=offset, move=len(runs))
+        runs.append(run)
+        offset = run.last_step
+        state = run.states[-1]
+    return runs
+
+
+def test_peg_trajectory_keeps_contact_and_pure_rolling(karlsruhe_model: HandModel) -> None:
+    obj, grasp = peg(), side_grasp()
+    s0 = start(karlsruhe_model, obj, grasp)
+    integ = RollingIntegrator(karlsruhe_model, obj, grasp)
+    runs = run_peg(karlsruhe_model, integ, s0)
+    assert sum(len(r) for r in runs) > 500
+    for run in runs:
+        assert run.max_gap < 1e-6 and run.max_mismatch < 1e-6
+        assert run.max_normal_error < 1e-6
+        for s in run.states:
+            # A_o,t is the relative rotation of the contact frames (sec. 3.4).
+            a_t = s.fingertip_rotations[list(s.contact_fingers)] @ s.tip_contact_rotations
+            a_o = s.object_rotation @ s.contact_rotations
+            np.testing.assert_allclose(a_t.transpose(0, 2, 1) @ a_o, s.A_ot, atol=1e-6)
+        # Pure rolling: between steps the contact point moves by the same displacement on the
+        # object's surface and on the fingertip's surface (hand frame, midpoint rotations).
+        for a, b in zip(run.states[:-1], run.states[1:], strict=True):
+            fa = a.fingertip_rotations[list(a.contact_fingers)]
+            fb = b.fingertip_rotations[list(b.contact_fingers)]
+            d_obj = (b.contact_points_object - a.contact_points_object) @ (0.5 * (a.object_rotation + b.object_rotation)).T
+            d_tip = np.einsum("nij,nj->ni", 0.5 * (fa + fb), b.tip_points_finger - a.tip_points_finger)
+            size = np.linalg.norm(d_obj, axis=1)
+            assert np.all(np.linalg.norm(d_obj - d_tip, axis=1) <= 1e-2 * size + 1e-12)
+        assert np.any(np.linalg.norm(run.xi[-1] - run.xi[0], axis=1) > 1e-4)  # it did roll
+    assert runs[1].first_step == runs[0].last_step
+
+
+def test_coarse_steps_are_corrected(karlsruhe_model: HandModel) -> None:
+    obj, grasp = peg(), side_grasp()
+    s0 = start(karlsruhe_model, obj, grasp)
+    path = screw_path(obj, [0.2, 1.0, 0.0], np.radians(10.0), -0.02, duration=1.0)
+    free = RollingIntegrator(karlsruhe_model, obj, grasp, correction_tol=1.0, reach_tol=1.0)
+    fixed = RollingIntegrator(karlsruhe_model, obj, grasp)
+    times = np.linspace(0.0, 1.0, 4)
+    drift = free.run(s0, path, times)
+    corrected = fixed.run(s0, path, times)
+    assert drift.max_mismatch > 1e-8  # the coarse RK4 drifts ...
+    assert corrected.max_mismatch < 1e-9 and corrected.max_gap < 1e-9  # ... and is projected back
+
+
+def test_steps_json_matches_the_plan_format(karlsruhe_model: HandModel) -> None:
+    obj, grasp = sphere_object(), sphere_grasp()
+    s0 = start(karlsruhe_model, obj, grasp)
+    integ = RollingIntegrator(karlsruhe_model, obj, grasp)
+    run = integ.run(s0, screw_path(obj, [0, 0, 1.0], 0.2, 0.0), np.linspace(0, 1, 11), step_offset=5, move=2)
+    steps = json.loads(json.dumps(run.to_steps_json()))
+    assert len(steps) == 11 and run.first_step == 5 and run.last_step == 15
+    st = steps[3]
+    assert st["move"] == 2 and st["t"] == pytest.approx(0.3)
+    assert len(st["joints"]) == 3 and len(st["joints"][0]) == 3
+    assert len(st["fingertips"]) == 3 and np.array(st["fingertips"][0]["rotation"]).shape == (3, 3)
+    c = st["contacts"][1]
+    assert set(c) == {"finger", "point", "normal", "tip_center", "eta", "xi", "gamma"}
+    assert c["finger"] == "f2" and len(c["point"]) == 3 and len(c["eta"]) == 2
+    np.testing.assert_allclose(np.array(c["tip_center"]) - np.array(c["point"]), 0.01 * np.array(c["normal"]), atol=1e-9)
+    lim = run.closest_joint_limit
+    assert lim.finger in ("f1", "f2", "f3") and lim.joint.startswith(lim.finger) and lim.margin > 0
+
+
+def test_singular_finger_is_reported(karlsruhe_model: HandModel) -> None:
+    hm = karlsruhe_model
+    # Finger 1 stretched (th3 = 0) touching with the apex of its tip: J_c loses rank, so M' does.
+    q = hm.neutral()
+    q[0:3] = [0.0, 0.5, 0.0]
+    c, rot = hm.fingertip_pose(q, 0)
+    d = rot[:, 0]
+    radius = 0.02
+    centre = c + 0.01 * d + radius * d
+    obj = sphere_object(radius, centre)
+    n = -d
+    grasp = GraspDef("one", (contact("f1", "sphere", (np.arctan2(n[1], n[0]), np.arcsin(n[2]))),))
+    s0 = start(hm, obj, grasp)
+    assert s0.sigma_min[0] < 1e-6
+    integ = RollingIntegrator(hm, obj, grasp)
+    with pytest.raises(PhysicsError, match="singular finger") as err:
+        integ.run(s0, screw_path(obj, [1.0, 0, 0], 0.0, 0.001), np.linspace(0, 1, 5), step_offset=7)
+    e = err.value
+    assert e.finger == "f1" and e.step == 7 and e.time == 0.0 and e.value < 1e-3
+
+
+def test_approaching_singularity_stops_before_nans(karlsruhe_model: HandModel) -> None:
+    hm = karlsruhe_model
+    q = hm.neutral()
+    q[0:3] = [0.0, 0.5, -0.4]
+    c, rot = hm.fingertip_pose(q, 0)
+    d = rot[:, 0]
+    obj = sphere_object(0.02, c + 0.03 * d)
+    n = -d
+    grasp = GraspDef("one", (contact("f1", "sphere", (np.arctan2(n[1], n[0]), np.arcsin(n[2]))),))
+    s0 = start(hm, obj, grasp)
+    integ = RollingIntegrator(hm, obj, grasp)
+    # Pull the ball away along the finger: the finger straightens until it cannot follow.
+    with pytest.raises(PhysicsError) as err:
+        integ.run(s0, screw_path(obj, d, 0.0, 0.05), np.linspace(0, 1, 201))
+    e = err.value
+    assert e.message.startswith(("singular finger", "loss of reach", "joint limit"))
+    assert e.finger == "f1" and 0 < e.step <= 200 and 0 < e.time <= 1.0
+    assert np.isfinite(e.value)
+
+
+def test_joint_limit_is_reported(karlsruhe_model: HandModel) -> None:
+    obj, grasp = peg(), side_grasp()
+    s0 = start(karlsruhe_model, obj, grasp)
+    th3 = s0.q[2]
+    limits = ((-np.pi / 2, np.pi / 2), (-np.pi / 2, np.pi / 2), (th3 - 0.02, th3 + 0.02))
+    hm = HandModel.from_def(karlsruhe_hand(limits))
+    s0 = start(hm, obj, grasp)
+    integ = RollingIntegrator(hm, obj, grasp)
+    with pytest.raises(PhysicsError, match="joint limit") as err:
+        integ.run(s0, screw_path(obj, [0, 0, 1.0], 0.0, -0.02, smooth=False), np.linspace(0, 1, 201), move=3)
+    e = err.value
+    assert e.finger == "f1" and e.joint == "f1_j3" and e.move == 3
+    assert 0 < e.step < 200 and e.value > th3 + 0.02 and e.limit == pytest.approx(th3 + 0.02)
+    assert "joint limit" in e.render() and "step=" in e.render()
+
+
+def test_contact_leaving_the_object_surface_is_loss_of_reach(karlsruhe_model: HandModel) -> None:
+    obj = peg(length=8 * MM)
+    grasp = side_grasp()
+    s0 = start(karlsruhe_model, obj, grasp)
+    integ = RollingIntegrator(karlsruhe_model, obj, grasp)
+    with pytest.raises(PhysicsError, match="left the object surface 'side'") as err:
+        integ.run(s0, screw_path(obj, [0, 0, 1.0], 0.0, -0.04, smooth=False), np.linspace(0, 1, 401))
+    assert err.value.finger in ("f1", "f2", "f3") and err.value.value < 0
+
+
+def test_object_out_of_reach_during_a_run(karlsruhe_model: HandModel) -> None:
+    obj, grasp = peg(), side_grasp()
+    s0 = start(karlsruhe_model, obj, grasp)
+    integ = RollingIntegrator(karlsruhe_model, obj, grasp)
+    # A path that starts 0.2 m below the grasped pose: no finger can follow.
+    far = peg(center=obj.pose.position + np.array([0.0, 0.0, -0.2]))
+    with pytest.raises(PhysicsError, match="loss of reach") as err:
+        integ.run(s0, screw_path(far, [0, 0, 1.0], 0.0, 0.001), np.linspace(0, 1, 3), step_offset=4)
+    assert err.value.step == 4 and err.value.value > 1e-3
+
+
+def test_partial_grasp_moves_only_contact_fingers(karlsruhe_model: HandModel) -> None:
+    obj = sphere_object(radius=20 * MM)
+    grasp = GraspDef("two", (contact("f1", "sphere", (FINGER_ANGLES[0], 0.0)), contact("f3", "sphere", (FINGER_ANGLES[2], 0.0))))
+    s0 = start(karlsruhe_model, obj, grasp)
+    integ = RollingIntegrator(karlsruhe_model, obj, grasp)
+    run = integ.run(s0, screw_path(obj, [1.0, 0, 0], 0.1, 0.0), np.linspace(0, 1, 21))
+    assert run.max_gap < 1e-9
+    np.testing.assert_array_equal(run.q[:, 3:6], np.repeat(s0.q[None, 3:6], 21, axis=0))
+    assert np.ptp(run.q[:, 0:3], axis=0).max() > 1e-3
