@@ -131,12 +131,11 @@ def object_mesh(object_json: dict) -> trimesh.Trimesh:
         return trimesh.creation.cylinder(
             radius=float(object_json["radius"]), height=float(object_json["length"]), sections=48
         )
-    half = np.asarray(object_json["half_extents"], dtype=float)
     if shape == "box":
-        return trimesh.creation.box(extents=2.0 * half)
+        return trimesh.creation.box(extents=2.0 * np.asarray(object_json["half_extents"], dtype=float))
     if shape == "ellipsoid":
         mesh = trimesh.creation.icosphere(subdivisions=3, radius=1.0)
-        mesh.apply_scale(half)
+        mesh.apply_scale(np.asarray(object_json["half_extents"], dtype=float))
         return mesh
     raise ValueError(f"unknown object shape {shape!r}")
 

@@ -150,7 +150,7 @@ class PreviewScene:
         up = self._up() / np.linalg.norm(self._up())
         target = self.view.object_positions[0]
         side = meshes.rotation_z_to(up)[:, 0]
-        offset = 2.2 * self.scales.extent * (0.8 * side - 0.8 * np.cross(up, side) + 0.6 * up)
+        offset = 1.4 * self.scales.extent * (0.8 * side - 0.8 * np.cross(up, side) + 0.6 * up)
         camera = self.server.initial_camera
         camera.look_at = tuple(target)
         camera.position = tuple(target + offset)
@@ -210,7 +210,7 @@ class PreviewScene:
         point = np.asarray(part["point"], dtype=float)
         centre = self.view.object_positions[0]
         centre = centre - np.dot(centre - point, normal) * normal
-        slab = meshes.table_slab(3.0 * self.scales.extent, 0.05 * self.scales.extent)
+        slab = meshes.table_slab(2.0 * self.scales.extent, 0.05 * self.scales.extent)
         self._mesh(name, slab, colors.TABLE, wxyz=_wxyz(meshes.rotation_z_to(normal)), position=centre, opacity=0.9)
 
     def _build_path(self) -> None:

@@ -209,7 +209,7 @@ class PreviewServer:
     def node_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """``(wxyz, position)`` of scene node ``name`` as the server last sent them."""
         node = self.scene.node(name)
-        return np.asarray(node.wxyz, dtype=float), np.asarray(node.position, dtype=float)
+        return np.array(node.wxyz, dtype=float), np.array(node.position, dtype=float)
 
     def record(self, path: str | Path, speed: float = 1.0) -> Path:
         """Write the whole plan as a ``.viser`` recording that Viser's client replays offline.

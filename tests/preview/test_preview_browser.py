@@ -1,0 +1,124 @@
+"""The preview of programs/peg_in_hole.dex in a real headless browser (Debian's Chromium).
+
+One page load serves every check (about 10 s here): the scene arrives in the browser, the
+expected nodes exist, moving the timeline moves the fingers (server-side node poses and the
+rendered pixels), and the screenshot is not blank.  The ``.viser`` recording is replayed by
+Viser's own client, offline, from a plain static file server.
+"""
+
+from __future__ import annotations
+
+import functools
+import http.server
+import io
+import shutil
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from dexlang.preview.server import PreviewServer, start_preview
+
+pytestmark = pytest.mark.browser
+
+Plan = tuple[dict[str, Any], Any, Any]
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=float)
+
+
+def _scene_region(png: bytes) -> np.ndarray:
+    """The left 60 % of the page (the 3-D view; the GUI panel floats on the right)."""
+    pixels = _pixels(png)
+    return pixels[:, : int(0.6 * pixels.shape[1])]
+
+
+def _wait_for(condition: Any, timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out waiting for {what}")
+        time.sleep(0.1)
+
+
+@pytest.fixture(scope="module")
+def preview(peg_plan: Plan) -> Iterator[PreviewServer]:
+    plan, program, hand = peg_plan
+    running = start_preview(plan, program, hand, port=0)
+    yield running
+    running.stop()
+
+
+def test_browser_shows_the_plan_and_follows_the_timeline(browser: Any, preview: PreviewServer, peg_plan: Plan) -> None:
+    plan = peg_plan[0]
+    assert preview.host == "127.0.0.1"
+    page = browser.new_page(viewport={"width": 1280, "height": 800})
+    try:
+        page.goto(f"http://127.0.0.1:{preview.port}/?hideViserLogo=", timeout=30_000)
+        page.wait_for_selector("canvas", timeout=30_000)
+        _wait_for(lambda: len(preview.server.get_clients()) > 0, 30.0, "a connected client")
+        page.wait_for_timeout(3_000)  # the scene is drawn 2-3 s after the connection
+        names = set(preview.node_names())
+        finger = preview.view.finger_names[0]
+        contact = next(iter(preview.view.contacts))
+        assert {f"/hand/{finger}/link1", f"/hand/{finger}/tip", "/hand/palm"} <= names
+        assert {f"/contacts/{contact}/cone_true", f"/forces/{contact}/grasp", "/object/shape"} <= names
+
+        preview.set_step(0)
+        page.wait_for_timeout(1_000)
+        before_png = page.screenshot()
+        before_pose = [preview.node_pose(f"/hand/{f}/tip")[1] for f in preview.view.finger_names]
+
+        later = preview.step_count - 1
+        preview.set_step(later)
+        page.wait_for_timeout(1_500)
+        after_png = page.screenshot()
+        after_pose = [preview.node_pose(f"/hand/{f}/tip")[1] for f in preview.view.finger_names]
+
+        moved = [float(np.linalg.norm(a - b)) for a, b in zip(after_pose, before_pose, strict=True)]
+        assert max(moved) > 1e-3
+        for i, pose in enumerate(after_pose):
+            assert np.allclose(pose, plan["steps"][later]["fingertips"][i]["position"])
+        before, after = _scene_region(before_png), _scene_region(after_png)
+        assert after.std() > 5.0, "the screenshot is blank"
+        assert np.abs(after - before).mean() > 0.05, "the rendered scene did not change"
+        assert "step" in page.content()
+    finally:
+        page.close()
+
+
+class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - stdlib signature
+        return
+
+
+def test_recording_replays_offline_in_the_viser_client(browser: Any, preview: PreviewServer, tmp_path: Path) -> None:
+    import viser
+
+    client = Path(viser.__file__).parent / "client" / "build" / "index.html"
+    shutil.copy(client, tmp_path / "index.html")
+    preview.record(tmp_path / "peg.viser")
+    handler = functools.partial(_QuietHandler, directory=str(tmp_path))
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    thread = threading.Thread(target=httpd.serve_forever, daemon=True)
+    thread.start()
+    page = browser.new_page(viewport={"width": 1000, "height": 700})
+    try:
+        port = httpd.server_address[1]
+        page.goto(f"http://127.0.0.1:{port}/?playbackPath=/peg.viser&hideViserLogo=", timeout=30_000)
+        page.wait_for_selector("canvas", timeout=30_000)
+        page.wait_for_timeout(4_000)
+        pixels = _pixels(page.screenshot())
+        height, width = pixels.shape[:2]
+        middle = pixels[height // 4 : 3 * height // 4, width // 4 : 3 * width // 4]
+        assert middle.std() > 5.0, "the replayed recording shows nothing"
+    finally:
+        page.close()
+        httpd.shutdown()
+        thread.join(timeout=5)

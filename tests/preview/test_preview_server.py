@@ -1,0 +1,182 @@
+"""The preview on the real plan of programs/peg_in_hole.dex, server side (no browser)."""
+
+from __future__ import annotations
+
+import copy
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from dexlang.errors import DexError
+from dexlang.preview.fig8 import Fig8Renderer
+from dexlang.preview.plan_view import PlanView, tangent_frames
+from dexlang.preview.plots import plot_specs
+from dexlang.preview.server import PreviewServer, start_preview
+
+Plan = tuple[dict[str, Any], Any, Any]
+
+
+@pytest.fixture(scope="module")
+def preview(peg_plan: Plan) -> Iterator[PreviewServer]:
+    plan, program, hand = peg_plan
+    running = start_preview(plan, program, hand, port=0)
+    yield running
+    running.stop()
+
+
+def test_plan_view_reads_the_real_plan(peg_plan: Plan) -> None:
+    plan, program, hand = peg_plan
+    view = PlanView.from_json(plan)
+    n = len(plan["steps"])
+    assert view.step_count == n > 10
+    assert view.finger_names == tuple(hand.finger_names)
+    assert view.object_positions.shape == (n, 3)
+    assert np.all(np.diff(view.times) >= 0.0)
+    assert set(view.contacts) == {c["finger"] for s in plan["steps"] for c in s["contacts"]}
+    for track in view.contacts.values():
+        rows = track.present
+        assert np.allclose(np.linalg.norm(track.normal[rows], axis=1), 1.0)
+        assert np.allclose(np.einsum("ij,ij->i", track.tangential[rows], track.normal[rows]), 0.0, atol=1e-9)
+        assert np.allclose(np.einsum("ij,ij->i", track.tangent_x[rows], track.normal[rows]), 0.0, atol=1e-9)
+        split = track.force_manipulation[rows] + track.force_grasp[rows]
+        assert np.allclose(split, track.force[rows], atol=1e-6)
+
+
+def test_plan_view_refuses_other_major_versions(peg_plan: Plan) -> None:
+    other = copy.copy(peg_plan[0])
+    other["format"] = "dexlang.plan/2"
+    with pytest.raises(DexError, match="dexlang.plan/2"):
+        PlanView.from_json(other)
+    empty = dict(peg_plan[0], steps=[], error={"message": "pose out of reach"})
+    with pytest.raises(DexError, match="pose out of reach"):
+        PlanView.from_json(empty)
+
+
+def test_status_text_names_the_move_kind_and_its_events(peg_plan: Plan) -> None:
+    view = PlanView.from_json(peg_plan[0])
+    kinds = {m["kind"] for m in view.moves}
+    assert {"FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE"} <= kinds
+    for move in view.moves:
+        assert move["kind"] in view.status_text(int(move["first_step"]))
+        for event in move["events"]:
+            assert event["kind"] in view.status_text(int(move["last_step"]))
+
+
+def test_tangent_frames_never_flip() -> None:
+    angles = np.linspace(0.0, np.pi, 200)
+    normals = np.column_stack([np.cos(angles), np.zeros_like(angles), np.sin(angles)])
+    t = tangent_frames(normals)
+    assert np.all(np.einsum("ij,ij->i", t[1:], t[:-1]) > 0.99)
+    assert np.allclose(np.einsum("ij,ij->i", t, normals), 0.0)
+
+
+def test_scene_has_hand_links_contacts_object_and_environment(preview: PreviewServer, peg_plan: Plan) -> None:
+    names = set(preview.node_names())
+    hand = peg_plan[2]
+    for i, finger in enumerate(hand.finger_names):
+        for k in range(1, hand.jno[i] + 1):
+            assert f"/hand/{finger}/link{k}" in names
+            assert f"/hand/{finger}/joint{k}" in names
+        assert f"/hand/{finger}/tip" in names
+    for finger in preview.view.contacts:
+        assert {f"/contacts/{finger}/cone_true", f"/contacts/{finger}/cone_linear"} <= names
+        assert {f"/forces/{finger}/manipulation", f"/forces/{finger}/grasp"} <= names
+    assert {"/hand/palm", "/object", "/object/shape", "/path/object", "/wrench/force"} <= names
+    for part in peg_plan[0]["environment"]:
+        assert f"/environment/{part['name']}" in names
+
+
+def test_set_step_moves_fingers_and_object_as_planned(preview: PreviewServer, peg_plan: Plan) -> None:
+    plan = peg_plan[0]
+    last = preview.step_count - 1
+    finger = preview.view.finger_names[0]
+    preview.set_step(0)
+    first_tip = preview.node_pose(f"/hand/{finger}/tip")[1]
+    first_link = preview.node_pose(f"/hand/{finger}/link2")
+    preview.set_step(last)
+    assert preview.step == last and preview.timeline.slider.value == last
+    last_tip = preview.node_pose(f"/hand/{finger}/tip")[1]
+    assert np.allclose(last_tip, plan["steps"][last]["fingertips"][0]["position"])
+    assert np.linalg.norm(last_tip - first_tip) > 1e-4
+    assert not np.allclose(preview.node_pose(f"/hand/{finger}/link2")[0], first_link[0])
+    assert np.allclose(preview.node_pose("/object")[1], plan["steps"][last]["object_pose"]["position"])
+
+
+def test_links_end_at_the_planned_fingertips(preview: PreviewServer, peg_plan: Plan) -> None:
+    """The last link, drawn from Pinocchio FK of the plan's joints, ends at the plan's C_f."""
+    plan = peg_plan[0]
+    step = preview.step_count // 2
+    preview.set_step(step)
+    for link in preview.scene.skeleton.links:
+        finger = preview.scene.skeleton.finger_names[link.finger]
+        if link.index + 1 != len(preview.scene.skeleton.joint_ids[link.finger]):
+            continue
+        wxyz, position = preview.node_pose(f"/hand/{finger}/link{link.index + 1}")
+        import viser.transforms as vtf
+
+        end = position + vtf.SO3(wxyz).as_matrix() @ link.vector
+        assert np.allclose(end, plan["steps"][step]["fingertips"][link.finger]["position"], atol=1e-6)
+
+
+def test_jump_to_move_and_play(preview: PreviewServer) -> None:
+    moves = preview.view.moves
+    preview.timeline.jump.value = preview.view.move_label(len(moves) - 1)
+    assert preview.step == int(moves[-1]["first_step"])
+    preview.set_step(0)
+    preview.timeline.speed.value = 5.0
+    preview.play()
+    deadline = time.monotonic() + 5.0
+    while preview.step == 0 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    preview.pause()
+    assert preview.step > 0
+    assert not preview.playing
+
+
+def test_display_options(preview: PreviewServer) -> None:
+    finger = next(iter(preview.view.contacts))
+    preview.set_step(preview.step_count // 2)
+    preview.timeline.cones.value = "linearised"
+    assert preview.scene.node(f"/contacts/{finger}/cone_linear").visible
+    assert not preview.scene.node(f"/contacts/{finger}/cone_true").visible
+    preview.timeline.cones.value = "true"
+    preview.timeline.frames.value = True
+    assert preview.scene.node("/frames/object").visible
+    preview.timeline.frames.value = False
+    preview.timeline.forces.value = False
+    assert not preview.scene.node("/wrench/force").visible
+    preview.timeline.forces.value = True
+
+
+def test_fig8_and_plots_follow_the_plan(peg_plan: Plan) -> None:
+    view = PlanView.from_json(peg_plan[0])
+    fig8 = Fig8Renderer(view)
+    a, b = fig8.render(0), fig8.render(view.step_count - 1)
+    assert a.ndim == 3 and a.shape[2] == 3 and a.std() > 5.0
+    assert not np.array_equal(a, b)
+    titles = [s.title for s in plot_specs(view)]
+    assert titles == ["normal forces", "margin d(lambda)", "lambda", "joint torques"]
+    torque = plot_specs(view)[3]
+    assert len(torque.labels) == sum(peg_plan[2].jno)
+
+
+def test_record_writes_a_viser_recording(preview: PreviewServer, tmp_path: Path) -> None:
+    out = preview.record(tmp_path / "peg.viser")
+    data = out.read_bytes()
+    assert len(data) > 10_000
+    assert preview.step == preview.step_count - 1
+
+
+def test_update_swaps_the_plan(preview: PreviewServer, peg_plan: Plan) -> None:
+    plan, program, hand = peg_plan
+    shorter = dict(plan, steps=plan["steps"][:5], moves=plan["moves"][:1])
+    shorter["moves"] = [dict(shorter["moves"][0], last_step=4, events=[])]
+    preview.update(shorter, program, hand)
+    assert preview.step_count == 5 and preview.step == 4
+    assert "/hand/palm" in preview.node_names()
+    preview.update(plan, program, hand)
+    assert preview.step_count == len(plan["steps"])
