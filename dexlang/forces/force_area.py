@@ -94,10 +94,12 @@ def robust_system(h: np.ndarray, g: np.ndarray, n: np.ndarray, g_star: np.ndarra
                   wrenches: np.ndarray, tiny: float = 1e-12) -> RobustSystem:
     """Build :class:`RobustSystem` from ``H`` (S,R,m), ``g`` (S,R), ``N`` (S,m,ndim),
     ``G*`` (S,m,6) and the vertices ``w_k`` ((K,6) shared or (S,K,6) per step)."""
-    hn = h @ n
     w = np.asarray(wrenches, dtype=float)
+    if h.shape[0] == 1:
+        return _robust_system_one(h[0], g[0], n[0], g_star[0], w[0] if w.ndim == 3 else w, tiny)
+    hn = h @ n
     hg = h @ g_star
-    hgw = np.einsum("srj,kj->srk", hg, w) if w.ndim == 2 else np.einsum("srj,skj->srk", hg, w)
+    hgw = hg @ w.T if w.ndim == 2 else hg @ np.swapaxes(w, -1, -2)
     rhs = g[..., None] + hgw
     nrm = np.linalg.norm(hn, axis=-1)
     hnrm = np.linalg.norm(h, axis=-1)
@@ -108,6 +110,24 @@ def robust_system(h: np.ndarray, g: np.ndarray, n: np.ndarray, g_star: np.ndarra
     worst = b_all.argmax(axis=-1)
     b = np.take_along_axis(b_all, worst[..., None], axis=-1)[..., 0]
     return RobustSystem(a=hn / div[..., None], b=b, b_all=b_all, worst_vertex=worst, norms=div, finite=finite)
+
+
+def _robust_system_one(h: np.ndarray, g: np.ndarray, n: np.ndarray, g_star: np.ndarray, w: np.ndarray,
+                       tiny: float) -> RobustSystem:
+    """:func:`robust_system` for a single step with 2-D arrays (same result, less overhead)."""
+    hn = h @ n
+    rhs = (h @ g_star) @ w.T
+    rhs += g[:, None]
+    nrm = np.sqrt(np.einsum("rn,rn->r", hn, hn))
+    small = nrm <= tiny * max(float(np.abs(hn).max()) if hn.size else 0.0, 1e-300)
+    if small.any():
+        hnrm = np.linalg.norm(h, axis=-1)
+        nrm = np.where(small, np.where(hnrm > 0, hnrm, 1.0), nrm)
+    b_all = rhs / nrm[:, None]
+    worst = b_all.argmax(axis=1)
+    b = b_all[np.arange(b_all.shape[0]), worst]
+    return RobustSystem(a=(hn / nrm[:, None])[None], b=b[None], b_all=b_all[None], worst_vertex=worst[None],
+                        norms=nrm[None], finite=np.isfinite(g)[None])
 
 
 def interior_points(vertices: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -43,6 +43,12 @@ class ForceResult:
     components ``f_i``; ``actual_margin`` the same distance measure for the actual wrench only;
     ``equilibrium_residual`` ``|G f + w_ext|`` scaled (0 when the wrench can be balanced);
     ``details`` method-specific numbers (iterations, stability interval, ...).
+
+    ``margin`` always means the sec. 6.3 measure evaluated at the method's ``lambda``; for
+    ``"planning"`` and ``"socp"``, which work with the true cones, ``feasible`` is the method's
+    own verdict (every vertex strictly inside the true cones) and ``margin`` can then be
+    slightly negative (the pyramid is inscribed in the cone); their own optimum is in
+    ``details`` (``"stability"`` / ``"true_cone_margin"``).
     """
 
     method: str
@@ -64,6 +70,35 @@ class ForceResult:
     @property
     def ndim(self) -> int:
         return int(np.asarray(self.lambda_).size)
+
+    def to_plan(self, contacts: Sequence[Any], finger_names: Sequence[str] | None = None) -> dict[str, Any]:
+        """The step fields of ``dexlang.plan/1`` (issue 4) as plain JSON values.
+
+        ``contacts`` are the step's :class:`~dexlang.forces.contact_models.ContactSpec` s;
+        ``finger_names`` label contacts, joint torques and the binding finger (default ``"0"``,
+        ``"1"``, ...)."""
+        names = list(finger_names) if finger_names is not None else [str(i) for i in range(len(contacts))]
+        per_contact = []
+        for i, spec in enumerate(contacts):
+            c = {"finger": names[i], "force": self.forces_hand[i], "model": spec.model, "mu": spec.mu,
+                 "mu_n": spec.mu_n, "fmax": spec.f_max}
+            if spec.model == "SF":
+                c["torque_normal"] = self.torque_normal[i]
+            per_contact.append(c)
+        binding = dict(self.binding)
+        binding["finger"] = names[binding["finger"]] if 0 <= binding.get("finger", -1) < len(names) else None
+        return _plain({
+            "method": self.method,
+            "feasible": bool(self.feasible),
+            "external_wrench": self.external_wrench_hand,
+            "contacts": per_contact,
+            "lambda": self.lambda_,
+            "lambda_basis": self.lambda_basis,
+            "margin": self.margin,
+            "binding": binding,
+            "joint_torques": {names[i]: t for i, t in enumerate(self.joint_torques)},
+            "message": self.message,
+        })
 
     def to_json(self) -> dict[str, Any]:
         """Plain lists, floats, ints, strings (SI units); infinities as ``"inf"``/``"-inf"``."""

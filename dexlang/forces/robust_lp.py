@@ -57,15 +57,107 @@ def _artificial(n: int) -> np.ndarray:
     return art
 
 
+_ART_CACHE: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+
+def _art_start(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Artificial rows ``[art, -1]`` (d, d), the inverse of that basis and its dual weights."""
+    if n not in _ART_CACHE:
+        mb = np.concatenate([_artificial(n), -np.ones((n + 1, 1))], axis=1)
+        y = np.full(n + 1, 1.0 / (n + np.sqrt(n)))
+        y[n] = np.sqrt(n) / (n + np.sqrt(n))
+        _ART_CACHE[n] = (mb, np.linalg.inv(mb), y)
+    return _ART_CACHE[n]
+
+
+def _solve_one(a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter: int | None) -> LPSolution:
+    """The same dual simplex for ONE step, with the basis inverse kept by rank-one updates
+    (row ``l`` of the basis replaced by row ``j``: ``B^-1 <- B^-1 - B^-1 e_l (w - e_l)^T / w_l``
+    with ``w = B^-T m_j``), refactorised every 25 pivots."""
+    r_count, n = a.shape
+    fin = np.isfinite(b)
+    scale = float(np.abs(b[fin]).max()) if fin.any() else 1.0
+    scale = scale if scale > 0 else 1.0
+    all_fin = bool(fin.all())
+    keep = np.arange(r_count) if all_fin else np.nonzero(fin)[0]
+    d = n + 1
+    m = np.empty((keep.size, d))
+    m[:, :n] = a if all_fin else a[keep]
+    m[:, n] = -1.0
+    bs = (b if all_fin else b[keep]) / scale
+    mb0, binv0, y0 = _art_start(n)
+    basis = np.arange(keep.size, keep.size + d)
+    binv = binv0.copy()
+    y = y0.copy()
+    total = keep.size + d
+    bland_after = 4 * total
+    max_iter = max_iter or 50 * total
+    it = 0
+    bb = np.full(d, -big)
+    yl = y.tolist()
+    rng_d = range(d)
+    inf = float("inf")
+    while it < max_iter:
+        x = binv @ bb
+        slack = m @ x
+        slack -= bs
+        if it < bland_after:
+            j = int(slack.argmin()) if slack.size else 0
+            if not slack.size or slack[j] >= -tol:
+                break
+        else:
+            viol = np.nonzero(slack < -tol)[0]
+            if viol.size == 0:
+                break
+            j = int(viol[0])
+        w = m[j] @ binv
+        wl_ = w.tolist()
+        ratio = [yl[i] / wl_[i] if wl_[i] > 1e-12 else inf for i in rng_d]
+        theta = min(ratio)
+        if theta == inf:
+            break
+        if it < bland_after:
+            lv = ratio.index(theta)
+        else:
+            ties = [i for i in rng_d if ratio[i] <= theta * (1 + 1e-12) + 1e-300]
+            lv = min(ties, key=lambda i: basis[i])
+        yl = [max(yl[i] - theta * wl_[i], 0.0) for i in rng_d]
+        yl[lv] = theta
+        basis[lv] = j
+        bb[lv] = bs[j]
+        it += 1
+        if it % 25 == 0:
+            binv = np.linalg.inv(np.concatenate([m, mb0])[basis])
+        else:
+            wl = wl_[lv]
+            w[lv] -= 1.0
+            w /= wl
+            binv -= np.outer(binv[:, lv], w)
+    y = np.array(yl)
+    x = binv @ bb
+    converged = it < max_iter
+    unbounded = bool((y[basis >= keep.size] > 1e-9).any())
+    full_basis = basis.copy()
+    inner = basis < keep.size
+    full_basis[inner] = keep[basis[inner]]
+    full_basis[~inner] += r_count - keep.size
+    x *= scale
+    return LPSolution(x[None, :n], x[None, n], full_basis[None], y[None], np.array([it]), np.array([unbounded]),
+                      np.array([converged]))
+
+
 def solve_maxmin(a: np.ndarray, b: np.ndarray, *, tol: float = 1e-11, big: float = 1e7,
                  max_iter: int | None = None) -> LPSolution:
     """Solve ``max t s.t. a_r . lam - t >= b_r`` for a batch: ``a`` (S, R, n), ``b`` (S, R).
 
     Rows with ``b = -inf`` are ignored.  ``tol`` and ``big`` are relative to the scale
-    ``max |b|`` of each step (the problem is solved scaled to unit size and scaled back)."""
+    ``max |b|`` of each step (the problem is solved scaled to unit size and scaled back).
+    A single step (``S == 1``) takes a leaner path with rank-one basis-inverse updates."""
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
     s_count, r_count, n = a.shape
+    if s_count == 1 and n > 0:
+        return _solve_one(a[0], b[0], tol, big, max_iter)
     fin = np.isfinite(b)
     scale = np.where(fin, np.abs(b), 0.0).max(axis=1) if r_count else np.zeros(s_count)
     scale = np.where(scale > 0, scale, 1.0)

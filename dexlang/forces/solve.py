@@ -185,7 +185,7 @@ def _binding(batch: StepBatch, k: int, margins_k: np.ndarray) -> dict[str, Any]:
 
 
 def _message(feasible: bool, margin: float, binding: dict[str, Any], vertex: np.ndarray,
-             diag: dict[str, float] | None, residual: float, method: str) -> str:
+             diag: dict[str, float] | None, residual: float, method: str, no_friction: bool = False) -> str:
     w = ", ".join(f"{x:.4g}" for x in vertex)
     where = (f"finger {binding['finger']} constraint '{binding['row_name']}' at force-area vertex "
              f"{binding['vertex']} (w_ext = [{w}])")
@@ -198,7 +198,12 @@ def _message(feasible: bool, margin: float, binding: dict[str, Any], vertex: np.
     fixes = []
     if diag is not None:
         mf, ff, af = diag["mu_factor"], diag["fmax_factor"], diag["area_factor"]
-        fixes.append(f"more friction (mu x{mf:.3g})" if np.isfinite(mf) else "more friction alone does not suffice (x20)")
+        if np.isfinite(mf):
+            fixes.append(f"more friction (mu x{mf:.3g})")
+        elif no_friction:
+            fixes.append("friction (the contacts have mu = 0: give them friction)")
+        else:
+            fixes.append("more friction alone does not suffice (x20)")
         fixes.append(f"more force (f_max x{ff:.3g})" if np.isfinite(ff) else "more force alone does not suffice (x20)")
         fixes.append(f"a smaller force area (x{af:.3g} about its centre)" if np.isfinite(af) and af > 0
                      else "a smaller force area does not suffice (even its centre cannot be held)")
@@ -298,7 +303,8 @@ def _solve_batch(batch: StepBatch, actual: np.ndarray, method: str, options: dic
         if diag is not None and k in diag:
             d["fix"] = diag[k]
         msg = _message(bool(feasible[k]), float(margin[k]), binding, batch.vertices[k, binding["vertex"]],
-                       d.get("fix"), float(residual[k]), method)
+                       d.get("fix"), float(residual[k]), method,
+                       no_friction=all(sp.mu == 0 for sp in lay.specs))
         out.append(ForceResult(
             method=method, feasible=bool(feasible[k]), lambda_=lam[k].copy(), lambda_basis=batch.basis,
             margin=float(margin[k]), binding=binding, forces_hand=forces_hand[k], torque_normal=torque_n[k],

@@ -30,6 +30,29 @@ def test_result_fields_and_json():
     assert np.allclose(back["external_wrench"], res.external_wrench_hand)
 
 
+def test_plan_fields():
+    geom, specs = peg_grasp(mu=0.5)
+    verts = peg_force_area(8)
+    res = solve_step(geom, specs, verts, verts[3])
+    plan = res.to_plan(specs, ["thumb", "index", "middle"])
+    json.dumps(plan)
+    assert set(plan) >= {"external_wrench", "contacts", "lambda", "lambda_basis", "margin", "binding",
+                         "joint_torques", "method"}
+    assert plan["contacts"][1]["finger"] == "index" and plan["contacts"][1]["model"] == "PF"
+    assert plan["contacts"][0]["fmax"] == 15.0 and "torque_normal" not in plan["contacts"][0]
+    assert plan["binding"]["finger"] in ("thumb", "index", "middle")
+    assert np.allclose(plan["joint_torques"]["middle"], res.joint_torques[2])
+
+
+def test_zero_friction_message():
+    from dexlang.forces.examples import antipodal_grasp
+
+    geom, specs = antipodal_grasp(0.0, 10.0)
+    w = np.array([[0, 0, -1.0, 0, 0, 0]])
+    res = solve_step(geom, specs, w, w[0])
+    assert not res.feasible and "mu = 0" in res.message
+
+
 def test_infeasible_is_a_result_with_a_useful_message():
     geom, specs = peg_grasp(mu=0.15, f_max=10.0)
     verts = peg_force_area(8)

@@ -1,0 +1,116 @@
+"""Benchmark of the force core: the robust LP against scipy.optimize.linprog, and the report's planners.
+
+Run:  .venv/bin/python benchmarks/forces/bench_robust_lp.py [--steps 1000] [--repeats 5]
+
+Problem: the sec. 7 peg grasp (3 PF contacts, Karlsruhe-finger Jacobians, torque limits) with
+the 64-vertex force area (non-degenerate extra ranges), over a plan whose object orientation
+and first contact angle vary from step to step (so every step has its own G, N, D, H).
+
+Compared, in the same run:
+* ``linprog``: scipy.optimize.linprog (HiGHS), once per step, on the *stacked* robust problem
+  (one row per constraint and vertex: R x 64 rows, ndim + 1 variables);
+* ``ours LP``: the vertex collapse (one worst-case right-hand side per row) + the batched dual
+  simplex, from the same H, N, G* (the same normalised problem);
+* ``ours solve_steps``: the whole public pipeline from StepGeometry to ForceResult objects.
+The optimum t of every step is compared with linprog's (must agree to 1e-6).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from dexlang.forces import solve_step, solve_steps
+from dexlang.forces.examples import peg_force_area, peg_grasp
+from dexlang.forces.force_area import robust_system
+from dexlang.forces.robust_lp import linprog_stacked, solve_maxmin
+from dexlang.forces.solve import prepare
+
+
+def plan(steps: int):
+    geoms, specs = [], None
+    for k in range(steps):
+        ang = 0.3 * np.sin(k / 100)
+        rot = np.array([[np.cos(ang), 0, np.sin(ang)], [0, 1, 0], [-np.sin(ang), 0, np.cos(ang)]])
+        g, specs = peg_grasp(mu=0.5, f_max=15.0, object_rotation=rot, torque_limit=2.0,
+                             angles_deg=(90 + 5 * np.sin(k / 50), 210, 330))
+        geoms.append(g)
+    return geoms, specs
+
+
+def timed(fn, repeats: int) -> tuple[float, object]:
+    ts, out = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts), out
+
+
+def ours_lp(batch):
+    sys = robust_system(batch.h, batch.gvec, batch.n, batch.g_star, batch.vertices)
+    return solve_maxmin(sys.a, np.where(sys.finite, sys.b, -np.inf))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--repeats", type=int, default=5)
+    args = ap.parse_args()
+    verts = peg_force_area(64, extra=True)
+    geoms, specs = plan(args.steps)
+    actual = np.tile(verts.mean(axis=0), (args.steps, 1))
+    print(f"robust LP benchmark: {args.steps} steps x {len(verts)} vertices, fno=3, PF, ndim=3")
+
+    # ---- one step
+    b1 = prepare(geoms[:1], specs, verts)
+    t_lin1, (_, t_ref) = timed(lambda: linprog_stacked(b1.system.a[0], b1.system.b_all[0]), 21)
+    t_our1, sol1 = timed(lambda: ours_lp(b1), 201)
+    t_full1, _ = timed(lambda: solve_step(geoms[0], specs, verts, actual[0]), 51)
+    print("\none step, 64 vertices (median):")
+    print(f"  linprog stacked ({b1.system.a.shape[1] * len(verts)} rows)   {t_lin1 * 1e3:9.3f} ms")
+    print(f"  ours LP (collapse + dual simplex)  {t_our1 * 1e3:9.3f} ms   x{t_lin1 / t_our1:7.1f} faster")
+    print(f"  ours solve_step (whole pipeline)   {t_full1 * 1e3:9.3f} ms   x{t_lin1 / t_full1:7.1f} faster")
+    print(f"  optimum: ours {sol1.t[0]:.12f}  linprog {t_ref:.12f}  |diff| {abs(sol1.t[0] - t_ref):.2e}")
+
+    # ---- the whole plan
+    batch = prepare(geoms, specs, verts)
+    t0 = time.perf_counter()
+    ref = np.array([linprog_stacked(batch.system.a[k], batch.system.b_all[k])[1] for k in range(args.steps)])
+    t_lin = time.perf_counter() - t0
+    t_our, sol = timed(lambda: ours_lp(batch), args.repeats)
+    t_prep, _ = timed(lambda: prepare(geoms, specs, verts), args.repeats)
+    t_full, results = timed(lambda: solve_steps(geoms, specs, verts, actual), args.repeats)
+    err = np.abs(sol.t - ref).max()
+    print(f"\n{args.steps}-step plan x {len(verts)} vertices:")
+    print(f"  linprog per step (total)           {t_lin:9.3f} s    ({t_lin / args.steps * 1e3:.3f} ms/step)")
+    print(f"  ours LP, batched (median)          {t_our:9.4f} s    x{t_lin / t_our:7.1f} faster")
+    print(f"  ours prepare G,N,D,H (median)      {t_prep:9.4f} s")
+    print(f"  ours solve_steps, all (median)     {t_full:9.4f} s    x{t_lin / t_full:7.1f} faster"
+          f"   goal < 0.25 s: {'met' if t_full < 0.25 else 'NOT met'}")
+    print(f"  max |t_ours - t_linprog| over steps: {err:.2e}  (goal 1e-6: {'met' if err <= 1e-6 else 'NOT met'})")
+    print(f"  dual simplex iterations: max {sol.iterations.max()}, mean {sol.iterations.mean():.1f}")
+    feas = sum(r.feasible for r in results)
+    print(f"  feasible steps: {feas}/{args.steps}")
+
+    # ---- the report's planners beside them
+    n_hj = min(50, args.steps)
+    t_hj, hj = timed(lambda: solve_steps(geoms[:n_hj], specs, verts, actual[:n_hj], method="hooke-jeeves"), 1)
+    gap = max(abs(h.margin - sol.t[k]) / abs(sol.t[k]) for k, h in enumerate(hj))
+    n_pl = min(20, args.steps)
+    t_pl, _ = timed(lambda: solve_steps(geoms[:n_pl], specs, verts, actual[:n_pl], method="planning"), 1)
+    n_so = min(20, args.steps)
+    t_so, _ = timed(lambda: solve_steps(geoms[:n_so], specs, verts, actual[:n_so], method="socp"), 1)
+    print("\nper step, same problem:")
+    print(f"  ours solve_steps (lp), per step    {t_full / args.steps * 1e3:9.3f} ms")
+    print(f"  linprog stacked                    {t_lin / args.steps * 1e3:9.3f} ms")
+    print(f"  Hooke-Jeeves (sec. 6.3)            {t_hj / n_hj * 1e3:9.3f} ms   (max rel. gap to LP {gap:.1e})")
+    print(f"  sec. 5 planner (true cones)        {t_pl / n_pl * 1e3:9.3f} ms")
+    print(f"  SOCP true cones (clarabel)         {t_so / n_so * 1e3:9.3f} ms")
+
+
+if __name__ == "__main__":
+    main()
