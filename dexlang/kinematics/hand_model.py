@@ -55,7 +55,9 @@ class HandModel:
 
     * ``model``, ``data`` - the Pinocchio model (universe = ``C_h``) and its data;
     * ``name``, ``finger_names``, ``nq`` (= nv: all joints revolute);
-    * ``joint_slices`` - slice of each finger's joints in ``q``; ``joint_names``;
+    * ``joint_slices`` - slice of each finger's joints in ``q``; ``joint_names`` (as the hand
+      definition names them; the Pinocchio model's joints are ``<finger>_<joint>``, URDF names
+      are kept);
     * ``limits`` / ``torque_limits`` - (jno_i, 2) arrays of [lo, hi] rad / N·m;
     * ``tip_radius`` (fno,) m; ``tip_frame_ids``; ``tip_joint_ids`` (the joint carrying ``C_f``);
     * ``tip_placements`` (fno, 4, 4) - ``C_f`` in its parent joint frame;
@@ -71,6 +73,7 @@ class HandModel:
         tip_frame_ids: Sequence[int],
         tip_radius: Sequence[float],
         torque_limits: Sequence[np.ndarray],
+        joint_names: Sequence[Sequence[str]] | None = None,
     ) -> None:
         self.model = model
         self.data = model.createData()
@@ -127,9 +130,13 @@ class HandModel:
             slices.append(slice(idx[0], idx[0] + len(idx)))
         self.joint_slices: tuple[slice, ...] = tuple(slices)
         self.jno: tuple[int, ...] = tuple(len(c) for c in chains)
-        self.joint_names: tuple[tuple[str, ...], ...] = tuple(
-            tuple(str(model.names[j]) for j in c) for c in chains
+        self.joint_names: tuple[tuple[str, ...], ...] = (
+            tuple(tuple(str(model.names[j]) for j in c) for c in chains)
+            if joint_names is None
+            else tuple(tuple(str(n) for n in names) for names in joint_names)
         )
+        if tuple(len(n) for n in self.joint_names) != tuple(len(c) for c in chains):
+            raise DexError(f"hand '{name}': one joint name per joint needed")
         lo = np.asarray(model.lowerPositionLimit, dtype=float)
         hi = np.asarray(model.upperPositionLimit, dtype=float)
         self.limits: tuple[np.ndarray, ...] = tuple(
@@ -176,7 +183,7 @@ class HandModel:
                     parent,
                     _joint_model(joint),
                     jp,
-                    joint.name,
+                    f"{finger.name}_{joint.name}",
                     np.array([max(abs(tlo), abs(thi))]),
                     np.array([1e3]),
                     np.array([lo]),
@@ -193,7 +200,8 @@ class HandModel:
             )
             torque.append(np.array([j.torque_limits for j in finger.joints], dtype=float))
         return cls(model, hand.name, [f.name for f in hand.fingers], tip_ids,
-                   [f.tip_radius for f in hand.fingers], torque)
+                   [f.tip_radius for f in hand.fingers], torque,
+                   [[j.name for j in f.joints] for f in hand.fingers])
 
     @classmethod
     def _from_urdf(cls, hand: HandDef, base_dir: Path | None) -> HandModel:

@@ -1,0 +1,71 @@
+"""Contact and rolling invariants over every program: the FREE moves' nominal trajectories of
+``programs/*.dex`` (and this folder's ``programs/*.dex``), compiled by the front end."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dexlang.compiled.ir import MoveKind, Transform
+from dexlang.kinematics import HandModel, KinematicRun, RollingIntegrator, initial_state
+
+try:
+    from dexlang.compiled import compile_file
+    from dexlang.motion import ScrewPath
+
+    compile_file.__name__  # noqa: B018 - the lazy attribute imports the compiler now
+    HAVE_COMPILER = True
+except (ImportError, AttributeError):  # the front end is not importable yet
+    HAVE_COMPILER = False
+
+ROOT = Path(__file__).resolve().parents[2]
+PROGRAMS = sorted(ROOT.glob("programs/*.dex")) + sorted(Path(__file__).resolve().parent.glob("programs/*.dex"))
+
+pytestmark = pytest.mark.skipif(not HAVE_COMPILER, reason="dexlang.compiled.compile_file is not importable yet")
+
+
+def run_free_moves(path: Path) -> list[KinematicRun]:
+    """Integrate every FREE move of a program along its nominal trajectory (grasp kept while
+    consecutive moves share grasp and pose, re-initialised on the pre-selected contacts otherwise)."""
+    program = compile_file(path)
+    hand = HandModel.from_def(program.hand)
+    runs: list[KinematicRun] = []
+    state = None
+    grasp_name = None
+    step = 0
+    for move in program.moves:
+        traj = move.trajectory
+        n = traj.times.size
+        if move.kind is not MoveKind.FREE:
+            state = None
+            step += n - 1
+            continue
+        grasp = program.grasp_of(move)
+        start = Transform(traj.positions[0], traj.rotations[0])
+        same_pose = state is not None and np.allclose(state.object_position, start.position, atol=1e-9) and \
+            np.allclose(state.object_rotation, start.rotation, atol=1e-9)
+        if state is None or grasp_name != move.grasp or not same_pose:
+            state = initial_state(hand, program.object, (start.position, start.rotation), grasp)
+        integ = RollingIntegrator(hand, program.object, grasp)
+        run = integ.run(state, ScrewPath(move.motion, start), traj.times, step_offset=step, move=move.index)
+        runs.append(run)
+        state, grasp_name = run.states[-1], move.grasp
+        step = run.last_step
+    return runs
+
+
+@pytest.mark.parametrize("path", PROGRAMS, ids=[p.name for p in PROGRAMS])
+def test_free_moves_keep_contact_and_roll(path: Path) -> None:
+    runs = run_free_moves(path)
+    for run in runs:
+        assert run.max_gap < 1e-6, (path.name, run.move, run.max_gap)
+        assert run.max_mismatch < 1e-6 and run.max_normal_error < 1e-6
+        assert run.closest_joint_limit.margin >= -1e-9
+        for s in run.states:
+            assert np.all(np.isfinite(s.q)) and np.all(np.isfinite(s.gamma))
+            radius = np.linalg.norm(s.tip_points_finger, axis=1)
+            np.testing.assert_allclose(np.linalg.norm(s.tip_centers - s.contact_points, axis=1), radius, atol=1e-6)
+        json.dumps(run.to_steps_json()[:2])
