@@ -14,7 +14,17 @@ from dexlang.insertion.simulator import (
     simulate_insertion,
     wrench_about,
 )
-from dexlang.insertion.sweep import SweepResult, tolerance_sweep
+from dexlang.insertion.sweep import (
+    SEC7_BOX,
+    SEC7_H_MOMENT,
+    SEC7_REPORT_BOX,
+    SweepResult,
+    sec7_compliance,
+    sec7_depths,
+    sec7_geometry,
+    sec7_sweep,
+    tolerance_sweep,
+)
 
 __all__ = [
     "PegHoleGeometry",
@@ -29,4 +39,11 @@ __all__ = [
     "jamming_parallelogram",
     "tolerance_sweep",
     "SweepResult",
+    "SEC7_BOX",
+    "SEC7_H_MOMENT",
+    "SEC7_REPORT_BOX",
+    "sec7_geometry",
+    "sec7_compliance",
+    "sec7_depths",
+    "sec7_sweep",
 ]

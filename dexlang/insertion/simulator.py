@@ -139,6 +139,9 @@ class InsertionResult:
         The jam/wedge that ended the insertion, or ``None``.
     geometry, compliance, error:
         The inputs.
+    time:
+        ``(N,)`` [s] time of each sample, ``(s - s[0]) / insertion_speed``, when a speed was
+        given (else ``None``); the forces do not depend on it (quasi-static).
     """
 
     command: np.ndarray
@@ -162,6 +165,7 @@ class InsertionResult:
     geometry: PegHoleGeometry
     compliance: Compliance
     error: InitialError
+    time: np.ndarray | None = None
 
     @property
     def jammed(self) -> bool:
@@ -540,8 +544,8 @@ def simulate_insertion(
         reference pose (undeflected tip at the nominal mouth height); start above the hole
         (e.g. at ``-(chamfer height + |axial error| + 1 mm)``) to include the approach.
     insertion_speed:
-        Accepted for the caller's bookkeeping [m/s]; the model is quasi-static, so it does not
-        change the forces (it must be positive when given).
+        [m/s] > 0, optional: fills ``InsertionResult.time``; the model is quasi-static, so it
+        does not change the forces.
 
     Returns
     -------
@@ -576,4 +580,5 @@ def simulate_insertion(
         geometry=geom,
         compliance=compliance,
         error=error,
+        time=None if insertion_speed is None else (b.command[0] - b.command[0, 0]) / insertion_speed,
     )

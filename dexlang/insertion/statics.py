@@ -47,7 +47,7 @@ Corners ``Q_R = T + r b``, ``Q_L = T - r b``.
 * ``E`` side on the mouth edge ``(R, 0)``: ``(R, 0) = T + s_e a + r b`` gives
   ``s_e = (l + r sin(theta)) / cos(theta) >= 0``, ``x_t = R - s_e sin(theta) - r cos(theta)``;
   ``n = -b``, ``t = a``.
-* ``W`` corner on the bore wall: ``x_t = R - r cos(theta)``, ``-H <= Q_{Rz} <= 0``;
+* ``W`` corner on the bore wall: ``x_t = R - r cos(theta)``, ``Q_{Rz} <= 0``;
   ``n = (-1, 0)``, ``t = (0, 1)``.
 * ``K`` corner pinned on the mouth edge (the short transition between ``CH`` and ``E``/``W``
   when neither is feasible): ``Q_R = (R, 0)`` fixes ``sin(theta) = -l / r`` and
@@ -344,7 +344,7 @@ def _wall(c: _Ctx) -> _Cand:
 
     cand = _one_point(c, geo, c.th0)
     qz = -l - r * np.sin(cand.theta)
-    cand.own &= (qz <= _TOL) & (qz >= -c.H - _TOL)
+    cand.own &= qz <= _TOL
     return cand
 
 
@@ -448,7 +448,6 @@ def _two_point(c: _Ctx) -> _Cand:
         & (th > 0)
         & (se >= -_TOL)
         & (qlz <= _TOL)
-        & (qlz >= -c.H - _TOL)
         & (det > 0)
         & np.isfinite(N1)
         & (N1 >= -_FTOL)
@@ -500,7 +499,7 @@ def _flush(c: _Ctx) -> _Cand:
     with np.errstate(divide="ignore", invalid="ignore"):
         N1 = (b2 + m2 * b1) / det
         N2 = (-b2 - m1 * b1) / det
-    own = (l > _TOL) & (l <= c.H) & np.isfinite(N1) & (N1 >= -_FTOL) & (N2 >= -_FTOL)
+    own = (l > _TOL) & np.isfinite(N1) & (N1 >= -_FTOL) & (N2 >= -_FTOL)
     N1 = np.where(own, N1, 0.0)
     N2 = np.where(own, N2, 0.0)
     fx = -(N1 + N2)

@@ -18,6 +18,7 @@ or wedge ends a run at its event, whose state is included).
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,7 +27,18 @@ from dexlang.errors import PhysicsError
 from dexlang.insertion.geometry import Compliance, PegHoleGeometry, Phase
 from dexlang.insertion.simulator import BatchResult, _wrench6, simulate_batch
 
-__all__ = ["SweepResult", "tolerance_sweep", "AXES"]
+__all__ = [
+    "SweepResult",
+    "tolerance_sweep",
+    "AXES",
+    "SEC7_BOX",
+    "SEC7_H_MOMENT",
+    "SEC7_REPORT_BOX",
+    "sec7_geometry",
+    "sec7_compliance",
+    "sec7_depths",
+    "sec7_sweep",
+]
 
 AXES = ("lateral", "tilt", "axial")
 """Names of the error axes of a sweep box: ``lateral`` [m], ``tilt`` [rad], ``axial`` [m]."""
@@ -163,3 +175,60 @@ def tolerance_sweep(
     reached[np.nonzero(ended)[0], first_after[ended]] = True  # the final (event) state
     spectrum = w[reached]
     return SweepResult(spectrum=spectrum, errors=pts, batch=b, h_moment=float(h_moment))
+
+
+# ----------------------------------------------------------------------------- report sec. 7
+SEC7_BOX: dict[str, tuple[float, float]] = {
+    "lateral": (-5e-3, 5e-3),
+    "axial": (-3e-3, 3e-3),
+    "tilt": (-math.radians(7.0), math.radians(7.0)),
+}
+"""The report's sec. 7 tolerances of the peg location: x in [-5, 5] mm, z in [-3, 3] mm,
+phi_y in [-7, 7] deg (SI units)."""
+
+SEC7_H_MOMENT = 0.060
+"""[m] The object frame of the sec. 7 peg (120 mm long) is at its centre, 60 mm above the tip."""
+
+SEC7_REPORT_BOX = (
+    np.array([0.0, 0.0, 0.0, 0.0, -0.033, 0.0]),
+    np.array([0.550, 0.0, 0.320, 0.0, 0.0, 0.0]),
+)
+"""The report's sec. 7 force area ``(lo, hi)`` in SI: fx in [0, 550] mN, fz in [0, 320] mN,
+my in [-33000, 0] mN mm."""
+
+
+def sec7_geometry() -> PegHoleGeometry:
+    """The peg and hole chosen to reproduce the report's sec. 7 spectrum (see the package
+    docstring): r = 10 mm, c = 0.02 (D = 20.408 mm), 40 mm deep, a 5.5 mm chamfer at 25 deg
+    from the axis, mu = 0.15."""
+    r = 0.010
+    c = 0.02
+    return PegHoleGeometry(
+        peg_radius=r,
+        hole_diameter=2 * r / (1 - c),
+        hole_depth=0.040,
+        chamfer_width=0.0055,
+        chamfer_angle=math.radians(25.0),
+        mu=0.15,
+    )
+
+
+def sec7_compliance() -> Compliance:
+    """The stiffness spec chosen for sec. 7: K_x = 100 N/m, K_theta = 0.05 N m/rad, compliance
+    centre at the peg tip (L_g = 0, a remote centre compliance), axial motion commanded."""
+    return Compliance(k_lateral=100.0, k_angular=0.05, center_height=0.0)
+
+
+def sec7_depths(n: int = 120, geom: PegHoleGeometry | None = None) -> np.ndarray:
+    """The sec. 7 stroke [m]: from 4 mm above the chamfer's top (room for the +3 mm axial
+    error) to 20 mm below the nominal mouth, ``n`` samples."""
+    g = geom or sec7_geometry()
+    return np.linspace(-(g.chamfer_height + 4e-3), 0.020, n)
+
+
+def sec7_sweep(runs: int | dict[str, int] = 100, n_depths: int = 120) -> SweepResult:
+    """The report's sec. 7 tolerance sweep with the parameters above."""
+    g = sec7_geometry()
+    return tolerance_sweep(
+        g, sec7_compliance(), SEC7_BOX, runs, sec7_depths(n_depths, g), SEC7_H_MOMENT
+    )
