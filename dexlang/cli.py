@@ -1,0 +1,208 @@
+"""The ``dex`` command line: ``dex check FILE...`` and ``dex compile FILE --json OUT``.
+
+Each subcommand is registered by a function ``add(subparsers)`` that adds its parser and sets
+``handler`` (``handler(args) -> int``) as the parser default; :data:`REGISTRARS` lists them, and
+further front ends (``run``, ``repl``, ``preview``) register the same way, e.g.
+``register(dexlang.preview.cli.add_parser)``.  Exit statuses: 0 ok, 1 program errors, 2 usage
+errors.  A :class:`~dexlang.errors.DexError` is printed without a traceback; any other
+exception is a bug and is reported as an internal error (exit status 3; the traceback only
+with ``DEX_DEBUG=1``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import traceback
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, TextIO
+
+from dexlang import __version__
+from dexlang.errors import DexError, UsageError
+
+__all__ = ["main", "build_parser", "register", "REGISTRARS", "summary"]
+
+Registrar = Callable[[Any], Any]
+
+#: Functions that add a subcommand to the ``dex`` parser, in help order.
+REGISTRARS: list[Registrar] = []
+
+
+def register(registrar: Registrar) -> Registrar:
+    """Add a subcommand registrar (usable as a decorator); each is applied once."""
+    if registrar not in REGISTRARS:
+        REGISTRARS.append(registrar)
+    return registrar
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are :class:`UsageError` s (exit status 2)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise UsageError(f"{message}\n{self.format_usage().rstrip()}")
+
+
+def _existing(paths: Sequence[str]) -> list[Path]:
+    out = []
+    for name in paths:
+        path = Path(name)
+        if not path.is_file():
+            raise UsageError(f"no such file: {name}")
+        out.append(path)
+    return out
+
+
+# ---------------------------------------------------------------------- dex check
+
+
+@register
+def add_check(subparsers: Any) -> argparse.ArgumentParser:
+    """``dex check FILE...``: check programs and libraries, print ``ok: FILE`` or the errors."""
+    parser = subparsers.add_parser("check", help="check programs and libraries for errors",
+                                   description="Check each FILE (a program or a library).")
+    parser.add_argument("files", nargs="+", metavar="FILE", help=".dex files")
+    parser.set_defaults(handler=run_check)
+    return parser
+
+
+def run_check(args: argparse.Namespace) -> int:
+    from dexlang.compiled.compiler import check_file
+
+    status = 0
+    for path in _existing(args.files):
+        try:
+            check_file(path)
+        except DexError as err:
+            print(err.render(), file=sys.stderr)
+            status = max(status, err.exit_status)
+        else:
+            print(f"ok: {path}")
+    return status
+
+
+# ---------------------------------------------------------------------- dex compile
+
+
+@register
+def add_compile(subparsers: Any) -> argparse.ArgumentParser:
+    """``dex compile FILE [--json OUT]``: compile a program and print a summary of its moves."""
+    parser = subparsers.add_parser(
+        "compile", help="compile a program to its intermediate form",
+        description="Compile FILE and print a summary per move; --json writes the compiled "
+                    "form (format dexlang.compiled/1, SI units).")
+    parser.add_argument("file", metavar="FILE", help="the .dex program")
+    parser.add_argument("--json", metavar="OUT", help="write the compiled form as JSON "
+                                                      "('-' for standard output)")
+    parser.set_defaults(handler=run_compile)
+    return parser
+
+
+def run_compile(args: argparse.Namespace) -> int:
+    from dexlang.compiled.compiler import compile_file
+
+    (path,) = _existing([args.file])
+    program = compile_file(path)
+    text_out = sys.stderr if args.json == "-" else sys.stdout
+    print(summary(program), file=text_out)
+    if args.json:
+        data = json.dumps(program.to_json(), indent=1)
+        if args.json == "-":
+            sys.stdout.write(data + "\n")
+        else:
+            _write(Path(args.json), data)
+            print(f"wrote {args.json}", file=text_out)
+    return 0
+
+
+def _write(path: Path, data: str) -> None:
+    try:
+        path.write_text(data + "\n", encoding="utf-8")
+    except OSError as exc:
+        raise UsageError(f"cannot write {path}: {exc.strerror}") from None
+
+
+def _move_line(move: Any) -> str:
+    law = move.motion.time_law
+    steps = len(move.trajectory.times) - 1
+    area = move.force.area
+    forces = []
+    if move.force.weight:
+        forces.append("weight")
+    if area is not None:
+        forces.append(f"area {len(area.vertices)} vertices")
+    if move.force.spectrum is not None:
+        forces.append(f"spectrum({move.force.spectrum.hole}, {move.force.spectrum.runs} runs)")
+    extra = ""
+    if move.sensor is not None:
+        extra = f"  until {_condition(move.sensor.condition)}"
+        if move.sensor.timeout is not None:
+            extra += f" timeout {move.sensor.timeout:g} s"
+    if move.stiffness is not None:
+        k = move.stiffness
+        extra = f"  stiffness {k.lateral / 1000:g} N/mm, {k.angular * 1000:g} N*mm/rad"
+        if move.hole:
+            extra += f" into {move.hole}"
+    return (f"  {move.index:3d} {move.kind.value:<14} {move.motion.kind:<9} in "
+            f"{move.motion.frame:<6} {law.duration:8.3f} s {steps:6d} steps  "
+            f"force {' + '.join(forces) or 'none'}{extra}")
+
+
+def _condition(cond: Any) -> str:
+    if hasattr(cond, "text"):
+        return cond.text
+    return f" {cond.op} ".join(
+        f"({_condition(c)})" if hasattr(c, "operands") else _condition(c) for c in cond.operands)
+
+
+def summary(program: Any) -> str:
+    """A short human summary of a compiled :class:`~dexlang.compiled.ir.Program`."""
+    obj = program.object
+    lines = [
+        f"{program.file}: hand {program.hand.name} ({len(program.hand.fingers)} fingers), "
+        f"object {obj.name} ({obj.shape.value}, {obj.mass * 1000:g} g), "
+        f"{len(program.environment)} environment part(s), {len(program.grasps)} grasp(s), "
+        f"{len(program.moves)} move(s)",
+    ]
+    lines.extend(_move_line(m) for m in program.moves)
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------- main
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``dex`` parser with every registered subcommand."""
+    parser = _Parser(prog="dex", description="dexlang: task-level programming of dextrous "
+                                             "multi-finger robot hands")
+    parser.add_argument("--version", action="version", version=f"dexlang {__version__}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
+                                       parser_class=_Parser)
+    for registrar in REGISTRARS:
+        registrar(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None, *, stderr: TextIO | None = None) -> int:
+    """Run ``dex`` with ``argv`` (default: the process's arguments); returns the exit status."""
+    err = stderr or sys.stderr
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.handler(args))
+    except DexError as exc:
+        print(exc.render(), file=err)
+        return exc.exit_status
+    except SystemExit as exc:  # --help and --version
+        return int(exc.code or 0)
+    except KeyboardInterrupt:
+        print("interrupted", file=err)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - a bug in dexlang, not in the user's program
+        print(f"internal error: {type(exc).__name__}: {exc}\n"
+              "this is a bug in dexlang; please report it with the program that caused it "
+              "(set DEX_DEBUG=1 for the traceback)", file=err)
+        if os.environ.get("DEX_DEBUG"):
+            traceback.print_exc(file=err)
+        return 3

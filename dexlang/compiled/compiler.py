@@ -1,0 +1,147 @@
+"""The compiler: a checked program to the IR :class:`~dexlang.compiled.ir.Program`.
+
+Per move it resolves the time law (duration from a speed, ``dt`` from a resolution), samples
+the object trajectory with :func:`dexlang.motion.sample_motion` starting at the nominal end
+pose of the previous move (the object's declared pose for the first), and builds the force
+area: the box corners over its ``k`` non-degenerate axes and, for ``k >= 2``, the convex
+hull's facets in that ``k``-dimensional subspace (scipy's qhull).
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import ConvexHull
+
+from dexlang.compiled.ir import (
+    ForceArea,
+    ForceSpec,
+    MotionSpec,
+    Move,
+    Program,
+    TimeLaw,
+    Trajectory,
+    Transform,
+)
+from dexlang.errors import SourceError, SourceErrors, SourceSpan
+from dexlang.motion import dt_for_resolution, duration_for_speed, sample_motion
+from dexlang.semantics.checker import analyse, check_path
+from dexlang.semantics.model import CheckedProgram, ForcePlan, MotionPlan, MovePlan
+from dexlang.semantics.modules import load_source
+
+__all__ = [
+    "compile_file",
+    "compile_source",
+    "check_file",
+    "compile_checked",
+    "force_area",
+    "time_law",
+    "DEGENERATE_WIDTH",
+]
+
+#: Box axes narrower than this (N or N·m) count as degenerate.
+DEGENERATE_WIDTH = 1e-12
+
+
+def force_area(lo: np.ndarray, hi: np.ndarray) -> ForceArea:
+    """The 6-D box [lo, hi] as corners over its non-degenerate axes, with its hull."""
+    lo = np.asarray(lo, dtype=float)
+    hi = np.asarray(hi, dtype=float)
+    axes = tuple(int(i) for i in np.flatnonzero(hi - lo > DEGENERATE_WIDTH))
+    corners = np.array(list(itertools.product((0, 1), repeat=len(axes))), dtype=float)
+    vertices = np.tile(lo, (len(corners), 1))
+    for column, axis in enumerate(axes):
+        vertices[:, axis] = lo[axis] + corners[:, column] * (hi[axis] - lo[axis])
+    equations = None
+    if len(axes) >= 2:
+        equations = ConvexHull(vertices[:, list(axes)]).equations
+    return ForceArea(lo.copy(), hi.copy(), vertices, equations, axes)
+
+
+def time_law(motion: MotionPlan) -> TimeLaw:
+    """The move's time law: duration (given, or from the speeds) and sampling step."""
+    duration = motion.duration
+    if duration is None:
+        duration = duration_for_speed(motion.profile, motion.distance, motion.angle,
+                                      motion.linear_speed, motion.angular_speed)
+    dt = motion.dt
+    if dt is None:
+        dt = dt_for_resolution(duration, motion.distance, motion.angle,
+                               motion.linear_step, motion.angular_step)
+    return TimeLaw(duration=duration, profile=motion.profile, dt=min(dt, duration))
+
+
+def _motion_spec(motion: MotionPlan) -> MotionSpec:
+    return MotionSpec(motion.kind, motion.frame, motion.point, motion.direction,
+                      motion.angle, motion.distance, time_law(motion))
+
+
+def _force_spec(force: ForcePlan) -> ForceSpec:
+    area = force_area(*force.box) if force.box is not None else None
+    return ForceSpec(force.constant, force.weight, area, force.spectrum)
+
+
+def _end_pose(trajectory: Trajectory) -> Transform:
+    return Transform(trajectory.positions[-1].copy(), trajectory.rotations[-1].copy())
+
+
+def _move(index: int, plan: MovePlan, start: Transform) -> Move:
+    motion = _motion_spec(plan.motion)
+    return Move(
+        index=index,
+        kind=plan.kind,
+        motion=motion,
+        trajectory=sample_motion(motion, start),
+        force=_force_spec(plan.force),
+        grasp=plan.grasp,
+        sensor=plan.sensor,
+        stiffness=plan.stiffness,
+        hole=plan.hole,
+        insertion_error=dict(plan.insertion_error),
+        call_stack=plan.call_stack,
+        span=plan.span,
+    )
+
+
+def compile_checked(checked: CheckedProgram) -> Program:
+    """Sample every move's trajectory (chained) and build its force area."""
+    moves: list[Move] = []
+    pose = checked.object.pose
+    for index, plan in enumerate(checked.moves):
+        move = _move(index, plan, pose)
+        pose = _end_pose(move.trajectory)
+        moves.append(move)
+    return Program(checked.file, checked.hand, checked.object, checked.environment,
+                   dict(checked.grasps), tuple(moves))
+
+
+def _no_run(file: str) -> SourceErrors:
+    return SourceErrors([SourceError(
+        "this file has no 'run': it is a library and cannot be compiled on its own",
+        SourceSpan(file, 1, 1), hint="add e.g. 'run main()' at the end")])
+
+
+def compile_file(path: str | Path) -> Program:
+    """Check and compile a program file (with its imports) into the IR."""
+    analysis = check_path(Path(path), compile_mode=True)
+    analysis.raise_errors()
+    if analysis.program is None:
+        raise _no_run(str(path))
+    return compile_checked(analysis.program)
+
+
+def compile_source(text: str, filename: str = "<input>", base_dir: str | Path = ".") -> Program:
+    """Check and compile program text; imports by path resolve against ``base_dir``."""
+    loaded, _ = load_source(text, filename, Path(base_dir).resolve())
+    analysis = analyse(loaded.modules, loaded.errors, main=loaded.main, compile_mode=True)
+    analysis.raise_errors()
+    if analysis.program is None:
+        raise _no_run(filename)
+    return compile_checked(analysis.program)
+
+
+def check_file(path: str | Path) -> None:
+    """Check a program or library file; raises SourceErrors listing every error found."""
+    check_path(Path(path), compile_mode=False).raise_errors()

@@ -1,0 +1,16 @@
+"""Semantics: names, units and dimensions, ranges, tasks; the incremental :class:`Session`.
+
+* :mod:`~dexlang.semantics.units` - dimensions and :class:`~dexlang.semantics.units.Quantity`;
+* :mod:`~dexlang.semantics.evaluate` - expressions to quantities;
+* :mod:`~dexlang.semantics.modules` - imports (stdlib and relative paths, cycles);
+* :mod:`~dexlang.semantics.definitions` - hands, objects, environment, grasps to IR;
+* :mod:`~dexlang.semantics.moves` - motion, force, sensor and stiffness specs;
+* :mod:`~dexlang.semantics.tasks` - calls, recursion, expansion;
+* :mod:`~dexlang.semantics.checker` - all of it in order, every error collected;
+* :mod:`~dexlang.semantics.session` - the REPL's incremental session.
+"""
+
+from dexlang.semantics.checker import Analysis, analyse, check_path
+from dexlang.semantics.session import Defined, Session
+
+__all__ = ["Session", "Defined", "Analysis", "analyse", "check_path"]

@@ -1,0 +1,202 @@
+"""The semantic checker: from parsed modules to resolved definitions and checked moves.
+
+Order of work: register every definition's name (duplicates are errors), evaluate constants,
+resolve hands, objects and environment parts, then grasps (they need the hand and object),
+then tasks: recursion, the ``run`` call's expansion, and every task no ``run`` reaches (checked
+with unknown parameter values).  All independent errors are collected and raised together.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from dexlang.errors import SourceError, SourceErrors, UsageError
+from dexlang.semantics.definitions import DefinitionReader
+from dexlang.semantics.evaluate import FUNCTIONS
+from dexlang.semantics.model import CheckedProgram, Definitions, Diagnostics
+from dexlang.semantics.modules import LoadedProgram, load_program
+from dexlang.semantics.tasks import TaskWalker
+from dexlang.semantics.values import Values
+from dexlang.syntax import ast
+
+__all__ = ["Analysis", "analyse", "check_path", "KIND_WORDS"]
+
+#: The word for each kind of definition, as used in messages and by the REPL.
+KIND_WORDS: dict[type, str] = {
+    ast.Const: "constant",
+    ast.HandAst: "hand",
+    ast.UrdfHandAst: "hand",
+    ast.ObjectAst: "object",
+    ast.GraspAst: "grasp",
+    ast.TaskAst: "task",
+}
+
+
+@dataclass
+class Analysis:
+    """The result of checking: definitions, the program (when there is a ``run`` and no
+    error) and the errors found."""
+
+    defs: Definitions
+    program: CheckedProgram | None
+    errors: list[SourceError]
+
+    def raise_errors(self) -> None:
+        if self.errors:
+            raise SourceErrors(self.errors)
+
+
+def _named_items(module: ast.Module):
+    """(name ident, kind word, item) for every named definition in a module."""
+    for item in module.items:
+        if isinstance(item, ast.EnvAst):
+            for part in item.parts:
+                yield part.name, part.kind.name, part
+        elif type(item) in KIND_WORDS:
+            yield item.name, KIND_WORDS[type(item)], item
+
+
+def _register(modules: list[ast.Module], diag: Diagnostics, defs: Definitions) -> set[int]:
+    """Fill ``defs.where``; returns the ids of items whose name is a duplicate (skipped)."""
+    skipped: set[int] = set()
+    for module in modules:
+        for ident, kind, item in _named_items(module):
+            if ident.name in FUNCTIONS:
+                diag.error(f"'{ident.name}' is a built-in function and cannot be redefined",
+                           ident.span)
+                skipped.add(id(item))
+            elif ident.name in defs.where:
+                other_kind, other = defs.where[ident.name]
+                diag.error(f"'{ident.name}' is already defined", ident.span,
+                           f"the {other_kind} '{ident.name}' is defined at {other}")
+                skipped.add(id(item))
+            else:
+                defs.where[ident.name] = (kind, item.span)
+    return skipped
+
+
+def _items(modules: list[ast.Module], kinds: tuple[type, ...], skipped: set[int]):
+    for module in modules:
+        for item in module.items:
+            if isinstance(item, ast.EnvAst) and ast.EnvAst in kinds:
+                yield from (p for p in item.parts if id(p) not in skipped)
+            elif isinstance(item, kinds) and id(item) not in skipped:
+                yield item
+
+
+def _resolve(modules: list[ast.Module], diag: Diagnostics, defs: Definitions,
+             skipped: set[int]) -> None:
+    reader = DefinitionReader(diag, defs)
+    values = Values(diag)
+    for const in _items(modules, (ast.Const,), skipped):
+        q = values.eval(const.value, defs.consts)
+        if q is not None:
+            defs.consts[const.name.name] = q
+    for hand in _items(modules, (ast.HandAst, ast.UrdfHandAst), skipped):
+        built = reader.hand(hand) if isinstance(hand, ast.HandAst) else reader.urdf_hand(hand)
+        if built is not None:
+            defs.hands[built.name] = built
+    for obj in _items(modules, (ast.ObjectAst,), skipped):
+        built = reader.object(obj)
+        if built is not None:
+            defs.objects[built.name] = built
+    for part in _items(modules, (ast.EnvAst,), skipped):
+        built = reader.env_part(part)
+        if built is not None:
+            defs.environment[built.name] = built
+    for grasp in _items(modules, (ast.GraspAst,), skipped):
+        built = reader.grasp(grasp)
+        if built is not None:
+            defs.grasps[built.name] = built
+    for task in _items(modules, (ast.TaskAst,), skipped):
+        _check_params(task, diag)
+        defs.tasks[task.name.name] = task
+
+
+def _check_params(task: ast.TaskAst, diag: Diagnostics) -> None:
+    seen: set[str] = set()
+    for param in task.params:
+        if param.name.name in seen:
+            diag.error(f"parameter '{param.name.name}' is given twice", param.name.span)
+        seen.add(param.name.name)
+
+
+def _runs(modules: list[ast.Module], main: ast.Module | None, diag: Diagnostics,
+          defs: Definitions) -> None:
+    for module in modules:
+        for item in module.items:
+            if not isinstance(item, ast.RunAst):
+                continue
+            if module is not main:
+                diag.error("'run' in an imported module", item.span,
+                           "only the program's main file may run a task; imported modules "
+                           "are libraries")
+            elif defs.runs:
+                diag.error("a program has at most one 'run'", item.span,
+                           f"the first 'run' is at line {defs.runs[0].span.line}")
+            else:
+                defs.runs.append(item)
+
+
+def _one(defs: Definitions, diag: Diagnostics, run: ast.RunAst) -> bool:
+    ok = True
+    for word, table, hint in (
+        ("hand", defs.hands, "add 'use hands.karlsruhe' or define a hand"),
+        ("object", defs.objects, "define the object, e.g. 'object peg { cylinder radius 9 mm "
+                                 "length 120 mm mass 50 g at (0, 0, -160) mm }'"),
+    ):
+        declared = [n for n, (k, _) in defs.where.items() if k == word]
+        if len(declared) != 1:
+            names = f" ({', '.join(declared)})" if declared else ""
+            diag.error(f"a program that runs needs exactly one {word}; found "
+                       f"{len(declared)}{names}", run.span, hint if not declared else None)
+            ok = False
+        elif not table:
+            ok = False
+    return ok
+
+
+def analyse(modules: list[ast.Module], errors: list[SourceError], *,
+            main: ast.Module | None, compile_mode: bool,
+            run: ast.RunAst | None = None, sources: dict[str, str] | None = None) -> Analysis:
+    """Check parsed modules (dependencies first).
+
+    ``main``: the module whose ``run`` is the program's (None: every ``run`` is an error);
+    ``run``: a run call that overrides the program's own; ``sources``: text of extra files
+    (e.g. where ``run`` was typed) for rendering errors.
+    """
+    diag = Diagnostics({**{m.file: m.text for m in modules}, **(sources or {})})
+    for err in errors:
+        diag.add(err)
+    defs = Definitions()
+    skipped = _register(modules, diag, defs)
+    _resolve(modules, diag, defs, skipped)
+    _runs(modules, main, diag, defs)
+    walker = TaskWalker(diag, defs, compile_mode=compile_mode)
+    walker.check_recursion()
+    target = run if run is not None else (defs.runs[0] if defs.runs else None)
+    moves = None
+    if target is not None and _one(defs, diag, target):
+        moves = walker.run(target)
+    alone = TaskWalker(diag, defs, compile_mode=False)
+    alone.recursive = walker.recursive
+    for name, task in defs.tasks.items():
+        if name not in walker.walked:
+            alone.check_alone(task)
+    program = None
+    if target is not None and moves is not None and not diag.errors:
+        program = CheckedProgram(
+            main.file if main is not None else target.span.file,
+            defs.hand, defs.object, tuple(defs.environment.values()), dict(defs.grasps),
+            tuple(moves),
+        )
+    return Analysis(defs, program, diag.errors)
+
+
+def check_path(path: Path, *, compile_mode: bool) -> Analysis:
+    """Load ``path`` with its imports and check it (syntax errors raise SourceErrors)."""
+    if not path.is_file():
+        raise UsageError(f"no such file: {path}")
+    loaded: LoadedProgram = load_program(path)
+    return analyse(loaded.modules, loaded.errors, main=loaded.main, compile_mode=compile_mode)

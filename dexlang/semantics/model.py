@@ -1,0 +1,152 @@
+"""What the checker produces: resolved definitions and expanded, checked moves.
+
+The compiler (:mod:`dexlang.compiled.compiler`) turns a :class:`CheckedProgram` into the IR's
+:class:`~dexlang.compiled.ir.Program` by sampling trajectories and building force areas.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dexlang.compiled.ir import (
+    EnvironmentPart,
+    GraspDef,
+    HandDef,
+    MoveKind,
+    ObjectDef,
+    SensorSpec,
+    SpectrumRef,
+    StiffnessSpec,
+)
+from dexlang.errors import SourceError, SourceSpan
+from dexlang.semantics.units import Quantity
+from dexlang.syntax import ast
+
+__all__ = ["Diagnostics", "MotionPlan", "ForcePlan", "MovePlan", "Definitions", "CheckedProgram"]
+
+
+class Diagnostics:
+    """Collects independent errors, without duplicates, and fills in their source lines."""
+
+    def __init__(self, sources: dict[str, str]) -> None:
+        self.sources = sources
+        self.errors: list[SourceError] = []
+        self._seen: set[tuple] = set()
+
+    def add(self, error: SourceError) -> None:
+        key = (error.span, error.message)
+        if key in self._seen:
+            return
+        self._seen.add(key)
+        if error.span is not None and error.source_line is None:
+            error.source_line = self.line(error.span)
+        self.errors.append(error)
+
+    def error(self, message: str, span: SourceSpan | None, hint: str | None = None) -> None:
+        self.add(SourceError(message, span, hint=hint))
+
+    def line(self, span: SourceSpan) -> str | None:
+        text = self.sources.get(span.file)
+        if text is None:
+            return None
+        lines = text.splitlines()
+        return lines[span.line - 1] if 0 < span.line <= len(lines) else None
+
+    def text(self, span: SourceSpan) -> str:
+        """The source text a span covers (joined to one line)."""
+        text = self.sources.get(span.file, "")
+        lines = text.splitlines()
+        end_line = span.end_line or span.line
+        end_col = span.end_column or span.column + 1
+        chunk = lines[span.line - 1:end_line]
+        if not chunk:
+            return ""
+        if len(chunk) == 1:
+            return chunk[0][span.column - 1:end_col - 1]
+        chunk[-1] = chunk[-1][:end_col - 1]
+        chunk[0] = chunk[0][span.column - 1:]
+        return " ".join(part.strip() for part in chunk)
+
+
+@dataclass(frozen=True)
+class MotionPlan:
+    """A checked motion spec before its time law is resolved (speeds need the motion module)."""
+
+    kind: str
+    frame: str
+    point: np.ndarray
+    direction: np.ndarray
+    angle: float
+    distance: float
+    duration: float | None
+    linear_speed: float | None
+    angular_speed: float | None
+    profile: str
+    dt: float | None
+    linear_step: float | None
+    angular_step: float | None
+
+
+@dataclass(frozen=True)
+class ForcePlan:
+    """A checked force spec: constant wrench, weight flag, box ``lo``/``hi`` and spectrum."""
+
+    constant: np.ndarray
+    weight: bool
+    box: tuple[np.ndarray, np.ndarray] | None
+    spectrum: SpectrumRef | None
+
+
+@dataclass(frozen=True)
+class MovePlan:
+    """One move after expansion, checked, before sampling."""
+
+    kind: MoveKind
+    motion: MotionPlan
+    force: ForcePlan
+    grasp: str
+    sensor: SensorSpec | None
+    stiffness: StiffnessSpec | None
+    hole: str | None
+    insertion_error: dict[str, float]
+    call_stack: tuple[str, ...]
+    span: SourceSpan
+
+
+@dataclass
+class Definitions:
+    """Every top-level definition in scope, resolved."""
+
+    consts: dict[str, Quantity] = field(default_factory=dict)
+    hands: dict[str, HandDef] = field(default_factory=dict)
+    objects: dict[str, ObjectDef] = field(default_factory=dict)
+    environment: dict[str, EnvironmentPart] = field(default_factory=dict)
+    grasps: dict[str, GraspDef] = field(default_factory=dict)
+    tasks: dict[str, ast.TaskAst] = field(default_factory=dict)
+    #: name -> (kind word, span of the whole definition)
+    where: dict[str, tuple[str, SourceSpan]] = field(default_factory=dict)
+    runs: list[ast.RunAst] = field(default_factory=list)
+
+    @property
+    def hand(self) -> HandDef | None:
+        """The program's hand when exactly one is defined."""
+        return next(iter(self.hands.values())) if len(self.hands) == 1 else None
+
+    @property
+    def object(self) -> ObjectDef | None:
+        """The program's object when exactly one is defined."""
+        return next(iter(self.objects.values())) if len(self.objects) == 1 else None
+
+
+@dataclass(frozen=True)
+class CheckedProgram:
+    """A checked program ready to compile: one hand, one object, and the expanded moves."""
+
+    file: str
+    hand: HandDef
+    object: ObjectDef
+    environment: tuple[EnvironmentPart, ...]
+    grasps: dict[str, GraspDef]
+    moves: tuple[MovePlan, ...]

@@ -1,0 +1,178 @@
+"""An incremental checking session: the language side of the REPL (issue 6).
+
+Text fed to a :class:`Session` accumulates: each :meth:`Session.feed` adds its definitions
+(and its imports) to what earlier feeds defined, after checking everything together.  Text
+with errors raises :class:`~dexlang.errors.SourceErrors` and leaves the session unchanged.
+A ``run TASK(args)`` fed to the session is remembered as the session's program entry.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from dexlang.compiled.ir import Program
+from dexlang.errors import SourceErrors, SourceSpan, UsageError
+from dexlang.semantics.checker import Analysis, analyse
+from dexlang.semantics.evaluate import FUNCTIONS, did_you_mean
+from dexlang.semantics.modules import load_source
+from dexlang.syntax import ast, parse, parse_statements
+from dexlang.syntax.lexicon import unclosed_bracket
+
+__all__ = ["Session", "Defined"]
+
+#: (name, kind) of one definition, kind among constant, hand, object, table, hole, grasp,
+#: task and run.
+Defined = tuple[str, str]
+
+_REPL_TASK = "__repl__"
+
+
+def _strip_runs(module: ast.Module) -> tuple[ast.Module, list[ast.RunAst]]:
+    runs = [i for i in module.items if isinstance(i, ast.RunAst)]
+    items = tuple(i for i in module.items if not isinstance(i, ast.RunAst))
+    return ast.Module(module.file, module.text, items), runs
+
+
+def _defined(module: ast.Module) -> list[Defined]:
+    out: list[Defined] = []
+    for item in module.items:
+        if isinstance(item, ast.EnvAst):
+            out.extend((p.name.name, p.kind.name) for p in item.parts)
+        elif isinstance(item, ast.Const):
+            out.append((item.name.name, "constant"))
+        elif isinstance(item, (ast.HandAst, ast.UrdfHandAst)):
+            out.append((item.name.name, "hand"))
+        elif isinstance(item, ast.ObjectAst):
+            out.append((item.name.name, "object"))
+        elif isinstance(item, ast.GraspAst):
+            out.append((item.name.name, "grasp"))
+        elif isinstance(item, ast.TaskAst):
+            out.append((item.name.name, "task"))
+    return out
+
+
+def _items_named(module: ast.Module, name: str):
+    for item in module.items:
+        if isinstance(item, ast.EnvAst):
+            yield from (p for p in item.parts if p.name.name == name)
+        elif not isinstance(item, (ast.Use, ast.RunAst)) and item.name.name == name:
+            yield item
+
+
+def _span_text(text: str, span: SourceSpan) -> str:
+    lines = text.splitlines()[span.line - 1:span.end_line]
+    if lines:
+        lines[-1] = lines[-1][:span.end_column - 1]
+        lines[0] = lines[0][span.column - 1:]
+    return "\n".join(lines)
+
+
+class Session:
+    """Definitions accumulated over several inputs; ``base_dir`` anchors ``use "file.dex"``."""
+
+    def __init__(self, base_dir: str | Path = ".") -> None:
+        self.base_dir = Path(base_dir).resolve()
+        self._modules: list[ast.Module] = []
+        self._loaded: set[Path] = set()
+        self._run: ast.RunAst | None = None
+        self._run_text: dict[str, str] = {}
+        self._analysis: Analysis = analyse([], [], main=None, compile_mode=False)
+
+    # ------------------------------------------------------------------ feeding
+    def feed(self, text: str, filename: str = "<repl>") -> list[Defined]:
+        """Add the definitions in ``text``; returns what it defined (imports included)."""
+        loaded, done = load_source(text, filename, self.base_dir, self._loaded)
+        if loaded.errors:
+            raise SourceErrors(loaded.errors)
+        main, runs = _strip_runs(loaded.main)
+        new_modules = loaded.modules[:-1] + [main]
+        candidate = self._modules + new_modules
+        analysis = analyse(candidate, [], main=None, compile_mode=False)
+        analysis.raise_errors()
+        self._modules, self._loaded, self._analysis = candidate, done, analysis
+        defined = [d for m in new_modules for d in _defined(m)]
+        if runs:
+            self._run = runs[-1]
+            self._run_text = {filename: text}
+            defined.append((runs[-1].task.name, "run"))
+        return defined
+
+    def is_complete(self, text: str) -> bool:
+        """False while a bracket or block is open or a string is unclosed (more lines to come)."""
+        if unclosed_bracket(text) is not None:
+            return False
+        return all(line.split("//")[0].count('"') % 2 == 0 for line in text.splitlines())
+
+    # ------------------------------------------------------------------ queries
+    def names(self) -> list[str]:
+        """Every name in scope: definitions, fingers of the hands, built-in functions."""
+        defs = self._analysis.defs
+        fingers = {f.name for hand in defs.hands.values() for f in hand.fingers}
+        return sorted(set(defs.where) | fingers | set(FUNCTIONS))
+
+    def kinds(self) -> dict[str, str]:
+        """Each defined name with its kind (constant, hand, object, table, hole, grasp, task)."""
+        return {name: kind for name, (kind, _) in self._analysis.defs.where.items()}
+
+    def definition(self, name: str) -> str:
+        """The source text of the definition of ``name``."""
+        for module in reversed(self._modules):
+            for item in _items_named(module, name):
+                return _span_text(module.text, item.span)
+        hint = did_you_mean(name, self._analysis.defs.where)
+        raise UsageError(f"nothing named '{name}' is defined" + (f"; {hint}" if hint else ""))
+
+    def resolved(self, name: str) -> Any:
+        """The resolved value of ``name``: an IR definition, a Quantity, or a task's AST."""
+        defs = self._analysis.defs
+        for table in (defs.consts, defs.hands, defs.objects, defs.environment, defs.grasps,
+                      defs.tasks):
+            if name in table:
+                return table[name]
+        return None
+
+    @property
+    def run_call(self) -> str | None:
+        """The text of the last ``run`` fed, e.g. ``main()``, or None."""
+        if self._run is None:
+            return None
+        text = self._run_text.get(self._run.span.file, "")
+        return _span_text(text, self._run.span).removeprefix("run").strip()
+
+    # ------------------------------------------------------------------ compiling
+    def compile(self, run_call: str | None = None) -> Program:
+        """The program for ``run TASK(args)`` (``run_call`` like ``insert(2 mm)``; default: the
+        last ``run`` fed)."""
+        if run_call is None:
+            if self._run is None:
+                raise UsageError("nothing to run: give a task call, e.g. main()")
+            return self._compile(self._run, self._run_text, [])
+        text = run_call.strip()
+        text = text if text.startswith("run ") else f"run {text}"
+        module = parse(text, "<run>")
+        runs = [i for i in module.items if isinstance(i, ast.RunAst)]
+        if len(runs) != 1 or len(module.items) != 1:
+            raise UsageError(f"not a task call: {run_call}")
+        return self._compile(runs[0], {"<run>": text}, [])
+
+    def compile_statements(self, text: str, filename: str = "<repl>") -> Program:
+        """The program of task-body statements typed on their own (moves, calls, ``grasp``)."""
+        body = parse_statements(text, filename)
+        span = body[0].span if body else None
+        if span is None:
+            raise UsageError("no statements to run")
+        task = ast.TaskAst(ast.Ident(_REPL_TASK, span), (), body, span)
+        run = ast.RunAst(ast.Ident(_REPL_TASK, span), (), span)
+        extra = ast.Module(f"{filename}\0task", "", (task,))
+        return self._compile(run, {filename: text}, [extra])
+
+    def _compile(self, run: ast.RunAst, sources: dict[str, str],
+                 extra: list[ast.Module]) -> Program:
+        from dexlang.compiled.compiler import compile_checked
+
+        analysis = analyse(self._modules + extra, [], main=None, compile_mode=True, run=run,
+                           sources=sources)
+        analysis.raise_errors()
+        assert analysis.program is not None
+        return compile_checked(analysis.program)

@@ -1,0 +1,499 @@
+"""The abstract syntax tree of dexlang, one frozen dataclass per construct.
+
+Every node carries the :class:`~dexlang.errors.SourceSpan` of the text it came from, so that the
+checker can point at it.  Names that a diagnostic may point at on their own are :class:`Ident`
+nodes with their own span.  Values are unevaluated :data:`Expr` trees: units, names and
+arithmetic are resolved by :mod:`dexlang.semantics`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from dexlang.errors import SourceSpan
+
+__all__ = [
+    "Ident",
+    "Number",
+    "Name",
+    "Call",
+    "Paren",
+    "VectorLit",
+    "ListLit",
+    "BinOp",
+    "Neg",
+    "Expr",
+    "Prop",
+    "Use",
+    "Const",
+    "Rotation",
+    "Base",
+    "Link",
+    "Turn",
+    "Tip",
+    "JointAst",
+    "FingerAst",
+    "HandAst",
+    "UrdfFingerAst",
+    "UrdfHandAst",
+    "ObjectAst",
+    "EnvPartAst",
+    "EnvAst",
+    "SurfaceAst",
+    "ContactAst",
+    "GraspAst",
+    "Param",
+    "TimeLawAst",
+    "MotionAst",
+    "Entry",
+    "ForceTerm",
+    "ForceSpecAst",
+    "SensorAst",
+    "CompareAst",
+    "CondAst",
+    "Cond",
+    "SensorSpecAst",
+    "StiffItem",
+    "IntoAst",
+    "StiffnessSpecAst",
+    "MoveAst",
+    "GraspStmt",
+    "CallStmt",
+    "RepeatStmt",
+    "Stmt",
+    "TaskAst",
+    "RunAst",
+    "Item",
+    "Module",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class Ident:
+    """A name as written, e.g. a finger, task or constant name."""
+
+    name: str
+    span: SourceSpan
+
+
+# ------------------------------------------------------------------ expressions
+
+
+@dataclass(frozen=True, slots=True)
+class Number:
+    """A numeric literal with an optional unit: ``20``, ``20 mm``, ``0.5 N*mm/rad``."""
+
+    value: float
+    unit: str | None
+    span: SourceSpan
+    is_integer: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class Name:
+    """A reference to a constant or task parameter."""
+
+    name: str
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class Call:
+    """A built-in function call in an expression: ``cos(30 deg)``."""
+
+    func: Ident
+    args: tuple[Expr, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class Paren:
+    """``(expr)`` optionally followed by a unit, ``(a + b) mm``."""
+
+    expr: Expr
+    unit: str | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class VectorLit:
+    """``(x, y, z)`` optionally followed by a unit."""
+
+    items: tuple[Expr, ...]
+    unit: str | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class ListLit:
+    """``[a, b]`` (an interval) or ``[[..], [..], [..]]`` (a matrix), optional unit."""
+
+    items: tuple[Expr, ...]
+    unit: str | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class BinOp:
+    """``left op right`` for ``op`` in ``+ - * /``."""
+
+    op: str
+    left: Expr
+    right: Expr
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class Neg:
+    """Unary minus."""
+
+    operand: Expr
+    span: SourceSpan
+
+
+Expr = Number | Name | Call | Paren | VectorLit | ListLit | BinOp | Neg
+
+
+@dataclass(frozen=True, slots=True)
+class Prop:
+    """A ``key value`` property (``mass 50 g``); ``value`` is an Expr or an Ident (``model PF``)."""
+
+    key: Ident
+    value: Expr | Ident
+    span: SourceSpan
+
+
+# ------------------------------------------------------------------ top-level items
+
+
+@dataclass(frozen=True, slots=True)
+class Use:
+    """``use hands.karlsruhe`` (``is_path`` False) or ``use "lib/peg.dex"`` (True)."""
+
+    module: str
+    is_path: bool
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class Const:
+    name: Ident
+    value: Expr
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class Rotation:
+    """``rotation M`` (a 3x3 matrix) or ``rotation ANGLE about AXIS``; also ``turn`` in fingers."""
+
+    value: Expr
+    axis: Expr | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class Base:
+    position: Expr
+    rotation: Rotation | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class Link:
+    """A fixed translation in a finger chain: a length along x, or a vector."""
+
+    value: Expr
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class Turn:
+    """A fixed rotation in a finger chain (same forms as :class:`Rotation`)."""
+
+    rotation: Rotation
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class Tip:
+    radius: Expr
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class JointAst:
+    name: Ident
+    props: tuple[Prop, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class FingerAst:
+    """A finger: its base, then joints and fixed ``link``/``turn`` elements in chain order."""
+
+    name: Ident
+    items: tuple[Base | JointAst | Link | Turn | Tip, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class HandAst:
+    name: Ident
+    fingers: tuple[FingerAst, ...]
+    sensors: tuple[Ident, ...] | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class UrdfFingerAst:
+    name: Ident
+    tip_frame: str
+    tip_frame_span: SourceSpan
+    radius: Expr
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class UrdfHandAst:
+    name: Ident
+    path: str
+    path_span: SourceSpan
+    fingers: tuple[UrdfFingerAst, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class ObjectAst:
+    """An object: ``shape`` keyword, then properties (radius, length, size, mass, com, at ...)."""
+
+    name: Ident
+    shapes: tuple[Ident, ...]
+    props: tuple[Prop, ...]
+    rotations: tuple[Rotation, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class EnvPartAst:
+    """``table NAME ...`` or ``hole NAME ...`` with its properties."""
+
+    kind: Ident
+    name: Ident
+    props: tuple[Prop, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class EnvAst:
+    parts: tuple[EnvPartAst, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class SurfaceAst:
+    """``side(0 deg, 10 mm)``, ``sphere(lon, lat)``, ``+x(u, v)`` ..."""
+
+    name: Ident
+    u: Expr
+    v: Expr
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class ContactAst:
+    finger: Ident
+    surface: SurfaceAst
+    props: tuple[Prop, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class GraspAst:
+    name: Ident
+    contacts: tuple[ContactAst, ...]
+    span: SourceSpan
+
+
+# ------------------------------------------------------------------ moves
+
+
+@dataclass(frozen=True, slots=True)
+class TimeLawAst:
+    """``over T`` (``duration``) or ``at SPEED[, SPEED]`` (``speeds``), profile, ``step``."""
+
+    duration: Expr | None
+    speeds: tuple[Expr, ...]
+    profile: Ident | None
+    steps: tuple[Expr, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class MotionAst:
+    """``translate V``, ``rotate A about D [through P]``, ``screw axis D [through P] angle A
+    distance S``, each ``[in hand|object]`` and a time law."""
+
+    kind: str
+    vector: Expr | None
+    angle: Expr | None
+    axis: Expr | None
+    through: Expr | None
+    distance: Expr | None
+    frame: Ident | None
+    time_law: TimeLawAst
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class Entry:
+    """``name value`` inside ``box {..}``, ``spectrum(..)`` and ``error ..``."""
+
+    name: Ident
+    value: Expr
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class ForceTerm:
+    """One summand of a force spec: ``weight``, ``none``, ``box``, ``spectrum``, ``wrench``."""
+
+    kind: str
+    entries: tuple[Entry, ...]
+    hole: Ident | None
+    values: tuple[Expr, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class ForceSpecAst:
+    terms: tuple[ForceTerm, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class SensorAst:
+    """``object.FIELD``, ``finger(F).FIELD`` or ``joint(F, N).FIELD``."""
+
+    kind: str
+    finger: Ident | None
+    joint: Expr | None
+    field: Ident
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class CompareAst:
+    sensor: SensorAst
+    op: str
+    threshold: Expr
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class CondAst:
+    op: str
+    operands: tuple[Cond, ...]
+    span: SourceSpan
+
+
+Cond = CompareAst | CondAst
+
+
+@dataclass(frozen=True, slots=True)
+class SensorSpecAst:
+    condition: Cond
+    timeout: Expr | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class StiffItem:
+    key: Ident
+    values: tuple[Expr, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class IntoAst:
+    hole: Ident
+    errors: tuple[Entry, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class StiffnessSpecAst:
+    items: tuple[StiffItem, ...]
+    into: IntoAst | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class MoveAst:
+    kind: Ident
+    motion: MotionAst
+    force: ForceSpecAst
+    sensor: SensorSpecAst | None
+    stiffness: StiffnessSpecAst | None
+    span: SourceSpan
+
+
+# ------------------------------------------------------------------ tasks
+
+
+@dataclass(frozen=True, slots=True)
+class GraspStmt:
+    grasp: Ident
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class CallStmt:
+    task: Ident
+    args: tuple[Expr, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class RepeatStmt:
+    count: Expr
+    body: tuple[Stmt, ...]
+    span: SourceSpan
+
+
+Stmt = GraspStmt | CallStmt | RepeatStmt | MoveAst
+
+
+@dataclass(frozen=True, slots=True)
+class Param:
+    """A task parameter, optionally annotated with a unit that fixes its dimension: ``h: mm``."""
+
+    name: Ident
+    unit: str | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class TaskAst:
+    name: Ident
+    params: tuple[Param, ...]
+    body: tuple[Stmt, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class RunAst:
+    task: Ident
+    args: tuple[Expr, ...]
+    span: SourceSpan
+
+
+Item = Use | Const | HandAst | UrdfHandAst | ObjectAst | EnvAst | GraspAst | TaskAst | RunAst
+
+
+@dataclass(frozen=True, slots=True)
+class Module:
+    """One parsed source file."""
+
+    file: str
+    text: str
+    items: tuple[Item, ...]

@@ -1,0 +1,478 @@
+"""The dexlang parser: Lark (LALR, contextual lexer) straight into :mod:`dexlang.syntax.ast`.
+
+The grammar is ``grammar/dexlang.lark`` found through :func:`dexlang.resources.grammar_dir`.
+Parse errors become :class:`~dexlang.errors.SourceErrors` holding one
+:class:`~dexlang.errors.SourceError` with the place, the offending line, a caret, what was
+expected in words and a hint when a likely fix is known.
+"""
+
+from __future__ import annotations
+
+import threading
+from functools import cache
+from typing import Any
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from dexlang.errors import SourceError, SourceErrors, SourceSpan
+from dexlang.resources import grammar_dir
+from dexlang.syntax import ast
+from dexlang.syntax.lexicon import UNIT_NAMES, describe_terminal, unclosed_bracket
+
+__all__ = ["parse", "parse_statements", "parse_expression", "describe_token"]
+
+_LOCK = threading.Lock()
+
+
+def _span(file: str, meta: Any) -> SourceSpan:
+    return SourceSpan(file, meta.line, meta.column, meta.end_line, meta.end_column)
+
+
+def _ident(file: str, tok: Token) -> ast.Ident:
+    return ast.Ident(str(tok), _span(file, tok))
+
+
+def _unit(tok: Token | None) -> str | None:
+    return None if tok is None else str(tok).replace("·", "*")
+
+
+@v_args(meta=True)
+class _Builder(Transformer):
+    """Builds AST nodes from Lark's parse tree, with the positions Lark propagated."""
+
+    file = "<input>"
+
+    def _s(self, meta: Any) -> SourceSpan:
+        return _span(self.file, meta)
+
+    def _i(self, tok: Token) -> ast.Ident:
+        return _ident(self.file, tok)
+
+    # ---------------------------------------------------------------- top level
+    def start(self, meta: Any, c: list) -> tuple:
+        return tuple(x for x in c if x is not None and not isinstance(x, Token))
+
+    def use_std(self, meta: Any, c: list) -> ast.Use:
+        return ast.Use(".".join(str(t) for t in c), False, self._s(meta))
+
+    def use_file(self, meta: Any, c: list) -> ast.Use:
+        return ast.Use(str(c[0])[1:-1], True, self._s(meta))
+
+    def const_def(self, meta: Any, c: list) -> ast.Const:
+        return ast.Const(self._i(c[0]), c[1], self._s(meta))
+
+    # ---------------------------------------------------------------- hands
+    def hand_def(self, meta: Any, c: list) -> ast.HandAst:
+        fingers = tuple(x for x in c[1:] if isinstance(x, ast.FingerAst))
+        sensor_decls = [x for x in c[1:] if isinstance(x, tuple)]
+        sensors = tuple(s for decl in sensor_decls for s in decl) if sensor_decls else None
+        return ast.HandAst(self._i(c[0]), fingers, sensors, self._s(meta))
+
+    def sensors_decl(self, meta: Any, c: list) -> tuple[ast.Ident, ...]:
+        return tuple(self._i(t) for t in c)
+
+    def finger_def(self, meta: Any, c: list) -> ast.FingerAst:
+        return ast.FingerAst(self._i(c[0]), tuple(c[1:]), self._s(meta))
+
+    def base(self, meta: Any, c: list) -> ast.Base:
+        return ast.Base(c[0], c[1], self._s(meta))
+
+    def link(self, meta: Any, c: list) -> ast.Link:
+        return ast.Link(c[0], self._s(meta))
+
+    def turn(self, meta: Any, c: list) -> ast.Turn:
+        span = self._s(meta)
+        return ast.Turn(ast.Rotation(c[0], c[1], span), span)
+
+    def rotation(self, meta: Any, c: list) -> ast.Rotation:
+        return ast.Rotation(c[0], c[1], self._s(meta))
+
+    def tip(self, meta: Any, c: list) -> ast.Tip:
+        return ast.Tip(c[0], self._s(meta))
+
+    def joint_def(self, meta: Any, c: list) -> ast.JointAst:
+        return ast.JointAst(self._i(c[0]), tuple(c[1:]), self._s(meta))
+
+    def urdf_hand_def(self, meta: Any, c: list) -> ast.UrdfHandAst:
+        path = c[1]
+        return ast.UrdfHandAst(
+            self._i(c[0]), str(path)[1:-1], _span(self.file, path), tuple(c[2:]), self._s(meta)
+        )
+
+    def urdf_finger(self, meta: Any, c: list) -> ast.UrdfFingerAst:
+        frame = c[1]
+        return ast.UrdfFingerAst(
+            self._i(c[0]), str(frame)[1:-1], _span(self.file, frame), c[2], self._s(meta)
+        )
+
+    # ---------------------------------------------------------------- objects, environment
+    def object_def(self, meta: Any, c: list) -> ast.ObjectAst:
+        shapes = tuple(x for x in c[1:] if isinstance(x, ast.Ident))
+        props = tuple(x for x in c[1:] if isinstance(x, ast.Prop))
+        rotations = tuple(x for x in c[1:] if isinstance(x, ast.Rotation))
+        return ast.ObjectAst(self._i(c[0]), shapes, props, rotations, self._s(meta))
+
+    def _keyword(self, meta: Any, c: list) -> ast.Ident:
+        return self._i(c[-1])
+
+    shape = part_kind = prop_key = model_key = model_name = move_kind = frame = _keyword
+    profile = stiff_key = _keyword
+
+    def env_def(self, meta: Any, c: list) -> ast.EnvAst:
+        return ast.EnvAst(tuple(c), self._s(meta))
+
+    def env_part(self, meta: Any, c: list) -> ast.EnvPartAst:
+        return ast.EnvPartAst(c[0], self._i(c[1]), tuple(c[2:]), self._s(meta))
+
+    def prop(self, meta: Any, c: list) -> ast.Prop:
+        return ast.Prop(c[0], c[1], self._s(meta))
+
+    # ---------------------------------------------------------------- grasps
+    def grasp_def(self, meta: Any, c: list) -> ast.GraspAst:
+        return ast.GraspAst(self._i(c[0]), tuple(c[1:]), self._s(meta))
+
+    def contact(self, meta: Any, c: list) -> ast.ContactAst:
+        return ast.ContactAst(self._i(c[0]), c[1], tuple(c[2:]), self._s(meta))
+
+    def surface(self, meta: Any, c: list) -> ast.SurfaceAst:
+        return ast.SurfaceAst(self._i(c[0]), c[1], c[2], self._s(meta))
+
+    # ---------------------------------------------------------------- tasks
+    def task_def(self, meta: Any, c: list) -> ast.TaskAst:
+        params = tuple(p for p in c[1:-1] if p is not None)
+        return ast.TaskAst(self._i(c[0]), params, c[-1], self._s(meta))
+
+    def param(self, meta: Any, c: list) -> ast.Param:
+        return ast.Param(self._i(c[0]), _unit(c[1]), self._s(meta))
+
+    def block(self, meta: Any, c: list) -> tuple:
+        return tuple(x for x in c if not isinstance(x, Token))
+
+    statements = block
+
+    def grasp_stmt(self, meta: Any, c: list) -> ast.GraspStmt:
+        return ast.GraspStmt(self._i(c[0]), self._s(meta))
+
+    def call_stmt(self, meta: Any, c: list) -> ast.CallStmt:
+        return ast.CallStmt(self._i(c[0]), tuple(x for x in c[1:] if x is not None), self._s(meta))
+
+    def repeat_stmt(self, meta: Any, c: list) -> ast.RepeatStmt:
+        return ast.RepeatStmt(c[0], c[1], self._s(meta))
+
+    def run_stmt(self, meta: Any, c: list) -> ast.RunAst:
+        return ast.RunAst(self._i(c[0]), tuple(x for x in c[1:] if x is not None), self._s(meta))
+
+    def move(self, meta: Any, c: list) -> ast.MoveAst:
+        extra = c[3] if len(c) > 3 else None
+        sensor = extra if isinstance(extra, ast.SensorSpecAst) else None
+        stiffness = extra if isinstance(extra, ast.StiffnessSpecAst) else None
+        return ast.MoveAst(c[0], c[1], c[2], sensor, stiffness, self._s(meta))
+
+    # ---------------------------------------------------------------- motion
+    def motion(self, meta: Any, c: list) -> ast.MotionAst:
+        return c[0]
+
+    def _motion(self, meta: Any, kind: str, c: list, **fields: Any) -> ast.MotionAst:
+        frame = next((x for x in c if isinstance(x, ast.Ident)), None)
+        law = next(x for x in c if isinstance(x, ast.TimeLawAst))
+        through = next((x[1] for x in c if isinstance(x, tuple) and x[0] == "through"), None)
+        values = dict(vector=None, angle=None, axis=None, distance=None)
+        values.update(fields)
+        return ast.MotionAst(kind, through=through, frame=frame, time_law=law,
+                             span=self._s(meta), **values)
+
+    def translate(self, meta: Any, c: list) -> ast.MotionAst:
+        return self._motion(meta, "translate", c, vector=c[0])
+
+    def rotate(self, meta: Any, c: list) -> ast.MotionAst:
+        return self._motion(meta, "rotate", c, angle=c[0], axis=c[1])
+
+    def screw(self, meta: Any, c: list) -> ast.MotionAst:
+        rest = [x for x in c[1:] if not isinstance(x, (tuple, ast.Ident, ast.TimeLawAst))]
+        return self._motion(meta, "screw", c, axis=c[0], angle=rest[0], distance=rest[1])
+
+    def through(self, meta: Any, c: list) -> tuple[str, Any]:
+        return ("through", c[0])
+
+    def time_law(self, meta: Any, c: list) -> ast.TimeLawAst:
+        kind, values = c[0]
+        profile = c[1]
+        steps = c[2][1] if c[2] is not None else ()
+        return ast.TimeLawAst(
+            values[0] if kind == "over" else None,
+            values if kind == "speed" else (),
+            profile,
+            steps,
+            self._s(meta),
+        )
+
+    def over(self, meta: Any, c: list) -> tuple:
+        return ("over", (c[0],))
+
+    def speed(self, meta: Any, c: list) -> tuple:
+        return ("speed", tuple(x for x in c if x is not None))
+
+    def step(self, meta: Any, c: list) -> tuple:
+        return ("step", tuple(x for x in c if x is not None))
+
+    # ---------------------------------------------------------------- forces
+    def force_spec(self, meta: Any, c: list) -> ast.ForceSpecAst:
+        return ast.ForceSpecAst(tuple(c), self._s(meta))
+
+    def weight(self, meta: Any, c: list) -> ast.ForceTerm:
+        return ast.ForceTerm("weight", (), None, (), self._s(meta))
+
+    def no_force(self, meta: Any, c: list) -> ast.ForceTerm:
+        return ast.ForceTerm("none", (), None, (), self._s(meta))
+
+    def force_box(self, meta: Any, c: list) -> ast.ForceTerm:
+        return ast.ForceTerm("box", tuple(e for e in c if isinstance(e, ast.Entry)), None, (),
+                             self._s(meta))
+
+    def spectrum(self, meta: Any, c: list) -> ast.ForceTerm:
+        return ast.ForceTerm("spectrum", tuple(c[1:]), self._i(c[0]), (), self._s(meta))
+
+    def wrench(self, meta: Any, c: list) -> ast.ForceTerm:
+        return ast.ForceTerm("wrench", (), None, tuple(x for x in c if x is not None),
+                             self._s(meta))
+
+    def entry(self, meta: Any, c: list) -> ast.Entry:
+        return ast.Entry(self._i(c[0]), c[1], self._s(meta))
+
+    # ---------------------------------------------------------------- sensors
+    def sensor_spec(self, meta: Any, c: list) -> ast.SensorSpecAst:
+        return ast.SensorSpecAst(c[0], c[1] if len(c) > 1 else None, self._s(meta))
+
+    def timeout(self, meta: Any, c: list) -> Any:
+        return c[0]
+
+    def or_cond(self, meta: Any, c: list) -> ast.CondAst:
+        return ast.CondAst("or", tuple(c), self._s(meta))
+
+    def and_cond(self, meta: Any, c: list) -> ast.CondAst:
+        return ast.CondAst("and", tuple(c), self._s(meta))
+
+    def comparison(self, meta: Any, c: list) -> ast.CompareAst:
+        return ast.CompareAst(c[0], str(c[1]), c[2], self._s(meta))
+
+    def object_sensor(self, meta: Any, c: list) -> ast.SensorAst:
+        return ast.SensorAst("object", None, None, self._i(c[0]), self._s(meta))
+
+    def finger_sensor(self, meta: Any, c: list) -> ast.SensorAst:
+        return ast.SensorAst("finger", self._i(c[0]), None, self._i(c[1]), self._s(meta))
+
+    def joint_sensor(self, meta: Any, c: list) -> ast.SensorAst:
+        return ast.SensorAst("joint", self._i(c[0]), c[1], self._i(c[2]), self._s(meta))
+
+    # ---------------------------------------------------------------- stiffness
+    def stiffness_spec(self, meta: Any, c: list) -> ast.StiffnessSpecAst:
+        items = tuple(x for x in c if isinstance(x, ast.StiffItem))
+        into = next((x for x in c if isinstance(x, ast.IntoAst)), None)
+        return ast.StiffnessSpecAst(items, into, self._s(meta))
+
+    def stiff_item(self, meta: Any, c: list) -> ast.StiffItem:
+        return ast.StiffItem(c[0], tuple(x for x in c[1:] if x is not None),
+                             self._s(meta))
+
+    def into(self, meta: Any, c: list) -> ast.IntoAst:
+        return ast.IntoAst(self._i(c[0]), tuple(c[1:]), self._s(meta))
+
+    # ---------------------------------------------------------------- expressions
+    def number(self, meta: Any, c: list) -> ast.Number:
+        text = str(c[0])
+        is_int = text.isdigit()
+        return ast.Number(float(text), _unit(c[1]), self._s(meta), is_int)
+
+    def name(self, meta: Any, c: list) -> ast.Name:
+        return ast.Name(str(c[0]), self._s(meta))
+
+    def call(self, meta: Any, c: list) -> ast.Call:
+        return ast.Call(self._i(c[0]), tuple(x for x in c[1:] if x is not None), self._s(meta))
+
+    def paren(self, meta: Any, c: list) -> ast.Expr:
+        if c[1] is None:
+            return c[0]
+        return ast.Paren(c[0], _unit(c[1]), self._s(meta))
+
+    def vector(self, meta: Any, c: list) -> ast.VectorLit:
+        return ast.VectorLit(tuple(c[:-1]), _unit(c[-1]), self._s(meta))
+
+    def list(self, meta: Any, c: list) -> ast.ListLit:
+        items = tuple(x for x in c[:-1] if x is not None)
+        return ast.ListLit(items, _unit(c[-1]), self._s(meta))
+
+    def _binop(self, op: str, meta: Any, c: list) -> ast.BinOp:
+        return ast.BinOp(op, c[0], c[1], self._s(meta))
+
+    def add(self, meta: Any, c: list) -> ast.BinOp:
+        return self._binop("+", meta, c)
+
+    def sub(self, meta: Any, c: list) -> ast.BinOp:
+        return self._binop("-", meta, c)
+
+    def mul(self, meta: Any, c: list) -> ast.BinOp:
+        return self._binop("*", meta, c)
+
+    def div(self, meta: Any, c: list) -> ast.BinOp:
+        return self._binop("/", meta, c)
+
+    def neg(self, meta: Any, c: list) -> ast.Neg:
+        return ast.Neg(c[0], self._s(meta))
+
+
+_BUILDER = _Builder()
+
+
+@cache
+def _parser() -> Lark:
+    grammar = (grammar_dir() / "dexlang.lark").read_text(encoding="utf-8")
+    return Lark(
+        grammar,
+        parser="lalr",
+        lexer="contextual",
+        propagate_positions=True,
+        maybe_placeholders=True,
+        start=["start", "statements", "expr"],
+        cache=True,
+    )
+
+
+
+
+def parse(text: str, filename: str = "<input>") -> ast.Module:
+    """Parse one source file into an :class:`~dexlang.syntax.ast.Module`.
+
+    Raises :class:`~dexlang.errors.SourceErrors` (one error) on a syntax error.
+    """
+    items = _run("start", text, filename)
+    return ast.Module(filename, text, items)
+
+
+def parse_statements(text: str, filename: str = "<repl>") -> tuple[ast.Stmt, ...]:
+    """Parse task-body statements on their own (moves, calls, ``grasp``, ``repeat``)."""
+    return _run("statements", text, filename)
+
+
+def parse_expression(text: str, filename: str = "<expr>") -> ast.Expr:
+    """Parse a single expression, e.g. a task argument typed in the REPL."""
+    return _run("expr", text, filename)
+
+
+def _run(start: str, text: str, filename: str) -> Any:
+    parser = _parser()
+    with _LOCK:
+        _BUILDER.file = filename
+        try:
+            tree = parser.parse(text, start=start)
+        except UnexpectedInput as exc:
+            raise SourceErrors([_syntax_error(parser, exc, text, filename)]) from None
+        return _BUILDER.transform(tree)
+
+
+def _source_line(text: str, line: int) -> str:
+    lines = text.splitlines()
+    return lines[line - 1] if 0 < line <= len(lines) else ""
+
+
+def _expected_words(parser: Lark, names: set[str]) -> str:
+    words = sorted({describe_terminal(parser, n) for n in names})
+    if len(words) > 8:
+        words = words[:8] + ["..."]
+    if len(words) == 1:
+        return words[0]
+    return ", ".join(words[:-1]) + " or " + words[-1]
+
+
+def _syntax_error(parser: Lark, exc: UnexpectedInput, text: str, filename: str) -> SourceError:
+    if isinstance(exc, UnexpectedEOF) or (
+        isinstance(exc, UnexpectedToken) and exc.token.type == "$END"
+    ):
+        return _eof_error(parser, exc, text, filename)
+    if isinstance(exc, UnexpectedToken):
+        return _token_error(parser, exc, text, filename)
+    assert isinstance(exc, UnexpectedCharacters)
+    return _char_error(parser, exc, text, filename)
+
+
+def _eof_error(parser: Lark, exc: UnexpectedInput, text: str, filename: str) -> SourceError:
+    lines = text.splitlines() or [""]
+    line = len(lines)
+    while line > 1 and not lines[line - 1].strip():
+        line -= 1
+    column = len(lines[line - 1].rstrip()) + 1
+    expected = getattr(exc, "expected", None) or set()
+    message = "unexpected end of file"
+    if expected:
+        message += f"; expected {_expected_words(parser, set(expected))}"
+    opened = unclosed_bracket(text)
+    hint = None
+    if opened is not None:
+        bracket, at_line, at_col = opened
+        hint = f"the '{bracket}' opened at line {at_line}, column {at_col} is never closed"
+    span = SourceSpan(filename, line, column, line, column + 1)
+    return SourceError(message, span, hint=hint, source_line=lines[line - 1])
+
+
+def _token_error(parser: Lark, exc: UnexpectedToken, text: str, filename: str) -> SourceError:
+    tok = exc.token
+    value = str(tok)
+    expected = set(exc.expected) if exc.expected else set()
+    message = f"unexpected {describe_token(tok)}"
+    if expected:
+        message += f"; expected {_expected_words(parser, expected)}"
+    span = SourceSpan(filename, tok.line, tok.column, tok.end_line, tok.end_column)
+    return SourceError(message, span, hint=_token_hint(value, tok.type, expected, text, tok),
+                       source_line=_source_line(text, tok.line))
+
+
+def describe_token(tok: Token) -> str:
+    """How a token is named in a message: ``'foo'`` or ``end of file``."""
+    if tok.type == "$END":
+        return "end of file"
+    return f"'{tok}'"
+
+
+def _token_hint(value: str, kind: str, expected: set[str], text: str, tok: Token) -> str | None:
+    upper = value.upper()
+    if upper in ("FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE") and value != upper:
+        return f"move keywords are written in capitals: {upper}"
+    if "UNIT" in expected and kind == "NAME" and value.isalpha():
+        return f"'{value}' is not a unit; units are: {' '.join(UNIT_NAMES)}"
+    if kind in ("STAR", "SLASH") and "UNIT" in expected:
+        return "write compound units without spaces, e.g. N*mm or mm/s"
+    if value == "=" and "EQUAL" not in expected:
+        return "properties are written without '=', e.g. 'mass 50 g'"
+    if kind == "RBRACE" or kind == "RPAR" or kind == "RSQB":
+        return "this closing bracket has no matching opening bracket, or something is missing before it"
+    if "SEMICOLON" not in expected and value == ";" and tok.column > 1:
+        return "';' may only end a statement"
+    return None
+
+
+def _char_error(parser: Lark, exc: UnexpectedCharacters, text: str, filename: str) -> SourceError:
+    line_text = _source_line(text, exc.line)
+    char = line_text[exc.column - 1] if 0 < exc.column <= len(line_text) else ""
+    allowed = set(exc.allowed or ())
+    message = f"unexpected character '{char}'"
+    if allowed:
+        message += f"; expected {_expected_words(parser, allowed)}"
+    hints = {
+        "°": "write degrees as 'deg', e.g. 30 deg",
+        "'": "strings are written in double quotes",
+        '"': "this string is not closed on its line",
+        "µ": "write micrometres as 'um'",
+    }
+    hint = hints.get(char)
+    if hint is None and "UNIT" in allowed and char.isalpha():
+        word = _word_at(line_text, exc.column)
+        hint = f"'{word}' is not a unit; units are: {' '.join(UNIT_NAMES)}"
+    span = SourceSpan(filename, exc.line, exc.column, exc.line, exc.column + 1)
+    return SourceError(message, span, hint=hint, source_line=line_text)
+
+
+def _word_at(line: str, column: int) -> str:
+    end = column - 1
+    while end < len(line) and (line[end].isalnum() or line[end] == "_"):
+        end += 1
+    return line[column - 1:end]
