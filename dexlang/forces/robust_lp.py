@@ -22,6 +22,11 @@ feasibility) and ``y >= 0`` (dual feasibility): ``x`` is optimal, exactly (a bas
 not to a search tolerance.  A final artificial row with ``y > 0`` means the internal force is
 unbounded in some direction (no finite constraint limits it).
 
+Ties: the max-min optimum is often attained on a whole face (several ``lambda`` give the same
+margin).  :func:`dexlang.forces.solve.solve_steps` adds a tiny secondary objective ``c . lambda``
+(least total normal grip force, relative weight 1e-7) so that the answer is the least squeeze
+among the maximisers; only the dual start weights change, and ``t`` is unchanged.
+
 :func:`linprog_stacked` is the reference: ``scipy.optimize.linprog`` (HiGHS) on the *stacked*
 problem with one row per (constraint, vertex), ``R K`` rows, as a direct transcription would be.
 """
@@ -70,7 +75,22 @@ def _art_start(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return _ART_CACHE[n]
 
 
-def _solve_one(a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter: int | None) -> LPSolution:
+def _start_weights(n: int, c: np.ndarray | None) -> np.ndarray:
+    """Dual weights of the artificial basis for the objective ``t + c . lam``: the solution of
+    ``-art^T y = c``, ``sum y = 1`` (non-negative while ``c`` is small)."""
+    mb0, binv0, y0 = _art_start(n)
+    if c is None:
+        return y0.copy() if np.ndim(y0) == 1 else y0
+    rhs = np.concatenate([-np.atleast_2d(c), np.ones((np.atleast_2d(c).shape[0], 1))], axis=1)
+    # columns of mb0^T are the rows [art_r, -1]; equations art^T y = -c and -1^T y = -1
+    y = np.linalg.solve(np.concatenate([mb0[:, :n].T, np.ones((1, n + 1))]), rhs.T).T
+    if (y < 0).any():
+        raise ValueError("secondary objective too large for the artificial start basis")
+    return y[0] if np.ndim(c) == 1 else y
+
+
+def _solve_one(a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter: int | None,
+               c: np.ndarray | None = None) -> LPSolution:
     """The same dual simplex for ONE step, with the basis inverse kept by rank-one updates
     (row ``l`` of the basis replaced by row ``j``: ``B^-1 <- B^-1 - B^-1 e_l (w - e_l)^T / w_l``
     with ``w = B^-T m_j``), refactorised every 25 pivots."""
@@ -85,10 +105,10 @@ def _solve_one(a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter: i
     m[:, :n] = a if all_fin else a[keep]
     m[:, n] = -1.0
     bs = (b if all_fin else b[keep]) / scale
-    mb0, binv0, y0 = _art_start(n)
+    mb0, binv0, _ = _art_start(n)
     basis = np.arange(keep.size, keep.size + d)
     binv = binv0.copy()
-    y = y0.copy()
+    y = _start_weights(n, c)
     total = keep.size + d
     bland_after = 4 * total
     max_iter = max_iter or 50 * total
@@ -147,17 +167,22 @@ def _solve_one(a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter: i
 
 
 def solve_maxmin(a: np.ndarray, b: np.ndarray, *, tol: float = 1e-11, big: float = 1e7,
-                 max_iter: int | None = None) -> LPSolution:
+                 max_iter: int | None = None, c: np.ndarray | None = None) -> LPSolution:
     """Solve ``max t s.t. a_r . lam - t >= b_r`` for a batch: ``a`` (S, R, n), ``b`` (S, R).
 
     Rows with ``b = -inf`` are ignored.  ``tol`` and ``big`` are relative to the scale
     ``max |b|`` of each step (the problem is solved scaled to unit size and scaled back).
-    A single step (``S == 1``) takes a leaner path with rank-one basis-inverse updates."""
+    A single step (``S == 1``) takes a leaner path with rank-one basis-inverse updates.
+
+    ``c`` (S, n), optional, adds ``c . lam`` to the objective (in the scaled problem, i.e. per
+    unit of ``max |b|``).  A tiny ``c`` selects, among the maximisers of ``t``, the one best for
+    ``c`` (for small enough ``c`` the optimal basis is also optimal for ``t`` alone, so ``t``
+    is unchanged); only the dual start weights depend on it."""
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
     s_count, r_count, n = a.shape
     if s_count == 1 and n > 0:
-        return _solve_one(a[0], b[0], tol, big, max_iter)
+        return _solve_one(a[0], b[0], tol, big, max_iter, None if c is None else np.asarray(c, float)[0])
     fin = np.isfinite(b)
     scale = np.where(fin, np.abs(b), 0.0).max(axis=1) if r_count else np.zeros(s_count)
     scale = np.where(scale > 0, scale, 1.0)
@@ -173,9 +198,8 @@ def solve_maxmin(a: np.ndarray, b: np.ndarray, *, tol: float = 1e-11, big: float
     b_full = np.concatenate([bs, np.full((s_count, d), -big)], axis=1)
     total = r_count + d
     basis = np.broadcast_to(np.arange(r_count, total), (s_count, d)).copy()
-    y = np.empty((s_count, d))
-    y[:, :n] = 1.0 / (n + np.sqrt(n))
-    y[:, n] = np.sqrt(n) / (n + np.sqrt(n))
+    y = np.broadcast_to(_start_weights(n, None), (s_count, d)).copy() if c is None else \
+        _start_weights(n, np.asarray(c, float).reshape(s_count, n))
     active = np.ones(s_count, bool)
     iters = np.zeros(s_count, int)
     bland_after = 4 * total

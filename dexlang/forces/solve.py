@@ -216,12 +216,26 @@ def _message(feasible: bool, margin: float, binding: dict[str, Any], vertex: np.
             + "; ".join(fixes))
 
 
+def _least_force_objective(batch: StepBatch, eps: float) -> np.ndarray | None:
+    """``c`` (S, ndim) for the LP's tie-break: among the internal forces with the optimal margin
+    pick the one with the least total normal grip force ``sum_i |f_z,i|`` of ``f_h = N lambda``
+    (the report's security idea: no more squeeze than needed).  ``c = eps sum_i N[fz_i, :]``,
+    normalised to length ``eps``; small enough that the margin itself is unchanged."""
+    if not eps or batch.ndim == 0:
+        return None
+    lay = batch.layout
+    rows = [lay.col[i].start + (0 if sp.model == "P" else 2) for i, sp in enumerate(lay.specs)]
+    c = batch.n[:, rows, :].sum(axis=1)
+    nrm = np.linalg.norm(c, axis=1, keepdims=True)
+    return eps * c / np.where(nrm > 0, nrm, 1.0)
+
+
 def _solve_lambda(batch: StepBatch, method: str, options: dict[str, Any]) -> tuple[np.ndarray, list[dict], np.ndarray | None]:
     """``(lambda (S, ndim), per-step details, planner feasibility or None)``."""
     sys = batch.system
     b = np.where(sys.finite, sys.b, -np.inf)
     if method == "lp":
-        sol = solve_maxmin(sys.a, b)
+        sol = solve_maxmin(sys.a, b, c=_least_force_objective(batch, options.get("tie_break", 1e-7)))
         det = [{"iterations": int(sol.iterations[k]), "unbounded": bool(sol.unbounded[k])} for k in range(batch.steps)]
         return sol.lam, det, None
     if method == "hooke-jeeves":

@@ -149,3 +149,14 @@ def test_unknown_method():
     geom, specs = peg_grasp()
     with pytest.raises(ValueError):
         solve_step(geom, specs, peg_force_area(8), np.zeros(6), method="simplex")
+
+
+def test_lp_tie_break_keeps_margin_and_lowers_grip_force():
+    for geom, specs, verts in _grasps()[:6]:
+        a = solve_step(geom, specs, verts, verts[0], diagnose=False)
+        b = solve_step(geom, specs, verts, verts[0], diagnose=False, tie_break=0.0)
+        assert abs(a.margin - b.margin) <= 1e-9 * max(1.0, abs(b.margin))
+        batch = prepare([geom], specs, verts)
+        fz = [3 * i + 2 for i in range(len(specs))]
+        grip = lambda lam: -(batch.n[0][fz] @ lam).sum()  # noqa: E731
+        assert grip(a.lambda_) <= grip(b.lambda_) + 1e-9
