@@ -20,10 +20,11 @@ area                sec. 5 planner lambda   psi_max       LP lambda (margin)
 ==================  ======================  ============  =========================
 
 True cones (SOCP): best stability over the area 1303 mN (8) / 1278 mN (64 extra) at
-lambda ~ (4830, 4930, 4930) mN.  The interval search (accuracy eps0 = 0.01 of the interval,
-or 0.01 N absolute: same result) takes 7 bisections; every one fails (the mean of the
-per-vertex most secure forces never compensates the whole area at that stability), so the
-interval shrinks onto psi_max and f_h,opt stays the most stable grasp force.
+lambda ~ (4830, 4930, 4930) mN.  The interval search at accuracy eps0 = 0.01 (read as 1 % of
+the interval, or as 0.01 N absolute: both 7 bisections; read as 0.01 mN: 17 bisections; the
+same lambda every time): every bisection step fails (the mean of the per-vertex most secure
+forces never compensates the whole area at that stability), so the interval shrinks onto
+psi_max and f_h,opt stays the most stable grasp force.
 
 Comparison with the report's (5400, 6300, 5200) mN and stability interval [0, 1100]:
 same order and size (4-6 N per pair, 13-14 N in total against the report's 16.9 N) because
@@ -34,7 +35,8 @@ differences: the report gives neither mu, f_max, the contact angles nor the obje
 friction conditions") and its interval search then found a less stable, more secure force,
 whereas with our parameters the most stable search succeeds and the bisection keeps it; and
 the LP optimises a different criterion (the row-normalised distance to the linearised
-pyramid with mu' = mu/sqrt 2, sec. 6) whose optimum is not unique in lambda.
+pyramid with mu' = mu/sqrt 2, sec. 6; ties broken towards the least grip force), which loads
+the pair facing the +x force, (2,3), hardest, much like the report's uneven 6300 mN entry.
 """
 
 import numpy as np
