@@ -36,7 +36,9 @@ friction conditions") and its interval search then found a less stable, more sec
 whereas with our parameters the most stable search succeeds and the bisection keeps it; and
 the LP optimises a different criterion (the row-normalised distance to the linearised
 pyramid with mu' = mu/sqrt 2, sec. 6; ties broken towards the least grip force), which loads
-the pair facing the +x force, (2,3), hardest, much like the report's uneven 6300 mN entry.
+the pair (2,3) hardest: its contacts sit at x = -+8.7 mm and carry the moment my by axial
+friction (contact 1, at x = 0, has no lever arm for it), much like the report's uneven
+6300 mN entry.
 """
 
 import numpy as np
