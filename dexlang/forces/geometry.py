@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -43,6 +43,14 @@ class StepGeometry:
         for i, (j, t) in enumerate(zip(self.jacobians, self.torque_limits)):
             if t.shape[0] != j.shape[1]:
                 raise ValueError(f"finger {i}: {t.shape[0]} torque limits for {j.shape[1]} joints")
+
+    @classmethod
+    def from_kinematic_state(cls, state: Any, torque_limits: Sequence[np.ndarray] | None = None) -> "StepGeometry":
+        """From a :class:`dexlang.kinematics.state.KinematicState` (duck-typed): its
+        ``contact_points_object``, ``contact_rotations``, ``jacobians`` and ``object_rotation``."""
+        return cls(np.asarray(state.contact_points_object), np.asarray(state.contact_rotations),
+                   [np.asarray(j) for j in state.jacobians], np.asarray(state.object_rotation),
+                   list(torque_limits) if torque_limits is not None else [])
 
     @property
     def fno(self) -> int:

@@ -111,3 +111,16 @@ def test_per_step_vertex_sets():
     out = solve_steps([geom, geom], specs, [v8, v8[:3]], np.zeros((2, 6)))
     assert out[1].margin >= out[0].margin - 1e-12
     assert np.isclose(out[1].margin, solve_step(geom, specs, v8[:3], np.zeros(6)).margin)
+
+
+def test_geometry_from_kinematic_state_duck_typed():
+    from types import SimpleNamespace
+
+    from dexlang.forces import StepGeometry
+
+    geom, specs = peg_grasp(mu=0.5)
+    state = SimpleNamespace(contact_points_object=geom.contact_positions, contact_rotations=geom.contact_rotations,
+                            jacobians=tuple(geom.jacobians), object_rotation=geom.object_rotation)
+    g2 = StepGeometry.from_kinematic_state(state, geom.torque_limits)
+    verts = peg_force_area(8)
+    assert np.isclose(solve_step(g2, specs, verts, verts[0]).margin, solve_step(geom, specs, verts, verts[0]).margin)
