@@ -160,3 +160,19 @@ def test_lp_tie_break_keeps_margin_and_lowers_grip_force():
         fz = [3 * i + 2 for i in range(len(specs))]
         grip = lambda lam: -(batch.n[0][fz] @ lam).sum()  # noqa: E731
         assert grip(a.lambda_) <= grip(b.lambda_) + 1e-9
+
+
+def test_hooke_jeeves_within_one_percent_on_soft_finger_and_five_finger_grasps():
+    rng = np.random.default_rng(9)
+    verts = box_vertices([-0.1] * 3 + [-0.001] * 3, [0.1] * 3 + [0.001] * 3)
+    done = 0
+    while done < 5:
+        fno = int(rng.integers(3, 6))
+        models = [str(m) for m in rng.choice(["PF", "SF"], fno)]
+        geom, specs = random_grasp(rng, fno, models, mu=0.9, f_max=15.0, torque_limit=3.0)
+        lp = solve_step(geom, specs, verts, verts[0], diagnose=False)
+        if lp.margin <= 0.05:
+            continue
+        hj = solve_step(geom, specs, verts, verts[0], method="hooke-jeeves", diagnose=False)
+        assert lp.margin * 0.99 <= hj.margin <= lp.margin + 1e-9
+        done += 1
