@@ -199,6 +199,9 @@ def main(argv: Sequence[str] | None = None, *, stderr: TextIO | None = None) -> 
     except KeyboardInterrupt:
         print("interrupted", file=err)
         return 130
+    except BrokenPipeError:  # the reader of our output went away (dex compile ... | head)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except Exception as exc:  # noqa: BLE001 - a bug in dexlang, not in the user's program
         print(f"internal error: {type(exc).__name__}: {exc}\n"
               "this is a bug in dexlang; please report it with the program that caused it "

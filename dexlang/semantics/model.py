@@ -34,6 +34,7 @@ class Diagnostics:
         self.sources = sources
         self.errors: list[SourceError] = []
         self._seen: set[tuple] = set()
+        self._line_cache: dict[str, list[str]] = {}
 
     def add(self, error: SourceError) -> None:
         key = (error.span, error.message)
@@ -47,17 +48,21 @@ class Diagnostics:
     def error(self, message: str, span: SourceSpan | None, hint: str | None = None) -> None:
         self.add(SourceError(message, span, hint=hint))
 
+    def _lines(self, file: str) -> list[str] | None:
+        lines = self._line_cache.get(file)
+        if lines is None and file in self.sources:
+            lines = self._line_cache[file] = self.sources[file].splitlines()
+        return lines
+
     def line(self, span: SourceSpan) -> str | None:
-        text = self.sources.get(span.file)
-        if text is None:
+        lines = self._lines(span.file)
+        if lines is None:
             return None
-        lines = text.splitlines()
         return lines[span.line - 1] if 0 < span.line <= len(lines) else None
 
     def text(self, span: SourceSpan) -> str:
         """The source text a span covers (joined to one line)."""
-        text = self.sources.get(span.file, "")
-        lines = text.splitlines()
+        lines = self._lines(span.file) or []
         end_line = span.end_line or span.line
         end_col = span.end_column or span.column + 1
         chunk = lines[span.line - 1:end_line]

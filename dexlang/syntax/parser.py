@@ -42,6 +42,7 @@ class _Builder(Transformer):
     """Builds AST nodes from Lark's parse tree, with the positions Lark propagated."""
 
     file = "<input>"
+    __visit_tokens__ = False
 
     def _s(self, meta: Any) -> SourceSpan:
         return _span(self.file, meta)
