@@ -22,27 +22,23 @@ __all__ = ["normal_frames", "contact_angles", "contact_rotation_ot"]
 _ANTIPODE = 1e-12
 
 
+_FLIP_Z = np.array([1.0, 1.0, -1.0])
+
+
 def normal_frames(n: np.ndarray) -> np.ndarray:
     """``R(d, delta)`` taking z to each unit normal: (m, 3) -> (m, 3, 3) (report sec. 3.3).
 
-    Rodrigues' formula with ``k = z x n``, ``c = z . n``: ``R = I + S(k) + S(k)^2 / (1 + c)``.
+    Rodrigues' formula with ``k = z x n``, ``c = z . n``: ``R = I + S(k) + S(k)^2 / (1 + c)``,
+    evaluated as the product of two reflections ``R = D - v (D v)^T / (1 + c)`` with
+    ``v = z + n`` and ``D = diag(1, 1, -1)`` (same matrix, fewer operations).
     """
     n = np.asarray(n, dtype=float)
-    nx, ny, nz = n[:, 0], n[:, 1], n[:, 2]
-    c = nz
-    flip = c < -1.0 + _ANTIPODE
-    f = 1.0 / np.where(flip, 1.0, 1.0 + c)
-    # k = (-ny, nx, 0); S(k)^2 = k k^T - |k|^2 I.
-    out = np.empty((n.shape[0], 3, 3))
-    out[:, 0, 0] = 1.0 - nx * nx * f
-    out[:, 0, 1] = -nx * ny * f
-    out[:, 0, 2] = nx
-    out[:, 1, 0] = -nx * ny * f
-    out[:, 1, 1] = 1.0 - ny * ny * f
-    out[:, 1, 2] = ny
-    out[:, 2, 0] = -nx
-    out[:, 2, 1] = -ny
-    out[:, 2, 2] = c
+    v = n.copy()
+    v[:, 2] += 1.0
+    c1 = v[:, 2]
+    flip = c1 < _ANTIPODE
+    f = 1.0 / np.where(flip, 1.0, c1)
+    out = np.diag(_FLIP_Z) - (f[:, None, None] * v[:, :, None]) * (v * _FLIP_Z)[:, None, :]
     if np.any(flip):
         out[flip] = np.diag([1.0, -1.0, -1.0])
     return out
@@ -50,7 +46,7 @@ def normal_frames(n: np.ndarray) -> np.ndarray:
 
 def contact_angles(x_t: np.ndarray, y_t: np.ndarray, x_o: np.ndarray) -> np.ndarray:
     """Signed ``gamma_i`` (m,) from the hand-frame axes ``x_t``, ``y_t`` of ``C_t`` and ``x_o`` of ``C_o``."""
-    return np.arctan2(np.einsum("ij,ij->i", x_o, y_t), np.einsum("ij,ij->i", x_o, x_t))
+    return np.arctan2((x_o * y_t).sum(axis=1), (x_o * x_t).sum(axis=1))
 
 
 def contact_rotation_ot(gamma: np.ndarray) -> np.ndarray:

@@ -38,28 +38,9 @@ from dexlang.kinematics.contact_frames import contact_angles, contact_rotation_o
 from dexlang.kinematics.hand_model import HandModel
 from dexlang.kinematics.spatial import skew_batch
 from dexlang.kinematics.state import KinematicState
-from dexlang.kinematics.surfaces import HemisphereTip, Surface, object_surface
+from dexlang.kinematics.surfaces import HemisphereTip, Surface, object_surface, unit_sphere_pack
 
 __all__ = ["GraspGeometry", "Evaluation", "FingerGroup"]
-
-# Row-major index pattern of the unit-sphere pack [n, dn/du, dn/dv] from [c1, s1, c2, s2, 1, 0].
-_SPH_A = np.array([0, 1, 0, 1, 0, 1, 3, 5, 2])
-_SPH_B = np.array([2, 2, 3, 2, 2, 3, 4, 5, 4])
-_SPH_SIGN = np.array([1.0, -1.0, -1.0, 1.0, 1.0, -1.0, 1.0, 0.0, 1.0])
-
-
-def _unit_sphere_pack_fast(uv: np.ndarray, buf: np.ndarray) -> np.ndarray:
-    """(m, 3, 3) ``[n, dn/du, dn/dv]`` of the unit sphere, with few numpy calls.
-
-    Same values as :func:`dexlang.kinematics.surfaces._unit_sphere_pack` (tested); ``buf`` is a
-    (m, 6) scratch array whose last two columns hold 1 and 0.
-    """
-    buf[:, 0] = np.cos(uv[:, 0])
-    buf[:, 1] = np.sin(uv[:, 0])
-    buf[:, 2] = np.cos(uv[:, 1])
-    buf[:, 3] = np.sin(uv[:, 1])
-    return (buf[:, _SPH_A] * buf[:, _SPH_B] * _SPH_SIGN).reshape(-1, 3, 3)
-
 
 @dataclass(frozen=True)
 class FingerGroup:
@@ -73,9 +54,11 @@ class FingerGroup:
     row_scale: np.ndarray  # (n_g, 9)
     col_scale: np.ndarray  # (n_g, jno + 4)
     underdetermined: bool
+    radius: np.ndarray  # (n_g, 1, 1) fingertip radii
+    all_rows: bool  # the group holds every contact (no row selection needed)
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, slots=True)
 class Evaluation:
     """Geometry and the rolling system at one configuration and object pose (all contacts)."""
 
@@ -129,10 +112,9 @@ class GraspGeometry:
         self.radius = hand.tip_radius[list(order)].copy()
         self.xi0 = np.array([c.params for c in self.contacts], dtype=float).reshape(self.n, 2)
         self.tip_joint_ids = [hand.tip_joint_ids[i] for i in order]
-        self.tip_R = hand.tip_placements[list(order)][:, :3, :3].copy()
-        self.tip_p = hand.tip_placements[list(order)][:, :3, 3:4].copy()
-        self._sph_buf = np.zeros((self.n, 6))
-        self._sph_buf[:, 4] = 1.0
+        self.tip_H = hand.tip_placements[list(order)].copy()
+        self._all_fingers = tuple(order) == tuple(range(hand.fno))
+        self._zeros3 = np.zeros((self.n, 3))
         # Object surfaces grouped by identity of kind (one pack call per distinct surface).
         groups: dict[int, list[int]] = {}
         keys: list[Surface] = []
@@ -144,7 +126,7 @@ class GraspGeometry:
             else:
                 keys.append(s)
                 groups[len(keys) - 1] = [k]
-        self._surface_groups: list[tuple[Surface, np.ndarray | slice]] = [
+        self.surface_groups: list[tuple[Surface, np.ndarray | slice]] = [
             (keys[g], slice(None) if len(rows) == self.n else np.asarray(rows)) for g, rows in groups.items()
         ]
         # Finger groups by jno.
@@ -172,6 +154,8 @@ class GraspGeometry:
                     row_scale=row_scale,
                     col_scale=col_scale,
                     underdetermined=jno + 4 > 7,
+                    radius=self.radius[rows_a, None, None].copy(),
+                    all_rows=len(rows) == self.n,
                 )
             )
         self.reach = reach
@@ -179,11 +163,11 @@ class GraspGeometry:
     # ------------------------------------------------------------------ evaluation
     def object_pack(self, xi: np.ndarray) -> np.ndarray:
         """(n, 3, 6) object surface packs ``[r, J_r, n, J_n]`` in ``C_o`` at ``xi``."""
-        if len(self._surface_groups) == 1:
-            s, _ = self._surface_groups[0]
+        if len(self.surface_groups) == 1:
+            s, _ = self.surface_groups[0]
             return s.pack(xi)
         out = np.empty((self.n, 3, 6))
-        for s, rows in self._surface_groups:
+        for s, rows in self.surface_groups:
             out[rows] = s.pack(xi[rows])
         return out
 
@@ -194,12 +178,10 @@ class GraspGeometry:
         hand = self.hand
         pin.computeJointJacobians(hand.model, hand.data, q)
         omi = hand.data.oMi
-        ids = self.tip_joint_ids
-        rj = np.array([omi[j].rotation for j in ids])
-        pj = np.array([omi[j].translation for j in ids])
-        tip_rot = rj @ self.tip_R
-        tip_pos = pj + (rj @ self.tip_p)[:, :, 0]
-        tip_pack = _unit_sphere_pack_fast(eta, self._sph_buf)
+        tip_h = np.array([omi[j].homogeneous for j in self.tip_joint_ids]) @ self.tip_H
+        tip_rot = tip_h[:, :3, :3]
+        tip_pos = tip_h[:, :3, 3]
+        tip_pack = unit_sphere_pack(eta)
         h_t = tip_rot @ tip_pack  # hand-frame [n_t, A_f dn/de1, A_f dn/de2]
         tip_normal = h_t[:, :, 0]
         tip_point = tip_pos + self.radius[:, None] * tip_normal
@@ -217,18 +199,20 @@ class GraspGeometry:
         for g in self.groups:
             cols = jw[:, g.v_index]  # (6, n_g, jno)
             ang = cols[3:].transpose(1, 0, 2)
-            rows = g.rows
-            sa = sk[0:2, rows] @ ang  # S(p_c) J_w, S(n_t) J_w
+            if g.all_rows:
+                sa = sk[0:2] @ ang  # S(p_c) J_w, S(n_t) J_w
+                ht, ho = h_t, h_o
+            else:
+                sa = sk[0:2, g.rows] @ ang
+                ht, ho = h_t[g.rows], h_o[g.rows]
             lin = cols[:3].transpose(1, 0, 2) - sa[0]
             jno = g.jno
             m = np.zeros((ang.shape[0], 9, jno + 4))
             m[:, 0:3, :jno] = lin
             m[:, 6:9, :jno] = -sa[1]
-            ht = h_t[rows]
-            ho = h_o[rows]
-            m[:, 3:6, jno : jno + 2] = self.radius[rows, None, None] * ht[:, :, 1:3]
-            m[:, 3:6, jno + 2 :] = -ho[:, :, 1:3]
+            m[:, 3:6, jno : jno + 2] = g.radius * ht[:, :, 1:3]
             m[:, 6:9, jno : jno + 2] = ht[:, :, 1:3]
+            m[:, 3:6, jno + 2 :] = -ho[:, :, 1:3]
             m[:, 6:9, jno + 2 :] = ho[:, :, 4:6]
             lins.append(lin)
             angs.append(ang)
@@ -256,12 +240,8 @@ class GraspGeometry:
 
     def rhs(self, ev: Evaluation, twist: np.ndarray) -> np.ndarray:
         """``R'_i (v, w)`` for all contacts: (n, 9)."""
-        w = twist[3:]
-        sw = ev.skews @ w  # (2, n, 3)
-        b = np.zeros((self.n, 9))
-        b[:, 0:3] = twist[:3] - sw[0]
-        b[:, 6:9] = sw[1]
-        return b
+        sw = ev.skews @ twist[3:]  # (2, n, 3)
+        return np.concatenate([twist[:3] - sw[0], self._zeros3, sw[1]], axis=1)
 
     def rates(self, ev: Evaluation, twist: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(theta_dot (nq,), eta_dot (n, 2), xi_dot (n, 2))`` from ``*M'_i R'_i (v, w)`` (sec. 3.3)."""
@@ -321,18 +301,15 @@ class GraspGeometry:
         """The full :class:`KinematicState` (derived contact data of sec. 3.3/3.4) of ``ev``."""
         hand = self.hand
         n = self.n
-        # Fingertip poses of all fingers (the data holds this configuration's placements).
-        if hand.fno == n:
-            order = np.asarray(self.contact_fingers)
-            fp = np.empty((n, 3))
-            fr = np.empty((n, 3, 3))
-            fp[order] = ev.tip_pos
-            fr[order] = ev.tip_rot
+        # Fingertip poses of all fingers.
+        if self._all_fingers:
+            fp, fr = ev.tip_pos, ev.tip_rot
         else:
             pin.forwardKinematics(hand.model, hand.data, ev.q)
             fp, fr = hand._tip_poses_from_data(range(hand.fno))
-        a_oi = normal_frames(ev.obj_pack[:, :, 3])  # A_o_i,o in C_o
-        a_ti = normal_frames(ev.tip_pack[:, :, 0])  # A_t_i,f in C_f
+        frames = normal_frames(np.concatenate([ev.obj_pack[:, :, 3], ev.tip_pack[:, :, 0]]))
+        a_oi = frames[:n]  # A_o_i,o in C_o
+        a_ti = frames[n:]  # A_t_i,f in C_f
         x_o = a_oi[:, :, 0] @ ev.rotation.T
         ht = ev.tip_rot @ a_ti
         gamma = contact_angles(ht[:, :, 0], ht[:, :, 1], x_o)
@@ -348,8 +325,9 @@ class GraspGeometry:
                     rows_of[int(r)] = jj
             jacobians = tuple(rows_of)
         tip_centers = ev.tip_pos
-        gap = np.einsum("ij,ij->i", tip_centers - ev.obj_point, ev.obj_normal) - self.radius
-        mismatch = np.linalg.norm(ev.tip_point - ev.obj_point, axis=1)
+        gap = ((tip_centers - ev.obj_point) * ev.obj_normal).sum(axis=1) - self.radius
+        d = ev.tip_point - ev.obj_point
+        mismatch = np.sqrt((d * d).sum(axis=1))
         return KinematicState(
             t=float(t),
             q=ev.q,

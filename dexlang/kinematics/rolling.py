@@ -61,6 +61,38 @@ def _pose(path: ObjectPath, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarra
     )
 
 
+class _PoseTable:
+    """The path's poses at the step times and the midpoints between them.
+
+    Paths with a vectorised ``sample(times) -> Trajectory`` (``dexlang.motion.ScrewPath``) are
+    evaluated in one call; others point by point.
+    """
+
+    def __init__(self, path: ObjectPath, times: np.ndarray) -> None:
+        mids = 0.5 * (times[:-1] + times[1:])
+        everything = np.concatenate([times, mids])
+        sample = getattr(path, "sample", None)
+        if callable(sample):
+            traj = sample(everything)
+            self.positions = np.asarray(traj.positions, dtype=float)
+            self.rotations = np.asarray(traj.rotations, dtype=float)
+            self.twists = np.asarray(traj.twists, dtype=float)
+        else:
+            samples = [_pose(path, float(t)) for t in everything]
+            self.positions = np.array([p[0] for p in samples])
+            self.rotations = np.array([p[1] for p in samples])
+            self.twists = np.array([p[2] for p in samples])
+        self.n = times.size
+
+    def at(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self.positions[k], self.rotations[k], self.twists[k]
+
+    def half(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Between step times ``k`` and ``k + 1``."""
+        j = self.n + k
+        return self.positions[j], self.rotations[j], self.twists[j]
+
+
 class RollingIntegrator:
     """Integrates a grasp along an object path with rolling fingertips (report sec. 3.3, 3.4).
 
@@ -162,18 +194,21 @@ class RollingIntegrator:
                 value=float(q[j]),
                 limit=float(self._lower[j] if q[j] < self._lower[j] else self._upper[j]),
             )
-        for k in range(g.n):
-            tip_margin = float(g.tips[k].margin(ev.eta[k : k + 1])[0])
-            if tip_margin < 0.0:
+        tip_margin = np.pi / 2 - np.abs(ev.eta)  # the hemisphere |e1|, |e2| <= 90 deg
+        if np.any(tip_margin < 0.0):
+            k = int(np.argmin(tip_margin.min(axis=1)))
+            raise PhysicsError(
+                "loss of reach: the contact left the fingertip hemisphere",
+                step=step, time=t, move=move, finger=g.contact_finger_names[k],
+                value=float(tip_margin[k].min()),
+            )
+        for surface, rows in g.surface_groups:
+            margin = surface.margin(ev.xi[rows])
+            if np.any(margin < 0.0):
+                k = int(np.arange(g.n)[rows][np.argmin(margin)])
                 raise PhysicsError(
-                    "loss of reach: the contact left the fingertip hemisphere",
-                    step=step, time=t, move=move, finger=g.contact_finger_names[k], value=tip_margin,
-                )
-            obj_margin = float(g.surfaces[k].margin(ev.xi[k : k + 1])[0])
-            if obj_margin < 0.0:
-                raise PhysicsError(
-                    f"loss of reach: the contact left the object surface '{g.surfaces[k].name}'",
-                    step=step, time=t, move=move, finger=g.contact_finger_names[k], value=obj_margin,
+                    f"loss of reach: the contact left the object surface '{surface.name}'",
+                    step=step, time=t, move=move, finger=g.contact_finger_names[k], value=float(margin.min()),
                 )
         if np.any(sigma < self.singular_threshold):
             k = int(np.argmin(sigma))
@@ -210,14 +245,27 @@ class RollingIntegrator:
         move: int | None = None,
     ) -> KinematicState:
         """One RK4 step from ``state`` (at time ``t``) to ``t + dt``, then drift correction."""
+        return self._advance(state, t, dt, _pose(path, t + 0.5 * dt), _pose(path, t + dt), step, move)
+
+    def _advance(
+        self,
+        state: KinematicState,
+        t: float,
+        dt: float,
+        half: tuple[np.ndarray, np.ndarray, np.ndarray],
+        end: tuple[np.ndarray, np.ndarray, np.ndarray],
+        step: int | None,
+        move: int | None,
+    ) -> KinematicState:
+        """RK4 with the object's pose and twist at ``t + dt/2`` (``half``) and ``t + dt`` (``end``)."""
         g = self.geometry
         ev1 = state.cache
         if not isinstance(ev1, Evaluation):
             ev1 = g.evaluate(state.q, state.eta, state.xi, state.object_position, state.object_rotation)
         q, eta, xi = state.q, state.eta, state.xi
         h = 0.5 * dt
-        p_h, r_h, w_h = _pose(path, t + h)
-        p_e, r_e, w_e = _pose(path, t + dt)
+        p_h, r_h, w_h = half
+        p_e, r_e, w_e = end
         q1, e1, x1 = self._rates(ev1, state.twist, t, step, move)
         ev = g.evaluate(q + h * q1, eta + h * e1, xi + h * x1, p_h, r_h)
         q2, e2, x2 = self._rates(ev, w_h, t + h, step, move)
@@ -242,20 +290,21 @@ class RollingIntegrator:
         """Integrate from ``state0`` over the step times ``times`` (path time, increasing).
 
         ``states[k]`` is at ``times[k]``; plan step numbers are ``step_offset + k``.  The start
-        state is re-anchored on the path's pose at ``times[0]`` (and corrected) when it differs.
-        Raises :class:`PhysicsError` at the first failing step.
+        state is re-evaluated on the path's pose and twist at ``times[0]``, corrected and
+        checked (a singular or out-of-limit start fails at ``step_offset``).  Raises
+        :class:`PhysicsError` at the first failing step.
         """
         times = np.asarray(times, dtype=float)
         if times.ndim != 1 or times.size == 0:
             raise ValueError("times must be a non-empty 1-D array")
         if np.any(np.diff(times) <= 0.0):
             raise ValueError("times must increase strictly")
-        p0, r0, w0 = _pose(path, float(times[0]))
-        state = self.settle(state0.q, state0.eta, state0.xi, p0, r0, w0, float(times[0]), step_offset, move)
+        poses = _PoseTable(path, times)
+        state = self.settle(state0.q, state0.eta, state0.xi, *poses.at(0), float(times[0]), step_offset, move)
         states = [state]
         for k in range(1, times.size):
             t = float(times[k - 1])
-            state = self.step(state, path, t, float(times[k]) - t, step_offset + k, move)
+            state = self._advance(state, t, float(times[k]) - t, poses.half(k - 1), poses.at(k), step_offset + k, move)
             states.append(state)
         return KinematicRun(
             states=tuple(states),

@@ -21,9 +21,9 @@ import numpy as np
 __all__ = ["KinematicState"]
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(eq=False, slots=True)
 class KinematicState:
-    """One instant of a rolling grasp.
+    """One instant of a rolling grasp (treat as immutable: the arrays are shared, not copied).
 
     * ``t`` s; ``q`` (nq,) rad; ``eta`` (n, 2) rad; ``xi`` (n, 2) in the object surface's units;
     * ``object_position`` (3,) ``h r_o,h``; ``object_rotation`` (3, 3) ``A_o,h``; ``twist`` (6,)

@@ -41,6 +41,8 @@ __all__ = [
     "object_surface",
     "fingertip_surface",
     "surface_names",
+    "unit_sphere_pack",
+    "unit_sphere_pack_reference",
 ]
 
 
@@ -86,8 +88,9 @@ class Surface(ABC):
         return self.margin(np.atleast_2d(np.asarray(uv, dtype=float))) >= -tol
 
 
-def _unit_sphere_pack(uv: np.ndarray) -> np.ndarray:
-    """(m, 3, 3): ``n(lon, lat)``, ``dn/dlon``, ``dn/dlat`` of the unit sphere."""
+def unit_sphere_pack_reference(uv: np.ndarray) -> np.ndarray:
+    """(m, 3, 3): ``n(lon, lat)``, ``dn/dlon``, ``dn/dlat`` of the unit sphere, written out
+    entry by entry (the reference :func:`unit_sphere_pack` is tested against)."""
     c = np.cos(uv)
     s = np.sin(uv)
     c1, c2, s1, s2 = c[:, 0], c[:, 1], s[:, 0], s[:, 1]
@@ -102,6 +105,31 @@ def _unit_sphere_pack(uv: np.ndarray) -> np.ndarray:
     out[:, 1, 2] = -s1 * s2
     out[:, 2, 2] = c2
     return out
+
+
+_ONE_ZERO: dict[int, np.ndarray] = {}
+
+
+def _one_zero(m: int) -> np.ndarray:
+    """A read-only (m, 2) array of columns 1 and 0 (cached per m)."""
+    a = _ONE_ZERO.get(m)
+    if a is None:
+        a = np.tile(np.array([1.0, 0.0]), (m, 1))
+        a.setflags(write=False)
+        _ONE_ZERO[m] = a
+    return a
+
+
+# Row-major (3, 3) entries of [n, dn/du, dn/dv] as sign * T[a] * T[b], T = [cu, cv, su, sv, 1, 0].
+_SPH_A = np.array([0, 2, 0, 2, 0, 2, 3, 5, 1])
+_SPH_B = np.array([1, 1, 3, 1, 1, 3, 4, 5, 4])
+_SPH_SIGN = np.array([1.0, -1.0, -1.0, 1.0, 1.0, -1.0, 1.0, 0.0, 1.0])
+
+
+def unit_sphere_pack(uv: np.ndarray) -> np.ndarray:
+    """(m, 3, 3): ``n = (cos u cos v, sin u cos v, sin v)``, ``dn/du``, ``dn/dv`` (few numpy calls)."""
+    t = np.concatenate((np.cos(uv), np.sin(uv), _one_zero(uv.shape[0])), axis=1)
+    return (t[:, _SPH_A] * t[:, _SPH_B] * _SPH_SIGN).reshape(-1, 3, 3)
 
 
 class HemisphereTip(Surface):
@@ -119,10 +147,10 @@ class HemisphereTip(Surface):
 
     def unit_pack(self, uv: np.ndarray) -> np.ndarray:
         """(m, 3, 3): ``n``, ``dn/de1``, ``dn/de2`` (independent of the radius)."""
-        return _unit_sphere_pack(uv)
+        return unit_sphere_pack(uv)
 
     def pack(self, uv: np.ndarray) -> np.ndarray:
-        u = _unit_sphere_pack(uv)
+        u = unit_sphere_pack(uv)
         return np.concatenate([self.radius * u, u], axis=2)
 
     def margin(self, uv: np.ndarray) -> np.ndarray:
@@ -139,7 +167,7 @@ class SphereSurface(Surface):
         self.param_scale = np.ones(2)
 
     def pack(self, uv: np.ndarray) -> np.ndarray:
-        u = _unit_sphere_pack(uv)
+        u = unit_sphere_pack(uv)
         return np.concatenate([self.radius * u, u], axis=2)
 
     def margin(self, uv: np.ndarray) -> np.ndarray:
@@ -155,22 +183,15 @@ class CylinderSide(Surface):
         self.radius = float(radius)
         self.length = float(length)
         self.param_scale = np.array([1.0, self.radius])
+        r = self.radius
+        self._coef = np.array([r, -r, 0, 1, -1, 0, r, r, 0, 1, 1, 0, 1, 0, 1, 0, 0, 0], dtype=float)
+
+    # Row-major (3, 6) entries as coef * T[idx], T = [ca, ch, sa, sh, a, h, 1, 0].
+    _IDX = np.array([0, 2, 7, 0, 2, 7, 2, 0, 7, 2, 0, 7, 5, 7, 6, 7, 7, 7])
 
     def pack(self, uv: np.ndarray) -> np.ndarray:
-        c = np.cos(uv[:, 0])
-        s = np.sin(uv[:, 0])
-        out = np.zeros((uv.shape[0], 3, 6))
-        out[:, 0, 0] = self.radius * c
-        out[:, 1, 0] = self.radius * s
-        out[:, 2, 0] = uv[:, 1]
-        out[:, 0, 1] = -self.radius * s
-        out[:, 1, 1] = self.radius * c
-        out[:, 2, 2] = 1.0
-        out[:, 0, 3] = c
-        out[:, 1, 3] = s
-        out[:, 0, 4] = -s
-        out[:, 1, 4] = c
-        return out
+        t = np.concatenate((np.cos(uv), np.sin(uv), uv, _one_zero(uv.shape[0])), axis=1)
+        return (t[:, self._IDX] * self._coef).reshape(-1, 3, 6)
 
     def margin(self, uv: np.ndarray) -> np.ndarray:
         return self.length / 2 - np.abs(uv[:, 1])
@@ -201,14 +222,12 @@ class PlanarPatch(Surface):
         self.half = (float(half[0]), float(half[1]))
         self.disk = disk
         self.param_scale = np.array([max(self.half), max(self.half)])
+        self._basis = np.vstack([self.e_u, self.e_v])
+        self._const = np.column_stack([np.zeros(3), self.e_u, self.e_v, self.normal, np.zeros(3), np.zeros(3)])
 
     def pack(self, uv: np.ndarray) -> np.ndarray:
-        m = uv.shape[0]
-        out = np.zeros((m, 3, 6))
-        out[:, :, 0] = self.origin + uv[:, 0:1] * self.e_u + uv[:, 1:2] * self.e_v
-        out[:, :, 1] = self.e_u
-        out[:, :, 2] = self.e_v
-        out[:, :, 3] = self.normal
+        out = self._const[None].repeat(uv.shape[0], axis=0)
+        out[:, :, 0] = uv @ self._basis + self.origin
         return out
 
     def margin(self, uv: np.ndarray) -> np.ndarray:
@@ -232,7 +251,7 @@ class EllipsoidSurface(Surface):
         self.param_scale = np.ones(2)
 
     def pack(self, uv: np.ndarray) -> np.ndarray:
-        u = _unit_sphere_pack(uv)  # unit-sphere point and its derivatives
+        u = unit_sphere_pack(uv)  # unit-sphere point and its derivatives
         a = self.axes[None, :, None]
         rj = a * u  # r, dr/dlon, dr/dlat
         mj = u / a  # gradient direction and its derivatives

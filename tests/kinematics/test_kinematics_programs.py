@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from dexlang.compiled.ir import MoveKind, Transform
+from dexlang.errors import PhysicsError
 from dexlang.kinematics import HandModel, KinematicRun, RollingIntegrator, initial_state
 
 try:
@@ -29,18 +30,25 @@ pytestmark = pytest.mark.skipif(not HAVE_COMPILER, reason="dexlang.compiled.comp
 
 def run_free_moves(path: Path) -> list[KinematicRun]:
     """Integrate every FREE move of a program along its nominal trajectory (grasp kept while
-    consecutive moves share grasp and pose, re-initialised on the pre-selected contacts otherwise)."""
+    consecutive moves share grasp and pose, re-initialised on the pre-selected contacts otherwise).
+
+    A FREE move after a guarded or compliant move starts at that move's *nominal* end, which
+    the runtime replaces by where the move actually stopped (a guard stops a descent at the
+    table); such a move is skipped when its grasp cannot be reached at the nominal pose.
+    """
     program = compile_file(path)
     hand = HandModel.from_def(program.hand)
     runs: list[KinematicRun] = []
     state = None
     grasp_name = None
+    after_sensor_move = False
     step = 0
     for move in program.moves:
         traj = move.trajectory
         n = traj.times.size
         if move.kind is not MoveKind.FREE:
             state = None
+            after_sensor_move = True
             step += n - 1
             continue
         grasp = program.grasp_of(move)
@@ -48,18 +56,29 @@ def run_free_moves(path: Path) -> list[KinematicRun]:
         same_pose = state is not None and np.allclose(state.object_position, start.position, atol=1e-9) and \
             np.allclose(state.object_rotation, start.rotation, atol=1e-9)
         if state is None or grasp_name != move.grasp or not same_pose:
-            state = initial_state(hand, program.object, (start.position, start.rotation), grasp)
+            try:
+                state = initial_state(hand, program.object, (start.position, start.rotation), grasp)
+            except PhysicsError as err:
+                if not after_sensor_move or not err.message.startswith("contact out of reach"):
+                    raise
+                step += n - 1
+                continue
         integ = RollingIntegrator(hand, program.object, grasp)
         run = integ.run(state, ScrewPath(move.motion, start), traj.times, step_offset=step, move=move.index)
         runs.append(run)
         state, grasp_name = run.states[-1], move.grasp
         step = run.last_step
+        after_sensor_move = False
     return runs
 
 
 @pytest.mark.parametrize("path", PROGRAMS, ids=[p.name for p in PROGRAMS])
 def test_free_moves_keep_contact_and_roll(path: Path) -> None:
     runs = run_free_moves(path)
+    program = compile_file(path)
+    first = next((m for m in program.moves if m.kind is MoveKind.FREE), None)
+    if first is not None and all(m.kind is MoveKind.FREE for m in program.moves[: first.index]):
+        assert runs, "the first FREE move must run"
     for run in runs:
         assert run.max_gap < 1e-6, (path.name, run.move, run.max_gap)
         assert run.max_mismatch < 1e-6 and run.max_normal_error < 1e-6

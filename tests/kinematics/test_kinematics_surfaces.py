@@ -17,8 +17,7 @@ from dexlang.kinematics import (
     object_surface,
     surface_names,
 )
-from dexlang.kinematics.grasp_geometry import _unit_sphere_pack_fast
-from dexlang.kinematics.surfaces import Surface
+from dexlang.kinematics.surfaces import Surface, unit_sphere_pack, unit_sphere_pack_reference
 
 ANG = st.floats(-1.45, 1.45)
 SURFACES: list[tuple[str, Surface, tuple[float, float], tuple[float, float]]] = [
@@ -106,10 +105,8 @@ def test_hemisphere_parameterisation() -> None:
 @given(st.lists(st.tuples(st.floats(-4, 4), st.floats(-1.6, 1.6)), min_size=1, max_size=6))
 def test_fast_unit_sphere_pack_equals_reference(uv: list[tuple[float, float]]) -> None:
     a = np.array(uv)
-    buf = np.zeros((a.shape[0], 6))
-    buf[:, 4] = 1.0
-    ref = fingertip_surface(1.0).unit_pack(a)
-    np.testing.assert_allclose(_unit_sphere_pack_fast(a, buf), ref, atol=1e-15)
+    np.testing.assert_allclose(unit_sphere_pack(a), unit_sphere_pack_reference(a), atol=1e-15)
+    np.testing.assert_allclose(fingertip_surface(1.0).unit_pack(a), unit_sphere_pack_reference(a), atol=1e-15)
 
 
 def test_unknown_surface_is_an_error() -> None:
