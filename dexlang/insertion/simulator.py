@@ -78,8 +78,10 @@ class InsertionEvent:
     diagram_point:
         ``(F_x/F_z, M/(r F_z))`` of that wrench in Whitney's jamming diagram.
     limit_point:
-        Where the point goes when the support pushes harder with the peg stopped
-        (``(0, -L_g sin(theta)/r)``); outside ``diagram_bounds`` for a jam.
+        Where the point goes when the support pushes harder with the peg stopped in two-point
+        contact, ``(0, -L_g sin(theta)/r)``: outside the sliding region for a two-point jam
+        (outside ``diagram_bounds`` at small angles, see :mod:`dexlang.insertion.statics`);
+        ``(nan, nan)`` for a jam that is not a two-point one.
     diagram_bounds:
         ``(4, 2)`` vertices of the jamming parallelogram at this depth
         (:func:`~dexlang.insertion.geometry.jamming_parallelogram`).
@@ -464,6 +466,12 @@ def simulate_batch(
             np.where(at_tp, -lg * np.sin(side * np.nan_to_num(th2)) / geom.peg_radius, np.nan),
         )
         ev_phase = np.where(at_tp | (se.phase == Phase.TWO_POINT), int(Phase.TWO_POINT), se.phase)
+        # a jam at the very first touch: the contact that cannot slide is the one being made
+        first_touch = ev_phase == Phase.FREE
+        ev_phase = np.where(
+            first_touch & (l_bad_all[ev_idx] < 0), int(Phase.CHAMFER),
+            np.where(first_touch, int(Phase.ONE_POINT), ev_phase),
+        )
         res.event_state = {
             "run": ev_idx,
             "fx": se.fx,
@@ -488,12 +496,10 @@ def _event_of(geom: PegHoleGeometry, b: BatchResult, k: int) -> InsertionEvent |
     th = float(b.event_state["theta"][j])
     r = geom.peg_radius
     lim_y = float(b.event_state["tp_limit"][j])
-    if not np.isfinite(lim_y):
-        lim_y = -0.0
     depth = float(b.event_depth[k])
     point = (fx / fz, my / (r * fz)) if fz > 0 else (math.copysign(math.inf, fx), math.inf)
     bounds = jamming_parallelogram(geom, max(depth, 0.0))
-    last_phase = Phase(int(b.event_state["phase"][j])) if b.event_state["phase"][j] >= 0 else Phase.TWO_POINT
+    last_phase = Phase(int(b.event_state["phase"][j]))
     if kind == "wedge":
         msg = (
             f"peg wedged at depth {depth * 1e3:.3f} mm: two-point contact at "
@@ -501,12 +507,20 @@ def _event_of(geom: PegHoleGeometry, b: BatchResult, k: int) -> InsertionEvent |
             f"> c/mu = {math.degrees(geom.wedging_tilt):.2f} deg)"
         )
         phase = Phase.TWO_POINT
-    else:
+    elif math.isfinite(lim_y):
         lam = geom.jamming_lambda(max(depth, 0.0))
         msg = (
+            f"peg jammed at depth {depth * 1e3:.3f} mm at two-point contact: no sliding "
+            f"equilibrium however hard the support pushes; the wrench ratio tends to "
+            f"(0, M/(r Fz) = {lim_y:.3f}), outside the sliding region (Whitney's parallelogram "
+            f"half-height lambda = {lam:.3f})"
+        )
+        phase = Phase.TWO_POINT
+    else:
+        msg = (
             f"peg jammed at depth {depth * 1e3:.3f} mm in {last_phase.name.lower()} contact: no "
-            f"sliding equilibrium; pushing harder drives the wrench to M/(r Fz) = {lim_y:.3f}, "
-            f"outside the jamming parallelogram (lambda = {lam:.3f})"
+            f"quasi-static sliding equilibrium (pressing on the contact turns the peg into it; "
+            f"friction holds the peg, mu = {geom.mu:g})"
         )
         phase = last_phase
     return InsertionEvent(
@@ -518,7 +532,7 @@ def _event_of(geom: PegHoleGeometry, b: BatchResult, k: int) -> InsertionEvent |
         fz=fz,
         my=my,
         diagram_point=point,
-        limit_point=(0.0, lim_y),
+        limit_point=(0.0, lim_y) if math.isfinite(lim_y) else (math.nan, math.nan),
         diagram_bounds=bounds,
         tilt=th,
         message=msg,

@@ -49,6 +49,10 @@ Corners ``Q_R = T + r b``, ``Q_L = T - r b``.
   ``n = -b``, ``t = a``.
 * ``W`` corner on the bore wall: ``x_t = R - r cos(theta)``, ``Q_{Rz} <= 0``;
   ``n = (-1, 0)``, ``t = (0, 1)``.
+* ``FL`` side flat on the wall: ``theta = 0``, ``x_t = R - r``; the mouth edge (at height ``l``
+  above the tip) and the corner both touch the wall, both with ``n = (-1, 0)``, ``t = (0, 1)``;
+  ``N_1, N_2`` from the 2x2 system of the x and moment balances.  It links ``E`` (``theta > 0``)
+  and ``W`` (``theta < 0``) when the one-point tilt passes through zero.
 * ``K`` corner pinned on the mouth edge (the short transition between ``CH`` and ``E``/``W``
   when neither is feasible): ``Q_R = (R, 0)`` fixes ``sin(theta) = -l / r`` and
   ``x_t = R - r cos(theta)``; the corner force ``(F_x, P)`` is whatever the equilibrium needs:
@@ -64,7 +68,11 @@ Corners ``Q_R = T + r b``, ``Q_L = T - r b``.
      \end{pmatrix} \begin{pmatrix} N_1 \\ N_2 \end{pmatrix} =
      \begin{pmatrix} K_x u \\ K_\theta\varphi + L_g c_\theta K_x u \end{pmatrix}.
 
-  Its determinant is, at small angles, ``Delta = l - 2 mu L_g theta - L_g theta^2``.
+  Its determinant is, at small angles, ``Delta = l - 2 mu L_g theta - L_g theta^2``.  The
+  ``L_g theta^2`` part is kinematic: with ``l theta = c D`` the compliance centre's height
+  ``-l + L_g cos(theta)`` changes by ``-(1 - L_g theta^2 / l) dl``, so for ``L_g theta^2 > l`` a
+  deeper peg would need the support to move *up*; Whitney's small-angle diagram keeps only the
+  friction part ``l = 2 mu L_g theta``.
   ``Delta <= 0`` means no sliding equilibrium exists however hard the support pushes: as
   ``P -> inf`` the wrench ratio tends to ``(0, -L_g sin(theta) / r)``, outside the jamming
   parallelogram exactly when ``L_g theta / r > lambda = l / (2 r mu)``: **jamming**.
@@ -82,7 +90,7 @@ solved by a vectorised Newton iteration (exact trigonometry, starting from ``the
 A mode is accepted at a sample when its own conditions hold (``N_i >= 0``, contact point on its
 feature, Newton converged, ``Delta > 0`` for ``TP``) and the pose penetrates nothing else
 (bottom corners against the hole profile, the hole's mouth and top edges against the peg).
-Modes are tried in order: no contact, one contact (``CH``, ``E``, ``W``), ``K``, ``TP``.  No
+Modes are tried in order: no contact, one contact (``CH``, ``E``, ``W``, ``FL``), ``K``, ``TP``.  No
 accepted mode means there is no quasi-static sliding equilibrium: the peg is jammed.
 """
 
