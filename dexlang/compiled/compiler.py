@@ -35,6 +35,7 @@ __all__ = [
     "compile_file",
     "compile_source",
     "check_file",
+    "check_source",
     "compile_checked",
     "force_area",
     "time_law",
@@ -145,3 +146,9 @@ def compile_source(text: str, filename: str = "<input>", base_dir: str | Path = 
 def check_file(path: str | Path) -> None:
     """Check a program or library file; raises SourceErrors listing every error found."""
     check_path(Path(path), compile_mode=False).raise_errors()
+
+
+def check_source(text: str, filename: str = "<input>", base_dir: str | Path = ".") -> None:
+    """Check program or library text; raises SourceErrors listing every error found."""
+    loaded, _ = load_source(text, filename, Path(base_dir).resolve())
+    analyse(loaded.modules, loaded.errors, main=loaded.main, compile_mode=False).raise_errors()

@@ -234,7 +234,7 @@ class DefinitionReader:
                 if joint is not None:
                     joints.append(joint)
                 fixed = Transform.identity()
-        if not joints:
+        if not seen:
             self.diag.error(f"finger '{finger}' has no joints", node.name.span,
                             "add e.g. 'joint th1 { axis (0, 0, 1) limits [-90, 90] deg "
                             "torque [-0.5, 0.5] N*m }'")

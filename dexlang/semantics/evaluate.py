@@ -229,7 +229,7 @@ def _list(e: ast.ListLit, scope: Mapping[str, Quantity]) -> Quantity:
 def _binop(e: ast.BinOp, scope: Mapping[str, Quantity]) -> Quantity:
     a = evaluate(e.left, scope)
     b = evaluate(e.right, scope)
-    if a.kind == "any" or b.kind == "any":
+    if a.kind == "any" or b.kind == "any" or a.dim is None or b.dim is None:
         return _unknown_binop(e.op, a, b)
     if e.op in "+-":
         return _add(e, a, b)

@@ -434,12 +434,24 @@ def describe_token(tok: Token) -> str:
     return f"'{tok}'"
 
 
+_MOVES = ("FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE")
+
+
+def _word_before(text: str, tok: Token) -> str:
+    """The text on the token's line just before it (for hints)."""
+    return _source_line(text, tok.line)[:tok.column - 1].rstrip()
+
+
 def _token_hint(value: str, kind: str, expected: set[str], text: str, tok: Token) -> str | None:
-    upper = value.upper()
-    if upper in ("FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE") and value != upper:
-        return f"move keywords are written in capitals: {upper}"
-    if "UNIT" in expected and kind == "NAME" and value.isalpha():
+    before = _word_before(text, tok)
+    previous = before.split()[-1] if before.split() else ""
+    for word in (value, previous):
+        if word.upper() in _MOVES and word != word.upper():
+            return f"move keywords are written in capitals: {word.upper()}"
+    if kind == "NAME" and value.isalpha() and ("UNIT" in expected or before[-1:].isdigit()):
         return f"'{value}' is not a unit; units are: {' '.join(UNIT_NAMES)}"
+    if "OVER" in expected and "AT" in expected:
+        return "a motion needs a duration ('over 2 s') or a speed ('at 10 mm/s')"
     if kind in ("STAR", "SLASH") and "UNIT" in expected:
         return "write compound units without spaces, e.g. N*mm or mm/s"
     if value == "=" and "EQUAL" not in expected:
