@@ -656,7 +656,7 @@ def evaluate(
     lg = comp.center_height
     st.u = st.x_t + lg * np.sin(st.theta) - e0 - lg * np.sin(th0)
     st.phi = st.theta - th0
-    s, co = np.sin(st.theta), np.cos(st.theta)
-    lowest = -l - geom.peg_radius * np.abs(s) + 0.0 * co
+    # height of the lowest bottom corner: z_t - r |sin(theta)|
+    lowest = -l - geom.peg_radius * np.abs(np.sin(st.theta))
     st.bottom = lowest <= -geom.hole_depth
     return st

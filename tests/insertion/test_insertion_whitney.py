@@ -68,7 +68,8 @@ def test_two_point_contact_begins_where_l_theta_equals_cD(theta0, clearance, sig
     assert res.phase[k1 - 1] == Phase.FREE
     r, R = geom.peg_radius, geom.hole_radius
     l1 = (R - r / math.cos(theta0)) / math.tan(theta0)
-    assert res.depth[k1 - 1] < l1 + 1e-8 and l1 <= res.depth[k1] + 1e-8  # 1e-9 m contact tolerance
+    dl = 2e-9 / theta0  # the 1e-9 m contact tolerance, seen along the depth
+    assert res.depth[k1 - 1] < l1 + dl and l1 <= res.depth[k1] + dl
     assert l1 * theta0 == pytest.approx(cD / 2, abs=r * theta0**2)
 
 
