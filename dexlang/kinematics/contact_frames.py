@@ -19,10 +19,15 @@ import numpy as np
 
 __all__ = ["normal_frames", "contact_angles", "contact_rotation_ot"]
 
-_ANTIPODE = 1e-12
+_ANTIPODE = 1e-280
 
 
 _FLIP_Z = np.array([1.0, 1.0, -1.0])
+_EZ = np.array([0.0, 0.0, 1.0])
+_D = np.diag(_FLIP_Z)
+_D_FLIP = np.diag([1.0, -1.0, -1.0])
+# A_o,t entries (row-major) from [c, s, -c, 0, -1].
+_OT_IDX = np.array([0, 1, 3, 1, 2, 3, 3, 3, 4])
 
 
 def normal_frames(n: np.ndarray) -> np.ndarray:
@@ -30,17 +35,21 @@ def normal_frames(n: np.ndarray) -> np.ndarray:
 
     Rodrigues' formula with ``k = z x n``, ``c = z . n``: ``R = I + S(k) + S(k)^2 / (1 + c)``,
     evaluated as the product of two reflections ``R = D - v (D v)^T / (1 + c)`` with
-    ``v = z + n`` and ``D = diag(1, 1, -1)`` (same matrix, fewer operations).
+    ``v = z + n`` and ``D = diag(1, 1, -1)`` (same matrix, fewer operations).  Only ``n = -z``
+    itself (``1 + c`` below 1e-280) takes the pi-about-x fallback.
     """
     n = np.asarray(n, dtype=float)
-    v = n.copy()
-    v[:, 2] += 1.0
-    c1 = v[:, 2]
+    v = n + _EZ
+    nz = n[:, 2]
+    # 1 + c without cancellation near n = -z: 1 + c = (nx^2 + ny^2) / (1 - c) for c < 0.
+    c1 = np.where(nz >= 0.0, v[:, 2], (n[:, 0] ** 2 + n[:, 1] ** 2) / (1.0 - np.minimum(nz, 0.0)))
+    v[:, 2] = c1
     flip = c1 < _ANTIPODE
-    f = 1.0 / np.where(flip, 1.0, c1)
-    out = np.diag(_FLIP_Z) - (f[:, None, None] * v[:, :, None]) * (v * _FLIP_Z)[:, None, :]
-    if np.any(flip):
-        out[flip] = np.diag([1.0, -1.0, -1.0])
+    if flip.any():
+        c1 = np.where(flip, 1.0, c1)
+    out = _D - (v / c1[:, None])[:, :, None] * (v * _FLIP_Z)[:, None, :]
+    if flip.any():
+        out[flip] = _D_FLIP
     return out
 
 
@@ -52,11 +61,5 @@ def contact_angles(x_t: np.ndarray, y_t: np.ndarray, x_o: np.ndarray) -> np.ndar
 def contact_rotation_ot(gamma: np.ndarray) -> np.ndarray:
     """The report's ``A_o,t`` (m, 3, 3) for contact angles ``gamma`` (m,) (sec. 3.4)."""
     g = np.asarray(gamma, dtype=float)
-    c, s = np.cos(g), np.sin(g)
-    out = np.zeros((g.shape[0], 3, 3))
-    out[:, 0, 0] = c
-    out[:, 0, 1] = s
-    out[:, 1, 0] = s
-    out[:, 1, 1] = -c
-    out[:, 2, 2] = -1.0
-    return out
+    t = np.column_stack((np.cos(g), np.sin(g), -np.cos(g), np.zeros_like(g), -np.ones_like(g)))
+    return t[:, _OT_IDX].reshape(-1, 3, 3)

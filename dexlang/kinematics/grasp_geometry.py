@@ -115,6 +115,7 @@ class GraspGeometry:
         self.tip_H = hand.tip_placements[list(order)].copy()
         self._all_fingers = tuple(order) == tuple(range(hand.fno))
         self._zeros3 = np.zeros((self.n, 3))
+        self._radius_col = self.radius[:, None].copy()
         # Object surfaces grouped by identity of kind (one pack call per distinct surface).
         groups: dict[int, list[int]] = {}
         keys: list[Surface] = []
@@ -184,7 +185,7 @@ class GraspGeometry:
         tip_pack = unit_sphere_pack(eta)
         h_t = tip_rot @ tip_pack  # hand-frame [n_t, A_f dn/de1, A_f dn/de2]
         tip_normal = h_t[:, :, 0]
-        tip_point = tip_pos + self.radius[:, None] * tip_normal
+        tip_point = tip_pos + self._radius_col * tip_normal
         obj_pack = self.object_pack(xi)
         h_o = rotation @ obj_pack  # hand-frame [A r, A J_r, A n, A J_n]
         obj_vec = h_o[:, :, 0]
@@ -218,24 +219,8 @@ class GraspGeometry:
             angs.append(ang)
             ms.append(m)
         return Evaluation(
-            q=q,
-            eta=eta,
-            xi=xi,
-            position=position,
-            rotation=rotation,
-            tip_pos=tip_pos,
-            tip_rot=tip_rot,
-            tip_pack=tip_pack,
-            tip_normal=tip_normal,
-            tip_point=tip_point,
-            obj_pack=obj_pack,
-            obj_point=obj_point,
-            obj_vec=obj_vec,
-            obj_normal=obj_normal,
-            skews=sk[2:4],
-            lin=lins,
-            ang=angs,
-            M=ms,
+            q, eta, xi, position, rotation, tip_pos, tip_rot, tip_pack, tip_normal, tip_point,
+            obj_pack, obj_point, obj_vec, obj_normal, sk[2:4], lins, angs, ms,
         )
 
     def rhs(self, ev: Evaluation, twist: np.ndarray) -> np.ndarray:
@@ -247,6 +232,12 @@ class GraspGeometry:
         """``(theta_dot (nq,), eta_dot (n, 2), xi_dot (n, 2))`` from ``*M'_i R'_i (v, w)`` (sec. 3.3)."""
         b = self.rhs(ev, twist)
         qdot = np.zeros(self.hand.nq)
+        if len(self.groups) == 1:
+            g = self.groups[0]
+            x = _lsq(ev.M[0] * g.weights, b * g.row_scale, g.underdetermined) * g.col_scale
+            jno = g.jno
+            qdot[g.q_index] = x[:, :jno].ravel()
+            return qdot, x[:, jno : jno + 2], x[:, jno + 2 :]
         etadot = np.empty((self.n, 2))
         xidot = np.empty((self.n, 2))
         for g, m in zip(self.groups, ev.M, strict=True):

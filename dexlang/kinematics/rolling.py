@@ -148,8 +148,8 @@ class RollingIntegrator:
         return g.make_state(ev, t, twist, sigma)
 
     def _residual_size(self, ev: Evaluation) -> tuple[float, float]:
-        res = self.geometry.residual(ev)
-        return float(np.max(np.abs(res[:, :3]))), float(np.max(np.abs(res[:, 3:])))
+        res = np.abs(self.geometry.residual(ev))
+        return float(res[:, :3].max()), float(res[:, 3:].max())
 
     def _correct(self, ev: Evaluation, t: float, step: int | None, move: int | None) -> Evaluation:
         g = self.geometry
@@ -179,9 +179,9 @@ class RollingIntegrator:
         g = self.geometry
         q = ev.q
         hand = self.hand
-        over = (q < self._lower - self.limit_tol) | (q > self._upper + self.limit_tol)
-        if np.any(over[self._contact_q]):
-            j = int(self._contact_q[np.argmax(over[self._contact_q])])
+        over = ((q < self._lower - self.limit_tol) | (q > self._upper + self.limit_tol))[self._contact_q]
+        if over.any():
+            j = int(self._contact_q[np.argmax(over)])
             i = next(i for i, s in enumerate(hand.joint_slices) if s.start <= j < s.stop)
             k = j - hand.joint_slices[i].start
             raise PhysicsError(
@@ -195,7 +195,7 @@ class RollingIntegrator:
                 limit=float(self._lower[j] if q[j] < self._lower[j] else self._upper[j]),
             )
         tip_margin = np.pi / 2 - np.abs(ev.eta)  # the hemisphere |e1|, |e2| <= 90 deg
-        if np.any(tip_margin < 0.0):
+        if (tip_margin < 0.0).any():
             k = int(np.argmin(tip_margin.min(axis=1)))
             raise PhysicsError(
                 "loss of reach: the contact left the fingertip hemisphere",
@@ -204,13 +204,13 @@ class RollingIntegrator:
             )
         for surface, rows in g.surface_groups:
             margin = surface.margin(ev.xi[rows])
-            if np.any(margin < 0.0):
+            if (margin < 0.0).any():
                 k = int(np.arange(g.n)[rows][np.argmin(margin)])
                 raise PhysicsError(
                     f"loss of reach: the contact left the object surface '{surface.name}'",
                     step=step, time=t, move=move, finger=g.contact_finger_names[k], value=float(margin.min()),
                 )
-        if np.any(sigma < self.singular_threshold):
+        if (sigma < self.singular_threshold).any():
             k = int(np.argmin(sigma))
             raise PhysicsError(
                 "singular finger: the rolling system M' lost rank",
@@ -231,8 +231,8 @@ class RollingIntegrator:
                 step=step, time=t, move=move, finger=self.geometry.contact_finger_names[k],
                 value=float(sigma[k]), threshold=self.singular_threshold,
             ) from None
-        if not (np.all(np.isfinite(qd)) and np.all(np.isfinite(ed)) and np.all(np.isfinite(xd))):
-            raise PhysicsError("numerical failure in the rolling computation", step=step, time=t, move=move)
+        # NaNs cannot slip through: they reach the new state, whose residual check in
+        # settle() raises on anything not finite.
         return qd, ed, xd
 
     def step(

@@ -124,6 +124,16 @@ def test_normal_frames_are_rotations_with_z_on_the_normal(lon: float, lat: float
     np.testing.assert_allclose(a[:, 2], n[0], atol=1e-12)
 
 
+@settings(max_examples=60, deadline=None)
+@given(st.floats(-np.pi, np.pi), st.floats(1e-9, 1e-2))
+def test_normal_frames_near_the_antipode(lon: float, off: float) -> None:
+    lat = -np.pi / 2 + off
+    n = np.array([[np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)]])
+    a = normal_frames(n)[0]
+    np.testing.assert_allclose(a.T @ a, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(a[:, 2], n[0], atol=1e-12)
+
+
 def test_normal_frames_at_the_poles_and_report_axis_angle() -> None:
     a = normal_frames(np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]))
     np.testing.assert_allclose(a[0], np.eye(3))
