@@ -1,0 +1,93 @@
+"""``dex run FILE``: plan a program and report it.
+
+Prints the per-move table (kind, duration, steps, least margin, largest |tau|, largest contact
+gap, events, closest joint limit), writes the plan (``--json OUT``, format ``dexlang.plan/1``)
+and figures (``--plot DIR``).  A progress bar is shown on long runs when standard error is a
+terminal.  Exit status 0 when the plan is complete, 1 when a physics error stopped it (the
+plan up to that point is still written) or the program has errors, 2 for usage errors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from dexlang.errors import UsageError
+
+__all__ = ["add_parser", "run_run"]
+
+PROGRESS_MIN_STEPS = 2000
+
+
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Register ``dex run`` (its handler is :func:`run_run`)."""
+    from dexlang.forces import METHODS
+
+    parser = subparsers.add_parser(
+        "run", help="plan a program: kinematics, forces, insertion",
+        description="Plan FILE: execute its moves against the simulated world and print a "
+                    "table per move; --json writes the plan (dexlang.plan/1, SI units).")
+    parser.add_argument("file", metavar="FILE", help="the .dex program")
+    parser.add_argument("--json", metavar="OUT", help="write the plan as JSON ('-' for standard output)")
+    parser.add_argument("--method", choices=METHODS, default="lp",
+                        help="internal-force method: the exact LP (default), the report's "
+                             "Hooke-Jeeves search (sec. 6.3) or its grasp force planning (sec. 5)")
+    parser.add_argument("--plot", metavar="DIR", help="write PNG figures into DIR")
+    parser.set_defaults(handler=run_run)
+    return parser
+
+
+def _progress(total: int):
+    if total < PROGRESS_MIN_STEPS or not sys.stderr.isatty():
+        return None, None
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, unit="step", file=sys.stderr, leave=False)
+    return bar, bar.update
+
+
+def run_run(args: argparse.Namespace) -> int:
+    from dexlang.compiled import compile_file
+    from dexlang.runtime import plan_program
+
+    path = Path(args.file)
+    if not path.is_file():
+        raise UsageError(f"no such file: {args.file}")
+    program = compile_file(path)
+    bar, on_step = _progress(sum(len(m.trajectory.times) for m in program.moves))
+    try:
+        plan = plan_program(program, args.method, on_step)
+    finally:
+        if bar is not None:
+            bar.close()
+    text_out = sys.stderr if args.json == "-" else sys.stdout
+    print(f"{program.file}: {len(plan.steps)} steps, {len(plan.moves)} of {len(program.moves)} moves, "
+          f"method {plan.method}, lambda basis {plan.lambda_basis or '-'}", file=text_out)
+    print(plan.summary_table(), file=text_out)
+    data = plan.to_json() if (args.json or args.plot) else None
+    if args.json:
+        text = json.dumps(data, indent=None, separators=(",", ":"))
+        if args.json == "-":
+            sys.stdout.write(text + "\n")
+        else:
+            _write(Path(args.json), text)
+            print(f"wrote {args.json}", file=text_out)
+    if args.plot:
+        from dexlang.runtime.plots import write_plots
+
+        for figure in write_plots(data, Path(args.plot)):
+            print(f"wrote {figure}", file=text_out)
+    if plan.error is not None:
+        print(plan.error.render(), file=sys.stderr)
+        return 1
+    return 0
+
+
+def _write(path: Path, text: str) -> None:
+    try:
+        path.write_text(text + "\n", encoding="utf-8")
+    except OSError as exc:
+        raise UsageError(f"cannot write {path}: {exc.strerror}") from None

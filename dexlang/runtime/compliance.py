@@ -1,0 +1,210 @@
+"""COMPLIANT_MOVE into a hole: the executed motion and the reaction wrench from the Whitney
+insertion simulator (report sec. 2 and 7; :mod:`dexlang.insertion`).
+
+"The execution of the object motion is not pre-computed but depends on an active stiffness
+control strategy" (sec. 2).  Here the commanded motion (the move's motion spec, along the
+hole's axis) drives the compliant support; the simulator gives, per commanded depth, the peg's
+actual tip position and tilt (the support deflected under the reaction) and the reaction
+wrench of the hole on the peg.  The kinematic core then follows the *executed* poses, and the
+force core compensates the reaction at each step.
+
+Decisions:
+
+* The insertion plane is the hole frame's x-z plane; the peg's tip is the centre of the
+  cylinder's lower cap (object ``z = -length / 2``), its axis the object z axis.
+* The compliance law of the stiffness spec: ``lateral`` is the simulator's ``K_x``,
+  ``angular`` its ``K_theta``, and the compliance centre's height above the tip is
+  ``center_z + length / 2`` (object frame).  The axial motion is commanded (position
+  controlled), as a hand pushing a peg in is.
+* The move's ``error`` (``into hole1 error x 2 mm, phi_y 1 deg``) is how far the real hole
+  lies from where the program believes it: the world holds the hole displaced by ``-x`` along
+  its x axis (and ``-z`` along its axis) and tilted by ``-phi_y`` about its y axis through its
+  mouth, so the peg arrives with that lateral error and tilt (see :func:`actual_environment`).
+  The simulator's initial error is then measured, not assumed: the peg tip's lateral offset
+  and tilt in the actual hole frame when the move starts.
+* A spectrum reference ``spectrum(hole1, x [..], z [..], phi_y [..], runs N)`` runs the
+  tolerance sweep with this move's stroke and compliance; its box (hole frame, moment about
+  the object centre) is rotated into the object frame (the bounding box of the rotated
+  corners, conservative).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from dexlang.compiled.ir import EnvironmentPart, HoleBlock, Move, Program, Transform
+from dexlang.errors import PhysicsError
+from dexlang.forces.force_area import box_vertices
+from dexlang.insertion import (
+    Compliance,
+    InitialError,
+    InsertionResult,
+    PegHoleGeometry,
+    Phase,
+    simulate_insertion,
+    tolerance_sweep,
+    wrench_about,
+)
+from dexlang.motion import SampledPath, sample_times
+from dexlang.motion.screw import screw_rotation
+from dexlang.compiled.ir import Trajectory
+from dexlang.motion.timelaw import progress
+from dexlang.runtime.plan import Event
+
+__all__ = ["CompliantExecution", "plan_compliant_path", "actual_environment"]
+
+_Y = np.array([0.0, 1.0, 0.0])
+
+
+def actual_environment(program: Program) -> tuple[EnvironmentPart, ...]:
+    """The world's environment: each hole displaced by the error of the first compliant move
+    into it (see the module's decisions); other parts as the program states them."""
+    errors: dict[str, dict[str, float]] = {}
+    for move in program.moves:
+        if move.hole is not None and move.hole not in errors:
+            errors[move.hole] = move.insertion_error
+    parts = []
+    for part in program.environment:
+        err = errors.get(part.name) if isinstance(part, HoleBlock) else None
+        if err:
+            rot = part.pose.rotation
+            tilt = screw_rotation(_Y, -err.get("phi_y", 0.0))
+            shift = rot @ np.array([-err.get("x", 0.0), -err.get("y", 0.0), -err.get("z", 0.0)])
+            part = replace(part, pose=Transform(part.pose.position + shift, rot @ tilt))
+        parts.append(part)
+    return tuple(parts)
+
+
+def _hole(program: Program, environment: tuple[EnvironmentPart, ...], name: str) -> HoleBlock:
+    for part in environment:
+        if part.name == name and isinstance(part, HoleBlock):
+            return part
+    raise PhysicsError(f"COMPLIANT_MOVE into '{name}', which is not a hole of the environment")
+
+
+@dataclass
+class CompliantExecution:
+    """A compliant insertion: the executed path and the simulator's per-sample results."""
+
+    path: SampledPath
+    times: np.ndarray
+    result: InsertionResult
+    hole: HoleBlock
+    peg_length: float
+    spectrum_lo: np.ndarray | None
+    spectrum_hi: np.ndarray | None
+
+    def _index(self, t: float) -> int:
+        return int(np.clip(np.searchsorted(self.times, t - 1e-12), 0, len(self.times) - 1))
+
+    def reaction_object(self, t: float, rotation: np.ndarray) -> np.ndarray:
+        """The hole's wrench on the peg at ``t`` in the object frame, moment about its origin."""
+        w = wrench_about(self.result, 0.5 * self.peg_length)[self._index(t)]
+        to_object = rotation.T @ self.hole.pose.rotation
+        return np.concatenate([to_object @ w[:3], to_object @ w[3:]])
+
+    def spectrum_box_object(self, rotation: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The spectrum's box (object frame), or zeros when the move has no spectrum."""
+        if self.spectrum_lo is None:
+            return np.zeros(6), np.zeros(6)
+        corners = box_vertices(self.spectrum_lo, self.spectrum_hi)
+        to_object = rotation.T @ self.hole.pose.rotation
+        rotated = np.concatenate([corners[:, :3] @ to_object.T, corners[:, 3:] @ to_object.T], axis=1)
+        return rotated.min(axis=0), rotated.max(axis=0)
+
+    def stop_index(self, times: np.ndarray) -> int | None:
+        """Where in ``times`` the insertion ended (jam, wedge or bottom), if it did."""
+        valid = self.result.valid[[self._index(t) for t in times]]
+        ended = np.nonzero(~valid)[0]
+        return int(ended[0]) - 1 if ended.size and ended[0] > 0 else (0 if ended.size else None)
+
+    def sample_json(self, t: float) -> tuple[str, dict[str, float]]:
+        """The phase and the simulator's values at ``t`` for the plan."""
+        r, k = self.result, self._index(t)
+        data = {
+            "depth": float(r.depth[k]),
+            "fx": float(r.fx[k]),
+            "fz": float(r.fz[k]),
+            "my": float(r.my[k]),
+            "tilt": float(r.tilt[k]),
+            "lateral": float(r.lateral_deflection[k]),
+        }
+        return Phase(int(r.phase[k])).name.lower(), data
+
+    def events(self, record: Any, plan: Any) -> list[Event]:
+        """The jam or wedge that ended the move, as a plan event."""
+        ev = self.result.event
+        if ev is None:
+            return []
+        step = record.last_step
+        return [Event(ev.kind, plan.steps[step].t, step, ev.message, {
+            "depth": ev.depth, "phase": Phase(int(ev.phase)).name.lower(),
+            "forces": [ev.fx, ev.fz, ev.my], "diagram": list(ev.diagram_point),
+            "diagram_bounds": np.asarray(ev.diagram_bounds).tolist(),
+        })]
+
+
+def _stroke(move: Move, hole: HoleBlock, tip: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """The commanded support displacement ``s`` along the hole's -z (simulator convention:
+    0 with the undeflected tip at the mouth) at each time."""
+    law = move.motion.time_law
+    sigma, _ = progress(law.profile, law.duration, times, law.accel_fraction)
+    axis_hand = hole.pose.rotation[:, 2]
+    direction = np.asarray(move.motion.direction, float)
+    direction = direction / np.linalg.norm(direction)
+    descent = -(direction @ axis_hand) * move.motion.distance * sigma
+    chamfer_height = hole.chamfer_width / np.tan(hole.chamfer_angle) if hole.chamfer_width > 0 else 0.0
+    tip_height = (tip - hole.pose.position) @ axis_hand + chamfer_height  # above the mouth
+    return descent - tip_height
+
+
+def plan_compliant_path(program: Program, environment: tuple[EnvironmentPart, ...], move: Move,
+                        start: Transform) -> CompliantExecution:
+    """Simulate the insertion of ``move`` from ``start`` and build the executed path."""
+    obj = program.object
+    if obj.length is None or obj.radius is None:
+        raise PhysicsError("a COMPLIANT_MOVE into a hole needs a cylindrical peg", span=move.span, object=obj.name)
+    hole = _hole(program, environment, move.hole)
+    hole_rot = hole.pose.rotation
+    half = 0.5 * obj.length
+    axis = start.rotation[:, 2]
+    tip = start.position - half * axis
+    axis_local = hole_rot.T @ axis
+    tip_local = hole_rot.T @ (tip - hole.pose.position)
+    error = InitialError(lateral=float(tip_local[0]), tilt=float(np.arctan2(axis_local[0], axis_local[2])))
+    geom = PegHoleGeometry(obj.radius, hole.diameter, hole.depth, hole.chamfer_width, hole.chamfer_angle, hole.mu)
+    stiff = move.stiffness
+    compliance = Compliance(stiff.lateral, stiff.angular, float(stiff.center[2] + half))
+    times = sample_times(move.motion.time_law.duration, move.motion.time_law.dt)
+    stroke = _stroke(move, hole, tip, times)
+    result = simulate_insertion(geom, compliance, error, stroke)
+    spectrum_lo = spectrum_hi = None
+    if move.force.spectrum is not None:
+        tol = move.force.spectrum.tolerances
+        box = {name: tol[key] for key, name in (("x", "lateral"), ("z", "axial"), ("phi_y", "tilt")) if key in tol}
+        sweep = tolerance_sweep(geom, compliance, box, move.force.spectrum.runs, stroke, h_moment=half)
+        spectrum_lo, spectrum_hi = sweep.box_lo, sweep.box_hi
+    path = SampledPath(_executed_trajectory(result, hole, start, tip_local, error.tilt, half, times))
+    return CompliantExecution(path, times, result, hole, obj.length, spectrum_lo, spectrum_hi)
+
+
+def _executed_trajectory(result: InsertionResult, hole: HoleBlock, start: Transform, tip_local0: np.ndarray,
+                         tilt0: float, half: float, times: np.ndarray) -> Trajectory:
+    """The object's executed poses: tip at the simulator's ``(tip_x, -depth)`` below the mouth,
+    tilted by ``theta - theta0`` about the hole's y axis; y offset kept."""
+    hole_rot = hole.pose.rotation
+    chamfer_height = hole.chamfer_width / np.tan(hole.chamfer_angle) if hole.chamfer_width > 0 else 0.0
+    tips_local = np.column_stack([
+        result.tip_x, np.full_like(result.tip_x, tip_local0[1]), chamfer_height - result.depth,
+    ])
+    tilt_change = screw_rotation(_Y, result.tilt - tilt0)  # (N, 3, 3) in the hole frame
+    rotations = hole_rot @ tilt_change @ hole_rot.T @ start.rotation
+    tips = hole.pose.position + tips_local @ hole_rot.T
+    positions = tips + half * rotations[:, :, 2]
+    velocities = np.gradient(positions, times, axis=0)
+    tilt_rate = np.gradient(result.tilt, times)
+    omegas = tilt_rate[:, None] * (hole_rot @ _Y)
+    return Trajectory(times, positions, rotations, np.hstack([velocities, omegas]))

@@ -1,0 +1,175 @@
+"""The executor's physics invariants over whole plans, and the three moves' semantics.
+
+Every check is computed from the written plan (dexlang.plan/1) with independent code: force
+and moment balance of the object, friction cones and force limits, tau = J^T f against a
+finite-difference Jacobian of the Pinocchio hand model, fingertips on the object.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dexlang.compiled import compile_file
+from dexlang.kinematics import HandModel
+from dexlang.runtime import plan_program
+
+HERE = Path(__file__).parent / "programs"
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def peg():
+    program = compile_file(ROOT / "programs" / "peg_in_hole.dex")
+    plan = plan_program(program)
+    return program, plan, plan.to_json()
+
+
+def _contact_arrays(step):
+    forces = np.array([c["force"] for c in step["contacts"]])
+    points = np.array([c["point"] for c in step["contacts"]])
+    normals = np.array([c["normal"] for c in step["contacts"]])
+    return forces, points, normals
+
+
+def test_peg_plan_completes_with_the_three_moves(peg):
+    _, plan, data = peg
+    assert data["format"] == "dexlang.plan/1" and data["status"] == "ok"
+    kinds = [m["kind"] for m in data["moves"]]
+    assert kinds == ["FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE"]
+    guarded = data["moves"][1]
+    assert [e["kind"] for e in guarded["events"]] == ["guard_fired"]
+    phases = {s["phase"] for s in data["steps"][data["moves"][2]["first_step"]:]}
+    assert {"chamfer", "one_point"} <= phases
+
+
+def test_object_is_in_equilibrium_at_every_step(peg):
+    _, _, data = peg
+    for step in data["steps"]:
+        forces, points, normals = _contact_arrays(step)
+        torsion = np.array([c["torque_normal"] for c in step["contacts"]])[:, None] * normals
+        origin = np.array(step["object_pose"]["position"])
+        wrench = np.array(step["external_wrench"])
+        net_force = forces.sum(axis=0) + wrench[:3]
+        net_moment = np.cross(points - origin, forces).sum(axis=0) + torsion.sum(axis=0) + wrench[3:]
+        scale = max(1.0, np.abs(forces).max())
+        assert np.abs(net_force).max() < 1e-9 * scale
+        assert np.abs(net_moment).max() < 1e-9 * scale
+
+
+def test_every_contact_force_lies_in_its_friction_cone_and_under_fmax(peg):
+    _, _, data = peg
+    for step in data["steps"]:
+        for c in step["contacts"]:
+            f, n = np.array(c["force"]), np.array(c["normal"])
+            f_n = -f @ n
+            tangential = np.linalg.norm(f + f_n * n)
+            assert f_n > 0
+            assert tangential <= c["mu"] * f_n * (1 + 1e-9)
+            assert f_n <= c["fmax"] * (1 + 1e-9)
+
+
+def test_joint_torques_are_the_jacobian_transpose_of_the_contact_forces(peg):
+    program, _, data = peg
+    hand = HandModel.from_def(program.hand, ROOT / "programs")
+    h = 1e-7
+    for step in data["steps"][:: max(1, len(data["steps"]) // 12)]:
+        q = np.concatenate(step["joints"])
+        for i, c in enumerate(step["contacts"]):
+            origin, rot = hand.fingertip_pose(q, i)
+            body_point = rot.T @ (np.array(c["point"]) - origin)  # fixed on the last link
+            sl = hand.joint_slices[i]
+            tau = []
+            for j in range(sl.start, sl.stop):
+                dq = np.zeros_like(q)
+                dq[j] = h
+                op, rp = hand.fingertip_pose(q + dq, i)
+                om, rm = hand.fingertip_pose(q - dq, i)
+                velocity = ((op + rp @ body_point) - (om + rm @ body_point)) / (2 * h)
+                tau.append(velocity @ np.array(c["force"]))
+            np.testing.assert_allclose(step["joint_torques"][i], tau, atol=1e-7)
+
+
+def test_torque_limits_hold(peg):
+    _, _, data = peg
+    limits = data["hand"]["torque_limits"]
+    for step in data["steps"]:
+        for tau, lim in zip(step["joint_torques"], limits):
+            lim = np.array(lim)
+            assert np.all(np.array(tau) >= lim[:, 0] - 1e-9) and np.all(np.array(tau) <= lim[:, 1] + 1e-9)
+
+
+def test_fingertips_stay_on_the_object_with_antiparallel_normals(peg):
+    _, _, data = peg
+    radii = [f["tip_radius"] for f in data["hand"]["fingers"]]
+    for step in data["steps"]:
+        for i, c in enumerate(step["contacts"]):
+            assert abs(c["gap"]) < 1e-6
+            from_centre = np.array(c["point"]) - np.array(c["tip_center"])
+            assert np.linalg.norm(from_centre) == pytest.approx(radii[i], abs=1e-9)
+            # the fingertip's outward normal at the contact is minus the object's
+            np.testing.assert_allclose(from_centre / radii[i], -np.array(c["normal"]), atol=1e-8)
+
+
+def test_compliant_steps_carry_the_insertion_reaction(peg):
+    program, _, data = peg
+    move = data["moves"][2]
+    weight = program.object.mass * 9.81
+    for step in data["steps"][move["first_step"] : move["last_step"] + 1]:
+        ins = step["insertion"]
+        wrench = np.array(step["external_wrench"])
+        # hole frame = hand frame up to the small tilt of the actual hole
+        assert wrench[0] == pytest.approx(ins["fx"], abs=2e-2 * max(1.0, abs(ins["fz"])))
+        assert wrench[2] + weight == pytest.approx(ins["fz"], abs=2e-2 * max(1.0, abs(ins["fx"])))
+
+
+def test_force_split_adds_up_and_grasp_part_is_internal(peg):
+    _, _, data = peg
+    for step in data["steps"][::25]:
+        forces, points, _ = _contact_arrays(step)
+        fp = np.array([c["force_manipulation"] for c in step["contacts"]])
+        fh = np.array([c["force_grasp"] for c in step["contacts"]])
+        np.testing.assert_allclose(fp + fh, forces, atol=1e-12)
+        origin = np.array(step["object_pose"]["position"])
+        np.testing.assert_allclose(fh.sum(axis=0), 0.0, atol=1e-9)
+        np.testing.assert_allclose(np.cross(points - origin, fh).sum(axis=0), 0.0, atol=1e-9)
+
+
+def run(name: str):
+    return plan_program(compile_file(HERE / name))
+
+
+def test_guarded_approach_stops_at_the_analytic_contact_time():
+    plan = run("guarded_table.dex")
+    assert plan.ok
+    (event,) = plan.moves[0].events
+    assert event.kind == "guard_fired"
+    # bottom meets table after 10 mm at 10 mm/s, plus 0.3 N / (20 N/mm) = 15 um
+    analytic = 0.010 / 0.010 + (0.3 / 20000.0) / 0.010
+    dt = 0.02
+    assert abs(event.t - analytic) < dt
+    assert abs(event.t - analytic) < 1e-6  # located inside the step, not only to within it
+
+
+def test_guard_that_never_holds_warns_with_the_closest_value():
+    plan = run("guard_never.dex")
+    assert plan.ok
+    (event,) = plan.moves[0].events
+    assert event.kind == "guard_not_fired"
+    assert "object.fz > 300 mN" in event.message and event.data["closest_value"] == 0.0
+
+
+def test_guard_timeout_is_an_error():
+    plan = run("guard_timeout.dex")
+    assert not plan.ok
+    assert "timed out after 0.5 s" in plan.error.message
+    assert plan.error.data["move"] == 0 and plan.error.span.line == 24
+    assert plan.steps[-1].t <= 0.5 + 0.02
+
+
+def test_free_move_into_the_table_is_a_collision_at_its_step():
+    plan = run("free_collision.dex")
+    assert not plan.ok and "hits the environment" in plan.error.message
+    # the ball's bottom reaches the table at t = 1 s; the first step beyond is 1.02 s
+    assert plan.error.data["t"] == pytest.approx(1.02)
+    assert plan.error.data["step"] == len(plan.steps)
