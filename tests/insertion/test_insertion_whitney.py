@@ -44,7 +44,7 @@ def first(phase_arr: np.ndarray, phase: Phase) -> int:
     sign=st.sampled_from([1.0, -1.0]),
 )
 def test_two_point_contact_begins_where_l_theta_equals_cD(theta0, clearance, sign):
-    geom = PegHoleGeometry(0.010, 0.020 + clearance, 0.040, 0.004, math.radians(45), 0.1)
+    geom = PegHoleGeometry(0.010, 0.020 + clearance, 0.100, 0.004, math.radians(45), 0.1)
     # stiff angular support about the tip: the tilt stays close to theta0 in one-point contact
     comp = Compliance(k_lateral=50.0, k_angular=200.0, center_height=0.0)
     cD = geom.clearance_ratio * geom.hole_diameter
