@@ -173,3 +173,16 @@ def test_free_move_into_the_table_is_a_collision_at_its_step():
     # the ball's bottom reaches the table at t = 1 s; the first step beyond is 1.02 s
     assert plan.error.data["t"] == pytest.approx(1.02)
     assert plan.error.data["step"] == len(plan.steps)
+
+
+def test_badly_placed_compliance_centre_jams_and_ends_the_move():
+    plan = run("peg_jam.dex")
+    assert plan.ok
+    move = plan.moves[-1]
+    (jam,) = [e for e in move.events if e.kind in ("jam", "wedge")]
+    assert jam.data["phase"] == "two_point"
+    assert 0.0 < jam.data["depth"] < 0.015
+    # the move stopped at the jam, before its commanded end
+    assert move.t_end - move.t_start < move.move.motion.time_law.duration - 0.1
+    last = plan.steps[move.last_step].insertion
+    assert last["depth"] <= jam.data["depth"] + 1e-9
