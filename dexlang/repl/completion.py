@@ -36,7 +36,7 @@ COMMANDS: dict[str, str] = {
 }
 
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_.]*$")
-_NUMBER_TAIL = re.compile(r"(?:^|[^A-Za-z0-9_.])\d+(?:\.\d*)?(?:[eE][+-]?\d+)?\s*([A-Za-z]*)$")
+_NUMBER_TAIL = re.compile(r"(?:(?:^|[^A-Za-z0-9_.])\d+(?:\.\d*)?(?:[eE][+-]?\d+)?|[)\]])\s*([A-Za-z]*)$")
 
 
 @cache
@@ -65,7 +65,8 @@ def candidates(line: str, names: Callable[[], Iterable[str]]) -> tuple[str, list
 
     * ``:`` commands at the start of a line;
     * after ``use``: stdlib module names;
-    * right after a number (``12 m``): units;
+    * right after a number or a closing bracket (``12 m``, ``(0, 0, 1) m``): units, when
+      some unit starts that way;
     * otherwise keywords and the session's names in scope, then units.
     """
     stripped = line.lstrip()
@@ -76,7 +77,9 @@ def candidates(line: str, names: Callable[[], Iterable[str]]) -> tuple[str, list
     number = _NUMBER_TAIL.search(line)
     if number:
         prefix = number.group(1)
-        return prefix, _prefixed(UNIT_NAMES, prefix) if prefix else sorted(UNIT_NAMES)
+        units = _prefixed(UNIT_NAMES, prefix) if prefix else sorted(UNIT_NAMES)
+        if units or not prefix:
+            return prefix, units
     match = _WORD.search(line)
     prefix = match.group(0) if match else ""
     before = line[: len(line) - len(prefix)]

@@ -1,0 +1,81 @@
+"""The REPL front end without a terminal: the plain loop, the history path, the Enter key."""
+
+from __future__ import annotations
+
+import io
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from dexlang.repl.core import ReplCore
+from dexlang.repl.frontend import HISTORY_ENV, history_path, run_plain
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_history_lives_in_home_unless_overridden(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    monkeypatch.delenv(HISTORY_ENV, raising=False)
+    monkeypatch.setenv("HOME", str(tmp_path))
+    assert history_path() == tmp_path / ".dexlang_history"
+    monkeypatch.setenv(HISTORY_ENV, str(tmp_path / "h" / "hist"))
+    assert history_path() == tmp_path / "h" / "hist"
+
+
+def test_plain_loop_runs_a_script_until_quit() -> None:
+    script = "use hands.karlsruhe\nconst r = 9 mm\nobject peg {\n  sphere radius r\n  mass 1 g at (0, 0, 0) mm\n}\n:list\n:quit\nconst never = 1\n"
+    out = io.StringIO()
+    core = ReplCore(ROOT)
+    assert run_plain(core, io.StringIO(script), out, prompts=False) == 0
+    assert out.getvalue() == (
+        "defined hand karlsruhe\n"
+        "defined constant r\n"
+        "defined object peg\n"
+        "  constant  r\n  hand      karlsruhe\n  object    peg\n"
+    )
+    assert "never" not in core.session.kinds()
+
+
+def test_plain_loop_with_prompts_and_an_unclosed_entry_at_eof() -> None:
+    out = io.StringIO()
+    run_plain(ReplCore(ROOT), io.StringIO("const a = 1\ntask t() {\n"), out, prompts=True)
+    text = out.getvalue()
+    assert text.startswith("dex> defined constant a\ndex> ... <repl>:1:11: error: unexpected end of file")
+    assert text.endswith("hint: the '{' opened at line 1, column 10 is never closed\n")
+
+
+def test_enter_submits_only_complete_entries() -> None:
+    core = ReplCore(ROOT)
+    assert core.entry_is_complete("const a = 1")
+    assert not core.entry_is_complete("task t() {\n  grasp g")
+    assert core.entry_is_complete("task t() {\n}")
+    assert core.entry_is_complete(":show peg")
+
+
+def test_dex_repl_reads_a_pipe(tmp_path: Path) -> None:
+    env = dict(os.environ, **{HISTORY_ENV: str(tmp_path / "hist")})
+    done = subprocess.run(
+        [sys.executable, "-m", "dexlang", "repl"],
+        input="const a = 2 mm\nconst b = a + 1 s\n:quit\n",
+        capture_output=True, text=True, cwd=ROOT, env=env, timeout=60,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == (
+        "defined constant a\n"
+        "<repl>:1:11: error: cannot add a length (mm) and a time (s)\n"
+        "    const b = a + 1 s\n"
+        "              ^^^^^^^\n"
+    )
+
+
+def test_importing_the_cli_modules_loads_no_heavy_front_end() -> None:
+    code = (
+        "import sys, dexlang.cli, dexlang.repl.cli, dexlang.preview.cli, dexlang.preview, dexlang.repl\n"
+        "heavy = [m for m in ('viser', 'prompt_toolkit', 'trimesh', 'playwright') if m in sys.modules]\n"
+        "print(heavy)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"

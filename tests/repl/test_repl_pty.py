@@ -1,0 +1,106 @@
+"""End to end: the real ``dex repl`` through a pseudo-terminal (pexpect), prompt_toolkit and all.
+
+Two runs share one history file: the first types with tab completion, corrects a typo with
+Backspace, enters a multi-line block, runs a move and quits; the second recalls an entry of the
+first with the Up arrow.  Typed keys go in small writes, waiting for the echo; after Tab the
+test pauses, as a completion runs asynchronously in prompt_toolkit and keys that arrive too
+early cancel it.  Completion is checked by its effect (the completed command or import works):
+prompt_toolkit redraws only the changed part of the line.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import sys
+import time
+from pathlib import Path
+
+import pexpect
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]|\x1b[=>]|\r")
+UP = "\x1b[A"
+BACKSPACE = "\x7f"
+
+
+def _spawn(history: Path, log: Path) -> pexpect.spawn:
+    env = dict(os.environ, DEXLANG_HISTORY=str(history), TERM="xterm", PROMPT_TOOLKIT_NO_CPR="1")
+    child = pexpect.spawn(
+        sys.executable, ["-m", "dexlang", "repl"], env=env, cwd=str(ROOT),
+        encoding="utf-8", timeout=30, dimensions=(40, 140),
+    )
+    child.logfile_read = log.open("a", encoding="utf-8")
+    child.expect("dex>")
+    return child
+
+
+def _complete(child: pexpect.spawn, text: str) -> None:
+    """Type ``text`` and press Tab; give the (asynchronous) completion time to apply."""
+    child.send(text)
+    child.expect(re.escape(text[-3:]))
+    child.send("\t")
+    time.sleep(0.6)
+
+
+def _plain(text: str) -> str:
+    return ANSI.sub("", text)
+
+
+def _quit(child: pexpect.spawn) -> None:
+    child.send(":quit\r")
+    child.expect(pexpect.EOF)
+    child.close()
+    assert child.exitstatus == 0
+
+
+@pytest.mark.slow
+def test_dex_repl_in_a_terminal(tmp_path: Path) -> None:
+    history, log = tmp_path / "history", tmp_path / "pty.log"
+    child = _spawn(history, log)
+    try:
+        _complete(child, "use hands.karl")
+        child.send("\r")
+        child.expect("defined hand karlsruhe")  # completed to hands.karlsruhe
+
+        _complete(child, ":sh")
+        child.send(" karlsruhe\r")
+        child.expect("finger f3")  # completed to :show
+
+        child.send("const r = 9 mmX")
+        child.expect("mmX")
+        child.send(BACKSPACE + "\r")
+        child.expect("defined constant r")
+
+        child.send("object peg {\r")
+        child.expect(r"\.\.\.")
+        child.send("  cylinder radius r length 120 mm mass 50 g\r")
+        child.send("  at (0, 0, -160) mm\r")
+        child.send("}\r")
+        child.expect("defined object peg")
+
+        child.send("const z = 2 * r\r")
+        child.expect("defined constant z")
+        child.send("const bad = r + 1 s\r")
+        child.expect(r"\^\^\^")
+        _quit(child)
+    finally:
+        child.close(force=True)
+    transcript = _plain(log.read_text(encoding="utf-8"))
+    assert "error: cannot add a length (mm) and a time (s)" in transcript
+    assert "object peg {" in history.read_text(encoding="utf-8")
+
+    again = _spawn(history, log)
+    try:
+        again.send(UP)
+        again.expect(":quit")
+        for _ in range(2):  # past 'const bad = ...' to 'const z = 2 * r'
+            time.sleep(0.3)
+            again.send(UP)
+        time.sleep(0.3)
+        again.send("\r")
+        again.expect("unknown name 'r'")  # the history came back, the session did not
+        _quit(again)
+    finally:
+        again.close(force=True)
