@@ -10,7 +10,16 @@ import time
 
 import numpy as np
 
-from dexlang.insertion import SEC7_REPORT_BOX, sec7_sweep
+from dexlang.insertion import (
+    SEC7_BOX,
+    SEC7_H_MOMENT,
+    SEC7_REPORT_BOX,
+    sec7_compliance,
+    sec7_depths,
+    sec7_geometry,
+    sec7_sweep,
+    tolerance_sweep,
+)
 
 
 def main(argv: list[str]) -> int:
@@ -34,6 +43,19 @@ def main(argv: list[str]) -> int:
             f"   report: [{rlo[j] * scale:9.1f}, {rhi[j] * scale:9.1f}]"
         )
     print(f"force area: {res.vertices().shape[0]} vertices")
+    # the report's one-sided area is the half of the box with the tip on the -x side
+    g = sec7_geometry()
+    half = dict(SEC7_BOX, lateral=(SEC7_BOX["lateral"][0], 0.0))
+    t0 = time.perf_counter()
+    hres = tolerance_sweep(g, sec7_compliance(), half, runs, sec7_depths(n_depths, g), SEC7_H_MOMENT)
+    th = time.perf_counter() - t0
+    hlo, hhi = hres.box_lo, hres.box_hi
+    print(f"half box x in [-5, 0] mm ({th:.3f} s):")
+    for name, j, scale, unit in (("fx", 0, 1e3, "mN"), ("fz", 2, 1e3, "mN"), ("my", 4, 1e6, "mN mm")):
+        print(
+            f"{name}: [{hlo[j] * scale:9.1f}, {hhi[j] * scale:9.1f}] {unit}"
+            f"   report: [{rlo[j] * scale:9.1f}, {rhi[j] * scale:9.1f}]"
+        )
     return 0 if best < 10.0 else 1
 
 

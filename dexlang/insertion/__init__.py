@@ -72,7 +72,7 @@ component  report (sec. 7)         this sweep (full box)        lateral error x 
 =========  ======================  ===========================  ===========================
 fx         [0, 550] mN             [-506.2, 506.2] mN           [-27.3, 506.2] mN
 fz         [0, 320] mN             [0, 313.6] mN                [0, 314.1] mN
-my         [-33000, 0] mN mm       [-33818, 33818] mN mm        [-33818, 3900] mN mm
+my         [-33000, 0] mN mm       [-33818, 33818] mN mm        [-33818, 3915] mN mm
 =========  ======================  ===========================  ===========================
 
 The symmetric box gives a spectrum symmetric in ``fx`` and ``my`` (mirror ``x -> -x``); the
