@@ -201,7 +201,10 @@ def wrench_about(result: InsertionResult, h: float) -> np.ndarray:
     return _wrench6(result.fx, result.fz, result.my, result.tilt, h)
 
 
-def _wrench6(fx, fz, my, tilt, h: float) -> np.ndarray:
+def _wrench6(
+    fx: np.ndarray, fz: np.ndarray, my: np.ndarray, tilt: np.ndarray, h: float
+) -> np.ndarray:
+    """``(..., 6)`` wrenches with the moment moved from the tip to ``h`` [m] up the axis."""
     fx = np.asarray(fx, dtype=float)
     out = np.zeros(fx.shape + (6,))
     out[..., 0] = fx
@@ -254,7 +257,14 @@ def _check_capture(geom: PegHoleGeometry, e0: np.ndarray, th0: np.ndarray) -> No
         )
 
 
-def _s_of(comp: Compliance, th0, a, st: State, l) -> np.ndarray:
+def _s_of(
+    comp: Compliance,
+    th0: np.ndarray | float,
+    a: np.ndarray | float,
+    st: State,
+    l: np.ndarray,
+) -> np.ndarray:
+    """Commanded stroke ``s = l - a + L_g (cos(theta0) - cos(theta)) + F_z / K_z`` [m]."""
     lag = 0.0 if math.isinf(comp.k_axial) else st.fz / comp.k_axial
     return l - a + comp.center_height * (np.cos(th0) - np.cos(st.theta)) + lag
 

@@ -97,6 +97,7 @@ accepted mode means there is no quasi-static sliding equilibrium: the peg is jam
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -239,7 +240,9 @@ class _Ctx:
         return x_t + self.lg * np.sin(th) - self.e0 - self.lg * np.sin(self.th0)
 
 
-def _newton(fun, th: np.ndarray, iters: int = 30) -> tuple[np.ndarray, np.ndarray]:
+def _newton(
+    fun: Callable[[np.ndarray], np.ndarray], th: np.ndarray, iters: int = 30
+) -> tuple[np.ndarray, np.ndarray]:
     """Vectorised Newton on a scalar residual ``fun(theta)``; central-difference slope.
 
     Returns the root estimate and a mask of converged entries (step below 1e-12 rad).
@@ -264,9 +267,10 @@ def _zeros2(n: int) -> np.ndarray:
     return np.zeros((n, 2, 2))
 
 
-def _one_point(
-    c: _Ctx, geo, th_init: np.ndarray
-) -> _Cand:
+_Geo = Callable[[np.ndarray], tuple[np.ndarray, ...]]
+
+
+def _one_point(c: _Ctx, geo: _Geo, th_init: np.ndarray) -> _Cand:
     """Solve a one-contact sliding mode.  ``geo(th) -> (x_t, px', pz', nx, nz, tx, tz)``
     (contact point relative to the tip, unit normal, unit tangent); returns the candidate."""
     mu, kx, kt, lg = c.mu, c.kx, c.kt, c.lg
@@ -312,7 +316,7 @@ def _chamfer(c: _Ctx) -> _Cand:
     ca, sa, ta = math.cos(c.alpha), math.sin(c.alpha), math.tan(c.alpha)
     r, R, l = c.r, c.R, c.l
 
-    def geo(th):
+    def geo(th: np.ndarray) -> tuple[np.ndarray, ...]:
         s, co = np.sin(th), np.cos(th)
         qz = -l - r * s
         x_t = R + qz * ta - r * co
@@ -328,7 +332,7 @@ def _chamfer(c: _Ctx) -> _Cand:
 def _edge(c: _Ctx) -> _Cand:
     r, R, l = c.r, c.R, c.l
 
-    def geo(th):
+    def geo(th: np.ndarray) -> tuple[np.ndarray, ...]:
         s, co = np.sin(th), np.cos(th)
         se = (l + r * s) / co
         x_t = R - se * s - r * co
@@ -344,7 +348,7 @@ def _edge(c: _Ctx) -> _Cand:
 def _wall(c: _Ctx) -> _Cand:
     r, R, l = c.r, c.R, c.l
 
-    def geo(th):
+    def geo(th: np.ndarray) -> tuple[np.ndarray, ...]:
         s, co = np.sin(th), np.cos(th)
         x_t = R - r * co
         one = np.ones_like(th)
@@ -411,7 +415,7 @@ def two_point_tilt(geom: PegHoleGeometry, l: np.ndarray) -> np.ndarray:
     r, D = geom.peg_radius, geom.hole_diameter
     l = np.asarray(l, dtype=float)
 
-    def f(th):
+    def f(th: np.ndarray) -> np.ndarray:
         return (l + r * np.sin(th)) * np.tan(th) + 2 * r * np.cos(th) - D
 
     th0 = np.clip((D - 2 * r) / np.maximum(l, 1e-9), 1e-9, 0.5)
@@ -424,7 +428,7 @@ def _two_point(c: _Ctx) -> _Cand:
     n = c.n
     lpos = np.maximum(l, 1e-9)
 
-    def f(th):
+    def f(th: np.ndarray) -> np.ndarray:
         return (l + r * np.sin(th)) * np.tan(th) + 2 * r * np.cos(th) - D
 
     th0 = np.clip((D - 2 * r) / lpos, 1e-9, 0.5)
