@@ -396,10 +396,10 @@ def simulate_batch(
     ok0 = sr.ok
     polished = False
     for _ in range(3):
-        todo = vf & ok0 & (np.abs(resid) > 1e-10)
-        if not todo.any():
+        pending = vf & ok0 & (np.abs(resid) > 1e-10)
+        if not pending.any():
             break
-        idx = np.nonzero(todo)[0]
+        idx = np.nonzero(pending)[0]
         h = 1e-8
         sp = evaluate(geom, comp, Er[idx], Tr[idx], lf[idx] + h)
         slope = (_s_of(comp, Tr[idx], Ar[idx], sp, lf[idx] + h) - s_target[idx] - resid[idx]) / h
