@@ -26,8 +26,10 @@ _FLIP_Z = np.array([1.0, 1.0, -1.0])
 _EZ = np.array([0.0, 0.0, 1.0])
 _D = np.diag(_FLIP_Z)
 _D_FLIP = np.diag([1.0, -1.0, -1.0])
-# A_o,t entries (row-major) from [c, s, -c, 0, -1].
-_OT_IDX = np.array([0, 1, 3, 1, 2, 3, 3, 3, 4])
+# A_o,t (row-major) = cos g * _OT_MAP[0] + sin g * _OT_MAP[1] + _OT_CONST.
+_PHASE = np.array([0.0, np.pi / 2])
+_OT_MAP = np.array([[1.0, 0, 0, 0, -1.0, 0, 0, 0, 0], [0, 1.0, 0, 1.0, 0, 0, 0, 0, 0]])
+_OT_CONST = np.array([0, 0, 0, 0, 0, 0, 0, 0, -1.0])
 
 
 def normal_frames(n: np.ndarray) -> np.ndarray:
@@ -61,5 +63,5 @@ def contact_angles(x_t: np.ndarray, y_t: np.ndarray, x_o: np.ndarray) -> np.ndar
 def contact_rotation_ot(gamma: np.ndarray) -> np.ndarray:
     """The report's ``A_o,t`` (m, 3, 3) for contact angles ``gamma`` (m,) (sec. 3.4)."""
     g = np.asarray(gamma, dtype=float)
-    t = np.column_stack((np.cos(g), np.sin(g), -np.cos(g), np.zeros_like(g), -np.ones_like(g)))
-    return t[:, _OT_IDX].reshape(-1, 3, 3)
+    cs = np.cos(g[:, None] - _PHASE)  # (cos g, sin g)
+    return (cs @ _OT_MAP + _OT_CONST).reshape(-1, 3, 3)

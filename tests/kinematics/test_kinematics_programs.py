@@ -88,3 +88,35 @@ def test_free_moves_keep_contact_and_roll(path: Path) -> None:
             radius = np.linalg.norm(s.tip_points_finger, axis=1)
             np.testing.assert_allclose(np.linalg.norm(s.tip_centers - s.contact_points, axis=1), radius, atol=1e-6)
         json.dumps(run.to_steps_json()[:2])
+
+
+PEG = ROOT / "programs" / "peg_in_hole.dex"
+
+
+@pytest.mark.skipif(not PEG.is_file(), reason="programs/peg_in_hole.dex not written yet")
+def test_sec7_peg_program_nominal_trajectory() -> None:
+    """All moves of the sec. 7 program along their nominal paths at the default step, chained.
+
+    The FREE approach must keep the gap below 1e-6 m.  The later moves lower the peg further in
+    the hand frame; where that leaves the fingers' reach the run must stop with a clean
+    PhysicsError naming step, time and finger (not later than the gap bound allows, never NaN).
+    """
+    program = compile_file(PEG)
+    hand = HandModel.from_def(program.hand)
+    first = program.moves[0]
+    grasp = program.grasp_of(first)
+    state = initial_state(hand, program.object, (first.trajectory.positions[0], first.trajectory.rotations[0]), grasp)
+    integ = RollingIntegrator(hand, program.object, grasp)
+    step = 0
+    for move in program.moves:
+        traj = move.trajectory
+        path = ScrewPath(move.motion, Transform(traj.positions[0], traj.rotations[0]))
+        try:
+            run = integ.run(state, path, traj.times, step_offset=step, move=move.index)
+        except PhysicsError as err:
+            assert move.kind is not MoveKind.FREE, err.render()
+            assert err.finger in hand.finger_names and err.step > step and np.isfinite(err.value)
+            assert err.message.startswith(("singular finger", "loss of reach", "joint limit"))
+            return
+        assert run.max_gap < 1e-6 and run.max_mismatch < 1e-6, (move.index, run.max_gap)
+        state, step = run.states[-1], run.last_step

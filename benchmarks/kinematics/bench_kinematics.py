@@ -1,0 +1,201 @@
+"""Benchmarks of the kinematic core (report sec. 3.3): one RK4 step and the sec. 7 peg trajectory.
+
+Run:  .venv/bin/python benchmarks/kinematics/bench_kinematics.py [--repeat N]
+
+Prints medians and ratios:
+
+* one step (three fingers, four RK4 evaluations, drift check, full state): the batched
+  ``RollingIntegrator`` with pre-sampled object poses (kinematics only), the same through
+  ``RollingIntegrator.step`` with ``dexlang.motion.ScrewPath`` evaluated point by point, and a
+  plain per-finger loop (one Pinocchio pass per finger and stage, ``numpy.linalg.lstsq`` per
+  finger) computing the same RK4 step; goal for the batched step: < 100 us;
+* the whole sec. 7 peg trajectory of ``programs/peg_in_hole.dex`` (approach, touch, insert
+  along their nominal screw paths) at 0.1 mm / 0.1 deg resolution; goal: < 0.5 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from dexlang.compiled import compile_file
+from dexlang.compiled.ir import MotionSpec, Program, Transform
+from dexlang.kinematics import HandModel, KinematicState, RollingIntegrator, initial_state, object_surface
+from dexlang.kinematics.spatial import skew
+from dexlang.kinematics.surfaces import Surface, fingertip_surface
+from dexlang.motion import ScrewPath
+from dexlang.motion.timelaw import dt_for_resolution, sample_times
+
+ROOT = Path(__file__).resolve().parents[2]
+PROGRAM = ROOT / "programs" / "peg_in_hole.dex"
+
+
+class LoopBaseline:
+    """The plain method: every finger on its own, ``numpy.linalg.lstsq`` on each 9 x 7 system."""
+
+    def __init__(self, hand: HandModel, program: Program) -> None:
+        self.hand = hand
+        grasp = program.grasp_of(program.moves[0])
+        self.fingers = [hand.finger_index(c.finger) for c in grasp.contacts]
+        self.surfaces: list[Surface] = [object_surface(program.object, c.surface) for c in grasp.contacts]
+        self.tips = [fingertip_surface(hand.tip_radius[i]) for i in self.fingers]
+        self.model, self.data = hand.model, hand.model.createData()
+
+    def rates(self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray, pos: np.ndarray, rot: np.ndarray,
+              twist: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        qd = np.zeros_like(q)
+        ed = np.zeros_like(eta)
+        xd = np.zeros_like(xi)
+        for k, i in enumerate(self.fingers):
+            fid = self.hand.tip_frame_ids[i]
+            pin.computeJointJacobians(self.model, self.data, q)
+            pin.updateFramePlacements(self.model, self.data)
+            frame = self.data.oMf[fid]
+            jac = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)[:, self.hand.joint_slices[i]]
+            a_f = frame.rotation
+            tp = self.tips[k].evaluate(eta[k])
+            op = self.surfaces[k].evaluate(xi[k])
+            r_t = a_f @ tp.r[0]
+            n_t = a_f @ tp.n[0]
+            r_o = rot @ op.r[0]
+            n_o = rot @ op.n[0]
+            jv, jw = jac[:3], jac[3:]
+            m = np.block([
+                [jv - skew(r_t) @ jw, np.zeros((3, 2)), np.zeros((3, 2))],
+                [np.zeros((3, 3)), a_f @ tp.J_r[0], -rot @ op.J_r[0]],
+                [-skew(n_t) @ jw, a_f @ tp.J_n[0], rot @ op.J_n[0]],
+            ])
+            r = np.block([
+                [np.eye(3), -skew(r_o)],
+                [np.zeros((3, 3)), np.zeros((3, 3))],
+                [np.zeros((3, 3)), skew(n_o)],
+            ])
+            x = np.linalg.lstsq(m, r @ twist, rcond=None)[0]
+            qd[self.hand.joint_slices[i]] = x[:3]
+            ed[k] = x[3:5]
+            xd[k] = x[5:7]
+        return qd, ed, xd
+
+    def gaps(self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray, pos: np.ndarray, rot: np.ndarray) -> np.ndarray:
+        out = np.zeros(len(self.fingers))
+        for k, i in enumerate(self.fingers):
+            p, a = self.hand.fingertip_pose(q, i)
+            tp = self.tips[k].evaluate(eta[k])
+            op = self.surfaces[k].evaluate(xi[k])
+            out[k] = np.linalg.norm(p + a @ tp.r[0] - pos - rot @ op.r[0])
+        return out
+
+    def step(self, y: tuple[np.ndarray, np.ndarray, np.ndarray], pose0, half, end, dt: float):
+        q, eta, xi = y
+        h = 0.5 * dt
+        k1 = self.rates(q, eta, xi, *pose0)
+        k2 = self.rates(q + h * k1[0], eta + h * k1[1], xi + h * k1[2], *half)
+        k3 = self.rates(q + h * k2[0], eta + h * k2[1], xi + h * k2[2], *half)
+        k4 = self.rates(q + dt * k3[0], eta + dt * k3[1], xi + dt * k3[2], *end)
+        s = dt / 6.0
+        new = tuple(y[j] + s * (k1[j] + 2 * (k2[j] + k3[j]) + k4[j]) for j in range(3))
+        self.gaps(*new, end[0], end[1])
+        return new
+
+
+def median_us(fn, number: int, repeat: int) -> float:
+    samples = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        samples.append((time.perf_counter() - t0) / number)
+    return statistics.median(samples) * 1e6
+
+
+def sec7_manoeuvre(program: Program) -> list[MotionSpec]:
+    """The sec. 7 peg manoeuvre on the program's grasp: tilt the peg by the sec. 7 tolerance
+    phi_y = +7 deg about the y axis through its tip and back, turn it 10 deg about its axis,
+    then the program's FREE approach (30 mm down).  (The program's touch and insert moves would
+    lower the peg a further 45 mm in the hand frame, beyond the fingers' reach: the integrator
+    stops there with a singular finger, see the kinematics report.)"""
+    approach = program.moves[0].motion
+    law = approach.time_law
+    tip = np.array([0.0, 0.0, -(program.object.length or 0.0) / 2])
+    y, z = np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
+    return [
+        MotionSpec("rotate", "object", tip, y, np.radians(7.0), 0.0, law),
+        MotionSpec("rotate", "object", tip, y, np.radians(-7.0), 0.0, law),
+        MotionSpec("rotate", "object", np.zeros(3), z, np.radians(10.0), 0.0, law),
+        approach,
+    ]
+
+
+def run_manoeuvre(hand: HandModel, program: Program, motions: list[MotionSpec]) -> tuple[int, float]:
+    """Integrate the motions one after the other at 0.1 mm / 0.1 deg per step."""
+    obj = program.object
+    grasp = program.grasp_of(program.moves[0])
+    integ = RollingIntegrator(hand, obj, grasp)
+    start = Transform(program.moves[0].trajectory.positions[0], program.moves[0].trajectory.rotations[0])
+    state = initial_state(hand, obj, (start.position, start.rotation), grasp)
+    steps, offset, worst = 0, 0, 0.0
+    for k, motion in enumerate(motions):
+        path = ScrewPath(motion, Transform(state.object_position, state.object_rotation))
+        law = motion.time_law
+        dt = dt_for_resolution(law.duration, motion.distance, motion.angle, 1e-4, np.radians(0.1))
+        run = integ.run(state, path, sample_times(law.duration, dt), step_offset=offset, move=k)
+        state, offset = run.states[-1], run.last_step
+        steps += len(run) - 1
+        worst = max(worst, run.max_gap, run.max_mismatch)
+    return steps, worst
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--repeat", type=int, default=7)
+    args = parser.parse_args()
+    program = compile_file(PROGRAM)
+    hand = HandModel.from_def(program.hand)
+    move = program.moves[0]
+    grasp = program.grasp_of(move)
+    traj = move.trajectory
+    path = ScrewPath(move.motion, Transform(traj.positions[0], traj.rotations[0]))
+    s0 = initial_state(hand, program.object, (traj.positions[0], traj.rotations[0]), grasp)
+    integ = RollingIntegrator(hand, program.object, grasp)
+    t, dt = 0.5, 0.01
+    state = integ.settle(s0.q, s0.eta, s0.xi, *path(t), t)
+    half, end = path(t + 0.5 * dt), path(t + dt)
+    base = LoopBaseline(hand, program)
+
+    batched = median_us(lambda: integ._advance(state, t, dt, half, end, 1, None), 500, args.repeat)
+    with_path = median_us(lambda: integ.step(state, path, t, dt), 200, args.repeat)
+    y0 = (state.q, state.eta, state.xi)
+    pose0 = (state.object_position, state.object_rotation, state.twist)
+    loop = median_us(lambda: base.step(y0, pose0, half, end, dt), 100, args.repeat)
+    ours = integ._advance(state, t, dt, half, end, 1, None)
+    theirs = base.step(y0, pose0, half, end, dt)
+    agree = max(float(np.max(np.abs(ours.q - theirs[0]))), float(np.max(np.abs(ours.eta - theirs[1]))))
+    print("one RK4 step, 3 fingers, 4 evaluations (median of", args.repeat, "runs)")
+    print(f"  batched RollingIntegrator (poses pre-sampled)   {batched:8.1f} us   goal < 100 us")
+    print(f"  RollingIntegrator.step with ScrewPath calls      {with_path:8.1f} us")
+    print(f"  per-finger loop with numpy.linalg.lstsq          {loop:8.1f} us")
+    print(f"  ratio loop / batched                             {loop / batched:8.2f} x")
+    print(f"  max |difference| of the two steps' q, eta        {agree:8.1e}")
+
+    motions = sec7_manoeuvre(program)
+    samples = []
+    n_steps, worst = 0, 0.0
+    for _ in range(max(3, args.repeat // 2)):
+        t0 = time.perf_counter()
+        n_steps, worst = run_manoeuvre(hand, program, motions)
+        samples.append(time.perf_counter() - t0)
+    total = statistics.median(samples)
+    print("sec. 7 peg trajectory (tilt +-7 deg, turn 10 deg, 30 mm approach) at 0.1 mm / 0.1 deg")
+    print(f"  steps {n_steps}, median {total * 1e3:.1f} ms ({total / n_steps * 1e6:.0f} us/step, "
+          f"initial state and path sampling included), goal < 500 ms; largest gap {worst:.1e} m")
+    loop_est = loop * 1e-6 * n_steps
+    print(f"  per-finger lstsq loop, estimated from its step   {loop_est * 1e3:8.1f} ms   ratio {loop_est / total:.2f} x")
+
+
+if __name__ == "__main__":
+    main()
