@@ -170,6 +170,19 @@ def summary(program: Any) -> str:
     return "\n".join(lines)
 
 
+# ---------------------------------------------------------------------- front ends
+# ``dex run`` (runtime), ``dex repl`` and ``dex preview``: their registrars import nothing
+# heavy, so ``dex check`` starts without numpy-heavy stages or Viser.
+
+from dexlang.preview.cli import add_parser as _add_preview  # noqa: E402
+from dexlang.repl.cli import add_parser as _add_repl  # noqa: E402
+from dexlang.runtime.cli import add_parser as _add_run  # noqa: E402
+
+register(_add_run)
+register(_add_repl)
+register(_add_preview)
+
+
 # ---------------------------------------------------------------------- main
 
 

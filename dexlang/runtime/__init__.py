@@ -4,9 +4,30 @@
 COMPLIANT) through the kinematic core (sec. 3), the force core (sec. 4-6) and the Whitney
 insertion simulator, and returns a :class:`Plan` whose JSON form is ``dexlang.plan/1``
 (``docs/plan-format.md``).
+
+The names are loaded on first use, so that ``dexlang.runtime.cli`` (imported by every ``dex``
+command to build its parser) does not pull in the numerical stages.
 """
 
-from dexlang.runtime.executor import Executor, plan_program
-from dexlang.runtime.plan import PLAN_FORMAT, Event, MoveRecord, Plan, StepRecord
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
 
 __all__ = ["plan_program", "Executor", "Plan", "PLAN_FORMAT", "Event", "MoveRecord", "StepRecord"]
+
+_HOME = {
+    "plan_program": "dexlang.runtime.executor",
+    "Executor": "dexlang.runtime.executor",
+    "Plan": "dexlang.runtime.plan",
+    "PLAN_FORMAT": "dexlang.runtime.plan",
+    "Event": "dexlang.runtime.plan",
+    "MoveRecord": "dexlang.runtime.plan",
+    "StepRecord": "dexlang.runtime.plan",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _HOME:
+        return getattr(import_module(_HOME[name]), name)
+    raise AttributeError(f"module 'dexlang.runtime' has no attribute {name!r}")

@@ -21,11 +21,13 @@ __all__ = ["add_parser", "run_run"]
 
 PROGRESS_MIN_STEPS = 2000
 
+#: The internal-force methods of ``dexlang.forces.METHODS``, named here so that building the
+#: parser imports no numerics (a test keeps the two equal).
+METHODS = ("lp", "hooke-jeeves", "planning")
+
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register ``dex run`` (its handler is :func:`run_run`)."""
-    from dexlang.forces import METHODS
-
     parser = subparsers.add_parser(
         "run", help="plan a program: kinematics, forces, insertion",
         description="Plan FILE: execute its moves against the simulated world and print a "

@@ -1,0 +1,79 @@
+"""``dex run`` through a subprocess: exit statuses, the plan file, the figures."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from dexlang.forces import METHODS
+from dexlang.runtime.cli import METHODS as CLI_METHODS
+
+ROOT = Path(__file__).resolve().parents[2]
+PROGRAMS = Path(__file__).parent / "programs"
+
+STEP_FIELDS = {"t", "move", "object_pose", "joints", "fingertips", "contacts", "external_wrench",
+               "lambda", "margin", "binding", "joint_torques", "phase", "insertion"}
+CONTACT_FIELDS = {"finger", "point", "normal", "tip_center", "eta", "xi", "gamma", "force",
+                  "force_manipulation", "force_grasp", "model", "mu", "mu_n", "fmax", "torque_normal", "gap"}
+
+
+def dex(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "dexlang", *args], cwd=cwd, capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_run_writes_the_plan_and_figures(tmp_path):
+    out = tmp_path / "plan.json"
+    result = dex("run", "programs/peg_in_hole.dex", "--json", str(out), "--plot", str(tmp_path / "fig"))
+    assert result.returncode == 0, result.stderr
+    assert "GUARDED_MOVE" in result.stdout and "guard 'object.fz > 200 mN' fired" in result.stdout
+    plan = json.loads(out.read_text())
+    assert plan["format"] == "dexlang.plan/1" and plan["units"] == "SI" and plan["method"] == "lp"
+    assert {"name", "fingers", "torque_limits"} <= set(plan["hand"])
+    assert {"name", "shape", "radius", "length", "mass"} <= set(plan["object"])
+    assert {"index", "kind", "line", "t_start", "t_end", "first_step", "last_step", "events"} <= set(plan["moves"][0])
+    assert STEP_FIELDS <= set(plan["steps"][0])
+    assert CONTACT_FIELDS <= set(plan["steps"][0]["contacts"][0])
+    for name in ("insertion_force.png", "contact_forces.png", "friction_cones.png"):
+        assert (tmp_path / "fig" / name).stat().st_size > 10_000
+
+
+def test_the_cli_knows_the_force_core_methods():
+    assert CLI_METHODS == METHODS
+
+
+@pytest.mark.parametrize("method", ["hooke-jeeves", "planning"])
+def test_other_methods_plan_a_short_program(tmp_path, method):
+    out = tmp_path / "plan.json"
+    result = dex("run", str(PROGRAMS / "guard_never.dex"), "--method", method, "--json", str(out))
+    assert result.returncode == 0, result.stderr
+    plan = json.loads(out.read_text())
+    assert plan["method"] == method and all(s["margin"] > 0 for s in plan["steps"])
+
+
+def test_physics_error_exits_1_with_the_step_and_writes_the_partial_plan(tmp_path):
+    out = tmp_path / "plan.json"
+    result = dex("run", str(PROGRAMS / "free_collision.dex"), "--json", str(out))
+    assert result.returncode == 1
+    assert "free_collision.dex:24:3: error: the object hits the environment during a FREE_MOVE" in result.stderr
+    assert "Traceback" not in result.stderr
+    plan = json.loads(out.read_text())
+    assert plan["status"] == "failed" and plan["error"]["step"] == len(plan["steps"])
+
+
+def test_usage_and_program_errors(tmp_path):
+    missing = dex("run", "no/such.dex")
+    assert missing.returncode == 2 and "no such file: no/such.dex" in missing.stderr
+    bad = tmp_path / "bad.dex"
+    bad.write_text("use hands.karlsruhe\nobject o { sphere radius -3 mm mass 1 g at (0,0,-150) mm }\n")
+    broken = dex("run", str(bad))
+    assert broken.returncode == 1 and "bad.dex:2:" in broken.stderr and "^" in broken.stderr
+    assert "Traceback" not in broken.stderr
+
+
+def test_starting_dex_imports_no_numerics_or_viser():
+    code = "import sys, dexlang.cli; print(sorted(m for m in ('numpy', 'scipy', 'pinocchio', 'viser') if m in sys.modules))"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"
