@@ -44,6 +44,9 @@ __all__ = [
 
 #: Box axes narrower than this (N or N·m) count as degenerate.
 DEGENERATE_WIDTH = 1e-12
+#: The most trajectory samples one move, and one program, may have.
+MAX_SAMPLES_PER_MOVE = 200_000
+MAX_SAMPLES = 2_000_000
 
 
 def force_area(lo: np.ndarray, hi: np.ndarray) -> ForceArea:
@@ -74,11 +77,6 @@ def time_law(motion: MotionPlan) -> TimeLaw:
     return TimeLaw(duration=duration, profile=motion.profile, dt=min(dt, duration))
 
 
-def _motion_spec(motion: MotionPlan) -> MotionSpec:
-    return MotionSpec(motion.kind, motion.frame, motion.point, motion.direction,
-                      motion.angle, motion.distance, time_law(motion))
-
-
 def _force_spec(force: ForcePlan) -> ForceSpec:
     area = force_area(*force.box) if force.box is not None else None
     return ForceSpec(force.constant, force.weight, area, force.spectrum)
@@ -88,8 +86,9 @@ def _end_pose(trajectory: Trajectory) -> Transform:
     return Transform(trajectory.positions[-1].copy(), trajectory.rotations[-1].copy())
 
 
-def _move(index: int, plan: MovePlan, start: Transform) -> Move:
-    motion = _motion_spec(plan.motion)
+def _move(index: int, plan: MovePlan, start: Transform, law: TimeLaw) -> Move:
+    motion = MotionSpec(plan.motion.kind, plan.motion.frame, plan.motion.point,
+                        plan.motion.direction, plan.motion.angle, plan.motion.distance, law)
     return Move(
         index=index,
         kind=plan.kind,
@@ -106,12 +105,45 @@ def _move(index: int, plan: MovePlan, start: Transform) -> Move:
     )
 
 
-def compile_checked(checked: CheckedProgram) -> Program:
-    """Sample every move's trajectory (chained) and build its force area."""
+def _resolution_steps(motion: MotionPlan) -> float:
+    """How many steps a ``step`` given as a length or angle resolution asks for."""
+    counts = [abs(amount) / step for amount, step in ((motion.distance, motion.linear_step),
+                                                       (motion.angle, motion.angular_step))
+              if step is not None and step > 0]
+    return max(counts, default=1.0)
+
+
+def _too_many_samples(plan: MovePlan, law: TimeLaw | None, total: int) -> SourceError | None:
+    samples = _resolution_steps(plan.motion) if law is None else law.duration / law.dt
+    if samples > MAX_SAMPLES_PER_MOVE:
+        return SourceError(f"this move would have {samples:.3g} samples (most: "
+                           f"{MAX_SAMPLES_PER_MOVE})", plan.span,
+                           hint="give a larger 'step' or a shorter move")
+    if total + samples > MAX_SAMPLES:
+        return SourceError(f"the program would have more than {MAX_SAMPLES} trajectory samples",
+                           plan.span, hint="use larger steps or fewer moves")
+    return None
+
+
+def compile_checked(checked: CheckedProgram, sources: dict[str, str] | None = None) -> Program:
+    """Sample every move's trajectory (chained) and build its force area.
+
+    ``sources`` (file -> text) fills in the source line of a sample-count error.
+    """
     moves: list[Move] = []
     pose = checked.object.pose
+    total = 0
     for index, plan in enumerate(checked.moves):
-        move = _move(index, plan, pose)
+        error = _too_many_samples(plan, None, total)
+        law = time_law(plan.motion) if error is None else None
+        error = error or _too_many_samples(plan, law, total)
+        if error is not None:
+            text = (sources or {}).get(plan.span.file, "").splitlines()
+            error.source_line = text[plan.span.line - 1] if len(text) >= plan.span.line else None
+            raise SourceErrors([error])
+        assert law is not None
+        total += int(law.duration / law.dt) + 1
+        move = _move(index, plan, pose, law)
         pose = _end_pose(move.trajectory)
         moves.append(move)
     return Program(checked.file, checked.hand, checked.object, checked.environment,
@@ -130,7 +162,7 @@ def compile_file(path: str | Path) -> Program:
     analysis.raise_errors()
     if analysis.program is None:
         raise _no_run(str(path))
-    return compile_checked(analysis.program)
+    return compile_checked(analysis.program, analysis.sources)
 
 
 def compile_source(text: str, filename: str = "<input>", base_dir: str | Path = ".") -> Program:
@@ -140,7 +172,7 @@ def compile_source(text: str, filename: str = "<input>", base_dir: str | Path = 
     analysis.raise_errors()
     if analysis.program is None:
         raise _no_run(filename)
-    return compile_checked(analysis.program)
+    return compile_checked(analysis.program, analysis.sources)
 
 
 def check_file(path: str | Path) -> None:

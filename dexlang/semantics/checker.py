@@ -41,6 +41,7 @@ class Analysis:
     defs: Definitions
     program: CheckedProgram | None
     errors: list[SourceError]
+    sources: dict[str, str]
 
     def raise_errors(self) -> None:
         if self.errors:
@@ -191,7 +192,7 @@ def analyse(modules: list[ast.Module], errors: list[SourceError], *,
             defs.hand, defs.object, tuple(defs.environment.values()), dict(defs.grasps),
             tuple(moves),
         )
-    return Analysis(defs, program, diag.errors)
+    return Analysis(defs, program, diag.errors, diag.sources)
 
 
 def check_path(path: Path, *, compile_mode: bool) -> Analysis:

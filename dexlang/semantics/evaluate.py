@@ -16,7 +16,10 @@ from dexlang.errors import SourceError, SourceSpan
 from dexlang.syntax import ast
 from dexlang.semantics.units import ANGLE, DIMENSIONLESS, Dim, Quantity, dim_name, unit_value
 
-__all__ = ["UNKNOWN", "evaluate", "did_you_mean", "FUNCTIONS", "unknown_of"]
+__all__ = ["LIMIT", "UNKNOWN", "evaluate", "did_you_mean", "FUNCTIONS", "unknown_of"]
+
+#: The largest magnitude a value may have, in SI units (m, kg, s, rad, N, ...).
+LIMIT = 1e12
 
 #: A value of unknown dimension and shape: a task parameter while checking a task on its own.
 UNKNOWN = Quantity(math.nan, None, "any")
@@ -123,9 +126,17 @@ FUNCTIONS: dict[str, Callable[[list[Quantity], SourceSpan], Quantity]] = {
 
 
 def evaluate(expr: ast.Expr, scope: Mapping[str, Quantity]) -> Quantity:
-    """The value of ``expr`` with names looked up in ``scope``."""
-    method = _DISPATCH[type(expr)]
-    return method(expr, scope)
+    """The value of ``expr`` with names looked up in ``scope``.
+
+    A result beyond :data:`LIMIT` in SI units (or infinite) is an error; NaN stands for
+    "unknown" and passes.
+    """
+    with np.errstate(all="ignore"):
+        q = _DISPATCH[type(expr)](expr, scope)
+        too_large = np.any(np.abs(q.value) > LIMIT)
+    if too_large:
+        raise _fail(f"this value is out of range (beyond {LIMIT:g} in SI units)", expr.span)
+    return q
 
 
 def _number(e: ast.Number, scope: Mapping[str, Quantity]) -> Quantity:

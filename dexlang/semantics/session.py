@@ -175,4 +175,4 @@ class Session:
                            sources=sources)
         analysis.raise_errors()
         assert analysis.program is not None
-        return compile_checked(analysis.program)
+        return compile_checked(analysis.program, analysis.sources)

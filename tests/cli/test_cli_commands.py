@@ -1,0 +1,107 @@
+"""The ``dex`` command line through a subprocess: output and exit statuses."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from dexlang.cli import REGISTRARS, build_parser, main
+
+ROOT = Path(__file__).resolve().parents[2]
+PEG = ROOT / "programs" / "peg_in_hole.dex"
+
+
+def dex(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "dexlang", *args], capture_output=True,
+                          text=True, cwd=cwd, timeout=120)
+
+
+def test_check_ok() -> None:
+    result = dex("check", str(PEG), str(ROOT / "stdlib" / "hands" / "karlsruhe.dex"))
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.splitlines() == [f"ok: {PEG}",
+                                          f"ok: {ROOT / 'stdlib' / 'hands' / 'karlsruhe.dex'}"]
+
+
+def test_check_program_errors_exit_1(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.dex"
+    bad.write_text("use hands.karlsruhe\nconst x = 5 mm + 2 s\nconst y = sin(3 mm)\n")
+    good = tmp_path / "good.dex"
+    good.write_text("const x = 5 mm\n")
+    result = dex("check", "bad.dex", "good.dex", cwd=tmp_path)
+    assert result.returncode == 1
+    assert result.stdout == "ok: good.dex\n"
+    assert result.stderr.splitlines() == [
+        "bad.dex:2:11: error: cannot add a length (mm) and a time (s)",
+        "    const x = 5 mm + 2 s",
+        "              ^^^^^^^^^^",
+        "bad.dex:3:11: error: sin() needs an angle (deg), got a length (mm)",
+        "    const y = sin(3 mm)",
+        "              ^^^^^^^^^",
+    ]
+    assert "Traceback" not in result.stderr
+
+
+def test_syntax_error_exit_1_without_traceback(tmp_path: Path) -> None:
+    (tmp_path / "s.dex").write_text("task main( {\n")
+    result = dex("check", "s.dex", cwd=tmp_path)
+    assert result.returncode == 1
+    assert result.stderr.startswith("s.dex:1:12: error: unexpected '{'")
+    assert "Traceback" not in result.stderr
+
+
+def test_usage_errors_exit_2(tmp_path: Path) -> None:
+    missing = dex("check", "missing.dex", cwd=tmp_path)
+    assert missing.returncode == 2
+    assert missing.stderr.strip() == "error: no such file: missing.dex"
+    assert dex().returncode == 2
+    assert dex("frobnicate").returncode == 2
+    assert dex("compile").returncode == 2
+
+
+def test_compile_summary_and_json_file(tmp_path: Path) -> None:
+    out = tmp_path / "peg.json"
+    result = dex("compile", str(PEG), "--json", str(out))
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0].endswith("hand karlsruhe (3 fingers), object peg (cylinder, 50 g), "
+                             "2 environment part(s), 1 grasp(s), 3 move(s)")
+    assert "FREE_MOVE" in lines[1] and "100 steps" in lines[1]
+    assert "GUARDED_MOVE" in lines[2] and "until object.fz > 200 mN timeout 3 s" in lines[2]
+    assert "COMPLIANT_MOVE" in lines[3] and "area 8 vertices" in lines[3]
+    assert "into hole1" in lines[3]
+    data = json.loads(out.read_text())
+    assert data["format"] == "dexlang.compiled/1"
+    assert len(data["moves"]) == 3
+
+
+def test_compile_json_to_stdout() -> None:
+    result = dex("compile", str(PEG), "--json", "-")
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert [m["kind"] for m in data["moves"]] == ["FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE"]
+    assert "COMPLIANT_MOVE" in result.stderr  # the summary goes to stderr then
+
+
+def test_compile_a_library_is_an_error(tmp_path: Path) -> None:
+    (tmp_path / "lib.dex").write_text("const x = 1 mm\n")
+    result = dex("compile", "lib.dex", cwd=tmp_path)
+    assert result.returncode == 1
+    assert "has no 'run'" in result.stderr
+
+
+def test_main_in_process(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", str(PEG)]) == 0
+    assert capsys.readouterr().out == f"ok: {PEG}\n"
+    assert main(["--version"]) == 0
+
+
+def test_subcommands_are_registered() -> None:
+    parser = build_parser()
+    choices = parser._subparsers._group_actions[0].choices  # noqa: SLF001
+    assert {"check", "compile"} <= set(choices)
+    assert len(REGISTRARS) >= 2

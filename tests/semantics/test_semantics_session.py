@@ -1,0 +1,105 @@
+"""The incremental session used by the REPL."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dexlang.compiled.ir import GraspDef, HandDef
+from dexlang.errors import SourceErrors, UsageError
+from dexlang.semantics import Session
+
+OBJECT = "object peg { cylinder radius 9 mm length 120 mm mass 50 g at (0, 0, -160) mm }"
+GRASP = """grasp g {
+  contact f1 on side(90 deg, 0 mm) model PF mu 0.4 fmax 5 N
+  contact f2 on side(210 deg, 0 mm) model PF mu 0.4 fmax 5 N
+}"""
+TASK = "task down(d: mm) { grasp g; FREE_MOVE translate (0, 0, -d) over 1 s force weight }"
+
+
+@pytest.fixture()
+def session(tmp_path: Path) -> Session:
+    s = Session(tmp_path)
+    assert s.feed("use hands.karlsruhe") == [("karlsruhe", "hand")]
+    assert s.feed(OBJECT) == [("peg", "object")]
+    assert s.feed(GRASP) == [("g", "grasp")]
+    return s
+
+
+def test_feed_accumulates(session: Session) -> None:
+    assert session.feed(TASK + "\nconst depth = 3 mm") == [("down", "task"), ("depth", "constant")]
+    assert {"karlsruhe", "peg", "g", "down", "depth", "f1", "f2", "f3", "cos"} <= \
+        set(session.names())
+    assert session.kinds()["down"] == "task"
+    assert isinstance(session.resolved("karlsruhe"), HandDef)
+    assert isinstance(session.resolved("g"), GraspDef)
+
+
+def test_errors_leave_the_session_unchanged(session: Session) -> None:
+    before = session.names()
+    with pytest.raises(SourceErrors) as info:
+        session.feed("const a = 1 mm\ngrasp h { contact f7 on side(0 deg, 0 mm) fmax 5 N }")
+    assert info.value.errors[0].render().startswith("<repl>:2:19: error: hand 'karlsruhe' "
+                                                    "has no finger 'f7'")
+    assert session.names() == before
+    with pytest.raises(SourceErrors):
+        session.feed("object peg2 {")
+    with pytest.raises(SourceErrors, match="already defined"):
+        session.feed("const peg = 1")
+    assert session.names() == before
+
+
+def test_compile_a_call(session: Session) -> None:
+    session.feed(TASK)
+    program = session.compile("down(10 mm)")
+    (move,) = program.moves
+    np.testing.assert_allclose(move.trajectory.positions[-1], [0, 0, -0.17])
+    assert session.compile("run down(2 mm)").moves[0].call_stack == ("down",)
+    with pytest.raises(SourceErrors, match="takes 1 argument"):
+        session.compile("down()")
+    with pytest.raises(UsageError):
+        session.compile(None)
+
+
+def test_run_statement_is_remembered(session: Session) -> None:
+    defined = session.feed(TASK + "\nrun down(4 mm)")
+    assert ("down", "run") in defined
+    assert session.run_call == "down(4 mm)"
+    assert len(session.compile().moves) == 1
+
+
+def test_compile_statements(session: Session) -> None:
+    session.feed(TASK)
+    program = session.compile_statements(
+        "grasp g\nFREE_MOVE rotate 10 deg about (0, 0, 1) over 1 s force weight\ndown(3 mm)")
+    assert [m.motion.kind for m in program.moves] == ["rotate", "translate"]
+    with pytest.raises(SourceErrors) as info:
+        session.compile_statements("FREE_MOVE translate (0, 0, 1) mm over 1 s force weight")
+    assert info.value.errors[0].hint == "add 'grasp NAME' before the first move"
+    assert "__repl__" not in session.names()
+
+
+def test_definition_text(session: Session) -> None:
+    session.feed(TASK)
+    assert session.definition("down") == TASK
+    assert session.definition("g") == GRASP
+    with pytest.raises(UsageError, match="did you mean 'down'"):
+        session.definition("dwn")
+
+
+def test_is_complete() -> None:
+    s = Session()
+    assert not s.is_complete("object peg {")
+    assert not s.is_complete("const v = (1, 2,")
+    assert not s.is_complete('use "lib')
+    assert s.is_complete("object peg { sphere radius 1 mm }")
+    assert s.is_complete("const a = 1 // a { in a comment")
+
+
+def test_imports_relative_to_base_dir(tmp_path: Path) -> None:
+    (tmp_path / "lib.dex").write_text("const lib_value = 2 mm\n")
+    s = Session(tmp_path)
+    assert s.feed('use "lib.dex"') == [("lib_value", "constant")]
+    assert s.feed('use "lib.dex"\nconst twice = 2 * lib_value') == [("twice", "constant")]
