@@ -59,8 +59,12 @@ class SceneScales:
 
     @staticmethod
     def of(view: PlanView, skeleton: HandSkeleton) -> SceneScales:
-        """Scales that keep the largest force arrow at 40 % of the scene extent."""
-        extent = view.extent()
+        """Scales that keep the largest force arrow at 40 % of the scene extent.
+
+        The extent spans the object's path, the fingertips and the finger bases.
+        """
+        points = np.vstack([view.object_positions, view.tip_positions.reshape(-1, 3), skeleton.base_points])
+        extent = max(view.extent(), float(np.max(np.ptp(points, axis=0))))
         link = skeleton.link_length_scale()
         forces = [np.nan_to_num(np.linalg.norm(t.force, axis=1)) for t in view.contacts.values()]
         forces.append(np.nan_to_num(np.linalg.norm(view.external[:, :3], axis=1)))
@@ -68,7 +72,7 @@ class SceneScales:
         moment = float(np.max(np.nan_to_num(np.linalg.norm(view.external[:, 3:], axis=1)), initial=0.0))
         return SceneScales(
             extent=extent,
-            link_radius=max(0.08 * link, 0.002),
+            link_radius=max(0.06 * link, 0.0015),
             cone_height=0.25 * extent,
             force=0.4 * extent / biggest if biggest > 0 else 0.0,
             moment=0.3 * extent / moment if moment > 0 else 0.0,
@@ -148,9 +152,9 @@ class PreviewScene:
 
     def _place_camera(self) -> None:
         up = self._up() / np.linalg.norm(self._up())
-        target = self.view.object_positions[0]
+        target = 0.5 * (self.view.object_positions[0] + self.skeleton.base_points.mean(axis=0))
         side = meshes.rotation_z_to(up)[:, 0]
-        offset = 1.4 * self.scales.extent * (0.8 * side - 0.8 * np.cross(up, side) + 0.6 * up)
+        offset = 1.6 * self.scales.extent * (0.8 * side - 0.8 * np.cross(up, side) + 0.6 * up)
         camera = self.server.initial_camera
         camera.look_at = tuple(target)
         camera.position = tuple(target + offset)
