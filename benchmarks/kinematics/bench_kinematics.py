@@ -10,7 +10,8 @@ Prints medians and ratios:
   plain per-finger loop (one Pinocchio pass per finger and stage, ``numpy.linalg.lstsq`` per
   finger) computing the same RK4 step; goal for the batched step: < 100 us;
 * the whole sec. 7 peg trajectory of ``programs/peg_in_hole.dex`` (approach, touch, insert
-  along their nominal screw paths) at 0.1 mm / 0.1 deg resolution; goal: < 0.5 s.
+  along their nominal screw paths) at 0.1 mm / 0.1 deg resolution; goal: < 0.5 s; and the
+  sec. 7 orientation tolerance (tilt +-7 deg) as a second manoeuvre.
 """
 
 from __future__ import annotations
@@ -113,26 +114,26 @@ def median_us(fn, number: int, repeat: int) -> float:
     return statistics.median(samples) * 1e6
 
 
-def sec7_manoeuvre(program: Program) -> list[MotionSpec]:
-    """The sec. 7 peg manoeuvre on the program's grasp: tilt the peg by the sec. 7 tolerance
-    phi_y = +7 deg about the y axis through its tip and back, turn it 10 deg about its axis,
-    then the program's FREE approach (30 mm down).  (The program's touch and insert moves would
-    lower the peg a further 45 mm in the hand frame, beyond the fingers' reach: the integrator
-    stops there with a singular finger, see the kinematics report.)"""
-    approach = program.moves[0].motion
-    law = approach.time_law
+def program_motions(program: Program) -> list[MotionSpec]:
+    """The nominal motions of every move of the program (approach, touch, insert)."""
+    return [move.motion for move in program.moves]
+
+
+def tolerance_motions(program: Program) -> list[MotionSpec]:
+    """The sec. 7 orientation tolerance phi_y = +-7 deg: tilt the peg about the y axis through
+    its tip and back, then turn it 10 deg about its axis (object-frame screws)."""
+    law = program.moves[0].motion.time_law
     tip = np.array([0.0, 0.0, -(program.object.length or 0.0) / 2])
     y, z = np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
     return [
         MotionSpec("rotate", "object", tip, y, np.radians(7.0), 0.0, law),
         MotionSpec("rotate", "object", tip, y, np.radians(-7.0), 0.0, law),
         MotionSpec("rotate", "object", np.zeros(3), z, np.radians(10.0), 0.0, law),
-        approach,
     ]
 
 
-def run_manoeuvre(hand: HandModel, program: Program, motions: list[MotionSpec]) -> tuple[int, float]:
-    """Integrate the motions one after the other at 0.1 mm / 0.1 deg per step."""
+def run_motions(hand: HandModel, program: Program, motions: list[MotionSpec]) -> tuple[int, float]:
+    """Integrate the motions one after the other at 0.1 mm / 0.1 deg per step (grasp kept)."""
     obj = program.object
     grasp = program.grasp_of(program.moves[0])
     integ = RollingIntegrator(hand, obj, grasp)
@@ -148,6 +149,16 @@ def run_manoeuvre(hand: HandModel, program: Program, motions: list[MotionSpec]) 
         steps += len(run) - 1
         worst = max(worst, run.max_gap, run.max_mismatch)
     return steps, worst
+
+
+def time_motions(hand: HandModel, program: Program, motions: list[MotionSpec], repeat: int) -> tuple[int, float, float]:
+    samples = []
+    n_steps, worst = 0, 0.0
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        n_steps, worst = run_motions(hand, program, motions)
+        samples.append(time.perf_counter() - t0)
+    return n_steps, statistics.median(samples), worst
 
 
 def main() -> None:
@@ -182,17 +193,14 @@ def main() -> None:
     print(f"  ratio loop / batched                             {loop / batched:8.2f} x")
     print(f"  max |difference| of the two steps' q, eta        {agree:8.1e}")
 
-    motions = sec7_manoeuvre(program)
-    samples = []
-    n_steps, worst = 0, 0.0
-    for _ in range(max(3, args.repeat // 2)):
-        t0 = time.perf_counter()
-        n_steps, worst = run_manoeuvre(hand, program, motions)
-        samples.append(time.perf_counter() - t0)
-    total = statistics.median(samples)
-    print("sec. 7 peg trajectory (tilt +-7 deg, turn 10 deg, 30 mm approach) at 0.1 mm / 0.1 deg")
-    print(f"  steps {n_steps}, median {total * 1e3:.1f} ms ({total / n_steps * 1e6:.0f} us/step, "
-          f"initial state and path sampling included), goal < 500 ms; largest gap {worst:.1e} m")
+    reps = max(3, args.repeat // 2)
+    n_steps, total, worst = time_motions(hand, program, program_motions(program), reps)
+    print("sec. 7 peg trajectory: programs/peg_in_hole.dex, every move's nominal path, 0.1 mm / 0.1 deg")
+    print(f"  steps {n_steps}, median {total * 1e3:.1f} ms ({total / n_steps * 1e6:.0f} us/step, initial "
+          f"state and path sampling included), goal < 500 ms; largest gap {worst:.1e} m")
+    n_tol, total_tol, worst_tol = time_motions(hand, program, tolerance_motions(program), reps)
+    print("sec. 7 tolerance manoeuvre: tilt +7 / -7 deg about the peg tip, turn 10 deg, 0.1 deg")
+    print(f"  steps {n_tol}, median {total_tol * 1e3:.1f} ms; largest gap {worst_tol:.1e} m")
     loop_est = loop * 1e-6 * n_steps
     print(f"  per-finger lstsq loop, estimated from its step   {loop_est * 1e3:8.1f} ms   ratio {loop_est / total:.2f} x")
 
