@@ -194,7 +194,7 @@ def test_peg_in_hole_program() -> None:
     assert compliant.hole == "hole1"
     assert compliant.insertion_error == pytest.approx({"x": 0.002, "phi_y": math.radians(1)})
     np.testing.assert_allclose(compliant.stiffness.center, [0, 0, -0.06])
-    np.testing.assert_allclose(p.moves[0].trajectory.positions[0], [0, 0, -0.16])
+    np.testing.assert_allclose(p.moves[0].trajectory.positions[0], p.object.pose.position)
 
 
 def test_json_form_round_trips() -> None:
