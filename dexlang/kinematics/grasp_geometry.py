@@ -22,7 +22,7 @@ finger's characteristic length ``L_i`` (:attr:`HandModel.reach`) and length-valu
 parameters are measured in their natural scale (:attr:`Surface.param_scale`).  The solution
 is the least-squares one, the left generalised inverse ``*M' = (M'^T M')^-1 M'^T`` of the
 report, evaluated batched over fingers with equal ``jno`` (normal equations; a finger with
-more unknowns than independent equations uses the pseudo-inverse, i.e. the minimum-norm rate).
+more unknowns than the system's rank 7 gets the minimum-norm rate, truncated SVD at rank 7).
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ from dexlang.kinematics.spatial import skew_batch
 from dexlang.kinematics.state import KinematicState
 from dexlang.kinematics.surfaces import HemisphereTip, Surface, object_surface, unit_sphere_pack
 
-__all__ = ["GraspGeometry", "Evaluation", "FingerGroup"]
+__all__ = ["GraspGeometry", "Evaluation", "FingerGroup", "truncated_lstsq", "ROLLING_RANK", "CONTACT_RANK"]
 
 @dataclass(frozen=True)
 class FingerGroup:
@@ -280,7 +280,7 @@ class GraspGeometry:
             k = np.concatenate([m[:, 0:3] + m[:, 3:6], m[:, 6:9]], axis=1)
             rs = np.concatenate([g.row_scale[:, 0:3], g.row_scale[:, 6:9]], axis=1)
             ks = k * rs[:, :, None] * g.col_scale[:, None, :]
-            x = -(np.linalg.pinv(ks, rcond=1e-10) @ (res[g.rows] * rs)[:, :, None])[:, :, 0] * g.col_scale
+            x = -truncated_lstsq(ks, res[g.rows] * rs, CONTACT_RANK) * g.col_scale
             jno = g.jno
             dq[g.q_index] = x[:, :jno].ravel()
             deta[g.rows] = x[:, jno : jno + 2]
@@ -357,10 +357,33 @@ class GraspGeometry:
                 raise PhysicsError("numerical failure in the rolling computation", step=step, time=t)
 
 
+ROLLING_RANK = 7
+"""Rank of each finger's rolling system M': 3 velocity, 2 tangency and 2 normal conditions."""
+
+CONTACT_RANK = 5
+"""Rank of the contact conditions (coincident points: 3, antiparallel unit normals: 2)."""
+
+
+def truncated_lstsq(m: np.ndarray, b: np.ndarray, rank: int) -> np.ndarray:
+    """Minimum-norm least squares through the ``rank`` largest singular values, batched.
+
+    (k, r, u), (k, r) -> (k, u).  Truncating at the known rank (rather than at a relative
+    tolerance) keeps rows that are dependent only up to the contact residual from being
+    inverted.
+    """
+    u, s, vt = np.linalg.svd(m, full_matrices=False)
+    coef = (u[:, :, :rank].transpose(0, 2, 1) @ b[:, :, None])[:, :, 0] / s[:, :rank]
+    return (vt[:, :rank].transpose(0, 2, 1) @ coef[:, :, None])[:, :, 0]
+
+
 def _lsq(m: np.ndarray, b: np.ndarray, underdetermined: bool) -> np.ndarray:
-    """Batched least-squares solution of ``m x = b``: (k, 9, u), (k, 9) -> (k, u)."""
+    """Batched least-squares solution of ``m x = b``: (k, 9, u), (k, 9) -> (k, u).
+
+    Full column rank (u = 7): the left generalised inverse ``(m^T m)^-1 m^T`` (normal
+    equations).  More unknowns than the rolling rank: the minimum-norm solution.
+    """
     if underdetermined:
-        return (np.linalg.pinv(m, rcond=1e-12) @ b[:, :, None])[:, :, 0]
+        return truncated_lstsq(m, b, ROLLING_RANK)
     mt = m.transpose(0, 2, 1)
     return np.linalg.solve(mt @ m, mt @ b[:, :, None])[:, :, 0]
 

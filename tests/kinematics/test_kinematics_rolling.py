@@ -236,3 +236,69 @@ def test_partial_grasp_moves_only_contact_fingers(karlsruhe_model: HandModel) ->
     assert run.max_gap < 1e-9
     np.testing.assert_array_equal(run.q[:, 3:6], np.repeat(s0.q[None, 3:6], 21, axis=0))
     assert np.ptp(run.q[:, 0:3], axis=0).max() > 1e-3
+
+
+def test_step_api_equals_run(karlsruhe_model: HandModel) -> None:
+    obj, grasp = sphere_object(), sphere_grasp()
+    s0 = start(karlsruhe_model, obj, grasp)
+    integ = RollingIntegrator(karlsruhe_model, obj, grasp)
+    path = screw_path(obj, [0.0, 1.0, 1.0], 0.3, 0.002)
+    run = integ.run(s0, path, np.array([0.0, 0.1, 0.2]))
+    s = run.states[0]
+    for k in (1, 2):
+        s = integ.step(s, path, 0.1 * (k - 1), 0.1)
+        np.testing.assert_allclose(s.q, run.states[k].q, atol=1e-14)
+        np.testing.assert_allclose(s.xi, run.states[k].xi, atol=1e-14)
+        assert s.t == pytest.approx(0.1 * k)
+
+
+def test_non_finite_path_is_a_physics_error(karlsruhe_model: HandModel) -> None:
+    obj, grasp = sphere_object(), sphere_grasp()
+    s0 = start(karlsruhe_model, obj, grasp)
+    integ = RollingIntegrator(karlsruhe_model, obj, grasp)
+    good = screw_path(obj, [0.0, 0.0, 1.0], 0.1, 0.0)
+
+    def bad(t: float):
+        p, r, w = good(t)
+        return p, r, w * (np.nan if t > 0.45 else 1.0)
+
+    bad.duration = 1.0  # type: ignore[attr-defined]
+    with pytest.raises(PhysicsError) as err:
+        integ.run(s0, bad, np.linspace(0.0, 1.0, 11))
+    assert err.value.step == 5 and err.value.time == pytest.approx(0.5)
+
+
+def mixed_hand() -> HandModel:
+    """Karlsruhe fingers f1, f2 and a four-joint f3 (an extra roll joint at its base)."""
+    from dexlang.compiled.ir import FingerDef, HandDef, JointDef, Transform
+
+    hand = karlsruhe_hand()
+    f3 = hand.fingers[2]
+    roll = JointDef("f3_roll", Transform.identity(), np.array([1.0, 0.0, 0.0]), (-0.5, 0.5), (-0.5, 0.5))
+    first = f3.joints[0]
+    joints = (roll, JointDef(first.name, first.origin, first.axis, first.limits, first.torque_limits)) + f3.joints[1:]
+    return HandModel.from_def(HandDef("mixed", (hand.fingers[0], hand.fingers[1], FingerDef("f3", f3.base, joints, f3.tip_origin, f3.tip_radius))))
+
+
+def test_fingers_with_different_joint_counts() -> None:
+    hm = mixed_hand()
+    assert hm.jno == (3, 3, 4) and hm.nq == 10
+    obj, grasp = peg(), side_grasp()
+    s0 = start(hm, obj, grasp)  # f3 has no closed form: numerical IK
+    assert len(s0.jacobians) == 3 and s0.jacobians[2].shape == (6, 4)
+    integ = RollingIntegrator(hm, obj, grasp)
+    assert [g.jno for g in integ.geometry.groups] == [3, 4]
+    run = integ.run(s0, screw_path(obj, [0.3, 1.0, 0.0], np.radians(8.0), -0.01), np.linspace(0.0, 1.0, 101))
+    assert run.max_gap < 1e-9 and run.max_mismatch < 1e-9 and run.max_normal_error < 1e-9
+    # The redundant finger's rate is the minimum-norm solution of its 9 x 8 system.
+    ev = run.states[50].cache
+    twist = run.states[50].twist
+    qd, ed, xd = integ.geometry.rates(ev, twist)
+    b = integ.geometry.rhs(ev, twist)
+    x = np.concatenate([qd[6:10], ed[2], xd[2]])
+    m = ev.M[1][0]
+    assert m.shape == (9, 8)
+    np.testing.assert_allclose(m @ x, b[2], atol=1e-12)
+    g = integ.geometry.groups[1]
+    expected = np.linalg.pinv(m * g.weights[0], rcond=1e-8) @ (b[2] * g.row_scale[0])
+    np.testing.assert_allclose(x / g.col_scale[0], expected, atol=1e-9)
