@@ -102,12 +102,13 @@ class KinematicRun:
                 best = JointLimitMargin(self.finger_names[i], self.joint_names[i][j], float(margin[j]))
         return best
 
-    def to_steps_json(self) -> list[dict[str, Any]]:
-        """The ``steps`` entries of plan format ``dexlang.plan/1``: ``t``, ``move``,
-        ``object_pose``, ``joints``, ``fingertips``, ``contacts`` (SI, hand frame)."""
+    def to_steps_json(self, t_offset: float = 0.0) -> list[dict[str, Any]]:
+        """The ``steps`` entries of plan format ``dexlang.plan/1``: ``t`` (+ ``t_offset``, the
+        move's start in plan time), ``move``, ``object_pose``, ``joints``, ``fingertips``,
+        ``contacts`` with ``finger point normal tip_center eta xi gamma gap`` (SI, hand frame)."""
         out = []
         for s in self.states:
-            d = s.to_step_json()
+            d = s.to_step_json(t_offset)
             if self.move is not None:
                 d["move"] = self.move
             out.append(d)

@@ -86,10 +86,14 @@ class KinematicState:
     def n_contacts(self) -> int:
         return int(self.eta.shape[0])
 
-    def to_step_json(self) -> dict[str, Any]:
-        """This state as one ``steps`` entry of the plan format ``dexlang.plan/1`` (SI, hand frame)."""
+    def to_step_json(self, t_offset: float = 0.0) -> dict[str, Any]:
+        """This state as one ``steps`` entry of the plan format ``dexlang.plan/1`` (SI, hand frame).
+
+        ``t`` is ``self.t + t_offset`` (the plan counts time from its start, a path from its
+        move's start).
+        """
         return {
-            "t": float(self.t),
+            "t": float(self.t + t_offset),
             "object_pose": {
                 "position": self.object_position.tolist(),
                 "rotation": self.object_rotation.tolist(),
@@ -108,6 +112,7 @@ class KinematicState:
                     "eta": self.eta[k].tolist(),
                     "xi": self.xi[k].tolist(),
                     "gamma": float(self.gamma[k]),
+                    "gap": float(self.gap[k]),
                 }
                 for k in range(self.n_contacts)
             ],

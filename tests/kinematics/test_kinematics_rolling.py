@@ -142,7 +142,9 @@ def test_steps_json_matches_the_plan_format(karlsruhe_model: HandModel) -> None:
     assert len(st["joints"]) == 3 and len(st["joints"][0]) == 3
     assert len(st["fingertips"]) == 3 and np.array(st["fingertips"][0]["rotation"]).shape == (3, 3)
     c = st["contacts"][1]
-    assert set(c) == {"finger", "point", "normal", "tip_center", "eta", "xi", "gamma"}
+    assert set(c) == {"finger", "point", "normal", "tip_center", "eta", "xi", "gamma", "gap"}
+    assert abs(c["gap"]) < 1e-9
+    assert run.to_steps_json(t_offset=2.0)[3]["t"] == pytest.approx(2.3)
     assert c["finger"] == "f2" and len(c["point"]) == 3 and len(c["eta"]) == 2
     np.testing.assert_allclose(np.array(c["tip_center"]) - np.array(c["point"]), 0.01 * np.array(c["normal"]), atol=1e-9)
     lim = run.closest_joint_limit
