@@ -8,8 +8,10 @@ with unknown parameter values).  All independent errors are collected and raised
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from dexlang.errors import SourceError, SourceErrors, UsageError
 from dexlang.semantics.definitions import DefinitionReader
@@ -48,7 +50,7 @@ class Analysis:
             raise SourceErrors(self.errors)
 
 
-def _named_items(module: ast.Module):
+def _named_items(module: ast.Module) -> Iterator[tuple[ast.Ident, str, Any]]:
     """(name ident, kind word, item) for every named definition in a module."""
     for item in module.items:
         if isinstance(item, ast.EnvAst):
@@ -77,7 +79,7 @@ def _register(modules: list[ast.Module], diag: Diagnostics, defs: Definitions) -
     return skipped
 
 
-def _items(modules: list[ast.Module], kinds: tuple[type, ...], skipped: set[int]):
+def _items(modules: list[ast.Module], kinds: tuple[type, ...], skipped: set[int]) -> Iterator[Any]:
     for module in modules:
         for item in module.items:
             if isinstance(item, ast.EnvAst) and ast.EnvAst in kinds:

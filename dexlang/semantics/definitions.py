@@ -36,6 +36,7 @@ from dexlang.semantics.units import (
     LINEAR_STIFFNESS,
     MASS,
     MOMENT,
+    Dim,
     Quantity,
 )
 from dexlang.semantics.values import Values, fmt, rotation_between
@@ -47,7 +48,7 @@ __all__ = ["SENSOR_KINDS", "SURFACES", "DefinitionReader"]
 SENSOR_KINDS = ("object_wrench", "contact_force", "joint_torque", "object_position")
 
 #: Contact surfaces per object shape, with the dimensions of their two parameters.
-SURFACES: dict[ShapeKind, dict[str, tuple]] = {
+SURFACES: dict[ShapeKind, dict[str, tuple[Dim, Dim]]] = {
     ShapeKind.SPHERE: {"sphere": (ANGLE, ANGLE)},
     ShapeKind.ELLIPSOID: {"ellipsoid": (ANGLE, ANGLE)},
     ShapeKind.CYLINDER: {"side": (ANGLE, LENGTH), "top": (LENGTH, LENGTH),
@@ -115,19 +116,19 @@ class DefinitionReader:
             return None
         return prop.value
 
-    def _scalar(self, prop: ast.Prop | None, dim, what: str, **kw) -> float | None:
+    def _scalar(self, prop: ast.Prop | None, dim: Dim, what: str, **kw: bool) -> float | None:
         if prop is None:
             return None
         expr = self._expr(prop)
         return None if expr is None else self.v.scalar(expr, self.scope, dim, what, **kw)
 
-    def _vector(self, prop: ast.Prop | None, dim, what: str, **kw) -> np.ndarray | None:
+    def _vector(self, prop: ast.Prop | None, dim: Dim, what: str, **kw: bool) -> np.ndarray | None:
         if prop is None:
             return None
         expr = self._expr(prop)
         return None if expr is None else self.v.vector(expr, self.scope, dim, what, **kw)
 
-    def _interval(self, prop: ast.Prop | None, dim, what: str) -> tuple[float, float] | None:
+    def _interval(self, prop: ast.Prop | None, dim: Dim, what: str) -> tuple[float, float] | None:
         if prop is None:
             return None
         expr = self._expr(prop)
@@ -337,7 +338,7 @@ class DefinitionReader:
                          Transform(at, rotation), span=node.span, **dims)
 
     def _shape_dims(self, shape: ShapeKind, found: dict[str, ast.Prop], owner: str,
-                    span: SourceSpan) -> dict | None:
+                    span: SourceSpan) -> dict[str, float | np.ndarray] | None:
         if shape in (ShapeKind.SPHERE, ShapeKind.CYLINDER):
             radius = self._scalar(self._need(found, "radius", owner, span, "10 mm"), LENGTH,
                                   "the radius", positive=True)

@@ -40,7 +40,8 @@ def _fail(message: str, span: SourceSpan, hint: str | None = None) -> SourceErro
     return SourceError(message, span, hint=hint)
 
 
-def _scalar_fn(fn: Callable[[float], float], arg_dim: Dim, out_dim: Dim, name: str):
+def _scalar_fn(fn: Callable[[float], float], arg_dim: Dim, out_dim: Dim,
+               name: str) -> Callable[[list[Quantity], SourceSpan], Quantity]:
     def apply(args: list[Quantity], span: SourceSpan) -> Quantity:
         _arity(name, args, 1, span)
         (q,) = args

@@ -17,7 +17,6 @@ from dexlang.compiled.ir import (
     SpectrumRef,
     StiffnessSpec,
 )
-from dexlang.errors import SourceSpan
 from dexlang.semantics.evaluate import did_you_mean
 from dexlang.semantics.model import Definitions, Diagnostics, ForcePlan, MotionPlan, MovePlan
 from dexlang.semantics.units import (

@@ -8,6 +8,7 @@ A ``run TASK(args)`` fed to the session is remembered as the session's program e
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -52,7 +53,7 @@ def _defined(module: ast.Module) -> list[Defined]:
     return out
 
 
-def _items_named(module: ast.Module, name: str):
+def _items_named(module: ast.Module, name: str) -> Iterator[Any]:
     for item in module.items:
         if isinstance(item, ast.EnvAst):
             yield from (p for p in item.parts if p.name.name == name)

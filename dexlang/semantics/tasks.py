@@ -15,7 +15,7 @@ from dexlang.errors import SourceSpan
 from dexlang.semantics.evaluate import did_you_mean, unknown_of
 from dexlang.semantics.model import Definitions, Diagnostics, MovePlan
 from dexlang.semantics.moves import MoveReader
-from dexlang.semantics.units import Quantity, dim_name, unit_value
+from dexlang.semantics.units import Dim, Quantity, dim_name, unit_value
 from dexlang.semantics.values import Values
 from dexlang.syntax import ast
 
@@ -93,7 +93,7 @@ class TaskWalker:
         self.walked.add(task.name.name)
         self._body(task.body, scope, ANY_GRASP, (task.name.name,))
 
-    def _param_dim(self, param: ast.Param):
+    def _param_dim(self, param: ast.Param) -> Dim | None:
         if param.unit is None:
             return None
         try:

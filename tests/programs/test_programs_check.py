@@ -93,3 +93,17 @@ def test_karlsruhe_hand_is_the_report_hand() -> None:
             ours, report = _tip(finger, th), _report_tip(th)
             np.testing.assert_allclose(ours.position, report.position, atol=1e-12)
             np.testing.assert_allclose(ours.rotation, report.rotation, atol=1e-12)
+
+
+def test_benchmark_program_is_valid(tmp_path: Path) -> None:
+    """The benchmark's generated program checks clean (so the benchmark measures real work)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "bench_parse_check", ROOT / "benchmarks" / "language" / "bench_parse_check.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    path = tmp_path / "bench.dex"
+    path.write_text(bench.generate(300))
+    check_file(path)
+    assert 250 <= path.read_text().count("\n") <= 320
