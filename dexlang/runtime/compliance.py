@@ -23,9 +23,10 @@ Decisions:
   The simulator's initial error is then measured, not assumed: the peg tip's lateral offset
   and tilt in the actual hole frame when the move starts.
 * A spectrum reference ``spectrum(hole1, x [..], z [..], phi_y [..], runs N)`` runs the
-  tolerance sweep with this move's stroke and compliance; its box (hole frame, moment about
-  the object centre) is rotated into the object frame (the bounding box of the rotated
-  corners, conservative).
+  tolerance sweep (report sec. 7's force simulator) with this move's compliance, each run from
+  above the chamfer (allowing for the axial tolerance) down to this move's final depth; its box
+  (hole frame, moment about the object centre) is rotated into the object frame (the bounding
+  box of the rotated corners, conservative).
 """
 
 from __future__ import annotations
@@ -185,7 +186,11 @@ def plan_compliant_path(program: Program, environment: tuple[EnvironmentPart, ..
     if move.force.spectrum is not None:
         tol = move.force.spectrum.tolerances
         box = {name: tol[key] for key, name in (("x", "lateral"), ("z", "axial"), ("phi_y", "tilt")) if key in tol}
-        sweep = tolerance_sweep(geom, compliance, box, move.force.spectrum.runs, stroke, h_moment=half)
+        # every uncertain peg starts above the chamfer (room for the axial tolerance) and is
+        # pushed as deep as this move goes
+        above = -(geom.chamfer_height + max(abs(v) for v in box.get("axial", (0.0, 0.0))) + 1e-3)
+        sweep_stroke = np.linspace(min(above, stroke[0]), stroke[-1], len(stroke))
+        sweep = tolerance_sweep(geom, compliance, box, move.force.spectrum.runs, sweep_stroke, h_moment=half)
         spectrum_lo, spectrum_hi = sweep.box_lo, sweep.box_hi
     path = SampledPath(_executed_trajectory(result, hole, start, tip_local, error.tilt, half, times))
     return CompliantExecution(path, times, result, hole, obj.length, spectrum_lo, spectrum_hi)
@@ -193,12 +198,13 @@ def plan_compliant_path(program: Program, environment: tuple[EnvironmentPart, ..
 
 def _executed_trajectory(result: InsertionResult, hole: HoleBlock, start: Transform, tip_local0: np.ndarray,
                          tilt0: float, half: float, times: np.ndarray) -> Trajectory:
-    """The object's executed poses: tip at the simulator's ``(tip_x, -depth)`` below the mouth,
-    tilted by ``theta - theta0`` about the hole's y axis; y offset kept."""
+    """The object's executed poses: tip at the simulator's ``(tip_x, -depth)`` relative to the
+    mouth (which lies ``w cot(alpha)`` below the hole frame's origin on the top face), tilted by
+    ``theta - theta0`` about the hole's y axis; y offset kept."""
     hole_rot = hole.pose.rotation
     chamfer_height = hole.chamfer_width / np.tan(hole.chamfer_angle) if hole.chamfer_width > 0 else 0.0
     tips_local = np.column_stack([
-        result.tip_x, np.full_like(result.tip_x, tip_local0[1]), chamfer_height - result.depth,
+        result.tip_x, np.full_like(result.tip_x, tip_local0[1]), -chamfer_height - result.depth,
     ])
     tilt_change = screw_rotation(_Y, result.tilt - tilt0)  # (N, 3, 3) in the hole frame
     rotations = hole_rot @ tilt_change @ hole_rot.T @ start.rotation

@@ -186,3 +186,18 @@ def test_badly_placed_compliance_centre_jams_and_ends_the_move():
     assert move.t_end - move.t_start < move.move.motion.time_law.duration - 0.1
     last = plan.steps[move.last_step].insertion
     assert last["depth"] <= jam.data["depth"] + 1e-9
+
+
+def test_moves_join_without_jumps(peg):
+    """Each move starts where the previous one ended (the compliant move's executed path
+    starts at the pose the guarded move stopped in)."""
+    _, _, data = peg
+    steps = data["steps"]
+    def position(k):
+        return np.array(steps[k]["object_pose"]["position"])
+
+    for move in data["moves"][1:]:
+        k = move["first_step"]
+        # a move's first step is one step of its own motion after the previous move's last
+        one_step = np.linalg.norm(position(k + 1) - position(k))
+        assert np.linalg.norm(position(k) - position(k - 1)) < 1.5 * one_step + 1e-6
