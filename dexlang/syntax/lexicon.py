@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from lark import Lark
 
-__all__ = ["UNIT_NAMES", "KEYWORD_TERMINALS", "describe_terminal", "unclosed_bracket"]
+__all__ = ["UNIT_NAMES", "KEYWORD_TERMINALS", "describe_terminal", "unclosed_bracket",
+           "bracket_balance"]
 
 #: The unit names the lexer knows (compound units join them with ``*``, ``·`` or ``/``).
 UNIT_NAMES: tuple[str, ...] = (
@@ -39,6 +40,27 @@ def describe_terminal(parser: Lark, name: str) -> str:
 
 _PAIRS = {"(": ")", "[": "]", "{": "}"}
 _CLOSERS = {v: k for k, v in _PAIRS.items()}
+
+
+def _code(line: str) -> str:
+    """A line without its comment and without the text of its strings."""
+    out, in_string = [], False
+    for col, ch in enumerate(line):
+        if in_string:
+            in_string = ch != '"'
+        elif ch == '"':
+            in_string = True
+        elif ch == "#" or line.startswith("//", col):
+            break
+        else:
+            out.append(ch)
+    return "".join(out)
+
+
+def bracket_balance(line: str) -> int:
+    """Opening minus closing brackets on a line (outside strings and comments)."""
+    code = _code(line)
+    return sum(code.count(c) for c in _PAIRS) - sum(code.count(c) for c in _CLOSERS)
 
 
 def unclosed_bracket(text: str) -> tuple[str, int, int] | None:

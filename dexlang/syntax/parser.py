@@ -8,6 +8,7 @@ expected in words and a hint when a likely fix is known.
 
 from __future__ import annotations
 
+import re
 import threading
 from functools import cache
 from typing import Any
@@ -18,7 +19,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from dexlang.errors import SourceError, SourceErrors, SourceSpan
 from dexlang.resources import grammar_dir
 from dexlang.syntax import ast
-from dexlang.syntax.lexicon import UNIT_NAMES, describe_terminal, unclosed_bracket
+from dexlang.syntax.lexicon import UNIT_NAMES, bracket_balance, describe_terminal, unclosed_bracket
 
 __all__ = ["parse", "parse_statements", "parse_expression", "describe_token"]
 
@@ -344,10 +345,50 @@ def _parser() -> Lark:
 def parse(text: str, filename: str = "<input>") -> ast.Module:
     """Parse one source file into an :class:`~dexlang.syntax.ast.Module`.
 
-    Raises :class:`~dexlang.errors.SourceErrors` (one error) on a syntax error.
+    Raises :class:`~dexlang.errors.SourceErrors` on syntax errors: the first one, and one per
+    later top-level item that has its own (found by parsing again from the next line that
+    starts a top-level item at column 1 outside any bracket).
     """
-    items = _run("start", text, filename)
+    try:
+        items = _run("start", text, filename)
+    except SourceErrors as first:
+        raise SourceErrors(first.errors + _later_errors(text, filename, first.errors[0])) \
+            from None
     return ast.Module(filename, text, items)
+
+
+_TOP_LEVEL = re.compile(r"(use|const|hand|object|environment|grasp|task|run)\b")
+
+
+def _item_starts(text: str) -> list[int]:
+    """0-based indices of lines that start a top-level item outside every bracket."""
+    starts, depth = [], 0
+    for index, line in enumerate(text.splitlines()):
+        if depth == 0 and _TOP_LEVEL.match(line):
+            starts.append(index)
+        depth = max(0, depth + bracket_balance(line))
+    return starts
+
+
+def _later_errors(text: str, filename: str, first: SourceError) -> list[SourceError]:
+    """Syntax errors after ``first``, each in a later top-level item."""
+    found: list[SourceError] = []
+    lines = text.splitlines(keepends=True)
+    last_line = first.span.line if first.span else len(lines)
+    for start in _item_starts(text):
+        if start + 1 <= last_line:
+            continue
+        rest = "\n" * start + "".join(lines[start:])
+        try:
+            _run("start", rest, filename)
+        except SourceErrors as exc:
+            err = exc.errors[0]
+            err.source_line = _source_line(text, err.span.line) if err.span else None
+            found.append(err)
+            last_line = err.span.line if err.span else len(lines)
+            continue
+        break
+    return found
 
 
 def parse_statements(text: str, filename: str = "<repl>") -> tuple[ast.Stmt, ...]:
@@ -435,6 +476,7 @@ def describe_token(tok: Token) -> str:
 
 
 _MOVES = ("FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE")
+_TOP_WORDS = ("use", "const", "hand", "object", "environment", "grasp", "task", "run")
 
 
 def _word_before(text: str, tok: Token) -> str:
@@ -450,6 +492,9 @@ def _token_hint(value: str, kind: str, expected: set[str], text: str, tok: Token
             return f"move keywords are written in capitals: {word.upper()}"
     if kind == "NAME" and value.isalpha() and ("UNIT" in expected or before[-1:].isdigit()):
         return f"'{value}' is not a unit; units are: {' '.join(UNIT_NAMES)}"
+    if before.strip() in _TOP_WORDS and before == before.strip() and tok.line > 1:
+        return (f"'{before}' was read as a name continuing the line above; is that line "
+                "incomplete?")
     if "OVER" in expected and "AT" in expected:
         return "a motion needs a duration ('over 2 s') or a speed ('at 10 mm/s')"
     if kind in ("STAR", "SLASH") and "UNIT" in expected:

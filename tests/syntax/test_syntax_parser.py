@@ -282,3 +282,15 @@ def test_syntax_error_is_source_error() -> None:
 def test_keywords_are_not_reserved_where_a_name_is_expected() -> None:
     module = parse("const weight = 5 g\nconst linear = 2\n", "k.dex")
     assert [c.name.name for c in module.items] == ["weight", "linear"]
+
+
+def test_syntax_errors_in_later_items_are_reported_too() -> None:
+    text = ("const a = 5 mm +\nobject peg {\n  sphere radius 9 mm\n}\n"
+            "task main() {\n  FREE_MOVE translate (0, 0, 1) mm force weight\n}\n"
+            "task ok() { }\nconst b = (1, 2\n")
+    with pytest.raises(SourceErrors) as info:
+        parse(text, "m.dex")
+    assert [(e.span.line, e.span.column) for e in info.value.errors] == [(2, 8), (6, 34), (9, 16)]
+    assert info.value.errors[0].hint == ("'object' was read as a name continuing the line "
+                                         "above; is that line incomplete?")
+    assert info.value.errors[2].source_line == "const b = (1, 2"
