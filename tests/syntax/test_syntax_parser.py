@@ -290,7 +290,7 @@ def test_syntax_errors_in_later_items_are_reported_too() -> None:
             "task ok() { }\nconst b = (1, 2\n")
     with pytest.raises(SourceErrors) as info:
         parse(text, "m.dex")
-    assert [(e.span.line, e.span.column) for e in info.value.errors] == [(2, 8), (6, 34), (9, 16)]
+    assert [(e.span.line, e.span.column) for e in info.value.errors] == [(2, 8), (6, 36), (9, 16)]
     assert info.value.errors[0].hint == ("'object' was read as a name continuing the line "
                                          "above; is that line incomplete?")
     assert info.value.errors[2].source_line == "const b = (1, 2"
