@@ -1,7 +1,8 @@
 """The REPL's core: lines in, text out, no terminal involved (the front end is separate).
 
 :class:`ReplCore` is fed one line at a time (:meth:`ReplCore.feed_line`).  Lines gather into
-an *entry* while a block or bracket is open (the prompt is then ``...``); a complete entry is
+an *entry* while a block or bracket is open or the parser expects more (the prompt is then
+``...``; a blank line ends an entry that has no open bracket); a complete entry is
 
 * a **command** (``:help``, ``:load FILE``, ``:list``, ``:show NAME``, ``:plan [TASK]``,
   ``:method [NAME]``, ``:save FILE``, ``:preview [PORT]``, ``:quit``),
@@ -27,7 +28,7 @@ from typing import Any
 
 from dexlang.errors import DexError, PhysicsError, SourceError, SourceErrors, SourceSpan, UsageError, render_caret
 from dexlang.semantics.session import Session
-from dexlang.syntax import parse_statements
+from dexlang.syntax import parse, parse_statements
 
 __all__ = ["PROMPT", "CONTINUATION_PROMPT", "METHODS", "REPL_FILE", "ReplCore", "help_text"]
 
@@ -99,8 +100,17 @@ class ReplCore:
         return self.session.names()
 
     def entry_is_complete(self, text: str) -> bool:
-        """Whether ``text`` (one or more lines) is a whole entry."""
-        return text.lstrip().startswith(":") or self.session.is_complete(text)
+        """Whether ``text`` (one or more lines) is a whole entry.
+
+        An entry continues while a bracket, block or string is open, or while the parser
+        still expects more at its end (``FREE_MOVE translate (0, 0, 1) mm`` needs its time
+        law); a blank line ends an entry that has no open bracket.
+        """
+        if text.lstrip().startswith(":") or not text.strip():
+            return True
+        if not self.session.is_complete(text):
+            return False
+        return text.endswith("\n") or not _awaits_more(text)
 
     def reset_entry(self) -> None:
         """Drop the lines of an incomplete entry (Ctrl-C)."""
@@ -119,10 +129,10 @@ class ReplCore:
             return ""
         self._lines.append(line)
         text = "\n".join(self._lines)
-        if not self.session.is_complete(text):
+        if not self.entry_is_complete(text):
             return ""
         self._lines.clear()
-        return self.enter(text)
+        return self.enter(text.rstrip("\n"))
 
     def flush_entry(self) -> str:
         """Enter an incomplete entry as it is (at end of input): it reports what is unclosed."""
@@ -172,8 +182,11 @@ class ReplCore:
             program = self.session.compile_statements(joined, REPL_FILE)
         except SourceErrors as errors:
             raise SourceErrors([_relocate(e, offset) for e in errors.errors]) from None
-        plan = self._planned(program)
         first_new = self._moves_run
+        if len(program.moves) == first_new:
+            self.entries.append(_Entry(text, "statements"))
+            return "ok (no moves)"
+        plan = self._planned(program)
         table = _table(plan, first_new)
         if plan.error is not None:
             return "\n".join([table, _physics(plan.error, joined, offset)])
@@ -325,6 +338,19 @@ class ReplCore:
         if self.preview is not None:
             self.preview.stop()
             self.preview = None
+
+
+def _awaits_more(text: str) -> bool:
+    """Whether ``text`` stops short: it parses neither as statements nor as definitions, and at
+    least one of the two parsers failed only because the text ended."""
+    at_end = False
+    for parser in (parse_statements, parse):
+        try:
+            parser(text, REPL_FILE)
+            return False
+        except SourceErrors as errors:
+            at_end = at_end or all("end of file" in e.message for e in errors.errors)
+    return at_end
 
 
 def _hand_model(program: Any) -> Any:

@@ -55,6 +55,23 @@ def test_multi_line_entry_continues_while_a_block_is_open(core: ReplCore) -> Non
     )
 
 
+def test_an_entry_continues_while_the_parser_expects_more(core: ReplCore) -> None:
+    assert core.feed_line("const a = 3 mm +") == ""
+    assert core.prompt == CONTINUATION_PROMPT
+    assert core.feed_line("  2 mm") == "defined constant a"
+    assert core.feed_line("const b = 1 *") == ""
+    assert core.feed_line("") == (
+        "<repl>:1:14: error: unexpected end of file; expected '(', '+', '-', '[', a name or a number\n"
+        "    const b = 1 *\n"
+        "                 ^"
+    )
+    assert core.prompt == PROMPT
+    assert core.entry_is_complete("const c = 1")
+    assert not core.entry_is_complete("const c = 1 +")
+    assert core.entry_is_complete("const c = 1 +\n")  # a blank line ends it
+    assert not core.entry_is_complete("hand h {\n")  # but not inside a block
+
+
 def test_blank_lines_are_ignored_outside_an_entry(core: ReplCore) -> None:
     assert core.feed_line("") == ""
     assert core.feed_line("   ") == ""
@@ -86,7 +103,7 @@ GOLDEN_ERRORS = [
         "'hand', 'object', 'run', 'task' or ...\n    contact f1\n    ^^^^^^^",
     ),
     (
-        ["FREE_MOVE translate (0, 0, 1) mm"],
+        ["FREE_MOVE translate (0, 0, 1) mm", ""],
         "<repl>:1:33: error: unexpected end of file; expected 'at', 'in' or 'over'\n"
         "    FREE_MOVE translate (0, 0, 1) mm\n"
         "                                    ^",

@@ -1,8 +1,8 @@
 """End to end: the real ``dex repl`` through a pseudo-terminal (pexpect), prompt_toolkit and all.
 
 Two runs share one history file: the first types with tab completion, corrects a typo with
-Backspace, enters a multi-line block, runs a move and quits; the second recalls an entry of the
-first with the Up arrow.  Typed keys go in small writes, waiting for the echo; after Tab the
+Backspace, enters a multi-line block and quits; the second recalls an entry of the first with
+the Up arrow, loads the peg-in-hole program and runs moves (one of them typed over two lines).  Typed keys go in small writes, waiting for the echo; after Tab the
 test pauses, as a completion runs asynchronously in prompt_toolkit and keys that arrive too
 early cancel it.  Completion is checked by its effect (the completed command or import works):
 prompt_toolkit redraws only the changed part of the line.
@@ -101,6 +101,17 @@ def test_dex_repl_in_a_terminal(tmp_path: Path) -> None:
         time.sleep(0.3)
         again.send("\r")
         again.expect("unknown name 'r'")  # the history came back, the session did not
+
+        again.send(":load programs/peg_in_hole.dex\r")
+        again.expect("task main")
+        again.send("grasp tripod\r")
+        again.expect("no moves")
+        again.send("approach(5 mm)\r")
+        again.expect(r"0 FREE_MOVE")
+        again.send("FREE_MOVE translate (0, 0, -2) mm in hand over 0.5 s step 50 ms\r")
+        again.expect(r"\.\.\.")  # the move needs its force spec: the entry continues
+        again.send("  force weight\r")
+        again.expect(r"1 FREE_MOVE")
         _quit(again)
     finally:
         again.close(force=True)
