@@ -11,7 +11,7 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from dexlang.errors import SourceError, SourceErrors
+from dexlang.errors import SourceError, SourceErrors, UsageError
 from dexlang.resources import stdlib_dir
 from dexlang.syntax import ast, parse
 from dexlang.semantics.evaluate import did_you_mean
@@ -83,9 +83,11 @@ class _Loader:
             return
         try:
             text = target.read_text(encoding="utf-8")
-        except OSError as exc:
-            self.result.errors.append(SourceError(
-                f"cannot read '{use.module}': {exc.strerror}", use.span))
+        except (OSError, UnicodeDecodeError) as exc:
+            reason = exc.strerror if isinstance(exc, OSError) else "it is not UTF-8 text"
+            self.result.errors.append(SourceError(f"cannot read '{use.module}': {reason}",
+                                                  use.span))
+            self.done.add(target)
             return
         try:
             self.load_text(text, display_name(target), target)
@@ -112,10 +114,19 @@ class _Loader:
 
 
 def load_program(path: Path) -> LoadedProgram:
-    """Parse ``path`` and everything it imports.  Syntax errors in the main file raise."""
+    """Parse ``path`` and everything it imports.
+
+    Syntax errors in the main file raise SourceErrors; an unreadable file raises UsageError.
+    """
     path = path.resolve()
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise UsageError(f"cannot read {display_name(path)}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise UsageError(f"cannot read {display_name(path)}: it is not UTF-8 text") from None
     loader = _Loader(path.parent)
-    loader.load_text(path.read_text(encoding="utf-8"), display_name(path), path)
+    loader.load_text(text, display_name(path), path)
     return loader.result
 
 

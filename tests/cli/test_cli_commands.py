@@ -63,6 +63,17 @@ def test_usage_errors_exit_2(tmp_path: Path) -> None:
     assert dex("compile").returncode == 2
 
 
+def test_unreadable_files(tmp_path: Path) -> None:
+    (tmp_path / "latin1.dex").write_bytes(b"const caf\xe9 = 1\n")
+    result = dex("check", "latin1.dex", cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.strip() == "error: cannot read latin1.dex: it is not UTF-8 text"
+    (tmp_path / "main.dex").write_text('use "latin1.dex"\n')
+    result = dex("check", "main.dex", cwd=tmp_path)
+    assert result.returncode == 1
+    assert "cannot read 'latin1.dex': it is not UTF-8 text" in result.stderr
+
+
 def test_compile_summary_and_json_file(tmp_path: Path) -> None:
     out = tmp_path / "peg.json"
     result = dex("compile", str(PEG), "--json", str(out))

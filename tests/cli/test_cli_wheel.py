@@ -8,6 +8,7 @@ does not activate the checkout's editable install.
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 import sysconfig
@@ -39,8 +40,10 @@ def _run(*args: str | Path, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 def test_wheel_installs_and_checks_a_stdlib_program(tmp_path: Path) -> None:
     dist = tmp_path / "dist"
-    built = _run(sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", dist, ROOT,
-                 cwd=tmp_path)
+    # With the build backend at hand, build without an isolated (downloaded) build environment.
+    isolation = ["--no-build-isolation"] if importlib.util.find_spec("hatchling") else []
+    built = _run(sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", *isolation, "-w", dist,
+                 ROOT, cwd=tmp_path)
     assert built.returncode == 0, built.stderr
     (wheel,) = dist.glob("dexlang-*.whl")
 
