@@ -109,30 +109,26 @@ class DefinitionReader:
             self.diag.error(f"{owner} needs '{key}'", span, f"add e.g. '{key} {example}'")
         return prop
 
-    def _expr(self, prop: ast.Prop) -> ast.Expr | None:
-        if isinstance(prop.value, ast.Ident):
-            self.diag.error(f"'{prop.key.name}' takes a value, not '{prop.value.name}'",
-                            prop.value.span)
-            return None
+    @staticmethod
+    def _expr(prop: ast.Prop) -> ast.Expr:
+        """The value of a property other than ``model`` (the grammar gives those an Expr)."""
+        assert not isinstance(prop.value, ast.Ident)
         return prop.value
 
     def _scalar(self, prop: ast.Prop | None, dim: Dim, what: str, **kw: bool) -> float | None:
         if prop is None:
             return None
-        expr = self._expr(prop)
-        return None if expr is None else self.v.scalar(expr, self.scope, dim, what, **kw)
+        return self.v.scalar(self._expr(prop), self.scope, dim, what, **kw)
 
     def _vector(self, prop: ast.Prop | None, dim: Dim, what: str, **kw: bool) -> np.ndarray | None:
         if prop is None:
             return None
-        expr = self._expr(prop)
-        return None if expr is None else self.v.vector(expr, self.scope, dim, what, **kw)
+        return self.v.vector(self._expr(prop), self.scope, dim, what, **kw)
 
     def _interval(self, prop: ast.Prop | None, dim: Dim, what: str) -> tuple[float, float] | None:
         if prop is None:
             return None
-        expr = self._expr(prop)
-        return None if expr is None else self.v.interval(expr, self.scope, dim, what)
+        return self.v.interval(self._expr(prop), self.scope, dim, what)
 
     # ------------------------------------------------------------------ hands
     def hand(self, node: ast.HandAst) -> HandDef | None:
@@ -475,9 +471,7 @@ class DefinitionReader:
         model = "PF"
         if "model" in found:
             value = found["model"].value
-            if not isinstance(value, ast.Ident):
-                self.diag.error("the contact model is P, PF or SF", value.span)
-                return None
+            assert isinstance(value, ast.Ident)  # the grammar gives `model` a model name
             model = value.name
         mu = self._scalar(found.get("mu"), DIMENSIONLESS, "the friction coefficient mu",
                           positive=True)
