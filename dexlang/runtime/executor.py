@@ -197,7 +197,8 @@ class Executor:
 
     def _force_area(self, spec: ForceSpec, actual: np.ndarray, state: KinematicState,
                     compliant: CompliantExecution | None) -> np.ndarray:
-        """The step's force-area vertices (object frame): spec boxes summed, plus the actual wrench."""
+        """The step's force-area vertices (object frame): the spec's boxes summed (a box again),
+        its 2^k corners over the k non-degenerate axes, plus the actual wrench as the last."""
         rotation = state.object_rotation
         base = spec.constant.copy()
         if spec.weight:
@@ -208,7 +209,8 @@ class Executor:
         if spec.spectrum is not None and compliant is not None:
             s_lo, s_hi = compliant.spectrum_box_object(rotation)
             lo, hi = lo + s_lo, hi + s_hi
-        return np.vstack([base + box_vertices(lo, hi), actual])
+        hi = np.where(hi - lo > 1e-12, hi, lo)  # rotation round-off is no tolerance
+        return np.vstack([base + box_vertices(lo, hi, unique=True), actual])
 
     def _fail_at(self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray, first: int, k: int) -> None:
         """Record the steps before step ``k`` of the chunk, where the move fails."""

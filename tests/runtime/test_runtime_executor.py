@@ -201,3 +201,18 @@ def test_moves_join_without_jumps(peg):
         # a move's first step is one step of its own motion after the previous move's last
         one_step = np.linalg.norm(position(k + 1) - position(k))
         assert np.linalg.norm(position(k) - position(k - 1)) < 1.5 * one_step + 1e-6
+
+
+def test_insertion_with_the_simulators_spectrum_as_force_area(tmp_path):
+    """The report's sec. 7 route: the force area of the insertion is the spectrum of a
+    tolerance sweep of the insertion simulator."""
+    text = (ROOT / "programs" / "peg_in_hole.dex").read_text()
+    variant = tmp_path / "peg_spectrum.dex"
+    variant.write_text(text.replace("  insert(2 mm, 1 deg)", "  insert_spectrum(2 mm, 1 deg)"))
+    plan = plan_program(compile_file(variant))
+    assert plan.ok and plan.moves[-1].least_margin > 0
+    move = plan.moves[-1]
+    # the compliant steps' internal forces are robust over the spectrum box (8 corners) and
+    # the step's own wrench, so every one of those 9 vertices is balanced within the cones
+    for step in plan.steps[move.first_step : move.last_step + 1]:
+        assert step.forces.feasible and 0 <= step.forces.binding["vertex"] < 9
