@@ -69,12 +69,12 @@ def add_check(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def run_check(args: argparse.Namespace) -> int:
-    from dexlang.compiled.compiler import check_file
+    from dexlang.semantics import check_path  # not the compiler: checking needs no scipy
 
     status = 0
     for path in _existing(args.files):
         try:
-            check_file(path)
+            check_path(path, compile_mode=False).raise_errors()
         except DexError as err:
             print(err.render(), file=sys.stderr)
             status = max(status, err.exit_status)
