@@ -187,7 +187,7 @@ class PreviewScene:
         if urdf:
             self.visuals, self.state.problems = load_urdf_visuals(sk.model, urdf)
             for visual in self.visuals:
-                self._add(self.server.scene.add_mesh_trimesh(f"/hand/visual/{visual.name}", visual.mesh))
+                self._mesh(f"/hand/visual/{visual.name}", visual.mesh, visual.color, opacity=0.6)
 
     def _build_object(self) -> None:
         self._add(self.server.scene.add_frame("/object", show_axes=False))

@@ -95,7 +95,9 @@ class PreviewServer:
             raise DexError(
                 f"the plan's fingers {list(view.finger_names)} do not match the hand model's {list(skeleton.finger_names)}"
             )
-        urdf = program.hand.urdf if program is not None else None
+        urdf = None
+        if program is not None and program.hand.urdf:
+            urdf = str(Path(program.file).parent / program.hand.urdf)  # absolute paths stay as they are
         self.view = view
         self.program = program
         self.scene = PreviewScene(self.server, view, skeleton, urdf)

@@ -41,6 +41,7 @@ class VisualMesh:
     joint_id: int
     placement: np.ndarray
     mesh: trimesh.Trimesh
+    color: tuple[int, int, int] = (170, 170, 180)
 
 
 class HandSkeleton:
@@ -101,29 +102,55 @@ class HandSkeleton:
         return float(np.mean(lengths)) if lengths else 0.05
 
 
-def load_urdf_visuals(model: pin.Model, urdf: str) -> tuple[list[VisualMesh], list[str]]:
-    """The visual meshes of ``urdf`` for ``model`` and a list of problems (skipped geometry).
+def _primitive(geometry: Any) -> trimesh.Trimesh | None:
+    """A trimesh for a URDF primitive (coal/hpp-fcl Box, Cylinder, Sphere, Capsule), else None."""
+    kind = type(geometry).__name__
+    if kind == "Box":
+        return trimesh.creation.box(extents=2.0 * np.asarray(geometry.halfSide, dtype=float))
+    if kind == "Cylinder":
+        return trimesh.creation.cylinder(radius=float(geometry.radius), height=2.0 * float(geometry.halfLength), sections=24)
+    if kind == "Sphere":
+        return trimesh.creation.icosphere(subdivisions=2, radius=float(geometry.radius))
+    if kind == "Capsule":
+        return trimesh.creation.capsule(height=2.0 * float(geometry.halfLength), radius=float(geometry.radius))
+    return None
 
-    Only geometry with a mesh file that trimesh can read is returned; primitives and missing
-    files are reported in the second list.
-    """
-    path = Path(urdf)
-    problems: list[str] = []
-    try:
-        geom = pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL, [str(path.parent)])
-    except (RuntimeError, ValueError, OSError) as exc:
-        return [], [f"{path.name}: visual geometry not loaded ({exc})"]
-    visuals: list[VisualMesh] = []
-    for obj in geom.geometryObjects:
-        mesh_path = Path(str(getattr(obj, "meshPath", "")))
-        if not mesh_path.is_file():
-            problems.append(f"{obj.name}: no mesh file")
-            continue
+
+def _visual_mesh(obj: Any, problems: list[str]) -> trimesh.Trimesh | None:
+    """The mesh of one Pinocchio geometry object: its mesh file or its primitive shape."""
+    mesh_path = Path(str(getattr(obj, "meshPath", "")))
+    if mesh_path.is_file():
         try:
             loaded = trimesh.load(str(mesh_path), force="mesh")
         except (ValueError, OSError) as exc:
             problems.append(f"{obj.name}: {mesh_path.name} not read ({exc})")
-            continue
+            return None
         loaded.apply_scale(np.asarray(obj.meshScale, dtype=float))
-        visuals.append(VisualMesh(str(obj.name), int(obj.parentJoint), obj.placement.homogeneous.copy(), loaded))
+        return loaded
+    primitive = _primitive(obj.geometry)
+    if primitive is None:
+        problems.append(f"{obj.name}: {type(obj.geometry).__name__} geometry is not drawn")
+    return primitive
+
+
+def load_urdf_visuals(model: pin.Model, urdf: str) -> tuple[list[VisualMesh], list[str]]:
+    """The visual geometry of ``urdf`` for ``model`` and a list of problems (skipped geometry).
+
+    Mesh files that trimesh can read and the URDF primitives (box, cylinder, sphere, capsule)
+    are returned, coloured as the URDF says; anything else is reported in the second list.
+    """
+    path = Path(urdf)
+    try:
+        geom = pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL, package_dirs=[str(path.parent)])
+    except (RuntimeError, ValueError, OSError) as exc:
+        return [], [f"{path.name}: visual geometry not loaded ({exc})"]
+    problems: list[str] = []
+    visuals: list[VisualMesh] = []
+    for obj in geom.geometryObjects:
+        mesh = _visual_mesh(obj, problems)
+        if mesh is None:
+            continue
+        rgba = np.clip(np.asarray(obj.meshColor, dtype=float), 0.0, 1.0)
+        color = tuple(int(round(255 * c)) for c in rgba[:3])
+        visuals.append(VisualMesh(str(obj.name), int(obj.parentJoint), obj.placement.homogeneous.copy(), mesh, color))  # type: ignore[arg-type]
     return visuals, problems

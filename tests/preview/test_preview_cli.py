@@ -1,0 +1,85 @@
+"""``dex preview``: the subcommand's options, the URL it prints, loopback binding, --record."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import subprocess
+import sys
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+from dexlang.preview.cli import add_parser, run_preview
+
+ROOT = Path(__file__).resolve().parents[2]
+PEG = "programs/peg_in_hole.dex"
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="dex")
+    add_parser(parser.add_subparsers(dest="command"))
+    return parser
+
+
+def test_defaults_are_loopback_port_8080_and_lp() -> None:
+    args = _parser().parse_args(["preview", PEG])
+    assert (args.host, args.port, args.record, args.method) == ("127.0.0.1", 8080, None, "lp")
+    assert args.handler is run_preview
+    args = _parser().parse_args(["preview", PEG, "--port", "9000", "--host", "0.0.0.0", "--method", "hooke-jeeves"])
+    assert (args.host, args.port, args.method) == ("0.0.0.0", 9000, "hooke-jeeves")
+
+
+def _listening_addresses(port: int) -> set[str]:
+    """Local IPv4 addresses (hex, /proc/net/tcp form) listening on ``port``."""
+    found = set()
+    for line in Path("/proc/net/tcp").read_text().splitlines()[1:]:
+        local, state = line.split()[1], line.split()[3]
+        address, hex_port = local.split(":")
+        if int(hex_port, 16) == port and state == "0A":  # 0A = LISTEN
+            found.add(address)
+    return found
+
+
+@pytest.mark.slow
+def test_dex_preview_prints_the_url_and_binds_loopback() -> None:
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "dexlang", "preview", PEG, "--port", "0"],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    try:
+        assert proc.stdout is not None
+        line = proc.stdout.readline()
+        assert line.startswith(f"dexlang preview of {PEG}: http://127.0.0.1:"), line + proc.stderr.read()
+        url = line.split(": ", 1)[1].strip()
+        port = int(url.rstrip("/").rsplit(":", 1)[1])
+        assert _listening_addresses(port) == {"0100007F"}  # 127.0.0.1 only, not 0.0.0.0
+        with urllib.request.urlopen(url, timeout=10) as page:
+            assert page.status == 200
+            assert b"Viser" in page.read()
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=20)
+    assert proc.returncode == 0, err
+
+
+@pytest.mark.slow
+def test_dex_preview_record_writes_a_file_and_exits(tmp_path: Path) -> None:
+    out = tmp_path / "peg.viser"
+    done = subprocess.run(
+        [sys.executable, "-m", "dexlang", "preview", PEG, "--port", "0", "--record", str(out)],
+        cwd=ROOT, capture_output=True, text=True, timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith(f"wrote {out} (")
+    assert out.stat().st_size > 10_000
+
+
+def test_dex_preview_usage_errors() -> None:
+    done = subprocess.run(
+        [sys.executable, "-m", "dexlang", "preview", PEG, "--method", "fastest"],
+        cwd=ROOT, capture_output=True, text=True, timeout=60,
+    )
+    assert done.returncode == 2
+    assert "fastest" in done.stderr
