@@ -27,7 +27,9 @@ more unknowns than the system's rank 7 gets the minimum-norm rate, truncated SVD
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -228,25 +230,43 @@ class GraspGeometry:
         sw = ev.skews @ twist[3:]  # (2, n, 3)
         return np.concatenate([twist[:3] - sw[0], self._zeros3, sw[1]], axis=1)
 
-    def rates(self, ev: Evaluation, twist: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(theta_dot (nq,), eta_dot (n, 2), xi_dot (n, 2))`` from ``*M'_i R'_i (v, w)`` (sec. 3.3)."""
+    def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Views ``(q, eta, xi)`` of a stacked state vector ``y = (q, eta, xi)``."""
+        nq, n = self.hand.nq, self.n
+        return y[:nq], y[nq : nq + 2 * n].reshape(n, 2), y[nq + 2 * n :].reshape(n, 2)
+
+    def stack(self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray) -> np.ndarray:
+        """The stacked state vector ``y = (q, eta, xi)``."""
+        return np.concatenate([q, np.ravel(eta), np.ravel(xi)])
+
+    def rates_y(self, ev: Evaluation, twist: np.ndarray) -> np.ndarray:
+        """``y_dot = (theta_dot, eta_dot, xi_dot)`` stacked, from ``*M'_i R'_i (v, w)`` (sec. 3.3)."""
         b = self.rhs(ev, twist)
-        qdot = np.zeros(self.hand.nq)
+        nq, n = self.hand.nq, self.n
+        ydot = np.zeros(nq + 4 * n)
         if len(self.groups) == 1:
             g = self.groups[0]
             x = _lsq(ev.M[0] * g.weights, b * g.row_scale, g.underdetermined) * g.col_scale
             jno = g.jno
-            qdot[g.q_index] = x[:, :jno].ravel()
-            return qdot, x[:, jno : jno + 2], x[:, jno + 2 :]
-        etadot = np.empty((self.n, 2))
-        xidot = np.empty((self.n, 2))
+            ydot[g.q_index] = x[:, :jno].ravel()
+            ydot[nq:] = x[:, jno:].reshape(n, 2, 2).transpose(1, 0, 2).ravel()  # (eta, xi) blocks
+            return ydot
+        etadot = np.empty((n, 2))
+        xidot = np.empty((n, 2))
         for g, m in zip(self.groups, ev.M, strict=True):
             x = _lsq(m * g.weights, b[g.rows] * g.row_scale, g.underdetermined) * g.col_scale
             jno = g.jno
-            qdot[g.q_index] = x[:, :jno].ravel()
+            ydot[g.q_index] = x[:, :jno].ravel()
             etadot[g.rows] = x[:, jno : jno + 2]
             xidot[g.rows] = x[:, jno + 2 :]
-        return qdot, etadot, xidot
+        ydot[nq : nq + 2 * n] = etadot.ravel()
+        ydot[nq + 2 * n :] = xidot.ravel()
+        return ydot
+
+    def rates(self, ev: Evaluation, twist: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(theta_dot (nq,), eta_dot (n, 2), xi_dot (n, 2))`` from ``*M'_i R'_i (v, w)`` (sec. 3.3)."""
+        qd, ed, xd = self.split(self.rates_y(ev, twist))
+        return qd, ed.copy(), xd.copy()
 
     def sigma_min(self, ev: Evaluation) -> np.ndarray:
         """Smallest singular value (n,) of each dimensionless ``M'_i`` (singularity measure)."""
@@ -289,72 +309,64 @@ class GraspGeometry:
 
     # ------------------------------------------------------------------ states
     def make_state(self, ev: Evaluation, t: float, twist: np.ndarray, sigma: np.ndarray | None = None) -> KinematicState:
-        """The full :class:`KinematicState` (derived contact data of sec. 3.3/3.4) of ``ev``."""
-        hand = self.hand
-        n = self.n
-        # Fingertip poses of all fingers.
-        if self._all_fingers:
-            fp, fr = ev.tip_pos, ev.tip_rot
-        else:
-            pin.forwardKinematics(hand.model, hand.data, ev.q)
-            fp, fr = hand._tip_poses_from_data(range(hand.fno))
-        frames = normal_frames(np.concatenate([ev.obj_pack[:, :, 3], ev.tip_pack[:, :, 0]]))
-        a_oi = frames[:n]  # A_o_i,o in C_o
-        a_ti = frames[n:]  # A_t_i,f in C_f
-        x_o = a_oi[:, :, 0] @ ev.rotation.T
-        ht = ev.tip_rot @ a_ti
-        gamma = contact_angles(ht[:, :, 0], ht[:, :, 1], x_o)
-        jac = []
-        for g, lin, ang in zip(self.groups, ev.lin, ev.ang, strict=True):
-            jac.append(np.concatenate([lin, ang], axis=1))
-        if len(self.groups) == 1:
-            jacobians = tuple(jac[0])
-        else:
-            rows_of: list[np.ndarray] = [None] * n  # type: ignore[list-item]
-            for g, j in zip(self.groups, jac, strict=True):
-                for r, jj in zip(np.arange(n)[g.rows], j, strict=True):
-                    rows_of[int(r)] = jj
-            jacobians = tuple(rows_of)
-        tip_centers = ev.tip_pos
-        gap = ((tip_centers - ev.obj_point) * ev.obj_normal).sum(axis=1) - self.radius
-        d = ev.tip_point - ev.obj_point
-        mismatch = np.sqrt((d * d).sum(axis=1))
-        return KinematicState(
-            t=float(t),
-            q=ev.q,
-            eta=ev.eta,
-            xi=ev.xi,
-            gamma=gamma,
-            contact_fingers=self.contact_fingers,
-            contact_finger_names=self.contact_finger_names,
-            joint_slices=hand.joint_slices,
-            object_position=ev.position,
-            object_rotation=ev.rotation,
-            twist=np.asarray(twist, dtype=float),
-            contact_points=ev.obj_point,
-            tip_contact_points=ev.tip_point,
-            normals=ev.obj_normal,
-            tip_normals=ev.tip_normal,
-            tip_centers=tip_centers,
-            contact_points_object=ev.obj_pack[:, :, 0],
-            tip_points_finger=self.radius[:, None] * ev.tip_pack[:, :, 0],
-            contact_rotations=a_oi,
-            tip_contact_rotations=a_ti,
-            A_ot=contact_rotation_ot(gamma),
-            gap=gap,
-            mismatch=mismatch,
-            fingertip_positions=fp,
-            fingertip_rotations=fr,
-            jacobians=jacobians,
-            sigma_min=self.sigma_min(ev) if sigma is None else sigma,
-            cache=ev,
-        )
+        """The :class:`KinematicState` of ``ev`` (derived contact data computed on first use)."""
+        return KinematicState(t, twist, self.sigma_min(ev) if sigma is None else sigma, self, ev)
 
-    def check_finite(self, *arrays: np.ndarray, t: float, step: int | None) -> None:
-        """Raise instead of letting a NaN or infinity through."""
-        for a in arrays:
-            if not np.all(np.isfinite(a)):
-                raise PhysicsError("numerical failure in the rolling computation", step=step, time=t)
+    def derive(self, states: Sequence[KinematicState]) -> list[dict[str, Any]]:
+        """Contact frames ``A_o_i,o``, ``A_t_i,f`` (sec. 3.3), ``gamma_i``, ``A_o,t`` (sec. 3.4),
+        gaps, fingertip poses and contact Jacobians of many states at once (vectorised)."""
+        hand = self.hand
+        evs = [st.cache for st in states]
+        big, n = len(evs), self.n
+        obj_n = np.array([e.obj_pack[:, :, 3] for e in evs]).reshape(-1, 3)
+        tip_n = np.array([e.tip_pack[:, :, 0] for e in evs]).reshape(-1, 3)
+        frames = normal_frames(np.concatenate([obj_n, tip_n])).reshape(2, big, n, 3, 3)
+        a_oi, a_ti = frames[0], frames[1]
+        rot = np.array([e.rotation for e in evs])
+        tip_rot = np.array([e.tip_rot for e in evs])
+        tip_pos = np.array([e.tip_pos for e in evs])
+        x_o = a_oi[..., 0] @ rot.transpose(0, 2, 1)
+        ht = tip_rot @ a_ti
+        gamma = contact_angles(ht[..., 0].reshape(-1, 3), ht[..., 1].reshape(-1, 3), x_o.reshape(-1, 3))
+        a_ot = contact_rotation_ot(gamma).reshape(big, n, 3, 3)
+        gamma = gamma.reshape(big, n)
+        obj_point = np.array([e.obj_point for e in evs])
+        tip_point = np.array([e.tip_point for e in evs])
+        obj_normal = np.array([e.obj_normal for e in evs])
+        gap = ((tip_pos - obj_point) * obj_normal).sum(axis=2) - self.radius
+        d = tip_point - obj_point
+        mismatch = np.sqrt((d * d).sum(axis=2))
+        jac_rows: list[list[np.ndarray]] = [[np.empty(0)] * n for _ in range(big)]
+        for gi, g in enumerate(self.groups):
+            lin = np.array([e.lin[gi] for e in evs])
+            ang = np.array([e.ang[gi] for e in evs])
+            jac = np.concatenate([lin, ang], axis=2)  # (big, n_g, 6, jno)
+            rows = np.arange(n)[g.rows]
+            for k in range(big):
+                for r, jj in zip(rows, jac[k], strict=True):
+                    jac_rows[k][int(r)] = jj
+        if self._all_fingers:
+            fps, frs = tip_pos, tip_rot
+        else:
+            fps = np.empty((big, hand.fno, 3))
+            frs = np.empty((big, hand.fno, 3, 3))
+            for k, e in enumerate(evs):
+                pin.forwardKinematics(hand.model, hand.data, e.q)
+                fps[k], frs[k] = hand._tip_poses_from_data(range(hand.fno))
+        return [
+            {
+                "gamma": gamma[k],
+                "A_ot": a_ot[k],
+                "contact_rotations": a_oi[k],
+                "tip_contact_rotations": a_ti[k],
+                "gap": gap[k],
+                "mismatch": mismatch[k],
+                "fingertip_positions": fps[k],
+                "fingertip_rotations": frs[k],
+                "jacobians": tuple(jac_rows[k]),
+            }
+            for k in range(big)
+        ]
 
 
 ROLLING_RANK = 7

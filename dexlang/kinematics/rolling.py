@@ -219,10 +219,10 @@ class RollingIntegrator:
             )
 
     # ------------------------------------------------------------------ integration
-    def _rates(self, ev: Evaluation, twist: np.ndarray, t: float, step: int | None,
-               move: int | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _rates(self, ev: Evaluation, twist: np.ndarray, t: float, step: int | None, move: int | None) -> np.ndarray:
+        """Stacked rates ``y_dot``; an exactly singular system becomes a PhysicsError."""
         try:
-            qd, ed, xd = self.geometry.rates(ev, twist)
+            return self.geometry.rates_y(ev, twist)
         except np.linalg.LinAlgError:
             sigma = self.geometry.sigma_min(ev)
             k = int(np.argmin(sigma))
@@ -233,7 +233,6 @@ class RollingIntegrator:
             ) from None
         # NaNs cannot slip through: they reach the new state, whose residual check in
         # settle() raises on anything not finite.
-        return qd, ed, xd
 
     def step(
         self,
@@ -262,22 +261,16 @@ class RollingIntegrator:
         ev1 = state.cache
         if not isinstance(ev1, Evaluation):
             ev1 = g.evaluate(state.q, state.eta, state.xi, state.object_position, state.object_rotation)
-        q, eta, xi = state.q, state.eta, state.xi
+        y = g.stack(state.q, state.eta, state.xi)
         h = 0.5 * dt
         p_h, r_h, w_h = half
         p_e, r_e, w_e = end
-        q1, e1, x1 = self._rates(ev1, state.twist, t, step, move)
-        ev = g.evaluate(q + h * q1, eta + h * e1, xi + h * x1, p_h, r_h)
-        q2, e2, x2 = self._rates(ev, w_h, t + h, step, move)
-        ev = g.evaluate(q + h * q2, eta + h * e2, xi + h * x2, p_h, r_h)
-        q3, e3, x3 = self._rates(ev, w_h, t + h, step, move)
-        ev = g.evaluate(q + dt * q3, eta + dt * e3, xi + dt * x3, p_e, r_e)
-        q4, e4, x4 = self._rates(ev, w_e, t + dt, step, move)
-        s = dt / 6.0
-        qn = q + s * (q1 + 2.0 * (q2 + q3) + q4)
-        en = eta + s * (e1 + 2.0 * (e2 + e3) + e4)
-        xn = xi + s * (x1 + 2.0 * (x2 + x3) + x4)
-        return self.settle(qn, en, xn, p_e, r_e, w_e, t + dt, step, move)
+        k1 = self._rates(ev1, state.twist, t, step, move)
+        k2 = self._rates(g.evaluate(*g.split(y + h * k1), p_h, r_h), w_h, t + h, step, move)
+        k3 = self._rates(g.evaluate(*g.split(y + h * k2), p_h, r_h), w_h, t + h, step, move)
+        k4 = self._rates(g.evaluate(*g.split(y + dt * k3), p_e, r_e), w_e, t + dt, step, move)
+        yn = y + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+        return self.settle(*g.split(yn), p_e, r_e, w_e, t + dt, step, move)
 
     def run(
         self,
@@ -302,10 +295,19 @@ class RollingIntegrator:
         poses = _PoseTable(path, times)
         state = self.settle(state0.q, state0.eta, state0.xi, *poses.at(0), float(times[0]), step_offset, move)
         states = [state]
-        for k in range(1, times.size):
-            t = float(times[k - 1])
-            state = self._advance(state, t, float(times[k]) - t, poses.half(k - 1), poses.at(k), step_offset + k, move)
-            states.append(state)
+        try:
+            for k in range(1, times.size):
+                t = float(times[k - 1])
+                state = self._advance(state, t, float(times[k]) - t, poses.half(k - 1), poses.at(k),
+                                      step_offset + k, move)
+                states.append(state)
+        except PhysicsError as err:
+            # The steps that did succeed, for a plan that shows where the move stopped.
+            err.partial_run = self._make_run(states, step_offset, move)  # type: ignore[attr-defined]
+            raise
+        return self._make_run(states, step_offset, move)
+
+    def _make_run(self, states: list[KinematicState], step_offset: int, move: int | None) -> KinematicRun:
         return KinematicRun(
             states=tuple(states),
             first_step=step_offset,

@@ -35,6 +35,13 @@ class KinematicRun:
     joint_names: tuple[tuple[str, ...], ...]
     limits: tuple[np.ndarray, ...]
 
+    def __post_init__(self) -> None:
+        # Derived contact data (frames, gamma, A_o,t, gaps, Jacobians) for all steps at once.
+        todo = [s for s in self.states if not s.derived_ready]
+        if todo:
+            for s, values in zip(todo, todo[0].geometry.derive(todo), strict=True):
+                s.set_derived(values)
+
     def __len__(self) -> int:
         return len(self.states)
 

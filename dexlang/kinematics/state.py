@@ -1,31 +1,50 @@
 """The kinematic state of a grasp at one instant: integrated variables and derived contact data.
 
 Integrated (report sec. 3.3): the joint angles ``theta`` (all fingers, ``q``), the fingertip
-contact parameters ``eta_i`` and the object contact parameters ``xi_i``.  Derived every step:
-contact points, normals, tip centres, the contact frames ``A_o_i,o`` / ``A_t_i,f`` (sec. 3.3),
-the contact angle ``gamma_i`` and ``A_o,t`` (sec. 3.4), the gap, fingertip poses and the
-contact-point Jacobians the force core needs (sec. 4.2: ``tau_i = J_i^T (f_i, m_i)``).
+contact parameters ``eta_i`` and the object contact parameters ``xi_i``.  Derived at every
+step: contact points, normals, tip centres, the contact frames ``A_o_i,o`` / ``A_t_i,f``
+(sec. 3.3), the contact angle ``gamma_i`` and ``A_o,t`` (sec. 3.4), the gap, fingertip poses
+and the contact-point Jacobians the force core needs (sec. 4.2: ``tau_i = J_i^T (f_i, m_i)``).
+
+Points, normals and Jacobians are views of the evaluation the integrator made anyway; the
+contact frames, angles and gaps are computed on first access, for a whole
+:class:`~dexlang.kinematics.run.KinematicRun` at once (vectorised over steps and contacts).
 
 Per-contact arrays have one row per contact of the grasp, ordered like the hand's fingers
 (``contact_fingers`` gives each row's finger index); everything is in the hand frame ``C_h``
-and SI units unless the name says otherwise.
+and SI units unless the name says otherwise.  Treat states as immutable: arrays are shared.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-__all__ = ["KinematicState"]
+if TYPE_CHECKING:
+    from dexlang.kinematics.grasp_geometry import Evaluation, GraspGeometry
+
+__all__ = ["KinematicState", "DERIVED_FIELDS"]
+
+DERIVED_FIELDS = (
+    "gamma",
+    "A_ot",
+    "contact_rotations",
+    "tip_contact_rotations",
+    "gap",
+    "mismatch",
+    "fingertip_positions",
+    "fingertip_rotations",
+    "jacobians",
+)
+"""The fields computed on first access by :meth:`GraspGeometry.derive`."""
 
 
-@dataclass(eq=False, slots=True)
 class KinematicState:
-    """One instant of a rolling grasp (treat as immutable: the arrays are shared, not copied).
+    """One instant of a rolling grasp.
 
-    * ``t`` s; ``q`` (nq,) rad; ``eta`` (n, 2) rad; ``xi`` (n, 2) in the object surface's units;
+    * ``t`` s (the path's time); ``q`` (nq,) rad; ``eta`` (n, 2) rad; ``xi`` (n, 2) in the
+      object surface's units;
     * ``object_position`` (3,) ``h r_o,h``; ``object_rotation`` (3, 3) ``A_o,h``; ``twist`` (6,)
       object (v of its origin, w), hand frame;
     * ``contact_points`` (n, 3): the contact point on the object, ``h r_o_i,h``;
@@ -48,34 +67,52 @@ class KinematicState:
     * ``sigma_min`` (n,): the smallest singular value of each finger's dimensionless ``M'_i``.
     """
 
-    t: float
-    q: np.ndarray
-    eta: np.ndarray
-    xi: np.ndarray
-    gamma: np.ndarray
-    contact_fingers: tuple[int, ...]
-    contact_finger_names: tuple[str, ...]
-    joint_slices: tuple[slice, ...]
-    object_position: np.ndarray
-    object_rotation: np.ndarray
-    twist: np.ndarray
-    contact_points: np.ndarray
-    tip_contact_points: np.ndarray
-    normals: np.ndarray
-    tip_normals: np.ndarray
-    tip_centers: np.ndarray
-    contact_points_object: np.ndarray
-    tip_points_finger: np.ndarray
-    contact_rotations: np.ndarray
-    tip_contact_rotations: np.ndarray
-    A_ot: np.ndarray
-    gap: np.ndarray
-    mismatch: np.ndarray
-    fingertip_positions: np.ndarray
-    fingertip_rotations: np.ndarray
-    jacobians: tuple[np.ndarray, ...]
-    sigma_min: np.ndarray
-    cache: Any = field(default=None, repr=False, compare=False)
+    __slots__ = (
+        "t",
+        "q",
+        "eta",
+        "xi",
+        "object_position",
+        "object_rotation",
+        "twist",
+        "sigma_min",
+        "cache",
+        "geometry",
+        "_derived",
+    )
+
+    def __init__(
+        self,
+        t: float,
+        twist: np.ndarray,
+        sigma_min: np.ndarray,
+        geometry: GraspGeometry,
+        cache: Evaluation,
+    ) -> None:
+        self.t = float(t)
+        self.q = cache.q
+        self.eta = cache.eta
+        self.xi = cache.xi
+        self.object_position = cache.position
+        self.object_rotation = cache.rotation
+        self.twist = np.asarray(twist, dtype=float)
+        self.sigma_min = sigma_min
+        self.geometry = geometry
+        self.cache = cache
+        self._derived: dict[str, Any] | None = None
+
+    # ------------------------------------------------------------------ bookkeeping
+    @property
+    def contact_fingers(self) -> tuple[int, ...]:
+        return self.geometry.contact_fingers
+
+    @property
+    def contact_finger_names(self) -> tuple[str, ...]:
+        return self.geometry.contact_finger_names
+
+    @property
+    def joint_slices(self) -> tuple[slice, ...]:
+        return self.geometry.hand.joint_slices
 
     @property
     def joints(self) -> list[np.ndarray]:
@@ -86,12 +123,96 @@ class KinematicState:
     def n_contacts(self) -> int:
         return int(self.eta.shape[0])
 
+    # ------------------------------------------------------------------ views of the evaluation
+    @property
+    def contact_points(self) -> np.ndarray:
+        return self.cache.obj_point
+
+    @property
+    def tip_contact_points(self) -> np.ndarray:
+        return self.cache.tip_point
+
+    @property
+    def normals(self) -> np.ndarray:
+        return self.cache.obj_normal
+
+    @property
+    def tip_normals(self) -> np.ndarray:
+        return self.cache.tip_normal
+
+    @property
+    def tip_centers(self) -> np.ndarray:
+        return self.cache.tip_pos
+
+    @property
+    def contact_points_object(self) -> np.ndarray:
+        return self.cache.obj_pack[:, :, 0]
+
+    @property
+    def tip_points_finger(self) -> np.ndarray:
+        return self.geometry.radius[:, None] * self.cache.tip_pack[:, :, 0]
+
+    # ------------------------------------------------------------------ derived on first access
+    def _get(self, name: str) -> Any:
+        if self._derived is None:
+            self._derived = self.geometry.derive([self])[0]
+        return self._derived[name]
+
+    @property
+    def derived_ready(self) -> bool:
+        """Whether the derived contact data has been computed."""
+        return self._derived is not None
+
+    def set_derived(self, values: dict[str, Any]) -> None:
+        """Fill the derived fields (used by batched derivation over a run)."""
+        self._derived = values
+
+    @property
+    def gamma(self) -> np.ndarray:
+        return self._get("gamma")
+
+    @property
+    def A_ot(self) -> np.ndarray:  # noqa: N802 - the report's name
+        return self._get("A_ot")
+
+    @property
+    def contact_rotations(self) -> np.ndarray:
+        return self._get("contact_rotations")
+
+    @property
+    def tip_contact_rotations(self) -> np.ndarray:
+        return self._get("tip_contact_rotations")
+
+    @property
+    def gap(self) -> np.ndarray:
+        return self._get("gap")
+
+    @property
+    def mismatch(self) -> np.ndarray:
+        return self._get("mismatch")
+
+    @property
+    def fingertip_positions(self) -> np.ndarray:
+        return self._get("fingertip_positions")
+
+    @property
+    def fingertip_rotations(self) -> np.ndarray:
+        return self._get("fingertip_rotations")
+
+    @property
+    def jacobians(self) -> tuple[np.ndarray, ...]:
+        return self._get("jacobians")
+
+    # ------------------------------------------------------------------ plan format
     def to_step_json(self, t_offset: float = 0.0) -> dict[str, Any]:
         """This state as one ``steps`` entry of the plan format ``dexlang.plan/1`` (SI, hand frame).
 
         ``t`` is ``self.t + t_offset`` (the plan counts time from its start, a path from its
         move's start).
         """
+        names = self.contact_finger_names
+        points, normals, centers = self.contact_points, self.normals, self.tip_centers
+        gamma, gap = self.gamma, self.gap
         return {
             "t": float(self.t + t_offset),
             "object_pose": {
@@ -105,14 +226,14 @@ class KinematicState:
             ],
             "contacts": [
                 {
-                    "finger": self.contact_finger_names[k],
-                    "point": self.contact_points[k].tolist(),
-                    "normal": self.normals[k].tolist(),
-                    "tip_center": self.tip_centers[k].tolist(),
+                    "finger": names[k],
+                    "point": points[k].tolist(),
+                    "normal": normals[k].tolist(),
+                    "tip_center": centers[k].tolist(),
                     "eta": self.eta[k].tolist(),
                     "xi": self.xi[k].tolist(),
-                    "gamma": float(self.gamma[k]),
-                    "gap": float(self.gap[k]),
+                    "gamma": float(gamma[k]),
+                    "gap": float(gap[k]),
                 }
                 for k in range(self.n_contacts)
             ],

@@ -204,6 +204,8 @@ def test_joint_limit_is_reported(karlsruhe_model: HandModel) -> None:
         integ.run(s0, screw_path(obj, [0, 0, 1.0], 0.0, -0.02, smooth=False), np.linspace(0, 1, 201), move=3)
     e = err.value
     assert e.finger == "f1" and e.joint == "f1_j3" and e.move == 3
+    assert isinstance(e.partial_run, KinematicRun) and e.partial_run.last_step == e.step - 1
+    assert e.partial_run.max_gap < 1e-9
     assert 0 < e.step < 200 and e.value > th3 + 0.02 and e.limit == pytest.approx(th3 + 0.02)
     assert "joint limit" in e.render() and "step=" in e.render()
 
