@@ -114,5 +114,5 @@ def test_main_in_process(capsys: pytest.CaptureFixture[str]) -> None:
 def test_subcommands_are_registered() -> None:
     parser = build_parser()
     choices = parser._subparsers._group_actions[0].choices  # noqa: SLF001
-    assert {"check", "compile"} <= set(choices)
+    assert {"check", "compile", "run", "repl", "preview"} <= set(choices)
     assert len(REGISTRARS) >= 2
