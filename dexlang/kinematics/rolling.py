@@ -23,8 +23,6 @@ value of the dimensionless ``M'_i`` below ``singular_threshold``).
 
 from __future__ import annotations
 
-from typing import Any, Protocol
-
 import numpy as np
 
 from dexlang.compiled.ir import GraspDef, ObjectDef
@@ -33,23 +31,15 @@ from dexlang.kinematics.grasp_geometry import Evaluation, GraspGeometry
 from dexlang.kinematics.hand_model import HandModel
 from dexlang.kinematics.run import KinematicRun
 from dexlang.kinematics.state import KinematicState
+from dexlang.motion.path import ObjectPath
 
 __all__ = ["ObjectPath", "RollingIntegrator", "DEFAULT_SINGULAR_THRESHOLD"]
 
+# ObjectPath (dexlang.motion): path(t) -> (position (3,), rotation (3, 3), twist (6,)), hand frame,
+# twist = (v of the object origin, w); with a ``duration``.
+
 DEFAULT_SINGULAR_THRESHOLD = 1e-3
 """Default bound on the smallest singular value of the dimensionless ``M'_i``."""
-
-
-class ObjectPath(Protocol):
-    """An object trajectory: ``path(t) -> (position (3,), rotation (3, 3), twist (6,), ...)``.
-
-    All in the hand frame; ``twist = (v, w)`` with ``v`` the velocity of the object origin.
-    :class:`dexlang.motion` paths (``ScrewPath``, ``SampledPath``) satisfy it.
-    """
-
-    duration: float
-
-    def __call__(self, t: float) -> Any: ...
 
 
 def _pose(path: ObjectPath, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["skew", "skew_batch", "axis_angle_matrix", "orthonormalize"]
+__all__ = ["skew", "skew_batch", "axis_angle_matrix"]
 
 # S(p) flattened row-major as a linear map of p: S(p).ravel() = p @ _SKEW_MAP.
 _SKEW_MAP = np.zeros((3, 9))
@@ -38,13 +38,3 @@ def axis_angle_matrix(axis: np.ndarray, angle: float) -> np.ndarray:
     a = a / np.linalg.norm(a)
     s = skew(a)
     return np.eye(3) + np.sin(angle) * s + (1.0 - np.cos(angle)) * (s @ s)
-
-
-def orthonormalize(rotation: np.ndarray) -> np.ndarray:
-    """The nearest rotation matrix (polar decomposition via SVD) of an almost-rotation (3, 3)."""
-    u, _, vt = np.linalg.svd(rotation)
-    r = u @ vt
-    if np.linalg.det(r) < 0.0:
-        u[:, -1] *= -1.0
-        r = u @ vt
-    return r

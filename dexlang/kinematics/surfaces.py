@@ -83,6 +83,22 @@ class Surface(ABC):
         p = self.pack(uv2)
         return SurfacePoint(p[:, :, 0], p[:, :, 3], p[:, :, 1:3], p[:, :, 4:6])
 
+    def r(self, uv: np.ndarray) -> np.ndarray:
+        """Points ``r(u, v)`` (m, 3)."""
+        return self.evaluate(uv).r
+
+    def n(self, uv: np.ndarray) -> np.ndarray:
+        """Outward unit normals ``n(u, v)`` (m, 3)."""
+        return self.evaluate(uv).n
+
+    def J_r(self, uv: np.ndarray) -> np.ndarray:  # noqa: N802 - the report's name
+        """``dr/d(u, v)`` (m, 3, 2)."""
+        return self.evaluate(uv).J_r
+
+    def J_n(self, uv: np.ndarray) -> np.ndarray:  # noqa: N802 - the report's name
+        """``dn/d(u, v)`` (m, 3, 2)."""
+        return self.evaluate(uv).J_n
+
     def contains(self, uv: np.ndarray, tol: float = 0.0) -> np.ndarray:
         """Whether each parameter pair lies on the patch (boolean (m,))."""
         return self.margin(np.atleast_2d(np.asarray(uv, dtype=float))) >= -tol

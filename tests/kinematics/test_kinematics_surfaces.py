@@ -47,6 +47,10 @@ def test_surface_jacobians_match_finite_differences(name: str, surface: Surface,
     sp = surface.evaluate(uv)
     assert sp.r.shape == (4, 3) and sp.J_r.shape == (4, 3, 2) and sp.J_n.shape == (4, 3, 2)
     np.testing.assert_allclose(np.linalg.norm(sp.n, axis=1), 1.0, atol=1e-12)
+    np.testing.assert_array_equal(surface.r(uv), sp.r)
+    np.testing.assert_array_equal(surface.n(uv), sp.n)
+    np.testing.assert_array_equal(surface.J_r(uv), sp.J_r)
+    np.testing.assert_array_equal(surface.J_n(uv), sp.J_n)
     # Normals are perpendicular to the tangent vectors.
     np.testing.assert_allclose(np.einsum("mi,mik->mk", sp.n, sp.J_r), 0.0, atol=1e-12)
     scale = surface.param_scale
