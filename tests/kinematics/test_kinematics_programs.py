@@ -120,3 +120,20 @@ def test_sec7_peg_program_nominal_trajectory() -> None:
             return
         assert run.max_gap < 1e-6 and run.max_mismatch < 1e-6, (move.index, run.max_gap)
         state, step = run.states[-1], run.last_step
+
+
+@pytest.mark.skipif(not PEG.is_file(), reason="programs/peg_in_hole.dex not written yet")
+def test_stdlib_karlsruhe_hand_reproduces_sec7_closed_forms() -> None:
+    from kinematics_testlib import BASE_POSITIONS, BASE_ROTATIONS, karlsruhe_closed_form
+
+    hand = HandModel.from_def(compile_file(PEG).hand)  # `use hands.karlsruhe`
+    assert hand.jno == (3, 3, 3)
+    np.testing.assert_allclose(hand.tip_radius, 0.010)
+    rng = np.random.default_rng(5)
+    for _ in range(100):
+        q = rng.uniform(-np.pi, np.pi, size=9)
+        pos, rot = hand.fingertip_poses(q)
+        for i in range(3):
+            r_fb, a_fb = karlsruhe_closed_form(q[3 * i : 3 * i + 3])
+            np.testing.assert_allclose(pos[i], BASE_POSITIONS[i] + BASE_ROTATIONS[i] @ r_fb, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(rot[i], BASE_ROTATIONS[i] @ a_fb, rtol=0, atol=1e-12)
