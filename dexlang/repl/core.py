@@ -298,20 +298,21 @@ class ReplCore:
         return f"saved {argument}"
 
     def source(self) -> str:
-        """The session as one program: definitions as typed, statements in a task that runs."""
+        """The session as one program: definitions as typed (their ``run`` lines dropped), the
+        statements run so far in a task ``repl_session``, and one ``run`` at the end."""
         statements = [e.text for e in self.entries if e.kind == "statements"]
         parts: list[str] = []
         for entry in self.entries:
             if entry.kind != "definitions":
                 continue
-            text = entry.text
-            if statements:
-                text = "\n".join(line for line in text.split("\n") if not _RUN_LINE.match(line))
+            text = "\n".join(line for line in entry.text.split("\n") if not _RUN_LINE.match(line))
             header = f"// from {entry.origin}\n" if entry.origin != REPL_FILE else ""
             parts.append(header + text.strip("\n"))
         if statements:
             body = "\n".join("    " + line for text in statements for line in text.split("\n"))
             parts.append(f"task repl_session() {{\n{body}\n}}\n\nrun repl_session()")
+        elif self.session.run_call:
+            parts.append(f"run {self.session.run_call}")
         return "\n\n".join(parts) + "\n"
 
     def _preview(self, argument: str) -> str:

@@ -180,3 +180,13 @@ def test_update_swaps_the_plan(preview: PreviewServer, peg_plan: Plan) -> None:
     assert "/hand/palm" in preview.node_names()
     preview.update(plan, program, hand)
     assert preview.step_count == len(plan["steps"])
+
+
+def test_a_step_update_is_cheap(preview: PreviewServer) -> None:
+    """Moving the whole scene (poses, arrows, colours in one atomic block) takes milliseconds."""
+    n = preview.step_count
+    start = time.perf_counter()
+    for step in range(n):
+        preview.scene.show_step(step)
+    per_step = (time.perf_counter() - start) / n
+    assert per_step < 0.02, f"{per_step * 1e3:.1f} ms per step"

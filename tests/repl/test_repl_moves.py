@@ -116,3 +116,29 @@ def test_preview_follows_the_session(repl: ReplCore) -> None:
     finally:
         repl.close()
     assert repl.preview is None
+
+
+def test_save_after_moves_writes_a_program_that_replays_them(repl: ReplCore, tmp_path: Path) -> None:
+    repl.feed_line("grasp tripod")
+    repl.feed_line("approach(5 mm)")
+    repl.feed_line("FREE_MOVE translate (0, 0, -2) mm in hand over 0.5 s step 50 ms force weight")
+    saved = tmp_path / "session.dex"
+    assert repl.feed_line(f":save {saved}") == f"saved {saved}"
+    text = saved.read_text()
+    assert "task repl_session() {\n    grasp tripod\n    approach(5 mm)\n" in text
+    assert text.rstrip().endswith("run repl_session()") and "run main()" not in text
+    program = compile_file(saved)
+    assert [m.kind.value for m in program.moves] == ["FREE_MOVE", "FREE_MOVE"]
+    replay = plan_program(program, "lp")
+    assert len(replay.to_json()["steps"]) == len(repl.plan.to_json()["steps"])
+
+
+def test_a_typed_run_plans_that_call(tmp_path: Path) -> None:
+    core = ReplCore(ROOT)
+    text = PEG.read_text().replace("run main()", "")
+    for line in text.splitlines():
+        core.feed_line(line)
+    out = core.feed_line("run main()")
+    kinds = [row.split()[1] for row in _rows(out)]
+    assert kinds == ["FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE"]
+    assert core.session.run_call == "main()"
