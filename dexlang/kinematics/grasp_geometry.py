@@ -87,26 +87,25 @@ class Evaluation:
 class GraspGeometry:
     """A grasp's contacts bound to a hand model and an object (report sec. 3.3).
 
-    ``contact_fingers``: finger index of each contact row (rows are ordered like the hand's
-    fingers); ``surfaces``: the object surface of each contact; ``tips``: fingertip
-    hemispheres.  Fingers without a contact keep their joint angles.
+    ``contact_fingers``: finger index of each contact row (rows in the grasp's order, as the
+    program lists its contacts); ``surfaces``: the object surface of each contact; ``tips``:
+    fingertip hemispheres.  Fingers without a contact keep their joint angles.
     """
 
     def __init__(self, hand: HandModel, obj: ObjectDef, grasp: GraspDef) -> None:
         self.hand = hand
         self.obj = obj
         self.grasp = grasp
-        by_finger: dict[int, int] = {}
-        for k, c in enumerate(grasp.contacts):
+        order: list[int] = []
+        for c in grasp.contacts:
             i = hand.finger_index(c.finger)
-            if i in by_finger:
+            if i in order:
                 raise DexError(f"grasp '{grasp.name}': finger '{c.finger}' has two contacts")
-            by_finger[i] = k
-        if not by_finger:
+            order.append(i)
+        if not order:
             raise DexError(f"grasp '{grasp.name}' has no contacts")
-        order = sorted(by_finger)
         self.contact_fingers: tuple[int, ...] = tuple(order)
-        self.contacts = tuple(grasp.contacts[by_finger[i]] for i in order)
+        self.contacts = tuple(grasp.contacts)
         self.contact_finger_names: tuple[str, ...] = tuple(hand.finger_names[i] for i in order)
         self.n = len(order)
         self.surfaces: tuple[Surface, ...] = tuple(object_surface(obj, c.surface) for c in self.contacts)
@@ -115,7 +114,9 @@ class GraspGeometry:
         self.xi0 = np.array([c.params for c in self.contacts], dtype=float).reshape(self.n, 2)
         self.tip_joint_ids = [hand.tip_joint_ids[i] for i in order]
         self.tip_H = hand.tip_placements[list(order)].copy()
-        self._all_fingers = tuple(order) == tuple(range(hand.fno))
+        # Every finger in contact: fingertip poses of the hand are the contact rows, permuted.
+        self._all_fingers = sorted(order) == list(range(hand.fno))
+        self._finger_rows = np.argsort(np.asarray(order))  # hand finger -> contact row
         self._zeros3 = np.zeros((self.n, 3))
         self._radius_col = self.radius[:, None].copy()
         # Object surfaces grouped by identity of kind (one pack call per distinct surface).
@@ -346,7 +347,7 @@ class GraspGeometry:
                 for r, jj in zip(rows, jac[k], strict=True):
                     jac_rows[k][int(r)] = jj
         if self._all_fingers:
-            fps, frs = tip_pos, tip_rot
+            fps, frs = tip_pos[:, self._finger_rows], tip_rot[:, self._finger_rows]
         else:
             fps = np.empty((big, hand.fno, 3))
             frs = np.empty((big, hand.fno, 3, 3))

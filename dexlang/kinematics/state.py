@@ -10,7 +10,7 @@ Points, normals and Jacobians are views of the evaluation the integrator made an
 contact frames, angles and gaps are computed on first access, for a whole
 :class:`~dexlang.kinematics.run.KinematicRun` at once (vectorised over steps and contacts).
 
-Per-contact arrays have one row per contact of the grasp, ordered like the hand's fingers
+Per-contact arrays have one row per contact of the grasp, in the grasp's order
 (``contact_fingers`` gives each row's finger index); everything is in the hand frame ``C_h``
 and SI units unless the name says otherwise.  Treat states as immutable: arrays are shared.
 """

@@ -306,3 +306,23 @@ def test_fingers_with_different_joint_counts() -> None:
     g = integ.geometry.groups[1]
     expected = np.linalg.pinv(m * g.weights[0], rcond=1e-8) @ (b[2] * g.row_scale[0])
     np.testing.assert_allclose(x / g.col_scale[0], expected, atol=1e-9)
+
+
+def test_contact_rows_follow_the_grasp_order(karlsruhe_model: HandModel) -> None:
+    obj = peg()
+    ordered = side_grasp()
+    shuffled = GraspDef("shuffled", (ordered.contacts[2], ordered.contacts[0], ordered.contacts[1]))
+    path = screw_path(obj, [0.2, 1.0, 0.0], np.radians(6.0), -0.005)
+    times = np.linspace(0.0, 1.0, 41)
+    a = RollingIntegrator(karlsruhe_model, obj, ordered).run(start(karlsruhe_model, obj, ordered), path, times)
+    b = RollingIntegrator(karlsruhe_model, obj, shuffled).run(start(karlsruhe_model, obj, shuffled), path, times)
+    sa, sb = a.states[-1], b.states[-1]
+    assert sb.contact_finger_names == ("f3", "f1", "f2") and sb.contact_fingers == (2, 0, 1)
+    perm = [2, 0, 1]
+    np.testing.assert_allclose(sb.q, sa.q, atol=1e-12)
+    np.testing.assert_allclose(sb.xi, sa.xi[perm], atol=1e-12)
+    np.testing.assert_allclose(sb.gamma, sa.gamma[perm], atol=1e-12)
+    np.testing.assert_allclose(sb.fingertip_positions, sa.fingertip_positions, atol=1e-12)  # hand order
+    for k in range(3):
+        np.testing.assert_allclose(sb.jacobians[k], sa.jacobians[perm[k]], atol=1e-12)
+    assert [c["finger"] for c in b.to_steps_json()[0]["contacts"]] == ["f3", "f1", "f2"]
