@@ -129,22 +129,31 @@ FUNCTIONS: dict[str, Callable[[list[Quantity], SourceSpan], Quantity]] = {
 def evaluate(expr: ast.Expr, scope: Mapping[str, Quantity]) -> Quantity:
     """The value of ``expr`` with names looked up in ``scope``.
 
-    A result beyond :data:`LIMIT` in SI units (or infinite) is an error; NaN stands for
-    "unknown" and passes.
+    Every literal and every result of arithmetic or a function must stay within
+    :data:`LIMIT` in SI units (so no infinity arises); NaN stands for "unknown" and passes.
     """
     with np.errstate(all="ignore"):
-        q = _DISPATCH[type(expr)](expr, scope)
-        too_large = np.any(np.abs(q.value) > LIMIT)
+        return _eval(expr, scope)
+
+
+def _eval(expr: ast.Expr, scope: Mapping[str, Quantity]) -> Quantity:
+    return _DISPATCH[type(expr)](expr, scope)
+
+
+def _in_range(q: Quantity, span: SourceSpan) -> Quantity:
+    value = q.value
+    too_large = abs(value) > LIMIT if isinstance(value, float) else \
+        bool(np.any(np.abs(value) > LIMIT))
     if too_large:
-        raise _fail(f"this value is out of range (beyond {LIMIT:g} in SI units)", expr.span)
+        raise _fail(f"this value is out of range (beyond {LIMIT:g} in SI units)", span)
     return q
 
 
 def _number(e: ast.Number, scope: Mapping[str, Quantity]) -> Quantity:
     if e.unit is None:
-        return Quantity(e.value, DIMENSIONLESS)
+        return _in_range(Quantity(e.value, DIMENSIONLESS), e.span)
     factor, dim = _unit(e.unit, e.span)
-    return Quantity(e.value * factor, dim)
+    return _in_range(Quantity(e.value * factor, dim), e.span)
 
 
 def _unit(unit: str, span: SourceSpan) -> tuple[float, Dim]:
@@ -167,7 +176,7 @@ def _call(e: ast.Call, scope: Mapping[str, Quantity]) -> Quantity:
     if fn is None:
         hint = did_you_mean(e.func.name, FUNCTIONS) or f"functions: {', '.join(FUNCTIONS)}"
         raise _fail(f"unknown function '{e.func.name}'", e.func.span, hint)
-    return fn([evaluate(a, scope) for a in e.args], e.span)
+    return _in_range(fn([_eval(a, scope) for a in e.args], e.span), e.span)
 
 
 def _apply_unit(q: Quantity, unit: str | None, span: SourceSpan) -> Quantity:
@@ -179,11 +188,11 @@ def _apply_unit(q: Quantity, unit: str | None, span: SourceSpan) -> Quantity:
     if q.dim != DIMENSIONLESS:
         raise _fail(f"unit '{unit}' applied to {q.describe()}", span,
                     "units go on plain numbers: write (1, 2, 3) mm or 2 * x")
-    return Quantity(q.value * factor, dim, q.kind)
+    return _in_range(Quantity(q.value * factor, dim, q.kind), span)
 
 
 def _paren(e: ast.Paren, scope: Mapping[str, Quantity]) -> Quantity:
-    return _apply_unit(evaluate(e.expr, scope), e.unit, e.span)
+    return _apply_unit(_eval(e.expr, scope), e.unit, e.span)
 
 
 def _is_plain_zero(q: Quantity) -> bool:
@@ -207,7 +216,7 @@ def _as_float(q: Quantity) -> float:
 
 
 def _vector(e: ast.VectorLit, scope: Mapping[str, Quantity]) -> Quantity:
-    items = [evaluate(x, scope) for x in e.items]
+    items = [_eval(x, scope) for x in e.items]
     for q, x in zip(items, e.items):
         if q.kind not in ("scalar", "any"):
             raise _fail(f"a vector's components must be numbers, not {q.describe()}", x.span)
@@ -219,7 +228,7 @@ def _vector(e: ast.VectorLit, scope: Mapping[str, Quantity]) -> Quantity:
 
 
 def _list(e: ast.ListLit, scope: Mapping[str, Quantity]) -> Quantity:
-    items = [evaluate(x, scope) for x in e.items]
+    items = [_eval(x, scope) for x in e.items]
     if not items:
         raise _fail("an empty list has no value", e.span)
     kinds = {q.kind for q in items}
@@ -239,13 +248,13 @@ def _list(e: ast.ListLit, scope: Mapping[str, Quantity]) -> Quantity:
 
 
 def _binop(e: ast.BinOp, scope: Mapping[str, Quantity]) -> Quantity:
-    a = evaluate(e.left, scope)
-    b = evaluate(e.right, scope)
+    a = _eval(e.left, scope)
+    b = _eval(e.right, scope)
     if a.kind == "any" or b.kind == "any" or a.dim is None or b.dim is None:
         return _unknown_binop(e.op, a, b)
     if e.op in "+-":
-        return _add(e, a, b)
-    return _mul(e, a, b)
+        return _in_range(_add(e, a, b), e.span)
+    return _in_range(_mul(e, a, b), e.span)
 
 
 def _unknown_binop(op: str, a: Quantity, b: Quantity) -> Quantity:
@@ -288,7 +297,7 @@ def _mul(e: ast.BinOp, a: Quantity, b: Quantity) -> Quantity:
 
 
 def _neg(e: ast.Neg, scope: Mapping[str, Quantity]) -> Quantity:
-    q = evaluate(e.operand, scope)
+    q = _eval(e.operand, scope)
     return Quantity(-q.value, q.dim, q.kind)
 
 

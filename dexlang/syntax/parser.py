@@ -13,7 +13,7 @@ import threading
 from functools import cache
 from typing import Any
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from dexlang.errors import SourceError, SourceErrors, SourceSpan
@@ -38,12 +38,25 @@ def _unit(tok: Token | None) -> str | None:
     return None if tok is None else str(tok).replace("·", "*")
 
 
-@v_args(meta=True)
-class _Builder(Transformer):
-    """Builds AST nodes from Lark's parse tree, with the positions Lark propagated."""
+class _Builder:
+    """Builds AST nodes from Lark's parse tree, with the positions Lark propagated.
+
+    Each rule ``r`` of the grammar has a method ``r(meta, children)``; :meth:`transform` calls
+    them bottom-up (a plain recursive walk: faster than Lark's generic Transformer).
+    """
 
     file = "<input>"
-    __visit_tokens__ = False
+
+    def __init__(self) -> None:
+        self._methods: dict[str, Any] = {}
+
+    def transform(self, node: Any) -> Any:
+        if not isinstance(node, Tree):
+            return node
+        method = self._methods.get(node.data)
+        if method is None:
+            method = self._methods[node.data] = getattr(self, str(node.data))
+        return method(node.meta, [self.transform(child) for child in node.children])
 
     def _s(self, meta: Any) -> SourceSpan:
         return _span(self.file, meta)
