@@ -72,3 +72,17 @@ def test_numbers_replaced(text: str, index: int, replacement: str) -> None:
     numbers = list(re.finditer(r"\d+(?:\.\d+)?", text))
     match = numbers[index % len(numbers)]
     attempt(text[:match.start()] + replacement + text[match.end():])
+
+
+@SETTINGS
+@given(st.lists(mutated(), min_size=1, max_size=3))
+def test_session_feeds_and_compiles(texts: list[str]) -> None:
+    from dexlang.semantics import Session
+
+    session = Session(ROOT / "programs")
+    for text in texts:
+        try:
+            session.feed(text)
+            session.compile()
+        except DexError:
+            pass
