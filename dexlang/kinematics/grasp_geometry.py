@@ -353,7 +353,7 @@ class GraspGeometry:
             frs = np.empty((big, hand.fno, 3, 3))
             for k, e in enumerate(evs):
                 pin.forwardKinematics(hand.model, hand.data, e.q)
-                fps[k], frs[k] = hand._tip_poses_from_data(range(hand.fno))
+                fps[k], frs[k] = hand.tip_poses_from_data(range(hand.fno))
         return [
             {
                 "gamma": gamma[k],

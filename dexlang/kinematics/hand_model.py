@@ -256,9 +256,11 @@ class HandModel:
     def fingertip_poses(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``h r_f,h`` (fno, 3) and ``A_f,h`` (fno, 3, 3) of every finger (report sec. 3.2)."""
         pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
-        return self._tip_poses_from_data(range(self.fno))
+        return self.tip_poses_from_data(range(self.fno))
 
-    def _tip_poses_from_data(self, fingers: Sequence[int] | range) -> tuple[np.ndarray, np.ndarray]:
+    def tip_poses_from_data(self, fingers: Sequence[int] | range) -> tuple[np.ndarray, np.ndarray]:
+        """``C_f`` positions (k, 3) and rotations (k, 3, 3) of ``fingers`` from ``self.data``
+        (after a Pinocchio forward-kinematics pass on the configuration of interest)."""
         omi = self.data.oMi
         idx = list(fingers)
         rj = np.stack([omi[self.tip_joint_ids[i]].rotation for i in idx])
@@ -271,7 +273,7 @@ class HandModel:
     def fingertip_pose(self, q: np.ndarray, i: int) -> tuple[np.ndarray, np.ndarray]:
         """Position (3,) and rotation (3, 3) of ``C_f_i`` in ``C_h``."""
         pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
-        pos, rot = self._tip_poses_from_data([i])
+        pos, rot = self.tip_poses_from_data([i])
         return pos[0], rot[0]
 
     def point_jacobian(self, q: np.ndarray, i: int, point_hand: np.ndarray) -> np.ndarray:

@@ -145,7 +145,7 @@ def numerical_solutions(
         err_norm = np.inf
         for _ in range(max_iter):
             pin.computeJointJacobians(model, data, q)
-            pos, _ = hand._tip_poses_from_data([i])
+            pos, _ = hand.tip_poses_from_data([i])
             err = target - pos[0]
             err_norm = float(np.linalg.norm(err))
             if err_norm < tol:

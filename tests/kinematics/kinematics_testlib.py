@@ -161,7 +161,6 @@ def peg_trajectory(obj: ObjectDef) -> list[tuple[ScrewTestPath, int]]:
     """A sec. 7-like peg insertion: lower the peg 30 mm, tilt it 7 deg about its y axis through
     its lower end, tilt back, then turn it 10 deg about its axis; each with its step count at the
     0.1 mm / 0.1 deg resolution (linear time laws, as sampled moves)."""
-    p0 = np.asarray(obj.pose.position, dtype=float)
     down = screw_path(obj, [0.0, 0.0, 1.0], 0.0, -0.030, duration=3.0, smooth=False)
     p1, r1, _ = down(down.duration)
     tip_point = p1 + r1 @ np.array([0.0, 0.0, -(obj.length or 0.0) / 2])
@@ -173,7 +172,6 @@ def peg_trajectory(obj: ObjectDef) -> list[tuple[ScrewTestPath, int]]:
     p3, r3, _ = back(back.duration)
     obj3 = ObjectDef(obj.name, obj.shape, obj.mass, obj.com, Transform(p3, r3), obj.radius, obj.length, obj.half_extents)
     turn = screw_path(obj3, r3[:, 2], np.radians(10.0), 0.0, duration=1.0, smooth=False)
-    del p0
     return [
         (down, steps_for(0.030, 0.0)),
         (tilt, steps_for(0.0, np.radians(7.0))),
