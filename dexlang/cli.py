@@ -42,6 +42,7 @@ class _Parser(argparse.ArgumentParser):
     """An argument parser whose errors are :class:`UsageError` s (exit status 2)."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
+        """Report a bad command line as a usage error."""
         raise UsageError(f"{message}\n{self.format_usage().rstrip()}")
 
 
@@ -69,6 +70,7 @@ def add_check(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def run_check(args: argparse.Namespace) -> int:
+    """Handler of ``dex check``."""
     from dexlang.semantics import check_path  # not the compiler: checking needs no scipy
 
     status = 0
@@ -101,6 +103,7 @@ def add_compile(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def run_compile(args: argparse.Namespace) -> int:
+    """Handler of ``dex compile``."""
     from dexlang.compiled.compiler import compile_file
 
     (path,) = _existing([args.file])

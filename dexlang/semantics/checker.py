@@ -46,6 +46,7 @@ class Analysis:
     sources: dict[str, str]
 
     def raise_errors(self) -> None:
+        """Raise SourceErrors if any error was found."""
         if self.errors:
             raise SourceErrors(self.errors)
 

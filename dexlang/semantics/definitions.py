@@ -83,6 +83,7 @@ class DefinitionReader:
 
     @property
     def scope(self) -> Mapping[str, Quantity]:
+        """The constants expressions in definitions may use."""
         return self.defs.consts
 
     # ------------------------------------------------------------------ properties
@@ -132,6 +133,7 @@ class DefinitionReader:
 
     # ------------------------------------------------------------------ hands
     def hand(self, node: ast.HandAst) -> HandDef | None:
+        """A hand with explicit finger chains."""
         fingers: list[FingerDef] = []
         names: dict[str, ast.Ident] = {}
         ok = True
@@ -156,6 +158,7 @@ class DefinitionReader:
         return HandDef(node.name.name, tuple(fingers), sensors=sensors, span=node.span)
 
     def sensors(self, decl: tuple[ast.Ident, ...] | None) -> tuple[str, ...] | None:
+        """The declared sensors (all of them when none are declared)."""
         if decl is None:
             return SENSOR_KINDS
         ok = True
@@ -168,6 +171,7 @@ class DefinitionReader:
         return tuple(dict.fromkeys(i.name for i in decl)) if ok else None
 
     def finger(self, node: ast.FingerAst) -> FingerDef | None:
+        """A finger: base, joint chain and fingertip."""
         name = node.name.name
         bases = [i for i in node.items if isinstance(i, ast.Base)]
         tips = [i for i in node.items if isinstance(i, ast.Tip)]
@@ -196,6 +200,7 @@ class DefinitionReader:
         return FingerDef(name, base, joints, tip_origin, radius, span=node.span)
 
     def base(self, node: ast.Base, finger: str) -> Transform | None:
+        """A finger's base transform."""
         position = self.v.vector(node.position, self.scope, LENGTH, f"the base of '{finger}'")
         rotation = np.eye(3) if node.rotation is None else \
             self.v.rotation(node.rotation, self.scope, f"the base rotation of '{finger}'")
@@ -239,6 +244,7 @@ class DefinitionReader:
         return (tuple(joints), fixed) if ok else None
 
     def link(self, node: ast.Link, finger: str) -> Transform | None:
+        """A fixed translation: a length along x, or a vector."""
         q = self.v.eval(node.value, self.scope)
         if q is None:
             return None
@@ -249,6 +255,7 @@ class DefinitionReader:
         return None if offset is None else Transform(offset, np.eye(3))
 
     def joint(self, node: ast.JointAst, origin: Transform) -> JointDef | None:
+        """A revolute joint with its origin."""
         owner = f"joint '{node.name.name}'"
         found = self.props(node.props, _JOINT_PROPS, "a joint")
         axis = self._vector(self._need(found, "axis", owner, node.name.span, "(0, 0, 1)"),
@@ -263,6 +270,7 @@ class DefinitionReader:
         return JointDef(node.name.name, origin, axis, limits, torque)
 
     def urdf_hand(self, node: ast.UrdfHandAst) -> HandDef | None:
+        """A hand from a URDF file; the fingertip frames must be links of it."""
         path = (Path(node.span.file).resolve().parent / node.path).resolve()
         links = self._urdf_links(path, node)
         if links is None:
@@ -306,6 +314,7 @@ class DefinitionReader:
 
     # ------------------------------------------------------------------ objects
     def object(self, node: ast.ObjectAst) -> ObjectDef | None:
+        """The object: shape, dimensions, mass, centre of mass and start pose."""
         owner = f"object '{node.name.name}'"
         if len(node.shapes) != 1:
             where = node.shapes[1].span if node.shapes else node.name.span
@@ -356,11 +365,13 @@ class DefinitionReader:
 
     # ------------------------------------------------------------------ environment
     def env_part(self, node: ast.EnvPartAst) -> TablePlane | HoleBlock | None:
+        """A table or a hole block."""
         if node.kind.name == "table":
             return self.table(node)
         return self.hole(node)
 
     def table(self, node: ast.EnvPartAst) -> TablePlane | None:
+        """A table plane."""
         owner = f"table '{node.name.name}'"
         found = self.props(node.props, _TABLE_PROPS, "a table")
         at = self._vector(self._need(found, "at", owner, node.name.span, "(0, 0, -300) mm"),
@@ -377,6 +388,7 @@ class DefinitionReader:
         return TablePlane(node.name.name, at, normal, stiffness, mu, span=node.span)
 
     def hole(self, node: ast.EnvPartAst) -> HoleBlock | None:
+        """A block with a chamfered hole."""
         owner = f"hole '{node.name.name}'"
         props, chamfer_angle = self._pair_chamfer(node.props)
         found = self.props(props, _HOLE_PROPS, "a hole")
@@ -438,6 +450,7 @@ class DefinitionReader:
 
     # ------------------------------------------------------------------ grasps
     def grasp(self, node: ast.GraspAst) -> GraspDef | None:
+        """A grasp: its contacts, each finger at most once."""
         hand, obj = self.defs.hand, self.defs.object
         contacts: list[ContactDef] = []
         used: dict[str, ast.Ident] = {}
@@ -466,6 +479,7 @@ class DefinitionReader:
         return GraspDef(node.name.name, tuple(contacts), span=node.span) if ok else None
 
     def contact(self, node: ast.ContactAst, obj: ObjectDef | None) -> ContactDef | None:
+        """A contact: surface point, model and friction."""
         found = self.props(node.props, _CONTACT_PROPS, "a contact")
         params = self.surface(node.surface, obj)
         model = "PF"
@@ -503,6 +517,7 @@ class DefinitionReader:
         return ok
 
     def surface(self, node: ast.SurfaceAst, obj: ObjectDef | None) -> tuple[float, float] | None:
+        """The surface parameters of a contact point, checked against the object."""
         name = node.name.name
         all_surfaces = {s: d for table in SURFACES.values() for s, d in table.items()}
         table = SURFACES[obj.shape] if obj is not None else all_surfaces

@@ -37,6 +37,7 @@ class Diagnostics:
         self._line_cache: dict[str, list[str]] = {}
 
     def add(self, error: SourceError) -> None:
+        """Record an error (once)."""
         key = (error.span, error.message)
         if key in self._seen:
             return
@@ -46,6 +47,7 @@ class Diagnostics:
         self.errors.append(error)
 
     def error(self, message: str, span: SourceSpan | None, hint: str | None = None) -> None:
+        """Record an error from its parts."""
         self.add(SourceError(message, span, hint=hint))
 
     def _lines(self, file: str) -> list[str] | None:
@@ -55,6 +57,7 @@ class Diagnostics:
         return lines
 
     def line(self, span: SourceSpan) -> str | None:
+        """The source line a span starts on."""
         lines = self._lines(span.file)
         if lines is None:
             return None

@@ -28,6 +28,7 @@ class LoadedProgram:
 
     @property
     def main(self) -> ast.Module:
+        """The main module (the last loaded)."""
         return self.modules[-1]
 
 
@@ -56,6 +57,7 @@ class _Loader:
         self.stack: list[Path] = []
 
     def load_text(self, text: str, filename: str, path: Path | None) -> None:
+        """Parse one module's text and load its imports first."""
         module = parse(text, filename)
         if path is not None:
             self.stack.append(path)

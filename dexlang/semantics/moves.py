@@ -84,6 +84,7 @@ class MoveReader:
 
     def move(self, node: ast.MoveAst, scope: Mapping[str, Quantity], grasp: str,
              call_stack: tuple[str, ...]) -> MovePlan | None:
+        """The checked move, or None when it has errors (they are reported)."""
         kind = node.kind.name
         needs_sensor, needs_stiffness = _NEEDS[kind]
         ok = self._spec_shape(node, kind, needs_sensor, needs_stiffness)
@@ -122,6 +123,7 @@ class MoveReader:
 
     # ------------------------------------------------------------------ motion
     def motion(self, node: ast.MotionAst, scope: Mapping[str, Quantity]) -> MotionPlan | None:
+        """The checked motion spec."""
         geometry = self._geometry(node, scope)
         law = self._time_law(node, scope, geometry)
         if geometry is None or law is None:
@@ -228,6 +230,7 @@ class MoveReader:
 
     # ------------------------------------------------------------------ forces
     def force(self, node: ast.ForceSpecAst, scope: Mapping[str, Quantity]) -> ForcePlan | None:
+        """The checked force spec (a sum of terms)."""
         constant = np.zeros(6)
         weight = False
         box: tuple[np.ndarray, np.ndarray] | None = None
@@ -278,6 +281,7 @@ class MoveReader:
 
     def force_box(self, term: ast.ForceTerm,
                   scope: Mapping[str, Quantity]) -> tuple[np.ndarray, np.ndarray] | None:
+        """A box term as (lo, hi) 6-vectors."""
         found = self._entries(term.entries, WRENCH_AXES, "a force box")
         if found is None:
             return None
@@ -295,6 +299,7 @@ class MoveReader:
         return (lo, hi) if ok else None
 
     def spectrum(self, term: ast.ForceTerm, scope: Mapping[str, Quantity]) -> SpectrumRef | None:
+        """A ``spectrum(HOLE, ...)`` term."""
         hole_ok = self._hole(term.hole)
         runs_entries = [e for e in term.entries if e.name.name == "runs"]
         tol_entries = tuple(e for e in term.entries if e.name.name != "runs")
@@ -335,6 +340,7 @@ class MoveReader:
         return False
 
     def wrench(self, term: ast.ForceTerm, scope: Mapping[str, Quantity]) -> np.ndarray | None:
+        """A ``wrench(F[, M])`` term as a 6-vector."""
         force = self.v.vector(term.values[0], scope, FORCE, "the wrench's force")
         moment = np.zeros(3)
         if len(term.values) > 1:
@@ -345,6 +351,7 @@ class MoveReader:
 
     # ------------------------------------------------------------------ sensors
     def sensor(self, node: ast.SensorSpecAst, scope: Mapping[str, Quantity]) -> SensorSpec | None:
+        """The checked sensor spec."""
         condition = self.condition(node.condition, scope)
         timeout = None
         if node.timeout is not None:
@@ -354,6 +361,7 @@ class MoveReader:
         return None if condition is None else SensorSpec(condition, timeout)
 
     def condition(self, node: ast.Cond, scope: Mapping[str, Quantity]) -> SensorExpr | None:
+        """A condition tree with typed comparisons."""
         if isinstance(node, ast.CondAst):
             parts = [self.condition(c, scope) for c in node.operands]
             if any(p is None for p in parts):
@@ -368,6 +376,7 @@ class MoveReader:
 
     def sensor_ref(self, node: ast.SensorAst,
                    scope: Mapping[str, Quantity]) -> tuple[SensorRef | None, Dim | None]:
+        """The sensor a comparison reads and the dimension of its value."""
         fields = _SENSOR_FIELDS[node.kind]
         field = node.field.name
         if field not in fields:
@@ -413,6 +422,7 @@ class MoveReader:
     # ------------------------------------------------------------------ stiffness
     def stiffness(self, node: ast.StiffnessSpecAst, scope: Mapping[str, Quantity]
                   ) -> tuple[StiffnessSpec | None, str | None, dict[str, float]]:
+        """The stiffness spec, the hole moved into and the initial insertion error."""
         items: dict[str, ast.StiffItem] = {}
         for item in node.items:
             if item.key.name in items:
@@ -485,6 +495,7 @@ class MoveReader:
 
     def into(self, node: ast.IntoAst,
              scope: Mapping[str, Quantity]) -> tuple[str | None, dict[str, float]]:
+        """The hole of ``into`` and the errors of ``error ...``."""
         ok = self._hole(node.hole)
         found = self._entries(node.errors, POSE_AXES, "an insertion error")
         errors: dict[str, float] = {}

@@ -166,6 +166,7 @@ class Quantity:
 
     @property
     def known(self) -> bool:
+        """Whether the dimension is known."""
         return self.dim is not None
 
     def key(self) -> tuple:

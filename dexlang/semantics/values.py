@@ -77,6 +77,7 @@ class Values:
         self.diag = diag
 
     def eval(self, expr: ast.Expr, scope: Mapping[str, Quantity]) -> Quantity | None:
+        """The value of an expression, or None after reporting its error."""
         try:
             return evaluate(expr, scope)
         except SourceError as err:

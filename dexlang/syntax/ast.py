@@ -177,6 +177,8 @@ class Use:
 
 @dataclass(frozen=True, slots=True)
 class Const:
+    """``const NAME = EXPR``."""
+
     name: Ident
     value: Expr
     span: SourceSpan
@@ -193,6 +195,8 @@ class Rotation:
 
 @dataclass(frozen=True, slots=True)
 class Base:
+    """A finger's ``base at P [rotation R]``: its frame in the hand frame."""
+
     position: Expr
     rotation: Rotation | None
     span: SourceSpan
@@ -216,12 +220,16 @@ class Turn:
 
 @dataclass(frozen=True, slots=True)
 class Tip:
+    """``tip hemisphere radius R``: the end of the chain."""
+
     radius: Expr
     span: SourceSpan
 
 
 @dataclass(frozen=True, slots=True)
 class JointAst:
+    """``joint NAME { axis .. limits .. torque .. }``."""
+
     name: Ident
     props: tuple[Prop, ...]
     span: SourceSpan
@@ -238,6 +246,8 @@ class FingerAst:
 
 @dataclass(frozen=True, slots=True)
 class HandAst:
+    """A hand with explicit finger chains; ``sensors`` None means all sensors."""
+
     name: Ident
     fingers: tuple[FingerAst, ...]
     sensors: tuple[Ident, ...] | None
@@ -246,6 +256,8 @@ class HandAst:
 
 @dataclass(frozen=True, slots=True)
 class UrdfFingerAst:
+    """``finger NAME tip_frame "LINK" radius R`` of a URDF hand."""
+
     name: Ident
     tip_frame: str
     tip_frame_span: SourceSpan
@@ -255,6 +267,8 @@ class UrdfFingerAst:
 
 @dataclass(frozen=True, slots=True)
 class UrdfHandAst:
+    """``hand NAME from urdf "FILE" { fingers }``."""
+
     name: Ident
     path: str
     path_span: SourceSpan
@@ -285,6 +299,8 @@ class EnvPartAst:
 
 @dataclass(frozen=True, slots=True)
 class EnvAst:
+    """``environment { parts }``."""
+
     parts: tuple[EnvPartAst, ...]
     span: SourceSpan
 
@@ -301,6 +317,8 @@ class SurfaceAst:
 
 @dataclass(frozen=True, slots=True)
 class ContactAst:
+    """``contact FINGER on SURFACE props``."""
+
     finger: Ident
     surface: SurfaceAst
     props: tuple[Prop, ...]
@@ -309,6 +327,8 @@ class ContactAst:
 
 @dataclass(frozen=True, slots=True)
 class GraspAst:
+    """``grasp NAME { contacts }``."""
+
     name: Ident
     contacts: tuple[ContactAst, ...]
     span: SourceSpan
@@ -366,6 +386,8 @@ class ForceTerm:
 
 @dataclass(frozen=True, slots=True)
 class ForceSpecAst:
+    """``force TERM + TERM ...``."""
+
     terms: tuple[ForceTerm, ...]
     span: SourceSpan
 
@@ -383,6 +405,8 @@ class SensorAst:
 
 @dataclass(frozen=True, slots=True)
 class CompareAst:
+    """``SENSOR OP THRESHOLD``."""
+
     sensor: SensorAst
     op: str
     threshold: Expr
@@ -391,6 +415,8 @@ class CompareAst:
 
 @dataclass(frozen=True, slots=True)
 class CondAst:
+    """``and`` / ``or`` of conditions."""
+
     op: str
     operands: tuple[Cond, ...]
     span: SourceSpan
@@ -401,6 +427,8 @@ Cond = CompareAst | CondAst
 
 @dataclass(frozen=True, slots=True)
 class SensorSpecAst:
+    """``until CONDITION [timeout T]``."""
+
     condition: Cond
     timeout: Expr | None
     span: SourceSpan
@@ -408,6 +436,8 @@ class SensorSpecAst:
 
 @dataclass(frozen=True, slots=True)
 class StiffItem:
+    """``lateral K``, ``angular K``, ``center P`` or ``diagonal T, R``."""
+
     key: Ident
     values: tuple[Expr, ...]
     span: SourceSpan
@@ -415,6 +445,8 @@ class StiffItem:
 
 @dataclass(frozen=True, slots=True)
 class IntoAst:
+    """``into HOLE [error NAME VALUE, ...]``."""
+
     hole: Ident
     errors: tuple[Entry, ...]
     span: SourceSpan
@@ -422,6 +454,8 @@ class IntoAst:
 
 @dataclass(frozen=True, slots=True)
 class StiffnessSpecAst:
+    """``stiffness ITEMS [into ...]``."""
+
     items: tuple[StiffItem, ...]
     into: IntoAst | None
     span: SourceSpan
@@ -429,6 +463,8 @@ class StiffnessSpecAst:
 
 @dataclass(frozen=True, slots=True)
 class MoveAst:
+    """A ``FREE_MOVE``, ``GUARDED_MOVE`` or ``COMPLIANT_MOVE`` with its specs."""
+
     kind: Ident
     motion: MotionAst
     force: ForceSpecAst
@@ -442,12 +478,16 @@ class MoveAst:
 
 @dataclass(frozen=True, slots=True)
 class GraspStmt:
+    """``grasp NAME`` in a task: the grasp of the moves that follow."""
+
     grasp: Ident
     span: SourceSpan
 
 
 @dataclass(frozen=True, slots=True)
 class CallStmt:
+    """``TASK(args)`` in a task."""
+
     task: Ident
     args: tuple[Expr, ...]
     span: SourceSpan
@@ -455,6 +495,8 @@ class CallStmt:
 
 @dataclass(frozen=True, slots=True)
 class RepeatStmt:
+    """``repeat N { body }``."""
+
     count: Expr
     body: tuple[Stmt, ...]
     span: SourceSpan
@@ -474,6 +516,8 @@ class Param:
 
 @dataclass(frozen=True, slots=True)
 class TaskAst:
+    """``task NAME(params) { body }``."""
+
     name: Ident
     params: tuple[Param, ...]
     body: tuple[Stmt, ...]
@@ -482,6 +526,8 @@ class TaskAst:
 
 @dataclass(frozen=True, slots=True)
 class RunAst:
+    """``run TASK(args)``: the program entry."""
+
     task: Ident
     args: tuple[Expr, ...]
     span: SourceSpan

@@ -51,6 +51,7 @@ class _Builder:
         self._methods: dict[str, Any] = {}
 
     def transform(self, node: Any) -> Any:
+        """The AST of a parse tree (node by node, bottom-up)."""
         if not isinstance(node, Tree):
             return node
         method = self._methods.get(node.data)
