@@ -55,6 +55,7 @@ class Fig8Renderer:
         return self._cache[step]
 
     def _draw(self, step: int) -> np.ndarray:
+        """One row of contact cells for ``step``."""
         contacts = list(self.view.contacts.values())
         count = max(len(contacts), 1)
         title = 18
@@ -67,6 +68,7 @@ class Fig8Renderer:
         return np.asarray(image, dtype=np.uint8)
 
     def _draw_contact(self, draw: ImageDraw.ImageDraw, track: ContactTrack, step: int, left: int, top: int) -> None:
+        """One contact's cell: cone circle, pyramid square, tangential force arrow, title."""
         size = self.cell
         cx, cy = left + size / 2.0, top + size / 2.0
         draw.line([(left + 4, cy), (left + size - 4, cy)], fill=_AXES)

@@ -195,6 +195,7 @@ def hole_block(
     outer = _square_ring(angles, hx, hy)
 
     def ring(xy: np.ndarray, z: float) -> np.ndarray:
+        """The 2-D points ``xy`` lifted to height ``z``."""
         return np.column_stack([xy, np.full(len(xy), z)])
 
     rings = [

@@ -88,6 +88,7 @@ def _contact_track(finger: str, rows: list[dict[str, Any] | None]) -> ContactTra
     first = next(r for r in rows if r is not None)
 
     def stack(key: str) -> np.ndarray:
+        """The (N, 3) rows of one vector field of the contacts."""
         return np.stack([_vec(r.get(key) if r else None, 3) for r in rows]).reshape(n, 3)
 
     point, normal, force = stack("point"), stack("normal"), stack("force")

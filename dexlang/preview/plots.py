@@ -33,6 +33,7 @@ class PlotSpec:
 
 
 def _css(rgb: tuple[int, int, int]) -> str:
+    """A CSS colour for an RGB triple."""
     return f"rgb({rgb[0]}, {rgb[1]}, {rgb[2]})"
 
 
@@ -94,14 +95,17 @@ class PlanPlots:
                 self.handles.append(self._add(server, spec))
 
     def _cursor(self, step: int) -> np.ndarray:
+        """The cursor series: 1 at ``step``, 0 elsewhere."""
         cursor = np.zeros(len(self.times))
         cursor[step] = 1.0
         return cursor
 
     def _data(self, spec: PlotSpec, step: int) -> tuple[np.ndarray, ...]:
+        """A chart's data arrays with the cursor at ``step``."""
         return (self.times, *[np.asarray(v, dtype=float) for v in spec.values], self._cursor(step))
 
     def _add(self, server: viser.ViserServer, spec: PlotSpec) -> viser.GuiUplotHandle:
+        """Add one chart to the GUI."""
         series: list[uplot.Series] = [uplot.Series(label="t (s)")]
         series += [uplot.Series(label=label, stroke=color, width=1.5) for label, color in zip(spec.labels, spec.colors, strict=True)]
         series.append(uplot.Series(label="step", stroke="rgba(0, 0, 0, 0.45)", width=1, scale=_CURSOR_SCALE))

@@ -44,6 +44,7 @@ def _wxyz(rotation: np.ndarray) -> np.ndarray:
 
 
 def _finite(vector: np.ndarray) -> bool:
+    """Whether every component is finite."""
     return bool(np.all(np.isfinite(vector)))
 
 
@@ -81,6 +82,7 @@ class SceneScales:
 
 @dataclass
 class _ContactNodes:
+    """The scene nodes of one finger's contact."""
     frame: viser.FrameHandle
     cone_true: viser.MeshHandle
     cone_linear: viser.MeshHandle
@@ -94,6 +96,7 @@ class _ContactNodes:
 
 @dataclass
 class _Visibility:
+    """Display options and problems met while building."""
     frames: bool = False
     cone_mode: ConeMode = "true"
     forces: bool = True
@@ -117,6 +120,7 @@ class PreviewScene:
 
     # ------------------------------------------------------------------ building
     def _add(self, handle: Any) -> Any:
+        """Remember a created node by name."""
         self._nodes[handle.name] = handle
         return handle
 
@@ -127,6 +131,7 @@ class PreviewScene:
         return top if top > 0 else 1.0
 
     def _build(self, urdf: str | None) -> None:
+        """Create every node (in one atomic block) and place the camera."""
         scene = self.server.scene
         scene.set_up_direction(tuple(self._up()))
         with self.server.atomic():
@@ -151,6 +156,7 @@ class PreviewScene:
         return np.array([0.0, 0.0, 1.0])
 
     def _place_camera(self) -> None:
+        """Look at the hand and object from above and aside."""
         up = self._up() / np.linalg.norm(self._up())
         target = 0.5 * (self.view.object_positions[0] + self.skeleton.base_points.mean(axis=0))
         side = meshes.rotation_z_to(up)[:, 0]
@@ -163,6 +169,7 @@ class PreviewScene:
         camera.far = 50.0
 
     def _mesh(self, name: str, mesh: trimesh.Trimesh, color: tuple[int, int, int], **kwargs: Any) -> viser.MeshHandle:
+        """Add a trimesh as a simple mesh (its colour can change later)."""
         return self._add(
             self.server.scene.add_mesh_simple(
                 name, np.asarray(mesh.vertices, dtype=np.float32), np.asarray(mesh.faces, dtype=np.uint32), color=color, **kwargs
@@ -170,6 +177,7 @@ class PreviewScene:
         )
 
     def _build_hand(self, urdf: str | None) -> None:
+        """Palm, links, joints, fingertip hemispheres and URDF visuals."""
         sk, sc = self.skeleton, self.scales
         self._mesh("/hand/palm", meshes.palm_mesh(sk.base_points, 1.2 * sc.link_radius, 2.5 * sc.link_radius), colors.PALM)
         for link in sk.links:
@@ -190,10 +198,12 @@ class PreviewScene:
                 self._mesh(f"/hand/visual/{visual.name}", visual.mesh, visual.color, opacity=0.6)
 
     def _build_object(self) -> None:
+        """The object frame with its shape."""
         self._add(self.server.scene.add_frame("/object", show_axes=False))
         self._mesh("/object/shape", meshes.object_mesh(self.view.object), colors.OBJECT, opacity=0.85)
 
     def _build_environment(self) -> None:
+        """Table slabs and hole blocks."""
         for part in self.view.environment:
             name = f"/environment/{part.get('name', part.get('kind'))}"
             if part.get("kind") == "table":
@@ -210,6 +220,7 @@ class PreviewScene:
                 self._mesh(name, block, colors.HOLE, wxyz=_wxyz(pose["rotation"]), position=np.asarray(pose["position"], dtype=float))
 
     def _build_table(self, name: str, part: dict[str, Any]) -> None:
+        """A slab under the object whose top face is the table plane."""
         normal = np.asarray(part["normal"], dtype=float)
         point = np.asarray(part["point"], dtype=float)
         centre = self.view.object_positions[0]
@@ -218,6 +229,7 @@ class PreviewScene:
         self._mesh(name, slab, colors.TABLE, wxyz=_wxyz(meshes.rotation_z_to(normal)), position=centre, opacity=0.9)
 
     def _build_path(self) -> None:
+        """The object's planned path as line segments."""
         points = self.view.object_positions
         if len(points) < 2:
             return
@@ -229,6 +241,7 @@ class PreviewScene:
         )
 
     def _build_contacts(self) -> None:
+        """Per contact: frame, true cone, pyramid, point and force arrows."""
         scene, sc = self.server.scene, self.scales
         self.contacts: dict[str, _ContactNodes] = {}
         zero = np.zeros((1, 2, 3), dtype=np.float32)
@@ -256,6 +269,7 @@ class PreviewScene:
             self.contacts[finger] = _ContactNodes(frame, cone, pyramid, point, arrows["manipulation"], arrows["grasp"], arrows["total"], axes)
 
     def _build_wrench(self) -> None:
+        """The external force and moment arrows."""
         zero = np.zeros((1, 2, 3), dtype=np.float32)
         shaft = 0.04 * self.scales.extent
         self.wrench = {
@@ -268,6 +282,7 @@ class PreviewScene:
         }
 
     def _build_frames(self) -> None:
+        """Frames shown on demand: hand, object, fingertips."""
         scene, length = self.server.scene, 0.3 * self.scales.extent
         radius = 0.03 * length
         self.frames = {
@@ -323,6 +338,7 @@ class PreviewScene:
                 self._show_frames(step)
 
     def _show_hand(self, step: int) -> None:
+        """Links and joints from forward kinematics, tips from the plan."""
         view, sk = self.view, self.skeleton
         placements = sk.placements([view.joints[i][step] for i in range(len(sk.finger_names))])
         for link in sk.links:
@@ -341,11 +357,13 @@ class PreviewScene:
             node.wxyz, node.position = _wxyz(pose[:3, :3]), pose[:3, 3]
 
     def _show_object(self, step: int) -> None:
+        """The object frame at its planned pose."""
         node = self._nodes["/object"]
         node.wxyz = _wxyz(self.view.object_rotations[step])
         node.position = self.view.object_positions[step]
 
     def _show_contacts(self, step: int) -> None:
+        """Contact frames, cone visibility and colours, force arrows."""
         mode, scale = self.state.cone_mode, self.scales.force
         margin_fraction = float(self.view.margins[step]) / self.margin_reference
         for finger, nodes in self.contacts.items():
@@ -388,6 +406,7 @@ class PreviewScene:
                 arrow.points = np.array([[a, b]], dtype=np.float32)
 
     def _show_wrench(self, step: int) -> None:
+        """The external wrench arrows at the object origin."""
         origin = self.view.object_positions[step]
         wrench = np.nan_to_num(self.view.external[step])
         for role, vector, scale in (("force", wrench[:3], self.scales.force), ("moment", wrench[3:], self.scales.moment)):
@@ -399,6 +418,7 @@ class PreviewScene:
                 arrow.points = np.array([[origin, tip]], dtype=np.float32)
 
     def _show_frames(self, step: int) -> None:
+        """Object and fingertip frames (only while frames are shown)."""
         view = self.view
         self.frames["object"].wxyz = _wxyz(view.object_rotations[step])
         self.frames["object"].position = view.object_positions[step]

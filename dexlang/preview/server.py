@@ -62,6 +62,7 @@ class _Timeline:
         self.forces.on_update(lambda _: preview.scene.set_forces_visible(bool(self.forces.value)))
 
     def _cone_mode(self) -> ConeMode:
+        """The chosen friction-cone display."""
         value = str(self.cones.value)
         return value if value in ("true", "linearised", "both", "none") else "true"  # type: ignore[return-value]
 
@@ -149,6 +150,7 @@ class PreviewServer:
             self._show(step, panels=True)
 
     def _jump(self, move: int) -> None:
+        """Go to the first step of move ``move``."""
         if 0 <= move < len(self.view.moves):
             self.set_step(int(self.view.moves[move].get("first_step", 0)))
 

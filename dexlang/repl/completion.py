@@ -57,6 +57,7 @@ def stdlib_modules() -> tuple[str, ...]:
 
 
 def _prefixed(words: Iterable[str], prefix: str) -> list[str]:
+    """The words that start with ``prefix`` (and are longer), sorted."""
     return sorted({w for w in words if w.startswith(prefix) and w != prefix})
 
 

@@ -161,6 +161,7 @@ class ReplCore:
 
     # ------------------------------------------------------------------ definitions
     def _define(self, text: str, origin: str) -> str:
+        """Feed definitions to the session; a typed ``run`` is planned at once."""
         defined = self.session.feed(text, filename=origin)
         self.entries.append(_Entry(text, "definitions", origin))
         runs = [name for name, kind in defined if kind == "run"]
@@ -196,6 +197,7 @@ class ReplCore:
         return table
 
     def _planned(self, program: Any) -> Any:
+        """Plan ``program`` with the current method."""
         from dexlang.runtime import plan_program
 
         return plan_program(program, self.method)
@@ -207,6 +209,7 @@ class ReplCore:
             self.preview.update(plan.to_json(), program, _hand_model(program))
 
     def _plan_call(self, call: str) -> str:
+        """Compile and plan a task call; it becomes the current plan."""
         program = self.session.compile(call)
         plan = self._planned(program)
         self._adopt(plan, program)
@@ -242,15 +245,18 @@ class ReplCore:
             return f"error: {err.strerror or err}: {err.filename}" if err.filename else f"error: {err}"
 
     def _help(self, argument: str) -> str:
+        """:help"""
         return help_text()
 
     def _path(self, argument: str, command: str) -> Path:
+        """A command's file argument, relative to ``base_dir``."""
         if not argument:
             raise UsageError(f"{command} needs a file name, e.g. {command} programs/peg_in_hole.dex")
         path = Path(argument).expanduser()
         return path if path.is_absolute() else self.base_dir / path
 
     def _load(self, argument: str) -> str:
+        """:load FILE"""
         path = self._path(argument, ":load")
         if not path.is_file():
             raise UsageError(f"no such file: {argument}")
@@ -258,6 +264,7 @@ class ReplCore:
         return f"loaded {argument}" + (f"\n{out}" if out else "")
 
     def _list(self, argument: str) -> str:
+        """:list"""
         kinds = self.session.kinds()
         if not kinds and not self._moves_run:
             return "(nothing defined yet)"
@@ -267,6 +274,7 @@ class ReplCore:
         return "\n".join(lines)
 
     def _show(self, argument: str) -> str:
+        """:show NAME (a definition) or :show plan (the plan summary)"""
         if not argument:
             raise UsageError(":show needs a name, or 'plan' for the plan summary")
         if argument == "plan" and argument not in self.session.kinds():
@@ -276,6 +284,7 @@ class ReplCore:
         return self.session.definition(argument)
 
     def _plan(self, argument: str) -> str:
+        """:plan [TASK] (default: the session's run)"""
         call = argument or self.session.run_call
         if not call:
             raise UsageError(":plan needs a task call, e.g. :plan main()")
@@ -284,6 +293,7 @@ class ReplCore:
         return self._plan_call(call)
 
     def _method(self, argument: str) -> str:
+        """:method [NAME]"""
         if not argument:
             return f"method {self.method} (choose {', '.join(METHODS)})"
         if argument not in METHODS:
@@ -292,6 +302,7 @@ class ReplCore:
         return f"method {self.method}"
 
     def _save(self, argument: str) -> str:
+        """:save FILE"""
         path = self._path(argument, ":save")
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(self.source(), encoding="utf-8")
@@ -316,6 +327,7 @@ class ReplCore:
         return "\n\n".join(parts) + "\n"
 
     def _preview(self, argument: str) -> str:
+        """:preview [PORT]: start the preview of the current plan, or say where it runs"""
         if self.plan is None:
             return "nothing planned yet: type a move or :plan TASK, then :preview"
         port = self.preview_port
@@ -331,6 +343,7 @@ class ReplCore:
         return f"preview at {self.preview.url} (follows the session)"
 
     def _quit(self, argument: str) -> str:
+        """:quit"""
         self.finished = True
         return ""
 
@@ -355,6 +368,7 @@ def _awaits_more(text: str) -> bool:
 
 
 def _hand_model(program: Any) -> Any:
+    """The program's Pinocchio hand model."""
     from dexlang.kinematics import HandModel
 
     return HandModel.from_def(program.hand, Path(program.file).parent)

@@ -40,6 +40,7 @@ def _key_bindings(core: ReplCore) -> KeyBindings:
 
     @bindings.add("enter")
     def _enter(event: KeyPressEvent) -> None:
+        """Submit a complete entry, else open a new line."""
         buffer = event.current_buffer
         if core.entry_is_complete(buffer.text):
             buffer.validate_and_handle()
@@ -50,6 +51,7 @@ def _key_bindings(core: ReplCore) -> KeyBindings:
 
 
 def _write(out: TextIO, text: str) -> None:
+    """Write ``text`` with a final newline (nothing when empty)."""
     if text:
         out.write(text if text.endswith("\n") else text + "\n")
         out.flush()

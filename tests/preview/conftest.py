@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import socket
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -31,19 +30,6 @@ def peg_plan() -> tuple[dict[str, Any], Any, Any]:
     from dexlang.preview.cli import plan_for_preview
 
     return plan_for_preview(PEG, "lp")
-
-
-def free_port() -> int:
-    """A TCP port that is free on 127.0.0.1 right now."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
-
-
-@pytest.fixture()
-def port() -> int:
-    """A free loopback port."""
-    return free_port()
 
 
 @pytest.fixture(scope="session")
