@@ -8,7 +8,7 @@ with unknown parameter values).  All independent errors are collected and raised
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -57,7 +57,8 @@ def _named_items(module: ast.Module) -> Iterator[tuple[ast.Ident, str, Any]]:
         if isinstance(item, ast.EnvAst):
             for part in item.parts:
                 yield part.name, part.kind.name, part
-        elif type(item) in KIND_WORDS:
+        elif isinstance(item, (ast.Const, ast.HandAst, ast.UrdfHandAst, ast.ObjectAst,
+                               ast.GraspAst, ast.TaskAst)):
             yield item.name, KIND_WORDS[type(item)], item
 
 
@@ -97,22 +98,18 @@ def _resolve(modules: list[ast.Module], diag: Diagnostics, defs: Definitions,
         q = values.eval(const.value, defs.consts)
         if q is not None:
             defs.consts[const.name.name] = q
-    for hand in _items(modules, (ast.HandAst, ast.UrdfHandAst), skipped):
-        built = reader.hand(hand) if isinstance(hand, ast.HandAst) else reader.urdf_hand(hand)
-        if built is not None:
-            defs.hands[built.name] = built
-    for obj in _items(modules, (ast.ObjectAst,), skipped):
-        built = reader.object(obj)
-        if built is not None:
-            defs.objects[built.name] = built
-    for part in _items(modules, (ast.EnvAst,), skipped):
-        built = reader.env_part(part)
-        if built is not None:
-            defs.environment[built.name] = built
-    for grasp in _items(modules, (ast.GraspAst,), skipped):
-        built = reader.grasp(grasp)
-        if built is not None:
-            defs.grasps[built.name] = built
+    builders: list[tuple[tuple[type, ...], Callable[[Any], Any], dict[str, Any]]] = [
+        ((ast.HandAst,), reader.hand, defs.hands),
+        ((ast.UrdfHandAst,), reader.urdf_hand, defs.hands),
+        ((ast.ObjectAst,), reader.object, defs.objects),
+        ((ast.EnvAst,), reader.env_part, defs.environment),
+        ((ast.GraspAst,), reader.grasp, defs.grasps),  # last: grasps need the hand and object
+    ]
+    for kinds, build, table in builders:
+        for node in _items(modules, kinds, skipped):
+            built = build(node)
+            if built is not None:
+                table[built.name] = built
     for task in _items(modules, (ast.TaskAst,), skipped):
         _check_params(task, diag)
         defs.tasks[task.name.name] = task
@@ -190,6 +187,7 @@ def analyse(modules: list[ast.Module], errors: list[SourceError], *,
             alone.check_alone(task)
     program = None
     if target is not None and moves is not None and not diag.errors:
+        assert defs.hand is not None and defs.object is not None  # _one() made sure
         program = CheckedProgram(
             main.file if main is not None else target.span.file,
             defs.hand, defs.object, tuple(defs.environment.values()), dict(defs.grasps),

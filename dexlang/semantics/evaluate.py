@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -30,7 +31,7 @@ def unknown_of(dim: Dim | None) -> Quantity:
     return Quantity(math.nan, dim, "any")
 
 
-def did_you_mean(name: str, candidates: object) -> str | None:
+def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
     """A ``did you mean 'x'?`` hint for the closest candidate, or None."""
     close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
     return f"did you mean '{close[0]}'?" if close else None
@@ -301,7 +302,7 @@ def _neg(e: ast.Neg, scope: Mapping[str, Quantity]) -> Quantity:
     return Quantity(-q.value, q.dim, q.kind)
 
 
-_DISPATCH: dict[type, Callable[[object, Mapping[str, Quantity]], Quantity]] = {
+_DISPATCH: dict[type, Callable[[Any, Mapping[str, Quantity]], Quantity]] = {
     ast.Number: _number,
     ast.Name: _name,
     ast.Call: _call,

@@ -314,7 +314,7 @@ class _Builder:
     def vector(self, meta: Any, c: list) -> ast.VectorLit:
         return ast.VectorLit(tuple(c[:-1]), _unit(c[-1]), self._s(meta))
 
-    def list(self, meta: Any, c: list) -> ast.ListLit:
+    def list_lit(self, meta: Any, c: list) -> ast.ListLit:
         items = tuple(x for x in c[:-1] if x is not None)
         return ast.ListLit(items, _unit(c[-1]), self._s(meta))
 
