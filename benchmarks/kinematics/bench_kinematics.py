@@ -26,7 +26,7 @@ import pinocchio as pin
 
 from dexlang.compiled import compile_file
 from dexlang.compiled.ir import MotionSpec, Program, Transform
-from dexlang.kinematics import HandModel, KinematicState, RollingIntegrator, initial_state, object_surface
+from dexlang.kinematics import HandModel, RollingIntegrator, initial_state, object_surface
 from dexlang.kinematics.spatial import skew
 from dexlang.kinematics.surfaces import Surface, fingertip_surface
 from dexlang.motion import ScrewPath

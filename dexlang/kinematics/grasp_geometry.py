@@ -35,7 +35,7 @@ import numpy as np
 import pinocchio as pin
 
 from dexlang.compiled.ir import GraspDef, ObjectDef
-from dexlang.errors import DexError, PhysicsError
+from dexlang.errors import DexError
 from dexlang.kinematics.contact_frames import contact_angles, contact_rotation_ot, normal_frames
 from dexlang.kinematics.hand_model import HandModel
 from dexlang.kinematics.spatial import skew_batch
@@ -43,6 +43,7 @@ from dexlang.kinematics.state import KinematicState
 from dexlang.kinematics.surfaces import HemisphereTip, Surface, object_surface, unit_sphere_pack
 
 __all__ = ["GraspGeometry", "Evaluation", "FingerGroup", "truncated_lstsq", "ROLLING_RANK", "CONTACT_RANK"]
+
 
 @dataclass(frozen=True)
 class FingerGroup:
