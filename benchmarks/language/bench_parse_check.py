@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from dexlang.semantics import check_path
+from dexlang.syntax import parse
 
 __all__ = ["generate", "measure", "main"]
 
@@ -64,27 +65,31 @@ def generate(lines: int) -> str:
     return "".join(body)
 
 
-def measure(lines: int = 5000, repeats: int = 3) -> tuple[int, float]:
-    """(actual line count, best wall time in s of parse + check)."""
+def measure(lines: int = 5000, repeats: int = 3) -> tuple[int, float, float]:
+    """(actual line count, best wall time in s of parse + check, of the parse alone)."""
     text = generate(lines)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench.dex"
         path.write_text(text, encoding="utf-8")
         check_path(path, compile_mode=False).raise_errors()  # warm up: grammar, imports
-        best = float("inf")
+        best, best_parse = float("inf"), float("inf")
         for _ in range(repeats):
             start = time.perf_counter()
             check_path(path, compile_mode=False).raise_errors()
             best = min(best, time.perf_counter() - start)
-    return text.count("\n"), best
+            start = time.perf_counter()
+            parse(text, str(path))
+            best_parse = min(best_parse, time.perf_counter() - start)
+    return text.count("\n"), best, best_parse
 
 
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     lines = int(args[0]) if args else 5000
-    count, seconds = measure(lines)
+    count, seconds, parsing = measure(lines)
     verdict = "ok" if seconds < 1.0 else "SLOWER than the 1 s goal"
-    print(f"parse + check of a {count}-line program: {seconds:.3f} s ({verdict})")
+    print(f"parse + check of a {count}-line program: {seconds:.3f} s ({verdict}; "
+          f"parse {parsing:.3f} s, check {seconds - parsing:.3f} s)")
     return 0
 
 
