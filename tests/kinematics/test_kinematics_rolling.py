@@ -6,6 +6,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from kinematics_testlib import (
     FINGER_ANGLES,
     MM,
@@ -137,11 +139,11 @@ def test_steps_json_matches_the_plan_format(karlsruhe_model: HandModel) -> None:
     run = integ.run(s0, screw_path(obj, [0, 0, 1.0], 0.2, 0.0), np.linspace(0, 1, 11), step_offset=5, move=2)
     steps = json.loads(json.dumps(run.to_steps_json()))
     assert len(steps) == 11 and run.first_step == 5 and run.last_step == 15
-    st = steps[3]
-    assert st["move"] == 2 and st["t"] == pytest.approx(0.3)
-    assert len(st["joints"]) == 3 and len(st["joints"][0]) == 3
-    assert len(st["fingertips"]) == 3 and np.array(st["fingertips"][0]["rotation"]).shape == (3, 3)
-    c = st["contacts"][1]
+    step3 = steps[3]
+    assert step3["move"] == 2 and step3["t"] == pytest.approx(0.3)
+    assert len(step3["joints"]) == 3 and len(step3["joints"][0]) == 3
+    assert len(step3["fingertips"]) == 3 and np.array(step3["fingertips"][0]["rotation"]).shape == (3, 3)
+    c = step3["contacts"][1]
     assert set(c) == {"finger", "point", "normal", "tip_center", "eta", "xi", "gamma", "gap"}
     assert abs(c["gap"]) < 1e-9
     assert run.to_steps_json(t_offset=2.0)[3]["t"] == pytest.approx(2.3)
@@ -326,3 +328,26 @@ def test_contact_rows_follow_the_grasp_order(karlsruhe_model: HandModel) -> None
     for k in range(3):
         np.testing.assert_allclose(sb.jacobians[k], sa.jacobians[perm[k]], atol=1e-12)
     assert [c["finger"] for c in b.to_steps_json()[0]["contacts"]] == ["f3", "f1", "f2"]
+
+
+@settings(max_examples=12, deadline=None)
+@given(
+    axis=st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(lambda a: np.linalg.norm(a) > 0.1),
+    angle=st.floats(-0.25, 0.25),
+    distance=st.floats(-0.006, 0.006),
+    case=st.sampled_from([0, 1, 2]),
+)
+def test_random_screw_motions_keep_the_invariants(axis, angle: float, distance: float, case: int) -> None:
+    hm = HandModel.from_def(karlsruhe_hand())
+    _, obj, grasp = CASES[case]
+    s0 = start(hm, obj, grasp)
+    integ = RollingIntegrator(hm, obj, grasp)
+    try:
+        run = integ.run(s0, screw_path(obj, np.array(axis), angle, distance), np.linspace(0.0, 1.0, 31))
+    except PhysicsError as err:  # a motion out of the hand's range must fail cleanly
+        assert err.message.startswith(("joint limit", "singular finger", "loss of reach"))
+        assert err.finger in hm.finger_names and np.isfinite(err.value)
+        run = err.partial_run
+    assert run.max_gap < 1e-9 and run.max_mismatch < 1e-9 and run.max_normal_error < 1e-9
+    for s in run.states:
+        assert np.all(np.isfinite(s.q)) and np.all(np.isfinite(s.gamma))
