@@ -12,8 +12,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from dexlang.semantics import check_path
-from dexlang.syntax import parse
+from dexlang.semantics.checker import analyse
+from dexlang.semantics.modules import load_program
 
 __all__ = ["generate", "measure", "main"]
 
@@ -65,31 +65,34 @@ def generate(lines: int) -> str:
     return "".join(body)
 
 
+def _once(path: Path) -> tuple[float, float]:
+    """(parse time, check time) in s of one run: load the program and its imports, check it."""
+    start = time.perf_counter()
+    loaded = load_program(path)
+    parsed = time.perf_counter()
+    analyse(loaded.modules, loaded.errors, main=loaded.main, compile_mode=False).raise_errors()
+    return parsed - start, time.perf_counter() - parsed
+
+
 def measure(lines: int = 5000, repeats: int = 3) -> tuple[int, float, float]:
-    """(actual line count, best wall time in s of parse + check, of the parse alone)."""
+    """(actual line count, parse time, check time) of the fastest of ``repeats`` runs."""
     text = generate(lines)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench.dex"
         path.write_text(text, encoding="utf-8")
-        check_path(path, compile_mode=False).raise_errors()  # warm up: grammar, imports
-        best, best_parse = float("inf"), float("inf")
-        for _ in range(repeats):
-            start = time.perf_counter()
-            check_path(path, compile_mode=False).raise_errors()
-            best = min(best, time.perf_counter() - start)
-            start = time.perf_counter()
-            parse(text, str(path))
-            best_parse = min(best_parse, time.perf_counter() - start)
-    return text.count("\n"), best, best_parse
+        _once(path)  # warm up: grammar, imports
+        parse_s, check_s = min((_once(path) for _ in range(repeats)), key=sum)
+    return text.count("\n"), parse_s, check_s
 
 
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     lines = int(args[0]) if args else 5000
-    count, seconds, parsing = measure(lines)
+    count, parsing, checking = measure(lines)
+    seconds = parsing + checking
     verdict = "ok" if seconds < 1.0 else "SLOWER than the 1 s goal"
     print(f"parse + check of a {count}-line program: {seconds:.3f} s ({verdict}; "
-          f"parse {parsing:.3f} s, check {seconds - parsing:.3f} s)")
+          f"parse {parsing:.3f} s, check {checking:.3f} s)")
     return 0
 
 
