@@ -294,10 +294,11 @@ class DefinitionReader:
             self.diag.error(f"hand '{node.name.name}' names no fingertip frames",
                             node.name.span, 'add e.g. finger ff tip_frame "fftip" radius 8 mm')
             ok = False
-        if not ok:
+        sensors = self.sensors(node.sensors)
+        if not ok or sensors is None:
             return None
         return HandDef(node.name.name, tuple(fingers), urdf=str(path),
-                       urdf_tip_frames=tuple(frames), span=node.span)
+                       urdf_tip_frames=tuple(frames), sensors=sensors, span=node.span)
 
     def _urdf_links(self, path: Path, node: ast.UrdfHandAst) -> list[str] | None:
         try:

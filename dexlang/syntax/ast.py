@@ -273,6 +273,7 @@ class UrdfHandAst:
     path: str
     path_span: SourceSpan
     fingers: tuple[UrdfFingerAst, ...]
+    sensors: tuple[Ident, ...] | None
     span: SourceSpan
 
 

@@ -112,9 +112,11 @@ class _Builder:
 
     def urdf_hand_def(self, meta: Any, c: list) -> ast.UrdfHandAst:
         path = c[1]
-        return ast.UrdfHandAst(
-            self._i(c[0]), str(path)[1:-1], _span(self.file, path), tuple(c[2:]), self._s(meta)
-        )
+        fingers = tuple(x for x in c[2:] if isinstance(x, ast.UrdfFingerAst))
+        sensor_decls = [x for x in c[2:] if isinstance(x, tuple)]
+        sensors = tuple(s for decl in sensor_decls for s in decl) if sensor_decls else None
+        return ast.UrdfHandAst(self._i(c[0]), str(path)[1:-1], _span(self.file, path), fingers,
+                               sensors, self._s(meta))
 
     def urdf_finger(self, meta: Any, c: list) -> ast.UrdfFingerAst:
         frame = c[1]

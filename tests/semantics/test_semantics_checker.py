@@ -247,6 +247,10 @@ def test_urdf_hand(tmp_path: Path) -> None:
     (err,) = info.value.errors
     assert err.message == "the URDF has no link 'ff_tip'"
     assert err.hint == "did you mean 'fftip'?"
+    path.write_text(ok.replace("{", "{ sensors contact_force\n") + "task t() { GUARDED_MOVE "
+                    "translate (0, 0, 1) mm over 1 s force none until joint(ff, 1).torque > 1 N*m }\n")
+    with pytest.raises(SourceErrors, match="hand 'r' cannot measure joint torque"):
+        check_file(path)
 
 
 def test_environment_is_resolved() -> None:
