@@ -17,6 +17,7 @@ Prints medians and ratios:
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 import statistics
 import time
 from pathlib import Path
@@ -33,6 +34,7 @@ from dexlang.motion import ScrewPath
 from dexlang.motion.timelaw import dt_for_resolution, sample_times
 
 ROOT = Path(__file__).resolve().parents[2]
+Pose = tuple[np.ndarray, np.ndarray, np.ndarray]
 PROGRAM = ROOT / "programs" / "peg_in_hole.dex"
 
 
@@ -91,7 +93,8 @@ class LoopBaseline:
             out[k] = np.linalg.norm(p + a @ tp.r[0] - pos - rot @ op.r[0])
         return out
 
-    def step(self, y: tuple[np.ndarray, np.ndarray, np.ndarray], pose0, half, end, dt: float):
+    def step(self, y: tuple[np.ndarray, np.ndarray, np.ndarray], pose0: Pose, half: Pose, end: Pose,
+             dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         q, eta, xi = y
         h = 0.5 * dt
         k1 = self.rates(q, eta, xi, *pose0)
@@ -104,7 +107,7 @@ class LoopBaseline:
         return new
 
 
-def median_us(fn, number: int, repeat: int) -> float:
+def median_us(fn: Callable[[], object], number: int, repeat: int) -> float:
     samples = []
     for _ in range(repeat):
         t0 = time.perf_counter()

@@ -24,8 +24,9 @@ from kinematics_testlib import (
     sphere_object,
 )
 
+from dexlang.compiled.ir import ObjectDef
 from dexlang.errors import PhysicsError
-from dexlang.kinematics import HandModel, KinematicRun, RollingIntegrator, initial_state
+from dexlang.kinematics import HandModel, KinematicRun, KinematicState, RollingIntegrator, initial_state
 
 CASES = [
     ("sphere", sphere_object(), sphere_grasp()),
@@ -34,7 +35,7 @@ CASES = [
 ]
 
 
-def start(hm: HandModel, obj, grasp):
+def start(hm: HandModel, obj: ObjectDef, grasp: GraspDef) -> KinematicState:
     return initial_state(hm, obj, (obj.pose.position, obj.pose.rotation), grasp)
 
 
@@ -264,7 +265,7 @@ def test_non_finite_path_is_a_physics_error(karlsruhe_model: HandModel) -> None:
     integ = RollingIntegrator(karlsruhe_model, obj, grasp)
     good = screw_path(obj, [0.0, 0.0, 1.0], 0.1, 0.0)
 
-    def bad(t: float):
+    def bad(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         p, r, w = good(t)
         return p, r, w * (np.nan if t > 0.45 else 1.0)
 
