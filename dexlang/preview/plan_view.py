@@ -224,6 +224,17 @@ class PlanView:
             lines.append(f"**plan stopped**: {self.plan['error'].get('message', '')}")
         return f"`{kind}`  \n" + "  \n".join(lines)
 
+    def caption(self, step: int) -> str:
+        """A one-line caption for the scene: the move kind, the insertion phase, the last event."""
+        move = self.move_at(step)
+        parts = [move["kind"] if move else "?"]
+        if self.phases[step]:
+            parts.append(str(self.phases[step]))
+        events = self.events_until(step)
+        if events:
+            parts.append(str(events[-1]["kind"]).replace("_", " "))
+        return " · ".join(parts)
+
     def step_at_time(self, t: float) -> int:
         """The last step whose time is at or before ``t`` (clamped to the plan)."""
         return int(np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, self.step_count - 1))

@@ -12,6 +12,7 @@ Scene node names (server side, stable, used by the tests):
   ``/forces/<finger>/grasp`` (drawn tip to tail: their sum ends at the contact) and
   ``/forces/<finger>/total``;
 * ``/wrench/force`` and ``/wrench/moment`` (the external wrench at the object origin);
+* ``/labels/move``: a caption above the object with the move kind, phase and last event;
 * frames on demand under ``/frames/`` (hand, object, fingertips, contacts).
 
 :meth:`PreviewScene.show_step` moves node poses and arrow end points inside one
@@ -143,6 +144,7 @@ class PreviewScene:
             self._build_contacts()
             self._build_wrench()
             self._build_frames()
+            self._build_caption()
         self._place_camera()
 
     def _up(self) -> np.ndarray:
@@ -294,6 +296,12 @@ class PreviewScene:
                 scene.add_frame(f"/frames/tips/{finger}", axes_length=0.5 * length, axes_radius=radius, visible=False)
             )
 
+    def _build_caption(self) -> None:
+        """A label above the object naming the move kind, phase and last event."""
+        self.caption = self._add(
+            self.server.scene.add_label("/labels/move", self.view.caption(0), font_screen_scale=1.1, anchor="bottom-center")
+        )
+
     # ------------------------------------------------------------------ queries
     def node_names(self) -> list[str]:
         """Names of every scene node the preview created."""
@@ -334,6 +342,7 @@ class PreviewScene:
             self._show_object(step)
             self._show_contacts(step)
             self._show_wrench(step)
+            self._show_caption(step)
             if self.state.frames:
                 self._show_frames(step)
 
@@ -416,6 +425,15 @@ class PreviewScene:
             arrow.visible = visible
             if visible:
                 arrow.points = np.array([[origin, tip]], dtype=np.float32)
+
+    def _show_caption(self, step: int) -> None:
+        """The caption above the object, its text sent only when it changes."""
+        up = self._up() / np.linalg.norm(self._up())
+        position = self.view.object_positions[step] + 0.45 * self.scales.extent * up
+        text = self.view.caption(step)
+        self.caption.position = position
+        if text != self.caption.text:
+            self.caption.text = text
 
     def _show_frames(self, step: int) -> None:
         """Object and fingertip frames (only while frames are shown)."""

@@ -190,3 +190,19 @@ def test_a_step_update_is_cheap(preview: PreviewServer) -> None:
         preview.scene.show_step(step)
     per_step = (time.perf_counter() - start) / n
     assert per_step < 0.02, f"{per_step * 1e3:.1f} ms per step"
+
+
+def test_caption_names_the_move_phase_and_event(preview: PreviewServer) -> None:
+    view = preview.view
+    for move in view.moves:
+        last = int(move["last_step"])
+        if last < int(move["first_step"]):
+            continue
+        preview.set_step(last)
+        caption = preview.scene.node("/labels/move").text
+        assert caption.startswith(move["kind"])
+        events = [e for e in move["events"] if int(e["step"]) <= last]
+        if events:
+            assert caption.endswith(str(events[-1]["kind"]).replace("_", " "))
+        if view.phases[last]:
+            assert f" · {view.phases[last]}" in caption
