@@ -88,7 +88,9 @@ def test_browser_shows_the_plan_and_follows_the_timeline(browser: Any, preview: 
         before, after = _scene_region(before_png), _scene_region(after_png)
         assert after.std() > 5.0, "the screenshot is blank"
         assert np.abs(after - before).mean() > 0.05, "the rendered scene did not change"
-        assert "step" in page.content()
+        for label in ("Timeline", "jump to move", "Fig. 8: friction cones", "Plots", "friction cones"):
+            assert page.get_by_text(label, exact=True).count() >= 1, label
+        assert preview.view.moves[-1]["kind"] in page.content()  # the status panel names the move
     finally:
         page.close()
 
