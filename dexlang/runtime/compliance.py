@@ -55,7 +55,7 @@ from dexlang.compiled.ir import Trajectory
 from dexlang.motion.timelaw import progress
 from dexlang.runtime.plan import Event
 
-__all__ = ["CompliantExecution", "plan_compliant_path", "actual_environment"]
+__all__ = ["CompliantExecution", "CompliantContact", "plan_compliant_path", "plan_compliant_contact", "actual_environment", "Compliant"]
 
 _Y = np.array([0.0, 1.0, 0.0])
 
@@ -214,3 +214,116 @@ def _executed_trajectory(result: InsertionResult, hole: HoleBlock, start: Transf
     tilt_rate = np.gradient(result.tilt, times)
     omegas = tilt_rate[:, None] * (hole_rot @ _Y)
     return Trajectory(times, positions, rotations, np.hstack([velocities, omegas]))
+
+
+@dataclass
+class CompliantContact:
+    """A COMPLIANT_MOVE against the environment without a hole (e.g. sliding on a table).
+
+    The stiffness law of report sec. 2: the object is held by a 6-D spring of diagonal
+    stiffness ``K`` (the stiffness spec's ``diagonal``, object-frame axes at the compliance
+    centre ``c``) around the commanded pose; at each step the executed pose is the
+    quasi-static equilibrium ``K d = w_c(x(d))``, with ``d = (u, phi)`` the small translation
+    and rotation of the compliance centre and ``w_c`` the environment's wrench about it, solved
+    by Newton's method with a finite-difference Jacobian (warm-started from the previous step).
+    """
+
+    path: SampledPath
+    times: np.ndarray
+    reactions: np.ndarray  # (N, 6) environment on object, object frame, about its origin
+    touching: np.ndarray  # (N,) bool
+
+    def _index(self, t: float) -> int:
+        return int(np.clip(np.searchsorted(self.times, t - 1e-12), 0, len(self.times) - 1))
+
+    def reaction_object(self, t: float, rotation: np.ndarray) -> np.ndarray:
+        return self.reactions[self._index(t)]
+
+    def spectrum_box_object(self, rotation: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return np.zeros(6), np.zeros(6)
+
+    def stop_index(self, times: np.ndarray) -> int | None:
+        return None
+
+    def sample_json(self, t: float) -> tuple[str, None]:
+        return ("contact" if self.touching[self._index(t)] else "free"), None
+
+    def events(self, record: Any, plan: Any) -> list[Event]:
+        return []
+
+
+#: What the executor needs of a compliant move's execution, with or without a hole.
+Compliant = CompliantExecution | CompliantContact
+
+
+def _displaced(position: np.ndarray, rotation: np.ndarray, centre: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The pose after moving the compliance centre by ``u = d[:3]`` and turning about it by
+    ``phi = d[3:]`` (object-frame axes)."""
+    norm = np.linalg.norm(d[3:])
+    turn = screw_rotation(d[3:] / norm, norm) if norm > 0 else np.eye(3)
+    return position + rotation @ (d[:3] + centre - turn @ centre), rotation @ turn
+
+
+def plan_compliant_contact(environment_wrench, move: Move, start: Transform,
+                           max_newton: int = 12, tol: float = 1e-7) -> CompliantContact:
+    """Execute a compliant move's stiffness law against the environment.
+
+    ``environment_wrench(position, rotation) -> (wrench_hand (6,), penetration)`` is the world
+    model (moment about the object origin).  Raises :class:`PhysicsError` when the equilibrium
+    cannot be found (the commanded motion pushes the support beyond its compliance).
+    """
+    from dexlang.motion import ScrewPath
+
+    stiff = move.stiffness
+    k = np.asarray(stiff.diagonal, float)
+    centre = np.asarray(stiff.center, float)
+    times = sample_times(move.motion.time_law.duration, move.motion.time_law.dt)
+    commanded = ScrewPath(move.motion, start).sample(times)
+
+    def residual(d: np.ndarray, p_cmd: np.ndarray, r_cmd: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+        p, r = _displaced(p_cmd, r_cmd, centre, d)
+        w_hand, pen = environment_wrench(p, r)
+        f, m = r.T @ w_hand[:3], r.T @ w_hand[3:]
+        moment_c = m - np.cross(centre, f)  # about the compliance centre (object frame)
+        return k * d - np.concatenate([f, moment_c]), np.concatenate([f, m]), pen
+
+    d = np.zeros(6)
+    positions, rotations, reactions, touching = [], [], [], []
+    scale = np.concatenate([np.full(3, 1e-6), np.full(3, 1e-6)])
+    for step, (p_cmd, r_cmd) in enumerate(zip(commanded.positions, commanded.rotations, strict=True)):
+        for _ in range(max_newton):
+            res, wrench, pen = residual(d, p_cmd, r_cmd)
+            if np.all(np.abs(res) <= tol * np.maximum(1.0, np.abs(k * d))):
+                break
+            jac = np.empty((6, 6))
+            for j in range(6):
+                dj = d.copy()
+                dj[j] += scale[j]
+                jac[:, j] = (residual(dj, p_cmd, r_cmd)[0] - res) / scale[j]
+            d = d - np.linalg.solve(jac, res)
+        else:
+            raise PhysicsError("COMPLIANT_MOVE: no quasi-static equilibrium between the support's "
+                               "stiffness and the environment", span=move.span, step=step,
+                               time=float(times[step]), residual=float(np.abs(res).max()))
+        p, r = _displaced(p_cmd, r_cmd, centre, d)
+        positions.append(p)
+        rotations.append(r)
+        reactions.append(wrench)
+        touching.append(pen > 0)
+    positions_arr, rotations_arr = np.array(positions), np.array(rotations)
+    velocities = np.gradient(positions_arr, times, axis=0)
+    omegas = _angular_rates(rotations_arr, times)
+    trajectory = Trajectory(times, positions_arr, rotations_arr, np.hstack([velocities, omegas]))
+    return CompliantContact(SampledPath(trajectory), times, np.array(reactions), np.array(touching))
+
+
+def _angular_rates(rotations: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Hand-frame angular velocities of sampled rotations (central differences)."""
+    from scipy.spatial.transform import Rotation
+
+    rates = np.zeros((len(times), 3))
+    for k in range(len(times)):
+        a, b = max(k - 1, 0), min(k + 1, len(times) - 1)
+        delta = Rotation.from_matrix(rotations[b] @ rotations[a].T).as_rotvec()
+        rates[k] = delta / (times[b] - times[a])
+    return rates

@@ -3,8 +3,9 @@
 For each move the executor
 
 1. builds the object path: the commanded screw motion (FREE_MOVE, GUARDED_MOVE) or, for a
-   COMPLIANT_MOVE into a hole, the commanded motion plus the compliant support's deflection
-   under the insertion simulator's reaction wrench (:mod:`dexlang.runtime.compliance`);
+   COMPLIANT_MOVE, the commanded motion plus the compliant support's deflection: into a hole
+   under the insertion simulator's reaction wrench, elsewhere in quasi-static equilibrium with
+   the environment's push (:mod:`dexlang.runtime.compliance`);
 2. follows it with the kinematic core (report sec. 3: rolling fingertips, RK4), in chunks so
    that a guarded move can stop where its condition starts to hold;
 3. computes the external wrench at each step (weight + environment or insertion reaction),
@@ -30,13 +31,18 @@ from pathlib import Path
 
 import numpy as np
 
-from dexlang.compiled.ir import ForceSpec, GraspDef, Move, MoveKind, Program, Transform
+from dexlang.compiled.ir import Comparison, ForceSpec, GraspDef, Move, MoveKind, Program, SensorExpr, Transform
 from dexlang.errors import PhysicsError
 from dexlang.forces import ContactSpec, StepGeometry, solve_steps
 from dexlang.forces.force_area import box_vertices
 from dexlang.kinematics import HandModel, KinematicState, RollingIntegrator, initial_state
 from dexlang.motion import ScrewPath, sample_times
-from dexlang.runtime.compliance import CompliantExecution, actual_environment, plan_compliant_path
+from dexlang.runtime.compliance import (
+    Compliant,
+    actual_environment,
+    plan_compliant_contact,
+    plan_compliant_path,
+)
 from dexlang.runtime.force_split import force_split_hand
 from dexlang.runtime.plan import Event, MoveRecord, Plan, StepRecord
 from dexlang.runtime.sensors import SensorReadings, closest_comparison, condition_margin, holds
@@ -44,7 +50,6 @@ from dexlang.runtime.world import (
     contact_wrench_hand,
     environment_contact,
     weight_wrench_hand,
-    wrench_in_hand_frame,
     wrench_in_object_frame,
 )
 
@@ -103,9 +108,12 @@ class Executor:
     def run_move(self, move: Move) -> MoveRecord:
         """Execute one move, appending its steps and record to the plan."""
         self._take_grasp(move)
-        compliant: CompliantExecution | None = None
+        compliant: Compliant | None = None
         if move.kind is MoveKind.COMPLIANT and move.hole is not None:
             compliant = plan_compliant_path(self.program, self.environment, move, Transform(*self.pose))
+            path = compliant.path
+        elif move.kind is MoveKind.COMPLIANT:
+            compliant = plan_compliant_contact(self._environment_wrench, move, Transform(*self.pose))
             path = compliant.path
         else:
             path = ScrewPath(move.motion, Transform(*self.pose))
@@ -123,7 +131,7 @@ class Executor:
             # except at the very start of the plan
             first = 0 if not self.plan.steps else 1
             states = self._integrate(state, path, chunk_times, len(self.plan.steps) - first)
-            data = self._evaluate(states, move, path, compliant)
+            data = self._evaluate(states, move, compliant)
             if start_penetration is None:
                 start_penetration = float(data.penetration[0])
             if move.kind is MoveKind.FREE:
@@ -164,11 +172,11 @@ class Executor:
     def _integrate(self, state: KinematicState, path, times: np.ndarray, step_offset: int) -> list[KinematicState]:
         return list(self.integrator.run(state, path, times, step_offset=step_offset).states)
 
-    def _evaluate(self, states: list[KinematicState], move: Move, path, compliant: CompliantExecution | None) -> _StepData:
+    def _evaluate(self, states: list[KinematicState], move: Move, compliant: Compliant | None) -> _StepData:
         obj = self.program.object
         wrenches, env, depth, geoms = [], [], [], []
         for s in states:
-            position, rotation, _ = path(s.t)
+            position, rotation = s.object_position, s.object_rotation
             weight = wrench_in_object_frame(weight_wrench_hand(obj, position, rotation), rotation)
             if compliant is not None:
                 env_obj = compliant.reaction_object(s.t, rotation)
@@ -181,7 +189,7 @@ class Executor:
             depth.append(pen)
             geoms.append(StepGeometry.from_kinematic_state(s, [self.hand.torque_limits[i] for i in s.contact_fingers]))
         wrenches_arr = np.array(wrenches)
-        vertices = [self._force_area(move.force, w, s, compliant) for w, s in zip(wrenches_arr, states)]
+        vertices = [self._force_area(move.force, w, s, compliant) for w, s in zip(wrenches_arr, states, strict=True)]
         forces = solve_steps(geoms, self.contact_specs, vertices, wrenches_arr, method=self.method)
         return _StepData(states, wrenches_arr, np.array(env), np.array(depth), forces)
 
@@ -196,7 +204,7 @@ class Executor:
         return total, deepest
 
     def _force_area(self, spec: ForceSpec, actual: np.ndarray, state: KinematicState,
-                    compliant: CompliantExecution | None) -> np.ndarray:
+                    compliant: Compliant | None) -> np.ndarray:
         """The step's force-area vertices (object frame): the spec's boxes summed (a box again),
         its 2^k corners over the k non-degenerate axes, plus the actual wrench as the last."""
         rotation = state.object_rotation
@@ -273,7 +281,7 @@ class Executor:
         """Replace step ``k`` by the state at ``t_{k-1} + alpha dt``, where the guard starts to hold."""
         t_fire = times[k - 1] + alpha * (times[k] - times[k - 1])
         state = self.integrator.step(data.states[k - 1], path, times[k - 1], t_fire - times[k - 1])
-        refined = self._evaluate([state], move, path, None)
+        refined = self._evaluate([state], move, None)
         times[k] = t_fire
         data.states[k] = refined.states[0]
         data.wrenches_obj[k] = refined.wrenches_obj[0]
@@ -282,7 +290,7 @@ class Executor:
         data.forces[k] = refined.forces[0]
 
     def _record(self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray,
-                first: int, end: int, compliant: CompliantExecution | None) -> None:
+                first: int, end: int, compliant: Compliant | None) -> None:
         for k in range(first, end + 1):
             s, f = data.states[k], data.forces[k]
             index = len(self.plan.steps)
@@ -308,7 +316,7 @@ class Executor:
         self.plan.lambda_basis = data.forces[end].lambda_basis
         record.last_step = len(self.plan.steps) - 1
 
-    def _finish_move(self, move: Move, record: MoveRecord, best_guard, compliant: CompliantExecution | None) -> None:
+    def _finish_move(self, move: Move, record: MoveRecord, best_guard, compliant: Compliant | None) -> None:
         record.t_end = self.plan.steps[record.last_step].t
         self.t = record.t_end
         if move.kind is MoveKind.GUARDED:
@@ -353,9 +361,8 @@ def _located(err: PhysicsError, move: Move, t_start: float) -> PhysicsError:
     return err
 
 
-def _text(expr) -> str:
-    from dexlang.compiled.ir import Comparison
-
+def _text(expr: SensorExpr) -> str:
+    """A condition as the user wrote it."""
     if isinstance(expr, Comparison):
         return expr.text
     return f" {expr.op} ".join(_text(e) for e in expr.operands)

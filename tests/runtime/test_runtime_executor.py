@@ -216,3 +216,20 @@ def test_insertion_with_the_simulators_spectrum_as_force_area(tmp_path):
     # the step's own wrench, so every one of those 9 vertices is balanced within the cones
     for step in plan.steps[move.first_step : move.last_step + 1]:
         assert step.forces.feasible and 0 <= step.forces.binding["vertex"] < 9
+
+
+def test_compliant_slide_on_a_table_settles_in_the_springs_series_equilibrium():
+    """Support (0.2 N/mm in z) and table (20 N/mm) act in series: commanding the ball's
+    bottom 1 mm into the table gives F = k_s k_t / (k_s + k_t) * 1 mm, and the ball sinks
+    into the table by F / k_t."""
+    plan = run("slide_on_table.dex")
+    assert plan.ok
+    k_s, k_t, weight = 200.0, 20000.0, 0.08 * 9.81
+    for step in plan.steps[10::10]:
+        commanded = 0.001 * step.t / 1.0  # linear profile over 1 s
+        force = k_s * k_t / (k_s + k_t) * commanded
+        wrench = step.forces.external_wrench_hand
+        assert wrench[2] + weight == pytest.approx(force, rel=1e-6, abs=1e-9)
+        bottom = step.object_position[2] - 0.030
+        assert bottom == pytest.approx(-0.190 - force / k_t, abs=1e-8)
+        assert step.phase == ("contact" if force > 0 else "free")
