@@ -140,7 +140,9 @@ def _move_line(move: Any) -> str:
         forces.append(f"spectrum({move.force.spectrum.hole}, {move.force.spectrum.runs} runs)")
     extra = ""
     if move.sensor is not None:
-        extra = f"  until {_condition(move.sensor.condition)}"
+        from dexlang.compiled.ir import condition_text
+
+        extra = f"  until {condition_text(move.sensor.condition)}"
         if move.sensor.timeout is not None:
             extra += f" timeout {move.sensor.timeout:g} s"
     if move.stiffness is not None:
@@ -151,13 +153,6 @@ def _move_line(move: Any) -> str:
     return (f"  {move.index:3d} {move.kind.value:<14} {move.motion.kind:<9} in "
             f"{move.motion.frame:<6} {law.duration:8.3f} s {steps:6d} steps  "
             f"force {' + '.join(forces) or 'none'}{extra}")
-
-
-def _condition(cond: Any) -> str:
-    if hasattr(cond, "text"):
-        return cond.text
-    return f" {cond.op} ".join(
-        f"({_condition(c)})" if hasattr(c, "operands") else _condition(c) for c in cond.operands)
 
 
 def summary(program: Any) -> str:

@@ -58,6 +58,7 @@ __all__ = [
     "BoolOp",
     "SensorExpr",
     "SensorSpec",
+    "condition_text",
     "StiffnessSpec",
     "MoveKind",
     "Move",
@@ -351,6 +352,15 @@ class BoolOp:
 
 
 SensorExpr = Comparison | BoolOp
+
+
+def condition_text(expr: SensorExpr) -> str:
+    """A sensor condition as the user wrote it, nested ``and``/``or`` in parentheses."""
+    if isinstance(expr, Comparison):
+        return expr.text
+    return f" {expr.op} ".join(
+        f"({condition_text(e)})" if isinstance(e, BoolOp) else condition_text(e) for e in expr.operands
+    )
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dexlang.compiled.ir import Comparison, ForceSpec, GraspDef, Move, MoveKind, Program, SensorExpr, Transform
+from dexlang.compiled.ir import ForceSpec, GraspDef, Move, MoveKind, Program, Transform, condition_text
 from dexlang.errors import PhysicsError
 from dexlang.forces import ContactSpec, StepGeometry, solve_steps
 from dexlang.forces.force_area import box_vertices
@@ -270,7 +270,7 @@ class Executor:
                 step = len(self.plan.steps) + k - first
                 self._fail_at(move, record, data, times, first, k)
                 raise PhysicsError(
-                    f"GUARDED_MOVE timed out after {timeout:g} s: '{_text(condition)}' never held",
+                    f"GUARDED_MOVE timed out after {timeout:g} s: '{condition_text(condition)}' never held",
                     span=move.span, step=step, t=self.t + float(times[k]),
                     closest=best[1], closest_value=best[2],
                 )
@@ -325,13 +325,13 @@ class Executor:
             margin, text, value = best_guard
             if fired_early or margin >= 0:
                 record.events.append(Event("guard_fired", last.t, record.last_step,
-                                           f"guard '{_text(move.sensor.condition)}' fired at t = {last.t:.4f} s",
-                                           {"condition": _text(move.sensor.condition)}))
+                                           f"guard '{condition_text(move.sensor.condition)}' fired at t = {last.t:.4f} s",
+                                           {"condition": condition_text(move.sensor.condition)}))
             else:
                 record.events.append(Event(
                     "guard_not_fired", last.t, record.last_step,
-                    f"warning: guard '{_text(move.sensor.condition)}' never held; closest: '{text}' with the sensor at {value:.6g} (SI)",
-                    {"condition": _text(move.sensor.condition), "closest": text, "closest_value": value},
+                    f"warning: guard '{condition_text(move.sensor.condition)}' never held; closest: '{text}' with the sensor at {value:.6g} (SI)",
+                    {"condition": condition_text(move.sensor.condition), "closest": text, "closest_value": value},
                 ))
         if compliant is not None:
             record.events.extend(compliant.events(record, self.plan))
@@ -359,13 +359,6 @@ def _located(err: PhysicsError, move: Move, t_start: float) -> PhysicsError:
     if err.span is None:
         err.span = move.span
     return err
-
-
-def _text(expr: SensorExpr) -> str:
-    """A condition as the user wrote it."""
-    if isinstance(expr, Comparison):
-        return expr.text
-    return f" {expr.op} ".join(_text(e) for e in expr.operands)
 
 
 def _hand_json(hand: HandModel) -> dict:
