@@ -18,11 +18,29 @@ HERE = Path(__file__).parent / "programs"
 ROOT = Path(__file__).resolve().parents[2]
 
 
+_PLANS: dict[Path, tuple] = {}
+
+
+def planned(path: Path) -> tuple:
+    """(program, plan, plan JSON), planned once per test session."""
+    if path not in _PLANS:
+        program = compile_file(path)
+        plan = plan_program(program)
+        _PLANS[path] = (program, plan, plan.to_json())
+    return _PLANS[path]
+
+
 @pytest.fixture(scope="module")
 def peg():
-    program = compile_file(ROOT / "programs" / "peg_in_hole.dex")
-    plan = plan_program(program)
-    return program, plan, plan.to_json()
+    return planned(ROOT / "programs" / "peg_in_hole.dex")
+
+
+@pytest.fixture(scope="module", params=sorted((ROOT / "programs").glob("*.dex")), ids=lambda p: p.name)
+def any_program(request):
+    """Every program in programs/, planned: the physics invariants hold for all of them."""
+    program, plan, data = planned(request.param)
+    assert plan.ok, plan.error.render()
+    return program, plan, data
 
 
 def _contact_arrays(step):
@@ -43,8 +61,8 @@ def test_peg_plan_completes_with_the_three_moves(peg):
     assert {"chamfer", "one_point"} <= phases
 
 
-def test_object_is_in_equilibrium_at_every_step(peg):
-    _, _, data = peg
+def test_object_is_in_equilibrium_at_every_step(any_program):
+    _, _, data = any_program
     for step in data["steps"]:
         forces, points, normals = _contact_arrays(step)
         torsion = np.array([c["torque_normal"] for c in step["contacts"]])[:, None] * normals
@@ -57,8 +75,8 @@ def test_object_is_in_equilibrium_at_every_step(peg):
         assert np.abs(net_moment).max() < 1e-9 * scale
 
 
-def test_every_contact_force_lies_in_its_friction_cone_and_under_fmax(peg):
-    _, _, data = peg
+def test_every_contact_force_lies_in_its_friction_cone_and_under_fmax(any_program):
+    _, _, data = any_program
     for step in data["steps"]:
         for c in step["contacts"]:
             f, n = np.array(c["force"]), np.array(c["normal"])
@@ -69,8 +87,8 @@ def test_every_contact_force_lies_in_its_friction_cone_and_under_fmax(peg):
             assert f_n <= c["fmax"] * (1 + 1e-9)
 
 
-def test_joint_torques_are_the_jacobian_transpose_of_the_contact_forces(peg):
-    program, _, data = peg
+def test_joint_torques_are_the_jacobian_transpose_of_the_contact_forces(any_program):
+    program, _, data = any_program
     hand = HandModel.from_def(program.hand, ROOT / "programs")
     h = 1e-7
     for step in data["steps"][:: max(1, len(data["steps"]) // 12)]:
@@ -86,12 +104,15 @@ def test_joint_torques_are_the_jacobian_transpose_of_the_contact_forces(peg):
                 op, rp = hand.fingertip_pose(q + dq, i)
                 om, rm = hand.fingertip_pose(q - dq, i)
                 velocity = ((op + rp @ body_point) - (om + rm @ body_point)) / (2 * h)
-                tau.append(velocity @ np.array(c["force"]))
+                spin = (rp - rm) / (2 * h) @ rot.T  # [w]x of the last link
+                omega = np.array([spin[2, 1], spin[0, 2], spin[1, 0]])
+                torsion = c["torque_normal"] * np.array(c["normal"])  # SF: moment about the normal
+                tau.append(velocity @ np.array(c["force"]) + omega @ torsion)
             np.testing.assert_allclose(step["joint_torques"][i], tau, atol=1e-7)
 
 
-def test_torque_limits_hold(peg):
-    _, _, data = peg
+def test_torque_limits_hold(any_program):
+    _, _, data = any_program
     limits = data["hand"]["torque_limits"]
     for step in data["steps"]:
         for tau, lim in zip(step["joint_torques"], limits):
@@ -99,8 +120,8 @@ def test_torque_limits_hold(peg):
             assert np.all(np.array(tau) >= lim[:, 0] - 1e-9) and np.all(np.array(tau) <= lim[:, 1] + 1e-9)
 
 
-def test_fingertips_stay_on_the_object_with_antiparallel_normals(peg):
-    _, _, data = peg
+def test_fingertips_stay_on_the_object_with_antiparallel_normals(any_program):
+    _, _, data = any_program
     radii = [f["tip_radius"] for f in data["hand"]["fingers"]]
     for step in data["steps"]:
         for i, c in enumerate(step["contacts"]):
@@ -123,8 +144,8 @@ def test_compliant_steps_carry_the_insertion_reaction(peg):
         assert wrench[2] + weight == pytest.approx(ins["fz"], abs=2e-2 * max(1.0, abs(ins["fx"])))
 
 
-def test_force_split_adds_up_and_grasp_part_is_internal(peg):
-    _, _, data = peg
+def test_force_split_adds_up_and_grasp_part_is_internal(any_program):
+    _, _, data = any_program
     for step in data["steps"][::25]:
         forces, points, _ = _contact_arrays(step)
         fp = np.array([c["force_manipulation"] for c in step["contacts"]])
@@ -132,7 +153,8 @@ def test_force_split_adds_up_and_grasp_part_is_internal(peg):
         np.testing.assert_allclose(fp + fh, forces, atol=1e-12)
         origin = np.array(step["object_pose"]["position"])
         np.testing.assert_allclose(fh.sum(axis=0), 0.0, atol=1e-9)
-        np.testing.assert_allclose(np.cross(points - origin, fh).sum(axis=0), 0.0, atol=1e-9)
+        if all(c["model"] != "SF" for c in step["contacts"]):  # SF grasp parts also carry torsion
+            np.testing.assert_allclose(np.cross(points - origin, fh).sum(axis=0), 0.0, atol=1e-9)
 
 
 def run(name: str):
