@@ -12,7 +12,6 @@ with ``DEX_DEBUG=1``).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import traceback
@@ -111,20 +110,10 @@ def run_compile(args: argparse.Namespace) -> int:
     text_out = sys.stderr if args.json == "-" else sys.stdout
     print(summary(program), file=text_out)
     if args.json:
-        data = json.dumps(program.to_json(), indent=1)
-        if args.json == "-":
-            sys.stdout.write(data + "\n")
-        else:
-            _write(Path(args.json), data)
-            print(f"wrote {args.json}", file=text_out)
+        from dexlang.output import write_json
+
+        write_json(program.to_json(), args.json, text_out)
     return 0
-
-
-def _write(path: Path, data: str) -> None:
-    try:
-        path.write_text(data + "\n", encoding="utf-8")
-    except OSError as exc:
-        raise UsageError(f"cannot write {path}: {exc.strerror}") from None
 
 
 def _move_line(move: Any) -> str:

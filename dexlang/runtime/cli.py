@@ -10,12 +10,12 @@ plan up to that point is still written) or the program has errors, 2 for usage e
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Any
 
 from dexlang.errors import UsageError
+from dexlang.output import write_json
 
 __all__ = ["add_parser", "run_run"]
 
@@ -71,12 +71,7 @@ def run_run(args: argparse.Namespace) -> int:
     print(plan.summary_table(), file=text_out)
     data = plan.to_json() if (args.json or args.plot) else None
     if args.json:
-        text = json.dumps(data, indent=None, separators=(",", ":"))
-        if args.json == "-":
-            sys.stdout.write(text + "\n")
-        else:
-            _write(Path(args.json), text)
-            print(f"wrote {args.json}", file=text_out)
+        write_json(data, args.json, text_out, indent=None)
     if args.plot:
         from dexlang.runtime.plots import write_plots
 
@@ -86,10 +81,3 @@ def run_run(args: argparse.Namespace) -> int:
         print(plan.error.render(), file=sys.stderr)
         return 1
     return 0
-
-
-def _write(path: Path, text: str) -> None:
-    try:
-        path.write_text(text + "\n", encoding="utf-8")
-    except OSError as exc:
-        raise UsageError(f"cannot write {path}: {exc.strerror}") from None
