@@ -92,7 +92,12 @@ def _contact_track(finger: str, rows: list[dict[str, Any] | None]) -> ContactTra
         return np.stack([_vec(r.get(key) if r else None, 3) for r in rows]).reshape(n, 3)
 
     point, normal, force = stack("point"), stack("normal"), stack("force")
+    # the contact frame's x axis (the force core's pyramid axes) where the plan has it
+    frames = [np.asarray(r["frame"], dtype=float) if r and "frame" in r else None for r in rows]
     tangent_x = tangent_frames(normal)
+    for k, frame in enumerate(frames):
+        if frame is not None:
+            tangent_x[k] = frame[:, 0]
     tangent_y = np.cross(normal, tangent_x)
     normal_force = -np.einsum("ij,ij->i", force, normal)
     tangential = force + normal_force[:, None] * normal

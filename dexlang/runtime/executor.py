@@ -300,8 +300,10 @@ class Executor:
             split = force_split_hand(s, f, data.wrenches_obj[k], self.contact_specs)
             phase, insertion = compliant.sample_json(s.t) if compliant else (None, None)
             kinematics = s.to_step_json()
-            for contact, gap in zip(kinematics["contacts"], s.gap):
+            frames = s.object_rotation @ s.contact_rotations  # C_oi in the hand frame
+            for contact, gap, frame in zip(kinematics["contacts"], s.gap, frames, strict=True):
                 contact["gap"] = float(gap)
+                contact["frame"] = frame.tolist()
             self.plan.steps.append(StepRecord(
                 self.t + float(times[k]), move.index, s.object_position, s.object_rotation,
                 kinematics, f, split, self.grasp.contacts, phase, insertion,

@@ -255,3 +255,13 @@ def test_compliant_slide_on_a_table_settles_in_the_springs_series_equilibrium():
         bottom = step.object_position[2] - 0.030
         assert bottom == pytest.approx(-0.190 - force / k_t, abs=1e-8)
         assert step.phase == ("contact" if force > 0 else "free")
+
+
+def test_contact_frames_are_proper_rotations_with_z_along_the_normal(any_program):
+    _, _, data = any_program
+    for step in data["steps"][::20]:
+        for c in step["contacts"]:
+            frame = np.array(c["frame"])
+            np.testing.assert_allclose(frame.T @ frame, np.eye(3), atol=1e-12)
+            assert np.linalg.det(frame) == pytest.approx(1.0)
+            np.testing.assert_allclose(frame[:, 2], c["normal"], atol=1e-12)
