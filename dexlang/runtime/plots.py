@@ -36,6 +36,13 @@ def _tangent_basis(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return e1, np.cross(normal, e1)
 
 
+def _save(fig, plt, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _plot_insertion(plan: dict[str, Any], plt, out: Path) -> Path | None:
     steps = plan["steps"]
     moves = [m for m in plan["moves"] if m["kind"] == "COMPLIANT_MOVE"]
@@ -54,11 +61,7 @@ def _plot_insertion(plan: dict[str, Any], plt, out: Path) -> Path | None:
         ax.set_title(f"move {move['index']} (line {move['line']}): insertion reaction on the peg")
         ax.grid(True, alpha=0.3)
         ax.legend()
-    path = out / "insertion_force.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, plt, out / "insertion_force.png")
 
 
 def _plot_contact_forces(plan: dict[str, Any], plt, out: Path) -> Path:
@@ -80,11 +83,7 @@ def _plot_contact_forces(plan: dict[str, Any], plt, out: Path) -> Path:
     for move in plan["moves"]:
         for ax in (ax1, ax2):
             ax.axvline(move["t_start"], color="0.7", lw=0.6)
-    path = out / "contact_forces.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, plt, out / "contact_forces.png")
 
 
 def _plot_friction_cones(plan: dict[str, Any], plt, out: Path) -> Path:
@@ -107,11 +106,7 @@ def _plot_friction_cones(plan: dict[str, Any], plt, out: Path) -> Path:
         ax.grid(True, alpha=0.3)
     axes[0][0].legend(loc="lower left", fontsize=8)
     fig.suptitle(f"friction cones at step {k_step} (t = {steps[k_step]['t']:.3f} s, least margin)")
-    path = out / "friction_cones.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, plt, out / "friction_cones.png")
 
 
 def write_plots(plan: dict[str, Any], out_dir: Path) -> list[Path]:
