@@ -107,6 +107,8 @@ class Executor:
 
     def run_move(self, move: Move) -> MoveRecord:
         """Execute one move, appending its steps and record to the plan."""
+        record = MoveRecord(move, self.t, self.t, len(self.plan.steps), len(self.plan.steps) - 1)
+        self.plan.moves.append(record)
         self._take_grasp(move)
         compliant: Compliant | None = None
         if move.kind is MoveKind.COMPLIANT and move.hole is not None:
@@ -118,8 +120,6 @@ class Executor:
         else:
             path = ScrewPath(move.motion, Transform(*self.pose))
         times = sample_times(path.duration, move.motion.time_law.dt)
-        record = MoveRecord(move, self.t, self.t, len(self.plan.steps), len(self.plan.steps) - 1)
-        self.plan.moves.append(record)
         start_penetration: float | None = None
         best_guard: tuple[float, str, float] | None = None
         state = self.state

@@ -265,3 +265,14 @@ def test_contact_frames_are_proper_rotations_with_z_along_the_normal(any_program
             np.testing.assert_allclose(frame.T @ frame, np.eye(3), atol=1e-12)
             assert np.linalg.det(frame) == pytest.approx(1.0)
             np.testing.assert_allclose(frame[:, 2], c["normal"], atol=1e-12)
+
+
+def test_unreachable_grasp_is_reported_at_the_contact_with_its_finger(tmp_path):
+    text = (ROOT / "programs" / "peg_in_hole.dex").read_text()
+    variant = tmp_path / "peg_high.dex"
+    variant.write_text(text.replace("deg, 5 mm)", "deg, 25 mm)"))  # too close to the bases
+    plan = plan_program(compile_file(variant))
+    assert not plan.ok and plan.error.message.startswith("contact out of reach")
+    assert plan.error.data["finger"] == "f1" and plan.error.span.line == 48
+    (event,) = plan.moves[0].events
+    assert event.kind == "error" and not plan.steps
