@@ -71,8 +71,11 @@ def initial_state(
         else:
             result = numerical_solutions(hand_model, i, target, q)
         if not result.solutions:
+            missed = float(result.distance)
+            why = (f"the fingertip centre would have to be {missed:.4g} m nearer" if missed > 1e-9
+                   else "the finger reaches the point only outside its joint limits")
             raise PhysicsError(
-                "contact out of reach", finger=contact.finger, distance=float(result.distance), span=contact.span
+                f"contact out of reach: {why}", finger=contact.finger, distance=missed, span=contact.span
             )
         sl = hand_model.joint_slices[i]
         lim = hand_model.limits[i]
