@@ -35,8 +35,16 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
-from dexlang.compiled.ir import EnvironmentPart, HoleBlock, Move, Program, Transform
+from dexlang.compiled.ir import (
+    EnvironmentPart,
+    HoleBlock,
+    Move,
+    Program,
+    Trajectory,
+    Transform,
+)
 from dexlang.errors import PhysicsError
 from dexlang.forces.force_area import box_vertices
 from dexlang.insertion import (
@@ -49,13 +57,23 @@ from dexlang.insertion import (
     tolerance_sweep,
     wrench_about,
 )
-from dexlang.motion import SampledPath, sample_times
-from dexlang.motion.screw import screw_rotation
-from dexlang.compiled.ir import Trajectory
-from dexlang.motion.timelaw import progress
+from dexlang.motion import (
+    SampledPath,
+    ScrewPath,
+    progress,
+    sample_times,
+    screw_rotation,
+)
 from dexlang.runtime.plan import Event
 
-__all__ = ["CompliantExecution", "CompliantContact", "plan_compliant_path", "plan_compliant_contact", "actual_environment", "Compliant"]
+__all__ = [
+    "Compliant",
+    "CompliantExecution",
+    "CompliantContact",
+    "plan_compliant_path",
+    "plan_compliant_contact",
+    "actual_environment",
+]
 
 _Y = np.array([0.0, 1.0, 0.0])
 
@@ -272,8 +290,6 @@ def plan_compliant_contact(environment_wrench, move: Move, start: Transform,
     model (moment about the object origin).  Raises :class:`PhysicsError` when the equilibrium
     cannot be found (the commanded motion pushes the support beyond its compliance).
     """
-    from dexlang.motion import ScrewPath
-
     stiff = move.stiffness
     k = np.asarray(stiff.diagonal, float)
     centre = np.asarray(stiff.center, float)
@@ -318,12 +334,10 @@ def plan_compliant_contact(environment_wrench, move: Move, start: Transform,
 
 
 def _angular_rates(rotations: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """Hand-frame angular velocities of sampled rotations (central differences)."""
-    from scipy.spatial.transform import Rotation
-
-    rates = np.zeros((len(times), 3))
-    for k in range(len(times)):
-        a, b = max(k - 1, 0), min(k + 1, len(times) - 1)
-        delta = Rotation.from_matrix(rotations[b] @ rotations[a].T).as_rotvec()
-        rates[k] = delta / (times[b] - times[a])
-    return rates
+    """Hand-frame angular velocities of sampled rotations (central differences, one-sided at
+    the ends), vectorised over the samples."""
+    last = len(times) - 1
+    a = np.clip(np.arange(len(times)) - 1, 0, last)
+    b = np.clip(np.arange(len(times)) + 1, 0, last)
+    delta = Rotation.from_matrix(rotations[b] @ np.swapaxes(rotations[a], 1, 2)).as_rotvec()
+    return delta / (times[b] - times[a])[:, None]

@@ -31,11 +31,24 @@ from pathlib import Path
 
 import numpy as np
 
-from dexlang.compiled.ir import ForceSpec, GraspDef, Move, MoveKind, Program, Transform, condition_text
+from dexlang.compiled.ir import (
+    ForceSpec,
+    GraspDef,
+    Move,
+    MoveKind,
+    Program,
+    Transform,
+    condition_text,
+)
 from dexlang.errors import PhysicsError
 from dexlang.forces import ContactSpec, StepGeometry, solve_steps
 from dexlang.forces.force_area import box_vertices
-from dexlang.kinematics import HandModel, KinematicState, RollingIntegrator, initial_state
+from dexlang.kinematics import (
+    HandModel,
+    KinematicState,
+    RollingIntegrator,
+    initial_state,
+)
 from dexlang.motion import ScrewPath, sample_times
 from dexlang.runtime.compliance import (
     Compliant,
@@ -45,7 +58,12 @@ from dexlang.runtime.compliance import (
 )
 from dexlang.runtime.force_split import force_split_hand
 from dexlang.runtime.plan import Event, MoveRecord, Plan, StepRecord
-from dexlang.runtime.sensors import SensorReadings, closest_comparison, condition_margin, holds
+from dexlang.runtime.sensors import (
+    SensorReadings,
+    closest_comparison,
+    condition_margin,
+    holds,
+)
 from dexlang.runtime.world import (
     contact_wrench_hand,
     environment_contact,

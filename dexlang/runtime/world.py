@@ -29,7 +29,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dexlang.compiled.ir import EnvironmentPart, HoleBlock, ObjectDef, ShapeKind, TablePlane
+from dexlang.compiled.ir import (
+    EnvironmentPart,
+    HoleBlock,
+    ObjectDef,
+    ShapeKind,
+    TablePlane,
+)
 
 __all__ = [
     "GRAVITY",
