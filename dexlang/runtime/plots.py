@@ -43,6 +43,23 @@ def _save(fig, plt, path: Path) -> Path:
     return path
 
 
+_PHASE_COLOURS = {"chamfer": "tab:orange", "one_point": "tab:green", "two_point": "tab:red",
+                  "jammed": "black", "wedged": "black", "inserted": "tab:blue"}
+
+
+def _shade_phases(ax, depth: np.ndarray, phases: list[str]) -> None:
+    """Shade the depth ranges of each contact phase (Whitney's phases) behind the curves."""
+    start = 0
+    for k in range(1, len(phases) + 1):
+        if k == len(phases) or phases[k] != phases[start]:
+            colour = _PHASE_COLOURS.get(phases[start])
+            if colour is not None:
+                ax.axvspan(depth[start], depth[k - 1], color=colour, alpha=0.12, lw=0)
+                ax.text(0.5 * (depth[start] + depth[k - 1]), 0.98, phases[start].replace("_", "-"),
+                        transform=ax.get_xaxis_transform(), ha="center", va="top", fontsize=8)
+            start = k
+
+
 def _plot_insertion(plan: dict[str, Any], plt, out: Path) -> Path | None:
     steps = plan["steps"]
     moves = [m for m in plan["moves"] if m["kind"] == "COMPLIANT_MOVE"]
@@ -54,6 +71,8 @@ def _plot_insertion(plan: dict[str, Any], plt, out: Path) -> Path | None:
         if not rows:
             continue
         depth = np.array([r["depth"] for r in rows]) * 1e3
+        phases = [s["phase"] for s in steps[move["first_step"] : move["last_step"] + 1] if s["insertion"]]
+        _shade_phases(ax, depth, phases)
         ax.plot(depth, [r["fx"] for r in rows], label="F_x [N]")
         ax.plot(depth, [r["fz"] for r in rows], label="F_z [N]")
         ax.plot(depth, np.array([r["my"] for r in rows]) * 10.0, label="M_y [N·m] x 10")
