@@ -23,6 +23,9 @@ parameters are measured in their natural scale (:attr:`Surface.param_scale`).  T
 is the least-squares one, the left generalised inverse ``*M' = (M'^T M')^-1 M'^T`` of the
 report, evaluated batched over fingers with equal ``jno`` (normal equations; a finger with
 more unknowns than the system's rank 7 gets the minimum-norm rate, truncated SVD at rank 7).
+When every finger has full column rank, all ``M'_i`` and ``R'_i`` are filled into one
+block-diagonal matrix (one scatter) and the normal equations of all fingers are one Cholesky
+solve.
 """
 
 from __future__ import annotations
@@ -33,14 +36,26 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dposv as _dposv
 
 from dexlang.compiled.ir import GraspDef, ObjectDef
 from dexlang.errors import DexError
-from dexlang.kinematics.contact_frames import contact_angles, contact_rotation_ot, normal_frames
+from dexlang.kinematics.contact_frames import (
+    contact_angles,
+    contact_rotation_ot,
+    normal_frames,
+)
 from dexlang.kinematics.hand_model import HandModel
-from dexlang.kinematics.spatial import skew_batch
 from dexlang.kinematics.state import KinematicState
-from dexlang.kinematics.surfaces import HemisphereTip, Surface, object_surface, unit_sphere_pack
+from dexlang.kinematics.surfaces import (
+    _SPH_A,
+    _SPH_B,
+    _SPH_SIGN,
+    HemisphereTip,
+    Surface,
+    _one_zero,
+    object_surface,
+)
 
 __all__ = ["GraspGeometry", "Evaluation", "FingerGroup", "truncated_lstsq", "ROLLING_RANK", "CONTACT_RANK"]
 
@@ -83,6 +98,8 @@ class Evaluation:
     lin: list[np.ndarray]  # per group (n_g, 3, jno) contact-point linear Jacobian
     ang: list[np.ndarray]  # per group (n_g, 3, jno) angular Jacobian
     M: list[np.ndarray]  # per group (n_g, 9, jno + 4), in SI
+    system: np.ndarray | None = None  # (9 n, cols + 6): block-diagonal M' (SI) and R' stacked
+    gram: np.ndarray | None = None  # the dimensionless system's Gram matrix, once computed
 
 
 class GraspGeometry:
@@ -164,6 +181,152 @@ class GraspGeometry:
                 )
             )
         self.reach = reach
+        self._init_system()
+
+    def _init_system(self) -> None:
+        """Index tables of the stacked system, filled by one scatter per evaluation.
+
+        All contacts' ``M'_i`` form one block-diagonal matrix (blocks in group order), the
+        ``R'_i`` are its last six columns; ``Evaluation.M`` are strided views of the blocks.
+        """
+        n, hand = self.n, self.hand
+        nv = hand.model.nv
+        blocks = [(int(k), gi, p) for gi, g in enumerate(self.groups) for p, k in enumerate(np.arange(n)[g.rows])]
+        widths = [self.groups[gi].jno + 4 for _, gi, _ in blocks]
+        col0 = np.concatenate([[0], np.cumsum(widths)]).astype(int)
+        nc = int(col0[-1])
+        nt = nc + 6
+        self._nc, self._nt = nc, nt
+        size_c = 9 * n * nt
+        # Hidden region after the matrix: skews (2, n, 3, 3), then each group's J_w (n_g, 3, jno).
+        off_skew = size_c
+        off_ang = []
+        pos = off_skew + 18 * n
+        for g in self.groups:
+            n_g = g.v_index.shape[0]
+            off_ang.append(pos)
+            pos += n_g * 3 * g.jno
+        self._buf_size = pos
+        self._off_skew = off_skew
+        self._off_ang = off_ang
+        # Source vector: each group's L = K @ Q (n_g, jno, 3, 2), HT (n, 4, 4), H_o (n, 3, 6), J (6, nv).
+        src_l = []
+        p0 = 0
+        for g in self.groups:
+            src_l.append(p0)
+            p0 += g.v_index.shape[0] * g.jno * 6
+        src_ht = p0
+        src_ho = src_ht + 16 * n
+        src_j = src_ho + 18 * n
+        dst: list[int] = []
+        src: list[int] = []
+        coef: list[float] = []
+
+        def put(d: int, s_: int, c: float = 1.0) -> None:
+            dst.append(d)
+            src.append(s_)
+            coef.append(c)
+
+        skew_entries = ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 0, 2, 1.0), (1, 2, 0, -1.0), (2, 0, 1, -1.0), (2, 1, 0, 1.0))
+        template = np.zeros(self._buf_size)
+        block_of = {}
+        for b, (k, gi, p) in enumerate(blocks):
+            g = self.groups[gi]
+            jno, r0, c = g.jno, 9 * b, int(col0[b])
+            block_of[k] = b
+
+            def at(i: int, j: int, r0: int = r0) -> int:
+                return (r0 + i) * nt + j
+
+            for i in range(3):
+                for j in range(jno):
+                    base = src_l[gi] + ((p * jno + j) * 3 + i) * 2
+                    put(at(i, c + j), base)
+                    put(at(6 + i, c + j), base + 1)
+                for a in range(2):
+                    put(at(3 + i, c + jno + a), src_ht + k * 16 + i * 4 + 2 + a, float(self.radius[k]))
+                    put(at(6 + i, c + jno + a), src_ht + k * 16 + i * 4 + 2 + a)
+                    put(at(3 + i, c + jno + 2 + a), src_ho + k * 18 + i * 6 + 1 + a, -1.0)
+                    put(at(6 + i, c + jno + 2 + a), src_ho + k * 18 + i * 6 + 4 + a)
+                template[at(i, nc + i)] = 1.0
+            for rr, cc, comp, sign in skew_entries:
+                put(at(rr, nc + 3 + cc), src_ho + k * 18 + comp * 6 + 0, -sign)  # -S(A_o r_o)
+                put(at(6 + rr, nc + 3 + cc), src_ho + k * 18 + comp * 6 + 3, sign)  # S(n_o)
+                put(off_skew + (0 * n + k) * 9 + rr * 3 + cc, src_ho + k * 18 + comp * 6 + 0, sign)
+                put(off_skew + (1 * n + k) * 9 + rr * 3 + cc, src_ho + k * 18 + comp * 6 + 3, sign)
+            for i in range(3):
+                for j in range(jno):
+                    put(off_ang[gi] + (p * 3 + i) * jno + j, src_j + (3 + i) * nv + int(g.v_index[p, j]))
+        self._dst = np.array(dst, dtype=np.intp)
+        self._src = np.array(src, dtype=np.intp)
+        self._coef = np.array(coef)
+        self._template = template
+        # K = [S(w_j) | v_j] (n_g, jno, 3, 4) gathered from J with signs.
+        self._kidx = []
+        self._ksign = []
+        for g in self.groups:
+            n_g, jno = g.v_index.shape
+            kidx = np.zeros((n_g, jno, 3, 4), dtype=np.intp)
+            ksign = np.zeros((n_g, jno, 3, 4))
+            for p in range(n_g):
+                for j in range(jno):
+                    col = int(g.v_index[p, j])
+                    for rr, cc, comp, sign in skew_entries:
+                        kidx[p, j, rr, cc] = (3 + comp) * nv + col
+                        ksign[p, j, rr, cc] = sign
+                    for rr in range(3):
+                        kidx[p, j, rr, 3] = rr * nv + col
+                        ksign[p, j, rr, 3] = 1.0
+            self._kidx.append(kidx)
+            self._ksign.append(ksign)
+        # Views: each group's M blocks (strided), the skews, each group's J_w.
+        self._m_views = []
+        for gi, g in enumerate(self.groups):
+            b0 = next(b for b, (_, gj, _) in enumerate(blocks) if gj == gi)
+            w = g.jno + 4
+            self._m_views.append(((g.v_index.shape[0], 9, w), 8 * (9 * b0 * nt + int(col0[b0])), (8 * (9 * nt + w), 8 * nt, 8)))
+        # Tip pack (n, 4, 4): rows 0-2 [r n, n, dn/de1, dn/de2], row 3 [1, 0, 0, 0];
+        # entries sign * T[a] * T[b] * scale, T = [cu, cv, su, sv, 1, 0].
+        a16 = np.zeros(16, dtype=np.intp)
+        b16 = np.zeros(16, dtype=np.intp)
+        s16 = np.zeros((n, 16))
+        for i in range(3):
+            for cc in range(4):
+                e = i * 3 + max(cc - 1, 0)
+                a16[i * 4 + cc] = _SPH_A[e]
+                b16[i * 4 + cc] = _SPH_B[e]
+                s16[:, i * 4 + cc] = _SPH_SIGN[e] * (self.radius if cc == 0 else 1.0)
+        a16[12], b16[12], s16[:, 12] = 4, 4, 1.0
+        self._tip_a, self._tip_b, self._tip_s = a16, b16, s16
+        # Dimensionless weights of the stacked system and the scatter of its solution into y_dot.
+        wmat = np.zeros((9 * n, nt))
+        xscale = np.zeros(nc)
+        ydst = np.zeros(nc, dtype=np.intp)
+        nq = hand.nq
+        for b, (k, gi, p) in enumerate(blocks):
+            g = self.groups[gi]
+            c, w = int(col0[b]), g.jno + 4
+            wmat[9 * b : 9 * b + 9, c : c + w] = g.weights[p]
+            wmat[9 * b : 9 * b + 9, nc:] = g.row_scale[p][:, None]
+            xscale[c : c + w] = g.col_scale[p]
+            ydst[c : c + g.jno] = g.v_index[p]
+            ydst[c + g.jno : c + g.jno + 2] = nq + 2 * k + np.arange(2)
+            ydst[c + g.jno + 2 : c + w] = nq + 2 * n + 2 * k + np.arange(2)
+        self._wmat = wmat
+        self._xscale = xscale
+        self._ydst = ydst
+        self._ny = nq + 4 * n
+        self._fast = not any(g.underdetermined for g in self.groups)
+        # Diagonal blocks of the Gram matrix, per group: flat indices (n_g, w, w).
+        self._gram_blocks = []
+        for gi, g in enumerate(self.groups):
+            idx = []
+            for b, (_, gj, _) in enumerate(blocks):
+                if gj == gi:
+                    c, w = int(col0[b]), g.jno + 4
+                    rr = np.arange(c, c + w)
+                    idx.append(rr[:, None] * nt + rr[None, :])
+            self._gram_blocks.append(np.array(idx))
 
     # ------------------------------------------------------------------ evaluation
     def object_pack(self, xi: np.ndarray) -> np.ndarray:
@@ -176,56 +339,72 @@ class GraspGeometry:
             out[rows] = s.pack(xi[rows])
         return out
 
-    def evaluate(
+    def _system(
         self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray, position: np.ndarray, rotation: np.ndarray
-    ) -> Evaluation:
-        """Everything at one configuration: one Pinocchio call, then batched numpy."""
+    ) -> tuple[np.ndarray, ...]:
+        """One Pinocchio call, then the stacked system (see :meth:`_init_system`) by one scatter."""
         hand = self.hand
         pin.computeJointJacobians(hand.model, hand.data, q)
         omi = hand.data.oMi
         tip_h = np.array([omi[j].homogeneous for j in self.tip_joint_ids]) @ self.tip_H
-        tip_rot = tip_h[:, :3, :3]
-        tip_pos = tip_h[:, :3, 3]
-        tip_pack = unit_sphere_pack(eta)
-        h_t = tip_rot @ tip_pack  # hand-frame [n_t, A_f dn/de1, A_f dn/de2]
-        tip_normal = h_t[:, :, 0]
-        tip_point = tip_pos + self._radius_col * tip_normal
+        t = np.concatenate((np.cos(eta), np.sin(eta), _one_zero(self.n)), axis=1)
+        tip4 = (t[:, self._tip_a] * t[:, self._tip_b] * self._tip_s).reshape(-1, 4, 4)
+        ht = tip_h @ tip4  # hand frame [[p_c, n_t, A_f dn/de1, A_f dn/de2], [1, 0, 0, 0]]
         obj_pack = self.object_pack(xi)
         h_o = rotation @ obj_pack  # hand-frame [A r, A J_r, A n, A J_n]
-        obj_vec = h_o[:, :, 0]
-        obj_normal = h_o[:, :, 3]
-        obj_point = position + obj_vec
+        jflat = np.asarray(hand.data.J).ravel()
+        parts = []
+        for g, kidx, ksign in zip(self.groups, self._kidx, self._ksign, strict=True):
+            # [S(w_j) | v_j] [p_c; 1] = J_c column, [S(w_j) | v_j] [n_t; 0] = -S(n_t) w_j
+            qm = ht[:, None, :, 0:2] if g.all_rows else ht[g.rows][:, None, :, 0:2]
+            parts.append((jflat[kidx] * ksign) @ qm)
+        src = np.concatenate([*(p.ravel() for p in parts), ht.ravel(), h_o.ravel(), jflat])
+        buf = self._template.copy()
+        buf[self._dst] = src[self._src] * self._coef
+        return tip_h, tip4, ht, obj_pack, h_o, parts, buf
+
+    def evaluate(
+        self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray, position: np.ndarray, rotation: np.ndarray
+    ) -> Evaluation:
+        """Everything at one configuration: one Pinocchio call, then batched numpy."""
+        tip_h, tip4, ht, obj_pack, h_o, parts, buf = self._system(q, eta, xi, position, rotation)
         n = self.n
-        sk = skew_batch(np.concatenate([tip_point, tip_normal, obj_vec, obj_normal])).reshape(4, n, 3, 3)
-        jw = np.asarray(hand.data.J)
-        lins: list[np.ndarray] = []
-        angs: list[np.ndarray] = []
-        ms: list[np.ndarray] = []
-        for g in self.groups:
-            cols = jw[:, g.v_index]  # (6, n_g, jno)
-            ang = cols[3:].transpose(1, 0, 2)
-            if g.all_rows:
-                sa = sk[0:2] @ ang  # S(p_c) J_w, S(n_t) J_w
-                ht, ho = h_t, h_o
-            else:
-                sa = sk[0:2, g.rows] @ ang
-                ht, ho = h_t[g.rows], h_o[g.rows]
-            lin = cols[:3].transpose(1, 0, 2) - sa[0]
-            jno = g.jno
-            m = np.zeros((ang.shape[0], 9, jno + 4))
-            m[:, 0:3, :jno] = lin
-            m[:, 6:9, :jno] = -sa[1]
-            m[:, 3:6, jno : jno + 2] = g.radius * ht[:, :, 1:3]
-            m[:, 6:9, jno : jno + 2] = ht[:, :, 1:3]
-            m[:, 3:6, jno + 2 :] = -ho[:, :, 1:3]
-            m[:, 6:9, jno + 2 :] = ho[:, :, 4:6]
-            lins.append(lin)
-            angs.append(ang)
-            ms.append(m)
+        obj_vec = h_o[:, :, 0]
+        ms = [np.ndarray(shape, buffer=buf, offset=off, strides=st) for shape, off, st in self._m_views]
+        lins = [p[..., 0].transpose(0, 2, 1) for p in parts]
+        angs = [
+            buf[o : o + g.v_index.shape[0] * 3 * g.jno].reshape(-1, 3, g.jno)
+            for g, o in zip(self.groups, self._off_ang, strict=True)
+        ]
+        skews = buf[self._off_skew : self._off_skew + 18 * n].reshape(2, n, 3, 3)
         return Evaluation(
-            q, eta, xi, position, rotation, tip_pos, tip_rot, tip_pack, tip_normal, tip_point,
-            obj_pack, obj_point, obj_vec, obj_normal, sk[2:4], lins, angs, ms,
+            q, eta, xi, position, rotation, tip_h[:, :3, 3], tip_h[:, :3, :3], tip4[:, :3, 1:4], ht[:, :3, 1],
+            ht[:, :3, 0], obj_pack, position + obj_vec, obj_vec, h_o[:, :, 3], skews, lins, angs, ms,
+            buf[: 9 * n * self._nt].reshape(9 * n, self._nt),
         )
+
+    def _gram(self, ev: Evaluation) -> np.ndarray:
+        """The Gram matrix of the dimensionless stacked system (cached on ``ev``)."""
+        a = ev.gram
+        if a is None:
+            cs = ev.system * self._wmat
+            a = ev.gram = cs.T @ cs
+        return a
+
+    def _solve(self, system: np.ndarray, gram: np.ndarray | None, twist: np.ndarray) -> np.ndarray:
+        """``y_dot`` from the stacked system: the normal equations of all fingers at once."""
+        nc = self._nc
+        if gram is None:
+            cs = system * self._wmat
+            gram = cs.T @ cs
+        rhs = gram[:nc, nc:] @ twist
+        nrm = gram[:nc, :nc]
+        x, info = _dposv(nrm.T, rhs)[1:]
+        if info != 0:
+            x = np.linalg.solve(nrm, rhs)
+        ydot = np.zeros(self._ny)
+        ydot[self._ydst] = x * self._xscale
+        return ydot
 
     def rhs(self, ev: Evaluation, twist: np.ndarray) -> np.ndarray:
         """``R'_i (v, w)`` for all contacts: (n, 9)."""
@@ -243,6 +422,8 @@ class GraspGeometry:
 
     def rates_y(self, ev: Evaluation, twist: np.ndarray) -> np.ndarray:
         """``y_dot = (theta_dot, eta_dot, xi_dot)`` stacked, from ``*M'_i R'_i (v, w)`` (sec. 3.3)."""
+        if self._fast and ev.system is not None:
+            return self._solve(ev.system, ev.gram, twist)
         b = self.rhs(ev, twist)
         nq, n = self.hand.nq, self.n
         ydot = np.zeros(nq + 4 * n)
@@ -273,13 +454,18 @@ class GraspGeometry:
     def sigma_min(self, ev: Evaluation) -> np.ndarray:
         """Smallest singular value (n,) of each dimensionless ``M'_i`` (singularity measure)."""
         out = np.empty(self.n)
-        for g, m in zip(self.groups, ev.M, strict=True):
-            ms = m * g.weights
+        gram = None if ev.system is None else self._gram(ev).ravel()
+        for g, m, blocks in zip(self.groups, ev.M, self._gram_blocks, strict=True):
             if g.underdetermined:
-                s = np.linalg.svd(ms, compute_uv=False)
+                s = np.linalg.svd(m * g.weights, compute_uv=False)
                 out[g.rows] = s[:, 6]  # rank 7 is the full rank of the rolling system
             else:
-                ev_ = np.linalg.eigvalsh(ms.transpose(0, 2, 1) @ ms)
+                if gram is None:
+                    ms = m * g.weights
+                    a = ms.transpose(0, 2, 1) @ ms
+                else:
+                    a = gram[blocks]  # the diagonal blocks (M'_i^T M'_i, dimensionless)
+                ev_ = np.linalg.eigvalsh(a)
                 out[g.rows] = np.sqrt(np.maximum(ev_[:, 0], 0.0))
         return out
 
