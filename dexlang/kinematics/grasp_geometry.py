@@ -48,12 +48,11 @@ from dexlang.kinematics.contact_frames import (
 from dexlang.kinematics.hand_model import HandModel
 from dexlang.kinematics.state import KinematicState
 from dexlang.kinematics.surfaces import (
-    _SPH_A,
-    _SPH_B,
+    _SPH_A8,
+    _SPH_B8,
     _SPH_SIGN,
     HemisphereTip,
     Surface,
-    _one_zero,
     object_surface,
 )
 
@@ -277,27 +276,43 @@ class GraspGeometry:
                     for rr in range(3):
                         kidx[p, j, rr, 3] = rr * nv + col
                         ksign[p, j, rr, 3] = 1.0
-            self._kidx.append(kidx)
-            self._ksign.append(ksign)
+            self._kidx.append(kidx.reshape(n_g, jno * 3, 4))
+            self._ksign.append(ksign.reshape(n_g, jno * 3, 4))
         # Views: each group's M blocks (strided), the skews, each group's J_w.
         self._m_views = []
         for gi, g in enumerate(self.groups):
             b0 = next(b for b, (_, gj, _) in enumerate(blocks) if gj == gi)
             w = g.jno + 4
             self._m_views.append(((g.v_index.shape[0], 9, w), 8 * (9 * b0 * nt + int(col0[b0])), (8 * (9 * nt + w), 8 * nt, 8)))
-        # Tip pack (n, 4, 4): rows 0-2 [r n, n, dn/de1, dn/de2], row 3 [1, 0, 0, 0];
-        # entries sign * T[a] * T[b] * scale, T = [cu, cv, su, sv, 1, 0].
-        a16 = np.zeros(16, dtype=np.intp)
-        b16 = np.zeros(16, dtype=np.intp)
-        s16 = np.zeros((n, 16))
-        for i in range(3):
-            for cc in range(4):
-                e = i * 3 + max(cc - 1, 0)
-                a16[i * 4 + cc] = _SPH_A[e]
-                b16[i * 4 + cc] = _SPH_B[e]
-                s16[:, i * 4 + cc] = _SPH_SIGN[e] * (self.radius if cc == 0 else 1.0)
-        a16[12], b16[12], s16[:, 12] = 4, 4, 1.0
-        self._tip_a, self._tip_b, self._tip_s = a16, b16, s16
+        # Tip pack (n, 4, 4): rows 0-2 [r n, n, dn/de1, dn/de2], row 3 [1, 0, 0, 0], and, when
+        # every object surface has a product form, the object packs (n, 3, 6) after them: one
+        # gather from F = [cos z, sin z, z, 1, 0], z = (eta, xi) flattened.
+        def f_index(t8: np.ndarray, base: int) -> np.ndarray:
+            table = np.array([base, base + 1, 4 * n + base, 4 * n + base + 1, 8 * n + base, 8 * n + base + 1,
+                              12 * n, 12 * n + 1])
+            return table[t8]
+
+        sph8_a, sph8_b = _SPH_A8, _SPH_B8
+        ta, tb, ts = [], [], []
+        for k in range(n):
+            e = np.array([i * 3 + max(cc - 1, 0) for i in range(3) for cc in range(4)])
+            a16 = np.concatenate([sph8_a[e], [6, 7, 7, 7]])
+            b16 = np.concatenate([sph8_b[e], [6, 7, 7, 7]])
+            s16 = np.concatenate([_SPH_SIGN[e] * np.tile([self.radius[k], 1.0, 1.0, 1.0], 3), [1.0, 0.0, 0.0, 0.0]])
+            ta.append(f_index(a16, 2 * k))
+            tb.append(f_index(b16, 2 * k))
+            ts.append(s16)
+        forms = [sf.product_form() for sf in self.surfaces]
+        self._obj_in_gather = all(f is not None for f in forms)
+        if self._obj_in_gather:
+            for k, (a18, b18, c18) in enumerate(forms):  # type: ignore[misc]
+                ta.append(f_index(np.asarray(a18), 2 * n + 2 * k))
+                tb.append(f_index(np.asarray(b18), 2 * n + 2 * k))
+                ts.append(np.asarray(c18, dtype=float))
+        self._trig_a = np.concatenate(ta).astype(np.intp)
+        self._trig_b = np.concatenate(tb).astype(np.intp)
+        self._trig_s = np.concatenate(ts)
+        self._one_zero = np.array([1.0, 0.0])
         # Dimensionless weights of the stacked system and the scatter of its solution into y_dot.
         wmat = np.zeros((9 * n, nt))
         xscale = np.zeros(nc)
@@ -340,23 +355,30 @@ class GraspGeometry:
         return out
 
     def _system(
-        self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray, position: np.ndarray, rotation: np.ndarray
+        self, q: np.ndarray, z: np.ndarray, position: np.ndarray, rotation: np.ndarray
     ) -> tuple[np.ndarray, ...]:
-        """One Pinocchio call, then the stacked system (see :meth:`_init_system`) by one scatter."""
-        hand = self.hand
+        """One Pinocchio call, then the stacked system (see :meth:`_init_system`) by one scatter.
+
+        ``z``: (4 n,) the flattened ``eta`` then ``xi``.
+        """
+        hand, n = self.hand, self.n
         pin.computeJointJacobians(hand.model, hand.data, q)
         omi = hand.data.oMi
         tip_h = np.array([omi[j].homogeneous for j in self.tip_joint_ids]) @ self.tip_H
-        t = np.concatenate((np.cos(eta), np.sin(eta), _one_zero(self.n)), axis=1)
-        tip4 = (t[:, self._tip_a] * t[:, self._tip_b] * self._tip_s).reshape(-1, 4, 4)
+        f = np.concatenate((np.cos(z), np.sin(z), z, self._one_zero))
+        packs = f[self._trig_a] * f[self._trig_b] * self._trig_s
+        tip4 = packs[: 16 * n].reshape(n, 4, 4)
+        if self._obj_in_gather:
+            obj_pack = packs[16 * n :].reshape(n, 3, 6)
+        else:
+            obj_pack = self.object_pack(z[2 * n :].reshape(n, 2))
         ht = tip_h @ tip4  # hand frame [[p_c, n_t, A_f dn/de1, A_f dn/de2], [1, 0, 0, 0]]
-        obj_pack = self.object_pack(xi)
         h_o = rotation @ obj_pack  # hand-frame [A r, A J_r, A n, A J_n]
         jflat = np.asarray(hand.data.J).ravel()
         parts = []
         for g, kidx, ksign in zip(self.groups, self._kidx, self._ksign, strict=True):
             # [S(w_j) | v_j] [p_c; 1] = J_c column, [S(w_j) | v_j] [n_t; 0] = -S(n_t) w_j
-            qm = ht[:, None, :, 0:2] if g.all_rows else ht[g.rows][:, None, :, 0:2]
+            qm = ht[:, :, 0:2] if g.all_rows else ht[g.rows][:, :, 0:2]
             parts.append((jflat[kidx] * ksign) @ qm)
         src = np.concatenate([*(p.ravel() for p in parts), ht.ravel(), h_o.ravel(), jflat])
         buf = self._template.copy()
@@ -367,11 +389,12 @@ class GraspGeometry:
         self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray, position: np.ndarray, rotation: np.ndarray
     ) -> Evaluation:
         """Everything at one configuration: one Pinocchio call, then batched numpy."""
-        tip_h, tip4, ht, obj_pack, h_o, parts, buf = self._system(q, eta, xi, position, rotation)
+        z = np.concatenate((np.ravel(eta), np.ravel(xi)))
+        tip_h, tip4, ht, obj_pack, h_o, parts, buf = self._system(q, z, position, rotation)
         n = self.n
         obj_vec = h_o[:, :, 0]
         ms = [np.ndarray(shape, buffer=buf, offset=off, strides=st) for shape, off, st in self._m_views]
-        lins = [p[..., 0].transpose(0, 2, 1) for p in parts]
+        lins = [p.reshape(-1, g.jno, 3, 2)[..., 0].transpose(0, 2, 1) for p, g in zip(parts, self.groups, strict=True)]
         angs = [
             buf[o : o + g.v_index.shape[0] * 3 * g.jno].reshape(-1, 3, g.jno)
             for g, o in zip(self.groups, self._off_ang, strict=True)
@@ -382,6 +405,13 @@ class GraspGeometry:
             ht[:, :3, 0], obj_pack, position + obj_vec, obj_vec, h_o[:, :, 3], skews, lins, angs, ms,
             buf[: 9 * n * self._nt].reshape(9 * n, self._nt),
         )
+
+    def _stage_rates(self, y: np.ndarray, position: np.ndarray, rotation: np.ndarray, twist: np.ndarray) -> np.ndarray:
+        """``rates_y`` at the stacked state ``y`` without building an :class:`Evaluation`
+        (only when every finger has full column rank); LinAlgError when exactly singular."""
+        nq = self.hand.nq
+        buf = self._system(y[:nq], y[nq:], position, rotation)[-1]
+        return self._solve(buf[: 9 * self.n * self._nt].reshape(9 * self.n, self._nt), None, twist)
 
     def _gram(self, ev: Evaluation) -> np.ndarray:
         """The Gram matrix of the dimensionless stacked system (cached on ``ev``)."""

@@ -130,8 +130,11 @@ class RollingIntegrator:
         move: int | None = None,
     ) -> KinematicState:
         """Evaluate a configuration, correct its drift, check it and return the full state."""
+        ev = self.geometry.evaluate(q, eta, xi, position, rotation)
+        return self._settle(ev, twist, t, step, move)
+
+    def _settle(self, ev: Evaluation, twist: np.ndarray, t: float, step: int | None, move: int | None) -> KinematicState:
         g = self.geometry
-        ev = g.evaluate(q, eta, xi, position, rotation)
         ev = self._correct(ev, t, step, move)
         sigma = g.sigma_min(ev)
         self._check(ev, sigma, t, step, move)
@@ -224,6 +227,21 @@ class RollingIntegrator:
         # NaNs cannot slip through: they reach the new state, whose residual check in
         # settle() raises on anything not finite.
 
+    def _stage(
+        self,
+        y: np.ndarray,
+        pose: tuple[np.ndarray, np.ndarray, np.ndarray],
+        t: float,
+        step: int | None,
+        move: int | None,
+    ) -> np.ndarray:
+        """Stacked rates at an RK4 stage ``y`` (as :meth:`_rates` on its evaluation)."""
+        try:
+            return self.geometry._stage_rates(y, pose[0], pose[1], pose[2])
+        except np.linalg.LinAlgError:
+            g = self.geometry
+            return self._rates(g.evaluate(*g.split(y), pose[0], pose[1]), pose[2], t, step, move)
+
     def step(
         self,
         state: KinematicState,
@@ -256,6 +274,13 @@ class RollingIntegrator:
         p_h, r_h, w_h = half
         p_e, r_e, w_e = end
         k1 = self._rates(ev1, state.twist, t, step, move)
+        if g._fast:
+            # The stages need only the rates: no Evaluation is built for them.
+            k2 = self._stage(y + h * k1, half, t + h, step, move)
+            k3 = self._stage(y + h * k2, half, t + h, step, move)
+            k4 = self._stage(y + dt * k3, end, t + dt, step, move)
+            yn = y + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+            return self._settle(g.evaluate(*g.split(yn), p_e, r_e), w_e, t + dt, step, move)
         k2 = self._rates(g.evaluate(*g.split(y + h * k1), p_h, r_h), w_h, t + h, step, move)
         k3 = self._rates(g.evaluate(*g.split(y + h * k2), p_h, r_h), w_h, t + h, step, move)
         k4 = self._rates(g.evaluate(*g.split(y + dt * k3), p_e, r_e), w_e, t + dt, step, move)

@@ -77,6 +77,12 @@ class Surface(ABC):
         In the units of the parameters (rad or m); negative means the point left the patch.
         """
 
+    def product_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The pack as products, if it has that form: ``(a, b, c)`` (18,) each, with
+        ``pack(uv)`` row-major (3, 6) entries ``T[a] * T[b] * c``, ``T = [cos u, cos v, sin u,
+        sin v, u, v, 1, 0]`` (evaluated together with the fingertip's by the grasp); else None."""
+        return None
+
     def evaluate(self, uv: np.ndarray) -> SurfacePoint:
         """``r``, ``n``, ``J_r``, ``J_n`` at the (m, 2) or (2,) parameters ``uv``."""
         uv2 = np.atleast_2d(np.asarray(uv, dtype=float))
@@ -142,6 +148,11 @@ _SPH_B = np.array([1, 1, 3, 1, 1, 3, 4, 5, 4])
 _SPH_SIGN = np.array([1.0, -1.0, -1.0, 1.0, 1.0, -1.0, 1.0, 0.0, 1.0])
 
 
+# The same over T8 = [cu, cv, su, sv, u, v, 1, 0] (Surface.product_form).
+_SPH_A8 = np.array([0, 2, 0, 2, 0, 2, 3, 7, 1])
+_SPH_B8 = np.array([1, 1, 3, 1, 1, 3, 6, 7, 6])
+
+
 def unit_sphere_pack(uv: np.ndarray) -> np.ndarray:
     """(m, 3, 3): ``n = (cos u cos v, sin u cos v, sin v)``, ``dn/du``, ``dn/dv`` (few numpy calls)."""
     t = np.concatenate((np.cos(uv), np.sin(uv), _one_zero(uv.shape[0])), axis=1)
@@ -186,6 +197,11 @@ class SphereSurface(Surface):
         u = unit_sphere_pack(uv)
         return np.concatenate([self.radius * u, u], axis=2)
 
+    def product_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        e = np.array([3 * i + c % 3 for i in range(3) for c in range(6)])
+        scale = np.array([self.radius if c < 3 else 1.0 for _ in range(3) for c in range(6)])
+        return _SPH_A8[e], _SPH_B8[e], _SPH_SIGN[e] * scale
+
     def margin(self, uv: np.ndarray) -> np.ndarray:
         # Latitude +-90 deg is the parameterisation's pole (J_r loses rank there).
         return np.pi / 2 - np.abs(uv[:, 1])
@@ -208,6 +224,9 @@ class CylinderSide(Surface):
     def pack(self, uv: np.ndarray) -> np.ndarray:
         t = np.concatenate((np.cos(uv), np.sin(uv), uv, _one_zero(uv.shape[0])), axis=1)
         return (t[:, self._IDX] * self._coef).reshape(-1, 3, 6)
+
+    def product_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self._IDX.copy(), np.full(18, 6), self._coef.copy()
 
     def margin(self, uv: np.ndarray) -> np.ndarray:
         return self.length / 2 - np.abs(uv[:, 1])
@@ -240,6 +259,18 @@ class PlanarPatch(Surface):
         self.param_scale = np.array([max(self.half), max(self.half)])
         self._basis = np.vstack([self.e_u, self.e_v])
         self._const = np.column_stack([np.zeros(3), self.e_u, self.e_v, self.normal, np.zeros(3), np.zeros(3)])
+
+    def product_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        # Axis-aligned faces: every entry of r is u, v or a constant (one product each).
+        a = np.full((3, 6), 6)
+        c = self._const.copy()
+        for i in range(3):
+            terms = [(4, self.e_u[i]), (5, self.e_v[i]), (6, self.origin[i])]
+            terms = [(k, x) for k, x in terms if x != 0.0]
+            if len(terms) > 1 or (terms and terms[0][0] != 6 and terms[0][1] != 1.0):
+                return None
+            a[i, 0], c[i, 0] = terms[0] if terms else (7, 0.0)
+        return a.ravel(), np.full(18, 6), c.ravel()
 
     def pack(self, uv: np.ndarray) -> np.ndarray:
         out = self._const[None].repeat(uv.shape[0], axis=0)
