@@ -135,10 +135,11 @@ class CompliantExecution:
         return rotated.min(axis=0), rotated.max(axis=0)
 
     def stop_index(self, times: np.ndarray) -> int | None:
-        """Where in ``times`` the insertion ended (jam, wedge or bottom), if it did."""
+        """Where in ``times`` the insertion ended (jam, wedge or bottom), if it did: the first
+        sample past the end, which holds the final (event) state, so the move ends in it."""
         valid = self.result.valid[[self._index(t) for t in times]]
         ended = np.nonzero(~valid)[0]
-        return int(ended[0]) - 1 if ended.size and ended[0] > 0 else (0 if ended.size else None)
+        return int(ended[0]) if ended.size else None
 
     def sample_json(self, t: float) -> tuple[str, dict[str, float]]:
         """The phase and the simulator's values at ``t`` for the plan."""

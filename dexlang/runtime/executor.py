@@ -74,6 +74,8 @@ from dexlang.runtime.world import (
 __all__ = ["plan_program", "Executor"]
 
 CHUNK = 64  # steps integrated before a guard is looked at
+GUARD_TIME_TOL = 1e-9  # s, how closely a guard's firing instant is located
+GUARD_MAX_ITERATIONS = 60
 
 
 @dataclass
@@ -140,15 +142,19 @@ class Executor:
         times = sample_times(path.duration, move.motion.time_law.dt)
         start_penetration: float | None = None
         best_guard: tuple[float, str, float] | None = None
+        fired_at: float | None = None
         state = self.state
         k = 0
         while True:
             stop = min(k + CHUNK, len(times) - 1)
-            chunk_times = times[k : stop + 1]
+            chunk_times = times[k : stop + 1].copy()
             # a chunk's first state was recorded already (the previous chunk's or move's last),
             # except at the very start of the plan
             first = 0 if not self.plan.steps else 1
-            states = self._integrate(state, path, chunk_times, len(self.plan.steps) - first)
+            states, failure = self._integrate(state, path, chunk_times, len(self.plan.steps) - first)
+            if len(states) <= first:
+                raise failure
+            chunk_times = chunk_times[: len(states)]
             data = self._evaluate(states, move, compliant)
             if start_penetration is None:
                 start_penetration = float(data.penetration[0])
@@ -163,10 +169,16 @@ class Executor:
                 end = first + jam
             self._record(move, record, data, chunk_times, first, end, compliant)
             state = self.state
-            if fired is not None or jam is not None or stop >= len(times) - 1:
+            if fired is not None:
+                fired_at = self.t + float(chunk_times[fired])
+            if fired is not None or jam is not None:
+                break
+            if failure is not None:  # the steps before the kinematic failure are in the plan
+                raise failure
+            if stop >= len(times) - 1:
                 break
             k = stop
-        self._finish_move(move, record, best_guard, compliant)
+        self._finish_move(move, record, best_guard, fired_at, compliant)
         return record
 
     def _stop_move(self, err: PhysicsError) -> None:
@@ -187,8 +199,14 @@ class Executor:
         self.state = initial_state(self.hand, self.program.object, self.pose, grasp)
         self.contact_specs = [ContactSpec(c.model, c.mu, c.mu_n, c.f_max) for c in grasp.contacts]
 
-    def _integrate(self, state: KinematicState, path, times: np.ndarray, step_offset: int) -> list[KinematicState]:
-        return list(self.integrator.run(state, path, times, step_offset=step_offset).states)
+    def _integrate(self, state: KinematicState, path, times: np.ndarray,
+                   step_offset: int) -> tuple[list[KinematicState], PhysicsError | None]:
+        """The states at ``times``; on a kinematic failure the states before it and the error."""
+        try:
+            return list(self.integrator.run(state, path, times, step_offset=step_offset).states), None
+        except PhysicsError as err:
+            partial = getattr(err, "partial_run", None)
+            return (list(partial.states) if partial is not None else []), err
 
     def _evaluate(self, states: list[KinematicState], move: Move, compliant: Compliant | None) -> _StepData:
         obj = self.program.object
@@ -238,18 +256,18 @@ class Executor:
         hi = np.where(hi - lo > 1e-12, hi, lo)  # rotation round-off is no tolerance
         return np.vstack([base + box_vertices(lo, hi, unique=True), actual])
 
-    def _fail_at(self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray, first: int, k: int) -> None:
-        """Record the steps before step ``k`` of the chunk, where the move fails."""
-        if k - 1 >= first:
-            self._record(move, record, data, times, first, k - 1, None)
+    def _fail_at(self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray, first: int, k: int) -> int:
+        """Record the chunk's steps up to and including step ``k``, where the move fails; its
+        index in the plan."""
+        self._record(move, record, data, times, first, max(k, first), None)
+        return len(self.plan.steps) - 1
 
     def _check_collision(self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray,
                          first: int, start: float) -> None:
         grown = np.nonzero(data.penetration > start + 1e-6)[0]
         if grown.size:
             k = int(grown[0])
-            step = len(self.plan.steps) + k - first
-            self._fail_at(move, record, data, times, first, k)
+            step = self._fail_at(move, record, data, times, first, k)
             raise PhysicsError(
                 "the object hits the environment during a FREE_MOVE (use a GUARDED_MOVE to make contact)",
                 span=move.span, step=step, t=self.t + float(times[k]),
@@ -280,13 +298,11 @@ class Executor:
                 best = (margin, comparison.text, value)
             timeout = move.sensor.timeout
             if k >= first and holds(condition, readings):
-                if k > 0 and previous is not None and margin > previous:
-                    alpha = float(np.clip(-previous / (margin - previous), 0.0, 1.0))
-                    self._refine(data, k, times, alpha, move, path)
+                if k > 0 and previous is not None:
+                    self._locate_guard(data, k, times, previous, move, path)
                 return k, best
             if k >= first and timeout is not None and times[k] > timeout:
-                step = len(self.plan.steps) + k - first
-                self._fail_at(move, record, data, times, first, k)
+                step = self._fail_at(move, record, data, times, first, k)
                 raise PhysicsError(
                     f"GUARDED_MOVE timed out after {timeout:g} s: '{condition_text(condition)}' never held",
                     span=move.span, step=step, t=self.t + float(times[k]),
@@ -295,17 +311,45 @@ class Executor:
             previous = margin
         return None, best
 
-    def _refine(self, data: _StepData, k: int, times: np.ndarray, alpha: float, move: Move, path) -> None:
-        """Replace step ``k`` by the state at ``t_{k-1} + alpha dt``, where the guard starts to hold."""
-        t_fire = times[k - 1] + alpha * (times[k] - times[k - 1])
-        state = self.integrator.step(data.states[k - 1], path, times[k - 1], t_fire - times[k - 1])
-        refined = self._evaluate([state], move, None)
-        times[k] = t_fire
-        data.states[k] = refined.states[0]
-        data.wrenches_obj[k] = refined.wrenches_obj[0]
-        data.env_wrench_obj[k] = refined.env_wrench_obj[0]
-        data.penetration[k] = refined.penetration[0]
-        data.forces[k] = refined.forces[0]
+    def _locate_guard(self, data: _StepData, k: int, times: np.ndarray, margin_before: float,
+                      move: Move, path) -> None:
+        """Replace step ``k`` by the first instant in ``(t_{k-1}, t_k]`` where the guard holds.
+
+        The condition's margin is continuous in time but may have a kink inside the step (a
+        contact starting there), so one interpolation is not enough: regula falsi with the
+        Illinois modification brackets the crossing, integrating partial RK4 steps from
+        ``t_{k-1}``, until the bracket is under ``GUARD_TIME_TOL``; the state kept is the
+        bracket's end where the condition holds.
+        """
+        condition = move.sensor.condition
+        t_lo, t_hi = float(times[k - 1]), float(times[k])
+        m_lo, m_hi = margin_before, condition_margin(condition, self._readings(data, k))
+        best: _StepData | None = None
+        side = 0
+        for _ in range(GUARD_MAX_ITERATIONS):
+            if t_hi - t_lo <= GUARD_TIME_TOL:
+                break
+            t = t_lo - m_lo * (t_hi - t_lo) / (m_hi - m_lo) if m_hi != m_lo else 0.5 * (t_lo + t_hi)
+            t = float(np.clip(t, t_lo + 0.01 * (t_hi - t_lo), t_hi - 0.01 * (t_hi - t_lo)))
+            state = self.integrator.step(data.states[k - 1], path, times[k - 1], t - times[k - 1])
+            trial = self._evaluate([state], move, None)
+            readings = self._readings(trial, 0)
+            margin = condition_margin(condition, readings)
+            if holds(condition, readings):
+                t_hi, m_hi, best = t, margin, trial
+                m_lo = m_lo * 0.5 if side == 1 else m_lo
+                side = 1
+            else:
+                t_lo, m_lo = t, margin
+                m_hi = m_hi * 0.5 if side == -1 else m_hi
+                side = -1
+        if best is not None:
+            times[k] = t_hi
+            data.states[k] = best.states[0]
+            data.wrenches_obj[k] = best.wrenches_obj[0]
+            data.env_wrench_obj[k] = best.env_wrench_obj[0]
+            data.penetration[k] = best.penetration[0]
+            data.forces[k] = best.forces[0]
 
     def _record(self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray,
                 first: int, end: int, compliant: Compliant | None) -> None:
@@ -336,22 +380,21 @@ class Executor:
         self.plan.lambda_basis = data.forces[end].lambda_basis
         record.last_step = len(self.plan.steps) - 1
 
-    def _finish_move(self, move: Move, record: MoveRecord, best_guard, compliant: Compliant | None) -> None:
+    def _finish_move(self, move: Move, record: MoveRecord, best_guard, fired_at: float | None,
+                     compliant: Compliant | None) -> None:
         record.t_end = self.plan.steps[record.last_step].t
         self.t = record.t_end
         if move.kind is MoveKind.GUARDED:
-            last = self.plan.steps[record.last_step]
-            fired_early = record.t_end - record.t_start < move.motion.time_law.duration - 1e-12
-            margin, text, value = best_guard
-            if fired_early or margin >= 0:
-                record.events.append(Event("guard_fired", last.t, record.last_step,
-                                           f"guard '{condition_text(move.sensor.condition)}' fired at t = {last.t:.4f} s",
-                                           {"condition": condition_text(move.sensor.condition)}))
+            text = condition_text(move.sensor.condition)
+            if fired_at is not None:
+                record.events.append(Event("guard_fired", fired_at, record.last_step,
+                                           f"guard '{text}' fired at t = {fired_at:.4f} s", {"condition": text}))
             else:
+                _, closest, value = best_guard
                 record.events.append(Event(
-                    "guard_not_fired", last.t, record.last_step,
-                    f"warning: guard '{condition_text(move.sensor.condition)}' never held; closest: '{text}' with the sensor at {value:.6g} (SI)",
-                    {"condition": condition_text(move.sensor.condition), "closest": text, "closest_value": value},
+                    "guard_not_fired", record.t_end, record.last_step,
+                    f"warning: guard '{text}' never held; closest: '{closest}' with the sensor at {value:.6g} (SI)",
+                    {"condition": text, "closest": closest, "closest_value": value},
                 ))
         if compliant is not None:
             record.events.extend(compliant.events(record, self.plan))

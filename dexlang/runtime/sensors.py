@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dexlang.compiled.ir import Comparison, SensorExpr, SensorRef
+from dexlang.errors import PhysicsError
 
 __all__ = ["SensorReadings", "read_sensor", "condition_margin", "holds", "closest_comparison"]
 
@@ -42,6 +43,11 @@ def read_sensor(sensor: SensorRef, readings: SensorReadings) -> float:
         return float(readings.object_wrench[sensor.component])
     if sensor.kind == "object_position":
         return float(readings.object_position[sensor.component])
+    if sensor.finger not in readings.finger_names:
+        raise PhysicsError(
+            f"the guard reads finger '{sensor.finger}', which has no contact in the move's grasp",
+            span=sensor.span, finger=sensor.finger, contacts=", ".join(readings.finger_names),
+        )
     finger = readings.finger_names.index(sensor.finger)
     if sensor.kind == "joint_torque":
         return float(readings.joint_torques[finger][sensor.joint])
@@ -72,8 +78,11 @@ def holds(expr: SensorExpr, readings: SensorReadings) -> bool:
 
 
 def closest_comparison(expr: SensorExpr, readings: SensorReadings) -> tuple[Comparison, float]:
-    """The comparison nearest to holding and the sensor value it read (for warnings)."""
+    """The comparison that decides how near the condition is to holding, and the sensor value
+    it read (for warnings)."""
     if isinstance(expr, Comparison):
         return expr, read_sensor(expr.sensor, readings)
     scored = [closest_comparison(e, readings) for e in expr.operands]
-    return max(scored, key=lambda cv: condition_margin(cv[0], readings))
+    # 'or' holds as soon as its nearest operand does; 'and' waits for its farthest one
+    pick = max if expr.op == "or" else min
+    return pick(scored, key=lambda cv: condition_margin(cv[0], readings))

@@ -60,7 +60,8 @@ def test_physics_error_exits_1_with_the_step_and_writes_the_partial_plan(tmp_pat
     assert "free_collision.dex:24:3: error: the object hits the environment during a FREE_MOVE" in result.stderr
     assert "Traceback" not in result.stderr
     plan = json.loads(out.read_text())
-    assert plan["status"] == "failed" and plan["error"]["step"] == len(plan["steps"])
+    # the colliding step is the plan's last: the error points at a step that is in the plan
+    assert plan["status"] == "failed" and plan["error"]["step"] == len(plan["steps"]) - 1
 
 
 def test_usage_and_program_errors(tmp_path):

@@ -173,6 +173,24 @@ def test_guarded_approach_stops_at_the_analytic_contact_time():
     assert abs(event.t - analytic) < 1e-6  # located inside the step, not only to within it
 
 
+@pytest.mark.parametrize("table_z", [-200.0, -200.5, -200.013])
+def test_guard_fires_where_it_first_holds_even_when_contact_starts_inside_a_step(tmp_path, table_z):
+    """Contact starting inside a step puts a kink into the guard's margin; the firing instant
+    is still the analytic one, and the condition strictly holds at the recorded step."""
+    text = (HERE / "guarded_table.dex").read_text().replace("at (0, 0, -200) mm", f"at (0, 0, {table_z}) mm")
+    variant = tmp_path / "table.dex"
+    variant.write_text(text)
+    plan = plan_program(compile_file(variant))
+    (event,) = plan.moves[0].events
+    gap = -0.190 - table_z * 1e-3  # ball bottom at -190 mm
+    analytic = (gap + 0.3 / 20000.0) / 0.010
+    assert event.t == pytest.approx(analytic, abs=1e-6)
+    last = plan.steps[-1]
+    assert last.t == pytest.approx(event.t)
+    fz = last.forces.external_wrench_hand[2] + 0.08 * 9.81  # environment part (hand = object axes)
+    assert fz > 0.3 and fz - 0.3 < 1e-4
+
+
 def test_guard_that_never_holds_warns_with_the_closest_value():
     plan = run("guard_never.dex")
     assert plan.ok
@@ -194,7 +212,9 @@ def test_free_move_into_the_table_is_a_collision_at_its_step():
     assert not plan.ok and "hits the environment" in plan.error.message
     # the ball's bottom reaches the table at t = 1 s; the first step beyond is 1.02 s
     assert plan.error.data["t"] == pytest.approx(1.02)
-    assert plan.error.data["step"] == len(plan.steps)
+    assert plan.error.data["step"] == len(plan.steps) - 1 and plan.steps[-1].t == pytest.approx(1.02)
+    (event,) = plan.moves[0].events
+    assert event.kind == "error" and event.step == len(plan.steps) - 1
 
 
 def test_badly_placed_compliance_centre_jams_and_ends_the_move():

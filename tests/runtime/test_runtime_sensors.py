@@ -39,7 +39,9 @@ def test_margins_and_combinations():
     assert holds(BoolOp("or", (above, below)), READ)
     assert not holds(BoolOp("and", (above, below)), READ)
     assert condition_margin(BoolOp("and", (above, below)), READ) == pytest.approx(-0.05)
-    assert closest_comparison(BoolOp("and", (below, above)), READ)[0] is above
+    # an 'and' is as near to holding as its farthest operand; an 'or' as its nearest
+    assert closest_comparison(BoolOp("and", (above, below)), READ)[0] is below
+    assert closest_comparison(BoolOp("or", (below, above)), READ)[0] is above
 
 
 def test_strict_and_non_strict_at_the_threshold():
