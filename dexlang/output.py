@@ -16,7 +16,7 @@ def write_json(data: Any, target: str, log: TextIO, *, indent: int | None = 1) -
     """Write ``data`` as JSON to the file ``target`` (``-``: standard output), saying so on
     ``log``.  ``indent=None`` writes it compactly (large plans)."""
     separators = (",", ":") if indent is None else None
-    text = json.dumps(data, indent=indent, separators=separators) + "\n"
+    text = json.dumps(data, indent=indent, separators=separators, allow_nan=False) + "\n"
     if target == "-":
         sys.stdout.write(text)
         return

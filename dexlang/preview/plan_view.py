@@ -162,7 +162,7 @@ class PlanView:
         self.margins = np.array([np.nan if s.get("margin") is None else float(s["margin"]) for s in steps])
         self.lambdas = _padded([list(s.get("lambda") or []) for s in steps])
         self.torques: list[np.ndarray] = [
-            _padded([list((s.get("joint_torques") or [[]] * len(self.finger_names))[i]) for s in steps])
+            _padded([list((s.get("joint_torques") or [[]] * len(self.finger_names))[i] or []) for s in steps])
             for i in range(len(self.finger_names))
         ]
         self.phases: list[str | None] = [s.get("phase") for s in steps]

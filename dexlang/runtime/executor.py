@@ -111,7 +111,7 @@ class Executor:
         self.integrator: RollingIntegrator | None = None
         self.grasp: GraspDef | None = None
         self.environment = actual_environment(program)
-        self.plan = Plan(program, method, "", _hand_json(self.hand))
+        self.plan = Plan(program, method, _hand_json(self.hand), self.environment)
 
     # -- driving -----------------------------------------------------------------------
     def run(self) -> Plan:
@@ -368,7 +368,8 @@ class Executor:
                 contact["frame"] = frame.tolist()
             self.plan.steps.append(StepRecord(
                 self.t + float(times[k]), move.index, s.object_position, s.object_rotation,
-                kinematics, f, split, self.grasp.contacts, phase, insertion,
+                kinematics, f, split, self.grasp.contacts, s.contact_fingers, len(self.hand.finger_names),
+                phase, insertion,
             ))
             record.least_margin = min(record.least_margin, float(f.margin))
             record.max_abs_torque = max(record.max_abs_torque, max(float(np.max(np.abs(t))) for t in f.joint_torques))
@@ -377,7 +378,7 @@ class Executor:
                 self.on_step(1)
         self.state = data.states[end]
         self.pose = (self.state.object_position.copy(), self.state.object_rotation.copy())
-        self.plan.lambda_basis = data.forces[end].lambda_basis
+        record.lambda_basis = data.forces[end].lambda_basis
         record.last_step = len(self.plan.steps) - 1
 
     def _finish_move(self, move: Move, record: MoveRecord, best_guard, fired_at: float | None,

@@ -45,8 +45,17 @@ class StepRecord:
     forces: Any  # dexlang.forces.ForceResult
     force_split: tuple[np.ndarray, np.ndarray]  # (f_p, f_h) per contact, hand frame (n, 3) each
     contacts: tuple[Any, ...]  # ContactDef per contact
+    contact_fingers: tuple[int, ...]  # the hand finger of each contact
+    n_fingers: int
     phase: str | None = None
     insertion: dict[str, float] | None = None
+
+    def joint_torques_by_finger(self) -> list[list[float] | None]:
+        """Per hand finger (hand order) its joint torques, ``None`` for a finger without contact."""
+        out: list[list[float] | None] = [None] * self.n_fingers
+        for tau, finger in zip(self.forces.joint_torques, self.contact_fingers, strict=True):
+            out[finger] = np.asarray(tau).tolist()
+        return out
 
     def to_json(self) -> dict[str, Any]:
         f = self.forces
@@ -73,9 +82,10 @@ class StepRecord:
             "contacts": contacts,
             "external_wrench": f.external_wrench_hand.tolist(),
             "lambda": np.asarray(f.lambda_).tolist(),
-            "margin": float(f.margin),
-            "binding": to_jsonable(f.binding),
-            "joint_torques": [np.asarray(t).tolist() for t in f.joint_torques],
+            "margin": _finite(float(f.margin)),
+            "binding": _finite({**to_jsonable(f.binding), "finger": self.contacts[f.binding["finger"]].finger}
+                               if "finger" in f.binding else to_jsonable(f.binding)),
+            "joint_torques": self.joint_torques_by_finger(),
             "phase": self.phase,
             "insertion": self.insertion,
         }
@@ -95,6 +105,7 @@ class MoveRecord:
     max_abs_torque: float = 0.0
     max_gap: float = 0.0
     closest_joint_limit: tuple[str, int, float] | None = None
+    lambda_basis: str | None = None
 
     def to_json(self) -> dict[str, Any]:
         span = self.move.span
@@ -106,10 +117,13 @@ class MoveRecord:
             "t_end": self.t_end,
             "first_step": self.first_step,
             "last_step": self.last_step,
-            "events": [e.to_json() for e in self.events],
-            "least_margin": self.least_margin,
+            "events": [_finite(e.to_json()) for e in self.events],
+            "least_margin": _finite(self.least_margin),
             "max_abs_torque": self.max_abs_torque,
             "max_gap": self.max_gap,
+            "lambda_basis": self.lambda_basis,
+            "closest_joint_limit": None if self.closest_joint_limit is None else dict(
+                zip(("finger", "joint", "margin"), self.closest_joint_limit, strict=True)),
         }
 
 
@@ -119,8 +133,8 @@ class Plan:
 
     program: Program
     method: str
-    lambda_basis: str
     hand_json: dict[str, Any]
+    environment: tuple[TablePlane | HoleBlock, ...]
     moves: list[MoveRecord] = field(default_factory=list)
     steps: list[StepRecord] = field(default_factory=list)
     error: PhysicsError | None = None
@@ -128,6 +142,12 @@ class Plan:
     @property
     def ok(self) -> bool:
         return self.error is None
+
+    @property
+    def lambda_basis(self) -> str | None:
+        """The internal-force basis of the plan's moves, ``"per-move"`` when they differ."""
+        bases = {m.lambda_basis for m in self.moves if m.lambda_basis}
+        return bases.pop() if len(bases) == 1 else ("per-move" if bases else None)
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -139,11 +159,11 @@ class Plan:
             "lambda_basis": self.lambda_basis,
             "hand": self.hand_json,
             "object": _object_json(self.program),
-            "environment": [_part_json(p) for p in self.program.environment],
+            "environment": [_part_json(p) for p in self.environment],
             "moves": [m.to_json() for m in self.moves],
             "steps": [s.to_json() for s in self.steps],
             "status": "ok" if self.ok else "failed",
-            "error": None if self.ok else {"message": self.error.message, **to_jsonable(self.error.data)},
+            "error": None if self.ok else _finite({"message": self.error.message, **to_jsonable(self.error.data)}),
         }
 
     def summary_table(self) -> str:
@@ -162,6 +182,18 @@ class Plan:
                 finger, joint, margin = m.closest_joint_limit
                 rows.append(f"{'':>22}closest joint limit: {finger} joint {joint + 1}, {np.rad2deg(margin):.2f} deg away")
         return "\n".join(rows)
+
+
+def _finite(value: Any) -> Any:
+    """JSON has no infinities or NaN: they become ``null`` (e.g. the least margin of a move
+    without steps)."""
+    if isinstance(value, float):
+        return value if np.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    return value
 
 
 def _object_json(program: Program) -> dict[str, Any]:

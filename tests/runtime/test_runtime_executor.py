@@ -93,7 +93,8 @@ def test_joint_torques_are_the_jacobian_transpose_of_the_contact_forces(any_prog
     h = 1e-7
     for step in data["steps"][:: max(1, len(data["steps"]) // 12)]:
         q = np.concatenate(step["joints"])
-        for i, c in enumerate(step["contacts"]):
+        for c in step["contacts"]:
+            i = hand.finger_names.index(c["finger"])  # joint torques are in hand-finger order
             origin, rot = hand.fingertip_pose(q, i)
             body_point = rot.T @ (np.array(c["point"]) - origin)  # fixed on the last link
             sl = hand.joint_slices[i]
@@ -115,21 +116,24 @@ def test_torque_limits_hold(any_program):
     _, _, data = any_program
     limits = data["hand"]["torque_limits"]
     for step in data["steps"]:
-        for tau, lim in zip(step["joint_torques"], limits):
+        for tau, lim in zip(step["joint_torques"], limits, strict=True):
+            if tau is None:  # a finger without contact exerts no contact force
+                continue
             lim = np.array(lim)
             assert np.all(np.array(tau) >= lim[:, 0] - 1e-9) and np.all(np.array(tau) <= lim[:, 1] + 1e-9)
 
 
 def test_fingertips_stay_on_the_object_with_antiparallel_normals(any_program):
     _, _, data = any_program
-    radii = [f["tip_radius"] for f in data["hand"]["fingers"]]
+    radii = {f["name"]: f["tip_radius"] for f in data["hand"]["fingers"]}
     for step in data["steps"]:
-        for i, c in enumerate(step["contacts"]):
+        for c in step["contacts"]:
+            radius = radii[c["finger"]]
             assert abs(c["gap"]) < 1e-6
             from_centre = np.array(c["point"]) - np.array(c["tip_center"])
-            assert np.linalg.norm(from_centre) == pytest.approx(radii[i], abs=1e-9)
+            assert np.linalg.norm(from_centre) == pytest.approx(radius, abs=1e-9)
             # the fingertip's outward normal at the contact is minus the object's
-            np.testing.assert_allclose(from_centre / radii[i], -np.array(c["normal"]), atol=1e-8)
+            np.testing.assert_allclose(from_centre / radius, -np.array(c["normal"]), atol=1e-8)
 
 
 def test_compliant_steps_carry_the_insertion_reaction(peg):
@@ -296,3 +300,28 @@ def test_unreachable_grasp_is_reported_at_the_contact_with_its_finger(tmp_path):
     assert plan.error.data["finger"] == "f1" and plan.error.span.line == 48
     (event,) = plan.moves[0].events
     assert event.kind == "error" and not plan.steps
+
+
+def test_two_finger_grasp_in_any_contact_order_reports_torques_per_hand_finger(tmp_path):
+    """Contacts listed out of hand order, one finger idle: joint torques stay in hand order
+    (None for the idle finger), the binding constraint names its finger, tau = J^T f holds."""
+    text = (HERE / "guard_never.dex").read_text()
+    text = text.replace("""  contact f1 on sphere(90 deg, 0 deg)  model PF mu 0.6 fmax 8 N
+  contact f2 on sphere(210 deg, 0 deg) model PF mu 0.6 fmax 8 N
+  contact f3 on sphere(330 deg, 0 deg) model PF mu 0.6 fmax 8 N""", """  contact f3 on sphere(330 deg, 0 deg) model PF mu 0.8 fmax 8 N
+  contact f2 on sphere(210 deg, 0 deg) model PF mu 0.8 fmax 8 N""")
+    variant = tmp_path / "two.dex"
+    variant.write_text(text)
+    program = compile_file(variant)
+    plan = plan_program(program)
+    data = plan.to_json()
+    hand = HandModel.from_def(program.hand)
+    for step in data["steps"][::10]:
+        assert step["joint_torques"][0] is None and len(step["joint_torques"]) == 3
+        assert [c["finger"] for c in step["contacts"]] == ["f3", "f2"]
+        assert step["binding"]["finger"] in ("f2", "f3")
+        q = np.concatenate(step["joints"])
+        for c in step["contacts"]:
+            i = hand.finger_names.index(c["finger"])
+            jac = hand.point_jacobian(q, i, np.array(c["point"]))
+            np.testing.assert_allclose(step["joint_torques"][i], jac[:3].T @ np.array(c["force"]), atol=1e-12)
