@@ -192,7 +192,7 @@ def test_peg_in_hole_program() -> None:
     compliant = p.moves[2]
     assert compliant.force.area.vertices.shape == (8, 6)
     assert compliant.hole == "hole1"
-    assert compliant.insertion_error == pytest.approx({"x": 0.002, "phi_y": math.radians(1)})
+    assert compliant.insertion_error == pytest.approx({"x": -0.002, "phi_y": -math.radians(1)})
     np.testing.assert_allclose(compliant.stiffness.center, [0, 0, -0.06])
     np.testing.assert_allclose(p.moves[0].trajectory.positions[0], p.object.pose.position)
 

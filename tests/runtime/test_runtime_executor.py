@@ -137,16 +137,36 @@ def test_fingertips_stay_on_the_object_with_antiparallel_normals(any_program):
 
 
 def test_compliant_steps_carry_the_insertion_reaction(peg):
+    """The external wrench of each compliant step is the weight plus the simulator's reaction,
+    moved from the peg tip to the object centre (h = 60 mm) and rotated by the actual hole."""
     program, _, data = peg
     move = data["moves"][2]
-    weight = program.object.mass * 9.81
+    hole = next(p for p in data["environment"] if p["kind"] == "hole")
+    hole_rot = np.array(hole["pose"]["rotation"])
+    h = program.object.length / 2
+    weight = np.array([0, 0, -program.object.mass * 9.81])
     for step in data["steps"][move["first_step"] : move["last_step"] + 1]:
         ins = step["insertion"]
-        wrench = np.array(step["external_wrench"])
-        # hole frame = hand frame up to the small tilt of the actual hole
-        assert wrench[0] == pytest.approx(ins["fx"], abs=2e-2 * max(1.0, abs(ins["fz"])))
-        assert wrench[2] + weight == pytest.approx(ins["fz"], abs=2e-2 * max(1.0, abs(ins["fx"])))
+        force = hole_rot @ [ins["fx"], 0.0, ins["fz"]]
+        moment_c = ins["my"] - h * (np.cos(ins["tilt"]) * ins["fx"] - np.sin(ins["tilt"]) * ins["fz"])
+        moment = hole_rot @ [0.0, moment_c, 0.0]
+        com = np.array(step["object_pose"]["rotation"]) @ program.object.com
+        expected = np.concatenate([force + weight, moment + np.cross(com, weight)])
+        np.testing.assert_allclose(step["external_wrench"], expected, atol=1e-12)
 
+
+def test_the_sec7_insertion_stays_inside_its_programmed_force_area(peg):
+    """The report's sec. 7 box (fx [0, 550] mN, fz [0, 320] mN, my [-33000, 0] mN*mm) holds
+    what the simulated insertion actually exerts (object frame, without the weight)."""
+    program, plan, _ = peg
+    move = plan.moves[2]
+    area = move.move.force.area
+    for step in plan.steps[move.first_step : move.last_step + 1]:
+        rot = step.object_rotation
+        wrench = step.forces.external_wrench_hand.copy()
+        wrench[:3] -= np.array([0, 0, -program.object.mass * 9.81])
+        local = np.concatenate([rot.T @ wrench[:3], rot.T @ wrench[3:]])
+        assert np.all(local >= area.lo - 1e-9) and np.all(local <= area.hi + 1e-9), local
 
 def test_force_split_adds_up_and_grasp_part_is_internal(any_program):
     _, _, data = any_program
@@ -254,7 +274,7 @@ def test_insertion_with_the_simulators_spectrum_as_force_area(tmp_path):
     tolerance sweep of the insertion simulator."""
     text = (ROOT / "programs" / "peg_in_hole.dex").read_text()
     variant = tmp_path / "peg_spectrum.dex"
-    variant.write_text(text.replace("  insert(2 mm, 1 deg)", "  insert_spectrum(2 mm, 1 deg)"))
+    variant.write_text(text.replace("  insert(-2 mm, -1 deg)", "  insert_spectrum(-2 mm, -1 deg)"))
     plan = plan_program(compile_file(variant))
     assert plan.ok and plan.moves[-1].least_margin > 0
     move = plan.moves[-1]
