@@ -21,7 +21,10 @@ Decisions:
   its x axis (and ``-z`` along its axis) and tilted by ``-phi_y`` about its y axis through its
   mouth, so the peg arrives with that lateral error and tilt (see :func:`actual_environment`).
   The simulator's initial error is then measured, not assumed: the peg tip's lateral offset
-  and tilt in the actual hole frame when the move starts.
+  and tilt in the actual hole frame when the move starts.  A spectrum's ``z`` tolerance means
+  the same as ``error z`` (the peg's height relative to the hole), i.e. minus the simulator's
+  ``axial`` (the hole's rise).  The simulator is planar: errors or tolerances in ``y``,
+  ``phi_x``, ``phi_z`` and a compliance centre off the peg axis are refused, not dropped.
 * A spectrum reference ``spectrum(hole1, x [..], z [..], phi_y [..], runs N)`` runs the
   tolerance sweep (report sec. 7's force simulator) with this move's compliance, each run from
   above the chamfer (allowing for the axial tolerance) down to this move's final depth; its box
@@ -78,6 +81,11 @@ __all__ = [
 _Y = np.array([0.0, 1.0, 0.0])
 
 
+def _sample_index(times: np.ndarray, t: float) -> int:
+    """The index of the sample at time ``t`` (the path's own samples)."""
+    return int(np.clip(np.searchsorted(times, t - 1e-12), 0, len(times) - 1))
+
+
 def actual_environment(program: Program) -> tuple[EnvironmentPart, ...]:
     """The world's environment: each hole displaced by the error of the first compliant move
     into it (see the module's decisions); other parts as the program states them."""
@@ -116,12 +124,15 @@ class CompliantExecution:
     spectrum_lo: np.ndarray | None
     spectrum_hi: np.ndarray | None
 
+    def __post_init__(self) -> None:
+        self._wrenches = wrench_about(self.result, 0.5 * self.peg_length)  # about the object centre
+
     def _index(self, t: float) -> int:
-        return int(np.clip(np.searchsorted(self.times, t - 1e-12), 0, len(self.times) - 1))
+        return _sample_index(self.times, t)
 
     def reaction_object(self, t: float, rotation: np.ndarray) -> np.ndarray:
         """The hole's wrench on the peg at ``t`` in the object frame, moment about its origin."""
-        w = wrench_about(self.result, 0.5 * self.peg_length)[self._index(t)]
+        w = self._wrenches[self._index(t)]
         to_object = rotation.T @ self.hole.pose.rotation
         return np.concatenate([to_object @ w[:3], to_object @ w[3:]])
 
@@ -167,18 +178,38 @@ class CompliantExecution:
         })]
 
 
-def _stroke(move: Move, hole: HoleBlock, tip: np.ndarray, times: np.ndarray) -> np.ndarray:
+def _stroke(move: Move, start: Transform, hole: HoleBlock, tip: np.ndarray, times: np.ndarray,
+            chamfer_height: float) -> np.ndarray:
     """The commanded support displacement ``s`` along the hole's -z (simulator convention:
-    0 with the undeflected tip at the mouth) at each time."""
-    law = move.motion.time_law
+    0 with the undeflected tip at the mouth, ``chamfer_height`` below the top face) at each time."""
+    motion = move.motion
+    if motion.kind != "translate":
+        raise PhysicsError("a COMPLIANT_MOVE into a hole must be a translation (the insertion "
+                           "simulator pushes the peg along the hole)", span=move.span, motion=motion.kind)
+    law = motion.time_law
     sigma, _ = progress(law.profile, law.duration, times, law.accel_fraction)
     axis_hand = hole.pose.rotation[:, 2]
-    direction = np.asarray(move.motion.direction, float)
+    direction = np.asarray(motion.direction, float)
     direction = direction / np.linalg.norm(direction)
-    descent = -(direction @ axis_hand) * move.motion.distance * sigma
-    chamfer_height = hole.chamfer_width / np.tan(hole.chamfer_angle) if hole.chamfer_width > 0 else 0.0
+    if motion.frame == "object":
+        direction = start.rotation @ direction
+    descent = -(direction @ axis_hand) * motion.distance * sigma
     tip_height = (tip - hole.pose.position) @ axis_hand + chamfer_height  # above the mouth
     return descent - tip_height
+
+
+def _check_planar(move: Move) -> None:
+    """The Whitney simulator is planar (hole x-z plane, tilt about y): refuse what it cannot do."""
+    dropped = [f"error {k}" for k, v in move.insertion_error.items() if k in ("y", "phi_x", "phi_z") and v != 0.0]
+    if move.force.spectrum is not None:
+        dropped += [f"spectrum {k}" for k, (lo, hi) in move.force.spectrum.tolerances.items()
+                    if k in ("y", "phi_x", "phi_z") and (lo != 0.0 or hi != 0.0)]
+    if np.any(np.asarray(move.stiffness.center)[:2] != 0.0):
+        dropped.append("a compliance centre off the peg axis")
+    if dropped:
+        raise PhysicsError("the insertion simulator is planar (x, z, phi_y in the hole frame, compliance "
+                           "centre on the peg axis); it cannot take " + ", ".join(dropped),
+                           span=move.span, hole=move.hole)
 
 
 def plan_compliant_path(program: Program, environment: tuple[EnvironmentPart, ...], move: Move,
@@ -195,33 +226,36 @@ def plan_compliant_path(program: Program, environment: tuple[EnvironmentPart, ..
     axis_local = hole_rot.T @ axis
     tip_local = hole_rot.T @ (tip - hole.pose.position)
     error = InitialError(lateral=float(tip_local[0]), tilt=float(np.arctan2(axis_local[0], axis_local[2])))
+    _check_planar(move)
     geom = PegHoleGeometry(obj.radius, hole.diameter, hole.depth, hole.chamfer_width, hole.chamfer_angle, hole.mu)
     stiff = move.stiffness
     compliance = Compliance(stiff.lateral, stiff.angular, float(stiff.center[2] + half))
     times = sample_times(move.motion.time_law.duration, move.motion.time_law.dt)
-    stroke = _stroke(move, hole, tip, times)
+    stroke = _stroke(move, start, hole, tip, times, geom.chamfer_height)
     result = simulate_insertion(geom, compliance, error, stroke)
     spectrum_lo = spectrum_hi = None
     if move.force.spectrum is not None:
         tol = move.force.spectrum.tolerances
-        box = {name: tol[key] for key, name in (("x", "lateral"), ("z", "axial"), ("phi_y", "tilt")) if key in tol}
+        # the simulator's axial error is the hole's rise, so the peg's z tolerance flips sign
+        box = {name: tol[key] for key, name in (("x", "lateral"), ("phi_y", "tilt")) if key in tol}
+        if "z" in tol:
+            box["axial"] = (-tol["z"][1], -tol["z"][0])
         # every uncertain peg starts above the chamfer (room for the axial tolerance) and is
         # pushed as deep as this move goes
         above = -(geom.chamfer_height + max(abs(v) for v in box.get("axial", (0.0, 0.0))) + 1e-3)
         sweep_stroke = np.linspace(min(above, stroke[0]), stroke[-1], len(stroke))
         sweep = tolerance_sweep(geom, compliance, box, move.force.spectrum.runs, sweep_stroke, h_moment=half)
         spectrum_lo, spectrum_hi = sweep.box_lo, sweep.box_hi
-    path = SampledPath(_executed_trajectory(result, hole, start, tip_local, error.tilt, half, times))
+    path = SampledPath(_executed_trajectory(result, hole, start, tip_local, error.tilt, half, times, geom.chamfer_height))
     return CompliantExecution(path, times, result, hole, obj.length, spectrum_lo, spectrum_hi)
 
 
 def _executed_trajectory(result: InsertionResult, hole: HoleBlock, start: Transform, tip_local0: np.ndarray,
-                         tilt0: float, half: float, times: np.ndarray) -> Trajectory:
+                         tilt0: float, half: float, times: np.ndarray, chamfer_height: float) -> Trajectory:
     """The object's executed poses: tip at the simulator's ``(tip_x, -depth)`` relative to the
     mouth (which lies ``w cot(alpha)`` below the hole frame's origin on the top face), tilted by
     ``theta - theta0`` about the hole's y axis; y offset kept."""
     hole_rot = hole.pose.rotation
-    chamfer_height = hole.chamfer_width / np.tan(hole.chamfer_angle) if hole.chamfer_width > 0 else 0.0
     tips_local = np.column_stack([
         result.tip_x, np.full_like(result.tip_x, tip_local0[1]), -chamfer_height - result.depth,
     ])
@@ -253,7 +287,7 @@ class CompliantContact:
     touching: np.ndarray  # (N,) bool
 
     def _index(self, t: float) -> int:
-        return int(np.clip(np.searchsorted(self.times, t - 1e-12), 0, len(self.times) - 1))
+        return _sample_index(self.times, t)
 
     def reaction_object(self, t: float, rotation: np.ndarray) -> np.ndarray:
         return self.reactions[self._index(t)]

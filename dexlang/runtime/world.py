@@ -166,6 +166,16 @@ def hole_block_signed_distance(block: HoleBlock, points_hole: np.ndarray) -> tup
     norm2 = np.linalg.norm(n2, axis=1, keepdims=True)
     n2 = np.divide(n2, norm2, out=np.tile([0.0, 1.0], (len(n2), 1)), where=norm2 > 1e-15)
     normals = np.concatenate([n2[:, :1] * e_rho, n2[:, 1:]], axis=1)
+    # where the block's outer box is the nearer boundary, its face normal is the outward one
+    box_side = d_box > d_prof
+    if np.any(box_side):
+        qb = q[box_side]
+        outside = np.maximum(qb, 0.0)
+        norm = np.linalg.norm(outside, axis=1, keepdims=True)
+        face = np.zeros_like(qb)
+        face[np.arange(len(qb)), np.argmax(qb, axis=1)] = 1.0
+        direction = np.where(norm > 0, outside / np.where(norm > 0, norm, 1.0), face)
+        normals[box_side] = direction * np.sign(points_hole[box_side] - centre + 1e-300)
     return np.maximum(d_prof, d_box), normals
 
 

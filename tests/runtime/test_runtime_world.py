@@ -105,3 +105,14 @@ def test_weight_and_frame_changes(rot):
     np.testing.assert_allclose(w[:3], [0, 0, -0.2 * 9.81])
     np.testing.assert_allclose(w[3:], np.cross(rot @ obj.com, w[:3]), atol=1e-15)
     np.testing.assert_allclose(wrench_in_hand_frame(wrench_in_object_frame(w, rot), rot), w, atol=1e-12)
+
+
+def test_hole_block_outer_faces_push_outwards():
+    """Near the block's outer side and bottom faces the normal is theirs, not the bore's."""
+    pts = np.array([[0.0495, 0.0, -0.015], [0.02, 0.0, -0.0595], [0.055, 0.0, -0.015]])
+    d, n = hole_block_signed_distance(HOLE, pts)
+    assert d[0] == pytest.approx(-0.0005) and d[1] == pytest.approx(-0.0005)
+    np.testing.assert_allclose(n[0], [1, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(n[1], [0, 0, -1], atol=1e-12)
+    assert d[2] == pytest.approx(0.005)
+    np.testing.assert_allclose(n[2], [1, 0, 0], atol=1e-12)
