@@ -357,8 +357,9 @@ class Executor:
             s, f = data.states[k], data.forces[k]
             index = len(self.plan.steps)
             if not f.feasible and not any(e.kind == "infeasible" for e in record.events):
+                binding = {**f.binding, "finger": self.grasp.contacts[f.binding["finger"]].finger}
                 record.events.append(Event("infeasible", self.t + float(times[k]), index, f.message,
-                                           {"margin": f.margin, **f.binding}))
+                                           {"margin": f.margin, **binding}))
             split = force_split_hand(s, f, data.wrenches_obj[k], self.contact_specs)
             phase, insertion = compliant.sample_json(s.t) if compliant else (None, None)
             kinematics = s.to_step_json()
