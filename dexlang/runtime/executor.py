@@ -57,7 +57,7 @@ from dexlang.runtime.compliance import (
     plan_compliant_path,
 )
 from dexlang.runtime.force_split import force_split_hand
-from dexlang.runtime.plan import Event, MoveRecord, Plan, StepRecord
+from dexlang.runtime.plan import Event, MoveRecord, Plan, StepRecord, named_binding
 from dexlang.runtime.sensors import (
     SensorReadings,
     closest_comparison,
@@ -357,9 +357,8 @@ class Executor:
             s, f = data.states[k], data.forces[k]
             index = len(self.plan.steps)
             if not f.feasible and not any(e.kind == "infeasible" for e in record.events):
-                binding = {**f.binding, "finger": self.grasp.contacts[f.binding["finger"]].finger}
                 record.events.append(Event("infeasible", self.t + float(times[k]), index, f.message,
-                                           {"margin": f.margin, **binding}))
+                                           {"margin": f.margin, **named_binding(f.binding, self.grasp.contacts)}))
             split = force_split_hand(s, f, data.wrenches_obj[k], self.contact_specs)
             phase, insertion = compliant.sample_json(s.t) if compliant else (None, None)
             kinematics = s.to_step_json()

@@ -13,7 +13,7 @@ import numpy as np
 from dexlang.compiled.ir import HoleBlock, Move, Program, TablePlane, to_jsonable
 from dexlang.errors import PhysicsError
 
-__all__ = ["PLAN_FORMAT", "Event", "StepRecord", "MoveRecord", "Plan"]
+__all__ = ["PLAN_FORMAT", "Event", "StepRecord", "MoveRecord", "Plan", "named_binding"]
 
 PLAN_FORMAT = "dexlang.plan/1"
 
@@ -83,8 +83,7 @@ class StepRecord:
             "external_wrench": f.external_wrench_hand.tolist(),
             "lambda": np.asarray(f.lambda_).tolist(),
             "margin": _finite(float(f.margin)),
-            "binding": _finite({**to_jsonable(f.binding), "finger": self.contacts[f.binding["finger"]].finger}
-                               if "finger" in f.binding else to_jsonable(f.binding)),
+            "binding": _finite(named_binding(f.binding, self.contacts)),
             "joint_torques": self.joint_torques_by_finger(),
             "phase": self.phase,
             "insertion": self.insertion,
@@ -182,6 +181,14 @@ class Plan:
                 finger, joint, margin = m.closest_joint_limit
                 rows.append(f"{'':>22}closest joint limit: {finger} joint {joint + 1}, {np.rad2deg(margin):.2f} deg away")
         return "\n".join(rows)
+
+
+def named_binding(binding: dict[str, Any], contacts: tuple[Any, ...]) -> dict[str, Any]:
+    """The force core's binding constraint with its contact index replaced by the finger name."""
+    data = to_jsonable(binding)
+    if "finger" in data:
+        data["finger"] = contacts[data["finger"]].finger
+    return data
 
 
 def _finite(value: Any) -> Any:
