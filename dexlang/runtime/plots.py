@@ -4,9 +4,10 @@
   M_y against depth, phases shaded;
 * ``contact_forces.png``: each contact's normal force and the grasp margin against time;
 * ``friction_cones.png``: the report's Fig. 8 view at the step of least margin - each contact's
-  friction cone seen along its normal: the outer circle is the cone at the finger's maximal
-  normal force (``mu f_max``), the inner circle the cone at the current normal force
-  (``mu f_n``), and the arrow the tangential force.
+  friction cone seen along its normal, in its contact frame's x-y axes: the outer circle is the
+  cone at the finger's maximal normal force (``mu f_max``), the inner circle the cone at the
+  current normal force (``mu f_n``), the dashed square the linearised pyramid of sec. 6.1
+  (``mu / sqrt(2) f_n``) the optimiser keeps the force in, and the arrow the tangential force.
 
 matplotlib is imported here only, with the non-interactive Agg backend.
 """
@@ -27,13 +28,6 @@ def _normal_and_tangential(contact: dict[str, Any]) -> tuple[float, np.ndarray]:
     f_n = float(-force @ normal)  # pushing into the object is positive
     tangential = force + f_n * normal
     return f_n, tangential
-
-
-def _tangent_basis(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = np.cross(normal, helper)
-    e1 /= np.linalg.norm(e1)
-    return e1, np.cross(normal, e1)
 
 
 def _save(fig, plt, path: Path) -> Path:
@@ -113,10 +107,14 @@ def _plot_friction_cones(plan: dict[str, Any], plt, out: Path) -> Path:
     circle = np.linspace(0, 2 * np.pi, 200)
     for ax, c in zip(axes[0], contacts):
         f_n, tangential = _normal_and_tangential(c)
-        e1, e2 = _tangent_basis(np.asarray(c["normal"]))
+        frame = np.asarray(c["frame"])  # the contact frame: the pyramid's axes are its x and y
+        e1, e2 = frame[:, 0], frame[:, 1]
         outer, inner = c["mu"] * c["fmax"], c["mu"] * max(f_n, 0.0)
+        half = inner / np.sqrt(2.0)  # the linearised cone of sec. 6.1, mu' = mu / sqrt(2)
         ax.plot(outer * np.cos(circle), outer * np.sin(circle), color="0.3", label="cone at f_max")
         ax.plot(inner * np.cos(circle), inner * np.sin(circle), color="tab:blue", label="cone at f_n")
+        ax.plot([-half, half, half, -half, -half], [-half, -half, half, half, -half], color="tab:blue",
+                ls="--", lw=0.8, label="pyramid at f_n")
         ax.annotate("", xy=(tangential @ e1, tangential @ e2), xytext=(0, 0),
                     arrowprops={"arrowstyle": "->", "color": "tab:red", "lw": 2})
         ax.set_aspect("equal")
