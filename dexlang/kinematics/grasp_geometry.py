@@ -130,6 +130,7 @@ class GraspGeometry:
         self.radius = hand.tip_radius[list(order)].copy()
         self.xi0 = np.array([c.params for c in self.contacts], dtype=float).reshape(self.n, 2)
         self.tip_joint_ids = [hand.tip_joint_ids[i] for i in order]
+        self._tip_frames = [hand.tip_frame_ids[i] for i in order]
         self.tip_H = hand.tip_placements[list(order)].copy()
         # Every finger in contact: fingertip poses of the hand are the contact rows, permuted.
         self._all_fingers = sorted(order) == list(range(hand.fno))
@@ -217,6 +218,9 @@ class GraspGeometry:
         src_ht = p0
         src_ho = src_ht + 16 * n
         src_j = src_ho + 18 * n
+        self._src_ht, self._src_ho, self._src_j = src_ht, src_ho, src_j
+        self._src_len = src_j + 6 * nv
+        self._src_parts = [(o, (g.v_index.shape[0], g.jno * 3)) for o, g in zip(src_l, self.groups, strict=True)]
         dst: list[int] = []
         src: list[int] = []
         coef: list[float] = []
@@ -328,6 +332,10 @@ class GraspGeometry:
             ydst[c + g.jno : c + g.jno + 2] = nq + 2 * k + np.arange(2)
             ydst[c + g.jno + 2 : c + w] = nq + 2 * n + 2 * k + np.arange(2)
         self._wmat = wmat
+        wflat = np.ones(self._buf_size)
+        wflat[: wmat.size] = wmat.ravel()
+        self._coef_w = self._coef * wflat[self._dst]
+        self._template_w = self._template * wflat
         self._xscale = xscale
         self._ydst = ydst
         self._ny = nq + 4 * n
@@ -355,16 +363,17 @@ class GraspGeometry:
         return out
 
     def _system(
-        self, q: np.ndarray, z: np.ndarray, position: np.ndarray, rotation: np.ndarray
+        self, q: np.ndarray, z: np.ndarray, position: np.ndarray, rotation: np.ndarray, scaled: bool = False
     ) -> tuple[np.ndarray, ...]:
         """One Pinocchio call, then the stacked system (see :meth:`_init_system`) by one scatter.
 
-        ``z``: (4 n,) the flattened ``eta`` then ``xi``.
+        ``z``: (4 n,) the flattened ``eta`` then ``xi``; ``scaled``: fill the dimensionless system.
         """
         hand, n = self.hand, self.n
-        pin.computeJointJacobians(hand.model, hand.data, q)
-        omi = hand.data.oMi
-        tip_h = np.array([omi[j].homogeneous for j in self.tip_joint_ids]) @ self.tip_H
+        model, data = hand.model, hand.data
+        pin.computeJointJacobians(model, data, q)
+        ufp = pin.updateFramePlacement
+        tip_h = np.array([ufp(model, data, f).homogeneous for f in self._tip_frames])  # C_f in C_h
         f = np.concatenate((np.cos(z), np.sin(z), z, self._one_zero))
         packs = f[self._trig_a] * f[self._trig_b] * self._trig_s
         tip4 = packs[: 16 * n].reshape(n, 4, 4)
@@ -372,17 +381,27 @@ class GraspGeometry:
             obj_pack = packs[16 * n :].reshape(n, 3, 6)
         else:
             obj_pack = self.object_pack(z[2 * n :].reshape(n, 2))
-        ht = tip_h @ tip4  # hand frame [[p_c, n_t, A_f dn/de1, A_f dn/de2], [1, 0, 0, 0]]
-        h_o = rotation @ obj_pack  # hand-frame [A r, A J_r, A n, A J_n]
-        jflat = np.asarray(hand.data.J).ravel()
+        # The scatter's sources side by side: each group's K Q, then ht, h_o and J.
+        src = np.empty(self._src_len)
+        ht = src[self._src_ht : self._src_ht + 16 * n].reshape(n, 4, 4)
+        np.matmul(tip_h, tip4, out=ht)  # hand frame [[p_c, n_t, A_f dn/de1, A_f dn/de2], [1, 0, 0, 0]]
+        h_o = src[self._src_ho : self._src_ho + 18 * n].reshape(n, 3, 6)
+        np.matmul(rotation, obj_pack, out=h_o)  # hand-frame [A r, A J_r, A n, A J_n]
+        jflat = np.asarray(data.J).ravel()
+        src[self._src_j :] = jflat
         parts = []
-        for g, kidx, ksign in zip(self.groups, self._kidx, self._ksign, strict=True):
+        for g, kidx, ksign, (o, shape) in zip(self.groups, self._kidx, self._ksign, self._src_parts, strict=True):
             # [S(w_j) | v_j] [p_c; 1] = J_c column, [S(w_j) | v_j] [n_t; 0] = -S(n_t) w_j
             qm = ht[:, :, 0:2] if g.all_rows else ht[g.rows][:, :, 0:2]
-            parts.append((jflat[kidx] * ksign) @ qm)
-        src = np.concatenate([*(p.ravel() for p in parts), ht.ravel(), h_o.ravel(), jflat])
-        buf = self._template.copy()
-        buf[self._dst] = src[self._src] * self._coef
+            part = src[o : o + shape[0] * shape[1] * 2].reshape(shape[0], shape[1], 2)
+            np.matmul(jflat[kidx] * ksign, qm, out=part)
+            parts.append(part)
+        if scaled:
+            buf = self._template_w.copy()
+            buf[self._dst] = src[self._src] * self._coef_w
+        else:
+            buf = self._template.copy()
+            buf[self._dst] = src[self._src] * self._coef
         return tip_h, tip4, ht, obj_pack, h_o, parts, buf
 
     def evaluate(
@@ -410,8 +429,9 @@ class GraspGeometry:
         """``rates_y`` at the stacked state ``y`` without building an :class:`Evaluation`
         (only when every finger has full column rank); LinAlgError when exactly singular."""
         nq = self.hand.nq
-        buf = self._system(y[:nq], y[nq:], position, rotation)[-1]
-        return self._solve(buf[: 9 * self.n * self._nt].reshape(9 * self.n, self._nt), None, twist)
+        buf = self._system(y[:nq], y[nq:], position, rotation, scaled=True)[-1]
+        cs = buf[: 9 * self.n * self._nt].reshape(9 * self.n, self._nt)
+        return self._solve(cs, cs.T @ cs, twist)
 
     def _gram(self, ev: Evaluation) -> np.ndarray:
         """The Gram matrix of the dimensionless stacked system (cached on ``ev``)."""

@@ -115,6 +115,9 @@ class RollingIntegrator:
                                           (hand_model.joint_slices[i] for i in g.contact_fingers)])
         self._lower = hand_model.lower
         self._upper = hand_model.upper
+        self._lower_c = self._lower[self._contact_q]
+        self._upper_c = self._upper[self._contact_q]
+        self._bounds: tuple[float, list[float], list[float]] = (float("nan"), [], [])
 
     # ------------------------------------------------------------------ building states
     def settle(
@@ -141,8 +144,8 @@ class RollingIntegrator:
         return g.make_state(ev, t, twist, sigma)
 
     def _residual_size(self, ev: Evaluation) -> tuple[float, float]:
-        res = np.abs(self.geometry.residual(ev))
-        return float(res[:, :3].max()), float(res[:, 3:].max())
+        res = np.abs(self.geometry.residual(ev)).reshape(-1, 2, 3).max(axis=(0, 2))
+        return float(res[0]), float(res[1])
 
     def _correct(self, ev: Evaluation, t: float, step: int | None, move: int | None) -> Evaluation:
         g = self.geometry
@@ -169,6 +172,23 @@ class RollingIntegrator:
         return ev
 
     def _check(self, ev: Evaluation, sigma: np.ndarray, t: float, step: int | None, move: int | None) -> None:
+        # Fast pass over a few floats (the same conditions); on any violation the full check
+        # below finds and reports it.
+        tol = self.limit_tol
+        if self._bounds[0] != tol:
+            self._bounds = (tol, (self._lower_c - tol).tolist(), (self._upper_c + tol).tolist())
+        _, lo, hi = self._bounds
+        half_pi = np.pi / 2
+        thr = self.singular_threshold
+        if (
+            any(a < b or a > c for a, b, c in zip(ev.q[self._contact_q].tolist(), lo, hi, strict=True))
+            or any(abs(e) > half_pi for e in ev.eta.ravel().tolist())
+            or any(m < 0.0 for surface, rows in self.geometry.surface_groups for m in surface.margin(ev.xi[rows]).tolist())
+            or any(x < thr for x in sigma.tolist())
+        ):
+            self._check_all(ev, sigma, t, step, move)
+
+    def _check_all(self, ev: Evaluation, sigma: np.ndarray, t: float, step: int | None, move: int | None) -> None:
         g = self.geometry
         q = ev.q
         hand = self.hand
