@@ -67,6 +67,7 @@ from dexlang.runtime.sensors import (
 from dexlang.runtime.world import (
     contact_wrench_hand,
     environment_contact,
+    object_surface_samples,
     weight_wrench_hand,
     wrench_in_object_frame,
 )
@@ -111,6 +112,7 @@ class Executor:
         self.integrator: RollingIntegrator | None = None
         self.grasp: GraspDef | None = None
         self.environment = actual_environment(program)
+        self.surface_samples = object_surface_samples(program.object)
         self.plan = Plan(program, method, _hand_json(self.hand), self.environment)
 
     # -- driving -----------------------------------------------------------------------
@@ -233,7 +235,7 @@ class Executor:
         total = np.zeros(6)
         deepest = 0.0
         for part in self.environment:
-            contact = environment_contact(part, self.program.object, position, rotation)
+            contact = environment_contact(part, self.program.object, position, rotation, self.surface_samples)
             if contact is not None:
                 total += contact_wrench_hand(contact, position)
                 deepest = max(deepest, contact.penetration)

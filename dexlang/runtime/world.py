@@ -193,15 +193,18 @@ def _contact_from_depths(
 
 
 def environment_contact(
-    part: EnvironmentPart, obj: ObjectDef, position: np.ndarray, rotation: np.ndarray
+    part: EnvironmentPart, obj: ObjectDef, position: np.ndarray, rotation: np.ndarray,
+    samples: np.ndarray | None = None,
 ) -> EnvironmentContact | None:
     """The push of one environment part on the object at pose ``(position, rotation)``, or
-    ``None`` when they do not touch."""
+    ``None`` when they do not touch.  ``samples``: the object's
+    :func:`object_surface_samples` (object frame), when the caller keeps them."""
     if isinstance(part, TablePlane):
         p = support_point(obj, position, rotation, -part.normal)
         depth = float((part.point - p) @ part.normal)
         return _contact_from_depths(part.name, p[None], np.array([depth]), part.normal[None], part.stiffness)
-    samples = position + object_surface_samples(obj) @ rotation.T
+    local_samples = object_surface_samples(obj) if samples is None else samples
+    samples = position + local_samples @ rotation.T
     hole_rot, hole_pos = part.pose.rotation, part.pose.position
     local = (samples - hole_pos) @ hole_rot
     sdf, normals_local = hole_block_signed_distance(part, local)
