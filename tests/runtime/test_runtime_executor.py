@@ -176,6 +176,9 @@ def test_force_split_adds_up_and_grasp_part_is_internal(any_program):
         fh = np.array([c["force_grasp"] for c in step["contacts"]])
         np.testing.assert_allclose(fp + fh, forces, atol=1e-12)
         origin = np.array(step["object_pose"]["position"])
+        wrench = np.array(step["external_wrench"])
+        # the manipulation part alone balances the external force (report sec. 4.3: f_p = G* w)
+        np.testing.assert_allclose(fp.sum(axis=0), -wrench[:3], atol=1e-9)
         np.testing.assert_allclose(fh.sum(axis=0), 0.0, atol=1e-9)
         if all(c["model"] != "SF" for c in step["contacts"]):  # SF grasp parts also carry torsion
             np.testing.assert_allclose(np.cross(points - origin, fh).sum(axis=0), 0.0, atol=1e-9)
@@ -282,6 +285,7 @@ def test_insertion_with_the_simulators_spectrum_as_force_area(tmp_path):
     # the step's own wrench, so every one of those 9 vertices is balanced within the cones
     for step in plan.steps[move.first_step : move.last_step + 1]:
         assert step.forces.feasible and 0 <= step.forces.binding["vertex"] < 9
+
 
 
 def test_compliant_slide_on_a_table_settles_in_the_springs_series_equilibrium():
