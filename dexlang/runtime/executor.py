@@ -42,6 +42,7 @@ from dexlang.compiled.ir import (
 )
 from dexlang.errors import PhysicsError
 from dexlang.forces import ContactSpec, StepGeometry, solve_steps
+from dexlang.forces.transforms import rotate_wrench
 from dexlang.forces.force_area import box_vertices
 from dexlang.kinematics import (
     HandModel,
@@ -69,7 +70,6 @@ from dexlang.runtime.world import (
     environment_contact,
     object_surface_samples,
     weight_wrench_hand,
-    wrench_in_object_frame,
 )
 
 __all__ = ["plan_program", "Executor"]
@@ -215,13 +215,13 @@ class Executor:
         wrenches, env, depth, geoms = [], [], [], []
         for s in states:
             position, rotation = s.object_position, s.object_rotation
-            weight = wrench_in_object_frame(weight_wrench_hand(obj, position, rotation), rotation)
+            weight = rotate_wrench(rotation.T, weight_wrench_hand(obj, position, rotation))
             if compliant is not None:
                 env_obj = compliant.reaction_object(s.t, rotation)
                 pen = 0.0
             else:
                 env_hand, pen = self._environment_wrench(position, rotation)
-                env_obj = wrench_in_object_frame(env_hand, rotation)
+                env_obj = rotate_wrench(rotation.T, env_hand)
             wrenches.append(weight + env_obj)
             env.append(env_obj)
             depth.append(pen)
@@ -248,7 +248,7 @@ class Executor:
         rotation = state.object_rotation
         base = spec.constant.copy()
         if spec.weight:
-            base += wrench_in_object_frame(weight_wrench_hand(self.program.object, state.object_position, rotation), rotation)
+            base += rotate_wrench(rotation.T, weight_wrench_hand(self.program.object, state.object_position, rotation))
         lo, hi = np.zeros(6), np.zeros(6)
         if spec.area is not None:
             lo, hi = lo + spec.area.lo, hi + spec.area.hi

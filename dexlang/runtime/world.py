@@ -19,8 +19,9 @@ Decisions (the report is silent on the world model):
   signed distance is exact for the bore's profile and the box; the object is probed at
   surface samples.
 
-All wrenches are ``[fx, fy, fz, mx, my, mz]`` acting on the object; :func:`wrench_in_object_frame`
-expresses them in ``C_o`` about its origin, as the force core wants (report sec. 4.3).
+All wrenches are ``[fx, fy, fz, mx, my, mz]`` acting on the object, moment about its origin;
+the executor rotates them into ``C_o`` (``dexlang.forces.transforms.rotate_wrench`` with
+``A^T``), as the force core wants (report sec. 4.3).
 """
 
 from __future__ import annotations
@@ -45,8 +46,6 @@ __all__ = [
     "hole_block_signed_distance",
     "environment_contact",
     "weight_wrench_hand",
-    "wrench_in_object_frame",
-    "wrench_in_hand_frame",
     "contact_wrench_hand",
 ]
 
@@ -215,16 +214,6 @@ def weight_wrench_hand(obj: ObjectDef, position: np.ndarray, rotation: np.ndarra
     """The weight as a wrench on the object, hand frame, moment about the object origin."""
     force = obj.mass * GRAVITY
     return np.concatenate([force, np.cross(rotation @ obj.com, force)])
-
-
-def wrench_in_object_frame(wrench_hand: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    """A hand-frame wrench (moment about the object origin) expressed in ``C_o``: ``A^T``."""
-    return np.concatenate([rotation.T @ wrench_hand[:3], rotation.T @ wrench_hand[3:]])
-
-
-def wrench_in_hand_frame(wrench_object: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    """The inverse of :func:`wrench_in_object_frame`."""
-    return np.concatenate([rotation @ wrench_object[:3], rotation @ wrench_object[3:]])
 
 
 def contact_wrench_hand(contact: EnvironmentContact, position: np.ndarray) -> np.ndarray:

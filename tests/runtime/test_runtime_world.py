@@ -14,8 +14,6 @@ from dexlang.runtime.world import (
     object_surface_samples,
     support_point,
     weight_wrench_hand,
-    wrench_in_hand_frame,
-    wrench_in_object_frame,
 )
 
 PEG = ObjectDef("peg", ShapeKind.CYLINDER, 0.05, np.zeros(3), Transform.identity(), radius=0.008, length=0.12)
@@ -99,12 +97,11 @@ def test_peg_tip_on_chamfer_is_pushed_up_and_towards_the_axis():
 
 
 @given(rotations)
-def test_weight_and_frame_changes(rot):
+def test_weight_acts_at_the_centre_of_mass(rot):
     obj = ObjectDef("o", ShapeKind.SPHERE, 0.2, np.array([0.01, 0.0, 0.0]), Transform.identity(), radius=0.02)
     w = weight_wrench_hand(obj, np.zeros(3), rot)
     np.testing.assert_allclose(w[:3], [0, 0, -0.2 * 9.81])
     np.testing.assert_allclose(w[3:], np.cross(rot @ obj.com, w[:3]), atol=1e-15)
-    np.testing.assert_allclose(wrench_in_hand_frame(wrench_in_object_frame(w, rot), rot), w, atol=1e-12)
 
 
 def test_hole_block_outer_faces_push_outwards():
