@@ -192,9 +192,15 @@ class GraspGeometry:
         n, hand = self.n, self.hand
         nv = hand.model.nv
         blocks = [(int(k), gi, p) for gi, g in enumerate(self.groups) for p, k in enumerate(np.arange(n)[g.rows])]
-        widths = [self.groups[gi].jno + 4 for _, gi, _ in blocks]
-        col0 = np.concatenate([[0], np.cumsum(widths)]).astype(int)
-        nc = int(col0[-1])
+        # The unknowns' columns in the order of y = (theta, eta, xi) (contact fingers' joints only).
+        nq = hand.nq
+        ypos = []
+        for k, gi, p in blocks:
+            g = self.groups[gi]
+            ypos.append(np.concatenate([g.v_index[p], nq + 2 * k + np.arange(2), nq + 2 * n + 2 * k + np.arange(2)]))
+        order = np.sort(np.concatenate(ypos))
+        colmap = [np.searchsorted(order, yp) for yp in ypos]
+        nc = int(order.size)
         nt = nc + 6
         self._nc, self._nt = nc, nt
         size_c = 9 * n * nt
@@ -235,7 +241,7 @@ class GraspGeometry:
         block_of = {}
         for b, (k, gi, p) in enumerate(blocks):
             g = self.groups[gi]
-            jno, r0, c = g.jno, 9 * b, int(col0[b])
+            jno, r0, cm = g.jno, 9 * b, colmap[b]
             block_of[k] = b
 
             def at(i: int, j: int, r0: int = r0) -> int:
@@ -244,13 +250,13 @@ class GraspGeometry:
             for i in range(3):
                 for j in range(jno):
                     base = src_l[gi] + ((p * jno + j) * 3 + i) * 2
-                    put(at(i, c + j), base)
-                    put(at(6 + i, c + j), base + 1)
+                    put(at(i, cm[j]), base)
+                    put(at(6 + i, cm[j]), base + 1)
                 for a in range(2):
-                    put(at(3 + i, c + jno + a), src_ht + k * 16 + i * 4 + 2 + a, float(self.radius[k]))
-                    put(at(6 + i, c + jno + a), src_ht + k * 16 + i * 4 + 2 + a)
-                    put(at(3 + i, c + jno + 2 + a), src_ho + k * 18 + i * 6 + 1 + a, -1.0)
-                    put(at(6 + i, c + jno + 2 + a), src_ho + k * 18 + i * 6 + 4 + a)
+                    put(at(3 + i, cm[jno + a]), src_ht + k * 16 + i * 4 + 2 + a, float(self.radius[k]))
+                    put(at(6 + i, cm[jno + a]), src_ht + k * 16 + i * 4 + 2 + a)
+                    put(at(3 + i, cm[jno + 2 + a]), src_ho + k * 18 + i * 6 + 1 + a, -1.0)
+                    put(at(6 + i, cm[jno + 2 + a]), src_ho + k * 18 + i * 6 + 4 + a)
                 template[at(i, nc + i)] = 1.0
             for rr, cc, comp, sign in skew_entries:
                 put(at(rr, nc + 3 + cc), src_ho + k * 18 + comp * 6 + 0, -sign)  # -S(A_o r_o)
@@ -282,12 +288,13 @@ class GraspGeometry:
                         ksign[p, j, rr, 3] = 1.0
             self._kidx.append(kidx.reshape(n_g, jno * 3, 4))
             self._ksign.append(ksign.reshape(n_g, jno * 3, 4))
-        # Views: each group's M blocks (strided), the skews, each group's J_w.
-        self._m_views = []
+        # Each group's M blocks: flat indices (n_g, 9, jno + 4) into the stacked system.
+        self._m_index = []
         for gi, g in enumerate(self.groups):
-            b0 = next(b for b, (_, gj, _) in enumerate(blocks) if gj == gi)
-            w = g.jno + 4
-            self._m_views.append(((g.v_index.shape[0], 9, w), 8 * (9 * b0 * nt + int(col0[b0])), (8 * (9 * nt + w), 8 * nt, 8)))
+            self._m_index.append(np.array([
+                (9 * b + np.arange(9))[:, None] * nt + colmap[b][None, :]
+                for b, (_, gj, _) in enumerate(blocks) if gj == gi
+            ]))
         # Tip pack (n, 4, 4): rows 0-2 [r n, n, dn/de1, dn/de2], row 3 [1, 0, 0, 0], and, when
         # every object surface has a product form, the object packs (n, 3, 6) after them: one
         # gather from F = [cos z, sin z, z, 1, 0], z = (eta, xi) flattened.
@@ -321,16 +328,13 @@ class GraspGeometry:
         wmat = np.zeros((9 * n, nt))
         xscale = np.zeros(nc)
         ydst = np.zeros(nc, dtype=np.intp)
-        nq = hand.nq
         for b, (k, gi, p) in enumerate(blocks):
             g = self.groups[gi]
-            c, w = int(col0[b]), g.jno + 4
-            wmat[9 * b : 9 * b + 9, c : c + w] = g.weights[p]
+            cm = colmap[b]
+            wmat[9 * b : 9 * b + 9, cm] = g.weights[p]
             wmat[9 * b : 9 * b + 9, nc:] = g.row_scale[p][:, None]
-            xscale[c : c + w] = g.col_scale[p]
-            ydst[c : c + g.jno] = g.v_index[p]
-            ydst[c + g.jno : c + g.jno + 2] = nq + 2 * k + np.arange(2)
-            ydst[c + g.jno + 2 : c + w] = nq + 2 * n + 2 * k + np.arange(2)
+            xscale[cm] = g.col_scale[p]
+            ydst[cm] = ypos[b]
         self._wmat = wmat
         wflat = np.ones(self._buf_size)
         wflat[: wmat.size] = wmat.ravel()
@@ -339,6 +343,7 @@ class GraspGeometry:
         self._xscale = xscale
         self._ydst = ydst
         self._ny = nq + 4 * n
+        self._y_order = nc == self._ny  # the solution is y_dot itself (every finger in contact)
         self._fast = not any(g.underdetermined for g in self.groups)
         # Diagonal blocks of the Gram matrix, per group: flat indices (n_g, w, w).
         self._gram_blocks = []
@@ -346,8 +351,7 @@ class GraspGeometry:
             idx = []
             for b, (_, gj, _) in enumerate(blocks):
                 if gj == gi:
-                    c, w = int(col0[b]), g.jno + 4
-                    rr = np.arange(c, c + w)
+                    rr = colmap[b]
                     idx.append(rr[:, None] * nt + rr[None, :])
             self._gram_blocks.append(np.array(idx))
 
@@ -412,7 +416,7 @@ class GraspGeometry:
         tip_h, tip4, ht, obj_pack, h_o, parts, buf = self._system(q, z, position, rotation)
         n = self.n
         obj_vec = h_o[:, :, 0]
-        ms = [np.ndarray(shape, buffer=buf, offset=off, strides=st) for shape, off, st in self._m_views]
+        ms = [buf[idx] for idx in self._m_index]
         lins = [p.reshape(-1, g.jno, 3, 2)[..., 0].transpose(0, 2, 1) for p, g in zip(parts, self.groups, strict=True)]
         angs = [
             buf[o : o + g.v_index.shape[0] * 3 * g.jno].reshape(-1, 3, g.jno)
@@ -452,6 +456,8 @@ class GraspGeometry:
         x, info = _dposv(nrm.T, rhs)[1:]
         if info != 0:
             x = np.linalg.solve(nrm, rhs)
+        if self._y_order:
+            return x * self._xscale
         ydot = np.zeros(self._ny)
         ydot[self._ydst] = x * self._xscale
         return ydot
