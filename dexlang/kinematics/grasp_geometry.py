@@ -99,6 +99,7 @@ class Evaluation:
     M: list[np.ndarray]  # per group (n_g, 9, jno + 4), in SI
     system: np.ndarray | None = None  # (9 n, cols + 6): block-diagonal M' (SI) and R' stacked
     gram: np.ndarray | None = None  # the dimensionless system's Gram matrix, once computed
+    y: np.ndarray | None = None  # the stacked (q, eta, xi) when q, eta, xi are views of it
 
 
 class GraspGeometry:
@@ -323,7 +324,10 @@ class GraspGeometry:
         self._trig_a = np.concatenate(ta).astype(np.intp)
         self._trig_b = np.concatenate(tb).astype(np.intp)
         self._trig_s = np.concatenate(ts)
-        self._one_zero = np.array([1.0, 0.0])
+        # F's scratch (consumed at once by the gather): [cos z, sin z, z, 1, 0].
+        self._f = np.empty(12 * n + 2)
+        self._f[12 * n :] = (1.0, 0.0)
+        self._f_cos, self._f_sin, self._f_z = self._f[: 4 * n], self._f[4 * n : 8 * n], self._f[8 * n : 12 * n]
         # Dimensionless weights of the stacked system and the scatter of its solution into y_dot.
         wmat = np.zeros((9 * n, nt))
         xscale = np.zeros(nc)
@@ -378,7 +382,10 @@ class GraspGeometry:
         pin.computeJointJacobians(model, data, q)
         ufp = pin.updateFramePlacement
         tip_h = np.array([ufp(model, data, f).homogeneous for f in self._tip_frames])  # C_f in C_h
-        f = np.concatenate((np.cos(z), np.sin(z), z, self._one_zero))
+        f = self._f
+        np.cos(z, out=self._f_cos)
+        np.sin(z, out=self._f_sin)
+        self._f_z[:] = z
         packs = f[self._trig_a] * f[self._trig_b] * self._trig_s
         tip4 = packs[: 16 * n].reshape(n, 4, 4)
         if self._obj_in_gather:
@@ -413,6 +420,23 @@ class GraspGeometry:
     ) -> Evaluation:
         """Everything at one configuration: one Pinocchio call, then batched numpy."""
         z = np.concatenate((np.ravel(eta), np.ravel(xi)))
+        return self._evaluation(q, eta, xi, z, position, rotation, None)
+
+    def _evaluate_y(self, y: np.ndarray, position: np.ndarray, rotation: np.ndarray) -> Evaluation:
+        """:meth:`evaluate` at the stacked state ``y`` (``q``, ``eta``, ``xi`` are views of it)."""
+        q, eta, xi = self.split(y)
+        return self._evaluation(q, eta, xi, y[self.hand.nq :], position, rotation, y)
+
+    def _evaluation(
+        self,
+        q: np.ndarray,
+        eta: np.ndarray,
+        xi: np.ndarray,
+        z: np.ndarray,
+        position: np.ndarray,
+        rotation: np.ndarray,
+        y: np.ndarray | None,
+    ) -> Evaluation:
         tip_h, tip4, ht, obj_pack, h_o, parts, buf = self._system(q, z, position, rotation)
         n = self.n
         obj_vec = h_o[:, :, 0]
@@ -426,7 +450,7 @@ class GraspGeometry:
         return Evaluation(
             q, eta, xi, position, rotation, tip_h[:, :3, 3], tip_h[:, :3, :3], tip4[:, :3, 1:4], ht[:, :3, 1],
             ht[:, :3, 0], obj_pack, position + obj_vec, obj_vec, h_o[:, :, 3], skews, lins, angs, ms,
-            buf[: 9 * n * self._nt].reshape(9 * n, self._nt),
+            buf[: 9 * n * self._nt].reshape(9 * n, self._nt), None, y,
         )
 
     def _stage_rates(self, y: np.ndarray, position: np.ndarray, rotation: np.ndarray, twist: np.ndarray) -> np.ndarray:
@@ -509,8 +533,11 @@ class GraspGeometry:
 
     def sigma_min(self, ev: Evaluation) -> np.ndarray:
         """Smallest singular value (n,) of each dimensionless ``M'_i`` (singularity measure)."""
-        out = np.empty(self.n)
         gram = None if ev.system is None else self._gram(ev).ravel()
+        if gram is not None and len(self.groups) == 1 and not self.groups[0].underdetermined:
+            lam = np.linalg.eigvalsh(gram[self._gram_blocks[0]])
+            return np.sqrt(np.maximum(lam[:, 0], 0.0))
+        out = np.empty(self.n)
         for g, m, blocks in zip(self.groups, ev.M, self._gram_blocks, strict=True):
             if g.underdetermined:
                 s = np.linalg.svd(m * g.weights, compute_uv=False)

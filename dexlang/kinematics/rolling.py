@@ -23,6 +23,8 @@ value of the dimensionless ``M'_i`` below ``singular_threshold``).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from dexlang.compiled.ir import GraspDef, ObjectDef
@@ -133,8 +135,9 @@ class RollingIntegrator:
         move: int | None = None,
     ) -> KinematicState:
         """Evaluate a configuration, correct its drift, check it and return the full state."""
-        ev = self.geometry.evaluate(q, eta, xi, position, rotation)
-        return self._settle(ev, twist, t, step, move)
+        g = self.geometry
+        y = g.stack(np.asarray(q, dtype=float), np.asarray(eta, dtype=float), np.asarray(xi, dtype=float))
+        return self._settle(g._evaluate_y(y, position, rotation), twist, t, step, move)
 
     def _settle(self, ev: Evaluation, twist: np.ndarray, t: float, step: int | None, move: int | None) -> KinematicState:
         g = self.geometry
@@ -156,7 +159,7 @@ class RollingIntegrator:
             ev = g.evaluate(ev.q + dq, ev.eta + deta, ev.xi + dxi, ev.position, ev.rotation)
             pos_err, n_err = self._residual_size(ev)
             it += 1
-        if not (np.isfinite(pos_err) and np.isfinite(n_err)):
+        if not (math.isfinite(pos_err) and math.isfinite(n_err)):
             raise PhysicsError("numerical failure in the rolling computation", step=step, time=t, move=move)
         if pos_err > self.reach_tol or n_err > self.reach_tol * 10.0:
             res = g.residual(ev)
@@ -289,7 +292,7 @@ class RollingIntegrator:
         ev1 = state.cache
         if not isinstance(ev1, Evaluation):
             ev1 = g.evaluate(state.q, state.eta, state.xi, state.object_position, state.object_rotation)
-        y = g.stack(state.q, state.eta, state.xi)
+        y = ev1.y if ev1.y is not None else g.stack(state.q, state.eta, state.xi)
         h = 0.5 * dt
         p_h, r_h, w_h = half
         p_e, r_e, w_e = end
@@ -300,7 +303,7 @@ class RollingIntegrator:
             k3 = self._stage(y + h * k2, half, t + h, step, move)
             k4 = self._stage(y + dt * k3, end, t + dt, step, move)
             yn = y + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
-            return self._settle(g.evaluate(*g.split(yn), p_e, r_e), w_e, t + dt, step, move)
+            return self._settle(g._evaluate_y(yn, p_e, r_e), w_e, t + dt, step, move)
         k2 = self._rates(g.evaluate(*g.split(y + h * k1), p_h, r_h), w_h, t + h, step, move)
         k3 = self._rates(g.evaluate(*g.split(y + h * k2), p_h, r_h), w_h, t + h, step, move)
         k4 = self._rates(g.evaluate(*g.split(y + dt * k3), p_e, r_e), w_e, t + dt, step, move)
