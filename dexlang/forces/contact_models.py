@@ -71,13 +71,15 @@ class ContactSpec:
 
     ``model`` is ``"P"``, ``"PF"`` or ``"SF"``; ``mu`` the tangential Coulomb coefficient
     ``mu_t`` (true cone); ``mu_n`` (m) the SF torsion coefficient, ``|m_z| <= mu_n |f_z|``
-    (ignored for P and PF); ``f_max`` (N) the largest normal force the finger may apply.
+    (ignored for P and PF); ``f_max`` (N) the largest normal force the finger may apply;
+    ``finger`` the finger's name, for messages (empty: messages use the contact's index).
     """
 
     model: str
     mu: float
     mu_n: float
     f_max: float
+    finger: str = ""
 
     def __post_init__(self) -> None:
         if self.model not in CMOD:

@@ -185,9 +185,12 @@ def _binding(batch: StepBatch, k: int, margins_k: np.ndarray) -> dict[str, Any]:
 
 
 def _message(feasible: bool, margin: float, binding: dict[str, Any], vertex: np.ndarray,
-             diag: dict[str, float] | None, residual: float, method: str, no_friction: bool = False) -> str:
+             diag: dict[str, float] | None, residual: float, method: str, no_friction: bool = False,
+             specs: Sequence[ContactSpec] = ()) -> str:
     w = ", ".join(f"{x:.4g}" for x in vertex)
-    where = (f"finger {binding['finger']} constraint '{binding['row_name']}' at force-area vertex "
+    i = binding["finger"]
+    finger = f"'{specs[i].finger}'" if i < len(specs) and specs[i].finger else str(i)
+    where = (f"finger {finger} constraint '{binding['row_name']}' at force-area vertex "
              f"{binding['vertex']} (w_ext = [{w}])")
     if residual > 1e-6:
         return (f"infeasible: the grip cannot balance the external wrench at all (equilibrium residual "
@@ -210,7 +213,7 @@ def _message(feasible: bool, margin: float, binding: dict[str, Any], vertex: np.
     else:
         fixes.append("more friction, more force (f_max) or a smaller force area")
     if binding["row_name"].startswith("tau"):
-        fixes.append(f"or a higher torque limit on finger {binding['finger']} {binding['row_name'].split()[-1]}")
+        fixes.append(f"or a higher torque limit on finger {finger} {binding['row_name'].split()[-1]}")
     return (f"infeasible ({method}): no internal force keeps every contact in its cone for every "
             f"force-area vertex; worst: {where}; best margin {margin:.4g} N; would fix it: "
             + "; ".join(fixes))
@@ -318,7 +321,7 @@ def _solve_batch(batch: StepBatch, actual: np.ndarray, method: str, options: dic
             d["fix"] = diag[k]
         msg = _message(bool(feasible[k]), float(margin[k]), binding, batch.vertices[k, binding["vertex"]],
                        d.get("fix"), float(residual[k]), method,
-                       no_friction=all(sp.mu == 0 for sp in lay.specs))
+                       no_friction=all(sp.mu == 0 for sp in lay.specs), specs=lay.specs)
         out.append(ForceResult(
             method=method, feasible=bool(feasible[k]), lambda_=lam[k].copy(), lambda_basis=batch.basis,
             margin=float(margin[k]), binding=binding, forces_hand=forces_hand[k], torque_normal=torque_n[k],

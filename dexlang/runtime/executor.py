@@ -88,6 +88,8 @@ class _StepData:
     env_wrench_obj: np.ndarray  # (S, 6) environment part only (what the F/T sensor reads)
     penetration: np.ndarray  # (S,)
     forces: list
+    geoms: list[StepGeometry]
+    vertices: list[np.ndarray]
 
 
 def plan_program(
@@ -199,7 +201,7 @@ class Executor:
         self.grasp = grasp
         self.integrator = RollingIntegrator(self.hand, self.program.object, grasp)
         self.state = initial_state(self.hand, self.program.object, self.pose, grasp)
-        self.contact_specs = [ContactSpec(c.model, c.mu, c.mu_n, c.f_max) for c in grasp.contacts]
+        self.contact_specs = [ContactSpec(c.model, c.mu, c.mu_n, c.f_max, c.finger) for c in grasp.contacts]
 
     def _integrate(self, state: KinematicState, path, times: np.ndarray,
                    step_offset: int) -> tuple[list[KinematicState], PhysicsError | None]:
@@ -228,8 +230,10 @@ class Executor:
             geoms.append(StepGeometry.from_kinematic_state(s, [self.hand.torque_limits[i] for i in s.contact_fingers]))
         wrenches_arr = np.array(wrenches)
         vertices = [self._force_area(move.force, w, s, compliant) for w, s in zip(wrenches_arr, states, strict=True)]
-        forces = solve_steps(geoms, self.contact_specs, vertices, wrenches_arr, method=self.method)
-        return _StepData(states, wrenches_arr, np.array(env), np.array(depth), forces)
+        # infeasible steps are diagnosed (what would fix them) only when recorded: a guarded
+        # move's chunk runs on past its firing instant, and those steps are dropped
+        forces = solve_steps(geoms, self.contact_specs, vertices, wrenches_arr, method=self.method, diagnose=False)
+        return _StepData(states, wrenches_arr, np.array(env), np.array(depth), forces, geoms, vertices)
 
     def _environment_wrench(self, position: np.ndarray, rotation: np.ndarray) -> tuple[np.ndarray, float]:
         total = np.zeros(6)
@@ -352,6 +356,8 @@ class Executor:
             data.env_wrench_obj[k] = best.env_wrench_obj[0]
             data.penetration[k] = best.penetration[0]
             data.forces[k] = best.forces[0]
+            data.geoms[k] = best.geoms[0]
+            data.vertices[k] = best.vertices[0]
 
     def _record(self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray,
                 first: int, end: int, compliant: Compliant | None) -> None:
@@ -359,6 +365,8 @@ class Executor:
             s, f = data.states[k], data.forces[k]
             index = len(self.plan.steps)
             if not f.feasible and not any(e.kind == "infeasible" for e in record.events):
+                f = data.forces[k] = solve_steps([data.geoms[k]], self.contact_specs, [data.vertices[k]],
+                                                 data.wrenches_obj[k][None], method=self.method)[0]
                 record.events.append(Event("infeasible", self.t + float(times[k]), index, f.message,
                                            {"margin": f.margin, **named_binding(f.binding, self.grasp.contacts)}))
             split = force_split_hand(s, f, data.wrenches_obj[k], self.contact_specs)

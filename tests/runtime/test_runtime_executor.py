@@ -349,3 +349,20 @@ def test_two_finger_grasp_in_any_contact_order_reports_torques_per_hand_finger(t
             i = hand.finger_names.index(c["finger"])
             jac = hand.point_jacobian(q, i, np.array(c["point"]))
             np.testing.assert_allclose(step["joint_torques"][i], jac[:3].T @ np.array(c["force"]), atol=1e-12)
+
+
+def test_a_grasp_too_slippery_for_its_force_area_is_an_infeasible_result_with_fixes(tmp_path):
+    """Infeasibility is a result, not a crash: the plan completes, the move's event names the
+    worst finger, constraint and vertex, the best margin, and what would fix it."""
+    text = (ROOT / "programs" / "peg_in_hole.dex").read_text()
+    variant = tmp_path / "slippery.dex"
+    variant.write_text(text.replace("model PF mu 0.4 fmax 10 N", "model PF mu 0.05 fmax 10 N"))
+    plan = plan_program(compile_file(variant))
+    assert plan.ok
+    events = [e for m in plan.moves for e in m.events if e.kind == "infeasible"]
+    assert events
+    for event in events:
+        assert event.data["finger"] in ("f1", "f2", "f3") and event.data["margin"] < 0
+        assert f"finger '{event.data['finger']}'" in event.message
+        assert "more friction" in event.message and "best margin" in event.message
+        assert plan.steps[event.step].forces.margin == pytest.approx(event.data["margin"])
