@@ -358,6 +358,8 @@ class GraspGeometry:
                     rr = colmap[b]
                     idx.append(rr[:, None] * nt + rr[None, :])
             self._gram_blocks.append(np.array(idx))
+        self._ws = self._workspace()
+        self._ws_system = self._ws[2][: 9 * n * nt].reshape(9 * n, nt)
 
     # ------------------------------------------------------------------ evaluation
     def object_pack(self, xi: np.ndarray) -> np.ndarray:
@@ -377,43 +379,57 @@ class GraspGeometry:
 
         ``z``: (4 n,) the flattened ``eta`` then ``xi``; ``scaled``: fill the dimensionless system.
         """
-        hand, n = self.hand, self.n
+        hand = self.hand
         model, data = hand.model, hand.data
         pin.computeJointJacobians(model, data, q)
         ufp = pin.updateFramePlacement
         tip_h = np.array([ufp(model, data, f).homogeneous for f in self._tip_frames])  # C_f in C_h
+        # The stages' systems are consumed at once: they reuse one workspace.
+        packs, src, buf, tip4, obj_pack, ht, h_o, j_dst, parts, qms = self._ws if scaled else self._workspace()
         f = self._f
         np.cos(z, out=self._f_cos)
         np.sin(z, out=self._f_sin)
         self._f_z[:] = z
-        packs = f[self._trig_a] * f[self._trig_b] * self._trig_s
-        tip4 = packs[: 16 * n].reshape(n, 4, 4)
-        if self._obj_in_gather:
-            obj_pack = packs[16 * n :].reshape(n, 3, 6)
-        else:
-            obj_pack = self.object_pack(z[2 * n :].reshape(n, 2))
+        np.multiply(f[self._trig_a], f[self._trig_b], out=packs)
+        packs *= self._trig_s
+        if obj_pack is None:
+            obj_pack = self.object_pack(z[2 * self.n :].reshape(self.n, 2))
         # The scatter's sources side by side: each group's K Q, then ht, h_o and J.
-        src = np.empty(self._src_len)
-        ht = src[self._src_ht : self._src_ht + 16 * n].reshape(n, 4, 4)
         np.matmul(tip_h, tip4, out=ht)  # hand frame [[p_c, n_t, A_f dn/de1, A_f dn/de2], [1, 0, 0, 0]]
-        h_o = src[self._src_ho : self._src_ho + 18 * n].reshape(n, 3, 6)
         np.matmul(rotation, obj_pack, out=h_o)  # hand-frame [A r, A J_r, A n, A J_n]
         jflat = np.asarray(data.J).ravel()
-        src[self._src_j :] = jflat
-        parts = []
-        for g, kidx, ksign, (o, shape) in zip(self.groups, self._kidx, self._ksign, self._src_parts, strict=True):
+        j_dst[:] = jflat
+        for g, kidx, ksign, part, qm in zip(self.groups, self._kidx, self._ksign, parts, qms, strict=True):
             # [S(w_j) | v_j] [p_c; 1] = J_c column, [S(w_j) | v_j] [n_t; 0] = -S(n_t) w_j
-            qm = ht[:, :, 0:2] if g.all_rows else ht[g.rows][:, :, 0:2]
-            part = src[o : o + shape[0] * shape[1] * 2].reshape(shape[0], shape[1], 2)
-            np.matmul(jflat[kidx] * ksign, qm, out=part)
-            parts.append(part)
+            np.matmul(jflat[kidx] * ksign, ht[g.rows][:, :, 0:2] if qm is None else qm, out=part)
         if scaled:
-            buf = self._template_w.copy()
+            np.copyto(buf, self._template_w)
             buf[self._dst] = src[self._src] * self._coef_w
         else:
-            buf = self._template.copy()
+            np.copyto(buf, self._template)
             buf[self._dst] = src[self._src] * self._coef
         return tip_h, tip4, ht, obj_pack, h_o, parts, buf
+
+    def _workspace(self) -> tuple[Any, ...]:
+        """Fresh arrays for :meth:`_system` and the views into them it fills."""
+        n = self.n
+        packs = np.empty(self._trig_a.size)
+        src = np.empty(self._src_len)
+        buf = np.empty(self._buf_size)
+        ht = src[self._src_ht : self._src_ht + 16 * n].reshape(n, 4, 4)
+        parts = [src[o : o + shape[0] * shape[1] * 2].reshape(shape[0], shape[1], 2) for o, shape in self._src_parts]
+        return (
+            packs,
+            src,
+            buf,
+            packs[: 16 * n].reshape(n, 4, 4),
+            packs[16 * n :].reshape(n, 3, 6) if self._obj_in_gather else None,
+            ht,
+            src[self._src_ho : self._src_ho + 18 * n].reshape(n, 3, 6),
+            src[self._src_j :],
+            parts,
+            [ht[:, :, 0:2] if g.all_rows else None for g in self.groups],
+        )
 
     def evaluate(
         self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray, position: np.ndarray, rotation: np.ndarray
@@ -457,8 +473,8 @@ class GraspGeometry:
         """``rates_y`` at the stacked state ``y`` without building an :class:`Evaluation`
         (only when every finger has full column rank); LinAlgError when exactly singular."""
         nq = self.hand.nq
-        buf = self._system(y[:nq], y[nq:], position, rotation, scaled=True)[-1]
-        cs = buf[: 9 * self.n * self._nt].reshape(9 * self.n, self._nt)
+        self._system(y[:nq], y[nq:], position, rotation, scaled=True)
+        cs = self._ws_system
         return self._solve(cs, cs.T @ cs, twist)
 
     def _gram(self, ev: Evaluation) -> np.ndarray:
