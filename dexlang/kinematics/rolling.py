@@ -156,7 +156,7 @@ class RollingIntegrator:
         it = 0
         while (pos_err > self.correction_tol or n_err > self.correction_tol) and it < self.max_newton:
             dq, deta, dxi = g.newton_correction(ev)
-            ev = g.evaluate(ev.q + dq, ev.eta + deta, ev.xi + dxi, ev.position, ev.rotation)
+            ev = g._evaluate_y(g.stack(ev.q + dq, ev.eta + deta, ev.xi + dxi), ev.position, ev.rotation)
             pos_err, n_err = self._residual_size(ev)
             it += 1
         if not (math.isfinite(pos_err) and math.isfinite(n_err)):
