@@ -182,7 +182,46 @@ def solve_maxmin(a: np.ndarray, b: np.ndarray, *, tol: float = 1e-11, big: float
     b = np.asarray(b, dtype=float)
     s_count, r_count, n = a.shape
     if s_count == 1 and n > 0:
-        return _solve_one(a[0], b[0], tol, big, max_iter, None if c is None else np.asarray(c, float)[0])
+        c0 = None if c is None else np.asarray(c, float)[0]
+        try:
+            return _solve_one(a[0], b[0], tol, big, max_iter, c0)
+        except np.linalg.LinAlgError:  # a numerically singular basis on a degenerate problem
+            return _solve_highs(a[0], b[0], big)
+    try:
+        return _solve_batch(a, b, tol, big, max_iter, c)
+    except np.linalg.LinAlgError:
+        parts = [solve_maxmin(a[k : k + 1], b[k : k + 1], tol=tol, big=big, max_iter=max_iter,
+                              c=None if c is None else np.asarray(c, float)[k : k + 1]) for k in range(s_count)]
+        return LPSolution(*(np.concatenate([getattr(p, f) for p in parts]) for f in LPSolution.__dataclass_fields__))
+
+
+def _solve_highs(a: np.ndarray, b: np.ndarray, big: float) -> LPSolution:
+    """The same max-min LP for one step with ``scipy.optimize.linprog`` (HiGHS): the fallback
+    when the dual simplex meets a numerically singular basis.  ``|lambda| <= big`` (scaled)
+    plays the artificial rows' part; no basis or dual weights are reported (-1, NaN), and the
+    least-squeeze tie-break ``c`` is not applied (the margin ``t`` is the same)."""
+    from scipy.optimize import linprog
+
+    r_count, n = a.shape
+    fin = np.isfinite(b)
+    scale = float(np.abs(b[fin]).max()) if fin.any() else 1.0
+    scale = scale if scale > 0 else 1.0
+    a_ub = np.concatenate([-a[fin], np.ones((int(fin.sum()), 1))], axis=1)
+    cost = np.zeros(n + 1)
+    cost[-1] = -1.0
+    res = linprog(cost, A_ub=a_ub, b_ub=-b[fin] / scale, bounds=[(-big, big)] * n + [(None, big)], method="highs")
+    if res.status != 0:
+        raise np.linalg.LinAlgError(f"robust LP failed in the dual simplex and in HiGHS: {res.message}")
+    x = res.x * scale
+    unbounded = bool(np.any(np.abs(res.x[:n]) >= 0.999 * big))
+    return LPSolution(x[None, :n], x[None, n], np.full((1, n + 1), -1), np.full((1, n + 1), np.nan),
+                      np.array([int(res.nit)]), np.array([unbounded]), np.array([True]))
+
+
+def _solve_batch(a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter: int | None,
+                 c: np.ndarray | None) -> LPSolution:
+    """The batched dual simplex of :func:`solve_maxmin` (``S`` steps advancing together)."""
+    s_count, r_count, n = a.shape
     fin = np.isfinite(b)
     scale = np.where(fin, np.abs(b), 0.0).max(axis=1) if r_count else np.zeros(s_count)
     scale = np.where(scale > 0, scale, 1.0)
