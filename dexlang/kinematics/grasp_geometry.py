@@ -216,7 +216,7 @@ class GraspGeometry:
         self._buf_size = pos
         self._off_skew = off_skew
         self._off_ang = off_ang
-        # Source vector: each group's L = K @ Q (n_g, jno, 3, 2), HT (n, 4, 4), H_o (n, 3, 6), J (6, nv).
+        # Source vector: each group's L = K @ Q (n_g, jno, 3, 2), HT (n, 4, 4), H_o (n, 3, 6), J (6, nv) flattened column-major.
         src_l = []
         p0 = 0
         for g in self.groups:
@@ -266,7 +266,7 @@ class GraspGeometry:
                 put(off_skew + (1 * n + k) * 9 + rr * 3 + cc, src_ho + k * 18 + comp * 6 + 3, sign)
             for i in range(3):
                 for j in range(jno):
-                    put(off_ang[gi] + (p * 3 + i) * jno + j, src_j + (3 + i) * nv + int(g.v_index[p, j]))
+                    put(off_ang[gi] + (p * 3 + i) * jno + j, src_j + int(g.v_index[p, j]) * 6 + 3 + i)
         self._dst = np.array(dst, dtype=np.intp)
         self._src = np.array(src, dtype=np.intp)
         self._coef = np.array(coef)
@@ -282,10 +282,10 @@ class GraspGeometry:
                 for j in range(jno):
                     col = int(g.v_index[p, j])
                     for rr, cc, comp, sign in skew_entries:
-                        kidx[p, j, rr, cc] = (3 + comp) * nv + col
+                        kidx[p, j, rr, cc] = col * 6 + 3 + comp
                         ksign[p, j, rr, cc] = sign
                     for rr in range(3):
-                        kidx[p, j, rr, 3] = rr * nv + col
+                        kidx[p, j, rr, 3] = col * 6 + rr
                         ksign[p, j, rr, 3] = 1.0
             self._kidx.append(kidx.reshape(n_g, jno * 3, 4))
             self._ksign.append(ksign.reshape(n_g, jno * 3, 4))
@@ -397,7 +397,7 @@ class GraspGeometry:
         # The scatter's sources side by side: each group's K Q, then ht, h_o and J.
         np.matmul(tip_h, tip4, out=ht)  # hand frame [[p_c, n_t, A_f dn/de1, A_f dn/de2], [1, 0, 0, 0]]
         np.matmul(rotation, obj_pack, out=h_o)  # hand-frame [A r, A J_r, A n, A J_n]
-        jflat = np.asarray(data.J).ravel()
+        jflat = data.J.ravel(order="F")  # (6, nv) column-major: a view, J[r, c] at 6 c + r
         j_dst[:] = jflat
         for g, kidx, ksign, part, qm in zip(self.groups, self._kidx, self._ksign, parts, qms, strict=True):
             # [S(w_j) | v_j] [p_c; 1] = J_c column, [S(w_j) | v_j] [n_t; 0] = -S(n_t) w_j

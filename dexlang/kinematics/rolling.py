@@ -302,7 +302,12 @@ class RollingIntegrator:
             k2 = self._stage(y + h * k1, half, t + h, step, move)
             k3 = self._stage(y + h * k2, half, t + h, step, move)
             k4 = self._stage(y + dt * k3, end, t + dt, step, move)
-            yn = y + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+            yn = k2 + k3  # y + (dt / 6) (k1 + 2 (k2 + k3) + k4), in place (the same rounding)
+            yn *= 2.0
+            yn += k1
+            yn += k4
+            yn *= dt / 6.0
+            yn += y
             return self._settle(g._evaluate_y(yn, p_e, r_e), w_e, t + dt, step, move)
         k2 = self._rates(g.evaluate(*g.split(y + h * k1), p_h, r_h), w_h, t + h, step, move)
         k3 = self._rates(g.evaluate(*g.split(y + h * k2), p_h, r_h), w_h, t + h, step, move)
