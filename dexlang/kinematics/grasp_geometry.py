@@ -187,8 +187,9 @@ class GraspGeometry:
     def _init_system(self) -> None:
         """Index tables of the stacked system, filled by one scatter per evaluation.
 
-        All contacts' ``M'_i`` form one block-diagonal matrix (blocks in group order), the
-        ``R'_i`` are its last six columns; ``Evaluation.M`` are strided views of the blocks.
+        All contacts' ``M'_i`` form one block-diagonal matrix (row blocks in group order, the
+        unknowns' columns in the order of ``y``), the ``R'_i`` are its last six columns;
+        ``Evaluation.M`` are its blocks gathered out of it.
         """
         n, hand = self.n, self.hand
         nv = hand.model.nv
@@ -216,7 +217,8 @@ class GraspGeometry:
         self._buf_size = pos
         self._off_skew = off_skew
         self._off_ang = off_ang
-        # Source vector: each group's L = K @ Q (n_g, jno, 3, 2), HT (n, 4, 4), H_o (n, 3, 6), J (6, nv) flattened column-major.
+        # Source vector: each group's L = K @ Q (n_g, jno, 3, 2), HT (n, 4, 4), H_o (n, 3, 6) and
+        # J (6, nv) flattened column-major.
         src_l = []
         p0 = 0
         for g in self.groups:
@@ -239,11 +241,9 @@ class GraspGeometry:
 
         skew_entries = ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 0, 2, 1.0), (1, 2, 0, -1.0), (2, 0, 1, -1.0), (2, 1, 0, 1.0))
         template = np.zeros(self._buf_size)
-        block_of = {}
         for b, (k, gi, p) in enumerate(blocks):
             g = self.groups[gi]
             jno, r0, cm = g.jno, 9 * b, colmap[b]
-            block_of[k] = b
 
             def at(i: int, j: int, r0: int = r0) -> int:
                 return (r0 + i) * nt + j
