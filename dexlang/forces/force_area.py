@@ -103,7 +103,7 @@ def robust_system(h: np.ndarray, g: np.ndarray, n: np.ndarray, g_star: np.ndarra
     rhs = g[..., None] + hgw
     nrm = np.linalg.norm(hn, axis=-1)
     hnrm = np.linalg.norm(h, axis=-1)
-    scale = np.maximum(np.abs(hn).max(axis=(-1, -2), keepdims=True), 1e-300)[..., 0]
+    scale = np.maximum(np.abs(hn).max(axis=(-1, -2), keepdims=True, initial=0.0), 1e-300)[..., 0]
     div = np.where(nrm > tiny * scale, nrm, np.where(hnrm > 0, hnrm, 1.0))
     finite = np.isfinite(g)
     b_all = rhs / div[..., None]

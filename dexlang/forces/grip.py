@@ -45,6 +45,7 @@ __all__ = [
     "contact_to_hand",
     "torque_maps",
     "constraint_system",
+    "RCOND",
 ]
 
 
@@ -102,7 +103,17 @@ def grip_matrix(positions: np.ndarray, rotations: np.ndarray, specs: Sequence[Co
     return np.concatenate(grip_submatrices(positions, rotations, specs), axis=-1)
 
 
-def right_inverse(g: np.ndarray, rcond: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
+#: Singular values of ``G`` below this fraction of the largest count as zero.  A wrench that
+#: the contacts can hold only through components this small relative to the strongest
+#: direction (frictionless contacts whose normals are tilted 1e-6 out of the plane by the
+#: rolling integration's drift, say) would need contact forces ~1/RCOND times the wrench: the
+#: grip is treated as unable to hold it, and the plan reports the equilibrium residual instead
+#: of gigantic forces.  Real grasps are far from it (their weakest direction is of the order of
+#: the object's size relative to the grip, 1e-2 and more).
+RCOND = 1e-4
+
+
+def right_inverse(g: np.ndarray, rcond: float = RCOND) -> tuple[np.ndarray, np.ndarray]:
     """``(G*, rank)``: right generalised inverse (S, m, 6) and the rank of each ``G`` (S,).
 
     For full row rank, ``G* = G^T (G G^T)^-1`` (so ``G G* = I``); computed through the SVD,
@@ -115,7 +126,7 @@ def right_inverse(g: np.ndarray, rcond: float = 1e-10) -> tuple[np.ndarray, np.n
     return ginv, rank
 
 
-def null_space(g: np.ndarray, rcond: float = 1e-10) -> tuple[np.ndarray, int]:
+def null_space(g: np.ndarray, rcond: float = RCOND) -> tuple[np.ndarray, int]:
     """Orthonormal null-space basis ``N`` (S, m, ndim) of the whole ``G`` and ``ndim`` (sec. 4.3).
 
     ``ndim`` must be the same for every step of the batch (else ``ValueError``)."""

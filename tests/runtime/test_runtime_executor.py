@@ -366,3 +366,19 @@ def test_a_grasp_too_slippery_for_its_force_area_is_an_infeasible_result_with_fi
         assert f"finger '{event.data['finger']}'" in event.message
         assert "more friction" in event.message and "best margin" in event.message
         assert plan.steps[event.step].forces.margin == pytest.approx(event.data["margin"])
+
+
+def test_a_single_fingertip_cannot_hold_a_ball_and_says_so(tmp_path):
+    """No internal forces (ndim = 0) and a wrench the grip cannot balance: a result naming the
+    equilibrium residual, not a crash."""
+    text = (HERE / "guard_never.dex").read_text()
+    start = text.index("grasp equator {")
+    end = text.index("}", start) + 1
+    variant = tmp_path / "one.dex"
+    variant.write_text(text[:start] + "grasp equator {\n  contact f1 on sphere(90 deg, 0 deg) model PF mu 0.6 fmax 8 N\n}"
+                       + text[end:])
+    plan = plan_program(compile_file(variant))
+    assert plan.ok and len(plan.steps) > 1
+    (event,) = [e for e in plan.moves[0].events if e.kind == "infeasible"]
+    assert "cannot balance the external wrench" in event.message
+    assert all(step.forces.lambda_.size == 0 for step in plan.steps)
