@@ -19,7 +19,7 @@ from typing import Any
 
 __all__ = ["add_parser", "run_preview", "plan_for_preview", "METHODS"]
 
-METHODS = ("lp", "hooke-jeeves", "planning")
+from dexlang.runtime.cli import METHODS  # noqa: E402  (one list for every front end)
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:

@@ -14,7 +14,7 @@ from typing import Any
 
 __all__ = ["add_parser", "run_repl", "METHODS"]
 
-METHODS = ("lp", "hooke-jeeves", "planning")
+from dexlang.runtime.cli import METHODS  # noqa: E402  (one list for every front end)
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:

@@ -34,7 +34,7 @@ __all__ = ["PROMPT", "CONTINUATION_PROMPT", "METHODS", "REPL_FILE", "ReplCore", 
 
 PROMPT = "dex> "
 CONTINUATION_PROMPT = "... "
-METHODS = ("lp", "hooke-jeeves", "planning")
+from dexlang.runtime.cli import METHODS  # noqa: E402  (one list for every front end)
 REPL_FILE = "<repl>"
 
 _STATEMENT_START = re.compile(r"^\s*(FREE_MOVE|GUARDED_MOVE|COMPLIANT_MOVE|repeat)\b|^\s*[A-Za-z_]\w*\s*\(|^\s*grasp\s+\w+\s*(;|$)")

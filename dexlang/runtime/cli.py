@@ -21,9 +21,11 @@ __all__ = ["add_parser", "run_run"]
 
 PROGRESS_MIN_STEPS = 2000
 
-#: The internal-force methods of ``dexlang.forces.METHODS``, named here so that building the
-#: parser imports no numerics (a test keeps the two equal).
-METHODS = ("lp", "hooke-jeeves", "planning")
+#: The internal-force methods of ``dexlang.forces.ALL_METHODS`` (the exact LP, the report's
+#: Hooke-Jeeves search and grasp force planning, the true-cone SOCP), named here so that
+#: building a parser imports no numerics (a test keeps the two equal).  ``dex repl`` and
+#: ``dex preview`` take the same list.
+METHODS = ("lp", "hooke-jeeves", "planning", "socp")
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -36,7 +38,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     parser.add_argument("--json", metavar="OUT", help="write the plan as JSON ('-' for standard output)")
     parser.add_argument("--method", choices=METHODS, default="lp",
                         help="internal-force method: the exact LP (default), the report's "
-                             "Hooke-Jeeves search (sec. 6.3) or its grasp force planning (sec. 5)")
+                             "Hooke-Jeeves search (sec. 6.3) or its grasp force planning (sec. 5), "
+                             "or the true friction cones as a second-order cone programme")
     parser.add_argument("--plot", metavar="DIR", help="write PNG figures into DIR")
     parser.set_defaults(handler=run_run)
     return parser

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from dexlang.forces import METHODS
+from dexlang.forces import ALL_METHODS
 from dexlang.runtime.cli import METHODS as CLI_METHODS
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -41,10 +41,10 @@ def test_run_writes_the_plan_and_figures(tmp_path):
 
 
 def test_the_cli_knows_the_force_core_methods():
-    assert CLI_METHODS == METHODS
+    assert CLI_METHODS == ALL_METHODS
 
 
-@pytest.mark.parametrize("method", ["hooke-jeeves", "planning"])
+@pytest.mark.parametrize("method", ["hooke-jeeves", "planning", "socp"])
 def test_other_methods_plan_a_short_program(tmp_path, method):
     out = tmp_path / "plan.json"
     result = dex("run", str(PROGRAMS / "guard_never.dex"), "--method", method, "--json", str(out))
