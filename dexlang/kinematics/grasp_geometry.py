@@ -217,8 +217,8 @@ class GraspGeometry:
         self._buf_size = pos
         self._off_skew = off_skew
         self._off_ang = off_ang
-        # Source vector: each group's L = K @ Q (n_g, jno, 3, 2), HT (n, 4, 4), H_o (n, 3, 6) and
-        # J (6, nv) flattened column-major.
+        # Source vector: each group's L = K @ Q (n_g, jno, 3, 2), HT (n, 4, 4), H_o (3, n, 6) (the
+        # contacts side by side: one 2-D product A_o [packs]) and J (6, nv) flattened column-major.
         src_l = []
         p0 = 0
         for g in self.groups:
@@ -256,14 +256,14 @@ class GraspGeometry:
                 for a in range(2):
                     put(at(3 + i, cm[jno + a]), src_ht + k * 16 + i * 4 + 2 + a, float(self.radius[k]))
                     put(at(6 + i, cm[jno + a]), src_ht + k * 16 + i * 4 + 2 + a)
-                    put(at(3 + i, cm[jno + 2 + a]), src_ho + k * 18 + i * 6 + 1 + a, -1.0)
-                    put(at(6 + i, cm[jno + 2 + a]), src_ho + k * 18 + i * 6 + 4 + a)
+                    put(at(3 + i, cm[jno + 2 + a]), src_ho + (i * n + k) * 6 + 1 + a, -1.0)
+                    put(at(6 + i, cm[jno + 2 + a]), src_ho + (i * n + k) * 6 + 4 + a)
                 template[at(i, nc + i)] = 1.0
             for rr, cc, comp, sign in skew_entries:
-                put(at(rr, nc + 3 + cc), src_ho + k * 18 + comp * 6 + 0, -sign)  # -S(A_o r_o)
-                put(at(6 + rr, nc + 3 + cc), src_ho + k * 18 + comp * 6 + 3, sign)  # S(n_o)
-                put(off_skew + (0 * n + k) * 9 + rr * 3 + cc, src_ho + k * 18 + comp * 6 + 0, sign)
-                put(off_skew + (1 * n + k) * 9 + rr * 3 + cc, src_ho + k * 18 + comp * 6 + 3, sign)
+                put(at(rr, nc + 3 + cc), src_ho + (comp * n + k) * 6 + 0, -sign)  # -S(A_o r_o)
+                put(at(6 + rr, nc + 3 + cc), src_ho + (comp * n + k) * 6 + 3, sign)  # S(n_o)
+                put(off_skew + (0 * n + k) * 9 + rr * 3 + cc, src_ho + (comp * n + k) * 6 + 0, sign)
+                put(off_skew + (1 * n + k) * 9 + rr * 3 + cc, src_ho + (comp * n + k) * 6 + 3, sign)
             for i in range(3):
                 for j in range(jno):
                     put(off_ang[gi] + (p * 3 + i) * jno + j, src_j + int(g.v_index[p, j]) * 6 + 3 + i)
@@ -316,11 +316,15 @@ class GraspGeometry:
             ts.append(s16)
         forms = [sf.product_form() for sf in self.surfaces]
         self._obj_in_gather = all(f is not None for f in forms)
-        if self._obj_in_gather:
+        if self._obj_in_gather:  # object packs as (3, n, 6)
+            oa, ob, oc = [], [], []
             for k, (a18, b18, c18) in enumerate(forms):  # type: ignore[misc]
-                ta.append(f_index(np.asarray(a18), 2 * n + 2 * k))
-                tb.append(f_index(np.asarray(b18), 2 * n + 2 * k))
-                ts.append(np.asarray(c18, dtype=float))
+                oa.append(f_index(np.asarray(a18), 2 * n + 2 * k).reshape(3, 6))
+                ob.append(f_index(np.asarray(b18), 2 * n + 2 * k).reshape(3, 6))
+                oc.append(np.asarray(c18, dtype=float).reshape(3, 6))
+            ta.append(np.stack(oa, axis=1).ravel())
+            tb.append(np.stack(ob, axis=1).ravel())
+            ts.append(np.stack(oc, axis=1).ravel())
         self._trig_a = np.concatenate(ta).astype(np.intp)
         self._trig_b = np.concatenate(tb).astype(np.intp)
         self._trig_s = np.concatenate(ts)
@@ -385,18 +389,22 @@ class GraspGeometry:
         ufp = pin.updateFramePlacement
         tip_h = np.array([ufp(model, data, f).homogeneous for f in self._tip_frames])  # C_f in C_h
         # The stages' systems are consumed at once: they reuse one workspace.
-        packs, src, buf, tip4, obj_pack, ht, h_o, j_dst, parts, qms = self._ws if scaled else self._workspace()
+        packs, src, buf, tip4, obj_pack, obj_2d, ht, h_o, h_o_2d, j_dst, parts, qms = self._ws if scaled else self._workspace()
         f = self._f
         np.cos(z, out=self._f_cos)
         np.sin(z, out=self._f_sin)
         self._f_z[:] = z
-        np.multiply(f[self._trig_a], f[self._trig_b], out=packs)
-        packs *= self._trig_s
-        if obj_pack is None:
-            obj_pack = self.object_pack(z[2 * self.n :].reshape(self.n, 2))
+        if self._obj_in_gather:
+            np.multiply(f[self._trig_a], f[self._trig_b], out=packs)
+            packs *= self._trig_s
+        else:
+            tips = packs[: 16 * self.n]
+            np.multiply(f[self._trig_a], f[self._trig_b], out=tips)
+            tips *= self._trig_s
+            obj_pack[:] = self.object_pack(z[2 * self.n :].reshape(self.n, 2))
         # The scatter's sources side by side: each group's K Q, then ht, h_o and J.
         np.matmul(tip_h, tip4, out=ht)  # hand frame [[p_c, n_t, A_f dn/de1, A_f dn/de2], [1, 0, 0, 0]]
-        np.matmul(rotation, obj_pack, out=h_o)  # hand-frame [A r, A J_r, A n, A J_n]
+        np.dot(rotation, obj_2d, out=h_o_2d)  # hand-frame [A r, A J_r, A n, A J_n]
         jflat = data.J.ravel(order="F")  # (6, nv) column-major: a view, J[r, c] at 6 c + r
         j_dst[:] = jflat
         for g, kidx, ksign, part, qm in zip(self.groups, self._kidx, self._ksign, parts, qms, strict=True):
@@ -413,19 +421,23 @@ class GraspGeometry:
     def _workspace(self) -> tuple[Any, ...]:
         """Fresh arrays for :meth:`_system` and the views into them it fills."""
         n = self.n
-        packs = np.empty(self._trig_a.size)
+        packs = np.empty(34 * n)
         src = np.empty(self._src_len)
         buf = np.empty(self._buf_size)
         ht = src[self._src_ht : self._src_ht + 16 * n].reshape(n, 4, 4)
+        obj_2d = packs[16 * n :].reshape(3, 6 * n)
+        h_o_2d = src[self._src_ho : self._src_ho + 18 * n].reshape(3, 6 * n)
         parts = [src[o : o + shape[0] * shape[1] * 2].reshape(shape[0], shape[1], 2) for o, shape in self._src_parts]
         return (
             packs,
             src,
             buf,
             packs[: 16 * n].reshape(n, 4, 4),
-            packs[16 * n :].reshape(n, 3, 6) if self._obj_in_gather else None,
+            obj_2d.reshape(3, n, 6).transpose(1, 0, 2),
+            obj_2d,
             ht,
-            src[self._src_ho : self._src_ho + 18 * n].reshape(n, 3, 6),
+            h_o_2d.reshape(3, n, 6).transpose(1, 0, 2),
+            h_o_2d,
             src[self._src_j :],
             parts,
             [ht[:, :, 0:2] if g.all_rows else None for g in self.groups],
