@@ -166,11 +166,16 @@ class CompliantExecution:
         return Phase(int(r.phase[k])).name.lower(), data
 
     def events(self, record: Any, plan: Any) -> list[Event]:
-        """The jam or wedge that ended the move, as a plan event."""
+        """How the insertion ended: the jam or wedge that stopped it, or else where the peg got
+        to (``inserted`` event: depth below the mouth and the contact phase there)."""
         ev = self.result.event
-        if ev is None:
-            return []
         step = record.last_step
+        if ev is None:
+            last = plan.steps[step]
+            depth, phase = last.insertion["depth"], last.phase
+            return [Event("inserted", last.t, step,
+                          f"peg {1e3 * depth:.2f} mm deep in '{self.hole.name}' ({phase.replace('_', '-')})",
+                          {"depth": depth, "phase": phase})]
         return [Event(ev.kind, plan.steps[step].t, step, ev.message, {
             "depth": ev.depth, "phase": Phase(int(ev.phase)).name.lower(),
             "forces": [ev.fx, ev.fz, ev.my], "diagram": list(ev.diagram_point),
