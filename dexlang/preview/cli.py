@@ -77,7 +77,7 @@ def run_preview(args: argparse.Namespace) -> int:
         print("press Ctrl-C to stop", flush=True)
         threading.Event().wait()
     except KeyboardInterrupt:
-        pass
+        print("stopped", flush=True)
     finally:
         preview.stop()
     return 0

@@ -30,7 +30,7 @@ ANY_GRASP = "*"
 
 
 class _TooManyMoves(Exception):
-    pass
+    """Raised inside the expansion when a program would exceed the move/sample limits."""
 
 
 class TaskWalker:
