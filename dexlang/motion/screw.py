@@ -8,8 +8,9 @@ translation ``s`` along ``r``.  The report gives the new object location as
 
 with ``t`` and ``R`` written out component-wise (``s phi = sin phi``, ``c phi = cos phi``,
 ``v phi = 1 - cos phi``).  :func:`screw_translation` and :func:`screw_rotation` are those
-formulas component by component, with three sign errors of the printed report corrected
-(decision, tested against an independent axis-angle form in ``tests/motion``):
+formulas (``t`` component by component, ``R`` in the Rodrigues form its components expand to),
+with three sign errors of the printed report corrected (decision, tested against an
+independent axis-angle form in ``tests/motion``):
 
 * ``R[0, 2]`` is ``r_y s phi + r_x r_z v phi`` and ``R[2, 0]`` is ``-r_y s phi + r_x r_z v phi``
   (the report prints ``- r_x r_z v phi`` in both, which is not a rotation: ``R R^T != I``);
@@ -46,17 +47,16 @@ def screw_translation(point: np.ndarray, direction: np.ndarray, phi: np.ndarray 
 
 
 def screw_rotation(direction: np.ndarray, phi: np.ndarray | float) -> np.ndarray:
-    """``R(a, phi)`` of report sec. 3.1: (N, 3, 3) for N angles (or (3, 3) for a scalar)."""
-    rx, ry, rz = direction
+    """``R(a, phi)`` of report sec. 3.1: (N, 3, 3) for N angles (or (3, 3) for a scalar).
+
+    The corrected component formulas are ``c phi I + s phi [r]x + v phi r r^T`` (Rodrigues),
+    evaluated in that form, vectorised over the angles.
+    """
+    r = np.asarray(direction, dtype=float)
     phi_arr = np.asarray(phi, dtype=float)
-    s, c = np.sin(phi_arr), np.cos(phi_arr)
-    v = 1.0 - c
-    rows = [
-        [(ry**2 + rz**2) * c + rx**2, -rz * s + rx * ry * v, ry * s + rx * rz * v],
-        [rz * s + rx * ry * v, (rx**2 + rz**2) * c + ry**2, -rx * s + ry * rz * v],
-        [-ry * s + rx * rz * v, rx * s + ry * rz * v, (rx**2 + ry**2) * c + rz**2],
-    ]
-    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+    s, c = np.sin(phi_arr)[..., None, None], np.cos(phi_arr)[..., None, None]
+    skew = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+    return c * np.eye(3) + s * skew + (1.0 - c) * np.outer(r, r)
 
 
 def screw_pose(
