@@ -19,7 +19,7 @@ from dexlang.output import write_json
 
 __all__ = ["add_parser", "run_run"]
 
-PROGRESS_MIN_STEPS = 2000
+PROGRESS_MIN_STEPS = 1000
 
 #: The internal-force methods of ``dexlang.forces.ALL_METHODS`` (the exact LP, the report's
 #: Hooke-Jeeves search and grasp force planning, the true-cone SOCP), named here so that
