@@ -155,7 +155,11 @@ def friction_rows(spec: ContactSpec, pyramid_mu: float | None = None) -> tuple[n
     ]
     if spec.model == "SF":
         rows = [r + [0.0] for r in rows]
-        rows += [[0.0, 0.0, -spec.mu_n, -1.0], [0.0, 0.0, -spec.mu_n, 1.0]]
+        # torsion |m_z| <= mu_n |f_z| written in newtons (divided by mu_n) like every other
+        # row, so that the row-normalised distances of sec. 6.3 compare like with like
+        inv = 1.0 / spec.mu_n if spec.mu_n > 0 else None
+        rows += ([[0.0, 0.0, -1.0, -inv], [0.0, 0.0, -1.0, inv]] if inv is not None
+                 else [[0.0, 0.0, 0.0, -1.0], [0.0, 0.0, 0.0, 1.0]])
         rows += [[0.0, 0.0, 1.0, 0.0]]
     else:
         rows += [[0.0, 0.0, 1.0]]
@@ -195,8 +199,9 @@ def cone_distance(spec: ContactSpec, f: np.ndarray) -> np.ndarray:
 
     Inside the truncated cone: ``min(|f - Pi_s(f)|, |f - Pi_b(f)|)`` with the side distance
     ``(mu |f_z| - |f_t|) / sqrt(1 + mu^2)`` (Euclidean distance to the cone surface) and the
-    bottom-face distance ``f_max - |f_z|``; for SF also the torsion margin
-    ``(mu_n |f_z| - |m_z|) / sqrt(1 + mu_n^2)``.  Outside: 0 (the report's definition).
+    bottom-face distance ``f_max - |f_z|``; for SF also the torsion margin in newtons
+    ``(|f_z| - |m_z| / mu_n) / sqrt(2)`` (the torsion condition divided by ``mu_n``, so that
+    it is commensurable with the force distances).  Outside: 0 (the report's definition).
     For P contacts the side is the normal line itself: distance to the two end points.
     """
     fz, ft, mz = _split(spec.model, np.asarray(f, dtype=float))
@@ -204,8 +209,8 @@ def cone_distance(spec: ContactSpec, f: np.ndarray) -> np.ndarray:
     d = np.minimum(n, spec.f_max - n) if spec.model == "P" else spec.f_max - n
     if spec.model != "P":
         d = np.minimum(d, (spec.mu * n - ft) / np.sqrt(1.0 + spec.mu**2))
-    if spec.model == "SF":
-        d = np.minimum(d, (spec.mu_n * n - np.abs(mz)) / np.sqrt(1.0 + spec.mu_n**2))
+    if spec.model == "SF" and spec.mu_n > 0:  # in newtons, as the linear rows
+        d = np.minimum(d, (n - np.abs(mz) / spec.mu_n) / np.sqrt(2.0))
     inside = in_true_cone(spec, f, tol=0.0)
     return np.where(inside, np.maximum(d, 0.0), 0.0)
 

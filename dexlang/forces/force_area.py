@@ -21,11 +21,15 @@ only as many rows as the single-wrench one.
 
 Row normalisation
 -----------------
-``d_k`` of sec. 6.3 is made a geometric distance in ``lambda`` space: each row ``r`` is divided
-by ``|(H N)_r|``, so ``d_r(lambda) = ((H N)_r lambda - rhs_r) / |(H N)_r|`` is the signed
-Euclidean distance from ``lambda`` to the row's hyperplane (N for the squeeze basis).  Rows
-that ``lambda`` cannot move (``|(H N)_r| ~ 0``) are divided by ``|H_r|`` instead (a distance in
-contact-force space), or left as they are when that is zero too.
+``d_k`` of sec. 6.3 is made a geometric distance, in newtons, of the grasp force
+``f_h = N lambda``: each row ``r`` is divided by ``|(H N)_r|_M = sqrt(a_r M^-1 a_r^T)`` with
+``M = N^T W N``, so ``d_r(lambda) = ((H N)_r lambda - rhs_r) / |(H N)_r|_M`` is the signed
+distance from ``f_h`` to the row's hyperplane in contact-force space, measured with the
+weights ``W`` (1 for force components, ``1/mu_n^2`` for an SF torsion, i.e. a torsion counted
+by the normal force it needs).  It does not depend on the basis of the null space (squeeze or
+orthonormal: the same margin and the same optimal grasp force).  Rows that ``lambda`` cannot
+move (``|(H N)_r| ~ 0``) are divided by ``|H_r|`` instead (a distance in contact-force
+space), or left as they are when that is zero too.
 """
 
 from __future__ import annotations
@@ -90,18 +94,38 @@ class RobustSystem:
         return self.margins(lam).min(axis=-1)
 
 
+def _metric_inverse(n: np.ndarray, metric: np.ndarray | None) -> np.ndarray | None:
+    """``(N^T W N)^-1`` (S, ndim, ndim) for the contact-space weights ``W = diag(metric)``:
+    lengths of internal forces are measured as ``|N lambda|_W`` whatever basis ``N`` is."""
+    if metric is None or n.shape[-1] == 0:
+        return None
+    gram = np.einsum("...mi,m,...mj->...ij", n, np.asarray(metric, dtype=float), n)
+    return np.linalg.pinv(gram, hermitian=True)
+
+
+def _row_norms(hn: np.ndarray, minv: np.ndarray | None) -> np.ndarray:
+    """``|(H N)_r|`` in the dual metric: ``sqrt(a_r M^-1 a_r^T)`` (plain Euclidean without one)."""
+    if minv is None:
+        return np.sqrt(np.einsum("...rn,...rn->...r", hn, hn))
+    return np.sqrt(np.maximum(np.einsum("...rn,...nk,...rk->...r", hn, minv, hn), 0.0))
+
+
 def robust_system(h: np.ndarray, g: np.ndarray, n: np.ndarray, g_star: np.ndarray,
-                  wrenches: np.ndarray, tiny: float = 1e-12) -> RobustSystem:
+                  wrenches: np.ndarray, tiny: float = 1e-12, metric: np.ndarray | None = None) -> RobustSystem:
     """Build :class:`RobustSystem` from ``H`` (S,R,m), ``g`` (S,R), ``N`` (S,m,ndim),
-    ``G*`` (S,m,6) and the vertices ``w_k`` ((K,6) shared or (S,K,6) per step)."""
+    ``G*`` (S,m,6) and the vertices ``w_k`` ((K,6) shared or (S,K,6) per step).
+
+    ``metric`` (m,): weights of the contact-force components in the length of an internal
+    force (see :attr:`~dexlang.forces.grip.ContactLayout.metric`); with it the row distances
+    are distances of the grasp force ``f_h = N lambda`` in newtons, independent of the basis."""
     w = np.asarray(wrenches, dtype=float)
     if h.shape[0] == 1:
-        return _robust_system_one(h[0], g[0], n[0], g_star[0], w[0] if w.ndim == 3 else w, tiny)
+        return _robust_system_one(h[0], g[0], n[0], g_star[0], w[0] if w.ndim == 3 else w, tiny, metric)
     hn = h @ n
     hg = h @ g_star
     hgw = hg @ w.T if w.ndim == 2 else hg @ np.swapaxes(w, -1, -2)
     rhs = g[..., None] + hgw
-    nrm = np.linalg.norm(hn, axis=-1)
+    nrm = _row_norms(hn, _metric_inverse(n, metric))
     hnrm = np.linalg.norm(h, axis=-1)
     scale = np.maximum(np.abs(hn).max(axis=(-1, -2), keepdims=True, initial=0.0), 1e-300)[..., 0]
     div = np.where(nrm > tiny * scale, nrm, np.where(hnrm > 0, hnrm, 1.0))
@@ -113,12 +137,12 @@ def robust_system(h: np.ndarray, g: np.ndarray, n: np.ndarray, g_star: np.ndarra
 
 
 def _robust_system_one(h: np.ndarray, g: np.ndarray, n: np.ndarray, g_star: np.ndarray, w: np.ndarray,
-                       tiny: float) -> RobustSystem:
+                       tiny: float, metric: np.ndarray | None = None) -> RobustSystem:
     """:func:`robust_system` for a single step with 2-D arrays (same result, less overhead)."""
     hn = h @ n
     rhs = (h @ g_star) @ w.T
     rhs += g[:, None]
-    nrm = np.sqrt(np.einsum("rn,rn->r", hn, hn))
+    nrm = _row_norms(hn, _metric_inverse(n, metric))
     small = nrm <= tiny * max(float(np.abs(hn).max()) if hn.size else 0.0, 1e-300)
     if small.any():
         hnrm = np.linalg.norm(h, axis=-1)

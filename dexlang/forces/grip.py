@@ -71,6 +71,17 @@ class ContactLayout:
         return self.col[-1].stop
 
     @property
+    def metric(self) -> np.ndarray:
+        """Weights (m,) of the contact components in the length of a contact force: 1 for
+        forces (N), ``1/mu_n^2`` for an SF torsion (N m), so that a torsion counts as the
+        normal force it needs and lengths are in newtons."""
+        w = np.ones(self.ncomp)
+        for spec, col in zip(self.specs, self.col, strict=True):
+            if spec.model == "SF" and spec.mu_n > 0:
+                w[col.stop - 1] = 1.0 / spec.mu_n**2
+        return w
+
+    @property
     def nrows(self) -> int:
         return self.row[-1].stop
 

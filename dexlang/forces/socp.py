@@ -7,7 +7,7 @@ robust problem is
     f = f_p^k + N lambda:
         | (f_x, f_y) | <= mu_i |f_z| - sqrt(1 + mu_i^2) t      (distance to the cone side >= t)
         f_max,i - |f_z| >= t                                   (distance to the bottom face >= t)
-        (mu_n,i |f_z| - |m_z|) / sqrt(1 + mu_n,i^2) >= t          (SF torsion)
+        (|f_z| - |m_z| / mu_n,i) / sqrt(2) >= t                 (SF torsion, in newtons)
         (+-D_r f -+ tau_lim) / |D_r| >= t                       (joint torque rows)
 
 i.e. ``t`` is the report's stability ``Psi`` (sec. 5) over the whole force area, maximised
@@ -74,11 +74,11 @@ def solve_true_cones(batch: "StepBatch", torques: bool = True, verbose: bool = F
                 q = np.sqrt(1.0 + spec.mu**2)
                 soc_a.append(np.vstack([row(spec.mu * nz, q), row(-ni[0], 0.0), row(-ni[1], 0.0)]))
                 soc_b.append(np.array([-spec.mu * fz0, fpi[k, 0], fpi[k, 1]]))
-            if spec.model == "SF":
-                q = np.sqrt(1.0 + spec.mu_n**2)
-                for sgn in (1.0, -1.0):  # mu_n (-fz) - sgn m - q t >= 0
-                    lin_a.append(row(spec.mu_n * nz + sgn * ni[3], q))
-                    lin_b.append(-spec.mu_n * fz0 - sgn * fpi[k, 3])
+            if spec.model == "SF" and spec.mu_n > 0:
+                q = np.sqrt(2.0)
+                for sgn in (1.0, -1.0):  # (-fz) - sgn m / mu_n - sqrt(2) t >= 0 (in newtons)
+                    lin_a.append(row(nz + sgn * ni[3] / spec.mu_n, q))
+                    lin_b.append(-fz0 - sgn * fpi[k, 3] / spec.mu_n)
             if torques and lay.jno[i]:
                 d = batch.d_maps[i][0]
                 r = lay.row[i]

@@ -109,7 +109,7 @@ def prepare(geoms: Sequence[StepGeometry], contacts: Sequence[ContactSpec], wren
     d_maps = torque_maps(rot, aoh, st["jacobians"], specs)
     h, gvec = constraint_system(layout, d_maps, st["torque_limits"])
     verts = _vertices_array(wrench_vertices, len(geoms))
-    system = robust_system(h, gvec, n, g_star, verts)
+    system = robust_system(h, gvec, n, g_star, verts, metric=layout.metric)
     return StepBatch(layout, g, g_star, rank, n, n_star, basis_name, ndim, d_maps, h, gvec,
                      contact_to_hand(rot, aoh), aoh, verts, system)
 
@@ -162,14 +162,16 @@ def _diagnose(batch: StepBatch) -> dict[str, np.ndarray]:
     dg = np.subtract(g2, batch.gvec, out=np.zeros_like(g2), where=np.isfinite(batch.gvec))
 
     def make_mu(fac: np.ndarray) -> RobustSystem:
-        return robust_system(batch.h + (fac - 1.0)[:, None, None] * dh, batch.gvec, batch.n, batch.g_star, verts)
+        return robust_system(batch.h + (fac - 1.0)[:, None, None] * dh, batch.gvec, batch.n, batch.g_star, verts,
+                             metric=batch.layout.metric)
 
     def make_fmax(fac: np.ndarray) -> RobustSystem:
-        return robust_system(batch.h, batch.gvec + (fac - 1.0)[:, None] * dg, batch.n, batch.g_star, verts)
+        return robust_system(batch.h, batch.gvec + (fac - 1.0)[:, None] * dg, batch.n, batch.g_star, verts,
+                             metric=batch.layout.metric)
 
     def make_shrink(fac: np.ndarray) -> RobustSystem:
         v = centre + (1.0 - fac)[:, None, None] * (verts - centre)
-        return robust_system(batch.h, batch.gvec, batch.n, batch.g_star, v)
+        return robust_system(batch.h, batch.gvec, batch.n, batch.g_star, v, metric=batch.layout.metric)
 
     mu_f = _bisect_factor(batch, make_mu, 1.0, 20.0)
     fm_f = _bisect_factor(batch, make_fmax, 1.0, 20.0)
@@ -233,6 +235,14 @@ def _least_force_objective(batch: StepBatch, eps: float) -> np.ndarray | None:
     return eps * c / np.where(nrm > 0, nrm, 1.0)
 
 
+def _whitening(n: np.ndarray, metric: np.ndarray) -> np.ndarray:
+    """``L^-T`` with ``L L^T = N^T W N``: ``lambda = L^-T mu`` makes ``|N lambda|_W = |mu|``."""
+    if n.shape[-1] == 0:
+        return np.zeros((0, 0))
+    chol = np.linalg.cholesky(np.einsum("mi,m,mj->ij", n, metric, n))
+    return np.linalg.inv(chol).T
+
+
 def _solve_lambda(batch: StepBatch, method: str, options: dict[str, Any]) -> tuple[np.ndarray, list[dict], np.ndarray | None]:
     """``(lambda (S, ndim), per-step details, planner feasibility or None)``."""
     sys = batch.system
@@ -247,8 +257,11 @@ def _solve_lambda(batch: StepBatch, method: str, options: dict[str, Any]) -> tup
         lams, det = [], []
         for k in range(batch.steps):
             fin = sys.finite[k]
-            r = maximise_min_distance(sys.a[k][fin], sys.b[k][fin], **options)
-            lams.append(r.x)
+            # search in coordinates where the margin's metric is Euclidean (mu = L^T lambda,
+            # L L^T = N^T W N), so the pattern steps are isotropic; map the result back
+            whiten = _whitening(batch.n[k], batch.layout.metric)
+            r = maximise_min_distance(sys.a[k][fin] @ whiten, sys.b[k][fin], **options)
+            lams.append(whiten @ r.x)
             det.append({"evaluations": r.evaluations, "restarts": r.restarts})
         return np.array(lams).reshape(batch.steps, batch.ndim), det, None
     if method == "planning":

@@ -62,9 +62,11 @@ def test_antipodal_weight_least_squeeze_and_margin_closed_form():
     geom, specs = antipodal_grasp(mu, f_max)
     res = solve_step(geom, specs, weight(), weight()[0])
     mup = linearised_mu(mu)
-    # one squeeze lambda (N); rows: cone (mu' lam - W/2)/mu' >= t, fmax: f_max - lam >= t
+    # one squeeze lambda (N); rows: cone (mu' lam - W/2)/mu' >= t, fmax: f_max - lam >= t in
+    # lambda; the margin is the grasp force's distance in contact-force space, and a squeeze
+    # lambda moves both contacts by lambda: |f_h| = sqrt(2) lambda
     assert res.lambda_basis == "pairwise-squeeze" and res.ndim == 1
-    assert np.isclose(res.margin, 0.5 * (f_max - W / (2 * mup)), rtol=1e-10)
+    assert np.isclose(res.margin, np.sqrt(2) * 0.5 * (f_max - W / (2 * mup)), rtol=1e-10)
     assert np.isclose(res.lambda_[0], 0.5 * (f_max + W / (2 * mup)), rtol=1e-10)
     # each finger carries half the weight, tangentially
     assert np.allclose(res.forces_hand[:, 2], W / 2)
@@ -97,18 +99,31 @@ def test_symmetric_three_finger_grasp_analytic():
     geom = StepGeometry(np.array(pos), np.array(rots), [np.zeros((6, 1))] * 3)
     specs = [ContactSpec("PF", mu, 0.0, f_max)] * 3
     res = solve_step(geom, specs, weight(), weight()[0])
-    # by the 3-fold symmetry the optimum is a symmetric squeeze s; normal force per finger sqrt(3) s
+    # by the 3-fold symmetry (d is concave) the optimum is a symmetric squeeze: scan it, with
+    # each row's distance measured in contact-force space within the null space of G, built
+    # here independently (scipy's null space of a hand-written G)
+    from scipy.linalg import null_space
+
+    from dexlang.forces.contact_models import friction_rows
+
     mup = linearised_mu(mu)
-    c = np.sqrt(1.5)
-    s = np.linspace(0, 10, 200001)
-    d = np.minimum.reduce([
-        (np.sqrt(3) * mup * s - W / 3) / (mup * c),  # cone x (vertical load W/3 per finger)
-        (f_max - np.sqrt(3) * s) / c,  # fmax
-        np.sqrt(3) * s / c,  # unilateral
-        np.sqrt(3) * mup * s / np.sqrt(1.5 * mup**2 + 0.5),  # cone y
-    ])
-    assert np.isclose(res.margin, d.max(), atol=1e-4)
-    assert np.allclose(res.lambda_, res.lambda_[0], atol=1e-6) or np.isclose(res.margin, d.max(), atol=1e-4)
+    # G_i maps contact-frame components to the object wrench: (A f, p x A f)
+    g = np.hstack([np.vstack([a, np.cross(p, a.T).T]) for p, a in zip(pos, rots)])
+    proj = null_space(g) @ null_space(g).T
+    f_rows, c_rows = friction_rows(specs[0])
+    rows = np.zeros((3 * len(c_rows), 9))
+    rhs = np.zeros(3 * len(c_rows))
+    f_p = np.linalg.pinv(g) @ (-weight()[0])
+    for i in range(3):
+        rows[i * len(c_rows):(i + 1) * len(c_rows), 3 * i:3 * i + 3] = f_rows
+        rhs[i * len(c_rows):(i + 1) * len(c_rows)] = c_rows
+    inward = np.tile([0.0, 0.0, -1.0], 3)  # every finger pushing along its contact frame's -z
+    grasp = proj @ inward  # the symmetric internal force direction
+    s = np.linspace(0, 10, 20001)
+    f = f_p[None] + s[:, None] * grasp[None]
+    d = ((f @ rows.T - rhs) / np.linalg.norm(rows @ proj, axis=1)).min(axis=1)
+    assert np.isclose(res.margin, d.max(), atol=1e-3)
+    assert np.allclose(res.lambda_, res.lambda_[0], atol=1e-6)
     assert np.allclose(res.forces_hand[:, 2], W / 3)
     # least squeeze: feasible iff f_max >= W / (3 mu')
     thr = W / (3 * mup)

@@ -14,9 +14,9 @@ Results (lambda in the pairwise-squeeze basis, pairs (1,2), (1,3), (2,3), mN):
 ==================  ======================  ============  =========================
 area                sec. 5 planner lambda   psi_max       LP lambda (margin)
 ==================  ======================  ============  =========================
-8 vertices          (4464, 4464, 4558)      1033 mN       (3309, 3561, 6227) (1114)
+8 vertices          (4464, 4464, 4558)      1033 mN       (3471, 3723, 6065) (1671)
 64 (duplicates)     identical to 8          1033 mN       identical to 8
-64 (extra ranges)   (4452, 4481, 4552)      1004 mN       (3327, 3579, 6278) (1063)
+64 (extra ranges)   (4452, 4481, 4552)      1004 mN       (3481, 3733, 6123) (1594)
 ==================  ======================  ============  =========================
 
 True cones (SOCP): best stability over the area 1303 mN (8) / 1278 mN (64 extra) at
@@ -84,9 +84,21 @@ def test_64_duplicate_vertices_equal_8(runs):
 def test_lp_and_hj_on_peg(runs):
     for key in ("8", "64x"):
         lp, hj = runs[key]["lp"], runs[key]["hooke-jeeves"]
-        assert lp.feasible and 1.0 < lp.margin < 1.2
+        assert lp.feasible and 1.55 < lp.margin < 1.75  # N, distance of f_h in contact space
         assert hj.margin >= 0.99 * lp.margin
         # the contacts balance the actual wrench: forces sum to -f_ext (hand = object frame here)
         actual = (peg_force_area(8) if key == "8" else peg_force_area(64, extra=True))[-1]
         assert np.allclose(lp.forces_hand.sum(axis=0), -actual[:3], atol=1e-9)
         assert np.allclose(lp.external_wrench_hand, actual)
+
+
+def test_margin_and_forces_do_not_depend_on_the_internal_force_basis(runs):
+    """The margin is a distance of the grasp force in contact-force space: the squeeze and the
+    orthonormal bases of the null space give the same optimum and the same contact forces."""
+    geom, specs = peg_grasp(mu=MU, f_max=FMAX)
+    verts = peg_force_area(8)
+    squeeze = solve_step(geom, specs, verts, verts[-1])
+    ortho = solve_step(geom, specs, verts, verts[-1], basis="orthonormal")
+    assert squeeze.lambda_basis == "pairwise-squeeze" and ortho.lambda_basis == "orthonormal"
+    assert ortho.margin == pytest.approx(squeeze.margin, rel=1e-9)
+    np.testing.assert_allclose(ortho.forces_hand, squeeze.forces_hand, atol=1e-9)
