@@ -42,8 +42,9 @@ __all__ = [
     "DEGENERATE_WIDTH",
 ]
 
-#: Box axes narrower than this (N or N·m) count as degenerate.
-DEGENERATE_WIDTH = 1e-12
+#: Box axes narrower than this fraction of the box's size (at least 1 N or N·m) count as
+#: degenerate: the hull of the others would be numerically flat.
+DEGENERATE_WIDTH = 1e-9
 #: The most trajectory samples one move, and one program, may have.
 MAX_SAMPLES_PER_MOVE = 200_000
 MAX_SAMPLES = 2_000_000
@@ -53,7 +54,8 @@ def force_area(lo: np.ndarray, hi: np.ndarray) -> ForceArea:
     """The 6-D box [lo, hi] as corners over its non-degenerate axes, with its hull."""
     lo = np.asarray(lo, dtype=float)
     hi = np.asarray(hi, dtype=float)
-    axes = tuple(int(i) for i in np.flatnonzero(hi - lo > DEGENERATE_WIDTH))
+    size = max(1.0, float(np.max(np.abs(np.concatenate([lo, hi])))))
+    axes = tuple(int(i) for i in np.flatnonzero(hi - lo > DEGENERATE_WIDTH * size))
     corners = np.array(list(itertools.product((0, 1), repeat=len(axes))), dtype=float)
     vertices = np.tile(lo, (len(corners), 1))
     for column, axis in enumerate(axes):

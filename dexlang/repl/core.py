@@ -61,6 +61,22 @@ class _Entry:
     origin: str = REPL_FILE
 
 
+_USE_FILE = re.compile(r'^(\s*use\s+)"([^"]+)"', re.MULTILINE)
+
+
+def _absolute_imports(text: str, directory: Path) -> str:
+    """A loaded file's own ``use "relative.dex"`` imports made absolute: they resolve against
+    the file's folder, not the REPL's, and stay valid in a ``:save`` d program anywhere."""
+
+    def absolute(match: re.Match[str]) -> str:
+        target = Path(match.group(2))
+        if target.is_absolute():
+            return match.group(0)
+        return f'{match.group(1)}"{(directory / target).resolve()}"'
+
+    return _USE_FILE.sub(absolute, text)
+
+
 class ReplCore:
     """A dexlang session driven line by line.
 
@@ -123,13 +139,16 @@ class ReplCore:
     # ------------------------------------------------------------------ input
     def feed_line(self, line: str) -> str:
         """Take one line; returns what to print (empty while an entry continues)."""
-        if not self._lines and line.strip().startswith(":"):
+        if line.strip().startswith(":"):
+            # a command is never part of an entry: it drops an unfinished one (e.g. :quit)
+            self._lines.clear()
             return self.command(line.strip())
         if not self._lines and not line.strip():
             return ""
         self._lines.append(line)
         text = "\n".join(self._lines)
-        if not self.entry_is_complete(text):
+        two_blank = len(self._lines) >= 2 and not self._lines[-1].strip() and not self._lines[-2].strip()
+        if not two_blank and not self.entry_is_complete(text):
             return ""
         self._lines.clear()
         return self.enter(text.rstrip("\n"))
@@ -260,7 +279,8 @@ class ReplCore:
         path = self._path(argument, ":load")
         if not path.is_file():
             raise UsageError(f"no such file: {argument}")
-        out = self._define(path.read_text(encoding="utf-8"), argument)
+        text = _absolute_imports(path.read_text(encoding="utf-8-sig"), path.parent)
+        out = self._define(text, argument)
         return f"loaded {argument}" + (f"\n{out}" if out else "")
 
     def _list(self, argument: str) -> str:

@@ -84,7 +84,7 @@ class _Loader:
         if target in self.done:
             return
         try:
-            text = target.read_text(encoding="utf-8")
+            text = target.read_text(encoding="utf-8-sig")
         except (OSError, UnicodeDecodeError) as exc:
             reason = exc.strerror if isinstance(exc, OSError) else "it is not UTF-8 text"
             self.result.errors.append(SourceError(f"cannot read '{use.module}': {reason}",
@@ -122,7 +122,7 @@ def load_program(path: Path) -> LoadedProgram:
     """
     path = path.resolve()
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")
     except OSError as exc:
         raise UsageError(f"cannot read {display_name(path)}: {exc.strerror}") from None
     except UnicodeDecodeError:

@@ -100,10 +100,9 @@ class Session:
         return defined
 
     def is_complete(self, text: str) -> bool:
-        """False while a bracket or block is open or a string is unclosed (more lines to come)."""
-        if unclosed_bracket(text) is not None:
-            return False
-        return all(line.split("//")[0].count('"') % 2 == 0 for line in text.splitlines())
+        """False while a bracket or block is open (more lines to come).  Strings cannot span
+        lines, so an unclosed one ends the entry and the parser reports it."""
+        return unclosed_bracket(text) is None
 
     # ------------------------------------------------------------------ queries
     def names(self) -> list[str]:

@@ -241,3 +241,26 @@ def test_save_writes_a_program_that_compiles(loaded: ReplCore, tmp_path: Path) -
     saved = tmp_path / "session.dex"
     program = compile_file(saved)
     assert [m.kind.value for m in program.moves] == ["FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE"]
+
+
+def test_commands_and_two_blank_lines_end_an_unfinished_entry() -> None:
+    core = ReplCore(ROOT)
+    assert core.feed_line("task t() {") == ""
+    assert core.feed_line("  FREE_MOVE translate (0, 0, 1 mm over 1 s force weight") == ""
+    assert core.feed_line("") == ""
+    out = core.feed_line("")  # the second blank line enters it: the parser says what is wrong
+    assert "error: unexpected 'over'" in out
+    assert core.feed_line("task u() {") == ""
+    assert core.feed_line(":list").startswith("(nothing defined yet)")  # the command still runs
+
+
+def test_load_resolves_the_files_own_imports_and_save_keeps_them_valid(tmp_path) -> None:
+    core = ReplCore(tmp_path)  # started elsewhere than the program's folder
+    out = core.feed_line(f":load {ROOT / 'programs' / 'rolling_sphere.dex'}")
+    assert out.startswith("loaded") and "task wiggle" in out
+    saved = tmp_path / "elsewhere" / "s.dex"
+    saved.parent.mkdir()
+    core.feed_line(f":save {saved}")
+    from dexlang.compiled import check_file
+
+    check_file(saved)  # raises on any error

@@ -93,7 +93,9 @@ def test_is_complete() -> None:
     s = Session()
     assert not s.is_complete("object peg {")
     assert not s.is_complete("const v = (1, 2,")
-    assert not s.is_complete('use "lib')
+    # strings cannot span lines: an unclosed one ends the entry and the parser reports it
+    assert s.is_complete('use "lib')
+    assert s.is_complete('const a = 5 mm  # the 5" spacer')
     assert s.is_complete("object peg { sphere radius 1 mm }")
     assert s.is_complete("const a = 1 // a { in a comment")
 
