@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import socket
 import threading
 import time
 from pathlib import Path
@@ -21,7 +22,7 @@ import numpy as np
 import viser
 
 from dexlang.compiled.ir import Program
-from dexlang.errors import DexError
+from dexlang.errors import DexError, UsageError
 from dexlang.preview.fig8 import Fig8Renderer
 from dexlang.preview.plan_view import PlanView
 from dexlang.preview.plots import PlanPlots
@@ -245,6 +246,19 @@ class PreviewServer:
             self.server.stop()
 
 
+def _check_listen(host: str, port: int) -> None:
+    """Refuse a port outside 0-65535 or an interface this machine does not have, before Viser
+    (whose server thread would otherwise fail and leave the caller waiting)."""
+    if not 0 <= int(port) <= 65535:
+        raise UsageError(f"port {port} is not a TCP port (0-65535)")
+    try:
+        family = socket.getaddrinfo(host, None)[0][0]
+        with socket.socket(family, socket.SOCK_STREAM) as probe:
+            probe.bind((host, 0))
+    except OSError as exc:
+        raise UsageError(f"cannot listen on host '{host}': {exc.strerror or exc}") from None
+
+
 def start_preview(
     plan: dict[str, Any],
     program: Program | None,
@@ -259,6 +273,7 @@ def start_preview(
     (for the URDF of a URDF hand; may be None), ``hand_model`` its
     :class:`dexlang.kinematics.HandModel`.
     """
+    _check_listen(host, port)
     with contextlib.redirect_stdout(io.StringIO()):  # viser prints a banner; callers print the URL
         server = viser.ViserServer(host=host, port=port, verbose=False)
     try:

@@ -83,3 +83,14 @@ def test_dex_preview_usage_errors() -> None:
     )
     assert done.returncode == 2
     assert "fastest" in done.stderr
+
+
+@pytest.mark.parametrize(("option", "message"), [
+    (["--port", "70000"], "port 70000 is not a TCP port (0-65535)"),
+    (["--host", "10.255.255.1"], "cannot listen on host '10.255.255.1'"),
+])
+def test_dex_preview_refuses_what_it_cannot_listen_on(option, message) -> None:
+    """A bad port or an interface the machine lacks is a usage error, not a hang."""
+    done = subprocess.run([sys.executable, "-m", "dexlang", "preview", PEG, *option],
+                          cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr
