@@ -184,15 +184,22 @@ def solve_maxmin(a: np.ndarray, b: np.ndarray, *, tol: float = 1e-11, big: float
     if s_count == 1 and n > 0:
         c0 = None if c is None else np.asarray(c, float)[0]
         try:
-            return _solve_one(a[0], b[0], tol, big, max_iter, c0)
+            solution = _solve_one(a[0], b[0], tol, big, max_iter, c0)
         except np.linalg.LinAlgError:  # a numerically singular basis on a degenerate problem
             return _solve_highs(a[0], b[0], big)
+        # out of iterations (cycling on a degenerate problem): not an optimum, ask HiGHS
+        return solution if solution.converged[0] else _solve_highs(a[0], b[0], big)
     try:
-        return _solve_batch(a, b, tol, big, max_iter, c)
+        solution = _solve_batch(a, b, tol, big, max_iter, c)
     except np.linalg.LinAlgError:
-        parts = [solve_maxmin(a[k : k + 1], b[k : k + 1], tol=tol, big=big, max_iter=max_iter,
-                              c=None if c is None else np.asarray(c, float)[k : k + 1]) for k in range(s_count)]
-        return LPSolution(*(np.concatenate([getattr(p, f) for p in parts]) for f in LPSolution.__dataclass_fields__))
+        solution = None
+    if solution is not None and solution.converged.all():
+        return solution
+    # a singular basis or a step out of iterations: solve the steps one by one (each falls
+    # back to HiGHS where it must)
+    parts = [solve_maxmin(a[k : k + 1], b[k : k + 1], tol=tol, big=big, max_iter=max_iter,
+                          c=None if c is None else np.asarray(c, float)[k : k + 1]) for k in range(s_count)]
+    return LPSolution(*(np.concatenate([getattr(p, f) for p in parts]) for f in LPSolution.__dataclass_fields__))
 
 
 def _solve_highs(a: np.ndarray, b: np.ndarray, big: float) -> LPSolution:

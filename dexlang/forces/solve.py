@@ -43,6 +43,8 @@ from dexlang.forces.transforms import rotate_wrench
 __all__ = ["METHODS", "ALL_METHODS", "StepBatch", "prepare", "solve_step", "solve_steps"]
 
 METHODS: tuple[str, ...] = ("lp", "hooke-jeeves", "planning")
+#: Relative equilibrium residual ``|G G* w - w| / |w|`` above which a wrench cannot be held.
+RESIDUAL_TOL = 1e-9
 ALL_METHODS: tuple[str, ...] = METHODS + ("socp",)
 
 
@@ -194,7 +196,7 @@ def _message(feasible: bool, margin: float, binding: dict[str, Any], vertex: np.
     finger = f"'{specs[i].finger}'" if i < len(specs) and specs[i].finger else str(i)
     where = (f"finger {finger} constraint '{binding['row_name']}' at force-area vertex "
              f"{binding['vertex']} (w_ext = [{w}])")
-    if residual > 1e-6:
+    if residual > 0.0:  # the same threshold as feasibility (RESIDUAL_TOL)
         return (f"infeasible: the grip cannot balance the external wrench at all (equilibrium residual "
                 f"{residual:.3g} of its size): the contacts cannot resist it; add or move contacts "
                 f"(e.g. soft-finger contacts) or remove that wrench component")
@@ -301,7 +303,7 @@ def _solve_batch(batch: StepBatch, actual: np.ndarray, method: str, options: dic
     resid_vec = allw - np.einsum("sij,sjk,swk->swi", batch.g, batch.g_star, allw)
     wscale = np.maximum(np.abs(allw).max(axis=(1, 2)), 1e-12)
     residual = np.abs(resid_vec).max(axis=(1, 2)) / wscale
-    residual = np.where(residual < 1e-9, 0.0, residual)
+    residual = np.where(residual < RESIDUAL_TOL, 0.0, residual)
     tol = 1e-9 * max(s.f_max for s in lay.specs)
     feasible = (margin >= -tol) & (residual == 0.0)
     if own_ok is not None:

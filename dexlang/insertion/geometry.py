@@ -128,7 +128,10 @@ class PegHoleGeometry:
         return math.inf if theta == 0 else self.clearance / abs(theta)
 
     def jamming_lambda(self, depth: float | np.ndarray) -> float | np.ndarray:
-        """Whitney's ``lambda = l / (2 r mu)`` (dimensionless) at insertion depth ``l`` [m]."""
+        """Whitney's ``lambda = l / (2 r mu)`` (dimensionless) at insertion depth ``l`` [m];
+        infinite without friction (nothing can jam by friction)."""
+        if self.mu == 0.0:
+            return np.full_like(np.asarray(depth, dtype=float), np.inf) if np.ndim(depth) else float("inf")
         return depth / (2.0 * self.peg_radius * self.mu)
 
 

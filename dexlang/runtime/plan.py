@@ -68,7 +68,7 @@ class StepRecord:
                 "force_manipulation": self.force_split[0][k].tolist(),
                 "force_grasp": self.force_split[1][k].tolist(),
                 "model": spec.model,
-                "mu": spec.mu,
+                "mu": 0.0 if spec.model == "P" else spec.mu,  # a frictionless point has no cone
                 "mu_n": spec.mu_n,
                 "fmax": spec.f_max,
                 "torque_normal": float(f.torque_normal[k]),

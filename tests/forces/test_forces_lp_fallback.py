@@ -35,3 +35,10 @@ def test_a_singular_basis_falls_back_instead_of_raising(monkeypatch):
     assert solve_maxmin(a[None], b[None]).t[0] == pytest.approx(expected, abs=1e-9)
     batch = solve_maxmin(np.stack([a, a]), np.stack([b, b]))
     np.testing.assert_allclose(batch.t, expected, atol=1e-9)
+
+
+def test_a_simplex_out_of_iterations_is_not_taken_for_the_optimum():
+    a, b = random_problem(np.random.default_rng(3), rows=60)
+    expected = solve_maxmin(a[None], b[None]).t[0]
+    assert solve_maxmin(a[None], b[None], max_iter=1).t[0] == pytest.approx(expected, abs=1e-9)
+    assert solve_maxmin(np.stack([a, a]), np.stack([b, b]), max_iter=1).t == pytest.approx([expected] * 2, abs=1e-9)
