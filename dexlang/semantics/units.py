@@ -124,7 +124,7 @@ def dim_name(dim: Dim | None, plural: bool = False) -> str:
     noun, unit = _noun(dim)
     suffix = f" ({unit})" if unit else ""
     if plural:
-        return f"{noun}s{suffix}"
+        return f"{noun}es{suffix}" if noun.endswith(("s", "x", "sh", "ch")) else f"{noun}s{suffix}"
     article = "an" if noun[0] in "aeiou" else "a"
     return f"{article} {noun}{suffix}"
 
