@@ -51,7 +51,7 @@ def timed(fn, repeats: int) -> tuple[float, object]:
 
 
 def ours_lp(batch):
-    sys = robust_system(batch.h, batch.gvec, batch.n, batch.g_star, batch.vertices)
+    sys = robust_system(batch.h, batch.gvec, batch.n, batch.g_star, batch.vertices, metric=batch.layout.metric)
     return solve_maxmin(sys.a, np.where(sys.finite, sys.b, -np.inf))
 
 

@@ -99,8 +99,12 @@ def _metric_inverse(n: np.ndarray, metric: np.ndarray | None) -> np.ndarray | No
     lengths of internal forces are measured as ``|N lambda|_W`` whatever basis ``N`` is."""
     if metric is None or n.shape[-1] == 0:
         return None
-    gram = np.einsum("...mi,m,...mj->...ij", n, np.asarray(metric, dtype=float), n)
-    return np.linalg.pinv(gram, hermitian=True)
+    nw = n * np.asarray(metric, dtype=float)[:, None]
+    gram = np.swapaxes(n, -1, -2) @ nw
+    try:  # the basis has full column rank: a plain inverse (cheap for ndim x ndim)
+        return np.linalg.inv(gram)
+    except np.linalg.LinAlgError:
+        return np.linalg.pinv(gram, hermitian=True)
 
 
 def _row_norms(hn: np.ndarray, minv: np.ndarray | None) -> np.ndarray:
