@@ -375,6 +375,11 @@ def _pinned(c: _Ctx) -> _Cand:
         P = (kt * (th - c.th0) + (lg * co + r * sth) * kx * u) / den
     # force at the corner r b: M = (-r sin th) fx - (r cos th) P
     my = -r * sth * fx - r * co * P
+    # a corner on the mouth edge can be pushed along any normal of the edge (between the wall's
+    # and the chamfer's) widened by friction: the reaction's angle from the vertical must be at
+    # least 90 deg - alpha - atan(mu) (the chamfer side of that cone; the wall side is fx <= 0)
+    with np.errstate(invalid="ignore"):
+        in_cone = np.arctan2(np.abs(fx), P) >= 0.5 * np.pi - c.alpha - math.atan(c.mu) - 1e-9
     own = (
         inside
         & (np.abs(th) <= _K_MAX_TILT)
@@ -382,6 +387,7 @@ def _pinned(c: _Ctx) -> _Cand:
         & (fx <= _FTOL)
         & (P >= -_FTOL)
         & (np.abs(den) > 1e-15)
+        & in_cone
     )
     # report the force along the edge's bisector normal (between chamfer and wall normals)
     ca, sa = math.cos(c.alpha), math.sin(c.alpha)
