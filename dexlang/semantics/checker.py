@@ -15,7 +15,7 @@ from typing import Any
 
 from dexlang.errors import SourceError, SourceErrors, UsageError
 from dexlang.semantics.definitions import DefinitionReader
-from dexlang.semantics.evaluate import FUNCTIONS
+from dexlang.semantics.evaluate import FUNCTIONS, UNKNOWN
 from dexlang.semantics.model import CheckedProgram, Definitions, Diagnostics
 from dexlang.semantics.modules import LoadedProgram, load_program
 from dexlang.semantics.tasks import TaskWalker
@@ -96,8 +96,9 @@ def _resolve(modules: list[ast.Module], diag: Diagnostics, defs: Definitions,
     values = Values(diag)
     for const in _items(modules, (ast.Const,), skipped):
         q = values.eval(const.value, defs.consts)
-        if q is not None:
-            defs.consts[const.name.name] = q
+        # a constant whose value failed (its error is reported) is known to exist: its uses
+        # are checked with an unknown value instead of each reporting "unknown name"
+        defs.consts[const.name.name] = q if q is not None else UNKNOWN
     builders: list[tuple[tuple[type, ...], Callable[[Any], Any], dict[str, Any]]] = [
         ((ast.HandAst,), reader.hand, defs.hands),
         ((ast.UrdfHandAst,), reader.urdf_hand, defs.hands),

@@ -136,3 +136,11 @@ def test_golden_diagnostic(name: str, tmp_path) -> None:
 def test_at_least_fifteen_distinct_messages() -> None:
     heads = {expected.splitlines()[0].split(": error: ")[1] for _, expected in CASES.values()}
     assert len(heads) >= 15
+
+
+def test_a_failed_constant_is_reported_once_not_at_every_use(tmp_path) -> None:
+    text = ("use hands.karlsruhe\nconst j = 1 mm / 0 mm\nconst k = j * 2\n"
+            "object ball { sphere radius 30 mm mass 80 g at (0, 0, -160 - j) mm }\n")
+    with pytest.raises(SourceErrors) as info:
+        check_source(text, "c.dex", tmp_path)
+    assert [e.message for e in info.value.errors] == ["division by zero"]
