@@ -2,12 +2,12 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from dexlang.forces import ContactSpec, StepGeometry, solve_step
 from dexlang.forces.examples import frame_from_normal, peg_force_area, peg_grasp, random_grasp
-from dexlang.forces.grip import ContactLayout, grip_matrix, null_space, right_inverse
+from dexlang.forces.grip import RCOND, ContactLayout, grip_matrix, null_space, right_inverse
 from dexlang.forces.internal_basis import internal_basis, pair_list
 from dexlang.forces.transforms import skew, wrench_transform
 
@@ -71,6 +71,10 @@ def test_right_inverse_and_rotation_invariance(seed):
     rng = np.random.default_rng(seed)
     geom, specs = random_grasp(rng, 3)
     g = grip_matrix(geom.contact_positions[None], geom.contact_rotations[None], specs)
+    singular = np.linalg.svd(g[0], compute_uv=False)
+    # a random draw can be a nearly degenerate grasp, which the rank threshold RCOND declares
+    # rank-deficient on purpose (test_grip_rank_threshold): this property is about the others
+    assume(singular[-1] > 10 * RCOND * singular[0])
     gs, rank = right_inverse(g)
     assert rank[0] == 6
     assert np.allclose(g[0] @ gs[0], np.eye(6), atol=1e-10)
@@ -125,3 +129,16 @@ def test_unbalanceable_wrench_is_reported_not_raised():
     assert not res.feasible
     assert res.equilibrium_residual > 0.5
     assert "cannot balance" in res.message
+
+
+def test_grip_rank_threshold():
+    """Singular values of G below RCOND times the largest count as zero: a grip that could hold
+    a wrench only with forces ~1/RCOND times larger is reported as unable to hold it."""
+    rng = np.random.default_rng(0)
+    geom, specs = random_grasp(rng, 3)
+    g = grip_matrix(geom.contact_positions[None], geom.contact_rotations[None], specs)[0]
+    u, sv, vt = np.linalg.svd(g)
+    weak = (u * np.concatenate([sv[:5], [0.5 * RCOND * sv[0]]])) @ vt[:6]
+    strong = (u * np.concatenate([sv[:5], [2.0 * RCOND * sv[0]]])) @ vt[:6]
+    assert right_inverse(weak[None])[1][0] == 5
+    assert right_inverse(strong[None])[1][0] == 6
