@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import re
 from pathlib import Path
 
@@ -26,10 +27,9 @@ SETTINGS = settings(max_examples=150, deadline=None,
 
 
 def attempt(text: str) -> None:
-    try:
+    """Compile ``text``: a DexError is an accepted outcome, any other exception fails the test."""
+    with contextlib.suppress(DexError):
         compile_source(text, "fuzz.dex", ROOT / "programs")
-    except DexError:
-        pass
 
 
 @SETTINGS
@@ -81,8 +81,6 @@ def test_session_feeds_and_compiles(texts: list[str]) -> None:
 
     session = Session(ROOT / "programs")
     for text in texts:
-        try:
+        with contextlib.suppress(DexError):  # only DexError is an accepted outcome
             session.feed(text)
             session.compile()
-        except DexError:
-            pass
