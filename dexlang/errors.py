@@ -84,12 +84,14 @@ class SourceError(DexError):
         *,
         hint: str | None = None,
         source_line: str | None = None,
+        notes: tuple[str, ...] = (),
     ) -> None:
         super().__init__(message)
         self.message = message
         self.span = span
         self.hint = hint
         self.source_line = source_line
+        self.notes = notes
 
     def render(self) -> str:
         if self.span is None:
@@ -104,6 +106,7 @@ class SourceError(DexError):
             parts.append(render_caret(self.source_line, self.span.column, width))
         if self.hint:
             parts.append(f"hint: {self.hint}")
+        parts.extend(f"note: {note}" for note in self.notes)
         return "\n".join(parts)
 
     def __str__(self) -> str:

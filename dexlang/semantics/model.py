@@ -35,10 +35,14 @@ class Diagnostics:
         self.errors: list[SourceError] = []
         self._seen: set[tuple] = set()
         self._line_cache: dict[str, list[str]] = {}
+        #: the task calls with arguments being expanded, innermost last (``note:`` lines)
+        self.calls: list[str] = []
 
     def add(self, error: SourceError) -> None:
-        """Record an error (once)."""
-        key = (error.span, error.message)
+        """Record an error (once per place and call chain)."""
+        if self.calls and not error.notes:
+            error.notes = tuple(reversed(self.calls))
+        key = (error.span, error.message, error.notes)
         if key in self._seen:
             return
         self._seen.add(key)

@@ -174,9 +174,28 @@ class TaskWalker:
         self.walked.add(ident.name)
         inner = dict(self.defs.consts)
         inner.update({p.name.name: v for p, v in zip(task.params, values)})
-        result = self._body(task.body, inner, grasp, stack + (ident.name,))
+        if args:  # errors in the body may come from the arguments: say which call it was
+            self.diag.calls.append(f"in {ident.name}({self._args_text(span)}) called at {span}")
+        try:
+            result = self._body(task.body, inner, grasp, stack + (ident.name,))
+        finally:
+            if args:
+                self.diag.calls.pop()
         self._memo[key] = result
         return result
+
+    def _args_text(self, span: SourceSpan) -> str:
+        """The argument list of a call as written (from its source line)."""
+        line = self.diag.line(span) or ""
+        text = line[span.column - 1 :] if span.end_line != span.line else line[span.column - 1 : span.end_column - 1]
+        inside = text[text.find("(") + 1 :]
+        depth, end = 1, len(inside)
+        for k, ch in enumerate(inside):
+            depth += {"(": 1, ")": -1}.get(ch, 0)
+            if depth == 0:
+                end = k
+                break
+        return inside[:end].strip()
 
     def _unknown_task(self, ident: ast.Ident) -> None:
         kind = self.defs.where.get(ident.name, ("",))[0]

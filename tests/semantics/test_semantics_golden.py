@@ -144,3 +144,15 @@ def test_a_failed_constant_is_reported_once_not_at_every_use(tmp_path) -> None:
     with pytest.raises(SourceErrors) as info:
         check_source(text, "c.dex", tmp_path)
     assert [e.message for e in info.value.errors] == ["division by zero"]
+
+
+def test_an_error_caused_by_an_argument_names_the_call(tmp_path) -> None:
+    text = (BASE + "task mv(x) {\n  FREE_MOVE translate (0, 0, -x) over 1 s force weight\n}\n"
+            "task main() {\n  grasp g\n  mv(3 N)\n  repeat 2 { mv(2 s) }\n}\nrun main()\n")
+    with pytest.raises(SourceErrors) as info:
+        check_source(text, "case.dex", tmp_path)
+    notes = [e.notes for e in info.value.errors]
+    assert len(notes) == 2 and all(len(n) == 1 for n in notes)
+    assert notes[0][0].startswith("in mv(3 N) called at case.dex:")
+    assert notes[1][0].startswith("in mv(2 s) called at case.dex:")
+    assert "note: in mv(3 N) called at" in info.value.render()
