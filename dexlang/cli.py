@@ -61,8 +61,11 @@ def _existing(paths: Sequence[str]) -> list[Path]:
 @register
 def add_check(subparsers: Any) -> argparse.ArgumentParser:
     """``dex check FILE...``: check programs and libraries, print ``ok: FILE`` or the errors."""
-    parser = subparsers.add_parser("check", help="check programs and libraries for errors",
-                                   description="Check each FILE (a program or a library).")
+    parser = subparsers.add_parser(
+        "check",
+        help="check programs and libraries for errors",
+        description="Check each FILE (a program or a library).",
+    )
     parser.add_argument("files", nargs="+", metavar="FILE", help=".dex files")
     parser.set_defaults(handler=run_check)
     return parser
@@ -91,12 +94,15 @@ def run_check(args: argparse.Namespace) -> int:
 def add_compile(subparsers: Any) -> argparse.ArgumentParser:
     """``dex compile FILE [--json OUT]``: compile a program and print a summary of its moves."""
     parser = subparsers.add_parser(
-        "compile", help="compile a program to its intermediate form",
+        "compile",
+        help="compile a program to its intermediate form",
         description="Compile FILE and print a summary per move; --json writes the compiled "
-                    "form (format dexlang.compiled/1, SI units).")
+        "form (format dexlang.compiled/1, SI units).",
+    )
     parser.add_argument("file", metavar="FILE", help="the .dex program")
-    parser.add_argument("--json", metavar="OUT", help="write the compiled form as JSON "
-                                                      "('-' for standard output)")
+    parser.add_argument(
+        "--json", metavar="OUT", help="write the compiled form as JSON ('-' for standard output)"
+    )
     parser.set_defaults(handler=run_compile)
     return parser
 
@@ -139,9 +145,11 @@ def _move_line(move: Any) -> str:
         extra = f"  stiffness {k.lateral / 1000:g} N/mm, {k.angular * 1000:g} N*mm/rad"
         if move.hole:
             extra += f" into {move.hole}"
-    return (f"  {move.index:3d} {move.kind.value:<14} {move.motion.kind:<9} in "
-            f"{move.motion.frame:<6} {law.duration:8.3f} s {steps:6d} steps  "
-            f"force {' + '.join(forces) or 'none'}{extra}")
+    return (
+        f"  {move.index:3d} {move.kind.value:<14} {move.motion.kind:<9} in "
+        f"{move.motion.frame:<6} {law.duration:8.3f} s {steps:6d} steps  "
+        f"force {' + '.join(forces) or 'none'}{extra}"
+    )
 
 
 def summary(program: Any) -> str:
@@ -175,11 +183,11 @@ register(_add_preview)
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``dex`` parser with every registered subcommand."""
-    parser = _Parser(prog="dex", description="dexlang: task-level programming of dextrous "
-                                             "multi-finger robot hands")
+    parser = _Parser(
+        prog="dex", description="dexlang: task-level programming of dextrous multi-finger robot hands"
+    )
     parser.add_argument("--version", action="version", version=f"dexlang {__version__}")
-    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
-                                       parser_class=_Parser)
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True, parser_class=_Parser)
     for registrar in REGISTRARS:
         registrar(subparsers)
     return parser
@@ -202,10 +210,13 @@ def main(argv: Sequence[str] | None = None, *, stderr: TextIO | None = None) -> 
     except BrokenPipeError:  # the reader of our output went away (dex compile ... | head)
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
-    except Exception as exc:  # noqa: BLE001 - a bug in dexlang, not in the user's program
-        print(f"internal error: {type(exc).__name__}: {exc}\n"
-              "this is a bug in dexlang; please report it with the program that caused it "
-              "(set DEX_DEBUG=1 for the traceback)", file=err)
+    except Exception as exc:
+        print(
+            f"internal error: {type(exc).__name__}: {exc}\n"
+            "this is a bug in dexlang; please report it with the program that caused it "
+            "(set DEX_DEBUG=1 for the traceback)",
+            file=err,
+        )
         if os.environ.get("DEX_DEBUG"):
             traceback.print_exc(file=err)
         return 3

@@ -94,10 +94,7 @@ class SourceError(DexError):
         self.notes = notes
 
     def render(self) -> str:
-        if self.span is None:
-            head = f"error: {self.message}"
-        else:
-            head = f"{self.span}: error: {self.message}"
+        head = f"error: {self.message}" if self.span is None else f"{self.span}: error: {self.message}"
         parts = [head]
         if self.span is not None and self.source_line is not None:
             width = 1

@@ -35,8 +35,13 @@ def plan(steps: int):
     for k in range(steps):
         ang = 0.3 * np.sin(k / 100)
         rot = np.array([[np.cos(ang), 0, np.sin(ang)], [0, 1, 0], [-np.sin(ang), 0, np.cos(ang)]])
-        g, specs = peg_grasp(mu=0.5, f_max=15.0, object_rotation=rot, torque_limit=2.0,
-                             angles_deg=(90 + 5 * np.sin(k / 50), 210, 330))
+        g, specs = peg_grasp(
+            mu=0.5,
+            f_max=15.0,
+            object_rotation=rot,
+            torque_limit=2.0,
+            angles_deg=(90 + 5 * np.sin(k / 50), 210, 330),
+        )
         geoms.append(g)
     return geoms, specs
 
@@ -51,7 +56,9 @@ def timed(fn, repeats: int) -> tuple[float, object]:
 
 
 def ours_lp(batch):
-    sys = robust_system(batch.h, batch.gvec, batch.n, batch.g_star, batch.vertices, metric=batch.layout.metric)
+    sys = robust_system(
+        batch.h, batch.gvec, batch.n, batch.g_star, batch.vertices, metric=batch.layout.metric
+    )
     return solve_maxmin(sys.a, np.where(sys.finite, sys.b, -np.inf))
 
 
@@ -89,9 +96,13 @@ def main() -> None:
     print(f"  linprog per step (total)           {t_lin:9.3f} s    ({t_lin / args.steps * 1e3:.3f} ms/step)")
     print(f"  ours LP, batched (median)          {t_our:9.4f} s    x{t_lin / t_our:7.1f} faster")
     print(f"  ours prepare G,N,D,H (median)      {t_prep:9.4f} s")
-    print(f"  ours solve_steps, all (median)     {t_full:9.4f} s    x{t_lin / t_full:7.1f} faster"
-          f"   goal < 0.25 s: {'met' if t_full < 0.25 else 'NOT met'}")
-    print(f"  max |t_ours - t_linprog| over steps: {err:.2e}  (goal 1e-6: {'met' if err <= 1e-6 else 'NOT met'})")
+    print(
+        f"  ours solve_steps, all (median)     {t_full:9.4f} s    x{t_lin / t_full:7.1f} faster"
+        f"   goal < 0.25 s: {'met' if t_full < 0.25 else 'NOT met'}"
+    )
+    print(
+        f"  max |t_ours - t_linprog| over steps: {err:.2e}  (goal 1e-6: {'met' if err <= 1e-6 else 'NOT met'})"
+    )
     print(f"  dual simplex iterations: max {sol.iterations.max()}, mean {sol.iterations.mean():.1f}")
     feas = sum(r.feasible for r in results)
     print(f"  feasible steps: {feas}/{args.steps}")
@@ -107,7 +118,9 @@ def main() -> None:
     print("\nper step, same problem:")
     print(f"  ours solve_steps (lp), per step    {t_full / args.steps * 1e3:9.3f} ms")
     print(f"  linprog stacked                    {t_lin / args.steps * 1e3:9.3f} ms")
-    print(f"  Hooke-Jeeves (sec. 6.3)            {t_hj / n_hj * 1e3:9.3f} ms   (max rel. gap to LP {gap:.1e})")
+    print(
+        f"  Hooke-Jeeves (sec. 6.3)            {t_hj / n_hj * 1e3:9.3f} ms   (max rel. gap to LP {gap:.1e})"
+    )
     print(f"  sec. 5 planner (true cones)        {t_pl / n_pl * 1e3:9.3f} ms")
     print(f"  SOCP true cones (clarabel)         {t_so / n_so * 1e3:9.3f} ms")
 

@@ -17,9 +17,9 @@ Prints medians and ratios:
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
 import statistics
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -49,8 +49,15 @@ class LoopBaseline:
         self.tips = [fingertip_surface(hand.tip_radius[i]) for i in self.fingers]
         self.model, self.data = hand.model, hand.model.createData()
 
-    def rates(self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray, pos: np.ndarray, rot: np.ndarray,
-              twist: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def rates(
+        self,
+        q: np.ndarray,
+        eta: np.ndarray,
+        xi: np.ndarray,
+        pos: np.ndarray,
+        rot: np.ndarray,
+        twist: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         qd = np.zeros_like(q)
         ed = np.zeros_like(eta)
         xd = np.zeros_like(xi)
@@ -59,7 +66,9 @@ class LoopBaseline:
             pin.computeJointJacobians(self.model, self.data, q)
             pin.updateFramePlacements(self.model, self.data)
             frame = self.data.oMf[fid]
-            jac = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)[:, self.hand.joint_slices[i]]
+            jac = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)[
+                :, self.hand.joint_slices[i]
+            ]
             a_f = frame.rotation
             tp = self.tips[k].evaluate(eta[k])
             op = self.surfaces[k].evaluate(xi[k])
@@ -68,23 +77,29 @@ class LoopBaseline:
             r_o = rot @ op.r[0]
             n_o = rot @ op.n[0]
             jv, jw = jac[:3], jac[3:]
-            m = np.block([
-                [jv - skew(r_t) @ jw, np.zeros((3, 2)), np.zeros((3, 2))],
-                [np.zeros((3, 3)), a_f @ tp.J_r[0], -rot @ op.J_r[0]],
-                [-skew(n_t) @ jw, a_f @ tp.J_n[0], rot @ op.J_n[0]],
-            ])
-            r = np.block([
-                [np.eye(3), -skew(r_o)],
-                [np.zeros((3, 3)), np.zeros((3, 3))],
-                [np.zeros((3, 3)), skew(n_o)],
-            ])
+            m = np.block(
+                [
+                    [jv - skew(r_t) @ jw, np.zeros((3, 2)), np.zeros((3, 2))],
+                    [np.zeros((3, 3)), a_f @ tp.J_r[0], -rot @ op.J_r[0]],
+                    [-skew(n_t) @ jw, a_f @ tp.J_n[0], rot @ op.J_n[0]],
+                ]
+            )
+            r = np.block(
+                [
+                    [np.eye(3), -skew(r_o)],
+                    [np.zeros((3, 3)), np.zeros((3, 3))],
+                    [np.zeros((3, 3)), skew(n_o)],
+                ]
+            )
             x = np.linalg.lstsq(m, r @ twist, rcond=None)[0]
             qd[self.hand.joint_slices[i]] = x[:3]
             ed[k] = x[3:5]
             xd[k] = x[5:7]
         return qd, ed, xd
 
-    def gaps(self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray, pos: np.ndarray, rot: np.ndarray) -> np.ndarray:
+    def gaps(
+        self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray, pos: np.ndarray, rot: np.ndarray
+    ) -> np.ndarray:
         out = np.zeros(len(self.fingers))
         for k, i in enumerate(self.fingers):
             p, a = self.hand.fingertip_pose(q, i)
@@ -93,8 +108,9 @@ class LoopBaseline:
             out[k] = np.linalg.norm(p + a @ tp.r[0] - pos - rot @ op.r[0])
         return out
 
-    def step(self, y: tuple[np.ndarray, np.ndarray, np.ndarray], pose0: Pose, half: Pose, end: Pose,
-             dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def step(
+        self, y: tuple[np.ndarray, np.ndarray, np.ndarray], pose0: Pose, half: Pose, end: Pose, dt: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         q, eta, xi = y
         h = 0.5 * dt
         k1 = self.rates(q, eta, xi, *pose0)
@@ -154,7 +170,9 @@ def run_motions(hand: HandModel, program: Program, motions: list[MotionSpec]) ->
     return steps, worst
 
 
-def time_motions(hand: HandModel, program: Program, motions: list[MotionSpec], repeat: int) -> tuple[int, float, float]:
+def time_motions(
+    hand: HandModel, program: Program, motions: list[MotionSpec], repeat: int
+) -> tuple[int, float, float]:
     samples = []
     n_steps, worst = 0, 0.0
     for _ in range(repeat):
@@ -199,13 +217,17 @@ def main() -> None:
     reps = max(3, args.repeat // 2)
     n_steps, total, worst = time_motions(hand, program, program_motions(program), reps)
     print("sec. 7 peg trajectory: programs/peg_in_hole.dex, every move's nominal path, 0.1 mm / 0.1 deg")
-    print(f"  steps {n_steps}, median {total * 1e3:.1f} ms ({total / n_steps * 1e6:.0f} us/step, initial "
-          f"state and path sampling included), goal < 500 ms; largest gap {worst:.1e} m")
+    print(
+        f"  steps {n_steps}, median {total * 1e3:.1f} ms ({total / n_steps * 1e6:.0f} us/step, initial "
+        f"state and path sampling included), goal < 500 ms; largest gap {worst:.1e} m"
+    )
     n_tol, total_tol, worst_tol = time_motions(hand, program, tolerance_motions(program), reps)
     print("sec. 7 tolerance manoeuvre: tilt +7 / -7 deg about the peg tip, turn 10 deg, 0.1 deg")
     print(f"  steps {n_tol}, median {total_tol * 1e3:.1f} ms; largest gap {worst_tol:.1e} m")
     loop_est = loop * 1e-6 * n_steps
-    print(f"  per-finger lstsq loop, estimated from its step   {loop_est * 1e3:8.1f} ms   ratio {loop_est / total:.2f} x")
+    print(
+        f"  per-finger lstsq loop, estimated from its step   {loop_est * 1e3:8.1f} ms   ratio {loop_est / total:.2f} x"
+    )
 
 
 if __name__ == "__main__":

@@ -91,8 +91,10 @@ def main(argv: list[str] | None = None) -> int:
     count, parsing, checking = measure(lines)
     seconds = parsing + checking
     verdict = "ok" if seconds < 1.0 else "SLOWER than the 1 s goal"
-    print(f"parse + check of a {count}-line program: {seconds:.3f} s ({verdict}; "
-          f"parse {parsing:.3f} s, check {checking:.3f} s)")
+    print(
+        f"parse + check of a {count}-line program: {seconds:.3f} s ({verdict}; "
+        f"parse {parsing:.3f} s, check {checking:.3f} s)"
+    )
     return 0
 
 

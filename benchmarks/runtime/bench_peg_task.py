@@ -20,8 +20,10 @@ from dexlang.compiled import compile_file
 from dexlang.runtime import plan_program
 
 ROOT = Path(__file__).resolve().parents[2]
-BOX_64 = ("box { fx [0, 550] mN  fy [-50, 50] mN  fz [0, 320] mN  "
-          "mx [-1000, 1000] mN*mm  my [-33000, 0] mN*mm  mz [-1000, 1000] mN*mm }")
+BOX_64 = (
+    "box { fx [0, 550] mN  fy [-50, 50] mN  fz [0, 320] mN  "
+    "mx [-1000, 1000] mN*mm  my [-33000, 0] mN*mm  mz [-1000, 1000] mN*mm }"
+)
 
 
 def variant_64(tmp: Path) -> Path:
@@ -45,13 +47,17 @@ def time_plan(path: Path, repeats: int = 5) -> tuple[float, int]:
 
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
-        for label, path in (("8-vertex force area", ROOT / "programs" / "peg_in_hole.dex"),
-                            ("64-vertex force area", variant_64(Path(tmp)))):
+        for label, path in (
+            ("8-vertex force area", ROOT / "programs" / "peg_in_hole.dex"),
+            ("64-vertex force area", variant_64(Path(tmp))),
+        ):
             compiled = compile_file(path)
             area = compiled.moves[-1].force.area
             median, steps = time_plan(path)
-            print(f"sec. 7 task, {label} ({len(area.vertices)} vertices + the step's own wrench): "
-                  f"{steps} steps planned in {median:.3f} s (median of 5; goal < 3 s)")
+            print(
+                f"sec. 7 task, {label} ({len(area.vertices)} vertices + the step's own wrench): "
+                f"{steps} steps planned in {median:.3f} s (median of 5; goal < 3 s)"
+            )
 
 
 if __name__ == "__main__":

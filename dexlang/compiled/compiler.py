@@ -70,12 +70,14 @@ def time_law(motion: MotionPlan) -> TimeLaw:
     """The move's time law: duration (given, or from the speeds) and sampling step."""
     duration = motion.duration
     if duration is None:
-        duration = duration_for_speed(motion.profile, motion.distance, motion.angle,
-                                      motion.linear_speed, motion.angular_speed)
+        duration = duration_for_speed(
+            motion.profile, motion.distance, motion.angle, motion.linear_speed, motion.angular_speed
+        )
     dt = motion.dt
     if dt is None:
-        dt = dt_for_resolution(duration, motion.distance, motion.angle,
-                               motion.linear_step, motion.angular_step)
+        dt = dt_for_resolution(
+            duration, motion.distance, motion.angle, motion.linear_step, motion.angular_step
+        )
     return TimeLaw(duration=duration, profile=motion.profile, dt=min(dt, duration))
 
 
@@ -89,8 +91,15 @@ def _end_pose(trajectory: Trajectory) -> Transform:
 
 
 def _move(index: int, plan: MovePlan, start: Transform, law: TimeLaw) -> Move:
-    motion = MotionSpec(plan.motion.kind, plan.motion.frame, plan.motion.point,
-                        plan.motion.direction, plan.motion.angle, plan.motion.distance, law)
+    motion = MotionSpec(
+        plan.motion.kind,
+        plan.motion.frame,
+        plan.motion.point,
+        plan.motion.direction,
+        plan.motion.angle,
+        plan.motion.distance,
+        law,
+    )
     return Move(
         index=index,
         kind=plan.kind,
@@ -109,21 +118,28 @@ def _move(index: int, plan: MovePlan, start: Transform, law: TimeLaw) -> Move:
 
 def _resolution_steps(motion: MotionPlan) -> float:
     """How many steps a ``step`` given as a length or angle resolution asks for."""
-    counts = [abs(amount) / step for amount, step in ((motion.distance, motion.linear_step),
-                                                       (motion.angle, motion.angular_step))
-              if step is not None and step > 0]
+    counts = [
+        abs(amount) / step
+        for amount, step in ((motion.distance, motion.linear_step), (motion.angle, motion.angular_step))
+        if step is not None and step > 0
+    ]
     return max(counts, default=1.0)
 
 
 def _too_many_samples(plan: MovePlan, law: TimeLaw | None, total: int) -> SourceError | None:
     samples = _resolution_steps(plan.motion) if law is None else law.duration / law.dt
     if samples > MAX_SAMPLES_PER_MOVE:
-        return SourceError(f"this move would have {samples:.3g} samples (most: "
-                           f"{MAX_SAMPLES_PER_MOVE})", plan.span,
-                           hint="give a larger 'step' or a shorter move")
+        return SourceError(
+            f"this move would have {samples:.3g} samples (most: {MAX_SAMPLES_PER_MOVE})",
+            plan.span,
+            hint="give a larger 'step' or a shorter move",
+        )
     if total + samples > MAX_SAMPLES:
-        return SourceError(f"the program would have more than {MAX_SAMPLES} trajectory samples",
-                           plan.span, hint="use larger steps or fewer moves")
+        return SourceError(
+            f"the program would have more than {MAX_SAMPLES} trajectory samples",
+            plan.span,
+            hint="use larger steps or fewer moves",
+        )
     return None
 
 
@@ -148,14 +164,21 @@ def compile_checked(checked: CheckedProgram, sources: dict[str, str] | None = No
         move = _move(index, plan, pose, law)
         pose = _end_pose(move.trajectory)
         moves.append(move)
-    return Program(checked.file, checked.hand, checked.object, checked.environment,
-                   dict(checked.grasps), tuple(moves))
+    return Program(
+        checked.file, checked.hand, checked.object, checked.environment, dict(checked.grasps), tuple(moves)
+    )
 
 
 def _no_run(file: str) -> SourceErrors:
-    return SourceErrors([SourceError(
-        "this file has no 'run': it is a library and cannot be compiled on its own",
-        SourceSpan(file, 1, 1), hint="add e.g. 'run main()' at the end")])
+    return SourceErrors(
+        [
+            SourceError(
+                "this file has no 'run': it is a library and cannot be compiled on its own",
+                SourceSpan(file, 1, 1),
+                hint="add e.g. 'run main()' at the end",
+            )
+        ]
+    )
 
 
 def compile_file(path: str | Path) -> Program:

@@ -40,8 +40,8 @@ true cone, so the linear planner is conservative.  Row order (and names used in 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -158,8 +158,11 @@ def friction_rows(spec: ContactSpec, pyramid_mu: float | None = None) -> tuple[n
         # torsion |m_z| <= mu_n |f_z| written in newtons (divided by mu_n) like every other
         # row, so that the row-normalised distances of sec. 6.3 compare like with like
         inv = 1.0 / spec.mu_n if spec.mu_n > 0 else None
-        rows += ([[0.0, 0.0, -1.0, -inv], [0.0, 0.0, -1.0, inv]] if inv is not None
-                 else [[0.0, 0.0, 0.0, -1.0], [0.0, 0.0, 0.0, 1.0]])
+        rows += (
+            [[0.0, 0.0, -1.0, -inv], [0.0, 0.0, -1.0, inv]]
+            if inv is not None
+            else [[0.0, 0.0, 0.0, -1.0], [0.0, 0.0, 0.0, 1.0]]
+        )
         rows += [[0.0, 0.0, 1.0, 0.0]]
     else:
         rows += [[0.0, 0.0, 1.0]]

@@ -23,7 +23,7 @@ numbers this implementation gives with the parameters stated there.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -48,10 +48,14 @@ KARLSRUHE_LINKS = (0.020, 0.055, 0.054)
 _c30, _s30 = np.cos(np.pi / 6), np.sin(np.pi / 6)
 KARLSRUHE_BASES = (
     (np.array([0.0, 0.050, -0.080]), np.array([[0, -1, 0], [0, 0, 1], [-1, 0, 0]], float)),
-    (np.array([-0.050 * _c30, -0.050 * _s30, -0.080]),
-     np.array([[0, _s30, -_c30], [0, -_c30, -_s30], [-1, 0, 0]], float)),
-    (np.array([0.050 * _c30, -0.050 * _s30, -0.080]),
-     np.array([[0, _s30, _c30], [0, _c30, -_s30], [-1, 0, 0]], float)),
+    (
+        np.array([-0.050 * _c30, -0.050 * _s30, -0.080]),
+        np.array([[0, _s30, -_c30], [0, -_c30, -_s30], [-1, 0, 0]], float),
+    ),
+    (
+        np.array([0.050 * _c30, -0.050 * _s30, -0.080]),
+        np.array([[0, _s30, _c30], [0, _c30, -_s30], [-1, 0, 0]], float),
+    ),
 )
 
 
@@ -89,8 +93,9 @@ def frame_from_normal(normal: np.ndarray, x_hint: np.ndarray) -> np.ndarray:
     return np.column_stack([x, np.cross(z, x), z])
 
 
-def finger_at_contact(finger: int, contact_hand: np.ndarray,
-                      theta: Sequence[float] = (0.0, 0.5, -1.2)) -> tuple[np.ndarray, np.ndarray]:
+def finger_at_contact(
+    finger: int, contact_hand: np.ndarray, theta: Sequence[float] = (0.0, 0.5, -1.2)
+) -> tuple[np.ndarray, np.ndarray]:
     """Hand-frame Jacobian (6, 3) of Karlsruhe finger ``finger`` (0-2) whose tip, at ``theta``,
     is at ``contact_hand`` (the base is translated there; its orientation is sec. 7's).
     Returns ``(J, base_position)``."""
@@ -101,10 +106,15 @@ def finger_at_contact(finger: int, contact_hand: np.ndarray,
     return np.vstack([a_bh @ jb[:3], a_bh @ jb[3:]]), base
 
 
-def peg_grasp(mu: float = 0.5, f_max: float = 15.0, radius: float = 0.010,
-              angles_deg: Sequence[float] = (90.0, 210.0, 330.0), torque_limit: float = 5.0,
-              object_rotation: np.ndarray | None = None,
-              object_position: Sequence[float] = (0.0, 0.0, 0.0)) -> tuple[StepGeometry, list[ContactSpec]]:
+def peg_grasp(
+    mu: float = 0.5,
+    f_max: float = 15.0,
+    radius: float = 0.010,
+    angles_deg: Sequence[float] = (90.0, 210.0, 330.0),
+    torque_limit: float = 5.0,
+    object_rotation: np.ndarray | None = None,
+    object_position: Sequence[float] = (0.0, 0.0, 0.0),
+) -> tuple[StepGeometry, list[ContactSpec]]:
     """The sec. 7 three-finger PF grasp of a cylinder peg (see module docstring)."""
     aoh = np.eye(3) if object_rotation is None else np.asarray(object_rotation, float)
     pos, rots, jacs = [], [], []
@@ -136,21 +146,32 @@ def peg_force_area(vertices: int = 8, extra: bool = False) -> np.ndarray:
     raise ValueError("vertices must be 8 or 64")
 
 
-def antipodal_grasp(mu: float, f_max: float, half_width: float = 0.02, model: str = "PF",
-                    mu_n: float = 0.0) -> tuple[StepGeometry, list[ContactSpec]]:
+def antipodal_grasp(
+    mu: float, f_max: float, half_width: float = 0.02, model: str = "PF", mu_n: float = 0.0
+) -> tuple[StepGeometry, list[ContactSpec]]:
     """Two contacts on the +-x faces of a box at ``+-half_width``; contact x axes along the
     object z (vertical), so a weight is purely along a pyramid face direction."""
     pos = np.array([[half_width, 0, 0], [-half_width, 0, 0]], float)
-    rots = np.array([frame_from_normal(np.array([1.0, 0, 0]), np.array([0, 0, 1.0])),
-                     frame_from_normal(np.array([-1.0, 0, 0]), np.array([0, 0, 1.0]))])
+    rots = np.array(
+        [
+            frame_from_normal(np.array([1.0, 0, 0]), np.array([0, 0, 1.0])),
+            frame_from_normal(np.array([-1.0, 0, 0]), np.array([0, 0, 1.0])),
+        ]
+    )
     jacs = [finger_at_contact(i, pos[i])[0] for i in range(2)]
     geom = StepGeometry(pos, rots, jacs, np.eye(3))
     return geom, [ContactSpec(model, mu, mu_n, f_max) for _ in range(2)]
 
 
-def random_grasp(rng: np.random.Generator, fno: int = 3, models: Sequence[str] | None = None,
-                 mu: float = 0.6, f_max: float = 10.0, radius: float = 0.03,
-                 torque_limit: float = np.inf) -> tuple[StepGeometry, list[ContactSpec]]:
+def random_grasp(
+    rng: np.random.Generator,
+    fno: int = 3,
+    models: Sequence[str] | None = None,
+    mu: float = 0.6,
+    f_max: float = 10.0,
+    radius: float = 0.03,
+    torque_limit: float = np.inf,
+) -> tuple[StepGeometry, list[ContactSpec]]:
     """Random contacts on a sphere (outward normals, random tangent frames), random object
     rotation, Karlsruhe-finger Jacobians at random joint angles."""
     models = list(models) if models is not None else ["PF"] * fno

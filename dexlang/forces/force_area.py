@@ -114,8 +114,15 @@ def _row_norms(hn: np.ndarray, minv: np.ndarray | None) -> np.ndarray:
     return np.sqrt(np.maximum(np.einsum("...rn,...nk,...rk->...r", hn, minv, hn), 0.0))
 
 
-def robust_system(h: np.ndarray, g: np.ndarray, n: np.ndarray, g_star: np.ndarray,
-                  wrenches: np.ndarray, tiny: float = 1e-12, metric: np.ndarray | None = None) -> RobustSystem:
+def robust_system(
+    h: np.ndarray,
+    g: np.ndarray,
+    n: np.ndarray,
+    g_star: np.ndarray,
+    wrenches: np.ndarray,
+    tiny: float = 1e-12,
+    metric: np.ndarray | None = None,
+) -> RobustSystem:
     """Build :class:`RobustSystem` from ``H`` (S,R,m), ``g`` (S,R), ``N`` (S,m,ndim),
     ``G*`` (S,m,6) and the vertices ``w_k`` ((K,6) shared or (S,K,6) per step).
 
@@ -140,8 +147,15 @@ def robust_system(h: np.ndarray, g: np.ndarray, n: np.ndarray, g_star: np.ndarra
     return RobustSystem(a=hn / div[..., None], b=b, b_all=b_all, worst_vertex=worst, norms=div, finite=finite)
 
 
-def _robust_system_one(h: np.ndarray, g: np.ndarray, n: np.ndarray, g_star: np.ndarray, w: np.ndarray,
-                       tiny: float, metric: np.ndarray | None = None) -> RobustSystem:
+def _robust_system_one(
+    h: np.ndarray,
+    g: np.ndarray,
+    n: np.ndarray,
+    g_star: np.ndarray,
+    w: np.ndarray,
+    tiny: float,
+    metric: np.ndarray | None = None,
+) -> RobustSystem:
     """:func:`robust_system` for a single step with 2-D arrays (same result, less overhead)."""
     hn = h @ n
     rhs = (h @ g_star) @ w.T
@@ -154,8 +168,14 @@ def _robust_system_one(h: np.ndarray, g: np.ndarray, n: np.ndarray, g_star: np.n
     b_all = rhs / nrm[:, None]
     worst = b_all.argmax(axis=1)
     b = b_all[np.arange(b_all.shape[0]), worst]
-    return RobustSystem(a=(hn / nrm[:, None])[None], b=b[None], b_all=b_all[None], worst_vertex=worst[None],
-                        norms=nrm[None], finite=np.isfinite(g)[None])
+    return RobustSystem(
+        a=(hn / nrm[:, None])[None],
+        b=b[None],
+        b_all=b_all[None],
+        worst_vertex=worst[None],
+        norms=nrm[None],
+        finite=np.isfinite(g)[None],
+    )
 
 
 def interior_points(vertices: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -45,12 +46,18 @@ class StepGeometry:
                 raise ValueError(f"finger {i}: {t.shape[0]} torque limits for {j.shape[1]} joints")
 
     @classmethod
-    def from_kinematic_state(cls, state: Any, torque_limits: Sequence[np.ndarray] | None = None) -> "StepGeometry":
+    def from_kinematic_state(
+        cls, state: Any, torque_limits: Sequence[np.ndarray] | None = None
+    ) -> StepGeometry:
         """From a :class:`dexlang.kinematics.state.KinematicState` (duck-typed): its
         ``contact_points_object``, ``contact_rotations``, ``jacobians`` and ``object_rotation``."""
-        return cls(np.asarray(state.contact_points_object), np.asarray(state.contact_rotations),
-                   [np.asarray(j) for j in state.jacobians], np.asarray(state.object_rotation),
-                   list(torque_limits) if torque_limits is not None else [])
+        return cls(
+            np.asarray(state.contact_points_object),
+            np.asarray(state.contact_rotations),
+            [np.asarray(j) for j in state.jacobians],
+            np.asarray(state.object_rotation),
+            list(torque_limits) if torque_limits is not None else [],
+        )
 
     @property
     def fno(self) -> int:

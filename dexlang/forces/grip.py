@@ -21,8 +21,8 @@ All functions take batched geometry: a leading step axis ``S`` (use ``S = 1`` fo
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -86,7 +86,7 @@ class ContactLayout:
         return self.row[-1].stop
 
     @classmethod
-    def build(cls, specs: Sequence[ContactSpec], jno: Sequence[int]) -> "ContactLayout":
+    def build(cls, specs: Sequence[ContactSpec], jno: Sequence[int]) -> ContactLayout:
         cols, rows, names, fingers, local = [], [], [], [], []
         c0 = r0 = 0
         for i, (s, j) in enumerate(zip(specs, jno)):
@@ -99,14 +99,25 @@ class ContactLayout:
             names += nm
             fingers += [i] * len(nm)
             local += list(range(len(nm)))
-        return cls(tuple(specs), tuple(int(j) for j in jno), tuple(cols), tuple(rows), tuple(names),
-                   np.array(fingers), np.array(local))
+        return cls(
+            tuple(specs),
+            tuple(int(j) for j in jno),
+            tuple(cols),
+            tuple(rows),
+            tuple(names),
+            np.array(fingers),
+            np.array(local),
+        )
 
 
-def grip_submatrices(positions: np.ndarray, rotations: np.ndarray, specs: Sequence[ContactSpec]) -> list[np.ndarray]:
+def grip_submatrices(
+    positions: np.ndarray, rotations: np.ndarray, specs: Sequence[ContactSpec]
+) -> list[np.ndarray]:
     """``G_i = T_oi,o Q_i`` (S, 6, cmod_i) from contact points ``(S, n, 3)`` and ``A_oi,o (S, n, 3, 3)``."""
-    return [reduced_wrench_transform(rotations[:, i], positions[:, i], contact_matrix(s.model))
-            for i, s in enumerate(specs)]
+    return [
+        reduced_wrench_transform(rotations[:, i], positions[:, i], contact_matrix(s.model))
+        for i, s in enumerate(specs)
+    ]
 
 
 def grip_matrix(positions: np.ndarray, rotations: np.ndarray, specs: Sequence[ContactSpec]) -> np.ndarray:
@@ -156,8 +167,12 @@ def contact_to_hand(rotations: np.ndarray, object_rotation: np.ndarray) -> np.nd
     return np.einsum("sab,snbc->snac", object_rotation, rotations)
 
 
-def torque_maps(rotations: np.ndarray, object_rotation: np.ndarray, jacobians: Sequence[np.ndarray],
-                specs: Sequence[ContactSpec]) -> list[np.ndarray]:
+def torque_maps(
+    rotations: np.ndarray,
+    object_rotation: np.ndarray,
+    jacobians: Sequence[np.ndarray],
+    specs: Sequence[ContactSpec],
+) -> list[np.ndarray]:
     """``D_i = J_i^T T~_oi,h`` (S, jno_i, cmod_i), sec. 4.2 (``tau_i = D_i f_i``).
 
     ``jacobians[i]`` is (S, 6, jno_i), rows 0-2 linear and 3-5 angular, hand frame, of the
@@ -170,8 +185,9 @@ def torque_maps(rotations: np.ndarray, object_rotation: np.ndarray, jacobians: S
     return out
 
 
-def constraint_system(layout: ContactLayout, d_maps: Sequence[np.ndarray],
-                      torque_limits: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+def constraint_system(
+    layout: ContactLayout, d_maps: Sequence[np.ndarray], torque_limits: Sequence[np.ndarray]
+) -> tuple[np.ndarray, np.ndarray]:
     """``H`` (S, rows, sum cmod_i) and ``g`` (S, rows) of sec. 6.2, block diagonal by finger.
 
     ``torque_limits[i]`` is (S, jno_i, 2) with columns ``[tau_min, tau_max]`` (N m)."""
@@ -183,12 +199,12 @@ def constraint_system(layout: ContactLayout, d_maps: Sequence[np.ndarray],
         rs, cs = layout.row, layout.col
         nf = f.shape[0]
         r0 = rs[i].start
-        h[:, r0:r0 + nf, cs[i]] = f
-        g[:, r0:r0 + nf] = c
+        h[:, r0 : r0 + nf, cs[i]] = f
+        g[:, r0 : r0 + nf] = c
         j = layout.jno[i]
         if j:
-            h[:, r0 + nf:r0 + nf + j, cs[i]] = d_maps[i]
-            h[:, r0 + nf + j:r0 + nf + 2 * j, cs[i]] = -d_maps[i]
-            g[:, r0 + nf:r0 + nf + j] = torque_limits[i][..., 0]
-            g[:, r0 + nf + j:r0 + nf + 2 * j] = -torque_limits[i][..., 1]
+            h[:, r0 + nf : r0 + nf + j, cs[i]] = d_maps[i]
+            h[:, r0 + nf + j : r0 + nf + 2 * j, cs[i]] = -d_maps[i]
+            g[:, r0 + nf : r0 + nf + j] = torque_limits[i][..., 0]
+            g[:, r0 + nf + j : r0 + nf + 2 * j] = -torque_limits[i][..., 1]
     return h, g

@@ -43,8 +43,14 @@ class HJResult:
     restarts: int
 
 
-def hooke_jeeves(fun, x0: np.ndarray, h0: float, h_min: float, directions: np.ndarray | None = None,
-                 max_evals: int = 100_000) -> tuple[np.ndarray, float, int]:
+def hooke_jeeves(
+    fun,
+    x0: np.ndarray,
+    h0: float,
+    h_min: float,
+    directions: np.ndarray | None = None,
+    max_evals: int = 100_000,
+) -> tuple[np.ndarray, float, int]:
     """Maximise ``fun`` from ``x0``: classic Hooke-Jeeves with direction set ``directions``
     (rows; default the coordinate axes).  Returns ``(x, f(x), evaluations)``."""
     x0 = np.asarray(x0, dtype=float)
@@ -90,9 +96,17 @@ def softmin(z: np.ndarray, tau: float) -> float:
     return float(m - tau * np.log(np.exp(-(z - m) / tau).sum()))
 
 
-def maximise_min_distance(a: np.ndarray, b: np.ndarray, x0: np.ndarray | None = None, h0: float | None = None,
-                          h_min: float | None = None, restarts: int = 6, seed: int = 0,
-                          smoothing_levels: int = 6, max_evals: int = 400_000) -> HJResult:
+def maximise_min_distance(
+    a: np.ndarray,
+    b: np.ndarray,
+    x0: np.ndarray | None = None,
+    h0: float | None = None,
+    h_min: float | None = None,
+    restarts: int = 6,
+    seed: int = 0,
+    smoothing_levels: int = 6,
+    max_evals: int = 400_000,
+) -> HJResult:
     """Maximise ``min_r (a_r . x - b_r)`` for ``a`` (R, n), ``b`` (R,) by Hooke-Jeeves.
 
     ``h0`` defaults to ``max |b|`` (the problem's force scale), ``h_min`` to ``1e-9 h0``; the
@@ -117,8 +131,13 @@ def maximise_min_distance(a: np.ndarray, b: np.ndarray, x0: np.ndarray | None = 
     h = h0
     for level in range(1, smoothing_levels + 1):
         tau = h0 * 10.0 ** (-level)
-        x, _, e = hooke_jeeves(lambda z, tau=tau: softmin(a @ z - b, tau), x, h, max(h_min, 1e-3 * tau),
-                               max_evals=max_evals - evals)
+        x, _, e = hooke_jeeves(
+            lambda z, tau=tau: softmin(a @ z - b, tau),
+            x,
+            h,
+            max(h_min, 1e-3 * tau),
+            max_evals=max_evals - evals,
+        )
         evals += e
         h = max(10 * tau, h_min)
     x, fx, e = hooke_jeeves(fun, x, h, h_min, max_evals=max_evals - evals)

@@ -22,7 +22,7 @@ the Moore-Penrose inverse; for the orthonormal basis ``N* = N^T``.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -52,8 +52,13 @@ def squeeze_basis(positions: np.ndarray, rotations: np.ndarray, layout: ContactL
     return out
 
 
-def internal_basis(g: np.ndarray, positions: np.ndarray, rotations: np.ndarray, layout: ContactLayout,
-                   prefer: str = "pairwise-squeeze") -> tuple[np.ndarray, str, int]:
+def internal_basis(
+    g: np.ndarray,
+    positions: np.ndarray,
+    rotations: np.ndarray,
+    layout: ContactLayout,
+    prefer: str = "pairwise-squeeze",
+) -> tuple[np.ndarray, str, int]:
     """``(N, basis_name, ndim)`` for a batch of grips ``G`` (S, 6, m).
 
     The squeeze basis is used when ``prefer == "pairwise-squeeze"``, every contact is PF, the
@@ -62,8 +67,13 @@ def internal_basis(g: np.ndarray, positions: np.ndarray, rotations: np.ndarray, 
     n_orth, ndim = null_space(g)
     specs: Sequence[ContactSpec] = layout.specs
     fno = len(specs)
-    if prefer == "pairwise-squeeze" and all(sp.model == "PF" for sp in specs) and fno >= 2 \
-            and fno * (fno - 1) // 2 == ndim and ndim > 0:
+    if (
+        prefer == "pairwise-squeeze"
+        and all(sp.model == "PF" for sp in specs)
+        and fno >= 2
+        and fno * (fno - 1) // 2 == ndim
+        and ndim > 0
+    ):
         sq = squeeze_basis(positions, rotations, layout)
         sv = np.linalg.svd(sq, compute_uv=False)
         if np.all(sv[..., -1] > 1e-8 * sv[..., 0]):

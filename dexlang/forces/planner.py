@@ -67,8 +67,18 @@ from dexlang.forces.force_area import manipulation_forces
 if TYPE_CHECKING:
     from dexlang.forces.solve import StepBatch
 
-__all__ = ["PlanningResult", "PlannerTables", "applicable_box", "applicable_candidates", "stability",
-           "security", "planner_tables", "stability_search", "security_search", "plan_grasp_force"]
+__all__ = [
+    "PlanningResult",
+    "PlannerTables",
+    "applicable_box",
+    "applicable_candidates",
+    "stability",
+    "security",
+    "planner_tables",
+    "stability_search",
+    "security_search",
+    "plan_grasp_force",
+]
 
 
 @dataclass
@@ -89,13 +99,20 @@ class PlanningResult:
     extra: dict[str, Any] = field(default_factory=dict)
 
     def details(self) -> dict[str, Any]:
-        return {"stability_interval": [0.0, self.psi_max], "final_interval": list(self.psi_interval),
-                "most_stable_success": self.most_stable_success, "stability": self.psi_opt,
-                "security": self.omega_opt, "bisections": self.iterations, "candidates": self.candidates,
-                "lambda_box": self.box.tolist(), **self.extra}
+        return {
+            "stability_interval": [0.0, self.psi_max],
+            "final_interval": list(self.psi_interval),
+            "most_stable_success": self.most_stable_success,
+            "stability": self.psi_opt,
+            "security": self.omega_opt,
+            "bisections": self.iterations,
+            "candidates": self.candidates,
+            "lambda_box": self.box.tolist(),
+            **self.extra,
+        }
 
 
-def applicable_box(batch: "StepBatch") -> np.ndarray:
+def applicable_box(batch: StepBatch) -> np.ndarray:
     """Bounding box (ndim, 2) of ``{lambda : N_i lambda in the circumscribed pyramid of contact
     i, |f_z| <= f_max}`` (contains the applicable set of Rule 1), from ``2 ndim`` small LPs."""
     from scipy.optimize import linprog
@@ -121,7 +138,7 @@ def applicable_box(batch: "StepBatch") -> np.ndarray:
     return box
 
 
-def _contact_psi(batch: "StepBatch", f: np.ndarray, cone: str, torques: bool) -> np.ndarray:
+def _contact_psi(batch: StepBatch, f: np.ndarray, cone: str, torques: bool) -> np.ndarray:
     """``Psi`` of contact forces ``f (..., m)``: min over fingers, 0 where a torque limit fails."""
     lay = batch.layout
     dist = cone_distance if cone == "true" else pyramid_distance
@@ -132,8 +149,8 @@ def _contact_psi(batch: "StepBatch", f: np.ndarray, cone: str, torques: bool) ->
         if torques and lay.jno[i]:
             r = lay.row[i]
             nf = r.stop - r.start - 2 * lay.jno[i]
-            lo = batch.gvec[0, r.start + nf:r.start + nf + lay.jno[i]]
-            hi = -batch.gvec[0, r.start + nf + lay.jno[i]:r.stop]
+            lo = batch.gvec[0, r.start + nf : r.start + nf + lay.jno[i]]
+            hi = -batch.gvec[0, r.start + nf + lay.jno[i] : r.stop]
             tau = fi @ batch.d_maps[i][0].T
             slack = 1e-12 * max(1.0, spec.f_max)
             ok = ((tau >= lo - slack) & (tau <= hi + slack)).all(axis=-1)
@@ -141,12 +158,12 @@ def _contact_psi(batch: "StepBatch", f: np.ndarray, cone: str, torques: bool) ->
     return psi
 
 
-def stability(batch: "StepBatch", f: np.ndarray, cone: str = "true", torques: bool = True) -> np.ndarray:
+def stability(batch: StepBatch, f: np.ndarray, cone: str = "true", torques: bool = True) -> np.ndarray:
     """``Psi(f)`` for contact forces ``f (..., m)`` (sec. 5)."""
     return _contact_psi(batch, f, cone, torques)
 
 
-def security(batch: "StepBatch", f_h: np.ndarray) -> np.ndarray:
+def security(batch: StepBatch, f_h: np.ndarray) -> np.ndarray:
     """``Omega(f_h) = Omega_max - sum_i |f_h,i|`` for grasp forces ``f_h (..., m)`` (sec. 5)."""
     lay = batch.layout
     total = np.zeros(f_h.shape[:-1])
@@ -156,8 +173,9 @@ def security(batch: "StepBatch", f_h: np.ndarray) -> np.ndarray:
     return omega_max(lay.specs) - total
 
 
-def applicable_candidates(batch: "StepBatch", grid: int | None = None, max_candidates: int = 20000,
-                          cone: str = "true") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def applicable_candidates(
+    batch: StepBatch, grid: int | None = None, max_candidates: int = 20000, cone: str = "true"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Rule 1: ``(lambdas (C, ndim), f_h (C, m), box)`` of the applicable grasp forces on the grid."""
     box = applicable_box(batch)
     nd = batch.ndim
@@ -192,15 +210,21 @@ class PlannerTables:
     box: np.ndarray
 
 
-def planner_tables(batch: "StepBatch", grid: int | None = None, max_candidates: int = 20000,
-                   cone: str = "true", torques: bool = True, chunk: int = 2048) -> PlannerTables:
+def planner_tables(
+    batch: StepBatch,
+    grid: int | None = None,
+    max_candidates: int = 20000,
+    cone: str = "true",
+    torques: bool = True,
+    chunk: int = 2048,
+) -> PlannerTables:
     """Enumerate the applicable grasp forces (Rule 1) and score them against every vertex."""
     f_p = manipulation_forces(batch.g_star, batch.vertices)[0]  # (K, m)
     lam, f_h, box = applicable_candidates(batch, grid, max_candidates, cone)
     psi_m = np.empty((len(lam), f_p.shape[0]))
     for s0 in range(0, len(lam), chunk):
-        blk = f_h[s0:s0 + chunk, None, :] + f_p[None, :, :]
-        psi_m[s0:s0 + chunk] = stability(batch, blk, cone, torques)
+        blk = f_h[s0 : s0 + chunk, None, :] + f_p[None, :, :]
+        psi_m[s0 : s0 + chunk] = stability(batch, blk, cone, torques)
     return PlannerTables(lam, f_h, f_p, psi_m, security(batch, f_h), box)
 
 
@@ -221,9 +245,17 @@ def security_search(tables: PlannerTables, psi0: float) -> np.ndarray:
     return np.where(np.isfinite(s[best, np.arange(s.shape[1])]), best, -1)
 
 
-def plan_grasp_force(batch: "StepBatch", *, grid: int | None = None, max_candidates: int = 20000,
-                     eps0: float = 0.01, eps0_abs: float | None = None, cone: str = "true",
-                     torques: bool = True, chunk: int = 2048) -> PlanningResult:
+def plan_grasp_force(
+    batch: StepBatch,
+    *,
+    grid: int | None = None,
+    max_candidates: int = 20000,
+    eps0: float = 0.01,
+    eps0_abs: float | None = None,
+    cone: str = "true",
+    torques: bool = True,
+    chunk: int = 2048,
+) -> PlanningResult:
     """The sec. 5 "optimal internal force with respect to EA" for the single step in ``batch``."""
     if cone not in ("true", "pyramid"):
         raise ValueError("cone must be 'true' or 'pyramid'")
@@ -232,9 +264,19 @@ def plan_grasp_force(batch: "StepBatch", *, grid: int | None = None, max_candida
         f_p = manipulation_forces(batch.g_star, batch.vertices)[0]
         psi = stability(batch, f_p, cone, torques)
         ok = bool((psi > 0).all())
-        return PlanningResult(ok, np.zeros(0), np.zeros(f_p.shape[1]), float(psi.min()), (0.0, 0.0), ok,
-                              float(psi.min()), float(security(batch, np.zeros(f_p.shape[1]))), 0, 1,
-                              np.zeros((0, 2)))
+        return PlanningResult(
+            ok,
+            np.zeros(0),
+            np.zeros(f_p.shape[1]),
+            float(psi.min()),
+            (0.0, 0.0),
+            ok,
+            float(psi.min()),
+            float(security(batch, np.zeros(f_p.shape[1]))),
+            0,
+            1,
+            np.zeros((0, 2)),
+        )
     tb = planner_tables(batch, grid, max_candidates, cone, torques, chunk)
     f_p, f_h = tb.f_p, tb.f_h
     c_count = len(tb.lam)
@@ -271,6 +313,17 @@ def plan_grasp_force(batch: "StepBatch", *, grid: int | None = None, max_candida
     success = fh_opt is not None
     fh_final = fh_opt if fh_opt is not None else (fh_best if fh_best is not None else np.zeros(f_h.shape[1]))
     lam_opt = batch.n_star[0] @ fh_final
-    return PlanningResult(success, lam_opt, fh_final, psi_max, (lo, hi), bool(most_stable_ok),
-                          range_stability(fh_final), float(security(batch, fh_final)), iters, c_count, tb.box,
-                          {"cone": cone})
+    return PlanningResult(
+        success,
+        lam_opt,
+        fh_final,
+        psi_max,
+        (lo, hi),
+        bool(most_stable_ok),
+        range_stability(fh_final),
+        float(security(batch, fh_final)),
+        iters,
+        c_count,
+        tb.box,
+        {"cone": cone},
+    )

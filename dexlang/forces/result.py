@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -80,42 +81,52 @@ class ForceResult:
         names = list(finger_names) if finger_names is not None else [str(i) for i in range(len(contacts))]
         per_contact = []
         for i, spec in enumerate(contacts):
-            c = {"finger": names[i], "force": self.forces_hand[i], "model": spec.model, "mu": spec.mu,
-                 "mu_n": spec.mu_n, "fmax": spec.f_max}
+            c = {
+                "finger": names[i],
+                "force": self.forces_hand[i],
+                "model": spec.model,
+                "mu": spec.mu,
+                "mu_n": spec.mu_n,
+                "fmax": spec.f_max,
+            }
             if spec.model == "SF":
                 c["torque_normal"] = self.torque_normal[i]
             per_contact.append(c)
         binding = dict(self.binding)
         binding["finger"] = names[binding["finger"]] if 0 <= binding.get("finger", -1) < len(names) else None
-        return _plain({
-            "method": self.method,
-            "feasible": bool(self.feasible),
-            "external_wrench": self.external_wrench_hand,
-            "contacts": per_contact,
-            "lambda": self.lambda_,
-            "lambda_basis": self.lambda_basis,
-            "margin": self.margin,
-            "binding": binding,
-            "joint_torques": {names[i]: t for i, t in enumerate(self.joint_torques)},
-            "message": self.message,
-        })
+        return _plain(
+            {
+                "method": self.method,
+                "feasible": bool(self.feasible),
+                "external_wrench": self.external_wrench_hand,
+                "contacts": per_contact,
+                "lambda": self.lambda_,
+                "lambda_basis": self.lambda_basis,
+                "margin": self.margin,
+                "binding": binding,
+                "joint_torques": {names[i]: t for i, t in enumerate(self.joint_torques)},
+                "message": self.message,
+            }
+        )
 
     def to_json(self) -> dict[str, Any]:
         """Plain lists, floats, ints, strings (SI units); infinities as ``"inf"``/``"-inf"``."""
-        return _plain({
-            "method": self.method,
-            "feasible": bool(self.feasible),
-            "lambda": self.lambda_,
-            "lambda_basis": self.lambda_basis,
-            "margin": self.margin,
-            "binding": self.binding,
-            "forces_hand": self.forces_hand,
-            "torque_normal": self.torque_normal,
-            "joint_torques": self.joint_torques,
-            "external_wrench": self.external_wrench_hand,
-            "contact_forces": self.contact_forces,
-            "actual_margin": self.actual_margin,
-            "equilibrium_residual": self.equilibrium_residual,
-            "message": self.message,
-            "details": self.details,
-        })
+        return _plain(
+            {
+                "method": self.method,
+                "feasible": bool(self.feasible),
+                "lambda": self.lambda_,
+                "lambda_basis": self.lambda_basis,
+                "margin": self.margin,
+                "binding": self.binding,
+                "forces_hand": self.forces_hand,
+                "torque_normal": self.torque_normal,
+                "joint_torques": self.joint_torques,
+                "external_wrench": self.external_wrench_hand,
+                "contact_forces": self.contact_forces,
+                "actual_margin": self.actual_margin,
+                "equilibrium_residual": self.equilibrium_residual,
+                "message": self.message,
+                "details": self.details,
+            }
+        )

@@ -78,7 +78,7 @@ def _art_start(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def _start_weights(n: int, c: np.ndarray | None) -> np.ndarray:
     """Dual weights of the artificial basis for the objective ``t + c . lam``: the solution of
     ``-art^T y = c``, ``sum y = 1`` (non-negative while ``c`` is small)."""
-    mb0, binv0, y0 = _art_start(n)
+    mb0, _binv0, y0 = _art_start(n)
     if c is None:
         return y0.copy() if np.ndim(y0) == 1 else y0
     rhs = np.concatenate([-np.atleast_2d(c), np.ones((np.atleast_2d(c).shape[0], 1))], axis=1)
@@ -89,8 +89,9 @@ def _start_weights(n: int, c: np.ndarray | None) -> np.ndarray:
     return y[0] if np.ndim(c) == 1 else y
 
 
-def _solve_one(a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter: int | None,
-               c: np.ndarray | None = None) -> LPSolution:
+def _solve_one(
+    a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter: int | None, c: np.ndarray | None = None
+) -> LPSolution:
     """The same dual simplex for ONE step, with the basis inverse kept by rank-one updates
     (row ``l`` of the basis replaced by row ``j``: ``B^-1 <- B^-1 - B^-1 e_l (w - e_l)^T / w_l``
     with ``w = B^-T m_j``), refactorised every 25 pivots."""
@@ -162,12 +163,26 @@ def _solve_one(a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter: i
     full_basis[inner] = keep[basis[inner]]
     full_basis[~inner] += r_count - keep.size
     x *= scale
-    return LPSolution(x[None, :n], x[None, n], full_basis[None], y[None], np.array([it]), np.array([unbounded]),
-                      np.array([converged]))
+    return LPSolution(
+        x[None, :n],
+        x[None, n],
+        full_basis[None],
+        y[None],
+        np.array([it]),
+        np.array([unbounded]),
+        np.array([converged]),
+    )
 
 
-def solve_maxmin(a: np.ndarray, b: np.ndarray, *, tol: float = 1e-11, big: float = 1e7,
-                 max_iter: int | None = None, c: np.ndarray | None = None) -> LPSolution:
+def solve_maxmin(
+    a: np.ndarray,
+    b: np.ndarray,
+    *,
+    tol: float = 1e-11,
+    big: float = 1e7,
+    max_iter: int | None = None,
+    c: np.ndarray | None = None,
+) -> LPSolution:
     """Solve ``max t s.t. a_r . lam - t >= b_r`` for a batch: ``a`` (S, R, n), ``b`` (S, R).
 
     Rows with ``b = -inf`` are ignored.  ``tol`` and ``big`` are relative to the scale
@@ -180,7 +195,7 @@ def solve_maxmin(a: np.ndarray, b: np.ndarray, *, tol: float = 1e-11, big: float
     is unchanged); only the dual start weights depend on it."""
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
-    s_count, r_count, n = a.shape
+    s_count, _r_count, n = a.shape
     if s_count == 1 and n > 0:
         c0 = None if c is None else np.asarray(c, float)[0]
         try:
@@ -197,9 +212,20 @@ def solve_maxmin(a: np.ndarray, b: np.ndarray, *, tol: float = 1e-11, big: float
         return solution
     # a singular basis or a step out of iterations: solve the steps one by one (each falls
     # back to HiGHS where it must)
-    parts = [solve_maxmin(a[k : k + 1], b[k : k + 1], tol=tol, big=big, max_iter=max_iter,
-                          c=None if c is None else np.asarray(c, float)[k : k + 1]) for k in range(s_count)]
-    return LPSolution(*(np.concatenate([getattr(p, f) for p in parts]) for f in LPSolution.__dataclass_fields__))
+    parts = [
+        solve_maxmin(
+            a[k : k + 1],
+            b[k : k + 1],
+            tol=tol,
+            big=big,
+            max_iter=max_iter,
+            c=None if c is None else np.asarray(c, float)[k : k + 1],
+        )
+        for k in range(s_count)
+    ]
+    return LPSolution(
+        *(np.concatenate([getattr(p, f) for p in parts]) for f in LPSolution.__dataclass_fields__)
+    )
 
 
 def _solve_highs(a: np.ndarray, b: np.ndarray, big: float) -> LPSolution:
@@ -209,24 +235,34 @@ def _solve_highs(a: np.ndarray, b: np.ndarray, big: float) -> LPSolution:
     least-squeeze tie-break ``c`` is not applied (the margin ``t`` is the same)."""
     from scipy.optimize import linprog
 
-    r_count, n = a.shape
+    _r_count, n = a.shape
     fin = np.isfinite(b)
     scale = float(np.abs(b[fin]).max()) if fin.any() else 1.0
     scale = scale if scale > 0 else 1.0
     a_ub = np.concatenate([-a[fin], np.ones((int(fin.sum()), 1))], axis=1)
     cost = np.zeros(n + 1)
     cost[-1] = -1.0
-    res = linprog(cost, A_ub=a_ub, b_ub=-b[fin] / scale, bounds=[(-big, big)] * n + [(None, big)], method="highs")
+    res = linprog(
+        cost, A_ub=a_ub, b_ub=-b[fin] / scale, bounds=[(-big, big)] * n + [(None, big)], method="highs"
+    )
     if res.status != 0:
         raise np.linalg.LinAlgError(f"robust LP failed in the dual simplex and in HiGHS: {res.message}")
     x = res.x * scale
     unbounded = bool(np.any(np.abs(res.x[:n]) >= 0.999 * big))
-    return LPSolution(x[None, :n], x[None, n], np.full((1, n + 1), -1), np.full((1, n + 1), np.nan),
-                      np.array([int(res.nit)]), np.array([unbounded]), np.array([True]))
+    return LPSolution(
+        x[None, :n],
+        x[None, n],
+        np.full((1, n + 1), -1),
+        np.full((1, n + 1), np.nan),
+        np.array([int(res.nit)]),
+        np.array([unbounded]),
+        np.array([True]),
+    )
 
 
-def _solve_batch(a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter: int | None,
-                 c: np.ndarray | None) -> LPSolution:
+def _solve_batch(
+    a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter: int | None, c: np.ndarray | None
+) -> LPSolution:
     """The batched dual simplex of :func:`solve_maxmin` (``S`` steps advancing together)."""
     s_count, r_count, n = a.shape
     fin = np.isfinite(b)
@@ -235,8 +271,15 @@ def _solve_batch(a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter:
     bs = np.where(fin, b / scale[:, None], -np.inf)
     if n == 0:
         t = np.where(fin, -bs, np.inf).min(axis=1) if r_count else np.full(s_count, np.inf)
-        return LPSolution(np.zeros((s_count, 0)), t * scale, np.zeros((s_count, 1), int), np.ones((s_count, 1)),
-                          np.zeros(s_count, int), ~np.isfinite(t), np.ones(s_count, bool))
+        return LPSolution(
+            np.zeros((s_count, 0)),
+            t * scale,
+            np.zeros((s_count, 1), int),
+            np.ones((s_count, 1)),
+            np.zeros(s_count, int),
+            ~np.isfinite(t),
+            np.ones(s_count, bool),
+        )
     d = n + 1
     art = _artificial(n)
     a_full = np.concatenate([a, np.broadcast_to(art, (s_count, d, n))], axis=1)
@@ -244,8 +287,11 @@ def _solve_batch(a: np.ndarray, b: np.ndarray, tol: float, big: float, max_iter:
     b_full = np.concatenate([bs, np.full((s_count, d), -big)], axis=1)
     total = r_count + d
     basis = np.broadcast_to(np.arange(r_count, total), (s_count, d)).copy()
-    y = np.broadcast_to(_start_weights(n, None), (s_count, d)).copy() if c is None else \
-        _start_weights(n, np.asarray(c, float).reshape(s_count, n))
+    y = (
+        np.broadcast_to(_start_weights(n, None), (s_count, d)).copy()
+        if c is None
+        else _start_weights(n, np.asarray(c, float).reshape(s_count, n))
+    )
     active = np.ones(s_count, bool)
     iters = np.zeros(s_count, int)
     bland_after = 4 * total
@@ -312,7 +358,7 @@ def linprog_stacked(a: np.ndarray, b_all: np.ndarray) -> tuple[np.ndarray, float
     inequality ``a_r . lam - t >= b_rk`` per (row, vertex).  Returns ``(lam, t)``."""
     from scipy.optimize import linprog
 
-    r_count, n = a.shape
+    _r_count, n = a.shape
     k = b_all.shape[1]
     keep = np.isfinite(b_all[:, 0])
     a = a[keep]

@@ -41,7 +41,7 @@ class SOCPResult:
     status: str
 
 
-def solve_true_cones(batch: "StepBatch", torques: bool = True, verbose: bool = False) -> SOCPResult:
+def solve_true_cones(batch: StepBatch, torques: bool = True, verbose: bool = False) -> SOCPResult:
     """Solve the true-cone robust problem for the single step in ``batch``."""
     import clarabel
     from scipy import sparse
@@ -83,8 +83,8 @@ def solve_true_cones(batch: "StepBatch", torques: bool = True, verbose: bool = F
                 d = batch.d_maps[i][0]
                 r = lay.row[i]
                 nf = r.stop - r.start - 2 * lay.jno[i]
-                lo = batch.gvec[0, r.start + nf:r.start + nf + lay.jno[i]]
-                hi = -batch.gvec[0, r.start + nf + lay.jno[i]:r.stop]
+                lo = batch.gvec[0, r.start + nf : r.start + nf + lay.jno[i]]
+                hi = -batch.gvec[0, r.start + nf + lay.jno[i] : r.stop]
                 tau0 = d @ fpi[k]
                 dn = d @ ni
                 for j in range(lay.jno[i]):

@@ -18,8 +18,9 @@ and on the size of the force area found by bisection on the robust LP).  Pass
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -72,14 +73,27 @@ class StepBatch:
     def steps(self) -> int:
         return self.g.shape[0]
 
-    def subset(self, idx: np.ndarray) -> "StepBatch":
+    def subset(self, idx: np.ndarray) -> StepBatch:
         sys = self.system
-        return StepBatch(self.layout, self.g[idx], self.g_star[idx], self.rank[idx], self.n[idx],
-                         self.n_star[idx], self.basis, self.ndim, [d[idx] for d in self.d_maps],
-                         self.h[idx], self.gvec[idx], self.r_hand[idx], self.object_rotation[idx],
-                         self.vertices[idx],
-                         RobustSystem(sys.a[idx], sys.b[idx], sys.b_all[idx], sys.worst_vertex[idx],
-                                      sys.norms[idx], sys.finite[idx]))
+        return StepBatch(
+            self.layout,
+            self.g[idx],
+            self.g_star[idx],
+            self.rank[idx],
+            self.n[idx],
+            self.n_star[idx],
+            self.basis,
+            self.ndim,
+            [d[idx] for d in self.d_maps],
+            self.h[idx],
+            self.gvec[idx],
+            self.r_hand[idx],
+            self.object_rotation[idx],
+            self.vertices[idx],
+            RobustSystem(
+                sys.a[idx], sys.b[idx], sys.b_all[idx], sys.worst_vertex[idx], sys.norms[idx], sys.finite[idx]
+            ),
+        )
 
 
 def _vertices_array(wrench_vertices: Any, steps: int) -> np.ndarray:
@@ -95,8 +109,12 @@ def _vertices_array(wrench_vertices: Any, steps: int) -> np.ndarray:
     return np.stack([np.concatenate([v, np.repeat(v[-1:], k - len(v), axis=0)]) for v in vs])
 
 
-def prepare(geoms: Sequence[StepGeometry], contacts: Sequence[ContactSpec], wrench_vertices: Any,
-            basis: str = "pairwise-squeeze") -> StepBatch:
+def prepare(
+    geoms: Sequence[StepGeometry],
+    contacts: Sequence[ContactSpec],
+    wrench_vertices: Any,
+    basis: str = "pairwise-squeeze",
+) -> StepBatch:
     """Build the batched grip, null space, constraint and robust row systems for ``geoms``."""
     st = stack_geometries(geoms)
     specs = tuple(contacts)
@@ -112,8 +130,23 @@ def prepare(geoms: Sequence[StepGeometry], contacts: Sequence[ContactSpec], wren
     h, gvec = constraint_system(layout, d_maps, st["torque_limits"])
     verts = _vertices_array(wrench_vertices, len(geoms))
     system = robust_system(h, gvec, n, g_star, verts, metric=layout.metric)
-    return StepBatch(layout, g, g_star, rank, n, n_star, basis_name, ndim, d_maps, h, gvec,
-                     contact_to_hand(rot, aoh), aoh, verts, system)
+    return StepBatch(
+        layout,
+        g,
+        g_star,
+        rank,
+        n,
+        n_star,
+        basis_name,
+        ndim,
+        d_maps,
+        h,
+        gvec,
+        contact_to_hand(rot, aoh),
+        aoh,
+        verts,
+        system,
+    )
 
 
 def _h_g_with_specs(batch: StepBatch, specs: Sequence[ContactSpec]) -> tuple[np.ndarray, np.ndarray]:
@@ -124,8 +157,8 @@ def _h_g_with_specs(batch: StepBatch, specs: Sequence[ContactSpec]) -> tuple[np.
         r = layout.row[i]
         j = layout.jno[i]
         f_rows = r.stop - r.start - 2 * j
-        lo = batch.gvec[:, r.start + f_rows:r.start + f_rows + j]
-        hi = -batch.gvec[:, r.start + f_rows + j:r.stop]
+        lo = batch.gvec[:, r.start + f_rows : r.start + f_rows + j]
+        hi = -batch.gvec[:, r.start + f_rows + j : r.stop]
         tl.append(np.stack([lo, hi], axis=-1))
     return constraint_system(layout, batch.d_maps, tl)
 
@@ -164,12 +197,24 @@ def _diagnose(batch: StepBatch) -> dict[str, np.ndarray]:
     dg = np.subtract(g2, batch.gvec, out=np.zeros_like(g2), where=np.isfinite(batch.gvec))
 
     def make_mu(fac: np.ndarray) -> RobustSystem:
-        return robust_system(batch.h + (fac - 1.0)[:, None, None] * dh, batch.gvec, batch.n, batch.g_star, verts,
-                             metric=batch.layout.metric)
+        return robust_system(
+            batch.h + (fac - 1.0)[:, None, None] * dh,
+            batch.gvec,
+            batch.n,
+            batch.g_star,
+            verts,
+            metric=batch.layout.metric,
+        )
 
     def make_fmax(fac: np.ndarray) -> RobustSystem:
-        return robust_system(batch.h, batch.gvec + (fac - 1.0)[:, None] * dg, batch.n, batch.g_star, verts,
-                             metric=batch.layout.metric)
+        return robust_system(
+            batch.h,
+            batch.gvec + (fac - 1.0)[:, None] * dg,
+            batch.n,
+            batch.g_star,
+            verts,
+            metric=batch.layout.metric,
+        )
 
     def make_shrink(fac: np.ndarray) -> RobustSystem:
         v = centre + (1.0 - fac)[:, None, None] * (verts - centre)
@@ -184,22 +229,38 @@ def _diagnose(batch: StepBatch) -> dict[str, np.ndarray]:
 def _binding(batch: StepBatch, k: int, margins_k: np.ndarray) -> dict[str, Any]:
     r = int(np.argmin(np.where(batch.system.finite[k], margins_k, np.inf)))
     lay = batch.layout
-    return {"finger": int(lay.row_finger[r]), "row": int(lay.row_local[r]), "row_name": lay.row_names[r],
-            "vertex": int(batch.system.worst_vertex[k, r])}
+    return {
+        "finger": int(lay.row_finger[r]),
+        "row": int(lay.row_local[r]),
+        "row_name": lay.row_names[r],
+        "vertex": int(batch.system.worst_vertex[k, r]),
+    }
 
 
-def _message(feasible: bool, margin: float, binding: dict[str, Any], vertex: np.ndarray,
-             diag: dict[str, float] | None, residual: float, method: str, no_friction: bool = False,
-             specs: Sequence[ContactSpec] = ()) -> str:
+def _message(
+    feasible: bool,
+    margin: float,
+    binding: dict[str, Any],
+    vertex: np.ndarray,
+    diag: dict[str, float] | None,
+    residual: float,
+    method: str,
+    no_friction: bool = False,
+    specs: Sequence[ContactSpec] = (),
+) -> str:
     w = ", ".join(f"{x:.4g}" for x in vertex)
     i = binding["finger"]
     finger = f"'{specs[i].finger}'" if i < len(specs) and specs[i].finger else str(i)
-    where = (f"finger {finger} constraint '{binding['row_name']}' at force-area vertex "
-             f"{binding['vertex']} (w_ext = [{w}])")
+    where = (
+        f"finger {finger} constraint '{binding['row_name']}' at force-area vertex "
+        f"{binding['vertex']} (w_ext = [{w}])"
+    )
     if residual > 0.0:  # the same threshold as feasibility (RESIDUAL_TOL)
-        return (f"infeasible: the grip cannot balance the external wrench at all (equilibrium residual "
-                f"{residual:.3g} of its size): the contacts cannot resist it; add or move contacts "
-                f"(e.g. soft-finger contacts) or remove that wrench component")
+        return (
+            f"infeasible: the grip cannot balance the external wrench at all (equilibrium residual "
+            f"{residual:.3g} of its size): the contacts cannot resist it; add or move contacts "
+            f"(e.g. soft-finger contacts) or remove that wrench component"
+        )
     if feasible:
         return f"feasible ({method}): margin {margin:.4g} N, closest {where}"
     fixes = []
@@ -211,16 +272,22 @@ def _message(feasible: bool, margin: float, binding: dict[str, Any], vertex: np.
             fixes.append("friction (the contacts have mu = 0: give them friction)")
         else:
             fixes.append("more friction alone does not suffice (x20)")
-        fixes.append(f"more force (f_max x{ff:.3g})" if np.isfinite(ff) else "more force alone does not suffice (x20)")
-        fixes.append(f"a smaller force area (x{af:.3g} about its centre)" if np.isfinite(af) and af > 0
-                     else "a smaller force area does not suffice (even its centre cannot be held)")
+        fixes.append(
+            f"more force (f_max x{ff:.3g})" if np.isfinite(ff) else "more force alone does not suffice (x20)"
+        )
+        fixes.append(
+            f"a smaller force area (x{af:.3g} about its centre)"
+            if np.isfinite(af) and af > 0
+            else "a smaller force area does not suffice (even its centre cannot be held)"
+        )
     else:
         fixes.append("more friction, more force (f_max) or a smaller force area")
     if binding["row_name"].startswith("tau"):
         fixes.append(f"or a higher torque limit on finger {finger} {binding['row_name'].split()[-1]}")
-    return (f"infeasible ({method}): no internal force keeps every contact in its cone for every "
-            f"force-area vertex; worst: {where}; best margin {margin:.4g} N; would fix it: "
-            + "; ".join(fixes))
+    return (
+        f"infeasible ({method}): no internal force keeps every contact in its cone for every "
+        f"force-area vertex; worst: {where}; best margin {margin:.4g} N; would fix it: " + "; ".join(fixes)
+    )
 
 
 def _least_force_objective(batch: StepBatch, eps: float) -> np.ndarray | None:
@@ -245,13 +312,18 @@ def _whitening(n: np.ndarray, metric: np.ndarray) -> np.ndarray:
     return np.linalg.inv(chol).T
 
 
-def _solve_lambda(batch: StepBatch, method: str, options: dict[str, Any]) -> tuple[np.ndarray, list[dict], np.ndarray | None]:
+def _solve_lambda(
+    batch: StepBatch, method: str, options: dict[str, Any]
+) -> tuple[np.ndarray, list[dict], np.ndarray | None]:
     """``(lambda (S, ndim), per-step details, planner feasibility or None)``."""
     sys = batch.system
     b = np.where(sys.finite, sys.b, -np.inf)
     if method == "lp":
         sol = solve_maxmin(sys.a, b, c=_least_force_objective(batch, options.get("tie_break", 1e-7)))
-        det = [{"iterations": int(sol.iterations[k]), "unbounded": bool(sol.unbounded[k])} for k in range(batch.steps)]
+        det = [
+            {"iterations": int(sol.iterations[k]), "unbounded": bool(sol.unbounded[k])}
+            for k in range(batch.steps)
+        ]
         return sol.lam, det, None
     if method == "hooke-jeeves":
         from dexlang.forces.hooke_jeeves import maximise_min_distance
@@ -289,8 +361,9 @@ def _solve_lambda(batch: StepBatch, method: str, options: dict[str, Any]) -> tup
     raise ValueError(f"unknown method {method!r}; expected one of {ALL_METHODS}")
 
 
-def _solve_batch(batch: StepBatch, actual: np.ndarray, method: str, options: dict[str, Any],
-                 diagnose: bool) -> list[ForceResult]:
+def _solve_batch(
+    batch: StepBatch, actual: np.ndarray, method: str, options: dict[str, Any], diagnose: bool
+) -> list[ForceResult]:
     lay = batch.layout
     s_count = batch.steps
     lam, details, own_ok = _solve_lambda(batch, method, options)
@@ -334,22 +407,51 @@ def _solve_batch(batch: StepBatch, actual: np.ndarray, method: str, options: dic
         d = dict(details[k])
         if diag is not None and k in diag:
             d["fix"] = diag[k]
-        msg = _message(bool(feasible[k]), float(margin[k]), binding, batch.vertices[k, binding["vertex"]],
-                       d.get("fix"), float(residual[k]), method,
-                       no_friction=all(sp.mu == 0 for sp in lay.specs), specs=lay.specs)
-        out.append(ForceResult(
-            method=method, feasible=bool(feasible[k]), lambda_=lam[k].copy(), lambda_basis=batch.basis,
-            margin=float(margin[k]), binding=binding, forces_hand=forces_hand[k], torque_normal=torque_n[k],
-            joint_torques=[t[k] for t in taus], external_wrench_hand=ext_hand[k], message=msg,
-            contact_forces=[f[k, lay.col[i]] for i in range(len(lay.specs))], actual_margin=float(act_m[k]),
-            equilibrium_residual=float(residual[k]), details=d))
+        msg = _message(
+            bool(feasible[k]),
+            float(margin[k]),
+            binding,
+            batch.vertices[k, binding["vertex"]],
+            d.get("fix"),
+            float(residual[k]),
+            method,
+            no_friction=all(sp.mu == 0 for sp in lay.specs),
+            specs=lay.specs,
+        )
+        out.append(
+            ForceResult(
+                method=method,
+                feasible=bool(feasible[k]),
+                lambda_=lam[k].copy(),
+                lambda_basis=batch.basis,
+                margin=float(margin[k]),
+                binding=binding,
+                forces_hand=forces_hand[k],
+                torque_normal=torque_n[k],
+                joint_torques=[t[k] for t in taus],
+                external_wrench_hand=ext_hand[k],
+                message=msg,
+                contact_forces=[f[k, lay.col[i]] for i in range(len(lay.specs))],
+                actual_margin=float(act_m[k]),
+                equilibrium_residual=float(residual[k]),
+                details=d,
+            )
+        )
     return out
 
 
-def solve_steps(geoms: Sequence[StepGeometry], contacts: Sequence[ContactSpec],
-                wrench_vertices: np.ndarray | Sequence[np.ndarray], actual_wrenches: np.ndarray,
-                method: str = "lp", *, basis: str = "pairwise-squeeze", diagnose: bool = True,
-                raise_on_infeasible: bool = False, **options: Any) -> list[ForceResult]:
+def solve_steps(
+    geoms: Sequence[StepGeometry],
+    contacts: Sequence[ContactSpec],
+    wrench_vertices: np.ndarray | Sequence[np.ndarray],
+    actual_wrenches: np.ndarray,
+    method: str = "lp",
+    *,
+    basis: str = "pairwise-squeeze",
+    diagnose: bool = True,
+    raise_on_infeasible: bool = False,
+    **options: Any,
+) -> list[ForceResult]:
     """Solve every step; vectorised across steps (and vertices) for ``"lp"``.
 
     ``wrench_vertices``: (K, 6) shared by all steps, or one (K_s, 6) array per step (object
@@ -377,15 +479,32 @@ def solve_steps(geoms: Sequence[StepGeometry], contacts: Sequence[ContactSpec],
         for k, res in enumerate(results):
             assert res is not None
             if not res.feasible:
-                raise PhysicsError(res.message, step=k, finger=res.binding["finger"],
-                                   constraint=res.binding["row_name"], vertex=res.binding["vertex"],
-                                   margin=res.margin)
+                raise PhysicsError(
+                    res.message,
+                    step=k,
+                    finger=res.binding["finger"],
+                    constraint=res.binding["row_name"],
+                    vertex=res.binding["vertex"],
+                    margin=res.margin,
+                )
     return [r for r in results if r is not None]
 
 
-def solve_step(geom: StepGeometry, contacts: Sequence[ContactSpec], wrench_vertices: np.ndarray,
-               actual_wrench: np.ndarray, method: str = "lp", **options: Any) -> ForceResult:
+def solve_step(
+    geom: StepGeometry,
+    contacts: Sequence[ContactSpec],
+    wrench_vertices: np.ndarray,
+    actual_wrench: np.ndarray,
+    method: str = "lp",
+    **options: Any,
+) -> ForceResult:
     """Solve one step: internal forces robust over the force area spanned by ``wrench_vertices``
     (K, 6), contact forces and joint torques for ``actual_wrench`` (6,).  See :func:`solve_steps`."""
-    return solve_steps([geom], contacts, np.asarray(wrench_vertices, dtype=float),
-                       np.asarray(actual_wrench, dtype=float)[None], method, **options)[0]
+    return solve_steps(
+        [geom],
+        contacts,
+        np.asarray(wrench_vertices, dtype=float),
+        np.asarray(actual_wrench, dtype=float)[None],
+        method,
+        **options,
+    )[0]

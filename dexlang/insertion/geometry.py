@@ -225,9 +225,7 @@ class Phase(IntEnum):
     """The peg's lowest corner reached the bottom of the hole: insertion complete."""
 
 
-def jamming_parallelogram(
-    geom: PegHoleGeometry, depth: float | np.ndarray
-) -> np.ndarray:
+def jamming_parallelogram(geom: PegHoleGeometry, depth: float | np.ndarray) -> np.ndarray:
     """Whitney's jamming parallelogram at insertion depth ``l`` (small-angle form).
 
     In the plane ``(X, Y) = (F_x / F_z, M / (r F_z))`` of the wrench on the peg (the ratios are

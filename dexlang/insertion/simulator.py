@@ -201,9 +201,7 @@ def wrench_about(result: InsertionResult, h: float) -> np.ndarray:
     return _wrench6(result.fx, result.fz, result.my, result.tilt, h)
 
 
-def _wrench6(
-    fx: np.ndarray, fz: np.ndarray, my: np.ndarray, tilt: np.ndarray, h: float
-) -> np.ndarray:
+def _wrench6(fx: np.ndarray, fz: np.ndarray, my: np.ndarray, tilt: np.ndarray, h: float) -> np.ndarray:
     """``(..., 6)`` wrenches with the moment moved from the tip to ``h`` [m] up the axis."""
     fx = np.asarray(fx, dtype=float)
     out = np.zeros(fx.shape + (6,))
@@ -348,7 +346,7 @@ def simulate_batch(
             l_bad_all[ev_idx] = l_bad
         # commanded s(l) on the grid, made monotone
         s_grid = _s_of(comp, T, np.broadcast_to(A, L.shape).ravel(), st, L.ravel()).reshape(L.shape)
-        before = L <= l_end[:, None]
+        before = l_end[:, None] >= L
         s_grid = np.maximum.accumulate(np.where(before, s_grid, -np.inf), axis=1)
         covered = has_stop | (s_grid[:, -1] >= s_req[-1])
         if covered.all():
@@ -479,7 +477,8 @@ def simulate_batch(
         # a jam at the very first touch: the contact that cannot slide is the one being made
         first_touch = ev_phase == Phase.FREE
         ev_phase = np.where(
-            first_touch & (l_bad_all[ev_idx] < 0), int(Phase.CHAMFER),
+            first_touch & (l_bad_all[ev_idx] < 0),
+            int(Phase.CHAMFER),
             np.where(first_touch, int(Phase.ONE_POINT), ev_phase),
         )
         res.event_state = {
@@ -579,8 +578,12 @@ def simulate_insertion(
     if insertion_speed is not None and not insertion_speed > 0:
         raise PhysicsError("insertion speed must be positive", insertion_speed=insertion_speed)
     b = simulate_batch(
-        geom, compliance, np.array([error.lateral]), np.array([error.tilt]),
-        np.array([error.axial]), depths,
+        geom,
+        compliance,
+        np.array([error.lateral]),
+        np.array([error.tilt]),
+        np.array([error.axial]),
+        depths,
     )
     return InsertionResult(
         command=b.command[0],

@@ -307,8 +307,21 @@ def _one_point(c: _Ctx, geo: _Geo, th_init: np.ndarray) -> _Cand:
     sliding[:, 0] = True
     nan = np.full(n, np.nan)
     return _Cand(
-        own, x_t, th, fx, N * gz, N * m, cp, cn, ct, fn, ftan, sliding,
-        np.zeros(n, dtype=bool), nan, nan,
+        own,
+        x_t,
+        th,
+        fx,
+        N * gz,
+        N * m,
+        cp,
+        cn,
+        ct,
+        fn,
+        ftan,
+        sliding,
+        np.zeros(n, dtype=bool),
+        nan,
+        nan,
     )
 
 
@@ -408,8 +421,21 @@ def _pinned(c: _Ctx) -> _Cand:
     ftan[:, 0] = fx * tb[0] + P * tb[1]
     nan = np.full(n, np.nan)
     return _Cand(
-        own, x_t, th, fx, P, my, cp, cn, ct, fn, ftan, np.zeros((n, 2), dtype=bool),
-        np.zeros(n, dtype=bool), nan, nan,
+        own,
+        x_t,
+        th,
+        fx,
+        P,
+        my,
+        cp,
+        cn,
+        ct,
+        fn,
+        ftan,
+        np.zeros((n, 2), dtype=bool),
+        np.zeros(n, dtype=bool),
+        nan,
+        nan,
     )
 
 
@@ -496,7 +522,20 @@ def _two_point(c: _Ctx) -> _Cand:
     phif = math.atan(mu)
     wedge = (ang1 <= phif) & (ang2 <= phif)
     return _Cand(
-        own, x_t, th, fx, fz, my, cp, cn, ct, fn, ftan, sliding, wedge, det,
+        own,
+        x_t,
+        th,
+        fx,
+        fz,
+        my,
+        cp,
+        cn,
+        ct,
+        fn,
+        ftan,
+        sliding,
+        wedge,
+        det,
         -lg * s / r,
     )
 
@@ -533,22 +572,48 @@ def _flush(c: _Ctx) -> _Cand:
     fn = np.stack([N1, N2], axis=1)
     nan = np.full(n, np.nan)
     return _Cand(
-        own, x_t, th, fx, fz, my, cp, cn, ct, fn, mu * fn, np.ones((n, 2), dtype=bool),
-        np.zeros(n, dtype=bool), nan, nan,
+        own,
+        x_t,
+        th,
+        fx,
+        fz,
+        my,
+        cp,
+        cn,
+        ct,
+        fn,
+        mu * fn,
+        np.ones((n, 2), dtype=bool),
+        np.zeros(n, dtype=bool),
+        nan,
+        nan,
     )
 
 
 def _mirror(cand: _Cand) -> _Cand:
     """Map a canonical (right-side) candidate to the left side: ``x -> -x``."""
+
     def mx(a: np.ndarray) -> np.ndarray:
         b = a.copy()
         b[..., 0] = -b[..., 0]
         return b
 
     return _Cand(
-        cand.own, -cand.x_t, -cand.theta, -cand.fx, cand.fz, -cand.my,
-        mx(cand.cp), mx(cand.cn), mx(cand.ct), cand.fn, cand.ftan, cand.sliding,
-        cand.wedge, cand.det, -cand.tp_limit,
+        cand.own,
+        -cand.x_t,
+        -cand.theta,
+        -cand.fx,
+        cand.fz,
+        -cand.my,
+        mx(cand.cp),
+        mx(cand.cn),
+        mx(cand.ct),
+        cand.fn,
+        cand.ftan,
+        cand.sliding,
+        cand.wedge,
+        cand.det,
+        -cand.tp_limit,
     )
 
 

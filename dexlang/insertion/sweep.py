@@ -91,7 +91,7 @@ class SweepResult:
         ``hi - lo > tol``; degenerate components take their (single) value."""
         lo, hi = self.box_lo, self.box_hi
         free = np.nonzero(hi - lo > tol)[0]
-        out = np.tile(0.5 * (lo + hi), (2 ** free.size, 1))
+        out = np.tile(0.5 * (lo + hi), (2**free.size, 1))
         for row, bits in enumerate(itertools.product((0, 1), repeat=free.size)):
             for j, bit in zip(free, bits):
                 out[row, j] = hi[j] if bit else lo[j]
@@ -103,9 +103,7 @@ class SweepResult:
         return {p.name: int(np.sum(ph == p)) for p in Phase}
 
 
-def _run_points(
-    box: dict[str, tuple[float, float]], runs: int | dict[str, int], seed: int
-) -> np.ndarray:
+def _run_points(box: dict[str, tuple[float, float]], runs: int | dict[str, int], seed: int) -> np.ndarray:
     for key in box:
         if key not in AXES:
             raise PhysicsError(f"unknown sweep axis {key!r}", axes=", ".join(AXES))
@@ -127,14 +125,12 @@ def _run_points(
         grid = np.meshgrid(*axes, indexing="ij")
         return np.stack([g.ravel() for g in grid], axis=1)
     n = int(runs)
-    corners = np.tile(lo, (2 ** free.size, 1))
+    corners = np.tile(lo, (2**free.size, 1))
     for row, bits in enumerate(itertools.product((0, 1), repeat=free.size)):
         for j, bit in zip(free, bits):
             corners[row, j] = hi[j] if bit else lo[j]
     if n < corners.shape[0]:
-        raise PhysicsError(
-            "a sweep needs at least the box's corners", runs=n, corners=corners.shape[0]
-        )
+        raise PhysicsError("a sweep needs at least the box's corners", runs=n, corners=corners.shape[0])
     rng = np.random.default_rng(seed)
     inner = lo + (hi - lo) * rng.random((n - corners.shape[0], 3))
     return np.vstack([corners, inner])
@@ -229,6 +225,4 @@ def sec7_depths(n: int = 120, geom: PegHoleGeometry | None = None) -> np.ndarray
 def sec7_sweep(runs: int | dict[str, int] = 100, n_depths: int = 120) -> SweepResult:
     """The report's sec. 7 tolerance sweep with the parameters above."""
     g = sec7_geometry()
-    return tolerance_sweep(
-        g, sec7_compliance(), SEC7_BOX, runs, sec7_depths(n_depths, g), SEC7_H_MOMENT
-    )
+    return tolerance_sweep(g, sec7_compliance(), SEC7_BOX, runs, sec7_depths(n_depths, g), SEC7_H_MOMENT)

@@ -193,13 +193,17 @@ class GraspGeometry:
         """
         n, hand = self.n, self.hand
         nv = hand.model.nv
-        blocks = [(int(k), gi, p) for gi, g in enumerate(self.groups) for p, k in enumerate(np.arange(n)[g.rows])]
+        blocks = [
+            (int(k), gi, p) for gi, g in enumerate(self.groups) for p, k in enumerate(np.arange(n)[g.rows])
+        ]
         # The unknowns' columns in the order of y = (theta, eta, xi) (contact fingers' joints only).
         nq = hand.nq
         ypos = []
         for k, gi, p in blocks:
             g = self.groups[gi]
-            ypos.append(np.concatenate([g.v_index[p], nq + 2 * k + np.arange(2), nq + 2 * n + 2 * k + np.arange(2)]))
+            ypos.append(
+                np.concatenate([g.v_index[p], nq + 2 * k + np.arange(2), nq + 2 * n + 2 * k + np.arange(2)])
+            )
         order = np.sort(np.concatenate(ypos))
         colmap = [np.searchsorted(order, yp) for yp in ypos]
         nc = int(order.size)
@@ -229,7 +233,9 @@ class GraspGeometry:
         src_j = src_ho + 18 * n
         self._src_ht, self._src_ho, self._src_j = src_ht, src_ho, src_j
         self._src_len = src_j + 6 * nv
-        self._src_parts = [(o, (g.v_index.shape[0], g.jno * 3)) for o, g in zip(src_l, self.groups, strict=True)]
+        self._src_parts = [
+            (o, (g.v_index.shape[0], g.jno * 3)) for o, g in zip(src_l, self.groups, strict=True)
+        ]
         dst: list[int] = []
         src: list[int] = []
         coef: list[float] = []
@@ -239,7 +245,14 @@ class GraspGeometry:
             src.append(s_)
             coef.append(c)
 
-        skew_entries = ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 0, 2, 1.0), (1, 2, 0, -1.0), (2, 0, 1, -1.0), (2, 1, 0, 1.0))
+        skew_entries = (
+            (0, 1, 2, -1.0),
+            (0, 2, 1, 1.0),
+            (1, 0, 2, 1.0),
+            (1, 2, 0, -1.0),
+            (2, 0, 1, -1.0),
+            (2, 1, 0, 1.0),
+        )
         template = np.zeros(self._buf_size)
         for b, (k, gi, p) in enumerate(blocks):
             g = self.groups[gi]
@@ -291,17 +304,33 @@ class GraspGeometry:
             self._ksign.append(ksign.reshape(n_g, jno * 3, 4))
         # Each group's M blocks: flat indices (n_g, 9, jno + 4) into the stacked system.
         self._m_index = []
-        for gi, g in enumerate(self.groups):
-            self._m_index.append(np.array([
-                (9 * b + np.arange(9))[:, None] * nt + colmap[b][None, :]
-                for b, (_, gj, _) in enumerate(blocks) if gj == gi
-            ]))
+        for gi in range(len(self.groups)):
+            self._m_index.append(
+                np.array(
+                    [
+                        (9 * b + np.arange(9))[:, None] * nt + colmap[b][None, :]
+                        for b, (_, gj, _) in enumerate(blocks)
+                        if gj == gi
+                    ]
+                )
+            )
+
         # Tip pack (n, 4, 4): rows 0-2 [r n, n, dn/de1, dn/de2], row 3 [1, 0, 0, 0], and, when
         # every object surface has a product form, the object packs (n, 3, 6) after them: one
         # gather from F = [cos z, sin z, z, 1, 0], z = (eta, xi) flattened.
         def f_index(t8: np.ndarray, base: int) -> np.ndarray:
-            table = np.array([base, base + 1, 4 * n + base, 4 * n + base + 1, 8 * n + base, 8 * n + base + 1,
-                              12 * n, 12 * n + 1])
+            table = np.array(
+                [
+                    base,
+                    base + 1,
+                    4 * n + base,
+                    4 * n + base + 1,
+                    8 * n + base,
+                    8 * n + base + 1,
+                    12 * n,
+                    12 * n + 1,
+                ]
+            )
             return table[t8]
 
         sph8_a, sph8_b = _SPH_A8, _SPH_B8
@@ -310,7 +339,9 @@ class GraspGeometry:
             e = np.array([i * 3 + max(cc - 1, 0) for i in range(3) for cc in range(4)])
             a16 = np.concatenate([sph8_a[e], [6, 7, 7, 7]])
             b16 = np.concatenate([sph8_b[e], [6, 7, 7, 7]])
-            s16 = np.concatenate([_SPH_SIGN[e] * np.tile([self.radius[k], 1.0, 1.0, 1.0], 3), [1.0, 0.0, 0.0, 0.0]])
+            s16 = np.concatenate(
+                [_SPH_SIGN[e] * np.tile([self.radius[k], 1.0, 1.0, 1.0], 3), [1.0, 0.0, 0.0, 0.0]]
+            )
             ta.append(f_index(a16, 2 * k))
             tb.append(f_index(b16, 2 * k))
             ts.append(s16)
@@ -331,12 +362,16 @@ class GraspGeometry:
         # F's scratch (consumed at once by the gather): [cos z, sin z, z, 1, 0].
         self._f = np.empty(12 * n + 2)
         self._f[12 * n :] = (1.0, 0.0)
-        self._f_cos, self._f_sin, self._f_z = self._f[: 4 * n], self._f[4 * n : 8 * n], self._f[8 * n : 12 * n]
+        self._f_cos, self._f_sin, self._f_z = (
+            self._f[: 4 * n],
+            self._f[4 * n : 8 * n],
+            self._f[8 * n : 12 * n],
+        )
         # Dimensionless weights of the stacked system and the scatter of its solution into y_dot.
         wmat = np.zeros((9 * n, nt))
         xscale = np.zeros(nc)
         ydst = np.zeros(nc, dtype=np.intp)
-        for b, (k, gi, p) in enumerate(blocks):
+        for b, (_, gi, p) in enumerate(blocks):
             g = self.groups[gi]
             cm = colmap[b]
             wmat[9 * b : 9 * b + 9, cm] = g.weights[p]
@@ -355,7 +390,7 @@ class GraspGeometry:
         self._fast = not any(g.underdetermined for g in self.groups)
         # Diagonal blocks of the Gram matrix, per group: flat indices (n_g, w, w).
         self._gram_blocks = []
-        for gi, g in enumerate(self.groups):
+        for gi in range(len(self.groups)):
             idx = []
             for b, (_, gj, _) in enumerate(blocks):
                 if gj == gi:
@@ -389,7 +424,9 @@ class GraspGeometry:
         ufp = pin.updateFramePlacement
         tip_h = np.array([ufp(model, data, f).homogeneous for f in self._tip_frames])  # C_f in C_h
         # The stages' systems are consumed at once: they reuse one workspace.
-        packs, src, buf, tip4, obj_pack, obj_2d, ht, h_o, h_o_2d, j_dst, parts, qms = self._ws if scaled else self._workspace()
+        packs, src, buf, tip4, obj_pack, obj_2d, ht, h_o, h_o_2d, j_dst, parts, qms = (
+            self._ws if scaled else self._workspace()
+        )
         f = self._f
         np.cos(z, out=self._f_cos)
         np.sin(z, out=self._f_sin)
@@ -427,7 +464,10 @@ class GraspGeometry:
         ht = src[self._src_ht : self._src_ht + 16 * n].reshape(n, 4, 4)
         obj_2d = packs[16 * n :].reshape(3, 6 * n)
         h_o_2d = src[self._src_ho : self._src_ho + 18 * n].reshape(3, 6 * n)
-        parts = [src[o : o + shape[0] * shape[1] * 2].reshape(shape[0], shape[1], 2) for o, shape in self._src_parts]
+        parts = [
+            src[o : o + shape[0] * shape[1] * 2].reshape(shape[0], shape[1], 2)
+            for o, shape in self._src_parts
+        ]
         return (
             packs,
             src,
@@ -469,19 +509,42 @@ class GraspGeometry:
         n = self.n
         obj_vec = h_o[:, :, 0]
         ms = [buf[idx] for idx in self._m_index]
-        lins = [p.reshape(-1, g.jno, 3, 2)[..., 0].transpose(0, 2, 1) for p, g in zip(parts, self.groups, strict=True)]
+        lins = [
+            p.reshape(-1, g.jno, 3, 2)[..., 0].transpose(0, 2, 1)
+            for p, g in zip(parts, self.groups, strict=True)
+        ]
         angs = [
             buf[o : o + g.v_index.shape[0] * 3 * g.jno].reshape(-1, 3, g.jno)
             for g, o in zip(self.groups, self._off_ang, strict=True)
         ]
         skews = buf[self._off_skew : self._off_skew + 18 * n].reshape(2, n, 3, 3)
         return Evaluation(
-            q, eta, xi, position, rotation, tip_h[:, :3, 3], tip_h[:, :3, :3], tip4[:, :3, 1:4], ht[:, :3, 1],
-            ht[:, :3, 0], obj_pack, position + obj_vec, obj_vec, h_o[:, :, 3], skews, lins, angs, ms,
-            buf[: 9 * n * self._nt].reshape(9 * n, self._nt), None, y,
+            q,
+            eta,
+            xi,
+            position,
+            rotation,
+            tip_h[:, :3, 3],
+            tip_h[:, :3, :3],
+            tip4[:, :3, 1:4],
+            ht[:, :3, 1],
+            ht[:, :3, 0],
+            obj_pack,
+            position + obj_vec,
+            obj_vec,
+            h_o[:, :, 3],
+            skews,
+            lins,
+            angs,
+            ms,
+            buf[: 9 * n * self._nt].reshape(9 * n, self._nt),
+            None,
+            y,
         )
 
-    def _stage_rates(self, y: np.ndarray, position: np.ndarray, rotation: np.ndarray, twist: np.ndarray) -> np.ndarray:
+    def _stage_rates(
+        self, y: np.ndarray, position: np.ndarray, rotation: np.ndarray, twist: np.ndarray
+    ) -> np.ndarray:
         """``rates_y`` at the stacked state ``y`` without building an :class:`Evaluation`
         (only when every finger has full column rank); LinAlgError when exactly singular."""
         nq = self.hand.nq
@@ -607,7 +670,9 @@ class GraspGeometry:
         return dq, deta, dxi
 
     # ------------------------------------------------------------------ states
-    def make_state(self, ev: Evaluation, t: float, twist: np.ndarray, sigma: np.ndarray | None = None) -> KinematicState:
+    def make_state(
+        self, ev: Evaluation, t: float, twist: np.ndarray, sigma: np.ndarray | None = None
+    ) -> KinematicState:
         """The :class:`KinematicState` of ``ev`` (derived contact data computed on first use)."""
         return KinematicState(t, twist, self.sigma_min(ev) if sigma is None else sigma, self, ev)
 

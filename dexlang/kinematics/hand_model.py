@@ -93,9 +93,7 @@ class HandModel:
         self.tip_joint_ids: tuple[int, ...] = tuple(
             int(model.frames[f].parentJoint) for f in self.tip_frame_ids
         )
-        self.tip_placements = np.stack(
-            [model.frames[f].placement.homogeneous for f in self.tip_frame_ids]
-        )
+        self.tip_placements = np.stack([model.frames[f].placement.homogeneous for f in self.tip_frame_ids])
         chains: list[list[int]] = []
         for i, jid in enumerate(self.tip_joint_ids):
             chain: list[int] = []
@@ -126,7 +124,9 @@ class HandModel:
                     "bounded revolute joint (continuous and multi-axis joints are not supported)"
                 )
             if idx != list(range(idx[0], idx[0] + len(idx))):
-                raise DexError(f"hand '{name}': finger '{self.finger_names[i]}' joints are not contiguous in q")
+                raise DexError(
+                    f"hand '{name}': finger '{self.finger_names[i]}' joints are not contiguous in q"
+                )
             slices.append(slice(idx[0], idx[0] + len(idx)))
         self.joint_slices: tuple[slice, ...] = tuple(slices)
         self.jno: tuple[int, ...] = tuple(len(c) for c in chains)
@@ -199,9 +199,15 @@ class HandModel:
                 )
             )
             torque.append(np.array([j.torque_limits for j in finger.joints], dtype=float))
-        return cls(model, hand.name, [f.name for f in hand.fingers], tip_ids,
-                   [f.tip_radius for f in hand.fingers], torque,
-                   [[j.name for j in f.joints] for f in hand.fingers])
+        return cls(
+            model,
+            hand.name,
+            [f.name for f in hand.fingers],
+            tip_ids,
+            [f.tip_radius for f in hand.fingers],
+            torque,
+            [[j.name for j in f.joints] for f in hand.fingers],
+        )
 
     @classmethod
     def _from_urdf(cls, hand: HandDef, base_dir: Path | None) -> HandModel:
@@ -233,8 +239,14 @@ class HandModel:
                 j = int(model.parents[j])
             chain.reverse()
             torque.append(np.array([[-effort[model.idx_vs[j]], effort[model.idx_vs[j]]] for j in chain]))
-        return cls(model, hand.name, [f.name for f in hand.fingers], tip_ids,
-                   [f.tip_radius for f in hand.fingers], torque)
+        return cls(
+            model,
+            hand.name,
+            [f.name for f in hand.fingers],
+            tip_ids,
+            [f.tip_radius for f in hand.fingers],
+            torque,
+        )
 
     # ------------------------------------------------------------------ queries
     @property
@@ -285,7 +297,9 @@ class HandModel:
         pin.computeJointJacobians(self.model, self.data, np.asarray(q, dtype=float))
         return self.point_jacobians_from_data([i], np.asarray(point_hand, dtype=float)[None])[0]
 
-    def point_jacobians(self, q: np.ndarray, fingers: Sequence[int], points_hand: np.ndarray) -> list[np.ndarray]:
+    def point_jacobians(
+        self, q: np.ndarray, fingers: Sequence[int], points_hand: np.ndarray
+    ) -> list[np.ndarray]:
         """Point Jacobians (6, jno_i) for several fingers with one Pinocchio call."""
         pin.computeJointJacobians(self.model, self.data, np.asarray(q, dtype=float))
         return self.point_jacobians_from_data(fingers, np.asarray(points_hand, dtype=float))

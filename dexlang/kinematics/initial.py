@@ -56,7 +56,9 @@ def initial_state(
         if margin < 0.0:
             raise PhysicsError(
                 f"contact point outside the object surface '{c.surface}'",
-                finger=c.finger, value=margin, span=c.span,
+                finger=c.finger,
+                value=margin,
+                span=c.span,
             )
     eta = np.zeros((geo.n, 2))
     for k, i in enumerate(geo.contact_fingers):
@@ -72,8 +74,11 @@ def initial_state(
             result = numerical_solutions(hand_model, i, target, q)
         if not result.solutions:
             missed = float(result.distance)
-            why = (f"the fingertip centre would have to be {missed:.4g} m nearer" if missed > 1e-9
-                   else "the finger reaches the point only outside its joint limits")
+            why = (
+                f"the fingertip centre would have to be {missed:.4g} m nearer"
+                if missed > 1e-9
+                else "the finger reaches the point only outside its joint limits"
+            )
             raise PhysicsError(
                 f"contact out of reach: {why}", finger=contact.finger, distance=missed, span=contact.span
             )
@@ -86,14 +91,18 @@ def initial_state(
             n_f = rot.T @ (-normals[k])
             e = tip_parameters(n_f)
             tip_margin = float(geo.tips[k].margin(e)[0])
-            joint_margin = float(np.min(np.minimum(sol - lim[:, 0], lim[:, 1] - sol) / (lim[:, 1] - lim[:, 0])))
+            joint_margin = float(
+                np.min(np.minimum(sol - lim[:, 0], lim[:, 1] - sol) / (lim[:, 1] - lim[:, 0]))
+            )
             score = min(tip_margin / np.pi, joint_margin)
             if tip_margin >= 0.0 and (best is None or score > best[0]):
                 best = (score, sol.copy(), e[0])
         if best is None:
             raise PhysicsError(
                 "contact out of reach: the fingertip hemisphere cannot face the contact",
-                finger=contact.finger, distance=0.0, span=contact.span,
+                finger=contact.finger,
+                distance=0.0,
+                span=contact.span,
             )
         q[hand_model.joint_slices[i]] = best[1]
         eta[k] = best[2]

@@ -96,7 +96,11 @@ def direct_solutions(chain: KarlsruheChain, target: np.ndarray, limits: np.ndarr
     rho_abs = float(np.hypot(x, y))
     sols: list[np.ndarray] = []
     best = np.inf
-    branches = [(np.arctan2(y, x), rho_abs), (np.arctan2(-y, -x), -rho_abs)] if rho_abs > _TOL else [(0.0, 0.0), (np.pi, 0.0)]
+    branches = (
+        [(np.arctan2(y, x), rho_abs), (np.arctan2(-y, -x), -rho_abs)]
+        if rho_abs > _TOL
+        else [(0.0, 0.0), (np.pi, 0.0)]
+    )
     for th1, rho in branches:
         u = rho - l1
         d = float(np.hypot(u, z))

@@ -113,8 +113,9 @@ class RollingIntegrator:
         self.limit_tol = float(limit_tol)
         self.max_newton = int(max_newton)
         g = self.geometry
-        self._contact_q = np.concatenate([np.arange(s.start, s.stop) for s in
-                                          (hand_model.joint_slices[i] for i in g.contact_fingers)])
+        self._contact_q = np.concatenate(
+            [np.arange(s.start, s.stop) for s in (hand_model.joint_slices[i] for i in g.contact_fingers)]
+        )
         self._lower = hand_model.lower
         self._upper = hand_model.upper
         self._lower_c = self._lower[self._contact_q]
@@ -139,7 +140,9 @@ class RollingIntegrator:
         y = g.stack(np.asarray(q, dtype=float), np.asarray(eta, dtype=float), np.asarray(xi, dtype=float))
         return self._settle(g._evaluate_y(y, position, rotation), twist, t, step, move)
 
-    def _settle(self, ev: Evaluation, twist: np.ndarray, t: float, step: int | None, move: int | None) -> KinematicState:
+    def _settle(
+        self, ev: Evaluation, twist: np.ndarray, t: float, step: int | None, move: int | None
+    ) -> KinematicState:
         g = self.geometry
         ev = self._correct(ev, t, step, move)
         sigma = g.sigma_min(ev)
@@ -186,12 +189,18 @@ class RollingIntegrator:
         if (
             any(a < b or a > c for a, b, c in zip(ev.q[self._contact_q].tolist(), lo, hi, strict=True))
             or any(abs(e) > half_pi for e in ev.eta.ravel().tolist())
-            or any(m < 0.0 for surface, rows in self.geometry.surface_groups for m in surface.margin(ev.xi[rows]).tolist())
+            or any(
+                m < 0.0
+                for surface, rows in self.geometry.surface_groups
+                for m in surface.margin(ev.xi[rows]).tolist()
+            )
             or any(x < thr for x in sigma.tolist())
         ):
             self._check_all(ev, sigma, t, step, move)
 
-    def _check_all(self, ev: Evaluation, sigma: np.ndarray, t: float, step: int | None, move: int | None) -> None:
+    def _check_all(
+        self, ev: Evaluation, sigma: np.ndarray, t: float, step: int | None, move: int | None
+    ) -> None:
         g = self.geometry
         q = ev.q
         hand = self.hand
@@ -215,7 +224,10 @@ class RollingIntegrator:
             k = int(np.argmin(tip_margin.min(axis=1)))
             raise PhysicsError(
                 "loss of reach: the contact left the fingertip hemisphere",
-                step=step, time=t, move=move, finger=g.contact_finger_names[k],
+                step=step,
+                time=t,
+                move=move,
+                finger=g.contact_finger_names[k],
                 value=float(tip_margin[k].min()),
             )
         for surface, rows in g.surface_groups:
@@ -224,18 +236,28 @@ class RollingIntegrator:
                 k = int(np.arange(g.n)[rows][np.argmin(margin)])
                 raise PhysicsError(
                     f"loss of reach: the contact left the object surface '{surface.name}'",
-                    step=step, time=t, move=move, finger=g.contact_finger_names[k], value=float(margin.min()),
+                    step=step,
+                    time=t,
+                    move=move,
+                    finger=g.contact_finger_names[k],
+                    value=float(margin.min()),
                 )
         if (sigma < self.singular_threshold).any():
             k = int(np.argmin(sigma))
             raise PhysicsError(
                 "singular finger: the rolling system M' lost rank",
-                step=step, time=t, move=move, finger=g.contact_finger_names[k], value=float(sigma[k]),
+                step=step,
+                time=t,
+                move=move,
+                finger=g.contact_finger_names[k],
+                value=float(sigma[k]),
                 threshold=self.singular_threshold,
             )
 
     # ------------------------------------------------------------------ integration
-    def _rates(self, ev: Evaluation, twist: np.ndarray, t: float, step: int | None, move: int | None) -> np.ndarray:
+    def _rates(
+        self, ev: Evaluation, twist: np.ndarray, t: float, step: int | None, move: int | None
+    ) -> np.ndarray:
         """Stacked rates ``y_dot``; an exactly singular system becomes a PhysicsError."""
         try:
             return self.geometry.rates_y(ev, twist)
@@ -244,8 +266,12 @@ class RollingIntegrator:
             k = int(np.argmin(sigma))
             raise PhysicsError(
                 "singular finger: the rolling system M' lost rank",
-                step=step, time=t, move=move, finger=self.geometry.contact_finger_names[k],
-                value=float(sigma[k]), threshold=self.singular_threshold,
+                step=step,
+                time=t,
+                move=move,
+                finger=self.geometry.contact_finger_names[k],
+                value=float(sigma[k]),
+                threshold=self.singular_threshold,
             ) from None
         # NaNs cannot slip through: they reach the new state, whose residual check in
         # settle() raises on anything not finite.
@@ -341,8 +367,9 @@ class RollingIntegrator:
         try:
             for k in range(1, times.size):
                 t = float(times[k - 1])
-                state = self._advance(state, t, float(times[k]) - t, poses.half(k - 1), poses.at(k),
-                                      step_offset + k, move)
+                state = self._advance(
+                    state, t, float(times[k]) - t, poses.half(k - 1), poses.at(k), step_offset + k, move
+                )
                 states.append(state)
         except PhysicsError as err:
             # The steps that did succeed, for a plan that shows where the move stopped.

@@ -68,17 +68,17 @@ class KinematicState:
     """
 
     __slots__ = (
-        "t",
-        "q",
+        "_derived",
+        "cache",
         "eta",
-        "xi",
+        "geometry",
         "object_position",
         "object_rotation",
-        "twist",
+        "q",
         "sigma_min",
-        "cache",
-        "geometry",
-        "_derived",
+        "t",
+        "twist",
+        "xi",
     )
 
     def __init__(

@@ -258,7 +258,9 @@ class PlanarPatch(Surface):
         self.disk = disk
         self.param_scale = np.array([max(self.half), max(self.half)])
         self._basis = np.vstack([self.e_u, self.e_v])
-        self._const = np.column_stack([np.zeros(3), self.e_u, self.e_v, self.normal, np.zeros(3), np.zeros(3)])
+        self._const = np.column_stack(
+            [np.zeros(3), self.e_u, self.e_v, self.normal, np.zeros(3), np.zeros(3)]
+        )
 
     def product_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         # Axis-aligned faces: every entry of r is u, v or a constant (one product each).

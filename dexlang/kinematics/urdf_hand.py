@@ -77,8 +77,15 @@ def _link(name: str, length: float, radius: float, mass: float) -> str:
     )
 
 
-def _joint(name: str, parent: str, child: str, xyz: np.ndarray, rpy: tuple[float, float, float],
-           axis: tuple[float, float, float], k: int) -> str:
+def _joint(
+    name: str,
+    parent: str,
+    child: str,
+    xyz: np.ndarray,
+    rpy: tuple[float, float, float],
+    axis: tuple[float, float, float],
+    k: int,
+) -> str:
     lo, hi = _LIMITS[k]
     return (
         f'  <joint name="{name}" type="revolute">\n'
@@ -114,14 +121,34 @@ def four_finger_hand_urdf() -> str:
         tangential = np.cross(radial, down)  # (tangential, radial, down) is right-handed
         base_rot = np.column_stack([tangential, radial, down])
         base_pos = _BASE_RADIUS * radial + np.array([0.0, 0.0, _BASE_Z])
-        parts.append(_joint(f"{name}_abduction", "palm", f"{name}_base", base_pos, _rpy(base_rot), (0, 1, 0), 0))
+        parts.append(
+            _joint(f"{name}_abduction", "palm", f"{name}_base", base_pos, _rpy(base_rot), (0, 1, 0), 0)
+        )
         parts.append(_link(f"{name}_base", a0, 0.007, 0.01))
         zero = (0.0, 0.0, 0.0)
-        parts.append(_joint(f"{name}_proximal", f"{name}_base", f"{name}_proximal",
-                            np.array([0, 0, a0]), zero, (1, 0, 0), 1))
+        parts.append(
+            _joint(
+                f"{name}_proximal",
+                f"{name}_base",
+                f"{name}_proximal",
+                np.array([0, 0, a0]),
+                zero,
+                (1, 0, 0),
+                1,
+            )
+        )
         parts.append(_link(f"{name}_proximal", l1, 0.008, 0.03))
-        parts.append(_joint(f"{name}_distal", f"{name}_proximal", f"{name}_distal",
-                            np.array([0, 0, l1]), zero, (1, 0, 0), 2))
+        parts.append(
+            _joint(
+                f"{name}_distal",
+                f"{name}_proximal",
+                f"{name}_distal",
+                np.array([0, 0, l1]),
+                zero,
+                (1, 0, 0),
+                2,
+            )
+        )
         parts.append(_link(f"{name}_distal", l2, 0.008, 0.02))
         # Fixed fingertip frame: origin at the hemisphere centre, +x along the distal link (+z).
         tip_rot = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
@@ -135,9 +162,11 @@ def four_finger_hand_urdf() -> str:
             f'  <link name="{name}_tip">\n'
             '    <inertial>\n      <origin xyz="0 0 0" rpy="0 0 0"/>\n      <mass value="0.005"/>\n'
             '      <inertia ixx="1.3e-07" ixy="0" ixz="0" iyy="1.3e-07" iyz="0" izz="1.3e-07"/>\n    </inertial>\n'
-            f'    <visual>\n      <origin xyz="0 0 0" rpy="0 0 0"/>\n      <geometry><sphere radius="{FOUR_FINGER_TIP_RADIUS:.9g}"/></geometry>\n'
+            '    <visual>\n      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
+            f'      <geometry><sphere radius="{FOUR_FINGER_TIP_RADIUS:.9g}"/></geometry>\n'
             '      <material name="finger_grey"/>\n    </visual>\n'
-            f'    <collision>\n      <origin xyz="0 0 0" rpy="0 0 0"/>\n      <geometry><sphere radius="{FOUR_FINGER_TIP_RADIUS:.9g}"/></geometry>\n'
+            '    <collision>\n      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
+            f'      <geometry><sphere radius="{FOUR_FINGER_TIP_RADIUS:.9g}"/></geometry>\n'
             "    </collision>\n  </link>\n"
         )
     parts.append("</robot>\n")

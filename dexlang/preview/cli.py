@@ -19,7 +19,7 @@ from typing import Any
 
 __all__ = ["add_parser", "run_preview", "plan_for_preview", "METHODS"]
 
-from dexlang.runtime.cli import METHODS  # noqa: E402  (one list for every front end)
+from dexlang.runtime.cli import METHODS
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -33,9 +33,15 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         description="Plan FILE and serve an interactive 3-D preview of the plan (Viser).",
     )
     parser.add_argument("file", metavar="FILE", help="the .dex program")
-    parser.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080; the next free one if taken)")
-    parser.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1, loopback only)")
-    parser.add_argument("--record", metavar="OUT.viser", help="write a .viser recording of the whole plan and exit")
+    parser.add_argument(
+        "--port", type=int, default=8080, help="port to serve on (default 8080; the next free one if taken)"
+    )
+    parser.add_argument(
+        "--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1, loopback only)"
+    )
+    parser.add_argument(
+        "--record", metavar="OUT.viser", help="write a .viser recording of the whole plan and exit"
+    )
     parser.add_argument("--method", choices=METHODS, default="lp", help="internal-force method (default lp)")
     parser.set_defaults(handler=run_preview)
     return parser

@@ -38,7 +38,14 @@ TOTAL: Rgb = (20, 20, 20)
 WRENCH_FORCE: Rgb = (200, 30, 160)
 WRENCH_MOMENT: Rgb = (120, 40, 200)
 
-_FINGERS: tuple[Rgb, ...] = ((228, 26, 28), (55, 126, 184), (77, 175, 74), (152, 78, 163), (255, 127, 0), (166, 86, 40))
+_FINGERS: tuple[Rgb, ...] = (
+    (228, 26, 28),
+    (55, 126, 184),
+    (77, 175, 74),
+    (152, 78, 163),
+    (255, 127, 0),
+    (166, 86, 40),
+)
 
 
 def margin_color(fraction: float) -> Rgb:
@@ -52,9 +59,9 @@ def margin_color(fraction: float) -> Rgb:
     f = float(np.clip(fraction, 0.0, 1.0))
     if f >= 0.5:
         s = (f - 0.5) / 0.5
-        return (int(round(240 * (1 - s) + 40 * s)), int(round(200 * (1 - s) + 180 * s)), 40)
+        return (round(240 * (1 - s) + 40 * s), round(200 * (1 - s) + 180 * s), 40)
     s = f / 0.5
-    return (int(round(220 * (1 - s) + 240 * s)), int(round(30 * (1 - s) + 200 * s)), 40)
+    return (round(220 * (1 - s) + 240 * s), round(30 * (1 - s) + 200 * s), 40)
 
 
 def finger_color(index: int) -> Rgb:

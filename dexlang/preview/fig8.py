@@ -67,7 +67,9 @@ class Fig8Renderer:
             draw.text((8, title), "no contacts", fill=_TEXT)
         return np.asarray(image, dtype=np.uint8)
 
-    def _draw_contact(self, draw: ImageDraw.ImageDraw, track: ContactTrack, step: int, left: int, top: int) -> None:
+    def _draw_contact(
+        self, draw: ImageDraw.ImageDraw, track: ContactTrack, step: int, left: int, top: int
+    ) -> None:
         """One contact's cell: cone circle, pyramid square, tangential force arrow, title."""
         size = self.cell
         cx, cy = left + size / 2.0, top + size / 2.0
@@ -91,13 +93,21 @@ class Fig8Renderer:
     @staticmethod
     def _dashed_square(draw: ImageDraw.ImageDraw, cx: float, cy: float, half: float) -> None:
         """The linearised pyramid's cross-section as a dashed square."""
-        corners = [(cx - half, cy - half), (cx + half, cy - half), (cx + half, cy + half), (cx - half, cy + half)]
+        corners = [
+            (cx - half, cy - half),
+            (cx + half, cy - half),
+            (cx + half, cy + half),
+            (cx - half, cy + half),
+        ]
         for (x0, y0), (x1, y1) in zip(corners, corners[1:] + corners[:1], strict=True):
             length = math.hypot(x1 - x0, y1 - y0)
             dashes = max(int(length // 6), 1)
             for d in range(0, dashes, 2):
                 a, b = d / dashes, min((d + 1) / dashes, 1.0)
-                draw.line([(x0 + (x1 - x0) * a, y0 + (y1 - y0) * a), (x0 + (x1 - x0) * b, y0 + (y1 - y0) * b)], fill=_PYRAMID)
+                draw.line(
+                    [(x0 + (x1 - x0) * a, y0 + (y1 - y0) * a), (x0 + (x1 - x0) * b, y0 + (y1 - y0) * b)],
+                    fill=_PYRAMID,
+                )
 
     @staticmethod
     def _arrow(draw: ImageDraw.ImageDraw, x0: float, y0: float, x1: float, y1: float) -> None:

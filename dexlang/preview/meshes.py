@@ -62,7 +62,9 @@ def friction_cone(mu: float, height: float, sections: int = 32) -> trimesh.Trime
 def friction_pyramid(mu: float, height: float) -> trimesh.Trimesh:
     """The linearised cone (report Fig. 7): ``|f_x|, |f_y| <= mu/sqrt(2) f_n``, inscribed in the cone."""
     half = mu / math.sqrt(2.0) * height
-    ring = np.array([[half, half, height], [-half, half, height], [-half, -half, height], [half, -half, height]])
+    ring = np.array(
+        [[half, half, height], [-half, half, height], [-half, -half, height], [half, -half, height]]
+    )
     return _fan(np.zeros(3), ring)
 
 
@@ -187,7 +189,11 @@ def hole_block(
     hx, hy = float(half_size[0]), float(half_size[1])
     radius = diameter / 2.0
     mouth = radius + max(chamfer_width, 0.0)
-    chamfer_depth = min(chamfer_width / math.tan(chamfer_angle), depth) if chamfer_width > 0 and chamfer_angle > 0 else 0.0
+    chamfer_depth = (
+        min(chamfer_width / math.tan(chamfer_angle), depth)
+        if chamfer_width > 0 and chamfer_angle > 0
+        else 0.0
+    )
     bottom = -max(2.0 * float(half_size[2]), depth * 1.25)
     mouth = min(mouth, 0.95 * min(hx, hy))
     angles = np.linspace(0.0, 2.0 * math.pi, sections, endpoint=False)

@@ -143,13 +143,18 @@ class PlanView:
         self.times = np.array([float(s["t"]) for s in steps])
         self.move_of_step = np.array([int(s["move"]) for s in steps], dtype=int)
         self.object_positions = np.stack([_vec(s["object_pose"]["position"], 3) for s in steps])
-        self.object_rotations = np.stack([np.asarray(s["object_pose"]["rotation"], dtype=float) for s in steps])
+        self.object_rotations = np.stack(
+            [np.asarray(s["object_pose"]["rotation"], dtype=float) for s in steps]
+        )
         self.joints: list[np.ndarray] = [
             np.array([s["joints"][i] for s in steps], dtype=float).reshape(len(steps), -1)
             for i in range(len(self.finger_names))
         ]
         self.tip_positions = np.stack(
-            [np.stack([_vec(s["fingertips"][i]["position"], 3) for s in steps]) for i in range(len(self.finger_names))]
+            [
+                np.stack([_vec(s["fingertips"][i]["position"], 3) for s in steps])
+                for i in range(len(self.finger_names))
+            ]
         )
         self.tip_rotations = np.stack(
             [
@@ -190,7 +195,9 @@ class PlanView:
         for k, step in enumerate(self.steps):
             for c in step.get("contacts", []):
                 rows.setdefault(c["finger"], [None] * len(self.steps))[k] = c
-        ordered = [f for f in self.finger_names if f in rows] + [f for f in rows if f not in self.finger_names]
+        ordered = [f for f in self.finger_names if f in rows] + [
+            f for f in rows if f not in self.finger_names
+        ]
         return {f: _contact_track(f, rows[f]) for f in ordered}
 
     def move_label(self, index: int) -> str:
@@ -224,7 +231,9 @@ class PlanView:
         if self.phases[step]:
             lines.append(f"insertion phase: {self.phases[step]}")
         events = self.events_until(step)
-        lines.extend(f"- {e['kind']} at t = {float(e.get('t', 0.0)):.3f} s: {e.get('message', '')}" for e in events)
+        lines.extend(
+            f"- {e['kind']} at t = {float(e.get('t', 0.0)):.3f} s: {e.get('message', '')}" for e in events
+        )
         if self.plan.get("status") == "failed" and step == self.step_count - 1 and self.plan.get("error"):
             lines.append(f"**plan stopped**: {self.plan['error'].get('message', '')}")
         return f"`{kind}`  \n" + "  \n".join(lines)

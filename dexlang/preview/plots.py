@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import viser
-import viser.uplot as uplot
+from viser import uplot
 
 from dexlang.preview.colors import finger_color
 from dexlang.preview.plan_view import PlanView
@@ -107,7 +107,10 @@ class PlanPlots:
     def _add(self, server: viser.ViserServer, spec: PlotSpec) -> viser.GuiUplotHandle:
         """Add one chart to the GUI."""
         series: list[uplot.Series] = [uplot.Series(label="t (s)")]
-        series += [uplot.Series(label=label, stroke=color, width=1.5) for label, color in zip(spec.labels, spec.colors, strict=True)]
+        series += [
+            uplot.Series(label=label, stroke=color, width=1.5)
+            for label, color in zip(spec.labels, spec.colors, strict=True)
+        ]
         series.append(uplot.Series(label="step", stroke="rgba(0, 0, 0, 0.45)", width=1, scale=_CURSOR_SCALE))
         return server.gui.add_uplot(
             data=self._data(spec, self.step),

@@ -29,8 +29,7 @@ import trimesh
 import viser
 import viser.transforms as vtf
 
-from dexlang.preview import colors
-from dexlang.preview import meshes
+from dexlang.preview import colors, meshes
 from dexlang.preview.plan_view import PlanView
 from dexlang.preview.skeleton import HandSkeleton, load_urdf_visuals
 
@@ -84,6 +83,7 @@ class SceneScales:
 @dataclass
 class _ContactNodes:
     """The scene nodes of one finger's contact."""
+
     frame: viser.FrameHandle
     cone_true: viser.MeshHandle
     cone_linear: viser.MeshHandle
@@ -98,6 +98,7 @@ class _ContactNodes:
 @dataclass
 class _Visibility:
     """Display options and problems met while building."""
+
     frames: bool = False
     cone_mode: ConeMode = "true"
     forces: bool = True
@@ -107,7 +108,9 @@ class _Visibility:
 class PreviewScene:
     """Builds the scene for ``view`` on ``server`` and moves it to any step."""
 
-    def __init__(self, server: viser.ViserServer, view: PlanView, skeleton: HandSkeleton, urdf: str | None = None) -> None:
+    def __init__(
+        self, server: viser.ViserServer, view: PlanView, skeleton: HandSkeleton, urdf: str | None = None
+    ) -> None:
         self.server = server
         self.view = view
         self.skeleton = skeleton
@@ -170,21 +173,35 @@ class PreviewScene:
         camera.near = 0.002
         camera.far = 50.0
 
-    def _mesh(self, name: str, mesh: trimesh.Trimesh, color: tuple[int, int, int], **kwargs: Any) -> viser.MeshHandle:
+    def _mesh(
+        self, name: str, mesh: trimesh.Trimesh, color: tuple[int, int, int], **kwargs: Any
+    ) -> viser.MeshHandle:
         """Add a trimesh as a simple mesh (its colour can change later)."""
         return self._add(
             self.server.scene.add_mesh_simple(
-                name, np.asarray(mesh.vertices, dtype=np.float32), np.asarray(mesh.faces, dtype=np.uint32), color=color, **kwargs
+                name,
+                np.asarray(mesh.vertices, dtype=np.float32),
+                np.asarray(mesh.faces, dtype=np.uint32),
+                color=color,
+                **kwargs,
             )
         )
 
     def _build_hand(self, urdf: str | None) -> None:
         """Palm, links, joints, fingertip hemispheres and URDF visuals."""
         sk, sc = self.skeleton, self.scales
-        self._mesh("/hand/palm", meshes.palm_mesh(sk.base_points, 1.2 * sc.link_radius, 2.5 * sc.link_radius), colors.PALM)
+        self._mesh(
+            "/hand/palm",
+            meshes.palm_mesh(sk.base_points, 1.2 * sc.link_radius, 2.5 * sc.link_radius),
+            colors.PALM,
+        )
         for link in sk.links:
             finger = sk.finger_names[link.finger]
-            self._mesh(f"/hand/{finger}/link{link.index + 1}", meshes.link_cylinder(link.vector, sc.link_radius), colors.LINK)
+            self._mesh(
+                f"/hand/{finger}/link{link.index + 1}",
+                meshes.link_cylinder(link.vector, sc.link_radius),
+                colors.LINK,
+            )
             self._mesh(
                 f"/hand/{finger}/joint{link.index + 1}",
                 meshes.joint_cylinder(link.axis, 1.5 * sc.link_radius, 3.5 * sc.link_radius),
@@ -219,7 +236,13 @@ class PreviewScene:
                     float(part.get("chamfer_angle", 0.0)),
                     np.asarray(part["size"], dtype=float),
                 )
-                self._mesh(name, block, colors.HOLE, wxyz=_wxyz(pose["rotation"]), position=np.asarray(pose["position"], dtype=float))
+                self._mesh(
+                    name,
+                    block,
+                    colors.HOLE,
+                    wxyz=_wxyz(pose["rotation"]),
+                    position=np.asarray(pose["position"], dtype=float),
+                )
 
     def _build_table(self, name: str, part: dict[str, Any]) -> None:
         """A slab under the object whose top face is the table plane."""
@@ -228,7 +251,9 @@ class PreviewScene:
         centre = self.view.object_positions[0]
         centre = centre - np.dot(centre - point, normal) * normal
         slab = meshes.table_slab(2.0 * self.scales.extent, 0.05 * self.scales.extent)
-        self._mesh(name, slab, colors.TABLE, wxyz=_wxyz(meshes.rotation_z_to(normal)), position=centre, opacity=0.9)
+        self._mesh(
+            name, slab, colors.TABLE, wxyz=_wxyz(meshes.rotation_z_to(normal)), position=centre, opacity=0.9
+        )
 
     def _build_path(self) -> None:
         """The object's planned path as line segments."""
@@ -251,24 +276,52 @@ class PreviewScene:
         for finger, track in self.view.contacts.items():
             frame = self._add(scene.add_frame(f"/contacts/{finger}", show_axes=False))
             cone = self._mesh(
-                f"/contacts/{finger}/cone_true", meshes.friction_cone(track.mu, sc.cone_height), (40, 180, 40), opacity=0.35, side="double"
+                f"/contacts/{finger}/cone_true",
+                meshes.friction_cone(track.mu, sc.cone_height),
+                (40, 180, 40),
+                opacity=0.35,
+                side="double",
             )
             pyramid = self._mesh(
-                f"/contacts/{finger}/cone_linear", meshes.friction_pyramid(track.mu, sc.cone_height), (40, 180, 40),
-                opacity=0.3, side="double", wireframe=True, visible=False,
+                f"/contacts/{finger}/cone_linear",
+                meshes.friction_pyramid(track.mu, sc.cone_height),
+                (40, 180, 40),
+                opacity=0.3,
+                side="double",
+                wireframe=True,
+                visible=False,
             )
-            point = self._add(scene.add_icosphere(f"/contacts/{finger}/point", radius=0.12 * shaft * 4, color=colors.TOTAL))
+            point = self._add(
+                scene.add_icosphere(f"/contacts/{finger}/point", radius=0.12 * shaft * 4, color=colors.TOTAL)
+            )
             arrows = {
                 role: self._add(
                     scene.add_arrows(
-                        f"/forces/{finger}/{role}", zero, color, shaft_radius=shaft * (0.25 if role == "total" else 0.35),
-                        head_radius=shaft * 0.8, head_length=shaft * 2.0,
+                        f"/forces/{finger}/{role}",
+                        zero,
+                        color,
+                        shaft_radius=shaft * (0.25 if role == "total" else 0.35),
+                        head_radius=shaft * 0.8,
+                        head_length=shaft * 2.0,
                     )
                 )
-                for role, color in (("manipulation", colors.MANIPULATION), ("grasp", colors.GRASP), ("total", colors.TOTAL))
+                for role, color in (
+                    ("manipulation", colors.MANIPULATION),
+                    ("grasp", colors.GRASP),
+                    ("total", colors.TOTAL),
+                )
             }
-            axes = self._add(scene.add_frame(f"/frames/contacts/{finger}", axes_length=0.5 * sc.cone_height, axes_radius=0.02 * sc.cone_height, visible=False))
-            self.contacts[finger] = _ContactNodes(frame, cone, pyramid, point, arrows["manipulation"], arrows["grasp"], arrows["total"], axes)
+            axes = self._add(
+                scene.add_frame(
+                    f"/frames/contacts/{finger}",
+                    axes_length=0.5 * sc.cone_height,
+                    axes_radius=0.02 * sc.cone_height,
+                    visible=False,
+                )
+            )
+            self.contacts[finger] = _ContactNodes(
+                frame, cone, pyramid, point, arrows["manipulation"], arrows["grasp"], arrows["total"], axes
+            )
 
     def _build_wrench(self) -> None:
         """The external force and moment arrows."""
@@ -277,7 +330,12 @@ class PreviewScene:
         self.wrench = {
             role: self._add(
                 self.server.scene.add_arrows(
-                    f"/wrench/{role}", zero, color, shaft_radius=0.3 * shaft, head_radius=0.7 * shaft, head_length=1.6 * shaft
+                    f"/wrench/{role}",
+                    zero,
+                    color,
+                    shaft_radius=0.3 * shaft,
+                    head_radius=0.7 * shaft,
+                    head_length=1.6 * shaft,
                 )
             )
             for role, color in (("force", colors.WRENCH_FORCE), ("moment", colors.WRENCH_MOMENT))
@@ -288,18 +346,26 @@ class PreviewScene:
         scene, length = self.server.scene, 0.3 * self.scales.extent
         radius = 0.03 * length
         self.frames = {
-            "hand": self._add(scene.add_frame("/frames/hand", axes_length=length, axes_radius=radius, visible=False)),
-            "object": self._add(scene.add_frame("/frames/object", axes_length=length, axes_radius=radius, visible=False)),
+            "hand": self._add(
+                scene.add_frame("/frames/hand", axes_length=length, axes_radius=radius, visible=False)
+            ),
+            "object": self._add(
+                scene.add_frame("/frames/object", axes_length=length, axes_radius=radius, visible=False)
+            ),
         }
         for finger in self.skeleton.finger_names:
             self.frames[f"tip:{finger}"] = self._add(
-                scene.add_frame(f"/frames/tips/{finger}", axes_length=0.5 * length, axes_radius=radius, visible=False)
+                scene.add_frame(
+                    f"/frames/tips/{finger}", axes_length=0.5 * length, axes_radius=radius, visible=False
+                )
             )
 
     def _build_caption(self) -> None:
         """A label above the object naming the move kind, phase and last event."""
         self.caption = self._add(
-            self.server.scene.add_label("/labels/move", self.view.caption(0), font_screen_scale=1.1, anchor="bottom-center")
+            self.server.scene.add_label(
+                "/labels/move", self.view.caption(0), font_screen_scale=1.1, anchor="bottom-center"
+            )
         )
 
     # ------------------------------------------------------------------ queries
@@ -397,7 +463,9 @@ class PreviewScene:
             if self.state.frames:
                 nodes.axes.wxyz, nodes.axes.position = _wxyz(rotation), p
 
-    def _place_force_arrows(self, nodes: _ContactNodes, p: np.ndarray, f_p: np.ndarray, f_h: np.ndarray, scale: float) -> None:
+    def _place_force_arrows(
+        self, nodes: _ContactNodes, p: np.ndarray, f_p: np.ndarray, f_h: np.ndarray, scale: float
+    ) -> None:
         """Grasp part then manipulation part, tip to tail, the sum ending at the contact point."""
         f_p, f_h = np.nan_to_num(f_p), np.nan_to_num(f_h)
         tail_total = p - scale * (f_p + f_h)
@@ -418,7 +486,10 @@ class PreviewScene:
         """The external wrench arrows at the object origin."""
         origin = self.view.object_positions[step]
         wrench = np.nan_to_num(self.view.external[step])
-        for role, vector, scale in (("force", wrench[:3], self.scales.force), ("moment", wrench[3:], self.scales.moment)):
+        for role, vector, scale in (
+            ("force", wrench[:3], self.scales.force),
+            ("moment", wrench[3:], self.scales.moment),
+        ):
             arrow = self.wrench[role]
             tip = origin + scale * vector
             visible = self.state.forces and float(np.linalg.norm(tip - origin)) > 1e-6

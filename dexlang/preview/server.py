@@ -46,14 +46,18 @@ class _Timeline:
         last = view.step_count - 1
         with gui.add_folder("Timeline"):
             self.play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
-            self.slider = gui.add_slider("step", min=0, max=max(last, 1), step=1, initial_value=0, disabled=last == 0)
+            self.slider = gui.add_slider(
+                "step", min=0, max=max(last, 1), step=1, initial_value=0, disabled=last == 0
+            )
             self.speed = gui.add_slider("speed", min=0.1, max=5.0, step=0.1, initial_value=1.0)
             labels = tuple(view.move_label(k) for k in range(len(view.moves))) or ("(no moves)",)
             self.jump = gui.add_dropdown("jump to move", labels, initial_value=labels[0])
             self.status = gui.add_markdown(view.status_text(0))
         with gui.add_folder("Display"):
             self.frames = gui.add_checkbox("frames", initial_value=False)
-            self.cones = gui.add_dropdown("friction cones", ("true", "linearised", "both", "none"), initial_value="true")
+            self.cones = gui.add_dropdown(
+                "friction cones", ("true", "linearised", "both", "none"), initial_value="true"
+            )
             self.forces = gui.add_checkbox("forces", initial_value=True)
         self.play.on_click(lambda _: preview.toggle_play())
         self.slider.on_update(lambda _: preview._on_slider(int(self.slider.value)))
@@ -76,7 +80,9 @@ class _Timeline:
 class PreviewServer:
     """A running preview.  ``port``/``host``/``url`` say where; ``set_step`` moves the scene."""
 
-    def __init__(self, server: viser.ViserServer, plan: dict[str, Any], program: Program | None, hand_model: Any) -> None:
+    def __init__(
+        self, server: viser.ViserServer, plan: dict[str, Any], program: Program | None, hand_model: Any
+    ) -> None:
         self.server = server
         self.host = server.get_host()
         self.port = int(server.get_port())
@@ -95,7 +101,8 @@ class PreviewServer:
         skeleton = HandSkeleton(hand_model)
         if tuple(view.finger_names) != skeleton.finger_names:
             raise DexError(
-                f"the plan's fingers {list(view.finger_names)} do not match the hand model's {list(skeleton.finger_names)}"
+                f"the plan's fingers {list(view.finger_names)} do not match the hand model's "
+                f"{list(skeleton.finger_names)}"
             )
         urdf = None
         if program is not None and program.hand.urdf:
@@ -106,7 +113,9 @@ class PreviewServer:
         self.timeline = _Timeline(self.server, view, self)
         with self.server.gui.add_folder("Fig. 8: friction cones"):
             self.fig8 = Fig8Renderer(view)
-            self.fig8_image = self.server.gui.add_image(self.fig8.render(0), label="tangential force in each cone")
+            self.fig8_image = self.server.gui.add_image(
+                self.fig8.render(0), label="tangential force in each cone"
+            )
         self.plots = PlanPlots(self.server, view)
         self.step = 0
 

@@ -56,7 +56,9 @@ class HandSkeleton:
         self.model: pin.Model = hand_model.model
         self.data = self.model.createData()
         self.finger_names: tuple[str, ...] = tuple(hand_model.finger_names)
-        self.joint_ids: tuple[tuple[int, ...], ...] = tuple(tuple(int(j) for j in c) for c in hand_model.joint_ids)
+        self.joint_ids: tuple[tuple[int, ...], ...] = tuple(
+            tuple(int(j) for j in c) for c in hand_model.joint_ids
+        )
         self.joint_slices: tuple[slice, ...] = tuple(hand_model.joint_slices)
         q0 = pin.neutral(self.model)
         pin.forwardKinematics(self.model, self.data, q0)
@@ -108,11 +110,15 @@ def _primitive(geometry: Any) -> trimesh.Trimesh | None:
     if kind == "Box":
         return trimesh.creation.box(extents=2.0 * np.asarray(geometry.halfSide, dtype=float))
     if kind == "Cylinder":
-        return trimesh.creation.cylinder(radius=float(geometry.radius), height=2.0 * float(geometry.halfLength), sections=24)
+        return trimesh.creation.cylinder(
+            radius=float(geometry.radius), height=2.0 * float(geometry.halfLength), sections=24
+        )
     if kind == "Sphere":
         return trimesh.creation.icosphere(subdivisions=2, radius=float(geometry.radius))
     if kind == "Capsule":
-        return trimesh.creation.capsule(height=2.0 * float(geometry.halfLength), radius=float(geometry.radius))
+        return trimesh.creation.capsule(
+            height=2.0 * float(geometry.halfLength), radius=float(geometry.radius)
+        )
     return None
 
 
@@ -141,7 +147,9 @@ def load_urdf_visuals(model: pin.Model, urdf: str) -> tuple[list[VisualMesh], li
     """
     path = Path(urdf)
     try:
-        geom = pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL, package_dirs=[str(path.parent)])
+        geom = pin.buildGeomFromUrdf(
+            model, str(path), pin.GeometryType.VISUAL, package_dirs=[str(path.parent)]
+        )
     except (RuntimeError, ValueError, OSError) as exc:
         return [], [f"{path.name}: visual geometry not loaded ({exc})"]
     problems: list[str] = []
@@ -151,6 +159,8 @@ def load_urdf_visuals(model: pin.Model, urdf: str) -> tuple[list[VisualMesh], li
         if mesh is None:
             continue
         rgba = np.clip(np.asarray(obj.meshColor, dtype=float), 0.0, 1.0)
-        color = tuple(int(round(255 * c)) for c in rgba[:3])
-        visuals.append(VisualMesh(str(obj.name), int(obj.parentJoint), obj.placement.homogeneous.copy(), mesh, color))  # type: ignore[arg-type]
+        color = tuple(round(255 * c) for c in rgba[:3])
+        visuals.append(
+            VisualMesh(str(obj.name), int(obj.parentJoint), obj.placement.homogeneous.copy(), mesh, color)
+        )  # type: ignore[arg-type]
     return visuals, problems

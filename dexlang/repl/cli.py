@@ -14,7 +14,7 @@ from typing import Any
 
 __all__ = ["add_parser", "run_repl", "METHODS"]
 
-from dexlang.runtime.cli import METHODS  # noqa: E402  (one list for every front end)
+from dexlang.runtime.cli import METHODS
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:

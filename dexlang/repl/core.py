@@ -26,7 +26,15 @@ import re
 from pathlib import Path
 from typing import Any
 
-from dexlang.errors import DexError, PhysicsError, SourceError, SourceErrors, SourceSpan, UsageError, render_caret
+from dexlang.errors import (
+    DexError,
+    PhysicsError,
+    SourceError,
+    SourceErrors,
+    SourceSpan,
+    UsageError,
+    render_caret,
+)
 from dexlang.semantics.session import Session
 from dexlang.syntax import parse, parse_statements
 
@@ -35,9 +43,12 @@ __all__ = ["PROMPT", "CONTINUATION_PROMPT", "METHODS", "REPL_FILE", "ReplCore", 
 PROMPT = "dex> "
 CONTINUATION_PROMPT = "... "
 from dexlang.runtime.cli import METHODS  # noqa: E402  (one list for every front end)
+
 REPL_FILE = "<repl>"
 
-_STATEMENT_START = re.compile(r"^\s*(FREE_MOVE|GUARDED_MOVE|COMPLIANT_MOVE|repeat)\b|^\s*[A-Za-z_]\w*\s*\(|^\s*grasp\s+\w+\s*(;|$)")
+_STATEMENT_START = re.compile(
+    r"^\s*(FREE_MOVE|GUARDED_MOVE|COMPLIANT_MOVE|repeat)\b|^\s*[A-Za-z_]\w*\s*\(|^\s*grasp\s+\w+\s*(;|$)"
+)
 _RUN_LINE = re.compile(r"^\s*run\s+[A-Za-z_]\w*\s*\(.*\)\s*;?\s*$")
 
 
@@ -45,9 +56,11 @@ def help_text() -> str:
     """The text of ``:help``."""
     from dexlang.repl.completion import COMMANDS
 
-    lines = ["Type definitions (hand, object, environment, grasp, task, const, use) and they are",
-             "kept; type statements (moves, task calls, grasp NAME) and they run at once.",
-             "Lines continue while a { ( [ is open.  Commands:"]
+    lines = [
+        "Type definitions (hand, object, environment, grasp, task, const, use) and they are",
+        "kept; type statements (moves, task calls, grasp NAME) and they run at once.",
+        "Lines continue while a { ( [ is open.  Commands:",
+    ]
     lines += [f"  {name:<9} {hint}" for name, hint in COMMANDS.items()]
     return "\n".join(lines)
 
@@ -358,7 +371,9 @@ class ReplCore:
         if self.preview is None:
             from dexlang.preview import start_preview
 
-            self.preview = start_preview(self.plan.to_json(), self.program, _hand_model(self.program), port=port)
+            self.preview = start_preview(
+                self.plan.to_json(), self.program, _hand_model(self.program), port=port
+            )
             self.preview.set_step(self.preview.step_count - 1)
         return f"preview at {self.preview.url} (follows the session)"
 

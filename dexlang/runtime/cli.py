@@ -31,15 +31,21 @@ METHODS = ("lp", "hooke-jeeves", "planning", "socp")
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register ``dex run`` (its handler is :func:`run_run`)."""
     parser = subparsers.add_parser(
-        "run", help="plan a program: kinematics, forces, insertion",
+        "run",
+        help="plan a program: kinematics, forces, insertion",
         description="Plan FILE: execute its moves against the simulated world and print a "
-                    "table per move; --json writes the plan (dexlang.plan/1, SI units).")
+        "table per move; --json writes the plan (dexlang.plan/1, SI units).",
+    )
     parser.add_argument("file", metavar="FILE", help="the .dex program")
     parser.add_argument("--json", metavar="OUT", help="write the plan as JSON ('-' for standard output)")
-    parser.add_argument("--method", choices=METHODS, default="lp",
-                        help="internal-force method: the exact LP (default), the report's "
-                             "Hooke-Jeeves search (sec. 6.3) or its grasp force planning (sec. 5), "
-                             "or the true friction cones as a second-order cone programme")
+    parser.add_argument(
+        "--method",
+        choices=METHODS,
+        default="lp",
+        help="internal-force method: the exact LP (default), the report's "
+        "Hooke-Jeeves search (sec. 6.3) or its grasp force planning (sec. 5), "
+        "or the true friction cones as a second-order cone programme",
+    )
     parser.add_argument("--plot", metavar="DIR", help="write PNG figures into DIR")
     parser.set_defaults(handler=run_run)
     return parser
@@ -69,8 +75,11 @@ def run_run(args: argparse.Namespace) -> int:
         if bar is not None:
             bar.close()
     text_out = sys.stderr if args.json == "-" else sys.stdout
-    print(f"{program.file}: {len(plan.steps)} steps, {len(plan.moves)} of {len(program.moves)} moves, "
-          f"method {plan.method}, lambda basis {plan.lambda_basis or '-'}", file=text_out)
+    print(
+        f"{program.file}: {len(plan.steps)} steps, {len(plan.moves)} of {len(program.moves)} moves, "
+        f"method {plan.method}, lambda basis {plan.lambda_basis or '-'}",
+        file=text_out,
+    )
     print(plan.summary_table(), file=text_out)
     data = plan.to_json() if (args.json or args.plot) else None
     if args.json:

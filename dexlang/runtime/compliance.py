@@ -100,8 +100,9 @@ def actual_environment(program: Program) -> tuple[EnvironmentPart, ...]:
             rot = part.pose.rotation
             tilt = screw_rotation(_Y, -err.get("phi_y", 0.0))
             shift = rot @ np.array([-err.get("x", 0.0), -err.get("y", 0.0), -err.get("z", 0.0)])
-            part = replace(part, pose=Transform(part.pose.position + shift, rot @ tilt))
-        parts.append(part)
+            parts.append(replace(part, pose=Transform(part.pose.position + shift, rot @ tilt)))
+        else:
+            parts.append(part)
     return tuple(parts)
 
 
@@ -173,24 +174,45 @@ class CompliantExecution:
         if ev is None:
             last = plan.steps[step]
             depth, phase = last.insertion["depth"], last.phase
-            return [Event("inserted", last.t, step,
-                          f"peg {1e3 * depth:.2f} mm deep in '{self.hole.name}' ({phase.replace('_', '-')})",
-                          {"depth": depth, "phase": phase})]
-        return [Event(ev.kind, plan.steps[step].t, step, ev.message, {
-            "depth": ev.depth, "phase": Phase(int(ev.phase)).name.lower(),
-            "forces": [ev.fx, ev.fz, ev.my], "diagram": list(ev.diagram_point),
-            "diagram_bounds": np.asarray(ev.diagram_bounds).tolist(),
-        })]
+            return [
+                Event(
+                    "inserted",
+                    last.t,
+                    step,
+                    f"peg {1e3 * depth:.2f} mm deep in '{self.hole.name}' ({phase.replace('_', '-')})",
+                    {"depth": depth, "phase": phase},
+                )
+            ]
+        return [
+            Event(
+                ev.kind,
+                plan.steps[step].t,
+                step,
+                ev.message,
+                {
+                    "depth": ev.depth,
+                    "phase": Phase(int(ev.phase)).name.lower(),
+                    "forces": [ev.fx, ev.fz, ev.my],
+                    "diagram": list(ev.diagram_point),
+                    "diagram_bounds": np.asarray(ev.diagram_bounds).tolist(),
+                },
+            )
+        ]
 
 
-def _stroke(move: Move, start: Transform, hole: HoleBlock, tip: np.ndarray, times: np.ndarray,
-            chamfer_height: float) -> np.ndarray:
+def _stroke(
+    move: Move, start: Transform, hole: HoleBlock, tip: np.ndarray, times: np.ndarray, chamfer_height: float
+) -> np.ndarray:
     """The commanded support displacement ``s`` along the hole's -z (simulator convention:
     0 with the undeflected tip at the mouth, ``chamfer_height`` below the top face) at each time."""
     motion = move.motion
     if motion.kind != "translate":
-        raise PhysicsError("a COMPLIANT_MOVE into a hole must be a translation (the insertion "
-                           "simulator pushes the peg along the hole)", span=move.span, motion=motion.kind)
+        raise PhysicsError(
+            "a COMPLIANT_MOVE into a hole must be a translation (the insertion "
+            "simulator pushes the peg along the hole)",
+            span=move.span,
+            motion=motion.kind,
+        )
     law = motion.time_law
     sigma, _ = progress(law.profile, law.duration, times, law.accel_fraction)
     axis_hand = hole.pose.rotation[:, 2]
@@ -205,24 +227,35 @@ def _stroke(move: Move, start: Transform, hole: HoleBlock, tip: np.ndarray, time
 
 def _check_planar(move: Move) -> None:
     """The Whitney simulator is planar (hole x-z plane, tilt about y): refuse what it cannot do."""
-    dropped = [f"error {k}" for k, v in move.insertion_error.items() if k in ("y", "phi_x", "phi_z") and v != 0.0]
+    dropped = [
+        f"error {k}" for k, v in move.insertion_error.items() if k in ("y", "phi_x", "phi_z") and v != 0.0
+    ]
     if move.force.spectrum is not None:
-        dropped += [f"spectrum {k}" for k, (lo, hi) in move.force.spectrum.tolerances.items()
-                    if k in ("y", "phi_x", "phi_z") and (lo != 0.0 or hi != 0.0)]
+        dropped += [
+            f"spectrum {k}"
+            for k, (lo, hi) in move.force.spectrum.tolerances.items()
+            if k in ("y", "phi_x", "phi_z") and (lo != 0.0 or hi != 0.0)
+        ]
     if np.any(np.asarray(move.stiffness.center)[:2] != 0.0):
         dropped.append("a compliance centre off the peg axis")
     if dropped:
-        raise PhysicsError("the insertion simulator is planar (x, z, phi_y in the hole frame, compliance "
-                           "centre on the peg axis); it cannot take " + ", ".join(dropped),
-                           span=move.span, hole=move.hole)
+        raise PhysicsError(
+            "the insertion simulator is planar (x, z, phi_y in the hole frame, compliance "
+            "centre on the peg axis); it cannot take " + ", ".join(dropped),
+            span=move.span,
+            hole=move.hole,
+        )
 
 
-def plan_compliant_path(program: Program, environment: tuple[EnvironmentPart, ...], move: Move,
-                        start: Transform) -> CompliantExecution:
+def plan_compliant_path(
+    program: Program, environment: tuple[EnvironmentPart, ...], move: Move, start: Transform
+) -> CompliantExecution:
     """Simulate the insertion of ``move`` from ``start`` and build the executed path."""
     obj = program.object
     if obj.length is None or obj.radius is None:
-        raise PhysicsError("a COMPLIANT_MOVE into a hole needs a cylindrical peg", span=move.span, object=obj.name)
+        raise PhysicsError(
+            "a COMPLIANT_MOVE into a hole needs a cylindrical peg", span=move.span, object=obj.name
+        )
     hole = _hole(program, environment, move.hole)
     hole_rot = hole.pose.rotation
     half = 0.5 * obj.length
@@ -232,7 +265,9 @@ def plan_compliant_path(program: Program, environment: tuple[EnvironmentPart, ..
     tip_local = hole_rot.T @ (tip - hole.pose.position)
     error = InitialError(lateral=float(tip_local[0]), tilt=float(np.arctan2(axis_local[0], axis_local[2])))
     _check_planar(move)
-    geom = PegHoleGeometry(obj.radius, hole.diameter, hole.depth, hole.chamfer_width, hole.chamfer_angle, hole.mu)
+    geom = PegHoleGeometry(
+        obj.radius, hole.diameter, hole.depth, hole.chamfer_width, hole.chamfer_angle, hole.mu
+    )
     stiff = move.stiffness
     compliance = Compliance(stiff.lateral, stiff.angular, float(stiff.center[2] + half))
     times = sample_times(move.motion.time_law.duration, move.motion.time_law.dt)
@@ -251,19 +286,33 @@ def plan_compliant_path(program: Program, environment: tuple[EnvironmentPart, ..
         sweep_stroke = np.linspace(min(above, stroke[0]), stroke[-1], len(stroke))
         sweep = tolerance_sweep(geom, compliance, box, move.force.spectrum.runs, sweep_stroke, h_moment=half)
         spectrum_lo, spectrum_hi = sweep.box_lo, sweep.box_hi
-    path = SampledPath(_executed_trajectory(result, hole, start, tip_local, error.tilt, half, times, geom.chamfer_height))
+    path = SampledPath(
+        _executed_trajectory(result, hole, start, tip_local, error.tilt, half, times, geom.chamfer_height)
+    )
     return CompliantExecution(path, times, result, hole, obj.length, spectrum_lo, spectrum_hi)
 
 
-def _executed_trajectory(result: InsertionResult, hole: HoleBlock, start: Transform, tip_local0: np.ndarray,
-                         tilt0: float, half: float, times: np.ndarray, chamfer_height: float) -> Trajectory:
+def _executed_trajectory(
+    result: InsertionResult,
+    hole: HoleBlock,
+    start: Transform,
+    tip_local0: np.ndarray,
+    tilt0: float,
+    half: float,
+    times: np.ndarray,
+    chamfer_height: float,
+) -> Trajectory:
     """The object's executed poses: tip at the simulator's ``(tip_x, -depth)`` relative to the
     mouth (which lies ``w cot(alpha)`` below the hole frame's origin on the top face), tilted by
     ``theta - theta0`` about the hole's y axis; y offset kept."""
     hole_rot = hole.pose.rotation
-    tips_local = np.column_stack([
-        result.tip_x, np.full_like(result.tip_x, tip_local0[1]), -chamfer_height - result.depth,
-    ])
+    tips_local = np.column_stack(
+        [
+            result.tip_x,
+            np.full_like(result.tip_x, tip_local0[1]),
+            -chamfer_height - result.depth,
+        ]
+    )
     tilt_change = screw_rotation(_Y, result.tilt - tilt0)  # (N, 3, 3) in the hole frame
     rotations = hole_rot @ tilt_change @ hole_rot.T @ start.rotation
     tips = hole.pose.position + tips_local @ hole_rot.T
@@ -314,7 +363,9 @@ class CompliantContact:
 Compliant = CompliantExecution | CompliantContact
 
 
-def _displaced(position: np.ndarray, rotation: np.ndarray, centre: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _displaced(
+    position: np.ndarray, rotation: np.ndarray, centre: np.ndarray, d: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """The pose after moving the compliance centre by ``u = d[:3]`` and turning about it by
     ``phi = d[3:]`` (object-frame axes)."""
     norm = np.linalg.norm(d[3:])
@@ -322,8 +373,9 @@ def _displaced(position: np.ndarray, rotation: np.ndarray, centre: np.ndarray, d
     return position + rotation @ (d[:3] + centre - turn @ centre), rotation @ turn
 
 
-def plan_compliant_contact(environment_wrench, move: Move, start: Transform,
-                           max_newton: int = 12, tol: float = 1e-7) -> CompliantContact:
+def plan_compliant_contact(
+    environment_wrench, move: Move, start: Transform, max_newton: int = 12, tol: float = 1e-7
+) -> CompliantContact:
     """Execute a compliant move's stiffness law against the environment.
 
     ``environment_wrench(position, rotation) -> (wrench_hand (6,), penetration)`` is the world
@@ -358,9 +410,14 @@ def plan_compliant_contact(environment_wrench, move: Move, start: Transform,
                 jac[:, j] = (residual(dj, p_cmd, r_cmd)[0] - res) / scale[j]
             d = d - np.linalg.solve(jac, res)
         else:
-            raise PhysicsError("COMPLIANT_MOVE: no quasi-static equilibrium between the support's "
-                               "stiffness and the environment", span=move.span, step=step,
-                               time=float(times[step]), residual=float(np.abs(res).max()))
+            raise PhysicsError(
+                "COMPLIANT_MOVE: no quasi-static equilibrium between the support's "
+                "stiffness and the environment",
+                span=move.span,
+                step=step,
+                time=float(times[step]),
+                residual=float(np.abs(res).max()),
+            )
         p, r = _displaced(p_cmd, r_cmd, centre, d)
         positions.append(p)
         rotations.append(r)

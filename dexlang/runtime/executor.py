@@ -42,8 +42,8 @@ from dexlang.compiled.ir import (
 )
 from dexlang.errors import PhysicsError
 from dexlang.forces import ContactSpec, StepGeometry, solve_steps
-from dexlang.forces.transforms import rotate_wrench
 from dexlang.forces.force_area import box_vertices
+from dexlang.forces.transforms import rotate_wrench
 from dexlang.kinematics import (
     HandModel,
     KinematicState,
@@ -92,9 +92,7 @@ class _StepData:
     vertices: list[np.ndarray]
 
 
-def plan_program(
-    program: Program, method: str = "lp", on_step: Callable[[int], None] | None = None
-) -> Plan:
+def plan_program(program: Program, method: str = "lp", on_step: Callable[[int], None] | None = None) -> Plan:
     """Execute every move of ``program`` and return the plan (never raises PhysicsError:
     a physics failure ends the plan and is stored in ``Plan.error``)."""
     return Executor(program, method, on_step).run()
@@ -103,7 +101,9 @@ def plan_program(
 class Executor:
     """Runs a program move by move, keeping the object pose and kinematic state between moves."""
 
-    def __init__(self, program: Program, method: str = "lp", on_step: Callable[[int], None] | None = None) -> None:
+    def __init__(
+        self, program: Program, method: str = "lp", on_step: Callable[[int], None] | None = None
+    ) -> None:
         self.program = program
         self.method = method
         self.on_step = on_step
@@ -166,7 +166,9 @@ class Executor:
                 self._check_collision(move, record, data, chunk_times, first, start_penetration)
             fired = None
             if move.kind is MoveKind.GUARDED:
-                fired, best_guard = self._check_guard(move, record, data, chunk_times, first, best_guard, path)
+                fired, best_guard = self._check_guard(
+                    move, record, data, chunk_times, first, best_guard, path
+                )
             end = fired if fired is not None else len(chunk_times) - 1
             jam = compliant.stop_index(chunk_times[first : end + 1]) if compliant else None
             if jam is not None:
@@ -191,7 +193,9 @@ class Executor:
         if record.last_step >= record.first_step:
             record.t_end = self.plan.steps[record.last_step].t
         step = int(err.data.get("step", record.last_step))
-        record.events.append(Event("error", float(err.data.get("t", record.t_end)), step, err.message, dict(err.data)))
+        record.events.append(
+            Event("error", float(err.data.get("t", record.t_end)), step, err.message, dict(err.data))
+        )
 
     # -- pieces ------------------------------------------------------------------------
     def _take_grasp(self, move: Move) -> None:
@@ -203,8 +207,9 @@ class Executor:
         self.state = initial_state(self.hand, self.program.object, self.pose, grasp)
         self.contact_specs = [ContactSpec(c.model, c.mu, c.mu_n, c.f_max, c.finger) for c in grasp.contacts]
 
-    def _integrate(self, state: KinematicState, path, times: np.ndarray,
-                   step_offset: int) -> tuple[list[KinematicState], PhysicsError | None]:
+    def _integrate(
+        self, state: KinematicState, path, times: np.ndarray, step_offset: int
+    ) -> tuple[list[KinematicState], PhysicsError | None]:
         """The states at ``times``; on a kinematic failure the states before it and the error."""
         try:
             return list(self.integrator.run(state, path, times, step_offset=step_offset).states), None
@@ -227,12 +232,18 @@ class Executor:
             wrenches.append(weight + env_obj)
             env.append(env_obj)
             depth.append(pen)
-            geoms.append(StepGeometry.from_kinematic_state(s, [self.hand.torque_limits[i] for i in s.contact_fingers]))
+            geoms.append(
+                StepGeometry.from_kinematic_state(s, [self.hand.torque_limits[i] for i in s.contact_fingers])
+            )
         wrenches_arr = np.array(wrenches)
-        vertices = [self._force_area(move.force, w, s, compliant) for w, s in zip(wrenches_arr, states, strict=True)]
+        vertices = [
+            self._force_area(move.force, w, s, compliant) for w, s in zip(wrenches_arr, states, strict=True)
+        ]
         # infeasible steps are diagnosed (what would fix them) only when recorded: a guarded
         # move's chunk runs on past its firing instant, and those steps are dropped
-        forces = solve_steps(geoms, self.contact_specs, vertices, wrenches_arr, method=self.method, diagnose=False)
+        forces = solve_steps(
+            geoms, self.contact_specs, vertices, wrenches_arr, method=self.method, diagnose=False
+        )
         return _StepData(states, wrenches_arr, np.array(env), np.array(depth), forces, geoms, vertices)
 
     def _environment_wrench(self, position: np.ndarray, rotation: np.ndarray) -> tuple[np.ndarray, float]:
@@ -245,14 +256,17 @@ class Executor:
                 deepest = max(deepest, contact.penetration)
         return total, deepest
 
-    def _force_area(self, spec: ForceSpec, actual: np.ndarray, state: KinematicState,
-                    compliant: Compliant | None) -> np.ndarray:
+    def _force_area(
+        self, spec: ForceSpec, actual: np.ndarray, state: KinematicState, compliant: Compliant | None
+    ) -> np.ndarray:
         """The step's force-area vertices (object frame): the spec's boxes summed (a box again),
         its 2^k corners over the k non-degenerate axes, plus the actual wrench as the last."""
         rotation = state.object_rotation
         base = spec.constant.copy()
         if spec.weight:
-            base += rotate_wrench(rotation.T, weight_wrench_hand(self.program.object, state.object_position, rotation))
+            base += rotate_wrench(
+                rotation.T, weight_wrench_hand(self.program.object, state.object_position, rotation)
+            )
         lo, hi = np.zeros(6), np.zeros(6)
         if spec.area is not None:
             lo, hi = lo + spec.area.lo, hi + spec.area.hi
@@ -262,21 +276,26 @@ class Executor:
         hi = np.where(hi - lo > 1e-12, hi, lo)  # rotation round-off is no tolerance
         return np.vstack([base + box_vertices(lo, hi, unique=True), actual])
 
-    def _fail_at(self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray, first: int, k: int) -> int:
+    def _fail_at(
+        self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray, first: int, k: int
+    ) -> int:
         """Record the chunk's steps up to and including step ``k``, where the move fails; its
         index in the plan."""
         self._record(move, record, data, times, first, max(k, first), None)
         return len(self.plan.steps) - 1
 
-    def _check_collision(self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray,
-                         first: int, start: float) -> None:
+    def _check_collision(
+        self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray, first: int, start: float
+    ) -> None:
         grown = np.nonzero(data.penetration > start + 1e-6)[0]
         if grown.size:
             k = int(grown[0])
             step = self._fail_at(move, record, data, times, first, k)
             raise PhysicsError(
                 "the object hits the environment during a FREE_MOVE (use a GUARDED_MOVE to make contact)",
-                span=move.span, step=step, t=self.t + float(times[k]),
+                span=move.span,
+                step=step,
+                t=self.t + float(times[k]),
                 penetration=float(data.penetration[k]),
             )
 
@@ -291,8 +310,16 @@ class Executor:
             finger_names=tuple(c.finger for c in self.grasp.contacts),
         )
 
-    def _check_guard(self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray, first: int,
-                     best: tuple[float, str, float] | None, path) -> tuple[int | None, tuple[float, str, float] | None]:
+    def _check_guard(
+        self,
+        move: Move,
+        record: MoveRecord,
+        data: _StepData,
+        times: np.ndarray,
+        first: int,
+        best: tuple[float, str, float] | None,
+        path,
+    ) -> tuple[int | None, tuple[float, str, float] | None]:
         """The index in the chunk where the guard fires (after refining that step), if any."""
         condition = move.sensor.condition
         previous = None
@@ -311,14 +338,18 @@ class Executor:
                 step = self._fail_at(move, record, data, times, first, k)
                 raise PhysicsError(
                     f"GUARDED_MOVE timed out after {timeout:g} s: '{condition_text(condition)}' never held",
-                    span=move.span, step=step, t=self.t + float(times[k]),
-                    closest=best[1], closest_value=best[2],
+                    span=move.span,
+                    step=step,
+                    t=self.t + float(times[k]),
+                    closest=best[1],
+                    closest_value=best[2],
                 )
             previous = margin
         return None, best
 
-    def _locate_guard(self, data: _StepData, k: int, times: np.ndarray, margin_before: float,
-                      move: Move, path) -> None:
+    def _locate_guard(
+        self, data: _StepData, k: int, times: np.ndarray, margin_before: float, move: Move, path
+    ) -> None:
         """Replace step ``k`` by the first instant in ``(t_{k-1}, t_k]`` where the guard holds.
 
         The condition's margin is continuous in time but may have a kink inside the step (a
@@ -359,16 +390,36 @@ class Executor:
             data.geoms[k] = best.geoms[0]
             data.vertices[k] = best.vertices[0]
 
-    def _record(self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray,
-                first: int, end: int, compliant: Compliant | None) -> None:
+    def _record(
+        self,
+        move: Move,
+        record: MoveRecord,
+        data: _StepData,
+        times: np.ndarray,
+        first: int,
+        end: int,
+        compliant: Compliant | None,
+    ) -> None:
         for k in range(first, end + 1):
             s, f = data.states[k], data.forces[k]
             index = len(self.plan.steps)
             if not f.feasible and not any(e.kind == "infeasible" for e in record.events):
-                f = data.forces[k] = solve_steps([data.geoms[k]], self.contact_specs, [data.vertices[k]],
-                                                 data.wrenches_obj[k][None], method=self.method)[0]
-                record.events.append(Event("infeasible", self.t + float(times[k]), index, f.message,
-                                           {"margin": f.margin, **named_binding(f.binding, self.grasp.contacts)}))
+                f = data.forces[k] = solve_steps(
+                    [data.geoms[k]],
+                    self.contact_specs,
+                    [data.vertices[k]],
+                    data.wrenches_obj[k][None],
+                    method=self.method,
+                )[0]
+                record.events.append(
+                    Event(
+                        "infeasible",
+                        self.t + float(times[k]),
+                        index,
+                        f.message,
+                        {"margin": f.margin, **named_binding(f.binding, self.grasp.contacts)},
+                    )
+                )
             split = force_split_hand(s, f, data.wrenches_obj[k], self.contact_specs)
             phase, insertion = compliant.sample_json(s.t) if compliant else (None, None)
             kinematics = s.to_step_json()
@@ -376,13 +427,26 @@ class Executor:
             for contact, gap, frame in zip(kinematics["contacts"], s.gap, frames, strict=True):
                 contact["gap"] = float(gap)
                 contact["frame"] = frame.tolist()
-            self.plan.steps.append(StepRecord(
-                self.t + float(times[k]), move.index, s.object_position, s.object_rotation,
-                kinematics, f, split, self.grasp.contacts, s.contact_fingers, len(self.hand.finger_names),
-                phase, insertion,
-            ))
+            self.plan.steps.append(
+                StepRecord(
+                    self.t + float(times[k]),
+                    move.index,
+                    s.object_position,
+                    s.object_rotation,
+                    kinematics,
+                    f,
+                    split,
+                    self.grasp.contacts,
+                    s.contact_fingers,
+                    len(self.hand.finger_names),
+                    phase,
+                    insertion,
+                )
+            )
             record.least_margin = min(record.least_margin, float(f.margin))
-            record.max_abs_torque = max(record.max_abs_torque, max(float(np.max(np.abs(t))) for t in f.joint_torques))
+            record.max_abs_torque = max(
+                record.max_abs_torque, *(float(np.max(np.abs(t))) for t in f.joint_torques)
+            )
             record.max_gap = max(record.max_gap, float(np.max(np.abs(s.gap))))
             if self.on_step:
                 self.on_step(1)
@@ -391,22 +455,34 @@ class Executor:
         record.lambda_basis = data.forces[end].lambda_basis
         record.last_step = len(self.plan.steps) - 1
 
-    def _finish_move(self, move: Move, record: MoveRecord, best_guard, fired_at: float | None,
-                     compliant: Compliant | None) -> None:
+    def _finish_move(
+        self, move: Move, record: MoveRecord, best_guard, fired_at: float | None, compliant: Compliant | None
+    ) -> None:
         record.t_end = self.plan.steps[record.last_step].t
         self.t = record.t_end
         if move.kind is MoveKind.GUARDED:
             text = condition_text(move.sensor.condition)
             if fired_at is not None:
-                record.events.append(Event("guard_fired", fired_at, record.last_step,
-                                           f"guard '{text}' fired at t = {fired_at:.4f} s", {"condition": text}))
+                record.events.append(
+                    Event(
+                        "guard_fired",
+                        fired_at,
+                        record.last_step,
+                        f"guard '{text}' fired at t = {fired_at:.4f} s",
+                        {"condition": text},
+                    )
+                )
             else:
                 _, closest, value = best_guard
-                record.events.append(Event(
-                    "guard_not_fired", record.t_end, record.last_step,
-                    f"warning: guard '{text}' never held; closest: '{closest}' with the sensor at {value:.6g} (SI)",
-                    {"condition": text, "closest": closest, "closest_value": value},
-                ))
+                record.events.append(
+                    Event(
+                        "guard_not_fired",
+                        record.t_end,
+                        record.last_step,
+                        f"warning: guard '{text}' never held; closest: '{closest}' with the sensor at {value:.6g} (SI)",
+                        {"condition": text, "closest": closest, "closest_value": value},
+                    )
+                )
         if compliant is not None:
             record.events.extend(compliant.events(record, self.plan))
         record.closest_joint_limit = self._closest_joint_limit(record)
@@ -414,8 +490,8 @@ class Executor:
     def _closest_joint_limit(self, record: MoveRecord) -> tuple[str, int, float]:
         best = ("", 0, np.inf)
         for step in self.plan.steps[record.first_step : record.last_step + 1]:
-            for i, (q, lim) in enumerate(zip(step.kinematics["joints"], self.hand.limits)):
-                q = np.asarray(q)
+            for i, (joints, lim) in enumerate(zip(step.kinematics["joints"], self.hand.limits)):
+                q = np.asarray(joints)
                 margins = np.minimum(q - lim[:, 0], lim[:, 1] - q)
                 j = int(np.argmin(margins))
                 if margins[j] < best[2]:

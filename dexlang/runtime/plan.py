@@ -29,7 +29,13 @@ class Event:
     data: dict[str, Any] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
-        return {"kind": self.kind, "t": self.t, "step": self.step, "message": self.message, **to_jsonable(self.data)}
+        return {
+            "kind": self.kind,
+            "t": self.t,
+            "step": self.step,
+            "message": self.message,
+            **to_jsonable(self.data),
+        }
 
 
 @dataclass
@@ -62,21 +68,26 @@ class StepRecord:
         contacts = []
         for k, c in enumerate(self.kinematics["contacts"]):
             spec = self.contacts[k]
-            contacts.append({
-                **c,
-                "force": f.forces_hand[k].tolist(),
-                "force_manipulation": self.force_split[0][k].tolist(),
-                "force_grasp": self.force_split[1][k].tolist(),
-                "model": spec.model,
-                "mu": 0.0 if spec.model == "P" else spec.mu,  # a frictionless point has no cone
-                "mu_n": spec.mu_n,
-                "fmax": spec.f_max,
-                "torque_normal": float(f.torque_normal[k]),
-            })
+            contacts.append(
+                {
+                    **c,
+                    "force": f.forces_hand[k].tolist(),
+                    "force_manipulation": self.force_split[0][k].tolist(),
+                    "force_grasp": self.force_split[1][k].tolist(),
+                    "model": spec.model,
+                    "mu": 0.0 if spec.model == "P" else spec.mu,  # a frictionless point has no cone
+                    "mu_n": spec.mu_n,
+                    "fmax": spec.f_max,
+                    "torque_normal": float(f.torque_normal[k]),
+                }
+            )
         return {
             "t": self.t,
             "move": self.move,
-            "object_pose": {"position": self.object_position.tolist(), "rotation": self.object_rotation.tolist()},
+            "object_pose": {
+                "position": self.object_position.tolist(),
+                "rotation": self.object_rotation.tolist(),
+            },
             "joints": self.kinematics["joints"],
             "fingertips": self.kinematics["fingertips"],
             "contacts": contacts,
@@ -121,8 +132,9 @@ class MoveRecord:
             "max_abs_torque": self.max_abs_torque,
             "max_gap": self.max_gap,
             "lambda_basis": self.lambda_basis,
-            "closest_joint_limit": None if self.closest_joint_limit is None else dict(
-                zip(("finger", "joint", "margin"), self.closest_joint_limit, strict=True)),
+            "closest_joint_limit": None
+            if self.closest_joint_limit is None
+            else dict(zip(("finger", "joint", "margin"), self.closest_joint_limit, strict=True)),
         }
 
 
@@ -162,12 +174,17 @@ class Plan:
             "moves": [m.to_json() for m in self.moves],
             "steps": [s.to_json() for s in self.steps],
             "status": "ok" if self.ok else "failed",
-            "error": None if self.ok else _finite({"message": self.error.message, **to_jsonable(self.error.data)}),
+            "error": None
+            if self.ok
+            else _finite({"message": self.error.message, **to_jsonable(self.error.data)}),
         }
 
     def summary_table(self) -> str:
         """The per-move table ``dex run`` prints."""
-        head = f"{'#':>2} {'kind':<14} {'line':>4} {'duration':>9} {'steps':>5} {'least margin':>12} {'max |tau|':>10} {'max gap':>9}  events"
+        head = (
+            f"{'#':>2} {'kind':<14} {'line':>4} {'duration':>9} {'steps':>5} {'least margin':>12} "
+            f"{'max |tau|':>10} {'max gap':>9}  events"
+        )
         rows = [head, "-" * len(head)]
         for m in self.moves:
             events = "; ".join(e.message for e in m.events) or "-"
@@ -179,7 +196,9 @@ class Plan:
             )
             if m.closest_joint_limit is not None:
                 finger, joint, margin = m.closest_joint_limit
-                rows.append(f"{'':>22}closest joint limit: {finger} joint {joint + 1}, {np.rad2deg(margin):.2f} deg away")
+                rows.append(
+                    f"{'':>22}closest joint limit: {finger} joint {joint + 1}, {np.rad2deg(margin):.2f} deg away"
+                )
         return "\n".join(rows)
 
 
@@ -205,7 +224,12 @@ def _finite(value: Any) -> Any:
 
 def _object_json(program: Program) -> dict[str, Any]:
     obj = program.object
-    data: dict[str, Any] = {"name": obj.name, "shape": obj.shape.value, "mass": obj.mass, "com": obj.com.tolist()}
+    data: dict[str, Any] = {
+        "name": obj.name,
+        "shape": obj.shape.value,
+        "mass": obj.mass,
+        "com": obj.com.tolist(),
+    }
     if obj.radius is not None:
         data["radius"] = obj.radius
     if obj.length is not None:

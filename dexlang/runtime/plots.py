@@ -37,8 +37,14 @@ def _save(fig, plt, path: Path) -> Path:
     return path
 
 
-_PHASE_COLOURS = {"chamfer": "tab:orange", "one_point": "tab:green", "two_point": "tab:red",
-                  "jammed": "black", "wedged": "black", "inserted": "tab:blue"}
+_PHASE_COLOURS = {
+    "chamfer": "tab:orange",
+    "one_point": "tab:green",
+    "two_point": "tab:red",
+    "jammed": "black",
+    "wedged": "black",
+    "inserted": "tab:blue",
+}
 
 
 def _shade_phases(ax, depth: np.ndarray, phases: list[str]) -> None:
@@ -49,8 +55,15 @@ def _shade_phases(ax, depth: np.ndarray, phases: list[str]) -> None:
             colour = _PHASE_COLOURS.get(phases[start])
             if colour is not None:
                 ax.axvspan(depth[start], depth[k - 1], color=colour, alpha=0.12, lw=0)
-                ax.text(0.5 * (depth[start] + depth[k - 1]), 0.98, phases[start].replace("_", "-"),
-                        transform=ax.get_xaxis_transform(), ha="center", va="top", fontsize=8)
+                ax.text(
+                    0.5 * (depth[start] + depth[k - 1]),
+                    0.98,
+                    phases[start].replace("_", "-"),
+                    transform=ax.get_xaxis_transform(),
+                    ha="center",
+                    va="top",
+                    fontsize=8,
+                )
             start = k
 
 
@@ -113,10 +126,20 @@ def _plot_friction_cones(plan: dict[str, Any], plt, out: Path) -> Path:
         half = inner / np.sqrt(2.0)  # the linearised cone of sec. 6.1, mu' = mu / sqrt(2)
         ax.plot(outer * np.cos(circle), outer * np.sin(circle), color="0.3", label="cone at f_max")
         ax.plot(inner * np.cos(circle), inner * np.sin(circle), color="tab:blue", label="cone at f_n")
-        ax.plot([-half, half, half, -half, -half], [-half, -half, half, half, -half], color="tab:blue",
-                ls="--", lw=0.8, label="pyramid at f_n")
-        ax.annotate("", xy=(tangential @ e1, tangential @ e2), xytext=(0, 0),
-                    arrowprops={"arrowstyle": "->", "color": "tab:red", "lw": 2})
+        ax.plot(
+            [-half, half, half, -half, -half],
+            [-half, -half, half, half, -half],
+            color="tab:blue",
+            ls="--",
+            lw=0.8,
+            label="pyramid at f_n",
+        )
+        ax.annotate(
+            "",
+            xy=(tangential @ e1, tangential @ e2),
+            xytext=(0, 0),
+            arrowprops={"arrowstyle": "->", "color": "tab:red", "lw": 2},
+        )
         ax.set_aspect("equal")
         ax.set_title(f"{c['finger']}: f_n = {f_n:.3f} N")
         ax.set_xlabel("tangential [N]")

@@ -46,7 +46,9 @@ def read_sensor(sensor: SensorRef, readings: SensorReadings) -> float:
     if sensor.finger not in readings.finger_names:
         raise PhysicsError(
             f"the guard reads finger '{sensor.finger}', which has no contact in the move's grasp",
-            span=sensor.span, finger=sensor.finger, contacts=", ".join(readings.finger_names),
+            span=sensor.span,
+            finger=sensor.finger,
+            contacts=", ".join(readings.finger_names),
         )
     finger = readings.finger_names.index(sensor.finger)
     if sensor.kind == "joint_torque":

@@ -63,7 +63,9 @@ class EnvironmentContact:
     force: np.ndarray  # N on the object
 
 
-def support_point(obj: ObjectDef, position: np.ndarray, rotation: np.ndarray, direction: np.ndarray) -> np.ndarray:
+def support_point(
+    obj: ObjectDef, position: np.ndarray, rotation: np.ndarray, direction: np.ndarray
+) -> np.ndarray:
     """The object's farthest point along ``direction`` (hand frame), pose ``(position, rotation)``.
 
     Ties (a face perpendicular to ``direction``) resolve to the face's centre.
@@ -152,7 +154,9 @@ def hole_block_signed_distance(block: HoleBlock, points_hole: np.ndarray) -> tup
     """Signed distance (m, negative inside the solid) of points given in the hole frame, and
     the solid's outward unit normal at the nearest boundary point (hole frame)."""
     rho = np.hypot(points_hole[:, 0], points_hole[:, 1])
-    d_prof, nearest = _polygon_signed_distance(np.stack([rho, points_hole[:, 2]], axis=1), _hole_profile(block))
+    d_prof, nearest = _polygon_signed_distance(
+        np.stack([rho, points_hole[:, 2]], axis=1), _hole_profile(block)
+    )
     centre = np.array([0.0, 0.0, -block.size[2]])
     q = np.abs(points_hole - centre) - block.size
     d_box = np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
@@ -192,7 +196,10 @@ def _contact_from_depths(
 
 
 def environment_contact(
-    part: EnvironmentPart, obj: ObjectDef, position: np.ndarray, rotation: np.ndarray,
+    part: EnvironmentPart,
+    obj: ObjectDef,
+    position: np.ndarray,
+    rotation: np.ndarray,
     samples: np.ndarray | None = None,
 ) -> EnvironmentContact | None:
     """The push of one environment part on the object at pose ``(position, rotation)``, or

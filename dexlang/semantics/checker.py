@@ -57,8 +57,9 @@ def _named_items(module: ast.Module) -> Iterator[tuple[ast.Ident, str, Any]]:
         if isinstance(item, ast.EnvAst):
             for part in item.parts:
                 yield part.name, part.kind.name, part
-        elif isinstance(item, (ast.Const, ast.HandAst, ast.UrdfHandAst, ast.ObjectAst,
-                               ast.GraspAst, ast.TaskAst)):
+        elif isinstance(
+            item, (ast.Const, ast.HandAst, ast.UrdfHandAst, ast.ObjectAst, ast.GraspAst, ast.TaskAst)
+        ):
             yield item.name, KIND_WORDS[type(item)], item
 
 
@@ -68,13 +69,15 @@ def _register(modules: list[ast.Module], diag: Diagnostics, defs: Definitions) -
     for module in modules:
         for ident, kind, item in _named_items(module):
             if ident.name in FUNCTIONS:
-                diag.error(f"'{ident.name}' is a built-in function and cannot be redefined",
-                           ident.span)
+                diag.error(f"'{ident.name}' is a built-in function and cannot be redefined", ident.span)
                 skipped.add(id(item))
             elif ident.name in defs.where:
                 other_kind, other = defs.where[ident.name]
-                diag.error(f"'{ident.name}' is already defined", ident.span,
-                           f"the {other_kind} '{ident.name}' is defined at {other}")
+                diag.error(
+                    f"'{ident.name}' is already defined",
+                    ident.span,
+                    f"the {other_kind} '{ident.name}' is defined at {other}",
+                )
                 skipped.add(id(item))
             else:
                 defs.where[ident.name] = (kind, item.span)
@@ -90,8 +93,7 @@ def _items(modules: list[ast.Module], kinds: tuple[type, ...], skipped: set[int]
                 yield item
 
 
-def _resolve(modules: list[ast.Module], diag: Diagnostics, defs: Definitions,
-             skipped: set[int]) -> None:
+def _resolve(modules: list[ast.Module], diag: Diagnostics, defs: Definitions, skipped: set[int]) -> None:
     reader = DefinitionReader(diag, defs)
     values = Values(diag)
     for const in _items(modules, (ast.Const,), skipped):
@@ -124,19 +126,23 @@ def _check_params(task: ast.TaskAst, diag: Diagnostics) -> None:
         seen.add(param.name.name)
 
 
-def _runs(modules: list[ast.Module], main: ast.Module | None, diag: Diagnostics,
-          defs: Definitions) -> None:
+def _runs(modules: list[ast.Module], main: ast.Module | None, diag: Diagnostics, defs: Definitions) -> None:
     for module in modules:
         for item in module.items:
             if not isinstance(item, ast.RunAst):
                 continue
             if module is not main:
-                diag.error("'run' in an imported module", item.span,
-                           "only the program's main file may run a task; imported modules "
-                           "are libraries")
+                diag.error(
+                    "'run' in an imported module",
+                    item.span,
+                    "only the program's main file may run a task; imported modules are libraries",
+                )
             elif defs.runs:
-                diag.error("a program has at most one 'run'", item.span,
-                           f"the first 'run' is at line {defs.runs[0].span.line}")
+                diag.error(
+                    "a program has at most one 'run'",
+                    item.span,
+                    f"the first 'run' is at line {defs.runs[0].span.line}",
+                )
             else:
                 defs.runs.append(item)
 
@@ -145,23 +151,36 @@ def _one(defs: Definitions, diag: Diagnostics, run: ast.RunAst) -> bool:
     ok = True
     for word, table, hint in (
         ("hand", defs.hands, "add 'use hands.karlsruhe' or define a hand"),
-        ("object", defs.objects, "define the object, e.g. 'object peg { cylinder radius 9 mm "
-                                 "length 120 mm mass 50 g at (0, 0, -160) mm }'"),
+        (
+            "object",
+            defs.objects,
+            "define the object, e.g. 'object peg { cylinder radius 9 mm "
+            "length 120 mm mass 50 g at (0, 0, -160) mm }'",
+        ),
     ):
         declared = [n for n, (k, _) in defs.where.items() if k == word]
         if len(declared) != 1:
             names = f" ({', '.join(declared)})" if declared else ""
-            diag.error(f"a program that runs needs exactly one {word}; found "
-                       f"{len(declared)}{names}", run.span, hint if not declared else None)
+            diag.error(
+                f"a program that runs needs exactly one {word}; found {len(declared)}{names}",
+                run.span,
+                hint if not declared else None,
+            )
             ok = False
         elif not table:
             ok = False
     return ok
 
 
-def analyse(modules: list[ast.Module], errors: list[SourceError], *,
-            main: ast.Module | None, compile_mode: bool,
-            run: ast.RunAst | None = None, sources: dict[str, str] | None = None) -> Analysis:
+def analyse(
+    modules: list[ast.Module],
+    errors: list[SourceError],
+    *,
+    main: ast.Module | None,
+    compile_mode: bool,
+    run: ast.RunAst | None = None,
+    sources: dict[str, str] | None = None,
+) -> Analysis:
     """Check parsed modules (dependencies first).
 
     ``main``: the module whose ``run`` is the program's (None: every ``run`` is an error);
@@ -191,7 +210,10 @@ def analyse(modules: list[ast.Module], errors: list[SourceError], *,
         assert defs.hand is not None and defs.object is not None  # _one() made sure
         program = CheckedProgram(
             main.file if main is not None else target.span.file,
-            defs.hand, defs.object, tuple(defs.environment.values()), dict(defs.grasps),
+            defs.hand,
+            defs.object,
+            tuple(defs.environment.values()),
+            dict(defs.grasps),
             tuple(moves),
         )
     return Analysis(defs, program, diag.errors, diag.sources)

@@ -7,9 +7,9 @@ problems; a definition with errors is left out of the result.
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ElementTree
 from collections.abc import Mapping
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 
@@ -51,8 +51,7 @@ SENSOR_KINDS = ("object_wrench", "contact_force", "joint_torque", "object_positi
 SURFACES: dict[ShapeKind, dict[str, tuple[Dim, Dim]]] = {
     ShapeKind.SPHERE: {"sphere": (ANGLE, ANGLE)},
     ShapeKind.ELLIPSOID: {"ellipsoid": (ANGLE, ANGLE)},
-    ShapeKind.CYLINDER: {"side": (ANGLE, LENGTH), "top": (LENGTH, LENGTH),
-                         "bottom": (LENGTH, LENGTH)},
+    ShapeKind.CYLINDER: {"side": (ANGLE, LENGTH), "top": (LENGTH, LENGTH), "bottom": (LENGTH, LENGTH)},
     ShapeKind.BOX: {f: (LENGTH, LENGTH) for f in ("+x", "-x", "+y", "-y", "+z", "-z")},
 }
 
@@ -87,8 +86,7 @@ class DefinitionReader:
         return self.defs.consts
 
     # ------------------------------------------------------------------ properties
-    def props(self, props: tuple[ast.Prop, ...], allowed: tuple[str, ...],
-              owner: str) -> dict[str, ast.Prop]:
+    def props(self, props: tuple[ast.Prop, ...], allowed: tuple[str, ...], owner: str) -> dict[str, ast.Prop]:
         """Properties by key; unknown and repeated keys are errors."""
         found: dict[str, ast.Prop] = {}
         for prop in props:
@@ -97,14 +95,16 @@ class DefinitionReader:
                 hint = did_you_mean(key, allowed) or f"{owner} takes: {', '.join(allowed)}"
                 self.diag.error(f"{owner} has no property '{key}'", prop.key.span, hint)
             elif key in found:
-                self.diag.error(f"'{key}' is given twice", prop.key.span,
-                                f"first given at line {found[key].span.line}")
+                self.diag.error(
+                    f"'{key}' is given twice", prop.key.span, f"first given at line {found[key].span.line}"
+                )
             else:
                 found[key] = prop
         return found
 
-    def _need(self, found: dict[str, ast.Prop], key: str, owner: str, span: SourceSpan,
-              example: str) -> ast.Prop | None:
+    def _need(
+        self, found: dict[str, ast.Prop], key: str, owner: str, span: SourceSpan, example: str
+    ) -> ast.Prop | None:
         prop = found.get(key)
         if prop is None:
             self.diag.error(f"{owner} needs '{key}'", span, f"add e.g. '{key} {example}'")
@@ -142,9 +142,11 @@ class DefinitionReader:
             ok = False
         for finger in node.fingers:
             if finger.name.name in names:
-                self.diag.error(f"finger '{finger.name.name}' is defined twice",
-                                finger.name.span,
-                                f"first defined at line {names[finger.name.name].span.line}")
+                self.diag.error(
+                    f"finger '{finger.name.name}' is defined twice",
+                    finger.name.span,
+                    f"first defined at line {names[finger.name.name].span.line}",
+                )
                 ok = False
                 continue
             names[finger.name.name] = finger.name
@@ -164,8 +166,7 @@ class DefinitionReader:
         ok = True
         for ident in decl:
             if ident.name not in SENSOR_KINDS:
-                hint = did_you_mean(ident.name, SENSOR_KINDS) or \
-                    f"sensors are: {', '.join(SENSOR_KINDS)}"
+                hint = did_you_mean(ident.name, SENSOR_KINDS) or f"sensors are: {', '.join(SENSOR_KINDS)}"
                 self.diag.error(f"unknown sensor '{ident.name}'", ident.span, hint)
                 ok = False
         return tuple(dict.fromkeys(i.name for i in decl)) if ok else None
@@ -177,23 +178,32 @@ class DefinitionReader:
         tips = [i for i in node.items if isinstance(i, ast.Tip)]
         ok = True
         if len(bases) != 1:
-            self.diag.error(f"finger '{name}' needs exactly one 'base', found {len(bases)}",
-                            bases[1].span if len(bases) > 1 else node.name.span,
-                            "add e.g. 'base at (0, 50, -80) mm rotation [[1,0,0],[0,1,0],[0,0,1]]'")
+            self.diag.error(
+                f"finger '{name}' needs exactly one 'base', found {len(bases)}",
+                bases[1].span if len(bases) > 1 else node.name.span,
+                "add e.g. 'base at (0, 50, -80) mm rotation [[1,0,0],[0,1,0],[0,0,1]]'",
+            )
             ok = False
         if len(tips) != 1:
-            self.diag.error(f"finger '{name}' needs exactly one 'tip', found {len(tips)}",
-                            tips[1].span if len(tips) > 1 else node.name.span,
-                            "end the chain with 'tip hemisphere radius 10 mm'")
+            self.diag.error(
+                f"finger '{name}' needs exactly one 'tip', found {len(tips)}",
+                tips[1].span if len(tips) > 1 else node.name.span,
+                "end the chain with 'tip hemisphere radius 10 mm'",
+            )
             ok = False
         elif node.items[-1] is not tips[0]:
-            self.diag.error("nothing may follow the fingertip in a finger's chain",
-                            node.items[node.items.index(tips[0]) + 1].span)
+            self.diag.error(
+                "nothing may follow the fingertip in a finger's chain",
+                node.items[node.items.index(tips[0]) + 1].span,
+            )
             ok = False
         base = self.base(bases[0], name) if len(bases) == 1 else None
         chain = self.chain(node, name)
-        radius = self.v.scalar(tips[0].radius, self.scope, LENGTH, "the fingertip radius",
-                               positive=True) if len(tips) == 1 else None
+        radius = (
+            self.v.scalar(tips[0].radius, self.scope, LENGTH, "the fingertip radius", positive=True)
+            if len(tips) == 1
+            else None
+        )
         if not ok or base is None or chain is None or radius is None:
             return None
         joints, tip_origin = chain
@@ -202,14 +212,16 @@ class DefinitionReader:
     def base(self, node: ast.Base, finger: str) -> Transform | None:
         """A finger's base transform."""
         position = self.v.vector(node.position, self.scope, LENGTH, f"the base of '{finger}'")
-        rotation = np.eye(3) if node.rotation is None else \
-            self.v.rotation(node.rotation, self.scope, f"the base rotation of '{finger}'")
+        rotation = (
+            np.eye(3)
+            if node.rotation is None
+            else self.v.rotation(node.rotation, self.scope, f"the base rotation of '{finger}'")
+        )
         if position is None or rotation is None:
             return None
         return Transform(position, rotation)
 
-    def chain(self, node: ast.FingerAst,
-              finger: str) -> tuple[tuple[JointDef, ...], Transform] | None:
+    def chain(self, node: ast.FingerAst, finger: str) -> tuple[tuple[JointDef, ...], Transform] | None:
         """Joints with their origins (fixed elements since the previous joint) and the tip origin."""
         joints: list[JointDef] = []
         seen: dict[str, int] = {}
@@ -227,8 +239,11 @@ class DefinitionReader:
                     fixed = _compose(fixed, Transform(np.zeros(3), rot))
             elif isinstance(item, ast.JointAst):
                 if item.name.name in seen:
-                    self.diag.error(f"joint '{item.name.name}' is defined twice in '{finger}'",
-                                    item.name.span, f"first defined at line {seen[item.name.name]}")
+                    self.diag.error(
+                        f"joint '{item.name.name}' is defined twice in '{finger}'",
+                        item.name.span,
+                        f"first defined at line {seen[item.name.name]}",
+                    )
                     ok = False
                 seen[item.name.name] = item.span.line
                 joint = self.joint(item, fixed)
@@ -237,9 +252,11 @@ class DefinitionReader:
                     joints.append(joint)
                 fixed = Transform.identity()
         if not seen:
-            self.diag.error(f"finger '{finger}' has no joints", node.name.span,
-                            "add e.g. 'joint th1 { axis (0, 0, 1) limits [-90, 90] deg "
-                            "torque [-0.5, 0.5] N*m }'")
+            self.diag.error(
+                f"finger '{finger}' has no joints",
+                node.name.span,
+                "add e.g. 'joint th1 { axis (0, 0, 1) limits [-90, 90] deg torque [-0.5, 0.5] N*m }'",
+            )
             ok = False
         return (tuple(joints), fixed) if ok else None
 
@@ -258,13 +275,22 @@ class DefinitionReader:
         """A revolute joint with its origin."""
         owner = f"joint '{node.name.name}'"
         found = self.props(node.props, _JOINT_PROPS, "a joint")
-        axis = self._vector(self._need(found, "axis", owner, node.name.span, "(0, 0, 1)"),
-                            DIMENSIONLESS, f"the axis of {owner}", unit=True)
-        limits = self._interval(self._need(found, "limits", owner, node.name.span,
-                                           "[-90, 90] deg"), ANGLE, f"the limits of {owner}")
-        torque = self._interval(self._need(found, "torque", owner, node.name.span,
-                                           "[-0.5, 0.5] N*m"), MOMENT,
-                                f"the torque limits of {owner}")
+        axis = self._vector(
+            self._need(found, "axis", owner, node.name.span, "(0, 0, 1)"),
+            DIMENSIONLESS,
+            f"the axis of {owner}",
+            unit=True,
+        )
+        limits = self._interval(
+            self._need(found, "limits", owner, node.name.span, "[-90, 90] deg"),
+            ANGLE,
+            f"the limits of {owner}",
+        )
+        torque = self._interval(
+            self._need(found, "torque", owner, node.name.span, "[-0.5, 0.5] N*m"),
+            MOMENT,
+            f"the torque limits of {owner}",
+        )
         if axis is None or limits is None or torque is None:
             return None
         return JointDef(node.name.name, origin, axis, limits, torque)
@@ -279,37 +305,49 @@ class DefinitionReader:
         for finger in node.fingers:
             if finger.tip_frame not in links:
                 hint = did_you_mean(finger.tip_frame, links)
-                self.diag.error(f"the URDF has no link '{finger.tip_frame}'",
-                                finger.tip_frame_span, hint)
+                self.diag.error(f"the URDF has no link '{finger.tip_frame}'", finger.tip_frame_span, hint)
                 ok = False
-            radius = self.v.scalar(finger.radius, self.scope, LENGTH, "the fingertip radius",
-                                   positive=True)
+            radius = self.v.scalar(finger.radius, self.scope, LENGTH, "the fingertip radius", positive=True)
             if radius is None:
                 ok = False
                 continue
-            fingers.append(FingerDef(finger.name.name, Transform.identity(), (),
-                                     Transform.identity(), radius, span=finger.span))
+            fingers.append(
+                FingerDef(
+                    finger.name.name, Transform.identity(), (), Transform.identity(), radius, span=finger.span
+                )
+            )
             frames.append(finger.tip_frame)
         if not node.fingers:
-            self.diag.error(f"hand '{node.name.name}' names no fingertip frames",
-                            node.name.span, 'add e.g. finger ff tip_frame "fftip" radius 8 mm')
+            self.diag.error(
+                f"hand '{node.name.name}' names no fingertip frames",
+                node.name.span,
+                'add e.g. finger ff tip_frame "fftip" radius 8 mm',
+            )
             ok = False
         sensors = self.sensors(node.sensors)
         if not ok or sensors is None:
             return None
-        return HandDef(node.name.name, tuple(fingers), urdf=str(path),
-                       urdf_tip_frames=tuple(frames), sensors=sensors, span=node.span)
+        return HandDef(
+            node.name.name,
+            tuple(fingers),
+            urdf=str(path),
+            urdf_tip_frames=tuple(frames),
+            sensors=sensors,
+            span=node.span,
+        )
 
     def _urdf_links(self, path: Path, node: ast.UrdfHandAst) -> list[str] | None:
         try:
             root = ElementTree.parse(path).getroot()
         except OSError:
-            self.diag.error(f"cannot read the URDF file '{node.path}'", node.path_span,
-                            "the path is relative to this source file")
+            self.diag.error(
+                f"cannot read the URDF file '{node.path}'",
+                node.path_span,
+                "the path is relative to this source file",
+            )
             return None
         except ElementTree.ParseError as exc:
-            self.diag.error(f"the URDF file '{node.path}' is not valid XML: {exc}",
-                            node.path_span)
+            self.diag.error(f"the URDF file '{node.path}' is not valid XML: {exc}", node.path_span)
             return None
         return [link.get("name", "") for link in root.iter("link")]
 
@@ -319,44 +357,56 @@ class DefinitionReader:
         owner = f"object '{node.name.name}'"
         if len(node.shapes) != 1:
             where = node.shapes[1].span if node.shapes else node.name.span
-            self.diag.error(f"{owner} needs exactly one shape, found {len(node.shapes)}", where,
-                            "shapes: sphere, cylinder, box, ellipsoid")
+            self.diag.error(
+                f"{owner} needs exactly one shape, found {len(node.shapes)}",
+                where,
+                "shapes: sphere, cylinder, box, ellipsoid",
+            )
             return None
         shape = ShapeKind(node.shapes[0].name)
         allowed = _SHAPE_PROPS[shape] + _OBJECT_PROPS
         found = self.props(node.props, allowed, f"a {shape.value} object")
         dims = self._shape_dims(shape, found, owner, node.name.span)
-        mass = self._scalar(self._need(found, "mass", owner, node.name.span, "50 g"), MASS,
-                            "the mass", positive=True)
+        mass = self._scalar(
+            self._need(found, "mass", owner, node.name.span, "50 g"), MASS, "the mass", positive=True
+        )
         com = self._vector(found.get("com"), LENGTH, "the centre of mass")
-        at = self._vector(self._need(found, "at", owner, node.name.span, "(0, 0, -160) mm"),
-                          LENGTH, "the object position")
+        at = self._vector(
+            self._need(found, "at", owner, node.name.span, "(0, 0, -160) mm"), LENGTH, "the object position"
+        )
         rotation = np.eye(3)
         if len(node.rotations) > 1:
             self.diag.error("the rotation is given twice", node.rotations[1].span)
             return None
         if node.rotations:
             rotation = self.v.rotation(node.rotations[0], self.scope, "the object rotation")
-        if dims is None or mass is None or at is None or rotation is None or \
-                ("com" in found and com is None):
+        if dims is None or mass is None or at is None or rotation is None or ("com" in found and com is None):
             return None
-        return ObjectDef(node.name.name, shape, mass, np.zeros(3) if com is None else com,
-                         Transform(at, rotation), span=node.span, **dims)
+        return ObjectDef(
+            node.name.name,
+            shape,
+            mass,
+            np.zeros(3) if com is None else com,
+            Transform(at, rotation),
+            span=node.span,
+            **dims,
+        )
 
-    def _shape_dims(self, shape: ShapeKind, found: dict[str, ast.Prop], owner: str,
-                    span: SourceSpan) -> dict[str, float | np.ndarray] | None:
+    def _shape_dims(
+        self, shape: ShapeKind, found: dict[str, ast.Prop], owner: str, span: SourceSpan
+    ) -> dict[str, float | np.ndarray] | None:
         if shape in (ShapeKind.SPHERE, ShapeKind.CYLINDER):
-            radius = self._scalar(self._need(found, "radius", owner, span, "10 mm"), LENGTH,
-                                  "the radius", positive=True)
+            radius = self._scalar(
+                self._need(found, "radius", owner, span, "10 mm"), LENGTH, "the radius", positive=True
+            )
             if shape == ShapeKind.SPHERE:
                 return None if radius is None else {"radius": radius}
-            length = self._scalar(self._need(found, "length", owner, span, "120 mm"), LENGTH,
-                                  "the length", positive=True)
-            return None if radius is None or length is None else \
-                {"radius": radius, "length": length}
+            length = self._scalar(
+                self._need(found, "length", owner, span, "120 mm"), LENGTH, "the length", positive=True
+            )
+            return None if radius is None or length is None else {"radius": radius, "length": length}
         key = "size" if shape == ShapeKind.BOX else "semi_axes"
-        vec = self._vector(self._need(found, key, owner, span, "(40, 30, 20) mm"), LENGTH,
-                           f"the {key}")
+        vec = self._vector(self._need(found, key, owner, span, "(40, 30, 20) mm"), LENGTH, f"the {key}")
         if vec is None:
             return None
         if np.any(vec <= 0):
@@ -375,14 +425,22 @@ class DefinitionReader:
         """A table plane."""
         owner = f"table '{node.name.name}'"
         found = self.props(node.props, _TABLE_PROPS, "a table")
-        at = self._vector(self._need(found, "at", owner, node.name.span, "(0, 0, -300) mm"),
-                          LENGTH, "the table position")
+        at = self._vector(
+            self._need(found, "at", owner, node.name.span, "(0, 0, -300) mm"), LENGTH, "the table position"
+        )
         normal = self._vector(found.get("normal"), DIMENSIONLESS, "the table normal", unit=True)
-        stiffness = self._scalar(self._need(found, "stiffness", owner, node.name.span,
-                                            "10 N/mm"), LINEAR_STIFFNESS, "the stiffness",
-                                 positive=True)
-        mu = self._scalar(self._need(found, "mu", owner, node.name.span, "0.5"), DIMENSIONLESS,
-                          "the friction coefficient mu", positive=True)
+        stiffness = self._scalar(
+            self._need(found, "stiffness", owner, node.name.span, "10 N/mm"),
+            LINEAR_STIFFNESS,
+            "the stiffness",
+            positive=True,
+        )
+        mu = self._scalar(
+            self._need(found, "mu", owner, node.name.span, "0.5"),
+            DIMENSIONLESS,
+            "the friction coefficient mu",
+            positive=True,
+        )
         if at is None or stiffness is None or mu is None or ("normal" in found and normal is None):
             return None
         normal = np.array([0.0, 0.0, 1.0]) if normal is None else normal
@@ -393,45 +451,64 @@ class DefinitionReader:
         owner = f"hole '{node.name.name}'"
         props, chamfer_angle = self._pair_chamfer(node.props)
         found = self.props(props, _HOLE_PROPS, "a hole")
-        at = self._vector(self._need(found, "at", owner, node.name.span, "(0, 0, -250) mm"),
-                          LENGTH, "the hole position")
+        at = self._vector(
+            self._need(found, "at", owner, node.name.span, "(0, 0, -250) mm"), LENGTH, "the hole position"
+        )
         axis = self._vector(found.get("axis"), DIMENSIONLESS, "the hole axis", unit=True)
-        diameter = self._scalar(self._need(found, "diameter", owner, node.name.span, "18.4 mm"),
-                                LENGTH, "the diameter", positive=True)
-        depth = self._scalar(self._need(found, "depth", owner, node.name.span, "40 mm"),
-                             LENGTH, "the depth", positive=True)
-        width = self._scalar(found.get("chamfer"), LENGTH, "the chamfer width",
-                             nonnegative=True)
+        diameter = self._scalar(
+            self._need(found, "diameter", owner, node.name.span, "18.4 mm"),
+            LENGTH,
+            "the diameter",
+            positive=True,
+        )
+        depth = self._scalar(
+            self._need(found, "depth", owner, node.name.span, "40 mm"), LENGTH, "the depth", positive=True
+        )
+        width = self._scalar(found.get("chamfer"), LENGTH, "the chamfer width", nonnegative=True)
         angle = self._chamfer_angle(chamfer_angle)
-        stiffness = self._scalar(self._need(found, "stiffness", owner, node.name.span,
-                                            "50 N/mm"), LINEAR_STIFFNESS, "the stiffness",
-                                 positive=True)
-        mu = self._scalar(self._need(found, "mu", owner, node.name.span, "0.2"), DIMENSIONLESS,
-                          "the friction coefficient mu", positive=True)
+        stiffness = self._scalar(
+            self._need(found, "stiffness", owner, node.name.span, "50 N/mm"),
+            LINEAR_STIFFNESS,
+            "the stiffness",
+            positive=True,
+        )
+        mu = self._scalar(
+            self._need(found, "mu", owner, node.name.span, "0.2"),
+            DIMENSIONLESS,
+            "the friction coefficient mu",
+            positive=True,
+        )
         size = self._vector(found.get("size"), LENGTH, "the block size")
-        optional_ok = all(found.get(k) is None or v is not None
-                          for k, v in (("axis", axis), ("chamfer", width), ("size", size)))
+        optional_ok = all(
+            found.get(k) is None or v is not None
+            for k, v in (("axis", axis), ("chamfer", width), ("size", size))
+        )
         if any(x is None for x in (at, diameter, depth, stiffness, mu, angle)) or not optional_ok:
             return None
         if size is not None and (np.any(size <= 0) or size[0] <= diameter or size[1] <= diameter):
-            self.diag.error("the block must be larger than the hole's diameter in x and y",
-                            found["size"].span)
+            self.diag.error(
+                "the block must be larger than the hole's diameter in x and y", found["size"].span
+            )
             return None
         axis = np.array([0.0, 0.0, 1.0]) if axis is None else axis
         half = size / 2 if size is not None else np.array([2 * diameter, 2 * diameter, depth])
         pose = Transform(at, rotation_between(np.array([0.0, 0.0, 1.0]), axis))
-        return HoleBlock(node.name.name, pose, diameter, depth, width or 0.0, angle,
-                         half, stiffness, mu, span=node.span)
+        return HoleBlock(
+            node.name.name, pose, diameter, depth, width or 0.0, angle, half, stiffness, mu, span=node.span
+        )
 
-    def _pair_chamfer(self, props: tuple[ast.Prop, ...]) -> tuple[tuple[ast.Prop, ...],
-                                                                 ast.Prop | None]:
+    def _pair_chamfer(self, props: tuple[ast.Prop, ...]) -> tuple[tuple[ast.Prop, ...], ast.Prop | None]:
         """Split off the ``at ANGLE`` that directly follows ``chamfer WIDTH``."""
         out: list[ast.Prop] = []
         angle: ast.Prop | None = None
         for i, prop in enumerate(props):
             prev = props[i - 1] if i else None
-            if prop.key.name == "at" and prev is not None and prev.key.name == "chamfer" \
-                    and not isinstance(prop.value, ast.Ident):
+            if (
+                prop.key.name == "at"
+                and prev is not None
+                and prev.key.name == "chamfer"
+                and not isinstance(prop.value, ast.Ident)
+            ):
                 q = self.v.eval(prop.value, self.scope)
                 if q is not None and q.dim == ANGLE:
                     angle = prop
@@ -444,8 +521,7 @@ class DefinitionReader:
             return math.radians(45.0)
         angle = self._scalar(prop, ANGLE, "the chamfer angle", positive=True)
         if angle is not None and angle >= math.pi / 2:
-            self.diag.error(f"the chamfer angle must be below 90 deg, got {fmt(angle, ANGLE)}",
-                            prop.span)
+            self.diag.error(f"the chamfer angle must be below 90 deg, got {fmt(angle, ANGLE)}", prop.span)
             return None
         return angle
 
@@ -461,17 +537,19 @@ class DefinitionReader:
         for contact in node.contacts:
             finger = contact.finger
             if finger.name in used:
-                self.diag.error(f"finger '{finger.name}' is used twice in grasp "
-                                f"'{node.name.name}'", finger.span,
-                                f"first used at line {used[finger.name].span.line}")
+                self.diag.error(
+                    f"finger '{finger.name}' is used twice in grasp '{node.name.name}'",
+                    finger.span,
+                    f"first used at line {used[finger.name].span.line}",
+                )
                 ok = False
             used[finger.name] = finger
             if hand is not None and finger.name not in [f.name for f in hand.fingers]:
                 names = [f.name for f in hand.fingers]
-                hint = did_you_mean(finger.name, names) or f"hand '{hand.name}' has fingers " \
-                                                           f"{', '.join(names)}"
-                self.diag.error(f"hand '{hand.name}' has no finger '{finger.name}'",
-                                finger.span, hint)
+                hint = (
+                    did_you_mean(finger.name, names) or f"hand '{hand.name}' has fingers {', '.join(names)}"
+                )
+                self.diag.error(f"hand '{hand.name}' has no finger '{finger.name}'", finger.span, hint)
                 ok = False
             built = self.contact(contact, obj)
             ok = ok and built is not None
@@ -488,32 +566,50 @@ class DefinitionReader:
             value = found["model"].value
             assert isinstance(value, ast.Ident)  # the grammar gives `model` a model name
             model = value.name
-        mu = self._scalar(found.get("mu"), DIMENSIONLESS, "the friction coefficient mu",
-                          positive=True)
-        mu_n = self._scalar(found.get("mu_n"), LENGTH,
-                            "the torsional friction mu_n (|m_n| <= mu_n f_n)", positive=True)
-        fmax = self._scalar(self._need(found, "fmax", "a contact", node.finger.span, "5 N"),
-                            FORCE, "fmax", positive=True)
+        mu = self._scalar(found.get("mu"), DIMENSIONLESS, "the friction coefficient mu", positive=True)
+        mu_n = self._scalar(
+            found.get("mu_n"), LENGTH, "the torsional friction mu_n (|m_n| <= mu_n f_n)", positive=True
+        )
+        fmax = self._scalar(
+            self._need(found, "fmax", "a contact", node.finger.span, "5 N"), FORCE, "fmax", positive=True
+        )
         ok = self._model_props(model, found, node.finger.span)
-        if params is None or fmax is None or not ok or \
-                any(k in found and v is None for k, v in (("mu", mu), ("mu_n", mu_n))):
+        if (
+            params is None
+            or fmax is None
+            or not ok
+            or any(k in found and v is None for k, v in (("mu", mu), ("mu_n", mu_n)))
+        ):
             return None
-        return ContactDef(node.finger.name, node.surface.name.name, params, model,
-                          mu or 0.0, mu_n or 0.0, fmax, span=node.span)
+        return ContactDef(
+            node.finger.name,
+            node.surface.name.name,
+            params,
+            model,
+            mu or 0.0,
+            mu_n or 0.0,
+            fmax,
+            span=node.span,
+        )
 
     def _model_props(self, model: str, found: dict[str, ast.Prop], span: SourceSpan) -> bool:
         ok = True
         if model in ("PF", "SF") and "mu" not in found:
-            self.diag.error(f"a {model} contact needs the friction coefficient 'mu'", span,
-                            "add e.g. 'mu 0.4'")
+            self.diag.error(
+                f"a {model} contact needs the friction coefficient 'mu'", span, "add e.g. 'mu 0.4'"
+            )
             ok = False
         if model == "SF" and "mu_n" not in found:
-            self.diag.error("an SF contact needs the torsional friction 'mu_n'", span,
-                            "add e.g. 'mu_n 2 mm' (|m_n| <= mu_n f_n)")
+            self.diag.error(
+                "an SF contact needs the torsional friction 'mu_n'",
+                span,
+                "add e.g. 'mu_n 2 mm' (|m_n| <= mu_n f_n)",
+            )
             ok = False
         if model != "SF" and "mu_n" in found:
-            self.diag.error(f"'mu_n' applies to SF contacts only, this one is {model}",
-                            found["mu_n"].key.span)
+            self.diag.error(
+                f"'mu_n' applies to SF contacts only, this one is {model}", found["mu_n"].key.span
+            )
             ok = False
         return ok
 
@@ -536,23 +632,26 @@ class DefinitionReader:
             return None
         return (u, w)
 
-    def _on_surface(self, name: str, u: float, w: float, obj: ObjectDef,
-                    node: ast.SurfaceAst) -> bool:
+    def _on_surface(self, name: str, u: float, w: float, obj: ObjectDef, node: ast.SurfaceAst) -> bool:
         """Range checks of surface parameters: a point that lies on the object."""
         message = None
         if name in ("sphere", "ellipsoid") and abs(w) > math.pi / 2 + 1e-12:
             message = f"the latitude must be within [-90, 90] deg, got {fmt(w, ANGLE)}"
         elif name == "side" and abs(w) > obj.length / 2 + 1e-12:
-            message = (f"the height {fmt(w, LENGTH)} is off the cylinder, whose side spans "
-                       f"[{fmt(-obj.length / 2, LENGTH)}, {fmt(obj.length / 2, LENGTH)}]")
+            message = (
+                f"the height {fmt(w, LENGTH)} is off the cylinder, whose side spans "
+                f"[{fmt(-obj.length / 2, LENGTH)}, {fmt(obj.length / 2, LENGTH)}]"
+            )
         elif name in ("top", "bottom") and math.hypot(u, w) > obj.radius + 1e-12:
             message = f"the point is outside the cap of radius {fmt(obj.radius, LENGTH)}"
         elif obj.shape == ShapeKind.BOX:
             axis = "xyz".index(name[1])
             half = [h for i, h in enumerate(obj.half_extents) if i != axis]
             if abs(u) > half[0] + 1e-12 or abs(w) > half[1] + 1e-12:
-                message = (f"the point is off face {name}, which spans "
-                           f"±{fmt(half[0], LENGTH)} by ±{fmt(half[1], LENGTH)}")
+                message = (
+                    f"the point is off face {name}, which spans "
+                    f"±{fmt(half[0], LENGTH)} by ±{fmt(half[1], LENGTH)}"
+                )
         if message is not None:
             self.diag.error(message, node.span)
             return False

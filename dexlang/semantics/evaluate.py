@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 
 from dexlang.errors import SourceError, SourceSpan
-from dexlang.syntax import ast
 from dexlang.semantics.units import ANGLE, DIMENSIONLESS, Dim, Quantity, dim_name, unit_value
+from dexlang.syntax import ast
 
 __all__ = ["LIMIT", "UNKNOWN", "evaluate", "did_you_mean", "FUNCTIONS", "unknown_of"]
 
@@ -41,8 +41,9 @@ def _fail(message: str, span: SourceSpan, hint: str | None = None) -> SourceErro
     return SourceError(message, span, hint=hint)
 
 
-def _scalar_fn(fn: Callable[[float], float], arg_dim: Dim, out_dim: Dim,
-               name: str) -> Callable[[list[Quantity], SourceSpan], Quantity]:
+def _scalar_fn(
+    fn: Callable[[float], float], arg_dim: Dim, out_dim: Dim, name: str
+) -> Callable[[list[Quantity], SourceSpan], Quantity]:
     def apply(args: list[Quantity], span: SourceSpan) -> Quantity:
         _arity(name, args, 1, span)
         (q,) = args
@@ -143,8 +144,7 @@ def _eval(expr: ast.Expr, scope: Mapping[str, Quantity]) -> Quantity:
 
 def _in_range(q: Quantity, span: SourceSpan) -> Quantity:
     value = q.value
-    too_large = abs(value) > LIMIT if isinstance(value, float) else \
-        bool(np.any(np.abs(value) > LIMIT))
+    too_large = abs(value) > LIMIT if isinstance(value, float) else bool(np.any(np.abs(value) > LIMIT))
     if too_large:
         raise _fail(f"this value is out of range (beyond {LIMIT:g} in SI units)", span)
     return q
@@ -187,8 +187,11 @@ def _apply_unit(q: Quantity, unit: str | None, span: SourceSpan) -> Quantity:
     if q.dim is None:
         return Quantity(q.value * factor, None, q.kind)
     if q.dim != DIMENSIONLESS:
-        raise _fail(f"unit '{unit}' applied to {q.describe()}", span,
-                    "units go on plain numbers: write (1, 2, 3) mm or 2 * x")
+        raise _fail(
+            f"unit '{unit}' applied to {q.describe()}",
+            span,
+            "units go on plain numbers: write (1, 2, 3) mm or 2 * x",
+        )
     return _in_range(Quantity(q.value * factor, dim, q.kind), span)
 
 
@@ -243,8 +246,7 @@ def _list(e: ast.ListLit, scope: Mapping[str, Quantity]) -> Quantity:
     elif "any" in kinds:
         return UNKNOWN
     else:
-        raise _fail("a list holds numbers (an interval [lo, hi]) or rows of equal length "
-                    "(a matrix)", e.span)
+        raise _fail("a list holds numbers (an interval [lo, hi]) or rows of equal length (a matrix)", e.span)
     return _apply_unit(q, e.unit, e.span)
 
 
@@ -291,8 +293,7 @@ def _mul(e: ast.BinOp, a: Quantity, b: Quantity) -> Quantity:
     if a.kind == "scalar" or b.kind == "scalar":
         kind = b.kind if a.kind == "scalar" else a.kind
         return Quantity(a.value * b.value, dim, kind)
-    if a.kind == "matrix" and b.kind in ("matrix", "vector") and \
-            a.value.shape[1] == b.value.shape[0]:
+    if a.kind == "matrix" and b.kind in ("matrix", "vector") and a.value.shape[1] == b.value.shape[0]:
         return Quantity(a.value @ b.value, dim, b.kind)
     raise _fail(f"cannot multiply {a.describe()} by {b.describe()}", e.span)
 

@@ -72,13 +72,13 @@ class Diagnostics:
         lines = self._lines(span.file) or []
         end_line = span.end_line or span.line
         end_col = span.end_column or span.column + 1
-        chunk = lines[span.line - 1:end_line]
+        chunk = lines[span.line - 1 : end_line]
         if not chunk:
             return ""
         if len(chunk) == 1:
-            return chunk[0][span.column - 1:end_col - 1]
-        chunk[-1] = chunk[-1][:end_col - 1]
-        chunk[0] = chunk[0][span.column - 1:]
+            return chunk[0][span.column - 1 : end_col - 1]
+        chunk[-1] = chunk[-1][: end_col - 1]
+        chunk[0] = chunk[0][span.column - 1 :]
         return " ".join(part.strip() for part in chunk)
 
 

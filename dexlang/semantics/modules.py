@@ -13,8 +13,8 @@ from pathlib import Path
 
 from dexlang.errors import SourceError, SourceErrors, UsageError
 from dexlang.resources import stdlib_dir
-from dexlang.syntax import ast, parse
 from dexlang.semantics.evaluate import did_you_mean
+from dexlang.syntax import ast, parse
 
 __all__ = ["LoadedProgram", "load_program", "load_source", "display_name", "stdlib_modules"]
 
@@ -44,9 +44,7 @@ def display_name(path: Path) -> str:
 def stdlib_modules() -> list[str]:
     """The dotted names of every stdlib module (``hands.karlsruhe``, ...)."""
     root = stdlib_dir()
-    return sorted(
-        ".".join(p.relative_to(root).with_suffix("").parts) for p in root.rglob("*.dex")
-    )
+    return sorted(".".join(p.relative_to(root).with_suffix("").parts) for p in root.rglob("*.dex"))
 
 
 class _Loader:
@@ -75,11 +73,15 @@ class _Loader:
         if target is None:
             return
         if target in self.stack:
-            cycle = self.stack[self.stack.index(target):] + [target]
+            cycle = self.stack[self.stack.index(target) :] + [target]
             names = " -> ".join(display_name(p) for p in cycle)
-            self.result.errors.append(SourceError(f"cyclic import: {names}", use.span,
-                                                  hint="a module cannot import itself, "
-                                                       "directly or through others"))
+            self.result.errors.append(
+                SourceError(
+                    f"cyclic import: {names}",
+                    use.span,
+                    hint="a module cannot import itself, directly or through others",
+                )
+            )
             return
         if target in self.done:
             return
@@ -87,8 +89,7 @@ class _Loader:
             text = target.read_text(encoding="utf-8-sig")
         except (OSError, UnicodeDecodeError) as exc:
             reason = exc.strerror if isinstance(exc, OSError) else "it is not UTF-8 text"
-            self.result.errors.append(SourceError(f"cannot read '{use.module}': {reason}",
-                                                  use.span))
+            self.result.errors.append(SourceError(f"cannot read '{use.module}': {reason}", use.span))
             self.done.add(target)
             return
         try:
@@ -101,16 +102,16 @@ class _Loader:
         if use.is_path:
             target = (here / use.module).resolve()
             if not target.is_file():
-                self.result.errors.append(SourceError(
-                    f"no file '{use.module}' (looked for {display_name(target)})", use.span))
+                self.result.errors.append(
+                    SourceError(f"no file '{use.module}' (looked for {display_name(target)})", use.span)
+                )
                 return None
             return target
         target = (stdlib_dir() / Path(*use.module.split("."))).with_suffix(".dex").resolve()
         if not target.is_file():
             known = stdlib_modules()
             hint = did_you_mean(use.module, known) or f"stdlib modules: {', '.join(known)}"
-            self.result.errors.append(SourceError(
-                f"no stdlib module '{use.module}'", use.span, hint=hint))
+            self.result.errors.append(SourceError(f"no stdlib module '{use.module}'", use.span, hint=hint))
             return None
         return target
 
@@ -132,8 +133,9 @@ def load_program(path: Path) -> LoadedProgram:
     return loader.result
 
 
-def load_source(text: str, filename: str, base_dir: Path,
-                loaded: set[Path] | None = None) -> tuple[LoadedProgram, set[Path]]:
+def load_source(
+    text: str, filename: str, base_dir: Path, loaded: set[Path] | None = None
+) -> tuple[LoadedProgram, set[Path]]:
     """Parse source text (not from a file) and its imports relative to ``base_dir``.
 
     ``loaded``: files already loaded (by an earlier REPL input) that are not loaded again.

@@ -56,9 +56,12 @@ _SENSOR_FIELDS: dict[str, dict[str, tuple[str, int, Dim]]] = {
         **{n: ("object_position", i, LENGTH) for i, n in enumerate("xyz")},
     },
     "finger": {
-        "x": ("contact_force", 0, FORCE), "y": ("contact_force", 1, FORCE),
-        "z": ("contact_force", 2, FORCE), "normal": ("contact_force", 3, FORCE),
-        "magnitude": ("contact_force", -1, FORCE), "force": ("contact_force", -1, FORCE),
+        "x": ("contact_force", 0, FORCE),
+        "y": ("contact_force", 1, FORCE),
+        "z": ("contact_force", 2, FORCE),
+        "normal": ("contact_force", 3, FORCE),
+        "magnitude": ("contact_force", -1, FORCE),
+        "force": ("contact_force", -1, FORCE),
     },
     "joint": {"torque": ("joint_torque", 0, MOMENT)},
 }
@@ -82,8 +85,9 @@ class MoveReader:
         self.defs = defs
         self.v = Values(diag)
 
-    def move(self, node: ast.MoveAst, scope: Mapping[str, Quantity], grasp: str,
-             call_stack: tuple[str, ...]) -> MovePlan | None:
+    def move(
+        self, node: ast.MoveAst, scope: Mapping[str, Quantity], grasp: str, call_stack: tuple[str, ...]
+    ) -> MovePlan | None:
         """The checked move, or None when it has errors (they are reported)."""
         kind = node.kind.name
         needs_sensor, needs_stiffness = _NEEDS[kind]
@@ -91,33 +95,50 @@ class MoveReader:
         motion = self.motion(node.motion, scope)
         force = self.force(node.force, scope)
         sensor = self.sensor(node.sensor, scope) if node.sensor is not None else None
-        stiffness, hole, errors = self.stiffness(node.stiffness, scope) \
-            if node.stiffness is not None else (None, None, {})
-        if not ok or motion is None or force is None or \
-                (node.sensor is not None and sensor is None) or \
-                (node.stiffness is not None and stiffness is None):
+        stiffness, hole, errors = (
+            self.stiffness(node.stiffness, scope) if node.stiffness is not None else (None, None, {})
+        )
+        if (
+            not ok
+            or motion is None
+            or force is None
+            or (node.sensor is not None and sensor is None)
+            or (node.stiffness is not None and stiffness is None)
+        ):
             return None
-        return MovePlan(MoveKind(kind), motion, force, grasp, sensor, stiffness, hole, errors,
-                        call_stack, node.span)
+        return MovePlan(
+            MoveKind(kind), motion, force, grasp, sensor, stiffness, hole, errors, call_stack, node.span
+        )
 
-    def _spec_shape(self, node: ast.MoveAst, kind: str, needs_sensor: bool,
-                    needs_stiffness: bool) -> bool:
+    def _spec_shape(self, node: ast.MoveAst, kind: str, needs_sensor: bool, needs_stiffness: bool) -> bool:
         ok = True
         if needs_sensor and node.sensor is None:
-            self.diag.error("a GUARDED_MOVE needs a sensor spec", node.kind.span,
-                            "end it with e.g. 'until object.fz > 200 mN timeout 3 s'")
+            self.diag.error(
+                "a GUARDED_MOVE needs a sensor spec",
+                node.kind.span,
+                "end it with e.g. 'until object.fz > 200 mN timeout 3 s'",
+            )
             ok = False
         if needs_stiffness and node.stiffness is None:
-            self.diag.error("a COMPLIANT_MOVE needs a stiffness spec", node.kind.span,
-                            "end it with e.g. 'stiffness lateral 0.5 N/mm angular 200 N*mm/rad'")
+            self.diag.error(
+                "a COMPLIANT_MOVE needs a stiffness spec",
+                node.kind.span,
+                "end it with e.g. 'stiffness lateral 0.5 N/mm angular 200 N*mm/rad'",
+            )
             ok = False
         if node.sensor is not None and not needs_sensor:
-            self.diag.error(f"a {kind} takes no sensor spec ('until ...')", node.sensor.span,
-                            "only GUARDED_MOVE stops on a sensor condition")
+            self.diag.error(
+                f"a {kind} takes no sensor spec ('until ...')",
+                node.sensor.span,
+                "only GUARDED_MOVE stops on a sensor condition",
+            )
             ok = False
         if node.stiffness is not None and not needs_stiffness:
-            self.diag.error(f"a {kind} takes no stiffness spec", node.stiffness.span,
-                            "only COMPLIANT_MOVE has a stiffness spec")
+            self.diag.error(
+                f"a {kind} takes no stiffness spec",
+                node.stiffness.span,
+                "only COMPLIANT_MOVE has a stiffness spec",
+            )
             ok = False
         return ok
 
@@ -153,27 +174,43 @@ class MoveReader:
         if direction is None or angle is None or distance is None:
             return None
         if angle == 0 and distance == 0:
-            self.diag.error("this motion does not move the object (angle and distance are 0)",
-                            node.angle.span)
+            self.diag.error(
+                "this motion does not move the object (angle and distance are 0)", node.angle.span
+            )
             return None
         return point, direction, angle, distance
 
-    def _time_law(self, node: ast.MotionAst, scope: Mapping[str, Quantity],
-                  geometry: tuple | None) -> dict | None:
+    def _time_law(
+        self, node: ast.MotionAst, scope: Mapping[str, Quantity], geometry: tuple | None
+    ) -> dict | None:
         law = node.time_law
-        out: dict = {"duration": None, "linear_speed": None, "angular_speed": None,
-                     "profile": law.profile.name if law.profile else DEFAULT_PROFILE,
-                     "dt": None, "linear_step": None, "angular_step": None}
+        out: dict = {
+            "duration": None,
+            "linear_speed": None,
+            "angular_speed": None,
+            "profile": law.profile.name if law.profile else DEFAULT_PROFILE,
+            "dt": None,
+            "linear_step": None,
+            "angular_step": None,
+        }
         ok = True
         if law.duration is not None:
-            out["duration"] = self.v.scalar(law.duration, scope, TIME, "the duration",
-                                            positive=True)
+            out["duration"] = self.v.scalar(law.duration, scope, TIME, "the duration", positive=True)
             ok = out["duration"] is not None
         else:
-            ok = self._by_dim(law.speeds, scope, {LINEAR_SPEED: "linear_speed",
-                                                  ANGULAR_SPEED: "angular_speed"}, out, "speed")
-        ok = self._by_dim(law.steps, scope, {TIME: "dt", LENGTH: "linear_step",
-                                             ANGLE: "angular_step"}, out, "step") and ok
+            ok = self._by_dim(
+                law.speeds,
+                scope,
+                {LINEAR_SPEED: "linear_speed", ANGULAR_SPEED: "angular_speed"},
+                out,
+                "speed",
+            )
+        ok = (
+            self._by_dim(
+                law.steps, scope, {TIME: "dt", LENGTH: "linear_step", ANGLE: "angular_step"}, out, "step"
+            )
+            and ok
+        )
         if not ok or geometry is None:
             return None
         if law.duration is None and not self._speeds_cover(law, geometry, out):
@@ -182,13 +219,20 @@ class MoveReader:
             out["dt"] = DEFAULT_DT
         duration, dt = out["duration"], out["dt"]
         if duration is not None and dt is not None and dt > duration:
-            self.diag.error(f"the step {fmt(dt, TIME)} is longer than the move "
-                            f"({fmt(duration, TIME)})", law.steps[0].span)
+            self.diag.error(
+                f"the step {fmt(dt, TIME)} is longer than the move ({fmt(duration, TIME)})", law.steps[0].span
+            )
             return None
         return out
 
-    def _by_dim(self, exprs: tuple[ast.Expr, ...], scope: Mapping[str, Quantity],
-                slots: dict[Dim, str], out: dict, what: str) -> bool:
+    def _by_dim(
+        self,
+        exprs: tuple[ast.Expr, ...],
+        scope: Mapping[str, Quantity],
+        slots: dict[Dim, str],
+        out: dict,
+        what: str,
+    ) -> bool:
         """Assign each value to the slot of its dimension (``at 5 mm/s, 20 deg/s``)."""
         ok = True
         for expr in exprs:
@@ -224,8 +268,7 @@ class MoveReader:
         if not law.speeds or any(np.isnan(v) for v in (angle, distance)):
             return True
         need = "a linear speed (mm/s)" if moves_linear else "an angular speed (deg/s)"
-        self.diag.error(f"this motion needs {need}", law.speeds[0].span,
-                        "or give a duration with 'over 2 s'")
+        self.diag.error(f"this motion needs {need}", law.speeds[0].span, "or give a duration with 'over 2 s'")
         return False
 
     # ------------------------------------------------------------------ forces
@@ -262,8 +305,9 @@ class MoveReader:
             return None
         return ForcePlan(constant, weight, box, spectrum)
 
-    def _entries(self, entries: tuple[ast.Entry, ...], names: tuple[str, ...],
-                 what: str) -> dict[str, ast.Entry] | None:
+    def _entries(
+        self, entries: tuple[ast.Entry, ...], names: tuple[str, ...], what: str
+    ) -> dict[str, ast.Entry] | None:
         found: dict[str, ast.Entry] = {}
         ok = True
         for entry in entries:
@@ -279,8 +323,9 @@ class MoveReader:
                 found[name] = entry
         return found if ok else None
 
-    def force_box(self, term: ast.ForceTerm,
-                  scope: Mapping[str, Quantity]) -> tuple[np.ndarray, np.ndarray] | None:
+    def force_box(
+        self, term: ast.ForceTerm, scope: Mapping[str, Quantity]
+    ) -> tuple[np.ndarray, np.ndarray] | None:
         """A box term as (lo, hi) 6-vectors."""
         found = self._entries(term.entries, WRENCH_AXES, "a force box")
         if found is None:
@@ -315,8 +360,9 @@ class MoveReader:
             runs = value or runs
         tolerances: dict[str, tuple[float, float]] = {}
         for name, entry in (found or {}).items():
-            iv = self.v.interval(entry.value, scope, _pose_dim(name), f"the tolerance {name}",
-                                 allow_scalar=True)
+            iv = self.v.interval(
+                entry.value, scope, _pose_dim(name), f"the tolerance {name}", allow_scalar=True
+            )
             ok = ok and iv is not None
             if iv is not None:
                 tolerances[name] = iv
@@ -334,8 +380,9 @@ class MoveReader:
         if self.defs.where.get(ident.name, ("",))[0] == "hole":
             return False
         holes = [n for n, p in self.defs.environment.items() if isinstance(p, HoleBlock)]
-        hint = did_you_mean(ident.name, holes) or \
-            (f"holes: {', '.join(holes)}" if holes else "define one in 'environment { hole ... }'")
+        hint = did_you_mean(ident.name, holes) or (
+            f"holes: {', '.join(holes)}" if holes else "define one in 'environment { hole ... }'"
+        )
         self.diag.error(f"unknown hole '{ident.name}'", ident.span, hint)
         return False
 
@@ -368,14 +415,18 @@ class MoveReader:
                 return None
             return BoolOp(node.op, tuple(parts))
         ref, dim = self.sensor_ref(node.sensor, scope)
-        threshold = self.v.scalar(node.threshold, scope, dim, f"the threshold of {node.sensor.field.name}") \
-            if dim is not None else None
+        threshold = (
+            self.v.scalar(node.threshold, scope, dim, f"the threshold of {node.sensor.field.name}")
+            if dim is not None
+            else None
+        )
         if ref is None or threshold is None:
             return None
         return Comparison(ref, node.op, threshold, self.diag.text(node.span), span=node.span)
 
-    def sensor_ref(self, node: ast.SensorAst,
-                   scope: Mapping[str, Quantity]) -> tuple[SensorRef | None, Dim | None]:
+    def sensor_ref(
+        self, node: ast.SensorAst, scope: Mapping[str, Quantity]
+    ) -> tuple[SensorRef | None, Dim | None]:
         """The sensor a comparison reads and the dimension of its value."""
         fields = _SENSOR_FIELDS[node.kind]
         field = node.field.name
@@ -387,16 +438,18 @@ class MoveReader:
         hand = self.defs.hand
         ok = True
         if hand is not None and kind not in hand.sensors:
-            self.diag.error(f"hand '{hand.name}' cannot measure {kind.replace('_', ' ')}",
-                            node.span, f"it has sensors: {', '.join(hand.sensors)}")
+            self.diag.error(
+                f"hand '{hand.name}' cannot measure {kind.replace('_', ' ')}",
+                node.span,
+                f"it has sensors: {', '.join(hand.sensors)}",
+            )
             ok = False
         finger = node.finger.name if node.finger is not None else None
         if finger is not None and hand is not None:
             names = [f.name for f in hand.fingers]
             if finger not in names:
                 hint = did_you_mean(finger, names) or f"fingers: {', '.join(names)}"
-                self.diag.error(f"hand '{hand.name}' has no finger '{finger}'",
-                                node.finger.span, hint)
+                self.diag.error(f"hand '{hand.name}' has no finger '{finger}'", node.finger.span, hint)
                 ok = False
         joint = None
         if node.joint is not None:
@@ -405,8 +458,9 @@ class MoveReader:
         ref = SensorRef(kind, component, finger, joint, span=node.span) if ok else None
         return ref, dim
 
-    def _joint_index(self, node: ast.SensorAst, scope: Mapping[str, Quantity],
-                     finger: str | None) -> int | None:
+    def _joint_index(
+        self, node: ast.SensorAst, scope: Mapping[str, Quantity], finger: str | None
+    ) -> int | None:
         number = self.v.integer(node.joint, scope, "the joint number (1 = nearest the base)")
         if number is None:
             return None
@@ -414,14 +468,18 @@ class MoveReader:
         if hand is not None and finger in [f.name for f in hand.fingers]:
             joints = hand.fingers[hand.finger_index(finger)].joints
             if joints and number > len(joints):
-                self.diag.error(f"finger '{finger}' has {len(joints)} joints, not {number}",
-                                node.joint.span, "joints count from 1 at the finger base")
+                self.diag.error(
+                    f"finger '{finger}' has {len(joints)} joints, not {number}",
+                    node.joint.span,
+                    "joints count from 1 at the finger base",
+                )
                 return None
         return number - 1
 
     # ------------------------------------------------------------------ stiffness
-    def stiffness(self, node: ast.StiffnessSpecAst, scope: Mapping[str, Quantity]
-                  ) -> tuple[StiffnessSpec | None, str | None, dict[str, float]]:
+    def stiffness(
+        self, node: ast.StiffnessSpecAst, scope: Mapping[str, Quantity]
+    ) -> tuple[StiffnessSpec | None, str | None, dict[str, float]]:
         """The stiffness spec, the hole moved into and the initial insertion error."""
         items: dict[str, ast.StiffItem] = {}
         for item in node.items:
@@ -436,52 +494,67 @@ class MoveReader:
             center = self._one_vector(items["center"], scope, LENGTH, "the compliance center")
         diagonal = self._diagonal(items.get("diagonal"), scope)
         hole, errors = (None, {}) if node.into is None else self.into(node.into, scope)
-        failed = any(k in items and v is None for k, v in
-                     (("lateral", lateral), ("angular", angular), ("center", center),
-                      ("diagonal", diagonal)))
+        failed = any(
+            k in items and v is None
+            for k, v in (
+                ("lateral", lateral),
+                ("angular", angular),
+                ("center", center),
+                ("diagonal", diagonal),
+            )
+        )
         if failed or (node.into is not None and hole is None):
             return None, None, {}
         return self._stiffness_spec(node, lateral, angular, center, diagonal), hole, errors
 
-    def _stiffness_spec(self, node: ast.StiffnessSpecAst, lateral: float | None,
-                        angular: float | None, center: np.ndarray,
-                        diagonal: np.ndarray | None) -> StiffnessSpec | None:
+    def _stiffness_spec(
+        self,
+        node: ast.StiffnessSpecAst,
+        lateral: float | None,
+        angular: float | None,
+        center: np.ndarray,
+        diagonal: np.ndarray | None,
+    ) -> StiffnessSpec | None:
         if diagonal is None:
             if lateral is None or angular is None:
-                self.diag.error("a stiffness spec needs 'lateral' and 'angular', or 'diagonal'",
-                                node.span, "e.g. 'stiffness lateral 0.5 N/mm angular "
-                                           "200 N*mm/rad center (0, 0, -60) mm'")
+                self.diag.error(
+                    "a stiffness spec needs 'lateral' and 'angular', or 'diagonal'",
+                    node.span,
+                    "e.g. 'stiffness lateral 0.5 N/mm angular 200 N*mm/rad center (0, 0, -60) mm'",
+                )
                 return None
             diagonal = np.array([lateral] * 3 + [angular] * 3)
         lateral = diagonal[0] if lateral is None else lateral
         angular = diagonal[3] if angular is None else angular
         return StiffnessSpec(float(lateral), float(angular), center, diagonal)
 
-    def _stiff_scalar(self, item: ast.StiffItem | None, scope: Mapping[str, Quantity],
-                      dim: Dim) -> float | None:
+    def _stiff_scalar(
+        self, item: ast.StiffItem | None, scope: Mapping[str, Quantity], dim: Dim
+    ) -> float | None:
         if item is None:
             return None
         if len(item.values) != 1:
             self.diag.error(f"'{item.key.name}' takes one value", item.span)
             return None
-        return self.v.scalar(item.values[0], scope, dim, f"the {item.key.name} stiffness",
-                             positive=True)
+        return self.v.scalar(item.values[0], scope, dim, f"the {item.key.name} stiffness", positive=True)
 
-    def _one_vector(self, item: ast.StiffItem, scope: Mapping[str, Quantity], dim: Dim,
-                    what: str) -> np.ndarray | None:
+    def _one_vector(
+        self, item: ast.StiffItem, scope: Mapping[str, Quantity], dim: Dim, what: str
+    ) -> np.ndarray | None:
         if len(item.values) != 1:
             self.diag.error(f"'{item.key.name}' takes one vector", item.span)
             return None
         return self.v.vector(item.values[0], scope, dim, what)
 
-    def _diagonal(self, item: ast.StiffItem | None,
-                  scope: Mapping[str, Quantity]) -> np.ndarray | None:
+    def _diagonal(self, item: ast.StiffItem | None, scope: Mapping[str, Quantity]) -> np.ndarray | None:
         if item is None:
             return None
         if len(item.values) != 2:
-            self.diag.error("'diagonal' takes two vectors: translational and rotational",
-                            item.span, "e.g. 'diagonal (0.5, 0.5, 5) N/mm, (200, 200, 200) "
-                                       "N*mm/rad'")
+            self.diag.error(
+                "'diagonal' takes two vectors: translational and rotational",
+                item.span,
+                "e.g. 'diagonal (0.5, 0.5, 5) N/mm, (200, 200, 200) N*mm/rad'",
+            )
             return None
         trans = self.v.vector(item.values[0], scope, LINEAR_STIFFNESS, "the translational diagonal")
         rot = self.v.vector(item.values[1], scope, ANGULAR_STIFFNESS, "the rotational diagonal")
@@ -493,8 +566,7 @@ class MoveReader:
             return None
         return diagonal
 
-    def into(self, node: ast.IntoAst,
-             scope: Mapping[str, Quantity]) -> tuple[str | None, dict[str, float]]:
+    def into(self, node: ast.IntoAst, scope: Mapping[str, Quantity]) -> tuple[str | None, dict[str, float]]:
         """The hole of ``into`` and the errors of ``error ...``."""
         ok = self._hole(node.hole)
         found = self._entries(node.errors, POSE_AXES, "an insertion error")

@@ -62,10 +62,10 @@ def _items_named(module: ast.Module, name: str) -> Iterator[Any]:
 
 
 def _span_text(text: str, span: SourceSpan) -> str:
-    lines = text.splitlines()[span.line - 1:span.end_line]
+    lines = text.splitlines()[span.line - 1 : span.end_line]
     if lines:
-        lines[-1] = lines[-1][:span.end_column - 1]
-        lines[0] = lines[0][span.column - 1:]
+        lines[-1] = lines[-1][: span.end_column - 1]
+        lines[0] = lines[0][span.column - 1 :]
     return "\n".join(lines)
 
 
@@ -126,8 +126,7 @@ class Session:
     def resolved(self, name: str) -> Any:
         """The resolved value of ``name``: an IR definition, a Quantity, or a task's AST."""
         defs = self._analysis.defs
-        for table in (defs.consts, defs.hands, defs.objects, defs.environment, defs.grasps,
-                      defs.tasks):
+        for table in (defs.consts, defs.hands, defs.objects, defs.environment, defs.grasps, defs.tasks):
             if name in table:
                 return table[name]
         return None
@@ -167,12 +166,10 @@ class Session:
         extra = ast.Module(f"{filename}\0task", "", (task,))
         return self._compile(run, {filename: text}, [extra])
 
-    def _compile(self, run: ast.RunAst, sources: dict[str, str],
-                 extra: list[ast.Module]) -> Program:
+    def _compile(self, run: ast.RunAst, sources: dict[str, str], extra: list[ast.Module]) -> Program:
         from dexlang.compiled.compiler import compile_checked
 
-        analysis = analyse(self._modules + extra, [], main=None, compile_mode=True, run=run,
-                           sources=sources)
+        analysis = analyse(self._modules + extra, [], main=None, compile_mode=True, run=run, sources=sources)
         analysis.raise_errors()
         assert analysis.program is not None
         return compile_checked(analysis.program, analysis.sources)

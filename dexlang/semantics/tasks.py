@@ -63,11 +63,14 @@ class TaskWalker:
             if callee not in self.defs.tasks:
                 continue
             if state.get(callee) == 1:
-                cycle = path[path.index(callee):] + [callee]
+                cycle = path[path.index(callee) :] + [callee]
                 self.recursive.update(cycle)
-                self.diag.error(f"recursive task call: {' -> '.join(cycle)}", call.task.span,
-                                "tasks cannot call themselves, directly or through others; "
-                                "use 'repeat N { ... }' to do something several times")
+                self.diag.error(
+                    f"recursive task call: {' -> '.join(cycle)}",
+                    call.task.span,
+                    "tasks cannot call themselves, directly or through others; "
+                    "use 'repeat N { ... }' to do something several times",
+                )
             elif callee not in state:
                 self._dfs(callee, path, state)
         path.pop()
@@ -80,8 +83,9 @@ class TaskWalker:
         try:
             self._call(node.task, node.args, node.span, scope, NO_GRASP, ())
         except _TooManyMoves:
-            self.diag.error(f"this program expands to more than {MAX_MOVES} moves", node.span,
-                            "lower the repeat counts")
+            self.diag.error(
+                f"this program expands to more than {MAX_MOVES} moves", node.span, "lower the repeat counts"
+            )
             return None
         return self.moves
 
@@ -103,14 +107,14 @@ class TaskWalker:
             return None
 
     # ------------------------------------------------------------------ walking
-    def _body(self, body: tuple[ast.Stmt, ...], scope: Mapping[str, Quantity], grasp: str,
-              stack: tuple[str, ...]) -> str:
+    def _body(
+        self, body: tuple[ast.Stmt, ...], scope: Mapping[str, Quantity], grasp: str, stack: tuple[str, ...]
+    ) -> str:
         for stmt in body:
             grasp = self._stmt(stmt, scope, grasp, stack)
         return grasp
 
-    def _stmt(self, stmt: ast.Stmt, scope: Mapping[str, Quantity], grasp: str,
-              stack: tuple[str, ...]) -> str:
+    def _stmt(self, stmt: ast.Stmt, scope: Mapping[str, Quantity], grasp: str, stack: tuple[str, ...]) -> str:
         if isinstance(stmt, ast.GraspStmt):
             return self._grasp(stmt, grasp)
         if isinstance(stmt, ast.CallStmt):
@@ -131,13 +135,15 @@ class TaskWalker:
             self.diag.error(f"'{name}' is a {kind}, not a grasp", stmt.grasp.span)
         else:
             names = [n for n, (k, _) in self.defs.where.items() if k == "grasp"]
-            hint = did_you_mean(name, names) or (f"grasps: {', '.join(names)}" if names else
-                                                 "define one with 'grasp NAME { contact ... }'")
+            hint = did_you_mean(name, names) or (
+                f"grasps: {', '.join(names)}" if names else "define one with 'grasp NAME { contact ... }'"
+            )
             self.diag.error(f"unknown grasp '{name}'", stmt.grasp.span, hint)
         return grasp
 
-    def _repeat(self, stmt: ast.RepeatStmt, scope: Mapping[str, Quantity], grasp: str,
-                stack: tuple[str, ...]) -> str:
+    def _repeat(
+        self, stmt: ast.RepeatStmt, scope: Mapping[str, Quantity], grasp: str, stack: tuple[str, ...]
+    ) -> str:
         count = self.v.integer(stmt.count, scope, "the repeat count")
         if count is None:
             count = 1
@@ -146,21 +152,33 @@ class TaskWalker:
             grasp = self._body(stmt.body, scope, grasp, stack)
         return grasp
 
-    def _move(self, stmt: ast.MoveAst, scope: Mapping[str, Quantity], grasp: str,
-              stack: tuple[str, ...]) -> None:
+    def _move(
+        self, stmt: ast.MoveAst, scope: Mapping[str, Quantity], grasp: str, stack: tuple[str, ...]
+    ) -> None:
         if grasp == NO_GRASP:
             chain = " -> ".join(t for t in stack if not t.startswith("__"))
-            self.diag.error(f"{stmt.kind.name} before any grasp", stmt.kind.span,
-                            f"add 'grasp NAME' before the first move (reached through {chain})"
-                            if chain else "add 'grasp NAME' before the first move")
+            self.diag.error(
+                f"{stmt.kind.name} before any grasp",
+                stmt.kind.span,
+                f"add 'grasp NAME' before the first move (reached through {chain})"
+                if chain
+                else "add 'grasp NAME' before the first move",
+            )
         plan = self.reader.move(stmt, scope, grasp if grasp != ANY_GRASP else "", stack)
         if plan is not None and self.compile_mode:
             self.moves.append(plan)
             if len(self.moves) > MAX_MOVES:
                 raise _TooManyMoves
 
-    def _call(self, ident: ast.Ident, args: tuple[ast.Expr, ...], span: SourceSpan,
-              scope: Mapping[str, Quantity], grasp: str, stack: tuple[str, ...]) -> str:
+    def _call(
+        self,
+        ident: ast.Ident,
+        args: tuple[ast.Expr, ...],
+        span: SourceSpan,
+        scope: Mapping[str, Quantity],
+        grasp: str,
+        stack: tuple[str, ...],
+    ) -> str:
         task = self.defs.tasks.get(ident.name)
         if task is None:
             self._unknown_task(ident)
@@ -187,7 +205,11 @@ class TaskWalker:
     def _args_text(self, span: SourceSpan) -> str:
         """The argument list of a call as written (from its source line)."""
         line = self.diag.line(span) or ""
-        text = line[span.column - 1 :] if span.end_line != span.line else line[span.column - 1 : span.end_column - 1]
+        text = (
+            line[span.column - 1 :]
+            if span.end_line != span.line
+            else line[span.column - 1 : span.end_column - 1]
+        )
         inside = text[text.find("(") + 1 :]
         depth, end = 1, len(inside)
         for k, ch in enumerate(inside):
@@ -205,15 +227,18 @@ class TaskWalker:
         hint = did_you_mean(ident.name, self.defs.tasks)
         self.diag.error(f"unknown task '{ident.name}'", ident.span, hint)
 
-    def _args(self, task: ast.TaskAst, args: tuple[ast.Expr, ...], span: SourceSpan,
-              scope: Mapping[str, Quantity]) -> list[Quantity] | None:
+    def _args(
+        self, task: ast.TaskAst, args: tuple[ast.Expr, ...], span: SourceSpan, scope: Mapping[str, Quantity]
+    ) -> list[Quantity] | None:
         params = task.params
         if len(args) != len(params):
             names = ", ".join(p.name.name for p in params)
             self.diag.error(
                 f"task '{task.name.name}' takes {len(params)} argument"
-                f"{'' if len(params) == 1 else 's'}, got {len(args)}", span,
-                f"call it as {task.name.name}({names})")
+                f"{'' if len(params) == 1 else 's'}, got {len(args)}",
+                span,
+                f"call it as {task.name.name}({names})",
+            )
             return None
         values: list[Quantity] = []
         ok = True
@@ -224,8 +249,11 @@ class TaskWalker:
                 continue
             dim = self._param_dim(param)
             if dim is not None and q.dim is not None and q.dim != dim:
-                self.diag.error(f"argument '{param.name.name}' of '{task.name.name}' must be "
-                                f"{dim_name(dim)}, not {q.describe()}", arg.span)
+                self.diag.error(
+                    f"argument '{param.name.name}' of '{task.name.name}' must be "
+                    f"{dim_name(dim)}, not {q.describe()}",
+                    arg.span,
+                )
                 ok = False
             values.append(q)
         return values if ok else None

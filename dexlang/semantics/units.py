@@ -43,12 +43,20 @@ class Dim:
     angle: int = 0
 
     def __mul__(self, other: Dim) -> Dim:
-        return Dim(self.length + other.length, self.mass + other.mass,
-                   self.time + other.time, self.angle + other.angle)
+        return Dim(
+            self.length + other.length,
+            self.mass + other.mass,
+            self.time + other.time,
+            self.angle + other.angle,
+        )
 
     def __truediv__(self, other: Dim) -> Dim:
-        return Dim(self.length - other.length, self.mass - other.mass,
-                   self.time - other.time, self.angle - other.angle)
+        return Dim(
+            self.length - other.length,
+            self.mass - other.mass,
+            self.time - other.time,
+            self.angle - other.angle,
+        )
 
     def __str__(self) -> str:
         return dim_name(self)
@@ -101,8 +109,9 @@ _NAMES: dict[Dim, tuple[str, str]] = {
 
 
 def _base_units(dim: Dim) -> str:
-    parts = [(u, e) for u, e in (("m", dim.length), ("kg", dim.mass), ("s", dim.time),
-                                 ("rad", dim.angle)) if e]
+    parts = [
+        (u, e) for u, e in (("m", dim.length), ("kg", dim.mass), ("s", dim.time), ("rad", dim.angle)) if e
+    ]
     num = "*".join(u if e == 1 else f"{u}^{e}" for u, e in parts if e > 0) or "1"
     den = "*".join(u if e == -1 else f"{u}^{-e}" for u, e in parts if e < 0)
     return f"{num}/{den}" if den else num

@@ -49,11 +49,13 @@ def axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     """Rotation matrix for ``angle`` about unit ``axis`` (Rodrigues)."""
     x, y, z = axis
     c, s, v = math.cos(angle), math.sin(angle), 1.0 - math.cos(angle)
-    return np.array([
-        [x * x * v + c, x * y * v - z * s, x * z * v + y * s],
-        [x * y * v + z * s, y * y * v + c, y * z * v - x * s],
-        [x * z * v - y * s, y * z * v + x * s, z * z * v + c],
-    ])
+    return np.array(
+        [
+            [x * x * v + c, x * y * v - z * s, x * z * v + y * s],
+            [x * y * v + z * s, y * y * v + c, y * z * v - x * s],
+            [x * z * v - y * s, y * z * v + x * s, z * z * v + c],
+        ]
+    )
 
 
 def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -95,8 +97,16 @@ class Values:
         self.diag.error(f"{what} must be {shape}{want}, not {q.describe()}", span, hint)
         return False
 
-    def scalar(self, expr: ast.Expr, scope: Mapping[str, Quantity], dim: Dim, what: str,
-               *, positive: bool = False, nonnegative: bool = False) -> float | None:
+    def scalar(
+        self,
+        expr: ast.Expr,
+        scope: Mapping[str, Quantity],
+        dim: Dim,
+        what: str,
+        *,
+        positive: bool = False,
+        nonnegative: bool = False,
+    ) -> float | None:
         """A single number of dimension ``dim``."""
         q = self.eval(expr, scope)
         if q is None:
@@ -116,20 +126,28 @@ class Values:
                 return None
         return value
 
-    def integer(self, expr: ast.Expr, scope: Mapping[str, Quantity], what: str,
-                *, minimum: int = 1) -> int | None:
+    def integer(
+        self, expr: ast.Expr, scope: Mapping[str, Quantity], what: str, *, minimum: int = 1
+    ) -> int | None:
         """A plain whole number >= ``minimum`` (repeat counts, runs, joint numbers)."""
         value = self.scalar(expr, scope, DIMENSIONLESS, what)
         if value is None or not _known(value):
             return None if value is None else minimum
         if value != int(value) or value < minimum:
-            self.diag.error(f"{what} must be a whole number >= {minimum}, got {value:g}",
-                            expr.span)
+            self.diag.error(f"{what} must be a whole number >= {minimum}, got {value:g}", expr.span)
             return None
         return int(value)
 
-    def vector(self, expr: ast.Expr, scope: Mapping[str, Quantity], dim: Dim, what: str,
-               *, nonzero: bool = False, unit: bool = False) -> np.ndarray | None:
+    def vector(
+        self,
+        expr: ast.Expr,
+        scope: Mapping[str, Quantity],
+        dim: Dim,
+        what: str,
+        *,
+        nonzero: bool = False,
+        unit: bool = False,
+    ) -> np.ndarray | None:
         """A 3-vector of dimension ``dim``; ``unit`` normalises it (and implies ``nonzero``)."""
         q = self.eval(expr, scope)
         if q is None:
@@ -138,8 +156,9 @@ class Values:
             return np.full(3, math.nan)
         if q.kind != "vector" or len(q.value) != 3:
             example = "(0, 0, 1)" if dim == DIMENSIONLESS else f"(0, 0, 1) {display_unit(dim)}"
-            self.diag.error(f"{what} must be a vector (x, y, z), not {q.describe()}", expr.span,
-                            f"write it as {example}")
+            self.diag.error(
+                f"{what} must be a vector (x, y, z), not {q.describe()}", expr.span, f"write it as {example}"
+            )
             return None
         if not self._dim_ok(q, dim, what, expr.span, "a vector of "):
             return None
@@ -152,8 +171,15 @@ class Values:
             return None
         return value / norm if unit else value
 
-    def interval(self, expr: ast.Expr, scope: Mapping[str, Quantity], dim: Dim, what: str,
-                 *, allow_scalar: bool = False) -> tuple[float, float] | None:
+    def interval(
+        self,
+        expr: ast.Expr,
+        scope: Mapping[str, Quantity],
+        dim: Dim,
+        what: str,
+        *,
+        allow_scalar: bool = False,
+    ) -> tuple[float, float] | None:
         """``[lo, hi]`` with ``lo <= hi``; a single value ``v`` means ``[v, v]`` if allowed."""
         q = self.eval(expr, scope)
         if q is None:
@@ -165,20 +191,21 @@ class Values:
                 return None
             return (float(q.value), float(q.value))
         if q.kind != "list" or len(q.value) != 2:
-            self.diag.error(f"{what} must be an interval [lo, hi], not {q.describe()}",
-                            expr.span)
+            self.diag.error(f"{what} must be an interval [lo, hi], not {q.describe()}", expr.span)
             return None
         if not self._dim_ok(q, dim, what, expr.span, "an interval of "):
             return None
         lo, hi = (float(v) for v in q.value)
         if _known(q.value) and lo > hi:
-            self.diag.error(f"{what}: the interval [{fmt(lo, dim)}, {fmt(hi, dim)}] is not "
-                            "ordered", expr.span, f"write [{fmt(hi, dim)}, {fmt(lo, dim)}]")
+            self.diag.error(
+                f"{what}: the interval [{fmt(lo, dim)}, {fmt(hi, dim)}] is not ordered",
+                expr.span,
+                f"write [{fmt(hi, dim)}, {fmt(lo, dim)}]",
+            )
             return None
         return (lo, hi)
 
-    def rotation(self, rot: ast.Rotation, scope: Mapping[str, Quantity],
-                 what: str) -> np.ndarray | None:
+    def rotation(self, rot: ast.Rotation, scope: Mapping[str, Quantity], what: str) -> np.ndarray | None:
         """``rotation M`` (3x3, orthonormal, det +1) or ``rotation ANGLE about AXIS``."""
         if rot.axis is not None:
             angle = self.scalar(rot.value, scope, ANGLE, f"the angle of {what}")
@@ -192,8 +219,10 @@ class Values:
         if q.kind == "any":
             return np.eye(3)
         if q.kind != "matrix" or q.value.shape != (3, 3):
-            self.diag.error(f"{what} must be a 3x3 matrix [[..], [..], [..]] or "
-                            f"'ANGLE about AXIS', not {q.describe()}", rot.value.span)
+            self.diag.error(
+                f"{what} must be a 3x3 matrix [[..], [..], [..]] or 'ANGLE about AXIS', not {q.describe()}",
+                rot.value.span,
+            )
             return None
         if not self._dim_ok(q, DIMENSIONLESS, what, rot.value.span, "a matrix of "):
             return None
@@ -204,9 +233,11 @@ class Values:
             return np.eye(3)
         error = float(np.max(np.abs(m.T @ m - np.eye(3))))
         if error > 1e-3 or np.linalg.det(m) < 0:
-            self.diag.error(f"{what} is not a rotation matrix", span,
-                            "the rows must be unit length, mutually orthogonal, with "
-                            "determinant +1")
+            self.diag.error(
+                f"{what} is not a rotation matrix",
+                span,
+                "the rows must be unit length, mutually orthogonal, with determinant +1",
+            )
             return None
         u, _, vt = np.linalg.svd(m)
         return u @ vt

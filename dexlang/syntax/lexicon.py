@@ -4,12 +4,25 @@ from __future__ import annotations
 
 from lark import Lark
 
-__all__ = ["UNIT_NAMES", "KEYWORD_TERMINALS", "describe_terminal", "unclosed_bracket",
-           "bracket_balance"]
+__all__ = ["UNIT_NAMES", "KEYWORD_TERMINALS", "describe_terminal", "unclosed_bracket", "bracket_balance"]
 
 #: The unit names the lexer knows (compound units join them with ``*``, ``·`` or ``/``).
 UNIT_NAMES: tuple[str, ...] = (
-    "um", "mm", "cm", "m", "deg", "rad", "ms", "s", "min", "mN", "N", "kN", "mg", "g", "kg",
+    "um",
+    "mm",
+    "cm",
+    "m",
+    "deg",
+    "rad",
+    "ms",
+    "s",
+    "min",
+    "mN",
+    "N",
+    "kN",
+    "mg",
+    "g",
+    "kg",
 )
 
 #: Regex terminals of the grammar, described in words.

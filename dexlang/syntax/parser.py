@@ -115,8 +115,9 @@ class _Builder:
         fingers = tuple(x for x in c[2:] if isinstance(x, ast.UrdfFingerAst))
         sensor_decls = [x for x in c[2:] if isinstance(x, tuple)]
         sensors = tuple(s for decl in sensor_decls for s in decl) if sensor_decls else None
-        return ast.UrdfHandAst(self._i(c[0]), str(path)[1:-1], _span(self.file, path), fingers,
-                               sensors, self._s(meta))
+        return ast.UrdfHandAst(
+            self._i(c[0]), str(path)[1:-1], _span(self.file, path), fingers, sensors, self._s(meta)
+        )
 
     def urdf_finger(self, meta: Any, c: list) -> ast.UrdfFingerAst:
         frame = c[1]
@@ -197,8 +198,7 @@ class _Builder:
         through = next((x[1] for x in c if isinstance(x, tuple) and x[0] == "through"), None)
         values = dict(vector=None, angle=None, axis=None, distance=None)
         values.update(fields)
-        return ast.MotionAst(kind, through=through, frame=frame, time_law=law,
-                             span=self._s(meta), **values)
+        return ast.MotionAst(kind, through=through, frame=frame, time_law=law, span=self._s(meta), **values)
 
     def translate(self, meta: Any, c: list) -> ast.MotionAst:
         return self._motion(meta, "translate", c, vector=c[0])
@@ -245,15 +245,13 @@ class _Builder:
         return ast.ForceTerm("none", (), None, (), self._s(meta))
 
     def force_box(self, meta: Any, c: list) -> ast.ForceTerm:
-        return ast.ForceTerm("box", tuple(e for e in c if isinstance(e, ast.Entry)), None, (),
-                             self._s(meta))
+        return ast.ForceTerm("box", tuple(e for e in c if isinstance(e, ast.Entry)), None, (), self._s(meta))
 
     def spectrum(self, meta: Any, c: list) -> ast.ForceTerm:
         return ast.ForceTerm("spectrum", tuple(c[1:]), self._i(c[0]), (), self._s(meta))
 
     def wrench(self, meta: Any, c: list) -> ast.ForceTerm:
-        return ast.ForceTerm("wrench", (), None, tuple(x for x in c if x is not None),
-                             self._s(meta))
+        return ast.ForceTerm("wrench", (), None, tuple(x for x in c if x is not None), self._s(meta))
 
     def entry(self, meta: Any, c: list) -> ast.Entry:
         return ast.Entry(self._i(c[0]), c[1], self._s(meta))
@@ -290,8 +288,7 @@ class _Builder:
         return ast.StiffnessSpecAst(items, into, self._s(meta))
 
     def stiff_item(self, meta: Any, c: list) -> ast.StiffItem:
-        return ast.StiffItem(c[0], tuple(x for x in c[1:] if x is not None),
-                             self._s(meta))
+        return ast.StiffItem(c[0], tuple(x for x in c[1:] if x is not None), self._s(meta))
 
     def into(self, meta: Any, c: list) -> ast.IntoAst:
         return ast.IntoAst(self._i(c[0]), tuple(c[1:]), self._s(meta))
@@ -356,8 +353,6 @@ def _parser() -> Lark:
     )
 
 
-
-
 def parse(text: str, filename: str = "<input>") -> ast.Module:
     """Parse one source file into an :class:`~dexlang.syntax.ast.Module`.
 
@@ -368,8 +363,7 @@ def parse(text: str, filename: str = "<input>") -> ast.Module:
     try:
         items = _run("start", text, filename)
     except SourceErrors as first:
-        raise SourceErrors(first.errors + _later_errors(text, filename, first.errors[0])) \
-            from None
+        raise SourceErrors(first.errors + _later_errors(text, filename, first.errors[0])) from None
     return ast.Module(filename, text, items)
 
 
@@ -443,9 +437,7 @@ def _expected_words(parser: Lark, names: set[str]) -> str:
 
 
 def _syntax_error(parser: Lark, exc: UnexpectedInput, text: str, filename: str) -> SourceError:
-    if isinstance(exc, UnexpectedEOF) or (
-        isinstance(exc, UnexpectedToken) and exc.token.type == "$END"
-    ):
+    if isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END"):
         return _eof_error(parser, exc, text, filename)
     if isinstance(exc, UnexpectedToken):
         return _token_error(parser, exc, text, filename)
@@ -480,8 +472,12 @@ def _token_error(parser: Lark, exc: UnexpectedToken, text: str, filename: str) -
     if expected:
         message += f"; expected {_expected_words(parser, expected)}"
     span = SourceSpan(filename, tok.line, tok.column, tok.end_line, tok.end_column)
-    return SourceError(message, span, hint=_token_hint(value, tok.type, expected, text, tok),
-                       source_line=_source_line(text, tok.line))
+    return SourceError(
+        message,
+        span,
+        hint=_token_hint(value, tok.type, expected, text, tok),
+        source_line=_source_line(text, tok.line),
+    )
 
 
 def describe_token(tok: Token) -> str:
@@ -497,7 +493,7 @@ _TOP_WORDS = ("use", "const", "hand", "object", "environment", "grasp", "task", 
 
 def _word_before(text: str, tok: Token) -> str:
     """The text on the token's line just before it (for hints)."""
-    return _source_line(text, tok.line)[:tok.column - 1].rstrip()
+    return _source_line(text, tok.line)[: tok.column - 1].rstrip()
 
 
 def _token_hint(value: str, kind: str, expected: set[str], text: str, tok: Token) -> str | None:
@@ -509,15 +505,14 @@ def _token_hint(value: str, kind: str, expected: set[str], text: str, tok: Token
     if kind == "NAME" and value.isalpha() and ("UNIT" in expected or before[-1:].isdigit()):
         return f"'{value}' is not a unit; units are: {' '.join(UNIT_NAMES)}"
     if before.strip() in _TOP_WORDS and before == before.strip() and tok.line > 1:
-        return (f"'{before}' was read as a name continuing the line above; is that line "
-                "incomplete?")
+        return f"'{before}' was read as a name continuing the line above; is that line incomplete?"
     if "OVER" in expected and "AT" in expected:
         return "a motion needs a duration ('over 2 s') or a speed ('at 10 mm/s')"
     if kind in ("STAR", "SLASH") and "UNIT" in expected:
         return "write compound units without spaces, e.g. N*mm or mm/s"
     if value == "=" and "EQUAL" not in expected:
         return "properties are written without '=', e.g. 'mass 50 g'"
-    if kind == "RBRACE" or kind == "RPAR" or kind == "RSQB":
+    if kind in {"RBRACE", "RPAR", "RSQB"}:
         return "this closing bracket has no matching opening bracket, or something is missing before it"
     if "SEMICOLON" not in expected and value == ";" and tok.column > 1:
         return "';' may only end a statement"
@@ -549,4 +544,4 @@ def _word_at(line: str, column: int) -> str:
     end = column - 1
     while end < len(line) and (line[end].isalnum() or line[end] == "_"):
         end += 1
-    return line[column - 1:end]
+    return line[column - 1 : end]

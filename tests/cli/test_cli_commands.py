@@ -16,15 +16,15 @@ PEG = ROOT / "programs" / "peg_in_hole.dex"
 
 
 def dex(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "dexlang", *args], capture_output=True,
-                          text=True, cwd=cwd, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "dexlang", *args], capture_output=True, text=True, cwd=cwd, timeout=120
+    )
 
 
 def test_check_ok() -> None:
     result = dex("check", str(PEG), str(ROOT / "stdlib" / "hands" / "karlsruhe.dex"))
     assert result.returncode == 0, result.stderr
-    assert result.stdout.splitlines() == [f"ok: {PEG}",
-                                          f"ok: {ROOT / 'stdlib' / 'hands' / 'karlsruhe.dex'}"]
+    assert result.stdout.splitlines() == [f"ok: {PEG}", f"ok: {ROOT / 'stdlib' / 'hands' / 'karlsruhe.dex'}"]
 
 
 def test_check_program_errors_exit_1(tmp_path: Path) -> None:
@@ -79,8 +79,10 @@ def test_compile_summary_and_json_file(tmp_path: Path) -> None:
     result = dex("compile", str(PEG), "--json", str(out))
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
-    assert lines[0].endswith("hand karlsruhe (3 fingers), object peg (cylinder, 50 g), "
-                             "2 environment part(s), 1 grasp(s), 3 move(s)")
+    assert lines[0].endswith(
+        "hand karlsruhe (3 fingers), object peg (cylinder, 50 g), "
+        "2 environment part(s), 1 grasp(s), 3 move(s)"
+    )
     assert "FREE_MOVE" in lines[1] and "100 steps" in lines[1]
     assert "GUARDED_MOVE" in lines[2] and "until object.fz > 200 mN timeout 3 s" in lines[2]
     assert "COMPLIANT_MOVE" in lines[3] and "area 8 vertices" in lines[3]
@@ -113,6 +115,6 @@ def test_main_in_process(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_subcommands_are_registered() -> None:
     parser = build_parser()
-    choices = parser._subparsers._group_actions[0].choices  # noqa: SLF001
+    choices = parser._subparsers._group_actions[0].choices
     assert {"check", "compile", "run", "repl", "preview"} <= set(choices)
     assert len(REGISTRARS) >= 2

@@ -15,7 +15,6 @@ import sysconfig
 import venv
 from pathlib import Path
 
-
 ROOT = Path(__file__).resolve().parents[2]
 
 PROGRAM = """use hands.karlsruhe
@@ -34,32 +33,38 @@ run main()
 
 
 def _run(*args: str | Path, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([str(a) for a in args], capture_output=True, text=True, cwd=cwd,
-                          timeout=300)
+    return subprocess.run([str(a) for a in args], capture_output=True, text=True, cwd=cwd, timeout=300)
 
 
 def test_wheel_installs_and_checks_a_stdlib_program(tmp_path: Path) -> None:
     dist = tmp_path / "dist"
     # With the build backend at hand, build without an isolated (downloaded) build environment.
     isolation = ["--no-build-isolation"] if importlib.util.find_spec("hatchling") else []
-    built = _run(sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", *isolation, "-w", dist,
-                 ROOT, cwd=tmp_path)
+    built = _run(
+        sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", *isolation, "-w", dist, ROOT, cwd=tmp_path
+    )
     assert built.returncode == 0, built.stderr
     (wheel,) = dist.glob("dexlang-*.whl")
 
     env_dir = tmp_path / "env"
     venv.EnvBuilder(with_pip=False).create(env_dir)
     python = env_dir / "bin" / "python"
-    purelib = _run(python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])",
-                   cwd=tmp_path).stdout.strip()
+    purelib = _run(
+        python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])", cwd=tmp_path
+    ).stdout.strip()
     (Path(purelib) / "outer_env.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
-    installed = _run(sys.executable, "-m", "pip", "--python", python, "install", "--no-deps",
-                     "-q", wheel, cwd=tmp_path)
+    installed = _run(
+        sys.executable, "-m", "pip", "--python", python, "install", "--no-deps", "-q", wheel, cwd=tmp_path
+    )
     assert installed.returncode == 0, installed.stderr
 
-    where = _run(python, "-c", "import dexlang, dexlang.resources as r; "
-                 "print(dexlang.__file__); print(r.grammar_dir()); print(r.stdlib_dir())",
-                 cwd=tmp_path)
+    where = _run(
+        python,
+        "-c",
+        "import dexlang, dexlang.resources as r; "
+        "print(dexlang.__file__); print(r.grammar_dir()); print(r.stdlib_dir())",
+        cwd=tmp_path,
+    )
     assert where.returncode == 0, where.stderr
     module, grammar, stdlib = where.stdout.split()
     for path in (module, grammar, stdlib):

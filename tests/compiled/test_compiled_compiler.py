@@ -30,8 +30,7 @@ grasp g {
 
 
 def program(body: str, extra: str = "") -> Program:
-    return compile_source(BASE + extra + f"task main() {{\n grasp g\n{body}\n}}\nrun main()\n",
-                          "t.dex")
+    return compile_source(BASE + extra + f"task main() {{\n grasp g\n{body}\n}}\nrun main()\n", "t.dex")
 
 
 def start_pose(move) -> tuple[np.ndarray, np.ndarray]:
@@ -47,8 +46,9 @@ def test_first_move_starts_at_the_declared_pose() -> None:
     position, rotation = start_pose(p.moves[0])
     np.testing.assert_allclose(position, p.object.pose.position, atol=1e-12)
     np.testing.assert_allclose(rotation, p.object.pose.rotation, atol=1e-12)
-    np.testing.assert_allclose(p.object.pose.rotation,
-                               Rotation.from_euler("x", 90, degrees=True).as_matrix(), atol=1e-12)
+    np.testing.assert_allclose(
+        p.object.pose.rotation, Rotation.from_euler("x", 90, degrees=True).as_matrix(), atol=1e-12
+    )
 
 
 def test_moves_chain_each_from_the_end_of_the_previous() -> None:
@@ -71,8 +71,9 @@ def test_moves_chain_each_from_the_end_of_the_previous() -> None:
     np.testing.assert_allclose(end_pose(p.moves[1])[1], r2, atol=1e-9)
     np.testing.assert_allclose(end_pose(p.moves[1])[0], p1, atol=1e-12)  # axis through origin
     r4 = end_pose(p.moves[2])[1]
-    np.testing.assert_allclose(end_pose(p.moves[3])[0], end_pose(p.moves[2])[0] + r4 @ [0.005, 0, 0],
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        end_pose(p.moves[3])[0], end_pose(p.moves[2])[0] + r4 @ [0.005, 0, 0], atol=1e-12
+    )
 
 
 def test_expansion_order_call_stacks_and_repeat() -> None:
@@ -130,17 +131,20 @@ def test_motion_specs() -> None:
 
 
 def test_force_area_of_sec7_box_has_8_vertices_and_a_hull() -> None:
-    (move,) = program("COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight + box { "
-                      "fx [0, 550] mN  fz [0, 320] mN  my [-33000, 0] mN*mm } stiffness "
-                      "lateral 0.5 N/mm angular 200 N*mm/rad").moves
+    (move,) = program(
+        "COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight + box { "
+        "fx [0, 550] mN  fz [0, 320] mN  my [-33000, 0] mN*mm } stiffness "
+        "lateral 0.5 N/mm angular 200 N*mm/rad"
+    ).moves
     area = move.force.area
     assert move.force.weight
     assert area.axes == (0, 2, 4)
     assert area.vertices.shape == (8, 6)
     np.testing.assert_allclose(area.lo, [0, 0, 0, 0, -0.033, 0])
     np.testing.assert_allclose(area.hi, [0.55, 0, 0.32, 0, 0, 0])
-    assert {tuple(v) for v in area.vertices[:, [0, 2, 4]]} == \
-        {(fx, fz, my) for fx in (0, 0.55) for fz in (0, 0.32) for my in (-0.033, 0)}
+    assert {tuple(v) for v in area.vertices[:, [0, 2, 4]]} == {
+        (fx, fz, my) for fx in (0, 0.55) for fz in (0, 0.32) for my in (-0.033, 0)
+    }
     eq = area.hull_equations
     assert eq.shape[1] == 4
     inside = np.array([0.2, 0.1, -0.01])
@@ -165,17 +169,21 @@ def test_degenerate_force_areas() -> None:
 
 
 def test_boxes_add_and_wrench_is_constant() -> None:
-    (move,) = program("FREE_MOVE translate (0, 0, -1) mm over 1 s force box { fx [0, 1] N } + "
-                      "box { fx [1, 2] N fz 3 N } + wrench((0, 0, 1) N, (0, 2, 0) N*mm)").moves
+    (move,) = program(
+        "FREE_MOVE translate (0, 0, -1) mm over 1 s force box { fx [0, 1] N } + "
+        "box { fx [1, 2] N fz 3 N } + wrench((0, 0, 1) N, (0, 2, 0) N*mm)"
+    ).moves
     np.testing.assert_allclose(move.force.area.lo[[0, 2]], [1, 3])
     np.testing.assert_allclose(move.force.area.hi[[0, 2]], [3, 3])
     np.testing.assert_allclose(move.force.constant, [0, 0, 1, 0, 0.002, 0])
 
 
 def test_spectrum_reference() -> None:
-    (move,) = program("COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight + "
-                      "spectrum(hole1, x [-5, 5] mm, z [-3, 3] mm, phi_y [-7, 7] deg) "
-                      "stiffness lateral 0.5 N/mm angular 200 N*mm/rad into hole1").moves
+    (move,) = program(
+        "COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight + "
+        "spectrum(hole1, x [-5, 5] mm, z [-3, 3] mm, phi_y [-7, 7] deg) "
+        "stiffness lateral 0.5 N/mm angular 200 N*mm/rad into hole1"
+    ).moves
     spec = move.force.spectrum
     assert (spec.hole, spec.runs) == ("hole1", 27)
     assert spec.tolerances["x"] == pytest.approx((-0.005, 0.005))
@@ -187,8 +195,7 @@ def test_peg_in_hole_program() -> None:
     p = compile_file(ROOT / "programs" / "peg_in_hole.dex")
     assert [m.kind for m in p.moves] == [MoveKind.FREE, MoveKind.GUARDED, MoveKind.COMPLIANT]
     assert p.hand.name == "karlsruhe" and p.object.name == "peg"
-    assert [m.call_stack for m in p.moves] == [("main", "approach"), ("main", "touch"),
-                                               ("main", "insert")]
+    assert [m.call_stack for m in p.moves] == [("main", "approach"), ("main", "touch"), ("main", "insert")]
     compliant = p.moves[2]
     assert compliant.force.area.vertices.shape == (8, 6)
     assert compliant.hole == "hole1"

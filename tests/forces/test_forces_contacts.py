@@ -65,7 +65,7 @@ def test_every_contact_in_cone_at_every_vertex_and_inside_hull(nv):
     pts = np.vstack([verts, interior_points(verts, 2000, rng)])
     f = contact_forces_for(batch, res.lambda_, pts)
     for i, spec in enumerate(specs):
-        fi = f[:, 3 * i:3 * i + 3]
+        fi = f[:, 3 * i : 3 * i + 3]
         assert in_true_cone(spec, fi).all()
         fm, c = friction_rows(spec)
         # the vertices suffice: the linear rows hold (with the margin) at every interior point

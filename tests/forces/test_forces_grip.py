@@ -55,8 +55,8 @@ def test_null_space_dimension_and_squeeze(seed, fno, sf):
         f = np.zeros(m)
         e = geom.contact_positions[j] - geom.contact_positions[i]
         e /= np.linalg.norm(e)
-        f[lay.col[i].start:lay.col[i].start + 3] = rot[0, i].T @ e
-        f[lay.col[j].start:lay.col[j].start + 3] = -rot[0, j].T @ e
+        f[lay.col[i].start : lay.col[i].start + 3] = rot[0, i].T @ e
+        f[lay.col[j].start : lay.col[j].start + 3] = -rot[0, j].T @ e
         assert np.abs(g[0] @ f).max() < 1e-12
     nb, name, nd2 = internal_basis(g, pos, rot, lay)
     assert nd2 == ndim
@@ -120,8 +120,12 @@ def test_equilibrium_with_soft_fingers_and_point_contacts():
 def test_unbalanceable_wrench_is_reported_not_raised():
     # two PF contacts cannot resist a moment about the line through them
     pos = np.array([[0.02, 0, 0], [-0.02, 0, 0]])
-    rots = np.array([frame_from_normal(np.array([1.0, 0, 0]), np.array([0, 0, 1.0])),
-                     frame_from_normal(np.array([-1.0, 0, 0]), np.array([0, 0, 1.0]))])
+    rots = np.array(
+        [
+            frame_from_normal(np.array([1.0, 0, 0]), np.array([0, 0, 1.0])),
+            frame_from_normal(np.array([-1.0, 0, 0]), np.array([0, 0, 1.0])),
+        ]
+    )
     geom = StepGeometry(pos, rots, [np.zeros((6, 2)), np.zeros((6, 2))])
     specs = [ContactSpec("PF", 0.5, 0.0, 10.0)] * 2
     w = np.array([[0, 0, 0, 0.01, 0, 0.0]])

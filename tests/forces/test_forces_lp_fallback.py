@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-import dexlang.forces.robust_lp as robust_lp
+from dexlang.forces import robust_lp
 from dexlang.forces.robust_lp import _solve_highs, solve_maxmin
 
 
@@ -41,4 +41,6 @@ def test_a_simplex_out_of_iterations_is_not_taken_for_the_optimum():
     a, b = random_problem(np.random.default_rng(3), rows=60)
     expected = solve_maxmin(a[None], b[None]).t[0]
     assert solve_maxmin(a[None], b[None], max_iter=1).t[0] == pytest.approx(expected, abs=1e-9)
-    assert solve_maxmin(np.stack([a, a]), np.stack([b, b]), max_iter=1).t == pytest.approx([expected] * 2, abs=1e-9)
+    assert solve_maxmin(np.stack([a, a]), np.stack([b, b]), max_iter=1).t == pytest.approx(
+        [expected] * 2, abs=1e-9
+    )

@@ -5,7 +5,13 @@ import pytest
 
 from dexlang.forces import ContactSpec, StepGeometry, solve_step, solve_steps
 from dexlang.forces.contact_models import linearised_mu
-from dexlang.forces.examples import antipodal_grasp, frame_from_normal, peg_force_area, peg_grasp, random_grasp
+from dexlang.forces.examples import (
+    antipodal_grasp,
+    frame_from_normal,
+    peg_force_area,
+    peg_grasp,
+    random_grasp,
+)
 from dexlang.forces.force_area import box_vertices
 from dexlang.forces.robust_lp import linprog_stacked, solve_maxmin
 from dexlang.forces.solve import prepare
@@ -33,7 +39,7 @@ def test_lp_agrees_with_linprog_on_stacked_problem():
         batch = prepare([geom], specs, verts)
         sys = batch.system
         sol = solve_maxmin(sys.a, np.where(sys.finite, sys.b, -np.inf))
-        lam, t = linprog_stacked(sys.a[0], sys.b_all[0])
+        _lam, t = linprog_stacked(sys.a[0], sys.b_all[0])
         assert abs(sol.t[0] - t) <= 1e-6 * max(1.0, abs(t))
         # same optimum value at our lambda, evaluated over every vertex
         d = (np.einsum("rn,n->r", sys.a[0], sol.lam[0])[:, None] - sys.b_all[0])[sys.finite[0]].min()
@@ -53,8 +59,11 @@ def test_batched_steps_equal_single_steps():
         one = solve_step(geoms[k], specs, verts, actual[k])
         assert np.isclose(one.margin, many[k].margin, atol=1e-10)
         assert one.feasible == many[k].feasible
-        assert np.allclose(one.forces_hand, many[k].forces_hand, atol=1e-8) or not one.feasible or \
-            np.isclose(one.margin, many[k].margin)
+        assert (
+            np.allclose(one.forces_hand, many[k].forces_hand, atol=1e-8)
+            or not one.feasible
+            or np.isclose(one.margin, many[k].margin)
+        )
 
 
 def test_antipodal_weight_least_squeeze_and_margin_closed_form():
@@ -115,8 +124,8 @@ def test_symmetric_three_finger_grasp_analytic():
     rhs = np.zeros(3 * len(c_rows))
     f_p = np.linalg.pinv(g) @ (-weight()[0])
     for i in range(3):
-        rows[i * len(c_rows):(i + 1) * len(c_rows), 3 * i:3 * i + 3] = f_rows
-        rhs[i * len(c_rows):(i + 1) * len(c_rows)] = c_rows
+        rows[i * len(c_rows) : (i + 1) * len(c_rows), 3 * i : 3 * i + 3] = f_rows
+        rhs[i * len(c_rows) : (i + 1) * len(c_rows)] = c_rows
     inward = np.tile([0.0, 0.0, -1.0], 3)  # every finger pushing along its contact frame's -z
     grasp = proj @ inward  # the symmetric internal force direction
     s = np.linspace(0, 10, 20001)
@@ -173,8 +182,8 @@ def test_lp_tie_break_keeps_margin_and_lowers_grip_force():
         assert abs(a.margin - b.margin) <= 1e-9 * max(1.0, abs(b.margin))
         batch = prepare([geom], specs, verts)
         fz = [3 * i + 2 for i in range(len(specs))]
-        grip = lambda lam: -(batch.n[0][fz] @ lam).sum()  # noqa: E731
-        assert grip(a.lambda_) <= grip(b.lambda_) + 1e-9
+        n_fz = batch.n[0][fz]
+        assert -(n_fz @ a.lambda_).sum() <= -(n_fz @ b.lambda_).sum() + 1e-9
 
 
 def test_hooke_jeeves_within_one_percent_on_soft_finger_and_five_finger_grasps():

@@ -36,8 +36,16 @@ def test_plan_fields():
     res = solve_step(geom, specs, verts, verts[3])
     plan = res.to_plan(specs, ["thumb", "index", "middle"])
     json.dumps(plan)
-    assert set(plan) >= {"external_wrench", "contacts", "lambda", "lambda_basis", "margin", "binding",
-                         "joint_torques", "method"}
+    assert set(plan) >= {
+        "external_wrench",
+        "contacts",
+        "lambda",
+        "lambda_basis",
+        "margin",
+        "binding",
+        "joint_torques",
+        "method",
+    }
     assert plan["contacts"][1]["finger"] == "index" and plan["contacts"][1]["model"] == "PF"
     assert plan["contacts"][0]["fmax"] == 15.0 and "torque_normal" not in plan["contacts"][0]
     assert plan["binding"]["finger"] in ("thumb", "index", "middle")
@@ -63,8 +71,10 @@ def test_infeasible_is_a_result_with_a_useful_message():
     assert "more friction" in msg and "more force" in msg and "smaller force area" in msg
     fix = res.details["fix"]
     # the suggested factors really make it feasible (and a bit less does not)
-    for key, make in (("mu_factor", lambda f: [ContactSpec(s.model, s.mu * f, s.mu_n, s.f_max) for s in specs]),
-                      ("fmax_factor", lambda f: [ContactSpec(s.model, s.mu, s.mu_n, s.f_max * f) for s in specs])):
+    for key, make in (
+        ("mu_factor", lambda f: [ContactSpec(s.model, s.mu * f, s.mu_n, s.f_max) for s in specs]),
+        ("fmax_factor", lambda f: [ContactSpec(s.model, s.mu, s.mu_n, s.f_max * f) for s in specs]),
+    ):
         f = fix[key]
         assert np.isfinite(f) and f > 1
         assert solve_step(geom, make(f * 1.001), verts, verts[0], diagnose=False).feasible
@@ -73,8 +83,9 @@ def test_infeasible_is_a_result_with_a_useful_message():
     centre = verts.mean(axis=0)
     if a > 0:
         assert solve_step(geom, specs, centre + a * 0.999 * (verts - centre), centre, diagnose=False).feasible
-        assert not solve_step(geom, specs, centre + min(1, a * 1.05) * (verts - centre), centre,
-                              diagnose=False).feasible
+        assert not solve_step(
+            geom, specs, centre + min(1, a * 1.05) * (verts - centre), centre, diagnose=False
+        ).feasible
 
 
 def test_raise_on_infeasible():
@@ -92,7 +103,11 @@ def test_steps_with_different_grip_rank_are_grouped():
     g3, specs = peg_grasp(mu=0.5)
     # a step with three collinear contacts: G loses the rotation about that line (rank 5)
     normals = np.array([[0, 1.0, 0], [0, -1.0, 0], [0, 1.0, 0]])
-    pos = np.array([[0.0, 0.01, 0.0], [0.0, -0.01, 0.0], [0.0, 0.01, 0.0]]) + [[0, 0, 0], [0, 0, 0], [0, 0, 0]]
+    pos = np.array([[0.0, 0.01, 0.0], [0.0, -0.01, 0.0], [0.0, 0.01, 0.0]]) + [
+        [0, 0, 0],
+        [0, 0, 0],
+        [0, 0, 0],
+    ]
     pos[2, 1] = 0.005  # on the same line, a second finger pushing the same way
     rots = np.array([frame_from_normal(n, np.array([0, 0, 1.0])) for n in normals])
     g_line = StepGeometry(pos, rots, g3.jacobians, np.eye(3), g3.torque_limits)
@@ -119,8 +134,14 @@ def test_geometry_from_kinematic_state_duck_typed():
     from dexlang.forces import StepGeometry
 
     geom, specs = peg_grasp(mu=0.5)
-    state = SimpleNamespace(contact_points_object=geom.contact_positions, contact_rotations=geom.contact_rotations,
-                            jacobians=tuple(geom.jacobians), object_rotation=geom.object_rotation)
+    state = SimpleNamespace(
+        contact_points_object=geom.contact_positions,
+        contact_rotations=geom.contact_rotations,
+        jacobians=tuple(geom.jacobians),
+        object_rotation=geom.object_rotation,
+    )
     g2 = StepGeometry.from_kinematic_state(state, geom.torque_limits)
     verts = peg_force_area(8)
-    assert np.isclose(solve_step(g2, specs, verts, verts[0]).margin, solve_step(geom, specs, verts, verts[0]).margin)
+    assert np.isclose(
+        solve_step(g2, specs, verts, verts[0]).margin, solve_step(geom, specs, verts, verts[0]).margin
+    )

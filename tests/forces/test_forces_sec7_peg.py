@@ -54,11 +54,17 @@ MU, FMAX = 0.4, 10.0
 def runs():
     geom, specs = peg_grasp(mu=MU, f_max=FMAX)
     out = {}
-    for key, verts in (("8", peg_force_area(8)), ("64", peg_force_area(64)),
-                       ("64x", peg_force_area(64, extra=True))):
-        out[key] = {m: solve_step(geom, specs, verts, verts[-1], method=m, eps0=0.01) if m == "planning"
-                    else solve_step(geom, specs, verts, verts[-1], method=m)
-                    for m in ("planning", "lp", "socp", "hooke-jeeves")}
+    for key, verts in (
+        ("8", peg_force_area(8)),
+        ("64", peg_force_area(64)),
+        ("64x", peg_force_area(64, extra=True)),
+    ):
+        out[key] = {
+            m: solve_step(geom, specs, verts, verts[-1], method=m, eps0=0.01)
+            if m == "planning"
+            else solve_step(geom, specs, verts, verts[-1], method=m)
+            for m in ("planning", "lp", "socp", "hooke-jeeves")
+        }
     return out
 
 

@@ -37,8 +37,12 @@ def fd_jacobian(base, theta, h=1e-7):
 
 def two_finger_planar(theta_r, theta_l, half_width=0.02):
     pos = np.array([[half_width, 0, 0], [-half_width, 0, 0]], float)
-    rots = np.array([frame_from_normal(np.array([1.0, 0, 0]), np.array([0, 0, 1.0])),
-                     frame_from_normal(np.array([-1.0, 0, 0]), np.array([0, 0, 1.0]))])
+    rots = np.array(
+        [
+            frame_from_normal(np.array([1.0, 0, 0]), np.array([0, 0, 1.0])),
+            frame_from_normal(np.array([-1.0, 0, 0]), np.array([0, 0, 1.0])),
+        ]
+    )
     bases = [pos[0] - planar_fk(np.zeros(3), theta_r), pos[1] - planar_fk(np.zeros(3), theta_l)]
     jac = [planar_jacobian_analytic(theta_r), planar_jacobian_analytic(theta_l)]
     return pos, rots, bases, jac
@@ -68,7 +72,7 @@ def test_joint_torques_match_finite_difference_jacobian():
 def test_torque_limits_are_held_and_reported():
     th_r = np.array([0.3, 0.9, 0.6])
     th_l = np.array([2.6, -0.8, -0.5])
-    pos, rots, bases, jac = two_finger_planar(th_r, th_l)
+    pos, rots, _bases, jac = two_finger_planar(th_r, th_l)
     specs = [ContactSpec("PF", 0.6, 0.0, 10.0)] * 2
     w = np.array([[0.0, 0.0, -1.0, 0.0, 0.0, 0.0], [0.3, 0.0, -1.0, 0.0, 0.0, 0.0]])
     free = solve_step(StepGeometry(pos, rots, jac), specs, w, w[1])
@@ -84,7 +88,7 @@ def test_torque_limits_are_held_and_reported():
     for vk in range(len(w)):
         f = -batch.g_star[0] @ w[vk] + batch.n[0] @ res.lambda_
         for i in range(2):
-            tau = batch.d_maps[i][0] @ f[3 * i:3 * i + 3]
+            tau = batch.d_maps[i][0] @ f[3 * i : 3 * i + 3]
             assert (np.abs(tau) <= lim + 1e-9).all()
     # far too tight: infeasible, binding constraint is a torque row and the message says so
     tl = [np.tile([-1e-4, 1e-4], (3, 1))] * 2

@@ -21,8 +21,12 @@ def test_pinned_corner_reactions_lie_in_the_edge_cone():
         error = InitialError(rng.uniform(-0.9, 0.9) * geom.capture_range, rng.uniform(-0.08, 0.08))
         res = simulate_insertion(geom, comp, error, np.linspace(-(geom.chamfer_height + 0.002), 0.01, 80))
         point = res.contact_point[:, 0]
-        pinned = (np.isclose(np.abs(point[:, 0]), geom.hole_radius, atol=1e-9)
-                  & np.isclose(point[:, 1], 0.0, atol=1e-9) & res.valid & (res.phase == Phase.CHAMFER))
+        pinned = (
+            np.isclose(np.abs(point[:, 0]), geom.hole_radius, atol=1e-9)
+            & np.isclose(point[:, 1], 0.0, atol=1e-9)
+            & res.valid
+            & (res.phase == Phase.CHAMFER)
+        )
         for k in np.nonzero(pinned)[0]:
             checked += 1
             assert math.atan2(abs(res.fx[k]), res.fz[k]) >= math.pi / 2 - alpha - math.atan(mu) - 1e-6

@@ -71,9 +71,7 @@ def test_peg_force_balance_at_every_sample(sweep):
     # the deflections are those of the pose: u = x_t + L_g sin(theta) - eps0 - L_g sin(theta0)
     e0 = np.broadcast_to(sweep.errors[:, 0:1], b.valid.shape)[m]
     t0 = np.broadcast_to(sweep.errors[:, 1:2], b.valid.shape)[m]
-    np.testing.assert_allclose(
-        u, b.tip_x[m] + lg * np.sin(th) - e0 - lg * np.sin(t0), atol=1e-15
-    )
+    np.testing.assert_allclose(u, b.tip_x[m] + lg * np.sin(th) - e0 - lg * np.sin(t0), atol=1e-15)
     np.testing.assert_allclose(phi, th - t0, atol=1e-15)
 
 

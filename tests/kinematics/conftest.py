@@ -13,10 +13,10 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from kinematics_testlib import karlsruhe_hand  # noqa: E402
+from kinematics_testlib import karlsruhe_hand
 
-from dexlang.compiled.ir import HandDef  # noqa: E402
-from dexlang.kinematics import HandModel  # noqa: E402
+from dexlang.compiled.ir import HandDef
+from dexlang.kinematics import HandModel
 
 
 @pytest.fixture(scope="session")

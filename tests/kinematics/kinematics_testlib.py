@@ -74,22 +74,40 @@ PEG_CENTER = np.array([0.0, 0.0, -175.0]) * MM
 
 
 def peg(radius: float = 15.0 * MM, length: float = 80.0 * MM, center: np.ndarray = PEG_CENTER) -> ObjectDef:
-    return ObjectDef("peg", ShapeKind.CYLINDER, 0.05, np.zeros(3), Transform(center, np.eye(3)),
-                     radius=radius, length=length)
+    return ObjectDef(
+        "peg",
+        ShapeKind.CYLINDER,
+        0.05,
+        np.zeros(3),
+        Transform(center, np.eye(3)),
+        radius=radius,
+        length=length,
+    )
 
 
 def sphere_object(radius: float = 20.0 * MM, center: np.ndarray = PEG_CENTER) -> ObjectDef:
     return ObjectDef("ball", ShapeKind.SPHERE, 0.05, np.zeros(3), Transform(center, np.eye(3)), radius=radius)
 
 
-def box_object(half: tuple[float, float, float] = (15 * MM, 15 * MM, 30 * MM), center: np.ndarray = PEG_CENTER) -> ObjectDef:
-    return ObjectDef("block", ShapeKind.BOX, 0.05, np.zeros(3), Transform(center, np.eye(3)),
-                     half_extents=np.array(half))
+def box_object(
+    half: tuple[float, float, float] = (15 * MM, 15 * MM, 30 * MM), center: np.ndarray = PEG_CENTER
+) -> ObjectDef:
+    return ObjectDef(
+        "block", ShapeKind.BOX, 0.05, np.zeros(3), Transform(center, np.eye(3)), half_extents=np.array(half)
+    )
 
 
-def ellipsoid_object(axes: tuple[float, float, float] = (18 * MM, 16 * MM, 30 * MM), center: np.ndarray = PEG_CENTER) -> ObjectDef:
-    return ObjectDef("egg", ShapeKind.ELLIPSOID, 0.05, np.zeros(3), Transform(center, np.eye(3)),
-                     half_extents=np.array(axes))
+def ellipsoid_object(
+    axes: tuple[float, float, float] = (18 * MM, 16 * MM, 30 * MM), center: np.ndarray = PEG_CENTER
+) -> ObjectDef:
+    return ObjectDef(
+        "egg",
+        ShapeKind.ELLIPSOID,
+        0.05,
+        np.zeros(3),
+        Transform(center, np.eye(3)),
+        half_extents=np.array(axes),
+    )
 
 
 FINGER_ANGLES = (np.radians(90.0), np.radians(210.0), np.radians(330.0))
@@ -101,15 +119,21 @@ def contact(finger: str, surface: str, params: tuple[float, float]) -> ContactDe
 
 def side_grasp(height: float = 0.0) -> GraspDef:
     """Three side contacts facing the finger bases (angles 90, 210, 330 deg)."""
-    return GraspDef("side", tuple(contact(f"f{i + 1}", "side", (a, height)) for i, a in enumerate(FINGER_ANGLES)))
+    return GraspDef(
+        "side", tuple(contact(f"f{i + 1}", "side", (a, height)) for i, a in enumerate(FINGER_ANGLES))
+    )
 
 
 def sphere_grasp(lat: float = 0.0) -> GraspDef:
-    return GraspDef("ball", tuple(contact(f"f{i + 1}", "sphere", (a, lat)) for i, a in enumerate(FINGER_ANGLES)))
+    return GraspDef(
+        "ball", tuple(contact(f"f{i + 1}", "sphere", (a, lat)) for i, a in enumerate(FINGER_ANGLES))
+    )
 
 
 def ellipsoid_grasp(lat: float = 0.0) -> GraspDef:
-    return GraspDef("egg", tuple(contact(f"f{i + 1}", "ellipsoid", (a, lat)) for i, a in enumerate(FINGER_ANGLES)))
+    return GraspDef(
+        "egg", tuple(contact(f"f{i + 1}", "ellipsoid", (a, lat)) for i, a in enumerate(FINGER_ANGLES))
+    )
 
 
 @dataclass(frozen=True)
@@ -145,14 +169,31 @@ class ScrewTestPath:
         return pos, rot @ self.start_rotation, np.concatenate([v, w])
 
 
-def screw_path(obj: ObjectDef, axis: np.ndarray, angle: float, distance: float, point: np.ndarray | None = None,
-               duration: float = 1.0, smooth: bool = True) -> ScrewTestPath:
+def screw_path(
+    obj: ObjectDef,
+    axis: np.ndarray,
+    angle: float,
+    distance: float,
+    point: np.ndarray | None = None,
+    duration: float = 1.0,
+    smooth: bool = True,
+) -> ScrewTestPath:
     p0 = np.asarray(obj.pose.position, dtype=float)
-    return ScrewTestPath(p0, np.asarray(obj.pose.rotation, dtype=float), p0 if point is None else np.asarray(point),
-                         np.asarray(axis, dtype=float), float(angle), float(distance), float(duration), smooth)
+    return ScrewTestPath(
+        p0,
+        np.asarray(obj.pose.rotation, dtype=float),
+        p0 if point is None else np.asarray(point),
+        np.asarray(axis, dtype=float),
+        float(angle),
+        float(distance),
+        float(duration),
+        smooth,
+    )
 
 
-def steps_for(distance: float, angle: float, resolution_m: float = 1e-4, resolution_rad: float = np.radians(0.1)) -> int:
+def steps_for(
+    distance: float, angle: float, resolution_m: float = 1e-4, resolution_rad: float = np.radians(0.1)
+) -> int:
     """Number of steps so that each moves at most 0.1 mm and 0.1 deg (the sec. 7 resolution)."""
     return max(1, int(np.ceil(max(abs(distance) / resolution_m, abs(angle) / resolution_rad))))
 
@@ -164,13 +205,19 @@ def peg_trajectory(obj: ObjectDef) -> list[tuple[ScrewTestPath, int]]:
     down = screw_path(obj, [0.0, 0.0, 1.0], 0.0, -0.030, duration=3.0, smooth=False)
     p1, r1, _ = down(down.duration)
     tip_point = p1 + r1 @ np.array([0.0, 0.0, -(obj.length or 0.0) / 2])
-    obj1 = ObjectDef(obj.name, obj.shape, obj.mass, obj.com, Transform(p1, r1), obj.radius, obj.length, obj.half_extents)
+    obj1 = ObjectDef(
+        obj.name, obj.shape, obj.mass, obj.com, Transform(p1, r1), obj.radius, obj.length, obj.half_extents
+    )
     tilt = screw_path(obj1, r1[:, 1], np.radians(7.0), 0.0, point=tip_point, duration=1.0, smooth=False)
     p2, r2, _ = tilt(tilt.duration)
-    obj2 = ObjectDef(obj.name, obj.shape, obj.mass, obj.com, Transform(p2, r2), obj.radius, obj.length, obj.half_extents)
+    obj2 = ObjectDef(
+        obj.name, obj.shape, obj.mass, obj.com, Transform(p2, r2), obj.radius, obj.length, obj.half_extents
+    )
     back = screw_path(obj2, r2[:, 1], np.radians(-7.0), 0.0, point=tip_point, duration=1.0, smooth=False)
     p3, r3, _ = back(back.duration)
-    obj3 = ObjectDef(obj.name, obj.shape, obj.mass, obj.com, Transform(p3, r3), obj.radius, obj.length, obj.half_extents)
+    obj3 = ObjectDef(
+        obj.name, obj.shape, obj.mass, obj.com, Transform(p3, r3), obj.radius, obj.length, obj.half_extents
+    )
     turn = screw_path(obj3, r3[:, 2], np.radians(10.0), 0.0, duration=1.0, smooth=False)
     return [
         (down, steps_for(0.030, 0.0)),

@@ -19,7 +19,9 @@ def test_karlsruhe_reproduces_sec7_closed_forms(karlsruhe_model: HandModel) -> N
         for i in range(3):
             r_fb, a_fb = karlsruhe_closed_form(q[3 * i : 3 * i + 3])
             # Sec. 3.2: h r_f,h = h r_b,h + A_b,h b r_f,b(theta), A_f,h = A_b,h A_f,b(theta).
-            np.testing.assert_allclose(pos[i], BASE_POSITIONS[i] + BASE_ROTATIONS[i] @ r_fb, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(
+                pos[i], BASE_POSITIONS[i] + BASE_ROTATIONS[i] @ r_fb, rtol=0, atol=1e-12
+            )
             np.testing.assert_allclose(rot[i], BASE_ROTATIONS[i] @ a_fb, rtol=0, atol=1e-12)
             p1, r1 = karlsruhe_model.fingertip_pose(q, i)
             np.testing.assert_allclose(p1, pos[i], atol=1e-15)
@@ -98,4 +100,6 @@ def test_bad_definitions_are_reported() -> None:
     with pytest.raises(DexError, match="limits"):
         HandModel.from_def(HandDef("h", (f,)))
     with pytest.raises(DexError, match="not found"):
-        HandModel.from_def(HandDef("h", good.fingers, urdf="/nonexistent/hand.urdf", urdf_tip_frames=("a", "b", "c")))
+        HandModel.from_def(
+            HandDef("h", good.fingers, urdf="/nonexistent/hand.urdf", urdf_tip_frames=("a", "b", "c"))
+        )

@@ -29,7 +29,11 @@ def box_grasp() -> GraspDef:
     # Faces toward the three finger bases do not exist on a box; use +y and the two -x/+x faces.
     return GraspDef(
         "box",
-        (contact("f1", "+y", (0.0, 0.0)), contact("f2", "-x", (-0.005, 0.0)), contact("f3", "+x", (-0.005, 0.0))),
+        (
+            contact("f1", "+y", (0.0, 0.0)),
+            contact("f2", "-x", (-0.005, 0.0)),
+            contact("f3", "+x", (-0.005, 0.0)),
+        ),
     )
 
 
@@ -57,7 +61,7 @@ def test_initial_state_touches_every_contact(karlsruhe_model: HandModel, name, o
     check_contact_state(s)
     # xi stays the user's parameters, contact points are where the IR says.
     np.testing.assert_allclose(s.xi, [c.params for c in grasp.contacts], atol=1e-12)
-    for k, i in enumerate(s.contact_fingers):
+    for _k, i in enumerate(s.contact_fingers):
         lim = karlsruhe_model.limits[i]
         assert np.all(s.joints[i] >= lim[:, 0]) and np.all(s.joints[i] <= lim[:, 1])
     np.testing.assert_allclose(
@@ -125,7 +129,10 @@ def test_two_contacts_on_one_finger_is_an_error(karlsruhe_model: HandModel) -> N
 
 def test_partial_grasp_keeps_other_fingers(karlsruhe_model: HandModel) -> None:
     obj = sphere_object(radius=20 * MM)
-    grasp = GraspDef("two", (contact("f1", "sphere", (FINGER_ANGLES[0], 0.0)), contact("f3", "sphere", (FINGER_ANGLES[2], 0.0))))
+    grasp = GraspDef(
+        "two",
+        (contact("f1", "sphere", (FINGER_ANGLES[0], 0.0)), contact("f3", "sphere", (FINGER_ANGLES[2], 0.0))),
+    )
     s = initial_state(karlsruhe_model, obj, (obj.pose.position, obj.pose.rotation), grasp)
     assert s.contact_finger_names == ("f1", "f3")
     np.testing.assert_allclose(s.joints[1], karlsruhe_model.neutral()[3:6])

@@ -23,9 +23,13 @@ except (ImportError, AttributeError):  # the front end is not importable yet
     HAVE_COMPILER = False
 
 ROOT = Path(__file__).resolve().parents[2]
-PROGRAMS = sorted(ROOT.glob("programs/*.dex")) + sorted(Path(__file__).resolve().parent.glob("programs/*.dex"))
+PROGRAMS = sorted(ROOT.glob("programs/*.dex")) + sorted(
+    Path(__file__).resolve().parent.glob("programs/*.dex")
+)
 
-pytestmark = pytest.mark.skipif(not HAVE_COMPILER, reason="dexlang.compiled.compile_file is not importable yet")
+pytestmark = pytest.mark.skipif(
+    not HAVE_COMPILER, reason="dexlang.compiled.compile_file is not importable yet"
+)
 
 
 def run_free_moves(path: Path) -> list[KinematicRun]:
@@ -53,8 +57,11 @@ def run_free_moves(path: Path) -> list[KinematicRun]:
             continue
         grasp = program.grasp_of(move)
         start = Transform(traj.positions[0], traj.rotations[0])
-        same_pose = state is not None and np.allclose(state.object_position, start.position, atol=1e-9) and \
-            np.allclose(state.object_rotation, start.rotation, atol=1e-9)
+        same_pose = (
+            state is not None
+            and np.allclose(state.object_position, start.position, atol=1e-9)
+            and np.allclose(state.object_rotation, start.rotation, atol=1e-9)
+        )
         if state is None or grasp_name != move.grasp or not same_pose:
             try:
                 state = initial_state(hand, program.object, (start.position, start.rotation), grasp)
@@ -86,7 +93,9 @@ def test_free_moves_keep_contact_and_roll(path: Path) -> None:
         for s in run.states:
             assert np.all(np.isfinite(s.q)) and np.all(np.isfinite(s.gamma))
             radius = np.linalg.norm(s.tip_points_finger, axis=1)
-            np.testing.assert_allclose(np.linalg.norm(s.tip_centers - s.contact_points, axis=1), radius, atol=1e-6)
+            np.testing.assert_allclose(
+                np.linalg.norm(s.tip_centers - s.contact_points, axis=1), radius, atol=1e-6
+            )
         json.dumps(run.to_steps_json()[:2])
 
 
@@ -105,7 +114,9 @@ def test_sec7_peg_program_nominal_trajectory() -> None:
     hand = HandModel.from_def(program.hand)
     first = program.moves[0]
     grasp = program.grasp_of(first)
-    state = initial_state(hand, program.object, (first.trajectory.positions[0], first.trajectory.rotations[0]), grasp)
+    state = initial_state(
+        hand, program.object, (first.trajectory.positions[0], first.trajectory.rotations[0]), grasp
+    )
     integ = RollingIntegrator(hand, program.object, grasp)
     step = 0
     for move in program.moves:
@@ -135,5 +146,7 @@ def test_stdlib_karlsruhe_hand_reproduces_sec7_closed_forms() -> None:
         pos, rot = hand.fingertip_poses(q)
         for i in range(3):
             r_fb, a_fb = karlsruhe_closed_form(q[3 * i : 3 * i + 3])
-            np.testing.assert_allclose(pos[i], BASE_POSITIONS[i] + BASE_ROTATIONS[i] @ r_fb, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(
+                pos[i], BASE_POSITIONS[i] + BASE_ROTATIONS[i] @ r_fb, rtol=0, atol=1e-12
+            )
             np.testing.assert_allclose(rot[i], BASE_ROTATIONS[i] @ a_fb, rtol=0, atol=1e-12)

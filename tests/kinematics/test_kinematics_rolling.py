@@ -86,7 +86,9 @@ def run_peg(hm: HandModel, integ: RollingIntegrator, s0) -> list[KinematicRun]:
     offset = 0
     state = s0
     for path, n in peg_trajectory(peg()):
-        run = integ.run(state, path, np.linspace(0.0, path.duration, n + 1), step_offset=offset, move=len(runs))
+        run = integ.run(
+            state, path, np.linspace(0.0, path.duration, n + 1), step_offset=offset, move=len(runs)
+        )
         runs.append(run)
         offset = run.last_step
         state = run.states[-1]
@@ -112,7 +114,9 @@ def test_peg_trajectory_keeps_contact_and_pure_rolling(karlsruhe_model: HandMode
         for a, b in zip(run.states[:-1], run.states[1:], strict=True):
             fa = a.fingertip_rotations[list(a.contact_fingers)]
             fb = b.fingertip_rotations[list(b.contact_fingers)]
-            d_obj = (b.contact_points_object - a.contact_points_object) @ (0.5 * (a.object_rotation + b.object_rotation)).T
+            d_obj = (b.contact_points_object - a.contact_points_object) @ (
+                0.5 * (a.object_rotation + b.object_rotation)
+            ).T
             d_tip = np.einsum("nij,nj->ni", 0.5 * (fa + fb), b.tip_points_finger - a.tip_points_finger)
             size = np.linalg.norm(d_obj, axis=1)
             assert np.all(np.linalg.norm(d_obj - d_tip, axis=1) <= 1e-2 * size + 1e-12)
@@ -149,7 +153,9 @@ def test_steps_json_matches_the_plan_format(karlsruhe_model: HandModel) -> None:
     assert abs(c["gap"]) < 1e-9
     assert run.to_steps_json(t_offset=2.0)[3]["t"] == pytest.approx(2.3)
     assert c["finger"] == "f2" and len(c["point"]) == 3 and len(c["eta"]) == 2
-    np.testing.assert_allclose(np.array(c["tip_center"]) - np.array(c["point"]), 0.01 * np.array(c["normal"]), atol=1e-9)
+    np.testing.assert_allclose(
+        np.array(c["tip_center"]) - np.array(c["point"]), 0.01 * np.array(c["normal"]), atol=1e-9
+    )
     lim = run.closest_joint_limit
     assert lim.finger in ("f1", "f2", "f3") and lim.joint.startswith(lim.finger) and lim.margin > 0
 
@@ -236,7 +242,10 @@ def test_object_out_of_reach_during_a_run(karlsruhe_model: HandModel) -> None:
 
 def test_partial_grasp_moves_only_contact_fingers(karlsruhe_model: HandModel) -> None:
     obj = sphere_object(radius=20 * MM)
-    grasp = GraspDef("two", (contact("f1", "sphere", (FINGER_ANGLES[0], 0.0)), contact("f3", "sphere", (FINGER_ANGLES[2], 0.0))))
+    grasp = GraspDef(
+        "two",
+        (contact("f1", "sphere", (FINGER_ANGLES[0], 0.0)), contact("f3", "sphere", (FINGER_ANGLES[2], 0.0))),
+    )
     s0 = start(karlsruhe_model, obj, grasp)
     integ = RollingIntegrator(karlsruhe_model, obj, grasp)
     run = integ.run(s0, screw_path(obj, [1.0, 0, 0], 0.1, 0.0), np.linspace(0, 1, 21))
@@ -283,8 +292,20 @@ def mixed_hand() -> HandModel:
     f3 = hand.fingers[2]
     roll = JointDef("f3_roll", Transform.identity(), np.array([1.0, 0.0, 0.0]), (-0.5, 0.5), (-0.5, 0.5))
     first = f3.joints[0]
-    joints = (roll, JointDef(first.name, first.origin, first.axis, first.limits, first.torque_limits)) + f3.joints[1:]
-    return HandModel.from_def(HandDef("mixed", (hand.fingers[0], hand.fingers[1], FingerDef("f3", f3.base, joints, f3.tip_origin, f3.tip_radius))))
+    joints = (
+        roll,
+        JointDef(first.name, first.origin, first.axis, first.limits, first.torque_limits),
+    ) + f3.joints[1:]
+    return HandModel.from_def(
+        HandDef(
+            "mixed",
+            (
+                hand.fingers[0],
+                hand.fingers[1],
+                FingerDef("f3", f3.base, joints, f3.tip_origin, f3.tip_radius),
+            ),
+        )
+    )
 
 
 def test_fingers_with_different_joint_counts() -> None:
@@ -317,8 +338,12 @@ def test_contact_rows_follow_the_grasp_order(karlsruhe_model: HandModel) -> None
     shuffled = GraspDef("shuffled", (ordered.contacts[2], ordered.contacts[0], ordered.contacts[1]))
     path = screw_path(obj, [0.2, 1.0, 0.0], np.radians(6.0), -0.005)
     times = np.linspace(0.0, 1.0, 41)
-    a = RollingIntegrator(karlsruhe_model, obj, ordered).run(start(karlsruhe_model, obj, ordered), path, times)
-    b = RollingIntegrator(karlsruhe_model, obj, shuffled).run(start(karlsruhe_model, obj, shuffled), path, times)
+    a = RollingIntegrator(karlsruhe_model, obj, ordered).run(
+        start(karlsruhe_model, obj, ordered), path, times
+    )
+    b = RollingIntegrator(karlsruhe_model, obj, shuffled).run(
+        start(karlsruhe_model, obj, shuffled), path, times
+    )
     sa, sb = a.states[-1], b.states[-1]
     assert sb.contact_finger_names == ("f3", "f1", "f2") and sb.contact_fingers == (2, 0, 1)
     perm = [2, 0, 1]
@@ -333,7 +358,9 @@ def test_contact_rows_follow_the_grasp_order(karlsruhe_model: HandModel) -> None
 
 @settings(max_examples=12, deadline=None)
 @given(
-    axis=st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(lambda a: np.linalg.norm(a) > 0.1),
+    axis=st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(
+        lambda a: np.linalg.norm(a) > 0.1
+    ),
     angle=st.floats(-0.25, 0.25),
     distance=st.floats(-0.006, 0.006),
     case=st.sampled_from([0, 1, 2]),

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from kinematics_testlib import MM, box_object, ellipsoid_object, peg, sphere_object
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from kinematics_testlib import MM, box_object, ellipsoid_object, peg, sphere_object
 
 from dexlang.errors import DexError
 from dexlang.kinematics import (
@@ -33,10 +33,10 @@ SURFACES: list[tuple[str, Surface, tuple[float, float], tuple[float, float]]] = 
 ]
 
 
-def _uv(data: st.DataObject, ranges: tuple[tuple[float, float], tuple[float, float]], m: int = 4) -> np.ndarray:
-    return np.array(
-        [[data.draw(st.floats(*ranges[0])), data.draw(st.floats(*ranges[1]))] for _ in range(m)]
-    )
+def _uv(
+    data: st.DataObject, ranges: tuple[tuple[float, float], tuple[float, float]], m: int = 4
+) -> np.ndarray:
+    return np.array([[data.draw(st.floats(*ranges[0])), data.draw(st.floats(*ranges[1]))] for _ in range(m)])
 
 
 @pytest.mark.parametrize("name,surface,ur,vr", SURFACES, ids=[s[0] for s in SURFACES])
@@ -59,7 +59,9 @@ def test_surface_jacobians_match_finite_differences(name: str, surface: Surface,
         d = np.zeros(2)
         d[k] = h
         p, m = surface.evaluate(uv + d), surface.evaluate(uv - d)
-        np.testing.assert_allclose(sp.J_r[:, :, k], (p.r - m.r) / (2 * h), atol=1e-8 * max(1.0, scale[k]) + 1e-9)
+        np.testing.assert_allclose(
+            sp.J_r[:, :, k], (p.r - m.r) / (2 * h), atol=1e-8 * max(1.0, scale[k]) + 1e-9
+        )
         np.testing.assert_allclose(sp.J_n[:, :, k] * scale[k], (p.n - m.n) / (2 * h) * scale[k], atol=1e-7)
 
 
@@ -148,7 +150,9 @@ def test_normal_frames_at_the_poles_and_report_axis_angle() -> None:
     n = np.array([0.3, -0.4, np.sqrt(1 - 0.25)])
     d = np.cross([0, 0, 1.0], n)
     delta = np.arccos(n[2])
-    np.testing.assert_allclose(normal_frames(n[None])[0], axis_angle_matrix(d / np.sin(delta), delta), atol=1e-12)
+    np.testing.assert_allclose(
+        normal_frames(n[None])[0], axis_angle_matrix(d / np.sin(delta), delta), atol=1e-12
+    )
 
 
 def test_contact_angle_and_A_ot() -> None:

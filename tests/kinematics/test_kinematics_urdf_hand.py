@@ -24,8 +24,13 @@ URDF_DIR = Path(__file__).resolve().parents[2] / "stdlib" / "hands" / "urdf"
 URDF = URDF_DIR / "four_finger_hand.urdf"
 
 
-def four_finger_def(urdf: str = "four_finger_hand.urdf", frames: tuple[str, ...] = FOUR_FINGER_TIP_FRAMES) -> HandDef:
-    fingers = tuple(FingerDef(n, Transform.identity(), (), Transform.identity(), FOUR_FINGER_TIP_RADIUS) for n in FOUR_FINGER_NAMES)
+def four_finger_def(
+    urdf: str = "four_finger_hand.urdf", frames: tuple[str, ...] = FOUR_FINGER_TIP_FRAMES
+) -> HandDef:
+    fingers = tuple(
+        FingerDef(n, Transform.identity(), (), Transform.identity(), FOUR_FINGER_TIP_RADIUS)
+        for n in FOUR_FINGER_NAMES
+    )
     return HandDef("four_finger", fingers, urdf=urdf, urdf_tip_frames=frames)
 
 
@@ -78,7 +83,10 @@ def test_unknown_tip_frame_is_reported() -> None:
 
 
 def ball_grasp(fingers: tuple[str, ...] = FOUR_FINGER_NAMES) -> GraspDef:
-    return GraspDef("ball", tuple(contact(n, "sphere", (np.radians(45 + 90 * FOUR_FINGER_NAMES.index(n)), 0.0)) for n in fingers))
+    return GraspDef(
+        "ball",
+        tuple(contact(n, "sphere", (np.radians(45 + 90 * FOUR_FINGER_NAMES.index(n)), 0.0)) for n in fingers),
+    )
 
 
 @pytest.mark.parametrize("fingers", [FOUR_FINGER_NAMES, ("index", "ring", "thumb")], ids=["four", "three"])

@@ -12,8 +12,13 @@ START = Transform(np.array([0.01, -0.02, -0.15]), Rotation.from_rotvec([0.3, -0.
 
 def motion(frame: str, profile: str = "quintic") -> MotionSpec:
     return MotionSpec(
-        "screw", frame, np.array([0.005, 0.01, -0.02]), np.array([0.2, -0.4, 0.9]),
-        1.3, 0.03, TimeLaw(2.0, profile, 0.01),
+        "screw",
+        frame,
+        np.array([0.005, 0.01, -0.02]),
+        np.array([0.2, -0.4, 0.9]),
+        1.3,
+        0.03,
+        TimeLaw(2.0, profile, 0.01),
     )
 
 
@@ -38,13 +43,14 @@ def test_hand_frame_axis_is_fixed_in_the_hand():
     traj = sample_motion(m, START)
     axis = m.direction / np.linalg.norm(m.direction)
     # points on the axis do not move: p + R (r0 - p) + s r with s = 0 along the axis offset
-    for pos, rot, t in zip(traj.positions, traj.rotations, traj.times):
+    for _pos, _rot, t in zip(traj.positions, traj.rotations, traj.times):
         w = traj.twists[np.searchsorted(traj.times, t), 3:]
         if np.linalg.norm(w) > 1e-9:
             np.testing.assert_allclose(w / np.linalg.norm(w), axis * np.sign(m.angle), atol=1e-12)
     np.testing.assert_allclose(traj.positions[0], START.position, atol=1e-15)
-    np.testing.assert_allclose(traj.rotations[-1] @ START.rotation.T,
-                               Rotation.from_rotvec(axis * m.angle).as_matrix(), atol=1e-12)
+    np.testing.assert_allclose(
+        traj.rotations[-1] @ START.rotation.T, Rotation.from_rotvec(axis * m.angle).as_matrix(), atol=1e-12
+    )
 
 
 def test_sampled_path_reproduces_screw_path_between_samples():

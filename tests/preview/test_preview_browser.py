@@ -55,7 +55,9 @@ def preview(peg_plan: Plan) -> Iterator[PreviewServer]:
     running.stop()
 
 
-def test_browser_shows_the_plan_and_follows_the_timeline(browser: Any, preview: PreviewServer, peg_plan: Plan) -> None:
+def test_browser_shows_the_plan_and_follows_the_timeline(
+    browser: Any, preview: PreviewServer, peg_plan: Plan
+) -> None:
     plan = peg_plan[0]
     assert preview.host == "127.0.0.1"
     page = browser.new_page(viewport={"width": 1280, "height": 800})
@@ -96,11 +98,13 @@ def test_browser_shows_the_plan_and_follows_the_timeline(browser: Any, preview: 
 
 
 class _QuietHandler(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - stdlib signature
+    def log_message(self, format: str, *args: Any) -> None:
         return
 
 
-def test_recording_replays_offline_in_the_viser_client(browser: Any, preview: PreviewServer, tmp_path: Path) -> None:
+def test_recording_replays_offline_in_the_viser_client(
+    browser: Any, preview: PreviewServer, tmp_path: Path
+) -> None:
     import viser
 
     client = Path(viser.__file__).parent / "client" / "build" / "index.html"

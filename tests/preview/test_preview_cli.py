@@ -27,7 +27,9 @@ def test_defaults_are_loopback_port_8080_and_lp() -> None:
     args = _parser().parse_args(["preview", PEG])
     assert (args.host, args.port, args.record, args.method) == ("127.0.0.1", 8080, None, "lp")
     assert args.handler is run_preview
-    args = _parser().parse_args(["preview", PEG, "--port", "9000", "--host", "0.0.0.0", "--method", "hooke-jeeves"])
+    args = _parser().parse_args(
+        ["preview", PEG, "--port", "9000", "--host", "0.0.0.0", "--method", "hooke-jeeves"]
+    )
     assert (args.host, args.port, args.method) == ("0.0.0.0", 9000, "hooke-jeeves")
 
 
@@ -46,7 +48,10 @@ def _listening_addresses(port: int) -> set[str]:
 def test_dex_preview_prints_the_url_and_binds_loopback() -> None:
     proc = subprocess.Popen(
         [sys.executable, "-m", "dexlang", "preview", PEG, "--port", "0"],
-        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
     try:
         assert proc.stdout is not None
@@ -60,7 +65,7 @@ def test_dex_preview_prints_the_url_and_binds_loopback() -> None:
             assert b"Viser" in page.read()
     finally:
         proc.send_signal(signal.SIGTERM)
-        out, err = proc.communicate(timeout=20)
+        _out, err = proc.communicate(timeout=20)
     assert proc.returncode == 0, err
 
 
@@ -69,7 +74,10 @@ def test_dex_preview_record_writes_a_file_and_exits(tmp_path: Path) -> None:
     out = tmp_path / "peg.viser"
     done = subprocess.run(
         [sys.executable, "-m", "dexlang", "preview", PEG, "--port", "0", "--record", str(out)],
-        cwd=ROOT, capture_output=True, text=True, timeout=120,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith(f"wrote {out} (")
@@ -79,18 +87,29 @@ def test_dex_preview_record_writes_a_file_and_exits(tmp_path: Path) -> None:
 def test_dex_preview_usage_errors() -> None:
     done = subprocess.run(
         [sys.executable, "-m", "dexlang", "preview", PEG, "--method", "fastest"],
-        cwd=ROOT, capture_output=True, text=True, timeout=60,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
     )
     assert done.returncode == 2
     assert "fastest" in done.stderr
 
 
-@pytest.mark.parametrize(("option", "message"), [
-    (["--port", "70000"], "port 70000 is not a TCP port (0-65535)"),
-    (["--host", "10.255.255.1"], "cannot listen on host '10.255.255.1'"),
-])
+@pytest.mark.parametrize(
+    ("option", "message"),
+    [
+        (["--port", "70000"], "port 70000 is not a TCP port (0-65535)"),
+        (["--host", "10.255.255.1"], "cannot listen on host '10.255.255.1'"),
+    ],
+)
 def test_dex_preview_refuses_what_it_cannot_listen_on(option, message) -> None:
     """A bad port or an interface the machine lacks is a usage error, not a hang."""
-    done = subprocess.run([sys.executable, "-m", "dexlang", "preview", PEG, *option],
-                          cwd=ROOT, capture_output=True, text=True, timeout=60)
+    done = subprocess.run(
+        [sys.executable, "-m", "dexlang", "preview", PEG, *option],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr

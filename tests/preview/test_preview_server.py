@@ -29,7 +29,7 @@ def preview(peg_plan: Plan) -> Iterator[PreviewServer]:
 
 
 def test_plan_view_reads_the_real_plan(peg_plan: Plan) -> None:
-    plan, program, hand = peg_plan
+    plan, _program, hand = peg_plan
     view = PlanView.from_json(plan)
     n = len(plan["steps"])
     assert view.step_count == n > 10
@@ -49,7 +49,7 @@ def test_plan_view_reads_the_real_plan(peg_plan: Plan) -> None:
 def test_plan_view_refuses_other_major_versions(peg_plan: Plan) -> None:
     other = copy.copy(peg_plan[0])
     other["format"] = "dexlang.plan/2"
-    with pytest.raises(DexError, match="dexlang.plan/2"):
+    with pytest.raises(DexError, match=r"dexlang\.plan/2"):
         PlanView.from_json(other)
     empty = dict(peg_plan[0], steps=[], error={"message": "pose out of reach"})
     with pytest.raises(DexError, match="pose out of reach"):

@@ -16,8 +16,7 @@ from dexlang.syntax import ast, parse
 
 ROOT = Path(__file__).resolve().parents[2]
 SOURCES = sorted(stdlib_dir().rglob("*.dex")) + sorted((ROOT / "programs").rglob("*.dex"))
-RUNNABLE = [p for p in SOURCES
-            if any(isinstance(i, ast.RunAst) for i in parse(p.read_text(), str(p)).items)]
+RUNNABLE = [p for p in SOURCES if any(isinstance(i, ast.RunAst) for i in parse(p.read_text(), str(p)).items)]
 
 
 def _id(path: Path) -> str:
@@ -26,8 +25,13 @@ def _id(path: Path) -> str:
 
 def test_there_are_programs() -> None:
     names = {p.name for p in RUNNABLE}
-    assert {"peg_in_hole.dex", "rolling_sphere.dex", "light_bulb.dex", "table_approach.dex",
-            "soft_finger_turn.dex"} <= names
+    assert {
+        "peg_in_hole.dex",
+        "rolling_sphere.dex",
+        "light_bulb.dex",
+        "table_approach.dex",
+        "soft_finger_turn.dex",
+    } <= names
 
 
 @pytest.mark.parametrize("path", SOURCES, ids=_id)
@@ -100,7 +104,8 @@ def test_benchmark_program_is_valid(tmp_path: Path) -> None:
     import importlib.util
 
     spec = importlib.util.spec_from_file_location(
-        "bench_parse_check", ROOT / "benchmarks" / "language" / "bench_parse_check.py")
+        "bench_parse_check", ROOT / "benchmarks" / "language" / "bench_parse_check.py"
+    )
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
     path = tmp_path / "bench.dex"

@@ -17,8 +17,22 @@ def names() -> list[str]:
 
 def test_keywords_come_from_the_grammar() -> None:
     words = keywords()
-    for word in ("FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE", "translate", "rotate", "screw",
-                 "until", "stiffness", "grasp", "task", "repeat", "hemisphere", "spectrum", "use"):
+    for word in (
+        "FREE_MOVE",
+        "GUARDED_MOVE",
+        "COMPLIANT_MOVE",
+        "translate",
+        "rotate",
+        "screw",
+        "until",
+        "stiffness",
+        "grasp",
+        "task",
+        "repeat",
+        "hemisphere",
+        "spectrum",
+        "use",
+    ):
         assert word in words
 
 
@@ -54,7 +68,7 @@ def test_a_name_ending_in_a_digit_is_not_a_number() -> None:
 
 def test_stdlib_modules_complete_after_use() -> None:
     assert candidates("use hands.k", names) == ("hands.k", ["hands.karlsruhe"])
-    prefix, found = candidates("use ", names)
+    _prefix, found = candidates("use ", names)
     assert "hands.karlsruhe" in found
 
 

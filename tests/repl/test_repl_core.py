@@ -158,7 +158,10 @@ def test_golden_errors_in_a_loaded_session(loaded: ReplCore) -> None:
         "    approach(3 s)\n"
         "             ^^^"
     )
-    assert loaded.feed_line("nothing(1)") == "<repl>:1:1: error: unknown task 'nothing'\n    nothing(1)\n    ^^^^^^^"
+    assert (
+        loaded.feed_line("nothing(1)")
+        == "<repl>:1:1: error: unknown task 'nothing'\n    nothing(1)\n    ^^^^^^^"
+    )
     assert loaded.feed_line("object peg { sphere radius 1 mm mass 1 g at (0, 0, 0) mm }") == (
         "<repl>:1:8: error: 'peg' is already defined\n"
         "    object peg { sphere radius 1 mm mass 1 g at (0, 0, 0) mm }\n"
@@ -171,9 +174,7 @@ def test_multi_line_error_reports_the_line_inside_the_entry(core: ReplCore) -> N
     feed(core, "use hands.karlsruhe", "object peg {", "  cylinder radius 9 mm length 120 mm", "  mass 50 s")
     out = feed(core, "  at (0, 0, -160) mm", "}")
     assert out == (
-        "<repl>:3:8: error: the mass must be a mass (g), not a time (s)\n"
-        "      mass 50 s\n"
-        "           ^^^^"
+        "<repl>:3:8: error: the mass must be a mass (g), not a time (s)\n      mass 50 s\n           ^^^^"
     )
 
 
@@ -181,7 +182,9 @@ def test_an_error_keeps_the_session_state(core: ReplCore) -> None:
     feed(core, "use hands.karlsruhe", "const r = 9 mm")
     before = core.session.kinds()
     assert "error" in core.feed_line("const s = r + 1 s")
-    assert "error" in feed(core, "object o {", "  sphere radius r", "  mass 1 kg at (0, 0, 0) mm", "  bogus 3", "}")
+    assert "error" in feed(
+        core, "object o {", "  sphere radius r", "  mass 1 kg at (0, 0, 0) mm", "  bogus 3", "}"
+    )
     assert core.session.kinds() == before
     assert core.feed_line("const s = r + 1 mm") == "defined constant s"
 

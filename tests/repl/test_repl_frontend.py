@@ -25,7 +25,10 @@ def test_history_lives_in_home_unless_overridden(monkeypatch: pytest.MonkeyPatch
 
 
 def test_plain_loop_runs_a_script_until_quit() -> None:
-    script = "use hands.karlsruhe\nconst r = 9 mm\nobject peg {\n  sphere radius r\n  mass 1 g at (0, 0, 0) mm\n}\n:list\n:quit\nconst never = 1\n"
+    script = (
+        "use hands.karlsruhe\nconst r = 9 mm\nobject peg {\n  sphere radius r\n  mass 1 g at (0, 0, 0) mm\n}\n"
+        ":list\n:quit\nconst never = 1\n"
+    )
     out = io.StringIO()
     core = ReplCore(ROOT)
     assert run_plain(core, io.StringIO(script), out, prompts=False) == 0
@@ -59,7 +62,11 @@ def test_dex_repl_reads_a_pipe(tmp_path: Path) -> None:
     done = subprocess.run(
         [sys.executable, "-m", "dexlang", "repl"],
         input="const a = 2 mm\nconst b = a + 1 s\n:quit\n",
-        capture_output=True, text=True, cwd=ROOT, env=env, timeout=60,
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env=env,
+        timeout=60,
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout == (

@@ -2,7 +2,8 @@
 
 Two runs share one history file: the first types with tab completion, corrects a typo with
 Backspace, enters a multi-line block and quits; the second recalls an entry of the first with
-the Up arrow, loads the peg-in-hole program and runs moves (one of them typed over two lines).  Typed keys go in small writes, waiting for the echo; after Tab the
+the Up arrow, loads the peg-in-hole program and runs moves (one of them typed over two lines).
+Typed keys go in small writes, waiting for the echo; after Tab the
 test pauses, as a completion runs asynchronously in prompt_toolkit and keys that arrive too
 early cancel it.  Completion is checked by its effect (the completed command or import works):
 prompt_toolkit redraws only the changed part of the line.
@@ -28,8 +29,13 @@ BACKSPACE = "\x7f"
 def _spawn(history: Path, log: Path) -> pexpect.spawn:
     env = dict(os.environ, DEXLANG_HISTORY=str(history), TERM="xterm", PROMPT_TOOLKIT_NO_CPR="1")
     child = pexpect.spawn(
-        sys.executable, ["-m", "dexlang", "repl"], env=env, cwd=str(ROOT),
-        encoding="utf-8", timeout=30, dimensions=(40, 140),
+        sys.executable,
+        ["-m", "dexlang", "repl"],
+        env=env,
+        cwd=str(ROOT),
+        encoding="utf-8",
+        timeout=30,
+        dimensions=(40, 140),
     )
     child.logfile_read = log.open("a", encoding="utf-8")
     child.expect("dex>")

@@ -13,15 +13,45 @@ from dexlang.runtime.cli import METHODS as CLI_METHODS
 ROOT = Path(__file__).resolve().parents[2]
 PROGRAMS = Path(__file__).parent / "programs"
 
-STEP_FIELDS = {"t", "move", "object_pose", "joints", "fingertips", "contacts", "external_wrench",
-               "lambda", "margin", "binding", "joint_torques", "phase", "insertion"}
-CONTACT_FIELDS = {"finger", "point", "normal", "tip_center", "eta", "xi", "gamma", "force",
-                  "force_manipulation", "force_grasp", "model", "mu", "mu_n", "fmax", "torque_normal", "gap"}
+STEP_FIELDS = {
+    "t",
+    "move",
+    "object_pose",
+    "joints",
+    "fingertips",
+    "contacts",
+    "external_wrench",
+    "lambda",
+    "margin",
+    "binding",
+    "joint_torques",
+    "phase",
+    "insertion",
+}
+CONTACT_FIELDS = {
+    "finger",
+    "point",
+    "normal",
+    "tip_center",
+    "eta",
+    "xi",
+    "gamma",
+    "force",
+    "force_manipulation",
+    "force_grasp",
+    "model",
+    "mu",
+    "mu_n",
+    "fmax",
+    "torque_normal",
+    "gap",
+}
 
 
 def dex(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "dexlang", *args], cwd=cwd, capture_output=True,
-                          text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "dexlang", *args], cwd=cwd, capture_output=True, text=True, timeout=300
+    )
 
 
 def test_run_writes_the_plan_and_figures(tmp_path):
@@ -33,9 +63,11 @@ def test_run_writes_the_plan_and_figures(tmp_path):
     assert plan["format"] == "dexlang.plan/1" and plan["units"] == "SI" and plan["method"] == "lp"
     assert {"name", "fingers", "torque_limits"} <= set(plan["hand"])
     assert {"name", "shape", "radius", "length", "mass"} <= set(plan["object"])
-    assert {"index", "kind", "line", "t_start", "t_end", "first_step", "last_step", "events"} <= set(plan["moves"][0])
-    assert STEP_FIELDS <= set(plan["steps"][0])
-    assert CONTACT_FIELDS <= set(plan["steps"][0]["contacts"][0])
+    assert {"index", "kind", "line", "t_start", "t_end", "first_step", "last_step", "events"} <= set(
+        plan["moves"][0]
+    )
+    assert set(plan["steps"][0]) >= STEP_FIELDS
+    assert set(plan["steps"][0]["contacts"][0]) >= CONTACT_FIELDS
     for name in ("insertion_force.png", "contact_forces.png", "friction_cones.png"):
         assert (tmp_path / "fig" / name).stat().st_size > 10_000
 
@@ -57,7 +89,9 @@ def test_physics_error_exits_1_with_the_step_and_writes_the_partial_plan(tmp_pat
     out = tmp_path / "plan.json"
     result = dex("run", str(PROGRAMS / "free_collision.dex"), "--json", str(out))
     assert result.returncode == 1
-    assert "free_collision.dex:24:3: error: the object hits the environment during a FREE_MOVE" in result.stderr
+    assert (
+        "free_collision.dex:24:3: error: the object hits the environment during a FREE_MOVE" in result.stderr
+    )
     assert "Traceback" not in result.stderr
     plan = json.loads(out.read_text())
     # the colliding step is the plan's last: the error points at a step that is in the plan
@@ -75,6 +109,9 @@ def test_usage_and_program_errors(tmp_path):
 
 
 def test_starting_dex_imports_no_numerics_or_viser():
-    code = "import sys, dexlang.cli; print(sorted(m for m in ('numpy', 'scipy', 'pinocchio', 'viser') if m in sys.modules))"
+    code = (
+        "import sys, dexlang.cli; "
+        "print(sorted(m for m in ('numpy', 'scipy', 'pinocchio', 'viser') if m in sys.modules))"
+    )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "[]"

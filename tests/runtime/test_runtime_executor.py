@@ -51,13 +51,13 @@ def _contact_arrays(step):
 
 
 def test_peg_plan_completes_with_the_three_moves(peg):
-    _, plan, data = peg
+    _, _plan, data = peg
     assert data["format"] == "dexlang.plan/1" and data["status"] == "ok"
     kinds = [m["kind"] for m in data["moves"]]
     assert kinds == ["FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE"]
     guarded = data["moves"][1]
     assert [e["kind"] for e in guarded["events"]] == ["guard_fired"]
-    phases = {s["phase"] for s in data["steps"][data["moves"][2]["first_step"]:]}
+    phases = {s["phase"] for s in data["steps"][data["moves"][2]["first_step"] :]}
     assert {"chamfer", "one_point"} <= phases
 
 
@@ -119,8 +119,10 @@ def test_torque_limits_hold(any_program):
         for tau, lim in zip(step["joint_torques"], limits, strict=True):
             if tau is None:  # a finger without contact exerts no contact force
                 continue
-            lim = np.array(lim)
-            assert np.all(np.array(tau) >= lim[:, 0] - 1e-9) and np.all(np.array(tau) <= lim[:, 1] + 1e-9)
+            bounds = np.array(lim)
+            assert np.all(np.array(tau) >= bounds[:, 0] - 1e-9) and np.all(
+                np.array(tau) <= bounds[:, 1] + 1e-9
+            )
 
 
 def test_fingertips_stay_on_the_object_with_antiparallel_normals(any_program):
@@ -167,6 +169,7 @@ def test_the_sec7_insertion_stays_inside_its_programmed_force_area(peg):
         wrench[:3] -= np.array([0, 0, -program.object.mass * 9.81])
         local = np.concatenate([rot.T @ wrench[:3], rot.T @ wrench[3:]])
         assert np.all(local >= area.lo - 1e-9) and np.all(local <= area.hi + 1e-9), local
+
 
 def test_force_split_adds_up_and_grasp_part_is_internal(any_program):
     _, _, data = any_program
@@ -262,6 +265,7 @@ def test_moves_join_without_jumps(peg):
     starts at the pose the guarded move stopped in)."""
     _, _, data = peg
     steps = data["steps"]
+
     def position(k):
         return np.array(steps[k]["object_pose"]["position"])
 
@@ -285,7 +289,6 @@ def test_insertion_with_the_simulators_spectrum_as_force_area(tmp_path):
     # the step's own wrench, so every one of those 9 vertices is balanced within the cones
     for step in plan.steps[move.first_step : move.last_step + 1]:
         assert step.forces.feasible and 0 <= step.forces.binding["vertex"] < 9
-
 
 
 def test_compliant_slide_on_a_table_settles_in_the_springs_series_equilibrium():
@@ -330,10 +333,13 @@ def test_two_finger_grasp_in_any_contact_order_reports_torques_per_hand_finger(t
     """Contacts listed out of hand order, one finger idle: joint torques stay in hand order
     (None for the idle finger), the binding constraint names its finger, tau = J^T f holds."""
     text = (HERE / "guard_never.dex").read_text()
-    text = text.replace("""  contact f1 on sphere(90 deg, 0 deg)  model PF mu 0.6 fmax 8 N
+    text = text.replace(
+        """  contact f1 on sphere(90 deg, 0 deg)  model PF mu 0.6 fmax 8 N
   contact f2 on sphere(210 deg, 0 deg) model PF mu 0.6 fmax 8 N
-  contact f3 on sphere(330 deg, 0 deg) model PF mu 0.6 fmax 8 N""", """  contact f3 on sphere(330 deg, 0 deg) model PF mu 0.8 fmax 8 N
-  contact f2 on sphere(210 deg, 0 deg) model PF mu 0.8 fmax 8 N""")
+  contact f3 on sphere(330 deg, 0 deg) model PF mu 0.6 fmax 8 N""",
+        """  contact f3 on sphere(330 deg, 0 deg) model PF mu 0.8 fmax 8 N
+  contact f2 on sphere(210 deg, 0 deg) model PF mu 0.8 fmax 8 N""",
+    )
     variant = tmp_path / "two.dex"
     variant.write_text(text)
     program = compile_file(variant)
@@ -375,8 +381,11 @@ def test_a_single_fingertip_cannot_hold_a_ball_and_says_so(tmp_path):
     start = text.index("grasp equator {")
     end = text.index("}", start) + 1
     variant = tmp_path / "one.dex"
-    variant.write_text(text[:start] + "grasp equator {\n  contact f1 on sphere(90 deg, 0 deg) model PF mu 0.6 fmax 8 N\n}"
-                       + text[end:])
+    variant.write_text(
+        text[:start]
+        + "grasp equator {\n  contact f1 on sphere(90 deg, 0 deg) model PF mu 0.6 fmax 8 N\n}"
+        + text[end:]
+    )
     plan = plan_program(compile_file(variant))
     assert plan.ok and len(plan.steps) > 1
     (event,) = [e for e in plan.moves[0].events if e.kind == "infeasible"]

@@ -17,7 +17,9 @@ READ = SensorReadings(
 
 
 def cmp(kind, component, op, threshold, finger=None, joint=None):
-    return Comparison(SensorRef(kind, component, finger, joint), op, threshold, f"{kind}[{component}] {op} {threshold}")
+    return Comparison(
+        SensorRef(kind, component, finger, joint), op, threshold, f"{kind}[{component}] {op} {threshold}"
+    )
 
 
 def test_readings():

@@ -20,15 +20,44 @@ PEG = ObjectDef("peg", ShapeKind.CYLINDER, 0.05, np.zeros(3), Transform.identity
 SHAPES = [
     PEG,
     ObjectDef("ball", ShapeKind.SPHERE, 0.1, np.zeros(3), Transform.identity(), radius=0.03),
-    ObjectDef("box", ShapeKind.BOX, 0.1, np.zeros(3), Transform.identity(), half_extents=np.array([0.01, 0.02, 0.03])),
-    ObjectDef("egg", ShapeKind.ELLIPSOID, 0.1, np.zeros(3), Transform.identity(), half_extents=np.array([0.01, 0.02, 0.03])),
+    ObjectDef(
+        "box",
+        ShapeKind.BOX,
+        0.1,
+        np.zeros(3),
+        Transform.identity(),
+        half_extents=np.array([0.01, 0.02, 0.03]),
+    ),
+    ObjectDef(
+        "egg",
+        ShapeKind.ELLIPSOID,
+        0.1,
+        np.zeros(3),
+        Transform.identity(),
+        half_extents=np.array([0.01, 0.02, 0.03]),
+    ),
 ]
-HOLE = HoleBlock("hole", Transform(np.array([0.0, 0.0, -0.3]), np.eye(3)), 0.0162, 0.04, 0.003,
-                 np.deg2rad(45), np.array([0.05, 0.05, 0.03]), 1e4, 0.3)
-HOLE30 = HoleBlock("hole30", HOLE.pose, 0.0162, 0.04, 0.003, np.deg2rad(30), np.array([0.05, 0.05, 0.03]), 1e4, 0.3)
-rotations = st.builds(lambda v: Rotation.from_rotvec(v).as_matrix(),
-                      st.lists(st.floats(-3, 3), min_size=3, max_size=3).map(np.array))
-directions = st.lists(st.floats(-1, 1), min_size=3, max_size=3).map(np.array).filter(lambda d: np.linalg.norm(d) > 0.1)
+HOLE = HoleBlock(
+    "hole",
+    Transform(np.array([0.0, 0.0, -0.3]), np.eye(3)),
+    0.0162,
+    0.04,
+    0.003,
+    np.deg2rad(45),
+    np.array([0.05, 0.05, 0.03]),
+    1e4,
+    0.3,
+)
+HOLE30 = HoleBlock(
+    "hole30", HOLE.pose, 0.0162, 0.04, 0.003, np.deg2rad(30), np.array([0.05, 0.05, 0.03]), 1e4, 0.3
+)
+rotations = st.builds(
+    lambda v: Rotation.from_rotvec(v).as_matrix(),
+    st.lists(st.floats(-3, 3), min_size=3, max_size=3).map(np.array),
+)
+directions = (
+    st.lists(st.floats(-1, 1), min_size=3, max_size=3).map(np.array).filter(lambda d: np.linalg.norm(d) > 0.1)
+)
 
 
 @settings(max_examples=40)
@@ -62,12 +91,14 @@ def test_flat_face_on_table_acts_at_the_face_centre():
 
 def test_hole_block_signed_distance_regions():
     r_bore = HOLE.diameter / 2
-    pts = np.array([
-        [0.0, 0.0, -0.01],          # in the bore: outside the solid by the bore radius
-        [0.02, 0.0, -0.01],         # in the block's material
-        [0.02, 0.0, 0.002],         # above the top face
-        [0.0, 0.0, -0.05],          # below the blind hole's floor: inside the solid
-    ])
+    pts = np.array(
+        [
+            [0.0, 0.0, -0.01],  # in the bore: outside the solid by the bore radius
+            [0.02, 0.0, -0.01],  # in the block's material
+            [0.02, 0.0, 0.002],  # above the top face
+            [0.0, 0.0, -0.05],  # below the blind hole's floor: inside the solid
+        ]
+    )
     d, n = hole_block_signed_distance(HOLE, pts)
     assert d[0] == pytest.approx(r_bore)
     assert d[1] < 0 and d[3] < 0
@@ -93,7 +124,9 @@ def test_peg_tip_on_chamfer_is_pushed_up_and_towards_the_axis():
     z_rim = -0.3 - HOLE30.chamfer_width / 2 / np.tan(HOLE30.chamfer_angle) - 2e-4
     c = environment_contact(HOLE30, PEG, np.array([x, 0, z_rim + PEG.length / 2]), np.eye(3))
     assert c is not None and c.force[2] > 0 and c.force[0] < 0
-    np.testing.assert_allclose(np.arctan2(-c.normal[0], c.normal[2]), np.pi / 2 - HOLE30.chamfer_angle, atol=0.05)
+    np.testing.assert_allclose(
+        np.arctan2(-c.normal[0], c.normal[2]), np.pi / 2 - HOLE30.chamfer_angle, atol=0.05
+    )
 
 
 @given(rotations)

@@ -45,12 +45,15 @@ def test_base_is_clean() -> None:
 
 
 def test_independent_errors_are_all_reported_in_order() -> None:
-    text = BASE + """
+    text = (
+        BASE
+        + """
 const a = 5 mm + 2 s
 grasp h { contact f9 on side(0 deg, 0 mm) model PF mu -1 fmax 5 N }
 task main() { lfit() }
 run main()
 """
+    )
     found = errors(text)
     assert found == [
         "cannot add a length (mm) and a time (s)",
@@ -88,14 +91,12 @@ def test_missing_import_file(tmp_path: Path) -> None:
 
 def test_run_rules(tmp_path: Path) -> None:
     (tmp_path / "lib.dex").write_text("task t() { }\nrun t()\n")
-    found = errors(BASE + 'use "lib.dex"\ntask main() { grasp g }\nrun main()\nrun main()\n',
-                   tmp_path)
+    found = errors(BASE + 'use "lib.dex"\ntask main() { grasp g }\nrun main()\nrun main()\n', tmp_path)
     assert found == ["'run' in an imported module", "a program has at most one 'run'"]
 
 
 def test_library_checks_but_does_not_compile() -> None:
-    assert errors(BASE + "task lift(h: mm) { FREE_MOVE translate (0, 0, h) over 1 s "
-                         "force weight }\n") == []
+    assert errors(BASE + "task lift(h: mm) { FREE_MOVE translate (0, 0, h) over 1 s force weight }\n") == []
     with pytest.raises(SourceErrors, match="no 'run'"):
         compile_source(BASE, "lib.dex")
 
@@ -106,39 +107,54 @@ def test_a_running_program_needs_one_hand_and_one_object() -> None:
 
 
 def test_unreached_task_is_checked_with_unknown_parameters() -> None:
-    text = BASE + """task lift(h: mm, t) {
+    text = (
+        BASE
+        + """task lift(h: mm, t) {
   FREE_MOVE translate (0, 0, h) over t force weight
   FREE_MOVE translate (0, 0, 1) mm over -1 s force weight
   FREE_MOVE translate (0, 0, h) over 2 mm force weight
 }
 """
-    assert errors(text) == ["the duration must be positive, got -1 s",
-                            "the duration must be a time (s), not a length (mm)"]
+    )
+    assert errors(text) == [
+        "the duration must be positive, got -1 s",
+        "the duration must be a time (s), not a length (mm)",
+    ]
 
 
 def test_argument_units_and_arity() -> None:
-    text = BASE + """task lift(h: mm) { FREE_MOVE translate (0, 0, h) over 1 s force weight }
+    text = (
+        BASE
+        + """task lift(h: mm) { FREE_MOVE translate (0, 0, h) over 1 s force weight }
 task main() { grasp g; lift(2 s); lift() }
 run main()
 """
-    assert errors(text) == ["argument 'h' of 'lift' must be a length (mm), not a time (s)",
-                            "task 'lift' takes 1 argument, got 0"]
+    )
+    assert errors(text) == [
+        "argument 'h' of 'lift' must be a length (mm), not a time (s)",
+        "task 'lift' takes 1 argument, got 0",
+    ]
 
 
 def test_argument_values_reach_the_task_body() -> None:
-    text = BASE + """task lift(h) { FREE_MOVE translate (0, 0, h) over 1 s force weight }
+    text = (
+        BASE
+        + """task lift(h) { FREE_MOVE translate (0, 0, h) over 1 s force weight }
 task main() { grasp g; lift(2 s) }
 run main()
 """
-    assert errors(text) == ["the translation must be a vector of lengths (mm), not a vector "
-                            "of times (s)"]
+    )
+    assert errors(text) == ["the translation must be a vector of lengths (mm), not a vector of times (s)"]
 
 
 def test_move_before_grasp_through_calls() -> None:
-    text = BASE + """task lift() { FREE_MOVE translate (0, 0, 1) mm over 1 s force weight }
+    text = (
+        BASE
+        + """task lift() { FREE_MOVE translate (0, 0, 1) mm over 1 s force weight }
 task main() { lift(); grasp g; lift() }
 run main()
 """
+    )
     assert errors(text) == ["FREE_MOVE before any grasp"]
 
 
@@ -148,67 +164,80 @@ def test_recursion_is_reported_once_per_cycle() -> None:
 
 
 def test_repeat_count() -> None:
-    assert errors(one_move("repeat 2.5 { }")) == [
-        "the repeat count must be a whole number >= 1, got 2.5"]
+    assert errors(one_move("repeat 2.5 { }")) == ["the repeat count must be a whole number >= 1, got 2.5"]
 
 
 def test_spec_shapes() -> None:
-    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s force weight "
-                           "until object.fz > 1 N")) == \
-        ["a FREE_MOVE takes no sensor spec ('until ...')"]
-    assert errors(one_move("COMPLIANT_MOVE translate (0, 0, 1) mm over 1 s force weight")) == \
-        ["a COMPLIANT_MOVE needs a stiffness spec"]
-    assert errors(one_move("COMPLIANT_MOVE translate (0, 0, 1) mm over 1 s force weight "
-                           "stiffness center (0, 0, 0) mm")) == \
-        ["a stiffness spec needs 'lateral' and 'angular', or 'diagonal'"]
+    assert errors(
+        one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s force weight until object.fz > 1 N")
+    ) == ["a FREE_MOVE takes no sensor spec ('until ...')"]
+    assert errors(one_move("COMPLIANT_MOVE translate (0, 0, 1) mm over 1 s force weight")) == [
+        "a COMPLIANT_MOVE needs a stiffness spec"
+    ]
+    assert errors(
+        one_move("COMPLIANT_MOVE translate (0, 0, 1) mm over 1 s force weight stiffness center (0, 0, 0) mm")
+    ) == ["a stiffness spec needs 'lateral' and 'angular', or 'diagonal'"]
 
 
 def test_time_law_checks() -> None:
-    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm at 5 deg/s force weight")) == \
-        ["this motion needs a linear speed (mm/s)"]
-    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s step 2 s force weight")) \
-        == ["the step 2 s is longer than the move (1 s)"]
-    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm at 5 N force weight")) == \
-        ["a speed must be a speed (mm/s) or an angular speed (deg/s), not a force (N)"]
-    assert errors(one_move("FREE_MOVE rotate 0 deg about (0, 0, 1) over 1 s force weight")) == \
-        ["this motion does not move the object (angle and distance are 0)"]
+    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm at 5 deg/s force weight")) == [
+        "this motion needs a linear speed (mm/s)"
+    ]
+    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s step 2 s force weight")) == [
+        "the step 2 s is longer than the move (1 s)"
+    ]
+    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm at 5 N force weight")) == [
+        "a speed must be a speed (mm/s) or an angular speed (deg/s), not a force (N)"
+    ]
+    assert errors(one_move("FREE_MOVE rotate 0 deg about (0, 0, 1) over 1 s force weight")) == [
+        "this motion does not move the object (angle and distance are 0)"
+    ]
 
 
 def test_force_spec_checks() -> None:
-    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s force weight + weight")) \
-        == ["the weight is counted twice"]
-    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s force box { fq 1 N }")) \
-        == ["a force box has no component 'fq'"]
-    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s force box { mx 1 N }")) \
-        == ["mx must be a moment (N*mm), not a force (N)"]
-    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s force "
-                           "spectrum(bench, x [-1, 1] mm)")) == ["'bench' is a table, not a hole"]
-    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s force "
-                           "spectrum(hole1, x [-1, 1] deg, runs 0)")) == \
-        ["the tolerance x must be an interval of lengths (mm), not a list of angles (deg)",
-         "runs must be a whole number >= 1, got 0"]
+    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s force weight + weight")) == [
+        "the weight is counted twice"
+    ]
+    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s force box { fq 1 N }")) == [
+        "a force box has no component 'fq'"
+    ]
+    assert errors(one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s force box { mx 1 N }")) == [
+        "mx must be a moment (N*mm), not a force (N)"
+    ]
+    assert errors(
+        one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s force spectrum(bench, x [-1, 1] mm)")
+    ) == ["'bench' is a table, not a hole"]
+    assert errors(
+        one_move("FREE_MOVE translate (0, 0, 1) mm over 1 s force spectrum(hole1, x [-1, 1] deg, runs 0)")
+    ) == [
+        "the tolerance x must be an interval of lengths (mm), not a list of angles (deg)",
+        "runs must be a whole number >= 1, got 0",
+    ]
 
 
 def test_sensor_checks() -> None:
     move = "GUARDED_MOVE translate (0, 0, 1) mm over 1 s force weight until "
-    assert errors(one_move(move + "joint(f1, 4).torque > 1 N*m")) == \
-        ["finger 'f1' has 3 joints, not 4"]
+    assert errors(one_move(move + "joint(f1, 4).torque > 1 N*m")) == ["finger 'f1' has 3 joints, not 4"]
     assert errors(one_move(move + "finger(f5).normal > 1 N")) == ["hand 'karlsruhe' has no finger 'f5'"]
     assert errors(one_move(move + "object.fw > 1 N")) == ["object sensors have no field 'fw'"]
-    assert errors(one_move(move + "object.fz > 1 N timeout 0 s")) == \
-        ["the timeout must be positive, got 0 s"]
+    assert errors(one_move(move + "object.fz > 1 N timeout 0 s")) == ["the timeout must be positive, got 0 s"]
 
 
 def test_stiffness_and_into_checks() -> None:
-    move = ("COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight stiffness "
-            "lateral 0.5 N/mm angular 200 N*mm/rad ")
+    move = (
+        "COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight stiffness "
+        "lateral 0.5 N/mm angular 200 N*mm/rad "
+    )
     assert errors(one_move(move + "into bench")) == ["'bench' is a table, not a hole"]
-    assert errors(one_move(move + "into hole1 error x 1 deg")) == \
-        ["the error x must be a length (mm), not an angle (deg)"]
+    assert errors(one_move(move + "into hole1 error x 1 deg")) == [
+        "the error x must be a length (mm), not an angle (deg)"
+    ]
     assert errors(one_move(move + "into hol1")) == ["unknown hole 'hol1'"]
-    assert errors(one_move("COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight "
-                           "stiffness diagonal (1, 1, 1) N/mm")) == \
-        ["'diagonal' takes two vectors: translational and rotational"]
+    assert errors(
+        one_move(
+            "COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight stiffness diagonal (1, 1, 1) N/mm"
+        )
+    ) == ["'diagonal' takes two vectors: translational and rotational"]
 
 
 def test_hand_checks() -> None:
@@ -229,14 +258,12 @@ def test_hand_checks() -> None:
         "the fingertip radius must be positive, got 0 mm",
         "finger 'b' needs exactly one 'base', found 0",
         "finger 'b' needs exactly one 'tip', found 0",
-        "the torque limits of joint 'j' must be an interval of moments (N*mm), not a list of "
-        "forces (N)",
+        "the torque limits of joint 'j' must be an interval of moments (N*mm), not a list of forces (N)",
     ]
 
 
 def test_urdf_hand(tmp_path: Path) -> None:
-    (tmp_path / "h.urdf").write_text('<robot name="r"><link name="palm"/><link name="fftip"/>'
-                                     '</robot>')
+    (tmp_path / "h.urdf").write_text('<robot name="r"><link name="palm"/><link name="fftip"/></robot>')
     ok = 'hand r from urdf "h.urdf" { finger ff tip_frame "fftip" radius 8 mm }\n'
     path = tmp_path / "ok.dex"
     path.write_text(ok)
@@ -247,8 +274,10 @@ def test_urdf_hand(tmp_path: Path) -> None:
     (err,) = info.value.errors
     assert err.message == "the URDF has no link 'ff_tip'"
     assert err.hint == "did you mean 'fftip'?"
-    path.write_text(ok.replace("{", "{ sensors contact_force\n") + "task t() { GUARDED_MOVE "
-                    "translate (0, 0, 1) mm over 1 s force none until joint(ff, 1).torque > 1 N*m }\n")
+    path.write_text(
+        ok.replace("{", "{ sensors contact_force\n") + "task t() { GUARDED_MOVE "
+        "translate (0, 0, 1) mm over 1 s force none until joint(ff, 1).torque > 1 N*m }\n"
+    )
     with pytest.raises(SourceErrors, match="hand 'r' cannot measure joint torque"):
         check_file(path)
 
@@ -267,17 +296,18 @@ def test_environment_is_resolved() -> None:
 
 
 def test_tilted_hole_axis_is_the_pose_z() -> None:
-    text = BASE.replace("axis (0, 0, 1)", "axis (1, 0, 1)") + \
-        "task main() { grasp g }\nrun main()\n"
+    text = BASE.replace("axis (0, 0, 1)", "axis (1, 0, 1)") + "task main() { grasp g }\nrun main()\n"
     hole = compile_source(text, "t.dex").environment[1]
     np.testing.assert_allclose(hole.pose.rotation[:, 2], np.array([1, 0, 1]) / math.sqrt(2))
     np.testing.assert_allclose(hole.pose.rotation.T @ hole.pose.rotation, np.eye(3), atol=1e-12)
 
 
 def test_sensor_spec_is_typed() -> None:
-    text = one_move("GUARDED_MOVE translate (0, 0, -1) mm over 1 s force weight until "
-                    "object.fz > 200 mN or (finger(f2).normal >= 2 N and "
-                    "joint(f3, 2).torque < -0.3 N*m) timeout 3 s")
+    text = one_move(
+        "GUARDED_MOVE translate (0, 0, -1) mm over 1 s force weight until "
+        "object.fz > 200 mN or (finger(f2).normal >= 2 N and "
+        "joint(f3, 2).torque < -0.3 N*m) timeout 3 s"
+    )
     (move,) = compile_source(text, "t.dex").moves
     cond = move.sensor.condition
     assert isinstance(cond, BoolOp) and cond.op == "or"
@@ -286,17 +316,18 @@ def test_sensor_spec_is_typed() -> None:
     assert (first.sensor.kind, first.sensor.component, first.op) == ("object_wrench", 2, ">")
     assert first.threshold == pytest.approx(0.2) and first.text == "object.fz > 200 mN"
     finger, joint = second.operands
-    assert (finger.sensor.kind, finger.sensor.finger, finger.sensor.component) == \
-        ("contact_force", "f2", 3)
+    assert (finger.sensor.kind, finger.sensor.finger, finger.sensor.component) == ("contact_force", "f2", 3)
     assert (joint.sensor.kind, joint.sensor.finger, joint.sensor.joint) == ("joint_torque", "f3", 1)
     assert joint.threshold == pytest.approx(-0.3)
     assert move.sensor.timeout == 3.0
 
 
 def test_stiffness_spec_is_typed() -> None:
-    text = one_move("COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight stiffness "
-                    "lateral 0.5 N/mm angular 200 N*mm/rad center (0, 0, -60) mm "
-                    "into hole1 error x 2 mm, phi_y 1 deg")
+    text = one_move(
+        "COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight stiffness "
+        "lateral 0.5 N/mm angular 200 N*mm/rad center (0, 0, -60) mm "
+        "into hole1 error x 2 mm, phi_y 1 deg"
+    )
     (move,) = compile_source(text, "t.dex").moves
     k = move.stiffness
     assert (k.lateral, k.angular) == pytest.approx((500.0, 0.2))
@@ -304,21 +335,26 @@ def test_stiffness_spec_is_typed() -> None:
     np.testing.assert_allclose(k.diagonal, [500, 500, 500, 0.2, 0.2, 0.2])
     assert move.hole == "hole1"
     assert move.insertion_error == pytest.approx({"x": 0.002, "phi_y": math.radians(1)})
-    diag = one_move("COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight stiffness "
-                    "diagonal (1, 2, 3) N/mm, (4, 5, 6) N*mm/rad")
+    diag = one_move(
+        "COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight stiffness "
+        "diagonal (1, 2, 3) N/mm, (4, 5, 6) N*mm/rad"
+    )
     (move,) = compile_source(diag, "t.dex").moves
     np.testing.assert_allclose(move.stiffness.diagonal, [1000, 2000, 3000, 4e-3, 5e-3, 6e-3])
     assert (move.stiffness.lateral, move.stiffness.angular) == pytest.approx((1000.0, 4e-3))
 
 
 def test_contacts_are_resolved() -> None:
-    text = BASE + """grasp soft {
+    text = (
+        BASE
+        + """grasp soft {
   contact f1 on top(1 mm, 2 mm) model SF mu 0.4 mu_n 2 mm fmax 5 N
   contact f2 on side(-30 deg, 10 mm) model P fmax 3 N
 }
 task main() { grasp soft }
 run main()
 """
+    )
     program = compile_source(text, "t.dex")
     c1, c2 = program.grasps["soft"].contacts
     assert (c1.surface, c1.model, c1.mu, c1.mu_n, c1.f_max) == ("top", "SF", 0.4, 0.002, 5.0)

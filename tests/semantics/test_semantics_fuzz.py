@@ -17,13 +17,40 @@ PROGRAMS = sorted((ROOT / "programs").glob("*.dex"))
 TEXTS = [p.read_text(encoding="utf-8") for p in PROGRAMS]
 _TOKEN = re.compile(r'"[^"\n]*"|[A-Za-z_][A-Za-z0-9_]*|\d+(?:\.\d*)?(?:[eE][+-]?\d+)?|\S')
 
-VOCABULARY = sorted({t for text in TEXTS for t in _TOKEN.findall(text)} | {
-    "0", "-1", "1e309", "1e-30", "0.0", "°", "'", "=", "%", "\n", "{", "}", "(", ")", "[", "]",
-    "inch", "free_move", "run", "main", "use", "hands.nothing", '"missing.dex"', "1e6", "ms",
-})
+VOCABULARY = sorted(
+    {t for text in TEXTS for t in _TOKEN.findall(text)}
+    | {
+        "0",
+        "-1",
+        "1e309",
+        "1e-30",
+        "0.0",
+        "°",
+        "'",
+        "=",
+        "%",
+        "\n",
+        "{",
+        "}",
+        "(",
+        ")",
+        "[",
+        "]",
+        "inch",
+        "free_move",
+        "run",
+        "main",
+        "use",
+        "hands.nothing",
+        '"missing.dex"',
+        "1e6",
+        "ms",
+    }
+)
 
-SETTINGS = settings(max_examples=150, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+SETTINGS = settings(
+    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large]
+)
 
 
 def attempt(text: str) -> None:
@@ -66,12 +93,15 @@ def test_mutated_programs(text: str) -> None:
 
 
 @SETTINGS
-@given(st.sampled_from(TEXTS), st.integers(0, 10_000), st.sampled_from(
-    ["0", "-5", "1e-9", "1e308", "1e309", "0 mm", "-1 s", "(0, 0, 0)", "[1, 0]", "x", "1 N"]))
+@given(
+    st.sampled_from(TEXTS),
+    st.integers(0, 10_000),
+    st.sampled_from(["0", "-5", "1e-9", "1e308", "1e309", "0 mm", "-1 s", "(0, 0, 0)", "[1, 0]", "x", "1 N"]),
+)
 def test_numbers_replaced(text: str, index: int, replacement: str) -> None:
     numbers = list(re.finditer(r"\d+(?:\.\d+)?", text))
     match = numbers[index % len(numbers)]
-    attempt(text[:match.start()] + replacement + text[match.end():])
+    attempt(text[: match.start()] + replacement + text[match.end() :])
 
 
 @SETTINGS

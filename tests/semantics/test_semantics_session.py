@@ -30,8 +30,7 @@ def session(tmp_path: Path) -> Session:
 
 def test_feed_accumulates(session: Session) -> None:
     assert session.feed(TASK + "\nconst depth = 3 mm") == [("down", "task"), ("depth", "constant")]
-    assert {"karlsruhe", "peg", "g", "down", "depth", "f1", "f2", "f3", "cos"} <= \
-        set(session.names())
+    assert {"karlsruhe", "peg", "g", "down", "depth", "f1", "f2", "f3", "cos"} <= set(session.names())
     assert session.kinds()["down"] == "task"
     assert isinstance(session.resolved("karlsruhe"), HandDef)
     assert isinstance(session.resolved("g"), GraspDef)
@@ -41,8 +40,7 @@ def test_errors_leave_the_session_unchanged(session: Session) -> None:
     before = session.names()
     with pytest.raises(SourceErrors) as info:
         session.feed("const a = 1 mm\ngrasp h { contact f7 on side(0 deg, 0 mm) fmax 5 N }")
-    assert info.value.errors[0].render().startswith("<repl>:2:19: error: hand 'karlsruhe' "
-                                                    "has no finger 'f7'")
+    assert info.value.errors[0].render().startswith("<repl>:2:19: error: hand 'karlsruhe' has no finger 'f7'")
     assert session.names() == before
     with pytest.raises(SourceErrors):
         session.feed("object peg2 {")
@@ -73,7 +71,8 @@ def test_run_statement_is_remembered(session: Session) -> None:
 def test_compile_statements(session: Session) -> None:
     session.feed(TASK)
     program = session.compile_statements(
-        "grasp g\nFREE_MOVE rotate 10 deg about (0, 0, 1) over 1 s force weight\ndown(3 mm)")
+        "grasp g\nFREE_MOVE rotate 10 deg about (0, 0, 1) over 1 s force weight\ndown(3 mm)"
+    )
     assert [m.motion.kind for m in program.moves] == ["rotate", "translate"]
     with pytest.raises(SourceErrors) as info:
         session.compile_statements("FREE_MOVE translate (0, 0, 1) mm over 1 s force weight")

@@ -32,17 +32,30 @@ def ev(text: str, **scope: Quantity) -> Quantity:
     return evaluate(parse_expression(text), scope)
 
 
-@pytest.mark.parametrize("unit, factor, dim", [
-    ("mm", 1e-3, LENGTH), ("cm", 1e-2, LENGTH), ("m", 1.0, LENGTH),
-    ("deg", math.pi / 180, ANGLE), ("rad", 1.0, ANGLE),
-    ("s", 1.0, TIME), ("ms", 1e-3, TIME),
-    ("mN", 1e-3, FORCE), ("N", 1.0, FORCE),
-    ("N*mm", 1e-3, MOMENT), ("N·m", 1.0, MOMENT), ("mN*mm", 1e-6, MOMENT),
-    ("g", 1e-3, MASS), ("kg", 1.0, MASS),
-    ("N/mm", 1e3, LINEAR_STIFFNESS), ("N/m", 1.0, LINEAR_STIFFNESS),
-    ("N*mm/rad", 1e-3, ANGULAR_STIFFNESS),
-    ("mm/s", 1e-3, LINEAR_SPEED), ("deg/s", math.pi / 180, ANGULAR_SPEED),
-])
+@pytest.mark.parametrize(
+    "unit, factor, dim",
+    [
+        ("mm", 1e-3, LENGTH),
+        ("cm", 1e-2, LENGTH),
+        ("m", 1.0, LENGTH),
+        ("deg", math.pi / 180, ANGLE),
+        ("rad", 1.0, ANGLE),
+        ("s", 1.0, TIME),
+        ("ms", 1e-3, TIME),
+        ("mN", 1e-3, FORCE),
+        ("N", 1.0, FORCE),
+        ("N*mm", 1e-3, MOMENT),
+        ("N·m", 1.0, MOMENT),
+        ("mN*mm", 1e-6, MOMENT),
+        ("g", 1e-3, MASS),
+        ("kg", 1.0, MASS),
+        ("N/mm", 1e3, LINEAR_STIFFNESS),
+        ("N/m", 1.0, LINEAR_STIFFNESS),
+        ("N*mm/rad", 1e-3, ANGULAR_STIFFNESS),
+        ("mm/s", 1e-3, LINEAR_SPEED),
+        ("deg/s", math.pi / 180, ANGULAR_SPEED),
+    ],
+)
 def test_units(unit: str, factor: float, dim) -> None:
     f, d = unit_value(unit.replace("·", "*"))
     assert d == dim

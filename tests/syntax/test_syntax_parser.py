@@ -64,10 +64,10 @@ def cut(source: str, span: SourceSpan) -> str:
     """The text a span covers."""
     lines = source.splitlines()
     if span.line == span.end_line:
-        return lines[span.line - 1][span.column - 1:span.end_column - 1]
-    parts = [lines[span.line - 1][span.column - 1:]]
-    parts += lines[span.line:span.end_line - 1]
-    parts.append(lines[span.end_line - 1][:span.end_column - 1])
+        return lines[span.line - 1][span.column - 1 : span.end_column - 1]
+    parts = [lines[span.line - 1][span.column - 1 :]]
+    parts += lines[span.line : span.end_line - 1]
+    parts.append(lines[span.end_line - 1][: span.end_column - 1])
     return "\n".join(parts)
 
 
@@ -82,8 +82,20 @@ def items(module: ast.Module, kind: type) -> list:
 
 def test_item_kinds_in_order(module: ast.Module) -> None:
     kinds = [type(i).__name__ for i in module.items]
-    assert kinds == ["Use", "Use", "Const", "Const", "HandAst", "UrdfHandAst", "ObjectAst",
-                     "EnvAst", "GraspAst", "TaskAst", "TaskAst", "RunAst"]
+    assert kinds == [
+        "Use",
+        "Use",
+        "Const",
+        "Const",
+        "HandAst",
+        "UrdfHandAst",
+        "ObjectAst",
+        "EnvAst",
+        "GraspAst",
+        "TaskAst",
+        "TaskAst",
+        "RunAst",
+    ]
 
 
 def test_uses_and_consts(module: ast.Module) -> None:
@@ -110,8 +122,7 @@ def test_hand(module: ast.Module) -> None:
     base, j1, link, turn, j2, link2, tip = finger.items
     assert cut(SOURCE, base.span).startswith("base at (0, 50, -80) mm rotation [[")
     assert cut(SOURCE, base.rotation.value.span) == "[[0, -1, 0], [0, 0, 1], [-1, 0, 0]]"
-    assert cut(SOURCE, j1.span) == \
-        "joint th1 { axis (0, 0, 1) limits [-90, 90] deg torque [-0.5, 0.5] N*m }"
+    assert cut(SOURCE, j1.span) == "joint th1 { axis (0, 0, 1) limits [-90, 90] deg torque [-0.5, 0.5] N*m }"
     assert [p.key.name for p in j1.props] == ["axis", "limits", "torque"]
     assert j1.props[2].value.unit == "N*m"
     assert j2.props[2].value.unit == "N*m"  # N·m is the same unit
@@ -145,8 +156,7 @@ def test_environment(module: ast.Module) -> None:
     assert (table.kind.name, table.name.name) == ("table", "bench")
     assert [p.key.name for p in table.props] == ["at", "normal", "stiffness", "mu"]
     assert cut(SOURCE, table.props[2].span) == "stiffness 10 N/mm"
-    assert [p.key.name for p in hole.props] == ["at", "axis", "diameter", "depth", "chamfer",
-                                                 "at"]
+    assert [p.key.name for p in hole.props] == ["at", "axis", "diameter", "depth", "chamfer", "at"]
     assert cut(SOURCE, hole.props[-1].span) == "at 45 deg"
 
 
@@ -218,7 +228,7 @@ def test_compliant_move(module: ast.Module) -> None:
     assert cut(SOURCE, motion.through.span) == "(0, 0, 0) mm"
     assert cut(SOURCE, motion.angle.span) == "90 deg"
     assert cut(SOURCE, motion.distance.span) == "5 mm"
-    weight, spectrum, wrench = move.force.terms
+    _weight, spectrum, wrench = move.force.terms
     assert spectrum.kind == "spectrum" and spectrum.hole.name == "h1"
     assert [e.name.name for e in spectrum.entries] == ["x", "phi_y", "runs"]
     assert wrench.kind == "wrench" and len(wrench.values) == 2
@@ -239,18 +249,23 @@ def test_rotate_move(module: ast.Module) -> None:
     assert move.force.terms[0].kind == "none"
 
 
-@pytest.mark.parametrize("text, shape", [
-    ("1 + 2 * 3", ("+", "Number", "*")),
-    ("(1 + 2) * 3", ("*", "BinOp", "Number")),
-    ("-2 mm - 3 mm", ("-", "Neg", "Number")),
-    ("a / b", ("/", "Name", "Name")),
-])
+@pytest.mark.parametrize(
+    "text, shape",
+    [
+        ("1 + 2 * 3", ("+", "Number", "*")),
+        ("(1 + 2) * 3", ("*", "BinOp", "Number")),
+        ("-2 mm - 3 mm", ("-", "Neg", "Number")),
+        ("a / b", ("/", "Name", "Name")),
+    ],
+)
 def test_expression_precedence(text: str, shape: tuple[str, str, str]) -> None:
     expr = parse_expression(text)
     assert isinstance(expr, ast.BinOp)
-    assert (expr.op, type(expr.left).__name__,
-            type(expr.right).__name__ if not isinstance(expr.right, ast.BinOp) else expr.right.op
-            ) == shape
+    assert (
+        expr.op,
+        type(expr.left).__name__,
+        type(expr.right).__name__ if not isinstance(expr.right, ast.BinOp) else expr.right.op,
+    ) == shape
 
 
 def test_expression_forms() -> None:
@@ -285,12 +300,15 @@ def test_keywords_are_not_reserved_where_a_name_is_expected() -> None:
 
 
 def test_syntax_errors_in_later_items_are_reported_too() -> None:
-    text = ("const a = 5 mm +\nobject peg {\n  sphere radius 9 mm\n}\n"
-            "task main() {\n  FREE_MOVE translate (0, 0, 1) mm force weight\n}\n"
-            "task ok() { }\nconst b = (1, 2\n")
+    text = (
+        "const a = 5 mm +\nobject peg {\n  sphere radius 9 mm\n}\n"
+        "task main() {\n  FREE_MOVE translate (0, 0, 1) mm force weight\n}\n"
+        "task ok() { }\nconst b = (1, 2\n"
+    )
     with pytest.raises(SourceErrors) as info:
         parse(text, "m.dex")
     assert [(e.span.line, e.span.column) for e in info.value.errors] == [(2, 8), (6, 36), (9, 16)]
-    assert info.value.errors[0].hint == ("'object' was read as a name continuing the line "
-                                         "above; is that line incomplete?")
+    assert info.value.errors[0].hint == (
+        "'object' was read as a name continuing the line above; is that line incomplete?"
+    )
     assert info.value.errors[2].source_line == "const b = (1, 2"
