@@ -92,22 +92,40 @@ class _StepData:
     vertices: list[np.ndarray]
 
 
-def plan_program(program: Program, method: str = "lp", on_step: Callable[[int], None] | None = None) -> Plan:
+def plan_program(
+    program: Program,
+    method: str = "lp",
+    on_step: Callable[[int], None] | None = None,
+    *,
+    hand_model: HandModel | None = None,
+    max_steps: int | None = None,
+) -> Plan:
     """Execute every move of ``program`` and return the plan (never raises PhysicsError:
-    a physics failure ends the plan and is stored in ``Plan.error``)."""
-    return Executor(program, method, on_step).run()
+    a physics failure ends the plan and is stored in ``Plan.error``).
+
+    ``hand_model``: a :class:`HandModel` of ``program.hand`` built earlier (sweeps and the REPL
+    reuse one across plans); ``max_steps``: stop after that many steps (a quick look; the plan
+    then says ``complete: false``)."""
+    return Executor(program, method, on_step, hand_model=hand_model, max_steps=max_steps).run()
 
 
 class Executor:
     """Runs a program move by move, keeping the object pose and kinematic state between moves."""
 
     def __init__(
-        self, program: Program, method: str = "lp", on_step: Callable[[int], None] | None = None
+        self,
+        program: Program,
+        method: str = "lp",
+        on_step: Callable[[int], None] | None = None,
+        *,
+        hand_model: HandModel | None = None,
+        max_steps: int | None = None,
     ) -> None:
         self.program = program
         self.method = method
         self.on_step = on_step
-        self.hand = HandModel.from_def(program.hand, Path(program.file).parent)
+        self.max_steps = max_steps
+        self.hand = hand_model or HandModel.from_def(program.hand, Path(program.file).parent)
         self.pose = (program.object.pose.position.copy(), program.object.pose.rotation.copy())
         self.t = 0.0
         self.state: KinematicState | None = None
@@ -120,6 +138,9 @@ class Executor:
     # -- driving -----------------------------------------------------------------------
     def run(self) -> Plan:
         for move in self.program.moves:
+            if self.max_steps is not None and len(self.plan.steps) >= self.max_steps:
+                self.plan.complete = False
+                break
             t_start = self.t
             try:
                 self.run_move(move)
@@ -144,6 +165,11 @@ class Executor:
         else:
             path = ScrewPath(move.motion, Transform(*self.pose))
         times = sample_times(path.duration, move.motion.time_law.dt)
+        if self.max_steps is not None:
+            room = self.max_steps - len(self.plan.steps) + (1 if self.plan.steps else 0)
+            if room < len(times):
+                times = times[: max(room, 2)]
+                self.plan.complete = False
         start_penetration: float | None = None
         best_guard: tuple[float, str, float] | None = None
         fired_at: float | None = None
@@ -460,7 +486,7 @@ class Executor:
     ) -> None:
         record.t_end = self.plan.steps[record.last_step].t
         self.t = record.t_end
-        if move.kind is MoveKind.GUARDED:
+        if move.kind is MoveKind.GUARDED and (fired_at is not None or self.plan.complete):
             text = condition_text(move.sensor.condition)
             if fired_at is not None:
                 record.events.append(

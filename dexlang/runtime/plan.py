@@ -149,6 +149,7 @@ class Plan:
     moves: list[MoveRecord] = field(default_factory=list)
     steps: list[StepRecord] = field(default_factory=list)
     error: PhysicsError | None = None
+    complete: bool = True  # False when planning stopped at ``max_steps``
 
     @property
     def ok(self) -> bool:
@@ -174,6 +175,7 @@ class Plan:
             "moves": [m.to_json() for m in self.moves],
             "steps": [s.to_json() for s in self.steps],
             "status": "ok" if self.ok else "failed",
+            "complete": self.complete,
             "error": None
             if self.ok
             else _finite({"message": self.error.message, **to_jsonable(self.error.data)}),
