@@ -27,7 +27,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from dexlang.forces.contact_models import ContactSpec
+from dexlang.contacts import ContactSpec
 from dexlang.forces.force_area import box_vertices
 from dexlang.forces.geometry import StepGeometry
 

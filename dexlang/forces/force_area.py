@@ -28,8 +28,8 @@ distance from ``f_h`` to the row's hyperplane in contact-force space, measured w
 weights ``W`` (1 for force components, ``1/mu_n^2`` for an SF torsion, i.e. a torsion counted
 by the normal force it needs).  It does not depend on the basis of the null space (squeeze or
 orthonormal: the same margin and the same optimal grasp force).  Rows that ``lambda`` cannot
-move (``|(H N)_r| ~ 0``) are divided by ``|H_r|`` instead (a distance in contact-force
-space), or left as they are when that is zero too.
+move (``|(H N)_r| ~ 0``) are divided by ``|H_r W^-1/2|`` instead (a distance in contact-force
+space, measured with the same weights), or left as they are when that is zero too.
 """
 
 from __future__ import annotations
@@ -93,6 +93,15 @@ class RobustSystem:
         """``d(lambda) = min_r min_k d_r,k(lambda)`` (S,)."""
         return self.margins(lam).min(axis=-1)
 
+    def vertex_margins(self, lam_vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Row margins (S, R) and the vertex attaining each (S, R) when the internal force
+        depends on the wrench: ``lam_vertices`` (S, K, ndim) is the internal force at each
+        vertex, ``d_r = min_k (a_r . lambda_k - b_r,k)`` (``+inf`` for ignored rows)."""
+        per_vertex = np.einsum("srn,skn->srk", self.a, lam_vertices) - self.b_all
+        worst = per_vertex.argmin(axis=-1)
+        margins = np.take_along_axis(per_vertex, worst[..., None], axis=-1)[..., 0]
+        return np.where(self.finite, margins, np.inf), worst
+
 
 def _metric_inverse(n: np.ndarray, metric: np.ndarray | None) -> np.ndarray | None:
     """``(N^T W N)^-1`` (S, ndim, ndim) for the contact-space weights ``W = diag(metric)``:
@@ -112,6 +121,14 @@ def _row_norms(hn: np.ndarray, minv: np.ndarray | None) -> np.ndarray:
     if minv is None:
         return np.sqrt(np.einsum("...rn,...rn->...r", hn, hn))
     return np.sqrt(np.maximum(np.einsum("...rn,...nk,...rk->...r", hn, minv, hn), 0.0))
+
+
+def _contact_row_norms(h: np.ndarray, metric: np.ndarray | None) -> np.ndarray:
+    """``|H_r|`` in the dual of the contact-force metric, ``|H_r W^-1/2|`` (plain without one):
+    the divisor of rows that ``lambda`` cannot move, a distance in newtons again."""
+    if metric is None:
+        return np.linalg.norm(h, axis=-1)
+    return np.linalg.norm(h / np.sqrt(np.asarray(metric, dtype=float)), axis=-1)
 
 
 def robust_system(
@@ -137,7 +154,7 @@ def robust_system(
     hgw = hg @ w.T if w.ndim == 2 else hg @ np.swapaxes(w, -1, -2)
     rhs = g[..., None] + hgw
     nrm = _row_norms(hn, _metric_inverse(n, metric))
-    hnrm = np.linalg.norm(h, axis=-1)
+    hnrm = _contact_row_norms(h, metric)
     scale = np.maximum(np.abs(hn).max(axis=(-1, -2), keepdims=True, initial=0.0), 1e-300)[..., 0]
     div = np.where(nrm > tiny * scale, nrm, np.where(hnrm > 0, hnrm, 1.0))
     finite = np.isfinite(g)
@@ -163,7 +180,7 @@ def _robust_system_one(
     nrm = _row_norms(hn, _metric_inverse(n, metric))
     small = nrm <= tiny * max(float(np.abs(hn).max()) if hn.size else 0.0, 1e-300)
     if small.any():
-        hnrm = np.linalg.norm(h, axis=-1)
+        hnrm = _contact_row_norms(h, metric)
         nrm = np.where(small, np.where(hnrm > 0, hnrm, 1.0), nrm)
     b_all = rhs / nrm[:, None]
     worst = b_all.argmax(axis=1)

@@ -12,22 +12,21 @@ Two bases, recorded in every result as ``lambda_basis``:
     squeeze between the two contacts in **newtons**, positive = compressive (fingers pushing
     towards each other), as sec. 7's ``(lambda_1, lambda_2, lambda_3) = (5400, 6300, 5200) mN``.
 ``"orthonormal"``
-    Otherwise (P or SF contacts, five or more fingers, degenerate placements): the right
-    singular vectors of ``G`` for its zero singular values, ``N^T N = I``; ``lambda`` has the
-    units of ``f`` (N, and N m for SF torsion components).
+    Otherwise (P or SF contacts, five or more fingers, degenerate placements): the null space of
+    :func:`~dexlang.forces.grip.null_space`, orthonormal in the contact-force metric ``W``
+    (``N^T W N = I``: a torsion counted as the normal force it needs), so ``lambda`` is in
+    newtons whatever the contact models and the unit of length.
 
-``N* `` (the right generalised inverse of the basis, sec. 5: ``lambda_opt = N* f_h,opt``) is
-the Moore-Penrose inverse; for the orthonormal basis ``N* = N^T``.
+``N*`` (the right generalised inverse of the basis, sec. 5: ``lambda_opt = N* f_h,opt``) is
+the inverse in the same metric, ``N* = (N^T W N)^-1 N^T W`` (``N* N = I``; the orthonormal
+basis has ``N* = N^T W``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 
-from dexlang.forces.contact_models import ContactSpec
-from dexlang.forces.grip import ContactLayout, null_space
+from dexlang.forces.grip import ContactLayout, grip_length, null_space
 
 __all__ = ["BASES", "pair_list", "squeeze_basis", "internal_basis", "basis_pseudo_inverse"]
 
@@ -64,12 +63,12 @@ def internal_basis(
     The squeeze basis is used when ``prefer == "pairwise-squeeze"``, every contact is PF, the
     number of pairs equals ``ndim`` and the squeezes have full rank ``ndim`` at every step;
     otherwise the orthonormal basis."""
-    n_orth, ndim = null_space(g)
-    specs: Sequence[ContactSpec] = layout.specs
+    n_orth, ndim = null_space(g, column_scale=layout.column_scale, length=grip_length(positions))
+    specs = layout.specs
     fno = len(specs)
     if (
         prefer == "pairwise-squeeze"
-        and all(sp.model == "PF" for sp in specs)
+        and all(sp.kind.squeeze_basis for sp in specs)
         and fno >= 2
         and fno * (fno - 1) // 2 == ndim
         and ndim > 0
@@ -81,6 +80,7 @@ def internal_basis(
     return n_orth, "orthonormal", ndim
 
 
-def basis_pseudo_inverse(n: np.ndarray) -> np.ndarray:
-    """``N*`` (S, ndim, m): Moore-Penrose inverse of the basis (``N* N = I``)."""
-    return np.linalg.pinv(n)
+def basis_pseudo_inverse(n: np.ndarray, metric: np.ndarray) -> np.ndarray:
+    """``N*`` (S, ndim, m) ``= (N^T W N)^-1 N^T W`` with ``W = diag(metric)`` (``N* N = I``)."""
+    ntw = np.swapaxes(n, -1, -2) * metric
+    return np.linalg.solve(ntw @ n, ntw)

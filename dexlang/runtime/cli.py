@@ -15,17 +15,16 @@ from pathlib import Path
 from typing import Any
 
 from dexlang.errors import UsageError
+from dexlang.forces.methods import method_names, method_summary
 from dexlang.output import write_json
 
 __all__ = ["add_parser", "run_run"]
 
 PROGRESS_MIN_STEPS = 1000
 
-#: The internal-force methods of ``dexlang.forces.ALL_METHODS`` (the exact LP, the report's
-#: Hooke-Jeeves search and grasp force planning, the true-cone SOCP), named here so that
-#: building a parser imports no numerics (a test keeps the two equal).  ``dex repl`` and
-#: ``dex preview`` take the same list.
-METHODS = ("lp", "hooke-jeeves", "planning", "socp")
+#: The internal-force methods (:mod:`dexlang.forces.methods`, listed without importing them);
+#: ``dex repl`` and ``dex preview`` take the same list.
+METHODS = method_names()
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -42,9 +41,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--method",
         choices=METHODS,
         default="lp",
-        help="internal-force method: the exact LP (default), the report's "
-        "Hooke-Jeeves search (sec. 6.3) or its grasp force planning (sec. 5), "
-        "or the true friction cones as a second-order cone programme",
+        help="internal-force method: " + "; ".join(f"{m}: {method_summary(m)}" for m in METHODS),
     )
     parser.add_argument("--plot", metavar="DIR", help="write PNG figures into DIR")
     parser.set_defaults(handler=run_run)

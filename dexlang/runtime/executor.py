@@ -40,8 +40,9 @@ from dexlang.compiled.ir import (
     Transform,
     condition_text,
 )
+from dexlang.contacts import ContactSpec
 from dexlang.errors import PhysicsError
-from dexlang.forces import ContactSpec, StepGeometry, solve_steps
+from dexlang.forces import StepGeometry, advise, prepare, solve_steps
 from dexlang.forces.force_area import box_vertices
 from dexlang.forces.transforms import rotate_wrench
 from dexlang.kinematics import (
@@ -57,7 +58,6 @@ from dexlang.runtime.compliance import (
     plan_compliant_contact,
     plan_compliant_path,
 )
-from dexlang.runtime.force_split import force_split_hand
 from dexlang.runtime.plan import Event, MoveRecord, Plan, StepRecord, named_binding
 from dexlang.runtime.sensors import (
     SensorReadings,
@@ -267,9 +267,7 @@ class Executor:
         ]
         # infeasible steps are diagnosed (what would fix them) only when recorded: a guarded
         # move's chunk runs on past its firing instant, and those steps are dropped
-        forces = solve_steps(
-            geoms, self.contact_specs, vertices, wrenches_arr, method=self.method, diagnose=False
-        )
+        forces = solve_steps(geoms, self.contact_specs, vertices, wrenches_arr, method=self.method)
         return _StepData(states, wrenches_arr, np.array(env), np.array(depth), forces, geoms, vertices)
 
     def _environment_wrench(self, position: np.ndarray, rotation: np.ndarray) -> tuple[np.ndarray, float]:
@@ -300,7 +298,7 @@ class Executor:
             s_lo, s_hi = compliant.spectrum_box_object(rotation)
             lo, hi = lo + s_lo, hi + s_hi
         hi = np.where(hi - lo > 1e-12, hi, lo)  # rotation round-off is no tolerance
-        return np.vstack([base + box_vertices(lo, hi, unique=True), actual])
+        return base + box_vertices(lo, hi, unique=True)
 
     def _fail_at(
         self, move: Move, record: MoveRecord, data: _StepData, times: np.ndarray, first: int, k: int
@@ -430,23 +428,18 @@ class Executor:
             s, f = data.states[k], data.forces[k]
             index = len(self.plan.steps)
             if not f.feasible and not any(e.kind == "infeasible" for e in record.events):
-                f = data.forces[k] = solve_steps(
-                    [data.geoms[k]],
-                    self.contact_specs,
-                    [data.vertices[k]],
-                    data.wrenches_obj[k][None],
-                    method=self.method,
-                )[0]
+                batch = prepare([data.geoms[k]], self.contact_specs, data.vertices[k], data.wrenches_obj[k])
+                advice = "; ".join(advise(batch, self.method).phrases())
                 record.events.append(
                     Event(
                         "infeasible",
                         self.t + float(times[k]),
                         index,
-                        f.message,
+                        f"{f.message}; would fix it: {advice}",
                         {"margin": f.margin, **named_binding(f.binding, self.grasp.contacts)},
                     )
                 )
-            split = force_split_hand(s, f, data.wrenches_obj[k], self.contact_specs)
+            split = (f.manipulation_hand, f.forces_hand - f.manipulation_hand)
             phase, insertion = compliant.sample_json(s.t) if compliant else (None, None)
             kinematics = s.to_step_json()
             frames = s.object_rotation @ s.contact_rotations  # C_oi in the hand frame

@@ -3,17 +3,15 @@
 import numpy as np
 import pytest
 
-from dexlang.forces import ContactSpec, solve_step
-from dexlang.forces.contact_models import (
-    cone_distance,
-    friction_rows,
-    in_true_cone,
-    linearised_mu,
-    pyramid_distance,
-)
+from dexlang.contacts import ContactSpec
+from dexlang.contacts.point_friction import linearised_mu
+from dexlang.forces import prepare, solve_step
 from dexlang.forces.examples import peg_force_area, peg_grasp, random_grasp
 from dexlang.forces.force_area import box_vertices, interior_points
-from dexlang.forces.solve import prepare
+
+
+def in_true_cone(spec, f):
+    return spec.kind.in_true_cone(spec, f)
 
 
 def contact_forces_for(batch, lam, w):
@@ -24,7 +22,7 @@ def contact_forces_for(batch, lam, w):
 def test_pyramid_is_inscribed_in_cone():
     rng = np.random.default_rng(0)
     spec = ContactSpec("PF", 0.7, 0.0, 5.0)
-    fm, c = friction_rows(spec)
+    fm, c = spec.kind.pyramid_rows(spec)
     f = rng.uniform([-4, -4, -5.5], [4, 4, 0.5], size=(20000, 3))
     in_pyr = (f @ fm.T >= c).all(axis=1)
     assert in_pyr.sum() > 1000
@@ -48,10 +46,10 @@ def test_sign_convention_pushing_is_negative_z():
 def test_cone_distance_analytic():
     spec = ContactSpec("PF", 1.0, 0.0, 10.0)
     # normal force 2 N, tangential 1 N: side distance (1*2 - 1)/sqrt(2), bottom 8
-    assert np.isclose(cone_distance(spec, np.array([1.0, 0.0, -2.0])), 1 / np.sqrt(2))
-    assert np.isclose(cone_distance(spec, np.array([0.0, 0.0, -9.5])), 0.5)
-    assert cone_distance(spec, np.array([3.0, 0.0, -2.0])) == 0.0
-    assert np.isclose(pyramid_distance(spec, np.array([0.0, 0.0, -9.5])), 0.5)
+    assert np.isclose(spec.kind.true_distance(spec, np.array([1.0, 0.0, -2.0])), 1 / np.sqrt(2))
+    assert np.isclose(spec.kind.true_distance(spec, np.array([0.0, 0.0, -9.5])), 0.5)
+    assert spec.kind.true_distance(spec, np.array([3.0, 0.0, -2.0])) == 0.0
+    assert np.isclose(spec.kind.pyramid_distance(spec, np.array([0.0, 0.0, -9.5])), 0.5)
 
 
 @pytest.mark.parametrize("nv", [8, 64])
@@ -60,14 +58,14 @@ def test_every_contact_in_cone_at_every_vertex_and_inside_hull(nv):
     verts = peg_force_area(nv, extra=(nv == 64))
     res = solve_step(geom, specs, verts, verts[0])
     assert res.feasible and res.margin > 0
-    batch = prepare([geom], specs, verts)
+    batch = prepare([geom], specs, verts, verts[0])
     rng = np.random.default_rng(3)
     pts = np.vstack([verts, interior_points(verts, 2000, rng)])
     f = contact_forces_for(batch, res.lambda_, pts)
     for i, spec in enumerate(specs):
         fi = f[:, 3 * i : 3 * i + 3]
         assert in_true_cone(spec, fi).all()
-        fm, c = friction_rows(spec)
+        fm, c = spec.kind.pyramid_rows(spec)
         # the vertices suffice: the linear rows hold (with the margin) at every interior point
         assert (fi @ fm.T - c >= 0).all()
         assert (-fi[:, 2] <= spec.f_max).all()
@@ -87,7 +85,7 @@ def test_vertex_collapse_is_needed():
     single = solve_step(geom, specs, verts[:1], verts[0])
     robust = solve_step(geom, specs, verts, verts[0])
     assert single.margin > robust.margin
-    batch = prepare([geom], specs, verts)
+    batch = prepare([geom], specs, verts, verts[0])
     f = contact_forces_for(batch, single.lambda_, verts)
     d = ((f @ batch.h[0].T - batch.gvec[0]) / batch.system.norms[0]).min()
     assert d < single.margin - 1e-6
@@ -114,6 +112,8 @@ def test_contact_spec_validation():
         ContactSpec("PF", -0.5, 0.0, 1.0)
     with pytest.raises(ValueError):
         ContactSpec("PF", 0.5, 0.0, 0.0)
+    with pytest.raises(ValueError, match="mu_n > 0"):
+        ContactSpec("SF", 0.5, 0.0, 1.0)
 
 
 def test_random_grasps_contacts_in_cones():
@@ -122,7 +122,7 @@ def test_random_grasps_contacts_in_cones():
     for _ in range(30):
         geom, specs = random_grasp(rng, 3, mu=0.9, f_max=20.0)
         w = box_vertices([-0.2, -0.2, -0.2, -0.002, -0.002, -0.002], [0.2, 0.2, 0.2, 0.002, 0.002, 0.002])
-        res = solve_step(geom, specs, w, w[17], diagnose=False)
+        res = solve_step(geom, specs, w, w[17])
         if not res.feasible:
             continue
         checked += 1

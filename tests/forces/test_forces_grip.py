@@ -5,7 +5,8 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from dexlang.forces import ContactSpec, StepGeometry, solve_step
+from dexlang.contacts import ContactSpec
+from dexlang.forces import StepGeometry, solve_step
 from dexlang.forces.examples import frame_from_normal, peg_force_area, peg_grasp, random_grasp
 from dexlang.forces.grip import RCOND, ContactLayout, grip_matrix, null_space, right_inverse
 from dexlang.forces.internal_basis import internal_basis, pair_list

@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from dexlang.forces import ContactSpec, StepGeometry, solve_step, solve_steps
-from dexlang.forces.contact_models import linearised_mu
+from dexlang.contacts import ContactSpec
+from dexlang.contacts.point_friction import linearised_mu
+from dexlang.forces import StepGeometry, prepare, solve_step, solve_steps
 from dexlang.forces.examples import (
     antipodal_grasp,
     frame_from_normal,
@@ -14,7 +15,6 @@ from dexlang.forces.examples import (
 )
 from dexlang.forces.force_area import box_vertices
 from dexlang.forces.robust_lp import linprog_stacked, solve_maxmin
-from dexlang.forces.solve import prepare
 
 W = 2.0  # N, the weight
 
@@ -36,7 +36,7 @@ def _grasps():
 
 def test_lp_agrees_with_linprog_on_stacked_problem():
     for geom, specs, verts in _grasps():
-        batch = prepare([geom], specs, verts)
+        batch = prepare([geom], specs, verts, verts[0])
         sys = batch.system
         sol = solve_maxmin(sys.a, np.where(sys.finite, sys.b, -np.inf))
         _lam, t = linprog_stacked(sys.a[0], sys.b_all[0])
@@ -81,8 +81,8 @@ def test_antipodal_weight_least_squeeze_and_margin_closed_form():
     assert np.allclose(res.forces_hand[:, 2], W / 2)
     # the linear planner's least squeeze is W / (2 mu'): feasibility flips there
     thr = W / (2 * mup)
-    lo = solve_step(*antipodal_grasp(mu, thr * 0.999), weight(), weight()[0], diagnose=False)
-    hi = solve_step(*antipodal_grasp(mu, thr * 1.001), weight(), weight()[0], diagnose=False)
+    lo = solve_step(*antipodal_grasp(mu, thr * 0.999), weight(), weight()[0])
+    hi = solve_step(*antipodal_grasp(mu, thr * 1.001), weight(), weight()[0])
     assert not lo.feasible and hi.feasible
 
 
@@ -90,7 +90,7 @@ def test_antipodal_true_cone_least_squeeze_is_weight_over_2mu():
     mu = 0.4
     thr = W / (2 * mu)
     for f_max, sign in ((thr * 0.99, -1), (thr * 1.01, 1)):
-        res = solve_step(*antipodal_grasp(mu, f_max), weight(), weight()[0], method="socp", diagnose=False)
+        res = solve_step(*antipodal_grasp(mu, f_max), weight(), weight()[0], method="socp")
         t = res.details["true_cone_margin"]
         assert np.sign(t) == sign
         # closed form: side (mu lam - W/2)/sqrt(1+mu^2) = bottom f_max - lam
@@ -113,13 +113,11 @@ def test_symmetric_three_finger_grasp_analytic():
     # here independently (scipy's null space of a hand-written G)
     from scipy.linalg import null_space
 
-    from dexlang.forces.contact_models import friction_rows
-
     mup = linearised_mu(mu)
     # G_i maps contact-frame components to the object wrench: (A f, p x A f)
     g = np.hstack([np.vstack([a, np.cross(p, a.T).T]) for p, a in zip(pos, rots)])
     proj = null_space(g) @ null_space(g).T
-    f_rows, c_rows = friction_rows(specs[0])
+    f_rows, c_rows = specs[0].kind.pyramid_rows(specs[0])
     rows = np.zeros((3 * len(c_rows), 9))
     rhs = np.zeros(3 * len(c_rows))
     f_p = np.linalg.pinv(g) @ (-weight()[0])
@@ -138,16 +136,16 @@ def test_symmetric_three_finger_grasp_analytic():
     thr = W / (3 * mup)
     for fm, ok in ((thr * 0.999, False), (thr * 1.001, True)):
         specs2 = [ContactSpec("PF", mu, 0.0, fm)] * 3
-        assert solve_step(geom, specs2, weight(), weight()[0], diagnose=False).feasible is ok
+        assert solve_step(geom, specs2, weight(), weight()[0]).feasible is ok
 
 
 def test_hooke_jeeves_within_one_percent_of_lp():
     compared = 0
     for geom, specs, verts in _grasps():
-        lp = solve_step(geom, specs, verts, verts[0], diagnose=False)
+        lp = solve_step(geom, specs, verts, verts[0])
         if lp.margin <= 0.05:
             continue
-        hj = solve_step(geom, specs, verts, verts[0], method="hooke-jeeves", diagnose=False)
+        hj = solve_step(geom, specs, verts, verts[0], method="hooke-jeeves")
         assert hj.margin <= lp.margin + 1e-9
         assert hj.margin >= 0.99 * lp.margin, (hj.margin, lp.margin)
         compared += 1
@@ -156,8 +154,8 @@ def test_hooke_jeeves_within_one_percent_of_lp():
 
 def test_socp_bounds_lp_and_matches_cone_feasibility():
     for geom, specs, verts in _grasps()[:5]:
-        lp = solve_step(geom, specs, verts, verts[0], diagnose=False)
-        so = solve_step(geom, specs, verts, verts[0], method="socp", diagnose=False)
+        lp = solve_step(geom, specs, verts, verts[0])
+        so = solve_step(geom, specs, verts, verts[0], method="socp")
         if lp.feasible:  # the pyramid is inscribed: LP-feasible implies true-cone feasible
             assert so.details["true_cone_margin"] >= -1e-7
 
@@ -177,10 +175,10 @@ def test_unknown_method():
 
 def test_lp_tie_break_keeps_margin_and_lowers_grip_force():
     for geom, specs, verts in _grasps()[:6]:
-        a = solve_step(geom, specs, verts, verts[0], diagnose=False)
-        b = solve_step(geom, specs, verts, verts[0], diagnose=False, tie_break=0.0)
+        a = solve_step(geom, specs, verts, verts[0])
+        b = solve_step(geom, specs, verts, verts[0], tie_break=0.0)
         assert abs(a.margin - b.margin) <= 1e-9 * max(1.0, abs(b.margin))
-        batch = prepare([geom], specs, verts)
+        batch = prepare([geom], specs, verts, verts[0])
         fz = [3 * i + 2 for i in range(len(specs))]
         n_fz = batch.n[0][fz]
         assert -(n_fz @ a.lambda_).sum() <= -(n_fz @ b.lambda_).sum() + 1e-9
@@ -194,9 +192,9 @@ def test_hooke_jeeves_within_one_percent_on_soft_finger_and_five_finger_grasps()
         fno = int(rng.integers(3, 6))
         models = [str(m) for m in rng.choice(["PF", "SF"], fno)]
         geom, specs = random_grasp(rng, fno, models, mu=0.9, f_max=15.0, torque_limit=3.0)
-        lp = solve_step(geom, specs, verts, verts[0], diagnose=False)
+        lp = solve_step(geom, specs, verts, verts[0])
         if lp.margin <= 0.05:
             continue
-        hj = solve_step(geom, specs, verts, verts[0], method="hooke-jeeves", diagnose=False)
+        hj = solve_step(geom, specs, verts, verts[0], method="hooke-jeeves")
         assert lp.margin * 0.99 <= hj.margin <= lp.margin + 1e-9
         done += 1

@@ -2,16 +2,15 @@
 
 import numpy as np
 
-from dexlang.forces import solve_step
+from dexlang.forces import prepare, solve_step
 from dexlang.forces.examples import antipodal_grasp, peg_force_area, peg_grasp
-from dexlang.forces.planner import (
+from dexlang.forces.methods.planning import (
     applicable_candidates,
     planner_tables,
     security_search,
     stability,
     stability_search,
 )
-from dexlang.forces.solve import prepare
 
 
 def _cases():
@@ -29,10 +28,10 @@ def _cases():
 def test_planner_and_lp_agree_on_feasibility():
     agree = {True: 0, False: 0}
     for geom, specs, verts in _cases():
-        lp = solve_step(geom, specs, verts, verts[0], diagnose=False)
+        lp = solve_step(geom, specs, verts, verts[0])
         if abs(lp.margin) < 0.03 * specs[0].f_max:
             continue  # too close to call on the planner's grid
-        pl = solve_step(geom, specs, verts, verts[0], method="planning", cone="pyramid", diagnose=False)
+        pl = solve_step(geom, specs, verts, verts[0], method="planning", cone="pyramid")
         assert pl.feasible == lp.feasible, (specs[0], lp.margin)
         agree[lp.feasible] += 1
     assert agree[True] >= 5 and agree[False] >= 5
@@ -40,11 +39,11 @@ def test_planner_and_lp_agree_on_feasibility():
 
 def test_true_cone_planner_success_implies_true_cone_feasible():
     for geom, specs, verts in _cases()[::2]:
-        pl = solve_step(geom, specs, verts, verts[0], method="planning", diagnose=False)
-        so = solve_step(geom, specs, verts, verts[0], method="socp", diagnose=False)
+        pl = solve_step(geom, specs, verts, verts[0], method="planning")
+        so = solve_step(geom, specs, verts, verts[0], method="socp")
         if pl.feasible:
             assert so.details["true_cone_margin"] >= pl.details["stability"] - 1e-7
-        batch = prepare([geom], specs, verts)
+        batch = prepare([geom], specs, verts, verts[0])
         f_p = -(batch.g_star[0] @ verts.T).T
         f_h = batch.n[0] @ pl.lambda_
         psi = stability(batch, f_p + f_h)
@@ -55,7 +54,7 @@ def test_security_search_finds_least_squeeze_weight_over_2mu():
     mu, f_max, weight = 0.4, 10.0, 2.0
     geom, specs = antipodal_grasp(mu, f_max)
     w = np.array([[0.0, 0.0, -weight, 0.0, 0.0, 0.0]])
-    batch = prepare([geom], specs, w)
+    batch = prepare([geom], specs, w, w[0])
     tb = planner_tables(batch, grid=4001)
     idx = security_search(tb, 0.0)
     assert idx[0] >= 0
@@ -71,7 +70,7 @@ def test_security_search_finds_least_squeeze_weight_over_2mu():
 
 def test_rule1_mask_is_convex_intervals():
     geom, specs = peg_grasp(mu=0.5)
-    batch = prepare([geom], specs, peg_force_area(8))
+    batch = prepare([geom], specs, peg_force_area(8), peg_force_area(8)[0])
     lam, f_h, box = applicable_candidates(batch, grid=15)
     assert len(lam) > 0
     # per alpha0, the applicable beta values form one contiguous run of grid values (an interval)
@@ -87,7 +86,7 @@ def test_rule1_mask_is_convex_intervals():
 def test_planner_vectorised_over_vertices_matches_loop():
     geom, specs = peg_grasp(mu=0.5)
     verts = peg_force_area(8)
-    batch = prepare([geom], specs, verts)
+    batch = prepare([geom], specs, verts, verts[0])
     tb = planner_tables(batch, grid=9)
     for k in range(len(verts)):
         f_p = -(batch.g_star[0] @ verts[k])

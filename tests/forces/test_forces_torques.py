@@ -2,7 +2,8 @@
 
 import numpy as np
 
-from dexlang.forces import ContactSpec, StepGeometry, solve_step
+from dexlang.contacts import ContactSpec
+from dexlang.forces import StepGeometry, solve_step
 from dexlang.forces.examples import frame_from_normal
 
 LINKS = (0.05, 0.04, 0.03)
@@ -82,17 +83,24 @@ def test_torque_limits_are_held_and_reported():
     res = solve_step(geom, specs, w, w[1])
     assert res.feasible
     assert res.margin < free.margin
-    from dexlang.forces.solve import prepare
+    from dexlang.forces import prepare
 
-    batch = prepare([geom], specs, w)
+    batch = prepare([geom], specs, w, w[0])
     for vk in range(len(w)):
         f = -batch.g_star[0] @ w[vk] + batch.n[0] @ res.lambda_
         for i in range(2):
             tau = batch.d_maps[i][0] @ f[3 * i : 3 * i + 3]
             assert (np.abs(tau) <= lim + 1e-9).all()
-    # far too tight: infeasible, binding constraint is a torque row and the message says so
+    # far too tight: infeasible, binding constraint is a torque row, reported in N·m, and the
+    # advice names the joint
     tl = [np.tile([-1e-4, 1e-4], (3, 1))] * 2
-    bad = solve_step(StepGeometry(pos, rots, jac, np.eye(3), tl), specs, w, w[1])
+    tight = StepGeometry(pos, rots, jac, np.eye(3), tl)
+    bad = solve_step(tight, specs, w, w[1])
     assert not bad.feasible
     assert bad.binding["row_name"].startswith("tau_")
-    assert "torque limit" in bad.message
+    torque_rows = [v for v in bad.violations if v.constraint.startswith("tau_")]
+    assert torque_rows and all(v.unit == "N*m" and v.excess > 0 for v in torque_rows)
+    from dexlang.forces import advise
+
+    advice = advise(prepare([tight], specs, w, w[1]))
+    assert any("higher torque limit on finger" in p for p in advice.phrases())

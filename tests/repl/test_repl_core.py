@@ -114,7 +114,7 @@ GOLDEN_ERRORS = [
     ),
     (
         [":method fastest"],
-        "error: unknown method 'fastest' (choose lp, hooke-jeeves, planning, socp)",
+        "error: unknown method 'fastest' (choose lp, adaptive, hooke-jeeves, planning, socp)",
     ),
     (
         [":load"],
@@ -209,7 +209,7 @@ def test_show_a_task_definition(loaded: ReplCore) -> None:
 
 
 def test_method_command(core: ReplCore) -> None:
-    assert core.feed_line(":method") == "method lp (choose lp, hooke-jeeves, planning, socp)"
+    assert core.feed_line(":method") == "method lp (choose lp, adaptive, hooke-jeeves, planning, socp)"
     assert core.feed_line(":method hooke-jeeves") == "method hooke-jeeves"
     assert core.method == "hooke-jeeves"
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from dexlang.forces import ALL_METHODS
+from dexlang.forces.methods import method_names
 from dexlang.runtime.cli import METHODS as CLI_METHODS
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -73,7 +73,7 @@ def test_run_writes_the_plan_and_figures(tmp_path):
 
 
 def test_the_cli_knows_the_force_core_methods():
-    assert CLI_METHODS == ALL_METHODS
+    assert method_names() == CLI_METHODS
 
 
 @pytest.mark.parametrize("method", ["hooke-jeeves", "planning", "socp"])

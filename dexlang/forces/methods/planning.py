@@ -30,13 +30,29 @@ Searches (Rules 2-5), vectorised over candidates x vertices on the matrix
   ``Omega`` among those with ``Psi > psi0``;
 * *most stable / most secure grasp force w.r.t. MA*: the mean ``sigma`` of the per-vertex
   choices, a success when ``Psi(f_p^k + sigma) > 0`` (resp. ``> psi0``) for every vertex;
-* *interval search*: stability interval ``[0, psi_max]`` with ``psi_max`` the stability over
-  ``MA`` of the most stable grasp force (``omega0 = 0``); bisection with the most secure search:
-  success moves ``psi_max`` down (keep that force), failure moves ``psi_min`` up, until the
-  interval is shorter than ``eps0 * psi_max`` (``eps0 = 0.01`` relative by default; pass
+* *interval search*: stability interval ``[psi_min, psi_max]`` with ``psi_max`` the stability
+  over ``MA`` of the most stable grasp force (``omega0 = 0``); bisection with the most secure
+  search: success moves ``psi_max`` down (keep that force), failure moves ``psi_min`` up, until
+  the interval is shorter than ``eps0 * psi_max`` (``eps0 = 0.01`` relative by default; pass
   ``eps0_abs`` in newtons for an absolute accuracy).  As in the report's sec. 7, when the most
-  stable force itself fails, the interval search still runs, over ``[0, psi_max]`` with
-  ``psi_max = min_k max_c Psi[c, k]`` (no range-compensating force can be more stable);
+  stable force itself fails, the interval search still runs, with ``psi_max = min_k max_c
+  Psi[c, k]`` (no range-compensating force can be more stable);
+* ``lambda_opt = N* f_h,opt``.
+
+Decision: the lower end of the stability interval (Rule 4)
+----------------------------------------------------------
+The report starts the interval search at ``psi_min = 0`` ("the lower bound is normally zero").
+Its bisection then finds the *least* stability at which the mean of the per-vertex most secure
+forces still compensates every vertex: how far that is from 0 comes only from the spread of the
+force area (Rule 5's "tolerances of the force areas").  For a degenerate area - a single
+wrench, as in a free move carrying only the weight - every ``psi0`` succeeds and the search
+drives ``psi0`` to 0: the least grip that holds at all (0.38 N of squeeze against the LP's
+3.3 N margin on the sec. 7 peg), which the next disturbance breaks.  Rule 4 asks for "a certain
+stability factor relating to rolling and slipping" independent of the area; dexlang takes it as
+a fraction of the attainable stability, ``psi_min = MIN_STABILITY * psi_max`` (0.5, option
+``min_stability``): the answer is the most secure force that keeps at least half the stability
+the grasp can reach.  Areas wide enough to need more are unchanged (the search ends above it);
+a degenerate area now gives a grip with ``Psi >= psi_max / 2``.
 * ``lambda_opt = N* f_h,opt``.
 
 Sec. 7 comparison (peg-in-hole, :func:`dexlang.forces.examples.peg_grasp`)
@@ -44,7 +60,7 @@ Sec. 7 comparison (peg-in-hole, :func:`dexlang.forces.examples.peg_grasp`)
 Parameters (the report gives none of them): three PF contacts at 90/210/330 deg on a 10 mm
 radius peg, ``mu = 0.4``, ``f_max = 10 N``, contact plane through the object origin; force area
 ``fx in [0, 0.55] N, fz in [0, 0.32] N, my in [-0.033, 0] N m``.  This planner gives the
-stability interval ``[0, 1033] mN`` (report ``[0, 1100]``) and, after 7 bisections at
+stability interval ``[0, 1033] mN`` (report ``[0, 1100]``; searched from ``psi_max / 2``) and, after 6 bisections at
 ``eps0 = 0.01``, ``lambda = (4464, 4464, 4558) mN`` for the squeezes of the pairs (1,2), (1,3),
 (2,3) (report ``(5400, 6300, 5200) mN``); with the 64-vertex area with small extra ranges
 ``(4452, 4481, 4552) mN``, ``psi_max = 1004 mN``.  Same size because ``my`` on a 10 mm grip
@@ -61,15 +77,20 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from dexlang.forces.contact_models import cone_distance, friction_rows, omega_max, pyramid_distance
+from dexlang.contacts import omega_max
 from dexlang.forces.force_area import manipulation_forces
+from dexlang.forces.methods.base import ForceMethod, MethodSolution
 
 if TYPE_CHECKING:
-    from dexlang.forces.solve import StepBatch
+    from dexlang.forces.batch import StepBatch
 
 __all__ = [
+    "MIN_STABILITY",
+    "PlanningMethod",
+    "METHOD",
     "PlanningResult",
     "PlannerTables",
+    "distinct_vertices",
     "applicable_box",
     "applicable_candidates",
     "stability",
@@ -79,6 +100,9 @@ __all__ = [
     "security_search",
     "plan_grasp_force",
 ]
+
+#: Rule 4's stability factor, as a fraction of ``psi_max``: the interval search's lower end.
+MIN_STABILITY = 0.5
 
 
 @dataclass
@@ -112,6 +136,12 @@ class PlanningResult:
         }
 
 
+def distinct_vertices(batch: StepBatch) -> np.ndarray:
+    """The distinct wrenches of the single step's force area and actual wrench (1, K', 6): the
+    spectrum ``ES`` as a set, so that repeated vertices do not weigh more in the means."""
+    return np.unique(batch.vertices[0], axis=0)[None]
+
+
 def applicable_box(batch: StepBatch) -> np.ndarray:
     """Bounding box (ndim, 2) of ``{lambda : N_i lambda in the circumscribed pyramid of contact
     i, |f_z| <= f_max}`` (contains the applicable set of Rule 1), from ``2 ndim`` small LPs."""
@@ -121,7 +151,7 @@ def applicable_box(batch: StepBatch) -> np.ndarray:
     n = batch.n[0]
     rows, rhs = [], []
     for i, spec in enumerate(lay.specs):
-        fm, c = friction_rows(spec, pyramid_mu=spec.mu)
+        fm, c = spec.kind.pyramid_rows(spec, pyramid_mu=spec.mu)
         rows.append(-(fm @ n[lay.col[i]]))
         rhs.append(-c)
     a_ub = np.vstack(rows)
@@ -141,11 +171,11 @@ def applicable_box(batch: StepBatch) -> np.ndarray:
 def _contact_psi(batch: StepBatch, f: np.ndarray, cone: str, torques: bool) -> np.ndarray:
     """``Psi`` of contact forces ``f (..., m)``: min over fingers, 0 where a torque limit fails."""
     lay = batch.layout
-    dist = cone_distance if cone == "true" else pyramid_distance
     psi = np.full(f.shape[:-1], np.inf)
     for i, spec in enumerate(lay.specs):
         fi = f[..., lay.col[i]]
-        psi = np.minimum(psi, dist(spec, fi))
+        dist = spec.kind.true_distance(spec, fi) if cone == "true" else spec.kind.pyramid_distance(spec, fi)
+        psi = np.minimum(psi, dist)
         if torques and lay.jno[i]:
             r = lay.row[i]
             nf = r.stop - r.start - 2 * lay.jno[i]
@@ -169,7 +199,7 @@ def security(batch: StepBatch, f_h: np.ndarray) -> np.ndarray:
     total = np.zeros(f_h.shape[:-1])
     for i, spec in enumerate(lay.specs):
         fi = f_h[..., lay.col[i]]
-        total = total + np.linalg.norm(fi[..., :3] if spec.model != "P" else fi, axis=-1)
+        total = total + spec.kind.grasp_force_length(spec, fi)
     return omega_max(lay.specs) - total
 
 
@@ -188,11 +218,9 @@ def applicable_candidates(
     for i, spec in enumerate(lay.specs):
         fi = f_h[:, lay.col[i]]
         if cone == "true":
-            from dexlang.forces.contact_models import in_true_cone
-
-            ok &= in_true_cone(spec, fi, tol=1e-12 * spec.f_max)
+            ok &= spec.kind.in_true_cone(spec, fi, tol=1e-12 * spec.f_max)
         else:
-            fm, c = friction_rows(spec)
+            fm, c = spec.kind.pyramid_rows(spec)
             ok &= (fi @ fm.T >= c - 1e-12 * spec.f_max).all(axis=-1)
     return lam[ok], f_h[ok], box
 
@@ -219,7 +247,7 @@ def planner_tables(
     chunk: int = 2048,
 ) -> PlannerTables:
     """Enumerate the applicable grasp forces (Rule 1) and score them against every vertex."""
-    f_p = manipulation_forces(batch.g_star, batch.vertices)[0]  # (K, m)
+    f_p = manipulation_forces(batch.g_star, distinct_vertices(batch))[0]  # (K, m)
     lam, f_h, box = applicable_candidates(batch, grid, max_candidates, cone)
     psi_m = np.empty((len(lam), f_p.shape[0]))
     for s0 in range(0, len(lam), chunk):
@@ -255,13 +283,17 @@ def plan_grasp_force(
     cone: str = "true",
     torques: bool = True,
     chunk: int = 2048,
+    min_stability: float = MIN_STABILITY,
 ) -> PlanningResult:
-    """The sec. 5 "optimal internal force with respect to EA" for the single step in ``batch``."""
+    """The sec. 5 "optimal internal force with respect to EA" for the single step in ``batch``.
+
+    ``min_stability``: Rule 4's stability factor as a fraction of ``psi_max``, the lower end
+    of the interval search (see the module's docstring)."""
     if cone not in ("true", "pyramid"):
         raise ValueError("cone must be 'true' or 'pyramid'")
     nd = batch.ndim
     if nd == 0:
-        f_p = manipulation_forces(batch.g_star, batch.vertices)[0]
+        f_p = manipulation_forces(batch.g_star, distinct_vertices(batch))[0]
         psi = stability(batch, f_p, cone, torques)
         ok = bool((psi > 0).all())
         return PlanningResult(
@@ -299,7 +331,7 @@ def plan_grasp_force(
     else:
         psi_max = float(tb.psi.max(axis=0).min()) if c_count else 0.0
         fh_opt = None
-    lo, hi = 0.0, psi_max
+    lo, hi = min_stability * psi_max, psi_max
     acc = eps0_abs if eps0_abs is not None else eps0 * psi_max
     iters = 0
     while acc > 0 and hi - lo >= acc and iters < 200:
@@ -327,3 +359,23 @@ def plan_grasp_force(
         tb.box,
         {"cone": cone},
     )
+
+
+class PlanningMethod(ForceMethod):
+    """The report's sec. 5 planner, step by step."""
+
+    name = "planning"
+    summary = "the report's grasp force planning (sec. 5: stability and security searches)"
+    cones = "true"
+
+    def solve(self, batch: StepBatch, options: dict[str, Any]) -> MethodSolution:
+        lams, details, ok = [], [], []
+        for k in range(batch.steps):
+            p = plan_grasp_force(batch.subset(np.array([k])), **options)
+            lams.append(p.lambda_opt)
+            details.append(p.details())
+            ok.append(p.success)
+        return MethodSolution(np.array(lams).reshape(batch.steps, batch.ndim), details, verdict=np.array(ok))
+
+
+METHOD = PlanningMethod()

@@ -1,4 +1,4 @@
-"""Hooke-Jeeves pattern search for the internal force (report sec. 6.3, refs. [17], [23], [24]).
+"""The report's Hooke-Jeeves pattern search for the internal force (sec. 6.3, refs. [17], [23], [24]).
 
 Maximises ``d(lambda) = min_r (a_r . lambda - b_r)`` (rows normalised and collapsed over the
 force-area vertices, see :mod:`dexlang.forces.force_area`), a continuous, piecewise linear,
@@ -27,10 +27,16 @@ Each evaluation of ``d`` is vectorised over all rows (and so all force-area vert
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-__all__ = ["HJResult", "hooke_jeeves", "softmin", "maximise_min_distance"]
+from dexlang.forces.methods.base import ForceMethod, MethodSolution
+
+if TYPE_CHECKING:
+    from dexlang.forces.batch import StepBatch
+
+__all__ = ["HJResult", "hooke_jeeves", "softmin", "maximise_min_distance", "HookeJeevesMethod", "METHOD"]
 
 
 @dataclass
@@ -155,3 +161,34 @@ def maximise_min_distance(
         else:
             quiet += 1
     return HJResult(x, fx, evals, used)
+
+
+def _whitening(n: np.ndarray, metric: np.ndarray) -> np.ndarray:
+    """``L^-T`` with ``L L^T = N^T W N``: ``lambda = L^-T mu`` makes ``|N lambda|_W = |mu|``."""
+    if n.shape[-1] == 0:
+        return np.zeros((0, 0))
+    chol = np.linalg.cholesky(np.einsum("mi,m,mj->ij", n, metric, n))
+    return np.linalg.inv(chol).T
+
+
+class HookeJeevesMethod(ForceMethod):
+    """The report's sec. 6.3 method, step by step."""
+
+    name = "hooke-jeeves"
+    summary = "the report's Hooke-Jeeves pattern search (sec. 6.3)"
+
+    def solve(self, batch: StepBatch, options: dict[str, Any]) -> MethodSolution:
+        sys = batch.system
+        lams, details = [], []
+        for k in range(batch.steps):
+            fin = sys.finite[k]
+            # search in coordinates where the margin's metric is Euclidean (mu = L^T lambda,
+            # L L^T = N^T W N), so the pattern steps are isotropic; map the result back
+            whiten = _whitening(batch.n[k], batch.layout.metric)
+            r = maximise_min_distance(sys.a[k][fin] @ whiten, sys.b[k][fin], **options)
+            lams.append(whiten @ r.x)
+            details.append({"evaluations": r.evaluations, "restarts": r.restarts})
+        return MethodSolution(np.array(lams).reshape(batch.steps, batch.ndim), details)
+
+
+METHOD = HookeJeevesMethod()

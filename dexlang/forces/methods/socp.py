@@ -1,4 +1,4 @@
-"""True friction cones: the robust most-stable internal force as a second-order cone programme.
+"""The true friction cones: the robust most-stable internal force as a second-order cone programme.
 
 Beyond the report.  With the true cones of sec. 4.1 instead of the pyramids of sec. 6.1 the
 robust problem is
@@ -20,16 +20,17 @@ so there is one 3-dimensional second-order cone per (vertex, contact).  Solved w
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from dexlang.forces.force_area import manipulation_forces
+from dexlang.forces.methods.base import ForceMethod, MethodSolution
 
 if TYPE_CHECKING:
-    from dexlang.forces.solve import StepBatch
+    from dexlang.forces.batch import StepBatch
 
-__all__ = ["SOCPResult", "solve_true_cones"]
+__all__ = ["SOCPResult", "solve_true_cones", "SOCPMethod", "METHOD"]
 
 
 @dataclass
@@ -54,31 +55,25 @@ def solve_true_cones(batch: StepBatch, torques: bool = True, verbose: bool = Fal
     lin_a, lin_b = [], []
     soc_a, soc_b = [], []
 
-    def row(coef_lam: np.ndarray, coef_t: float) -> np.ndarray:
+    def row_of(coef_lam: np.ndarray, coef_t: float) -> np.ndarray:
         return np.concatenate([coef_lam, [coef_t]])
 
     for i, spec in enumerate(lay.specs):
         cs = lay.col[i]
         ni = nmat[cs]  # (cmod, nd)
         fpi = f_p[:, cs]  # (K, cmod)
-        z = 0 if spec.model == "P" else 2
+        dist, dist_rhs = spec.kind.distance_rows(spec)  # distance rows  L f - l >= 0, in N
         for k in range(f_p.shape[0]):
-            fz0, nz = fpi[k, z], ni[z]
-            # s = b - A x >= 0 form: bottom face  f_max + fz - t >= 0
-            lin_a.append(row(-nz, 1.0))
-            lin_b.append(spec.f_max + fz0)
-            if spec.model == "P":
-                lin_a.append(row(nz, 1.0))  # -fz - t >= 0
-                lin_b.append(-fz0)
-            else:
+            # in the s = b - A x >= 0 form:  L (f_p + N lam) - l - t >= 0
+            for row, rhs in zip(dist, dist_rhs, strict=True):
+                lin_a.append(row_of(-(row @ ni), 1.0))
+                lin_b.append(row @ fpi[k] - rhs)
+            for cone in spec.kind.cones(spec):
+                nz, fz0 = ni[cone.normal], fpi[k, cone.normal]
+                a, b = cone.tangent
                 q = np.sqrt(1.0 + spec.mu**2)
-                soc_a.append(np.vstack([row(spec.mu * nz, q), row(-ni[0], 0.0), row(-ni[1], 0.0)]))
-                soc_b.append(np.array([-spec.mu * fz0, fpi[k, 0], fpi[k, 1]]))
-            if spec.model == "SF" and spec.mu_n > 0:
-                q = np.sqrt(2.0)
-                for sgn in (1.0, -1.0):  # (-fz) - sgn m / mu_n - sqrt(2) t >= 0 (in newtons)
-                    lin_a.append(row(nz + sgn * ni[3] / spec.mu_n, q))
-                    lin_b.append(-fz0 - sgn * fpi[k, 3] / spec.mu_n)
+                soc_a.append(np.vstack([row_of(spec.mu * nz, q), row_of(-ni[a], 0.0), row_of(-ni[b], 0.0)]))
+                soc_b.append(np.array([-spec.mu * fz0, fpi[k, a], fpi[k, b]]))
             if torques and lay.jno[i]:
                 d = batch.d_maps[i][0]
                 r = lay.row[i]
@@ -90,10 +85,10 @@ def solve_true_cones(batch: StepBatch, torques: bool = True, verbose: bool = Fal
                 for j in range(lay.jno[i]):
                     nrm = np.linalg.norm(d[j]) or 1.0
                     if np.isfinite(lo[j]):  # (tau - lo)/nrm - t >= 0
-                        lin_a.append(row(-dn[j] / nrm, 1.0))
+                        lin_a.append(row_of(-dn[j] / nrm, 1.0))
                         lin_b.append((tau0[j] - lo[j]) / nrm)
                     if np.isfinite(hi[j]):
-                        lin_a.append(row(dn[j] / nrm, 1.0))
+                        lin_a.append(row_of(dn[j] / nrm, 1.0))
                         lin_b.append((hi[j] - tau0[j]) / nrm)
     a_rows = [np.array(lin_a).reshape(-1, nv)] + soc_a
     b_rows = [np.array(lin_b)] + soc_b
@@ -109,3 +104,23 @@ def solve_true_cones(batch: StepBatch, torques: bool = True, verbose: bool = Fal
     sol = solver.solve()
     x = np.array(sol.x)
     return SOCPResult(x[:nd], float(x[nd]), str(sol.status))
+
+
+class SOCPMethod(ForceMethod):
+    """The true-cone optimum, step by step (clarabel)."""
+
+    name = "socp"
+    summary = "the true friction cones as a second-order cone programme (beyond the report)"
+    cones = "true"
+
+    def solve(self, batch: StepBatch, options: dict[str, Any]) -> MethodSolution:
+        lams, details, ok = [], [], []
+        for k in range(batch.steps):
+            r = solve_true_cones(batch.subset(np.array([k])), **options)
+            lams.append(r.lam)
+            details.append({"true_cone_margin": r.t, "status": r.status})
+            ok.append(r.t >= 0)
+        return MethodSolution(np.array(lams).reshape(batch.steps, batch.ndim), details, verdict=np.array(ok))
+
+
+METHOD = SOCPMethod()

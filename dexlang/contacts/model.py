@@ -1,0 +1,221 @@
+"""What a contact model is (report sec. 4.1, 6.1) and one contact's parameters.
+
+A :class:`ContactModel` declares everything the rest of dexlang needs to know about a kind of
+finger contact, so that adding a model is one module (see ``docs/extending.md``):
+
+* its name in the language (``model PF``) and the parameters it takes (``mu``, ``mu_n``; every
+  model takes ``fmax``);
+* the contact matrix ``Q_i`` (6 x cmod_i, sec. 4.1): which wrench components the contact
+  transmits, in the contact frame ``C_o_i`` (z = the object's OUTWARD normal);
+* the true constraints of sec. 4.1 as *distance rows* (affine, ``L f - l >= 0`` with each row
+  a distance in newtons) and *cones* (``mu |f_z| - |(f_a, f_b)| >= 0``), from which membership,
+  the stability ``Psi_i`` of sec. 5 and the second-order cone programme follow generically;
+* the linearised constraints ``F_i f_i >= c_i`` of sec. 6.1 (the friction pyramid) with a
+  name per row;
+* the metric of its components (how a torsion in N·m counts against forces in N), used by the
+  unit-consistent manipulation force law and by the margins;
+* what the plan and the preview show of it.
+
+Sign convention (the whole force core): the contact force vector ``f_i`` (``cmod_i``
+components) is exerted **by the finger on the object**, in contact-frame components; a finger
+pushes into the object, i.e. against the outward normal, so its normal component is ``<= 0``
+and ``|f_z| = -f_z`` is the normal force.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+__all__ = ["Cone", "ContactModel", "ContactSpec", "omega_max"]
+
+
+@dataclass(frozen=True)
+class Cone:
+    """A Coulomb cone ``mu |f[normal]| >= |(f[a], f[b])|`` on a contact's components."""
+
+    normal: int
+    tangent: tuple[int, int]
+
+
+class ContactModel(ABC):
+    """A kind of finger contact.  Subclasses set the class attributes and implement the rows."""
+
+    #: The name in the language and in plans (``P``, ``PF``, ``SF``).
+    name: str
+    #: A short description for help texts.
+    title: str
+    #: ``cmod_i``: the number of transmitted components.
+    cmod: int
+    #: The language parameters it needs besides ``fmax`` (``mu``, ``mu_n``).
+    parameters: tuple[str, ...] = ()
+    #: Index of the normal component ``f_z`` in ``f_i``.
+    normal: int
+    #: Index of the torsional moment about the normal in ``f_i``, if the model transmits one.
+    torsion: int | None = None
+    #: Whether the pairwise-squeeze basis of the null space applies (pure point contacts with
+    #: friction: a squeeze between two contacts is a pair of forces along their connecting line).
+    squeeze_basis: bool = False
+    #: The preview draws a friction cone at the contact.
+    draws_cone: bool = False
+
+    @abstractmethod
+    def contact_matrix(self) -> np.ndarray:
+        """``Q_i`` (6, cmod): contact-frame wrench ``(f, m) = Q_i f_i`` (sec. 4.1)."""
+
+    @abstractmethod
+    def pyramid_rows(
+        self, spec: ContactSpec, pyramid_mu: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(F_i, c_i)`` of sec. 6.1: the linearised constraints ``F_i f_i >= c_i``.
+
+        ``pyramid_mu`` overrides the pyramid's coefficient (default: the inscribed pyramid, so
+        that every force it admits is inside the true cone); ``spec.mu`` gives the
+        circumscribed one, which contains the cone."""
+
+    @abstractmethod
+    def row_names(self) -> tuple[str, ...]:
+        """The name of each row of :meth:`pyramid_rows`, in order."""
+
+    def distance_rows(self, spec: ContactSpec) -> tuple[np.ndarray, np.ndarray]:
+        """``(L, l)``: the affine part of the true constraints as distances in newtons,
+        ``L f - l >= 0`` (default: the unilateral and ``f_max`` faces of the normal force)."""
+        rows = np.zeros((2, self.cmod))
+        rows[0, self.normal] = -1.0  # |f_z| >= 0: the finger pushes
+        rows[1, self.normal] = 1.0  # f_max - |f_z| >= 0
+        return rows, np.array([0.0, -spec.f_max])
+
+    def distance_row_names(self) -> tuple[str, ...]:
+        """The name of each row of :meth:`distance_rows`, in order."""
+        return ("unilateral", "fmax")
+
+    def distance_row_units(self, spec: ContactSpec) -> tuple[tuple[str, float], ...]:
+        """Per distance row: the unit its violation is reported in and the factor from the
+        row's distance (N) to that unit (N and 1 by default)."""
+        return (("N", 1.0),) * len(self.distance_row_names())
+
+    def cones(self, spec: ContactSpec) -> tuple[Cone, ...]:
+        """The true Coulomb cones of the model (none for frictionless contacts)."""
+        return ()
+
+    def row_units(self) -> tuple[str, ...]:
+        """The unit of each :meth:`pyramid_rows` row's value: ``N`` (default for all rows)."""
+        return ("N",) * len(self.row_names())
+
+    def row_scale(self, spec: ContactSpec) -> np.ndarray:
+        """Factors turning each pyramid row's value into its :meth:`row_units` (a torsion row
+        written in newtons, divided by ``mu_n``, is multiplied back into N·m)."""
+        return np.ones(len(self.row_names()))
+
+    def column_scale(self, spec: ContactSpec) -> np.ndarray:
+        """``W_i^-1/2`` (cmod,): each component in newtons-equivalent per unit of its own.
+
+        1 for forces; for a torsion ``mu_n`` (a torsion ``m`` counts as the normal force
+        ``m / mu_n`` it needs).  The squared inverse is the metric ``W`` of contact-force
+        lengths used by the manipulation force law and the margins."""
+        return np.ones(self.cmod)
+
+    def plan_friction(self, spec: ContactSpec) -> tuple[float, float]:
+        """``(mu, mu_n)`` as the plan reports them (0 for what the model does not have)."""
+        return (spec.mu if self.cones(spec) else 0.0), (spec.mu_n if self.torsion is not None else 0.0)
+
+    def validate(self, spec: ContactSpec) -> None:
+        """Raise ``ValueError`` when ``spec`` is not usable with this model."""
+        if not (np.isfinite(spec.f_max) and spec.f_max > 0.0):
+            raise ValueError(f"f_max must be finite and > 0, got {spec.f_max}")
+        for name in ("mu", "mu_n"):
+            value = getattr(spec, name)
+            if not (np.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be finite and >= 0, got {value}")
+
+    # ------------------------------------------------------------------ derived, generic
+    def force_rows(self) -> np.ndarray:
+        """Rows 0-2 of ``Q_i`` (3, cmod): the contact-frame force."""
+        return self.contact_matrix()[:3]
+
+    def moment_rows(self) -> np.ndarray:
+        """Rows 3-5 of ``Q_i`` (3, cmod): the contact-frame moment."""
+        return self.contact_matrix()[3:]
+
+    def in_true_cone(self, spec: ContactSpec, f: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+        """Whether contact forces ``f (..., cmod)`` satisfy the true constraints (sec. 4.1);
+        ``tol`` is an absolute slack in newtons."""
+        return self.true_distance(spec, f, clip=False) >= -tol
+
+    def true_distance(self, spec: ContactSpec, f: np.ndarray, clip: bool = True) -> np.ndarray:
+        """The distance (N) of ``f (..., cmod)`` to the boundary of the true constraint set:
+        the least over the distance rows and the cone sides, each cone's side distance being
+        ``(mu |f_z| - |f_t|) / sqrt(1 + mu^2)``.  Negative outside; with ``clip`` the report's
+        ``Psi_i`` of sec. 5 (0 outside)."""
+        f = np.asarray(f, dtype=float)
+        rows, rhs = self.distance_rows(spec)
+        d = (f @ rows.T - rhs).min(axis=-1)
+        for cone in self.cones(spec):
+            normal = -f[..., cone.normal]
+            tangential = np.hypot(f[..., cone.tangent[0]], f[..., cone.tangent[1]])
+            d = np.minimum(d, (spec.mu * normal - tangential) / np.sqrt(1.0 + spec.mu**2))
+        return np.maximum(d, 0.0) if clip else d
+
+    def pyramid_distance(self, spec: ContactSpec, f: np.ndarray) -> np.ndarray:
+        """As :meth:`true_distance` (clipped) for the linearised rows: ``min_r (F_r f - c_r) / |F_r|``."""
+        rows, rhs = self.pyramid_rows(spec)
+        d = (np.asarray(f, dtype=float) @ rows.T - rhs) / np.linalg.norm(rows, axis=1)
+        return np.maximum(d.min(axis=-1), 0.0)
+
+    def grasp_force_length(self, spec: ContactSpec, f: np.ndarray) -> np.ndarray:
+        """``|f_h,i|`` for the security ``Omega`` of sec. 5: the length of the transmitted force
+        (the torsion is not a force and does not count)."""
+        return np.linalg.norm(np.asarray(f, dtype=float) @ self.force_rows().T, axis=-1)
+
+    def longest_force(self, spec: ContactSpec) -> float:
+        """The longest admissible contact force, ``sqrt((mu f_max)^2 + f_max^2)`` with friction
+        (the cone's rim at ``f_max``): one term of ``Omega_max`` (sec. 5)."""
+        mu = spec.mu if self.cones(spec) else 0.0
+        return float(np.hypot(mu * spec.f_max, spec.f_max))
+
+
+@dataclass(frozen=True)
+class ContactSpec:
+    """One finger contact (report sec. 4.1): its model's name and parameters (SI).
+
+    ``mu`` the tangential Coulomb coefficient ``mu_t`` (true cone); ``mu_n`` (m) the torsion
+    coefficient, ``|m_z| <= mu_n |f_z|`` (models with a torsion only); ``f_max`` (N) the largest
+    normal force the finger may apply; ``finger`` the finger's name, for messages.
+    """
+
+    model: str
+    mu: float
+    mu_n: float
+    f_max: float
+    finger: str = ""
+
+    def __post_init__(self) -> None:
+        self.kind.validate(self)
+
+    @property
+    def kind(self) -> ContactModel:
+        """The registered :class:`ContactModel` named ``model``."""
+        from dexlang.contacts.registry import contact_model
+
+        return contact_model(self.model)
+
+    @property
+    def cmod(self) -> int:
+        """``cmod_i``: the number of transmitted components."""
+        return self.kind.cmod
+
+    def scaled(self, *, friction: float = 1.0, force: float = 1.0) -> ContactSpec:
+        """The same contact with every friction coefficient times ``friction`` and ``f_max``
+        times ``force`` (the advice "more friction" / "more force" is verified with these)."""
+        return replace(self, mu=self.mu * friction, mu_n=self.mu_n * friction, f_max=self.f_max * force)
+
+
+def omega_max(specs: Sequence[ContactSpec]) -> float:
+    """``Omega_max = sum_i sqrt((mu_i f_max,i)^2 + f_max,i^2)`` of sec. 5 (N)."""
+    return float(sum(s.kind.longest_force(s) for s in specs))
