@@ -198,3 +198,18 @@ def test_hooke_jeeves_within_one_percent_on_soft_finger_and_five_finger_grasps()
         hj = solve_step(geom, specs, verts, verts[0], method="hooke-jeeves")
         assert lp.margin * 0.99 <= hj.margin <= lp.margin + 1e-9
         done += 1
+
+
+def test_adaptive_internal_force_never_loses_to_the_constant_one_and_follows_the_load():
+    rng = np.random.default_rng(21)
+    gains = 0
+    for _ in range(12):
+        geom, specs = random_grasp(rng, 3, mu=0.7, f_max=10.0)
+        verts = box_vertices([-0.5, -0.5, -0.5, -0.01, -0.01, -0.01], [0.5, 0.5, 0.5, 0.01, 0.01, 0.01])
+        lp = solve_step(geom, specs, verts, verts[7])
+        ad = solve_step(geom, specs, verts, verts[7], method="adaptive")
+        assert ad.margin >= lp.margin - 1e-9
+        gains += ad.margin > lp.margin + 1e-6
+        # lambda(w) is affine: at the actual wrench it is lambda_0 + K c(w)
+        assert np.asarray(ad.details["gain"]).shape[0] == ad.ndim
+    assert gains >= 6  # following the load is worth something on most grasps

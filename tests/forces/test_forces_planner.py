@@ -92,3 +92,20 @@ def test_planner_vectorised_over_vertices_matches_loop():
         f_p = -(batch.g_star[0] @ verts[k])
         direct = stability(batch, tb.f_h + f_p[None])
         assert np.allclose(direct, tb.psi[:, k])
+
+
+def test_a_single_wrench_gets_a_secure_grip_not_the_least_one():
+    """Rule 4's stability factor: with one wrench (a free move carrying its weight) the report's
+    interval search alone would drive psi0 to 0 and return the least grip that holds at all;
+    the planner keeps at least half the attainable stability, and its grip is secure by the
+    LP's measure too (within a factor two of the optimum margin)."""
+    geom, specs = peg_grasp(mu=0.4, f_max=10.0)
+    weight = np.array([[0.0, 0.0, -0.49, 0.0, 0.0, 0.0]])
+    pl = solve_step(geom, specs, weight, weight[0], method="planning")
+    lp = solve_step(geom, specs, weight, weight[0])
+    assert pl.feasible
+    psi_max = pl.details["stability_interval"][1]
+    assert pl.details["stability"] >= 0.5 * psi_max > 0
+    assert pl.margin >= 0.4 * lp.margin
+    unfloored = solve_step(geom, specs, weight, weight[0], method="planning", min_stability=0.0)
+    assert unfloored.details["stability"] < 0.1 * psi_max  # the report's search as printed
