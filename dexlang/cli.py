@@ -134,17 +134,20 @@ def _move_line(move: Any) -> str:
     if move.force.spectrum is not None:
         forces.append(f"spectrum({move.force.spectrum.hole}, {move.force.spectrum.runs} runs)")
     extra = ""
-    if move.sensor is not None:
-        from dexlang.compiled.ir import condition_text
+    from dexlang.compiled.ir import CompliantSpec, GuardedSpec, condition_text
 
-        extra = f"  until {condition_text(move.sensor.condition)}"
-        if move.sensor.timeout is not None:
-            extra += f" timeout {move.sensor.timeout:g} s"
-    if move.stiffness is not None:
-        k = move.stiffness
+    if isinstance(move.spec, GuardedSpec):
+        sensor = move.spec.sensor
+        extra = f"  until {condition_text(sensor.condition)}"
+        if sensor.timeout is not None:
+            extra += f" timeout {sensor.timeout:g} s"
+        if sensor.accept_miss:
+            extra += " else continue"
+    if isinstance(move.spec, CompliantSpec):
+        k = move.spec.stiffness
         extra = f"  stiffness {k.lateral / 1000:g} N/mm, {k.angular * 1000:g} N*mm/rad"
-        if move.hole:
-            extra += f" into {move.hole}"
+        if move.spec.hole:
+            extra += f" into {move.spec.hole}"
     return (
         f"  {move.index:3d} {move.kind.value:<14} {move.motion.kind:<9} in "
         f"{move.motion.frame:<6} {law.duration:8.3f} s {steps:6d} steps  "

@@ -141,24 +141,39 @@ class PhysicsError(DexError):
     ``span`` (optional) points at the move or grasp in the source that failed.
     """
 
-    def __init__(self, message: str, *, span: SourceSpan | None = None, **data: Any) -> None:
+    def __init__(
+        self, message: str, *, span: SourceSpan | None = None, hint: str | None = None, **data: Any
+    ) -> None:
         super().__init__(message)
         self.message = message
         self.span = span
+        self.hint = hint
         self.data = data
+        #: the text of the source line at ``span`` (filled in by whoever has the source)
+        self.source_line: str | None = None
         for key, value in data.items():
             setattr(self, key, value)
 
     def render(self) -> str:
         where = f"{self.span}: " if self.span else ""
         details = ", ".join(f"{k}={_fmt(v)}" for k, v in self.data.items())
-        return f"{where}error: {self.message}" + (f" ({details})" if details else "")
+        parts = [f"{where}error: {self.message}" + (f" ({details})" if details else "")]
+        if self.span is not None and self.source_line is not None:
+            width = 1
+            if self.span.end_line == self.span.line and self.span.end_column:
+                width = self.span.end_column - self.span.column
+            parts.append(render_caret(self.source_line, self.span.column, width))
+        if self.hint:
+            parts.append(f"hint: {self.hint}")
+        return "\n".join(parts)
 
     def __str__(self) -> str:
         return self.render()
 
 
 def _fmt(value: Any) -> str:
+    if type(value) is not float and isinstance(value, float):  # a Physical shows its unit
+        return str(value)
     if isinstance(value, float):
         return f"{value:.6g}"
     return str(value)

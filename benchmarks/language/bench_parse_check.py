@@ -27,7 +27,7 @@ object peg {
 
 environment {
   hole hole1 at (0, 0, -260) mm axis (0, 0, 1) diameter 18.2 mm depth 40 mm
-       chamfer 3 mm at 45 deg stiffness 50 N/mm mu 0.15
+       chamfer 3 mm at 45 deg stiffness 50 N/mm mu 0.15 error x 1 mm, phi_y 0.5 deg
 }
 
 grasp tripod {
@@ -46,11 +46,11 @@ task t{i}(h: mm, t: s) {{
   GUARDED_MOVE rotate 2 deg about (0, 0, 1) through (0, 0, 0) mm in object
                at 10 deg/s trapezoidal step 0.1 deg
                force weight + box {{ fx [0, 550] mN  fz [0, 320] mN }}
-               until object.fz > 200 mN or joint(f1, 2).torque > 0.5 N*m timeout 3 s
+               until object.fz > 200 mN or joint(f1, 2).torque > 0.5 N*m timeout 0.2 s
   COMPLIANT_MOVE translate (0, 0, -step_{i}) in hand over 1 s linear step 10 ms
                  force weight + box {{ fx [0, 550] mN  fz [0, 320] mN  my [-33000, 0] mN*mm }}
                  stiffness lateral 0.5 N/mm angular 200 N*mm/rad center (0, 0, -60) mm
-                 into hole1 error x 1 mm, phi_y 0.5 deg
+                 into hole1
 }}
 """
 _TASK_LINES = _TASK.count("\n")

@@ -107,10 +107,7 @@ def _move(index: int, plan: MovePlan, start: Transform, law: TimeLaw) -> Move:
         trajectory=sample_motion(motion, start),
         force=_force_spec(plan.force),
         grasp=plan.grasp,
-        sensor=plan.sensor,
-        stiffness=plan.stiffness,
-        hole=plan.hole,
-        insertion_error=dict(plan.insertion_error),
+        spec=plan.spec,
         call_stack=plan.call_stack,
         span=plan.span,
     )
@@ -165,7 +162,13 @@ def compile_checked(checked: CheckedProgram, sources: dict[str, str] | None = No
         pose = _end_pose(move.trajectory)
         moves.append(move)
     return Program(
-        checked.file, checked.hand, checked.object, checked.environment, dict(checked.grasps), tuple(moves)
+        checked.file,
+        checked.hand,
+        checked.object,
+        checked.environment,
+        dict(checked.grasps),
+        tuple(moves),
+        dict(sources or {}),
     )
 
 

@@ -61,6 +61,10 @@ __all__ = [
     "condition_text",
     "StiffnessSpec",
     "MoveKind",
+    "FreeSpec",
+    "GuardedSpec",
+    "CompliantSpec",
+    "MoveSpec",
     "Move",
     "Program",
     "to_jsonable",
@@ -180,7 +184,11 @@ class HoleBlock:
     ``pose``: the hole frame in the hand frame; its origin is the centre of the hole's mouth on
     the block's top face, its z axis the hole axis pointing out of the hole.  ``chamfer_width``
     is the radial width of the chamfer, ``chamfer_angle`` its angle from the hole axis.
-    ``size``: block half extents (m) for display and collision.
+    ``size``: block half extents (m) for display and collision.  ``error``: where the real hole
+    lies against this declared one, as the error a peg aimed at the declared hole arrives with
+    (name -> value: ``x``, ``z`` (m), ``phi_y`` (rad), hole frame; empty: exactly as declared);
+    the world holds the hole displaced by ``-x`` along its x axis and ``-z`` along its axis and
+    tilted by ``-phi_y`` about its y axis through its mouth.
     """
 
     name: str
@@ -193,6 +201,7 @@ class HoleBlock:
     stiffness: float
     mu: float
     span: SourceSpan | None = None
+    error: dict[str, float] = field(default_factory=dict)
 
 
 EnvironmentPart = TablePlane | HoleBlock
@@ -212,7 +221,7 @@ class ContactDef:
     finger: str
     surface: str
     params: tuple[float, float]
-    model: Literal["P", "PF", "SF"]
+    model: str  # a registered contact model (dexlang.contacts)
     mu: float
     mu_n: float
     f_max: float
@@ -321,16 +330,11 @@ class ForceSpec:
 
 @dataclass(frozen=True)
 class SensorRef:
-    """One sensor reading.
+    """One sensor reading: a field of a declared sensor kind (:mod:`dexlang.sensors`), e.g.
+    ``kind = "contact_force"``, ``field = "normal"``, ``finger = "f1"``; ``joint`` counts from 0."""
 
-    ``kind``: ``object_wrench`` (``component`` 0..5 = fx fy fz mx my mz, N / N·m, object frame),
-    ``contact_force`` (``finger``; ``component`` 0..2 = x y z hand frame or 3 = normal, -1 =
-    magnitude), ``joint_torque`` (``finger``, ``joint`` index, N·m), ``object_position``
-    (``component`` 0..2, m, hand frame).
-    """
-
-    kind: Literal["object_wrench", "contact_force", "joint_torque", "object_position"]
-    component: int
+    kind: str
+    field: str
     finger: str | None = None
     joint: int | None = None
     span: SourceSpan | None = None
@@ -365,8 +369,12 @@ def condition_text(expr: SensorExpr) -> str:
 
 @dataclass(frozen=True)
 class SensorSpec:
+    """A guard: its condition, an optional ``timeout`` (s, from the move's start), and whether a
+    guard that never holds (or times out) is accepted (``else continue``) instead of an error."""
+
     condition: SensorExpr
-    timeout: float | None  # s, None = no timeout
+    timeout: float | None
+    accept_miss: bool = False
 
 
 @dataclass(frozen=True)
@@ -375,8 +383,9 @@ class StiffnessSpec:
 
     ``diagonal`` (6,): translational N/m (x, y, z) and rotational N·m/rad (about x, y, z),
     in the object frame at ``center`` (the compliance centre, object frame, m).  ``lateral`` and
-    ``angular`` are the Whitney model's K_x and K_theta (taken from the diagonal's x and y
-    rotational entries when only the diagonal is given).
+    ``angular`` are the Whitney model's K_x and K_theta: with only the diagonal given, its
+    translation along x and its rotation about y (the insertion simulator's plane is the hole's
+    x-z plane, its tilt about y).
     """
 
     lateral: float
@@ -392,14 +401,36 @@ class MoveKind(str, Enum):
 
 
 @dataclass(frozen=True)
+class FreeSpec:
+    """FREE_MOVE (report sec. 2): unconstrained, nothing beyond the motion and force specs."""
+
+
+@dataclass(frozen=True)
+class GuardedSpec:
+    """GUARDED_MOVE: the motion under the supervision of ``sensor``."""
+
+    sensor: SensorSpec
+
+
+@dataclass(frozen=True)
+class CompliantSpec:
+    """COMPLIANT_MOVE: the motion follows the ``stiffness`` law, into ``hole`` when given."""
+
+    stiffness: StiffnessSpec
+    hole: str | None = None
+
+
+#: What a move of each kind needs besides its motion and force specs.
+MoveSpec = FreeSpec | GuardedSpec | CompliantSpec
+
+
+@dataclass(frozen=True)
 class Move:
-    """One move after task expansion.
+    """One move after task expansion; ``spec`` holds what its kind needs.
 
     ``trajectory``: the nominal sampled trajectory, anchored at the nominal pose that the
     previous moves end in (the runtime re-anchors it when a guarded move stops early).
     ``call_stack``: the task calls that led here, outermost first, e.g. ``("main", "insert")``.
-    ``insertion_error``: for a compliant move into a hole, the actual initial error of this run
-    (name -> value, names as in :class:`SpectrumRef`), else empty.
     """
 
     index: int
@@ -408,10 +439,7 @@ class Move:
     trajectory: Trajectory
     force: ForceSpec
     grasp: str
-    sensor: SensorSpec | None = None
-    stiffness: StiffnessSpec | None = None
-    hole: str | None = None
-    insertion_error: dict[str, float] = field(default_factory=dict)
+    spec: MoveSpec
     call_stack: tuple[str, ...] = ()
     span: SourceSpan | None = None
 
@@ -426,13 +454,25 @@ class Program:
     environment: tuple[EnvironmentPart, ...]
     grasps: dict[str, GraspDef]
     moves: tuple[Move, ...]
+    #: the text of every source file (file -> text), for messages with a caret; not part of the IR's JSON
+    sources: dict[str, str] = field(default_factory=dict, repr=False, compare=False)
 
     def grasp_of(self, move: Move) -> GraspDef:
         return self.grasps[move.grasp]
 
+    def source_line(self, file: str, line: int) -> str | None:
+        """The text of line ``line`` (from 1) of a source file, None when it is not at hand; a
+        line ends at "\n" only (as the parser counts), a "\r" before it is not part of it."""
+        text = self.sources.get(file)
+        if text is None:
+            return None
+        lines = text.split("\n")
+        return lines[line - 1].removesuffix("\r") if 0 < line <= len(lines) else None
+
     def to_json(self) -> dict[str, Any]:
         """The compiled form as plain JSON data (format ``dexlang.compiled/1``)."""
         data = to_jsonable(self)
+        data.pop("sources")
         data["format"] = "dexlang.compiled/1"
         data["units"] = "SI"
         return data

@@ -51,12 +51,13 @@ def plan_for_preview(path: str | Path, method: str) -> tuple[dict[str, Any], Any
     """Compile and plan ``path``: ``(plan JSON, Program, HandModel)``."""
     from dexlang.compiled import compile_file
     from dexlang.kinematics import HandModel
+    from dexlang.plan import plan_to_json
     from dexlang.runtime import plan_program
 
     program = compile_file(str(path))
-    plan = plan_program(program, method)
     hand_model = HandModel.from_def(program.hand, Path(program.file).parent)
-    return plan.to_json(), program, hand_model
+    plan = plan_program(program, method, hand_model=hand_model)
+    return plan_to_json(plan), program, hand_model
 
 
 def _interrupt(signum: int, frame: Any) -> None:

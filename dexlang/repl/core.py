@@ -33,7 +33,6 @@ from dexlang.errors import (
     SourceErrors,
     SourceSpan,
     UsageError,
-    render_caret,
 )
 from dexlang.semantics.session import Session
 from dexlang.syntax import parse, parse_statements
@@ -226,7 +225,7 @@ class ReplCore:
         self.entries.append(_Entry(text, "statements"))
         self._moves_run = len(program.moves)
         self._adopt(plan, program)
-        return table
+        return _with_verdict(table, plan, program)
 
     def _planned(self, program: Any) -> Any:
         """Plan ``program`` with the current method."""
@@ -238,17 +237,18 @@ class ReplCore:
         """Make ``plan`` the session's current plan and show it in a running preview."""
         self.plan, self.program = plan, program
         if self.preview is not None:
-            self.preview.update(plan.to_json(), program, _hand_model(program))
+            from dexlang.plan import plan_to_json
+
+            self.preview.update(plan_to_json(plan), program, _hand_model(program))
 
     def _plan_call(self, call: str) -> str:
         """Compile and plan a task call; it becomes the current plan."""
         program = self.session.compile(call)
         plan = self._planned(program)
         self._adopt(plan, program)
-        out = [plan.summary_table()]
-        if plan.error is not None:
-            out.append(plan.error.render())
-        return "\n".join(out)
+        from dexlang.runtime.report import summary_table
+
+        return _with_verdict(summary_table(plan), plan, program)
 
     # ------------------------------------------------------------------ commands
     def command(self, line: str) -> str:
@@ -313,7 +313,9 @@ class ReplCore:
         if argument == "plan" and argument not in self.session.kinds():
             if self.plan is None:
                 return "nothing planned yet: type a move or :plan TASK"
-            return self.plan.summary_table()
+            from dexlang.runtime.report import summary_table
+
+            return summary_table(self.plan)
         return self.session.definition(argument)
 
     def _plan(self, argument: str) -> str:
@@ -369,10 +371,11 @@ class ReplCore:
                 raise UsageError(f":preview takes a port number, not '{argument}'")
             port = int(argument)
         if self.preview is None:
+            from dexlang.plan import plan_to_json
             from dexlang.preview import start_preview
 
             self.preview = start_preview(
-                self.plan.to_json(), self.program, _hand_model(self.program), port=port
+                plan_to_json(self.plan), self.program, _hand_model(self.program), port=port
             )
             self.preview.set_step(self.preview.step_count - 1)
         return f"preview at {self.preview.url} (follows the session)"
@@ -421,9 +424,17 @@ def _relocate(error: SourceError, offset: int) -> SourceError:
 
 def _table(plan: Any, first_move: int) -> str:
     """The result table of the moves from ``first_move`` on (without the stop line)."""
-    moves = [m for m in plan.moves if m.move.index >= first_move]
-    shown = dataclasses.replace(plan, moves=moves, error=None)
-    return shown.summary_table()
+    from dexlang.runtime.report import summary_table
+
+    return summary_table(dataclasses.replace(plan, moves=[m for m in plan.moves if m.index >= first_move]))
+
+
+def _with_verdict(table: str, plan: Any, program: Any) -> str:
+    """The table and, when the plan is not ok, the same verdict as ``dex run`` gives."""
+    from dexlang.runtime.report import verdict_text
+
+    verdict = verdict_text(plan, program)
+    return table if verdict is None else f"{table}\n{verdict}"
 
 
 def _physics(error: PhysicsError, joined: str, offset: int) -> str:
@@ -431,7 +442,7 @@ def _physics(error: PhysicsError, joined: str, offset: int) -> str:
     span = error.span
     if span is None or span.file != REPL_FILE or span.line <= offset:
         return error.render()
-    line = span.line - offset
-    error.span = SourceSpan(span.file, line, span.column, None, None)
-    source = joined.split("\n")[span.line - 1]
-    return f"{error.render()}\n{render_caret(source, span.column, len(source.strip()))}"
+    error.source_line = joined.split("\n")[span.line - 1]
+    end_column = len(error.source_line) + 1 if span.end_line != span.line else span.end_column
+    error.span = SourceSpan(span.file, span.line - offset, span.column, span.line - offset, end_column)
+    return error.render()

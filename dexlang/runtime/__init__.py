@@ -2,8 +2,7 @@
 
 ``plan_program(program, method)`` runs the three moves of report sec. 2 (FREE, GUARDED,
 COMPLIANT) through the kinematic core (sec. 3), the force core (sec. 4-6) and the Whitney
-insertion simulator, and returns a :class:`Plan` whose JSON form is ``dexlang.plan/1``
-(``docs/plan-format.md``).
+insertion simulator, and returns a :class:`dexlang.plan.Plan` (format ``dexlang.plan/1``, ``docs/plan-format.md``).
 
 The names are loaded on first use, so that ``dexlang.runtime.cli`` (imported by every ``dex``
 command to build its parser) does not pull in the numerical stages.
@@ -14,16 +13,11 @@ from __future__ import annotations
 from importlib import import_module
 from typing import Any
 
-__all__ = ["plan_program", "Executor", "Plan", "PLAN_FORMAT", "Event", "MoveRecord", "StepRecord"]
+__all__ = ["plan_program", "Executor"]
 
 _HOME = {
     "plan_program": "dexlang.runtime.executor",
     "Executor": "dexlang.runtime.executor",
-    "Plan": "dexlang.runtime.plan",
-    "PLAN_FORMAT": "dexlang.runtime.plan",
-    "Event": "dexlang.runtime.plan",
-    "MoveRecord": "dexlang.runtime.plan",
-    "StepRecord": "dexlang.runtime.plan",
 }
 
 

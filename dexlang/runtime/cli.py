@@ -16,7 +16,6 @@ from typing import Any
 
 from dexlang.errors import UsageError
 from dexlang.forces.methods import method_names, method_summary
-from dexlang.output import write_json
 
 __all__ = ["add_parser", "run_run"]
 
@@ -57,9 +56,25 @@ def _progress(total: int):
     return bar, bar.update
 
 
+def write_plan_file(plan, target: str, log) -> None:
+    """Write the plan as JSON to ``target`` (``-``: standard output), saying so on ``log``."""
+    from dexlang.plan import write_plan
+
+    if target == "-":
+        write_plan(plan, sys.stdout)
+        return
+    try:
+        with open(target, "w", encoding="utf-8") as out:
+            write_plan(plan, out)
+    except OSError as exc:
+        raise UsageError(f"cannot write {target}: {exc.strerror}") from None
+    print(f"wrote {target}", file=log)
+
+
 def run_run(args: argparse.Namespace) -> int:
     from dexlang.compiled import compile_file
     from dexlang.runtime import plan_program
+    from dexlang.runtime.report import headline, summary_table, verdict_text
 
     path = Path(args.file)
     if not path.is_file():
@@ -72,21 +87,18 @@ def run_run(args: argparse.Namespace) -> int:
         if bar is not None:
             bar.close()
     text_out = sys.stderr if args.json == "-" else sys.stdout
-    print(
-        f"{program.file}: {len(plan.steps)} steps, {len(plan.moves)} of {len(program.moves)} moves, "
-        f"method {plan.method}, lambda basis {plan.lambda_basis or '-'}",
-        file=text_out,
-    )
-    print(plan.summary_table(), file=text_out)
-    data = plan.to_json() if (args.json or args.plot) else None
+    print(headline(plan, program), file=text_out)
+    print(summary_table(plan), file=text_out)
     if args.json:
-        write_json(data, args.json, text_out, indent=None)
+        write_plan_file(plan, args.json, text_out)
     if args.plot:
+        from dexlang.plan import plan_to_json
         from dexlang.runtime.plots import write_plots
 
-        for figure in write_plots(data, Path(args.plot)):
+        for figure in write_plots(plan_to_json(plan), Path(args.plot)):
             print(f"wrote {figure}", file=text_out)
-    if plan.error is not None:
-        print(plan.error.render(), file=sys.stderr)
+    verdict = verdict_text(plan, program)
+    if verdict is not None:
+        print(verdict, file=sys.stderr)
         return 1
     return 0

@@ -16,15 +16,15 @@ Decisions:
   ``angular`` its ``K_theta``, and the compliance centre's height above the tip is
   ``center_z + length / 2`` (object frame).  The axial motion is commanded (position
   controlled), as a hand pushing a peg in is.
-* The move's ``error`` (``into hole1 error x 2 mm, phi_y 1 deg``) is how far the real hole
-  lies from where the program believes it: the world holds the hole displaced by ``-x`` along
-  its x axis (and ``-z`` along its axis) and tilted by ``-phi_y`` about its y axis through its
-  mouth, so the peg arrives with that lateral error and tilt (see :func:`actual_environment`).
-  The simulator's initial error is then measured, not assumed: the peg tip's lateral offset
-  and tilt in the actual hole frame when the move starts.  A spectrum's ``z`` tolerance means
+* The hole's ``error`` (``hole hole1 ... error x 2 mm, phi_y 1 deg``) is how far the real hole
+  lies from where the program believes it: the world holds the hole displaced (see
+  :func:`dexlang.runtime.world.actual_environment`), so the peg arrives with that lateral error
+  and tilt.  The simulator's initial error is measured, not assumed: the peg tip's lateral
+  offset and tilt in the actual hole frame when the move starts.  A spectrum's ``z`` tolerance means
   the same as ``error z`` (the peg's height relative to the hole), i.e. minus the simulator's
-  ``axial`` (the hole's rise).  The simulator is planar: errors or tolerances in ``y``,
-  ``phi_x``, ``phi_z`` and a compliance centre off the peg axis are refused, not dropped.
+  ``axial`` (the hole's rise).  The simulator is planar: tolerances in ``y``, ``phi_x``,
+  ``phi_z`` and a compliance centre off the peg axis are refused, not dropped (a hole's error
+  has only ``x``, ``z`` and ``phi_y``, checked with the program).
 * A spectrum reference ``spectrum(hole1, x [..], z [..], phi_y [..], runs N)`` runs the
   tolerance sweep (report sec. 7's force simulator) with this move's compliance, each run from
   above the chamfer (allowing for the axial tolerance) down to this move's final depth; its box
@@ -34,13 +34,13 @@ Decisions:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from dexlang.compiled.ir import (
+    CompliantSpec,
     EnvironmentPart,
     HoleBlock,
     Move,
@@ -67,7 +67,8 @@ from dexlang.motion import (
     sample_times,
     screw_rotation,
 )
-from dexlang.runtime.plan import Event
+from dexlang.plan import Event
+from dexlang.runtime.world import World
 
 __all__ = [
     "Compliant",
@@ -75,7 +76,6 @@ __all__ = [
     "CompliantContact",
     "plan_compliant_path",
     "plan_compliant_contact",
-    "actual_environment",
 ]
 
 _Y = np.array([0.0, 1.0, 0.0])
@@ -86,27 +86,7 @@ def _sample_index(times: np.ndarray, t: float) -> int:
     return int(np.clip(np.searchsorted(times, t - 1e-12), 0, len(times) - 1))
 
 
-def actual_environment(program: Program) -> tuple[EnvironmentPart, ...]:
-    """The world's environment: each hole displaced by the error of the first compliant move
-    into it (see the module's decisions); other parts as the program states them."""
-    errors: dict[str, dict[str, float]] = {}
-    for move in program.moves:
-        if move.hole is not None and move.hole not in errors:
-            errors[move.hole] = move.insertion_error
-    parts = []
-    for part in program.environment:
-        err = errors.get(part.name) if isinstance(part, HoleBlock) else None
-        if err:
-            rot = part.pose.rotation
-            tilt = screw_rotation(_Y, -err.get("phi_y", 0.0))
-            shift = rot @ np.array([-err.get("x", 0.0), -err.get("y", 0.0), -err.get("z", 0.0)])
-            parts.append(replace(part, pose=Transform(part.pose.position + shift, rot @ tilt)))
-        else:
-            parts.append(part)
-    return tuple(parts)
-
-
-def _hole(program: Program, environment: tuple[EnvironmentPart, ...], name: str) -> HoleBlock:
+def _hole(environment: tuple[EnvironmentPart, ...], name: str) -> HoleBlock:
     for part in environment:
         if part.name == name and isinstance(part, HoleBlock):
             return part
@@ -166,18 +146,18 @@ class CompliantExecution:
         }
         return Phase(int(r.phase[k])).name.lower(), data
 
-    def events(self, record: Any, plan: Any) -> list[Event]:
-        """How the insertion ended: the jam or wedge that stopped it, or else where the peg got
-        to (``inserted`` event: depth below the mouth and the contact phase there)."""
+    def events(self, step: int, t_plan: float, t_move: float) -> list[Event]:
+        """How the insertion ended at plan step ``step`` (plan time ``t_plan``, move time
+        ``t_move``): the jam or wedge that stopped it, or else where the peg got to
+        (``inserted`` event: depth below the mouth and the contact phase there)."""
         ev = self.result.event
-        step = record.last_step
         if ev is None:
-            last = plan.steps[step]
-            depth, phase = last.insertion["depth"], last.phase
+            phase, data = self.sample_json(t_move)
+            depth = data["depth"]
             return [
                 Event(
                     "inserted",
-                    last.t,
+                    t_plan,
                     step,
                     f"peg {1e3 * depth:.2f} mm deep in '{self.hole.name}' ({phase.replace('_', '-')})",
                     {"depth": depth, "phase": phase},
@@ -186,7 +166,7 @@ class CompliantExecution:
         return [
             Event(
                 ev.kind,
-                plan.steps[step].t,
+                t_plan,
                 step,
                 ev.message,
                 {
@@ -225,25 +205,28 @@ def _stroke(
     return descent - tip_height
 
 
+def _spec(move: Move) -> CompliantSpec:
+    assert isinstance(move.spec, CompliantSpec)
+    return move.spec
+
+
 def _check_planar(move: Move) -> None:
     """The Whitney simulator is planar (hole x-z plane, tilt about y): refuse what it cannot do."""
-    dropped = [
-        f"error {k}" for k, v in move.insertion_error.items() if k in ("y", "phi_x", "phi_z") and v != 0.0
-    ]
+    dropped = []
     if move.force.spectrum is not None:
         dropped += [
             f"spectrum {k}"
             for k, (lo, hi) in move.force.spectrum.tolerances.items()
             if k in ("y", "phi_x", "phi_z") and (lo != 0.0 or hi != 0.0)
         ]
-    if np.any(np.asarray(move.stiffness.center)[:2] != 0.0):
+    if np.any(np.asarray(_spec(move).stiffness.center)[:2] != 0.0):
         dropped.append("a compliance centre off the peg axis")
     if dropped:
         raise PhysicsError(
             "the insertion simulator is planar (x, z, phi_y in the hole frame, compliance "
             "centre on the peg axis); it cannot take " + ", ".join(dropped),
             span=move.span,
-            hole=move.hole,
+            hole=_spec(move).hole,
         )
 
 
@@ -256,7 +239,7 @@ def plan_compliant_path(
         raise PhysicsError(
             "a COMPLIANT_MOVE into a hole needs a cylindrical peg", span=move.span, object=obj.name
         )
-    hole = _hole(program, environment, move.hole)
+    hole = _hole(environment, _spec(move).hole or "")
     hole_rot = hole.pose.rotation
     half = 0.5 * obj.length
     axis = start.rotation[:, 2]
@@ -268,7 +251,7 @@ def plan_compliant_path(
     geom = PegHoleGeometry(
         obj.radius, hole.diameter, hole.depth, hole.chamfer_width, hole.chamfer_angle, hole.mu
     )
-    stiff = move.stiffness
+    stiff = _spec(move).stiffness
     compliance = Compliance(stiff.lateral, stiff.angular, float(stiff.center[2] + half))
     times = sample_times(move.motion.time_law.duration, move.motion.time_law.dt)
     stroke = _stroke(move, start, hole, tip, times, geom.chamfer_height)
@@ -355,7 +338,7 @@ class CompliantContact:
     def sample_json(self, t: float) -> tuple[str, None]:
         return ("contact" if self.touching[self._index(t)] else "free"), None
 
-    def events(self, record: Any, plan: Any) -> list[Event]:
+    def events(self, step: int, t_plan: float, t_move: float) -> list[Event]:
         return []
 
 
@@ -374,15 +357,18 @@ def _displaced(
 
 
 def plan_compliant_contact(
-    environment_wrench, move: Move, start: Transform, max_newton: int = 12, tol: float = 1e-7
+    world: World, move: Move, start: Transform, max_newton: int = 40, tol: float = 1e-7
 ) -> CompliantContact:
     """Execute a compliant move's stiffness law against the environment.
 
-    ``environment_wrench(position, rotation) -> (wrench_hand (6,), penetration)`` is the world
-    model (moment about the object origin).  Raises :class:`PhysicsError` when the equilibrium
-    cannot be found (the commanded motion pushes the support beyond its compliance).
+    ``world`` gives the environment's wrench (moment about the object origin, with friction:
+    trial poses of a step are evaluated from the friction anchors of the previous step, the
+    equilibrium then advances them).  The equilibrium is found by Newton's method with a
+    finite-difference Jacobian and backtracking (warm-started from the previous step).  Raises
+    :class:`PhysicsError` when it cannot be found (the commanded motion pushes the support beyond
+    its compliance).
     """
-    stiff = move.stiffness
+    stiff = _spec(move).stiffness
     k = np.asarray(stiff.diagonal, float)
     centre = np.asarray(stiff.center, float)
     times = sample_times(move.motion.time_law.duration, move.motion.time_law.dt)
@@ -390,7 +376,7 @@ def plan_compliant_contact(
 
     def residual(d: np.ndarray, p_cmd: np.ndarray, r_cmd: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         p, r = _displaced(p_cmd, r_cmd, centre, d)
-        w_hand, pen = environment_wrench(p, r)
+        w_hand, pen = (x[0] for x in world.reaction(p[None], r[None], commit=False))
         f, m = r.T @ w_hand[:3], r.T @ w_hand[3:]
         moment_c = m - np.cross(centre, f)  # about the compliance centre (object frame)
         return k * d - np.concatenate([f, moment_c]), np.concatenate([f, m]), pen
@@ -399,8 +385,8 @@ def plan_compliant_contact(
     positions, rotations, reactions, touching = [], [], [], []
     scale = np.concatenate([np.full(3, 1e-6), np.full(3, 1e-6)])
     for step, (p_cmd, r_cmd) in enumerate(zip(commanded.positions, commanded.rotations, strict=True)):
+        res, wrench, pen = residual(d, p_cmd, r_cmd)
         for _ in range(max_newton):
-            res, wrench, pen = residual(d, p_cmd, r_cmd)
             if np.all(np.abs(res) <= tol * np.maximum(1.0, np.abs(k * d))):
                 break
             jac = np.empty((6, 6))
@@ -408,7 +394,16 @@ def plan_compliant_contact(
                 dj = d.copy()
                 dj[j] += scale[j]
                 jac[:, j] = (residual(dj, p_cmd, r_cmd)[0] - res) / scale[j]
-            d = d - np.linalg.solve(jac, res)
+            step_d = np.linalg.solve(jac, res)
+            # backtracking: the friction law has a kink where sticking turns into sliding, on
+            # which full Newton steps can cycle; halve the step until the residual decreases
+            for _ in range(30):
+                trial = residual(d - step_d, p_cmd, r_cmd)
+                if np.abs(trial[0]).max() < np.abs(res).max():
+                    break
+                step_d = 0.5 * step_d
+            d = d - step_d
+            res, wrench, pen = trial
         else:
             raise PhysicsError(
                 "COMPLIANT_MOVE: no quasi-static equilibrium between the support's "
@@ -419,6 +414,7 @@ def plan_compliant_contact(
                 residual=float(np.abs(res).max()),
             )
         p, r = _displaced(p_cmd, r_cmd, centre, d)
+        world.reaction(p[None], r[None], commit=True)
         positions.append(p)
         rotations.append(r)
         reactions.append(wrench)

@@ -1,90 +1,66 @@
-"""Simulated sensors and the evaluation of GUARDED_MOVE conditions (report sec. 2).
+"""Evaluating GUARDED_MOVE conditions on simulated sensor readings (report sec. 2).
 
-A guarded move "is executed under sensor supervision and interrupted when a termination
-condition is fulfilled".  Each step produces :class:`SensorReadings`; a condition is scored by
-its *margin*: ``value - threshold`` for ``>``/``>=``, ``threshold - value`` for ``<``/``<=``,
-the minimum over ``and`` and the maximum over ``or``.  The condition holds when the margin is
-``>= 0`` (``>``: ``> 0``), and because margins are continuous in the readings the instant it
-starts to hold is located inside a step by linear interpolation of the margin.
-
-Decisions: the object wrench sensor reads the wrench the environment exerts on the object in
-the object frame (a force-torque sensor tared with the object at rest, so without the weight);
-a finger's contact force is the force it exerts on the object (hand frame), ``normal`` being
-its component into the object (positive when pushing).
+A condition is scored by its *margin*: ``value - threshold`` for ``>``/``>=``, ``threshold -
+value`` for ``<``/``<=``, the minimum over ``and`` and the maximum over ``or``.  It holds where
+the margin is ``>= 0`` (``>``, ``<``: ``> 0``); margins are continuous in the readings, so the
+instant a condition starts to hold can be located inside a step.  Everything is vectorised over
+the ``S`` steps of a :class:`~dexlang.sensors.SensorReadings`; what the sensors read is declared
+in :mod:`dexlang.sensors`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from dexlang.compiled.ir import Comparison, SensorExpr, SensorRef
+from dexlang.compiled.ir import Comparison, SensorExpr
 from dexlang.errors import PhysicsError
+from dexlang.sensors import SensorReadings, read_field
 
-__all__ = ["SensorReadings", "read_sensor", "condition_margin", "holds", "closest_comparison"]
-
-
-@dataclass(frozen=True)
-class SensorReadings:
-    """What the simulated sensors report at one instant (SI)."""
-
-    object_wrench: np.ndarray  # (6,) environment on object, object frame
-    contact_forces: np.ndarray  # (n, 3) finger on object, hand frame
-    contact_normals: np.ndarray  # (n, 3) object's outward normals, hand frame
-    joint_torques: list[np.ndarray]  # per finger (jno_i,)
-    object_position: np.ndarray  # (3,) hand frame
-    finger_names: tuple[str, ...]
+__all__ = ["read_values", "condition_margins", "condition_holds", "closest_comparison"]
 
 
-def read_sensor(sensor: SensorRef, readings: SensorReadings) -> float:
-    """The value of one sensor reading (SI)."""
-    if sensor.kind == "object_wrench":
-        return float(readings.object_wrench[sensor.component])
-    if sensor.kind == "object_position":
-        return float(readings.object_position[sensor.component])
-    if sensor.finger not in readings.finger_names:
+def read_values(comparison: Comparison, readings: SensorReadings) -> np.ndarray:
+    """(S,) the values the comparison's sensor reads (SI)."""
+    ref = comparison.sensor
+    try:
+        return read_field(readings, ref.kind, ref.field, ref.finger, ref.joint)
+    except ValueError:
         raise PhysicsError(
-            f"the guard reads finger '{sensor.finger}', which has no contact in the move's grasp",
-            span=sensor.span,
-            finger=sensor.finger,
+            f"the guard reads finger '{ref.finger}', which has no contact in the move's grasp",
+            span=ref.span,
+            finger=ref.finger,
             contacts=", ".join(readings.finger_names),
-        )
-    finger = readings.finger_names.index(sensor.finger)
-    if sensor.kind == "joint_torque":
-        return float(readings.joint_torques[finger][sensor.joint])
-    force = readings.contact_forces[finger]
-    if sensor.component == 3:
-        return float(-force @ readings.contact_normals[finger])
-    if sensor.component == -1:
-        return float(np.linalg.norm(force))
-    return float(force[sensor.component])
+        ) from None
 
 
-def condition_margin(expr: SensorExpr, readings: SensorReadings) -> float:
-    """The condition's margin (>= 0 where it holds), in the units of its thresholds."""
+def _comparison_margins(c: Comparison, readings: SensorReadings) -> np.ndarray:
+    value = read_values(c, readings)
+    return value - c.threshold if c.op in (">", ">=") else c.threshold - value
+
+
+def condition_margins(expr: SensorExpr, readings: SensorReadings) -> np.ndarray:
+    """(S,) the condition's margin (>= 0 where it holds), in the units of its thresholds."""
     if isinstance(expr, Comparison):
-        value = read_sensor(expr.sensor, readings)
-        return value - expr.threshold if expr.op in (">", ">=") else expr.threshold - value
-    margins = [condition_margin(e, readings) for e in expr.operands]
-    return min(margins) if expr.op == "and" else max(margins)
+        return _comparison_margins(expr, readings)
+    margins = np.stack([condition_margins(e, readings) for e in expr.operands])
+    return margins.min(axis=0) if expr.op == "and" else margins.max(axis=0)
 
 
-def holds(expr: SensorExpr, readings: SensorReadings) -> bool:
-    """Whether the condition holds for these readings (strict comparisons need margin > 0)."""
+def condition_holds(expr: SensorExpr, readings: SensorReadings) -> np.ndarray:
+    """(S,) whether the condition holds (strict comparisons need a positive margin)."""
     if isinstance(expr, Comparison):
-        m = condition_margin(expr, readings)
+        m = _comparison_margins(expr, readings)
         return m > 0 if expr.op in (">", "<") else m >= 0
-    parts = [holds(e, readings) for e in expr.operands]
-    return all(parts) if expr.op == "and" else any(parts)
+    parts = np.stack([condition_holds(e, readings) for e in expr.operands])
+    return parts.all(axis=0) if expr.op == "and" else parts.any(axis=0)
 
 
-def closest_comparison(expr: SensorExpr, readings: SensorReadings) -> tuple[Comparison, float]:
-    """The comparison that decides how near the condition is to holding, and the sensor value
-    it read (for warnings)."""
+def closest_comparison(expr: SensorExpr, readings: SensorReadings, k: int) -> tuple[Comparison, float]:
+    """The comparison that decides how near the condition is to holding at step ``k``, and the
+    value its sensor read (for messages): ``or`` holds as soon as its nearest operand does,
+    ``and`` waits for its farthest one."""
     if isinstance(expr, Comparison):
-        return expr, read_sensor(expr.sensor, readings)
-    scored = [closest_comparison(e, readings) for e in expr.operands]
-    # 'or' holds as soon as its nearest operand does; 'and' waits for its farthest one
+        return expr, float(read_values(expr, readings)[k])
+    scored = [closest_comparison(e, readings, k) for e in expr.operands]
     pick = max if expr.op == "or" else min
-    return pick(scored, key=lambda cv: condition_margin(cv[0], readings))
+    return pick(scored, key=lambda cv: float(condition_margins(cv[0], readings)[k]))

@@ -6,85 +6,93 @@ Decisions (the report is silent on the world model):
 
 * Gravity acts along the hand frame's ``-z`` (the fingers of the Karlsruhe hand hang along
   ``-z``; a peg is inserted downwards), ``g = 9.81 m/s^2``, at the object's centre of mass.
-* Environment contact is a penalty model: a part of stiffness ``k`` (N/m) pushes the object
-  out along the part's outward surface normal with ``k * delta`` at the object's most deeply
-  penetrating point (``delta`` m); where several points penetrate equally deep (a flat face on
-  a table) the force acts at their centroid.  Tangential friction is not modelled here
-  (quasi-static approach moves do not slide along the environment); the insertion itself,
-  where friction matters, comes from the Whitney simulator (``dexlang.insertion``).
-* Tables use the object's exact support point.  A hole block is the box ``size`` (half
-  extents, hole frame, top face at z = 0) minus the axisymmetric chamfered bore: the chamfer
-  runs from radius ``D/2 + w`` at the top face down to ``D/2`` at depth ``w / tan(alpha)``
-  (``alpha`` measured from the hole axis), then the bore of diameter ``D`` to ``depth``.  Its
-  signed distance is exact for the bore's profile and the box; the object is probed at
-  surface samples.
+* Environment contact is a penalty model: a part of stiffness ``k`` (N/m) pushes the object out
+  along the part's outward surface normal with ``N = k delta`` at the object's most deeply
+  penetrating point (``delta`` m); where several points penetrate equally deep (a flat face on a
+  table) the force acts at their centroid.  Tables use the object's exact support point; a hole
+  block is the box ``size`` (half extents, hole frame, top face at z = 0) minus the axisymmetric
+  chamfered bore (exact signed distance of the profile and the box, the object probed at surface
+  samples).
+* **Coulomb friction** (the part's ``mu``) with stick and slip, as a regularised Coulomb law:
+  when a contact starts, its point is the *anchor*; while it lasts, the tangential displacement
+  ``u_t`` of the contact point from the anchor loads a tangential spring of the part's own
+  stiffness, ``F_t = -k u_t``, as long as ``|F_t| <= mu N`` (stick); beyond, the contact slides
+  with ``F_t = -mu N u_t / |u_t|`` and the anchor is dragged along so that ``|u_t| = mu N / k``
+  (slip).  The tangential reaction is thus bounded by ``mu N`` and opposes the sliding.  The
+  anchors are the world's state: they advance with the plan's steps (:meth:`World.reaction`
+  with ``commit``), so that a guarded approach and a compliant slide see the same table.
+* Holes whose declaration gives an ``error`` are displaced in the world accordingly (see
+  :class:`~dexlang.compiled.ir.HoleBlock`): every move sees the same real hole.
 
-All wrenches are ``[fx, fy, fz, mx, my, mz]`` acting on the object, moment about its origin;
-the executor rotates them into ``C_o`` (``dexlang.forces.transforms.rotate_wrench`` with
-``A^T``), as the force core wants (report sec. 4.3).
+All wrenches are ``[fx, fy, fz, mx, my, mz]`` acting on the object, moment about its origin,
+hand frame unless a name says object frame (``C_o``, as the force core wants, report sec. 4.3).
+Everything is vectorised over a leading axis of ``S`` object poses.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from dexlang.compiled.ir import (
-    EnvironmentPart,
-    HoleBlock,
-    ObjectDef,
-    ShapeKind,
-    TablePlane,
-)
+from dexlang.compiled.ir import EnvironmentPart, HoleBlock, ObjectDef, ShapeKind, TablePlane, Transform
+from dexlang.motion.screw import screw_rotation
 
 __all__ = [
     "GRAVITY",
-    "EnvironmentContact",
-    "support_point",
+    "Contacts",
+    "World",
+    "actual_environment",
+    "support_points",
     "object_surface_samples",
     "hole_block_signed_distance",
-    "environment_contact",
-    "weight_wrench_hand",
-    "contact_wrench_hand",
+    "part_contacts",
+    "weight_wrenches_object",
 ]
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
+_Y = np.array([0.0, 1.0, 0.0])
 
 
-@dataclass(frozen=True)
-class EnvironmentContact:
-    """The environment's push on the object at one pose (hand frame)."""
+def actual_environment(environment: tuple[EnvironmentPart, ...]) -> tuple[EnvironmentPart, ...]:
+    """The world's environment: each hole with an ``error`` displaced by it (``-x`` along its x
+    axis, ``-z`` along its axis, tilted by ``-phi_y`` about its y axis through the mouth's
+    centre on the top face), so that a peg aimed at the declared hole arrives with that error."""
+    parts: list[EnvironmentPart] = []
+    for part in environment:
+        if isinstance(part, HoleBlock) and part.error:
+            err = part.error
+            rot = part.pose.rotation
+            tilt = screw_rotation(_Y, -err.get("phi_y", 0.0))
+            shift = rot @ np.array([-err.get("x", 0.0), 0.0, -err.get("z", 0.0)])
+            parts.append(replace(part, pose=Transform(part.pose.position + shift, rot @ tilt)))
+        else:
+            parts.append(part)
+    return tuple(parts)
 
-    part: str
-    point: np.ndarray  # where it acts, m
-    normal: np.ndarray  # unit, out of the part
-    penetration: float  # m, > 0 when touching
-    force: np.ndarray  # N on the object
 
-
-def support_point(
-    obj: ObjectDef, position: np.ndarray, rotation: np.ndarray, direction: np.ndarray
+def support_points(
+    obj: ObjectDef, positions: np.ndarray, rotations: np.ndarray, direction: np.ndarray
 ) -> np.ndarray:
-    """The object's farthest point along ``direction`` (hand frame), pose ``(position, rotation)``.
+    """The object's farthest points along ``direction`` (hand frame) at poses (S, 3), (S, 3, 3).
 
-    Ties (a face perpendicular to ``direction``) resolve to the face's centre.
-    """
-    d = rotation.T @ direction
+    Ties (a face perpendicular to ``direction``) resolve to the face's centre."""
+    d = np.einsum("sji,j->si", rotations, direction)  # the direction in each object frame
     if obj.shape is ShapeKind.SPHERE:
-        local = obj.radius * d / np.linalg.norm(d)
+        local = obj.radius * d / np.linalg.norm(d, axis=1, keepdims=True)
     elif obj.shape is ShapeKind.CYLINDER:
-        radial = np.array([d[0], d[1], 0.0])
-        norm = np.linalg.norm(radial)
-        rim = obj.radius * radial / norm if norm > 1e-9 else np.zeros(3)
-        local = rim + np.array([0.0, 0.0, 0.5 * obj.length * np.sign(d[2])])
+        radial = d.copy()
+        radial[:, 2] = 0.0
+        norm = np.linalg.norm(radial, axis=1, keepdims=True)
+        rim = np.where(norm > 1e-9, obj.radius * radial / np.where(norm > 1e-9, norm, 1.0), 0.0)
+        local = rim
+        local[:, 2] = 0.5 * obj.length * np.sign(d[:, 2])
     elif obj.shape is ShapeKind.BOX:
-        signs = np.where(np.abs(d) > 1e-12, np.sign(d), 0.0)
-        local = obj.half_extents * signs
+        local = obj.half_extents * np.where(np.abs(d) > 1e-12, np.sign(d), 0.0)
     else:  # ellipsoid: argmax of d.x on x^T H^-2 x = 1 is H^2 d / |H d|
         h = obj.half_extents
-        local = h**2 * d / np.linalg.norm(h * d)
-    return position + rotation @ local
+        local = h**2 * d / np.linalg.norm(h * d, axis=1, keepdims=True)
+    return positions + np.einsum("sij,sj->si", rotations, local)
 
 
 def object_surface_samples(obj: ObjectDef, count: int = 96) -> np.ndarray:
@@ -182,47 +190,124 @@ def hole_block_signed_distance(block: HoleBlock, points_hole: np.ndarray) -> tup
     return np.maximum(d_prof, d_box), normals
 
 
-def _contact_from_depths(
-    part: str, points: np.ndarray, depths: np.ndarray, normals: np.ndarray, stiffness: float
-) -> EnvironmentContact | None:
-    deepest = depths.max()
-    if deepest <= 0.0:
-        return None
-    tie = depths >= deepest - 1e-9
-    point = points[tie].mean(axis=0)
-    normal = normals[tie].mean(axis=0)
-    normal /= np.linalg.norm(normal)
-    return EnvironmentContact(part, point, normal, float(deepest), stiffness * deepest * normal)
+@dataclass(frozen=True)
+class Contacts:
+    """One environment part against the object at ``S`` poses (hand frame): the contact point
+    (S, 3), the part's outward unit normal (S, 3) and the penetration ``depth`` (S,) m (<= 0:
+    no contact)."""
+
+    point: np.ndarray
+    normal: np.ndarray
+    depth: np.ndarray
 
 
-def environment_contact(
-    part: EnvironmentPart,
-    obj: ObjectDef,
-    position: np.ndarray,
-    rotation: np.ndarray,
-    samples: np.ndarray | None = None,
-) -> EnvironmentContact | None:
-    """The push of one environment part on the object at pose ``(position, rotation)``, or
-    ``None`` when they do not touch.  ``samples``: the object's
-    :func:`object_surface_samples` (object frame), when the caller keeps them."""
+def _deepest(points: np.ndarray, depths: np.ndarray, normals: np.ndarray) -> Contacts:
+    """Per pose the deepest sample (S, M) and its normal; ties act at their centroid."""
+    deepest = depths.max(axis=1)
+    tie = depths >= deepest[:, None] - 1e-9
+    weight = tie / tie.sum(axis=1, keepdims=True)
+    point = np.einsum("sm,smj->sj", weight, points)
+    normal = np.einsum("sm,smj->sj", weight, normals)
+    norm = np.linalg.norm(normal, axis=1, keepdims=True)
+    normal = np.divide(normal, norm, out=np.tile([0.0, 0.0, 1.0], (len(normal), 1)), where=norm > 0)
+    return Contacts(point, normal, deepest)
+
+
+def part_contacts(
+    part: EnvironmentPart, obj: ObjectDef, positions: np.ndarray, rotations: np.ndarray, samples: np.ndarray
+) -> Contacts:
+    """The contact of one environment part with the object at the poses (S, 3), (S, 3, 3);
+    ``samples``: the object's :func:`object_surface_samples` (object frame)."""
     if isinstance(part, TablePlane):
-        p = support_point(obj, position, rotation, -part.normal)
-        depth = float((part.point - p) @ part.normal)
-        return _contact_from_depths(part.name, p[None], np.array([depth]), part.normal[None], part.stiffness)
-    local_samples = object_surface_samples(obj) if samples is None else samples
-    samples = position + local_samples @ rotation.T
+        p = support_points(obj, positions, rotations, -part.normal)
+        depth = (part.point - p) @ part.normal
+        return Contacts(p, np.broadcast_to(part.normal, p.shape).copy(), depth)
+    s_count = len(positions)
+    points = positions[:, None, :] + np.einsum("sij,mj->smi", rotations, samples)  # (S, M, 3)
     hole_rot, hole_pos = part.pose.rotation, part.pose.position
-    local = (samples - hole_pos) @ hole_rot
-    sdf, normals_local = hole_block_signed_distance(part, local)
-    return _contact_from_depths(part.name, samples, -sdf, normals_local @ hole_rot.T, part.stiffness)
+    local = (points - hole_pos) @ hole_rot
+    sdf, normals_local = hole_block_signed_distance(part, local.reshape(-1, 3))
+    normals = (normals_local @ hole_rot.T).reshape(s_count, -1, 3)
+    return _deepest(points, -sdf.reshape(s_count, -1), normals)
 
 
-def weight_wrench_hand(obj: ObjectDef, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    """The weight as a wrench on the object, hand frame, moment about the object origin."""
-    force = obj.mass * GRAVITY
-    return np.concatenate([force, np.cross(rotation @ obj.com, force)])
+def weight_wrenches_object(obj: ObjectDef, rotations: np.ndarray) -> np.ndarray:
+    """The weight as wrenches (S, 6) in the object frame, moment about the object origin, for
+    object rotations ``A_o,h`` (S, 3, 3)."""
+    force = np.einsum("sji,j->si", rotations, obj.mass * GRAVITY)
+    return np.concatenate([force, np.cross(obj.com, force)], axis=1)
 
 
-def contact_wrench_hand(contact: EnvironmentContact, position: np.ndarray) -> np.ndarray:
-    """An environment contact as a hand-frame wrench about the object origin at ``position``."""
-    return np.concatenate([contact.force, np.cross(contact.point - position, contact.force)])
+class World:
+    """The environment as the plan's moves meet it: its parts (holes where they really are),
+    the object's surface samples and the friction anchors of the parts in contact."""
+
+    def __init__(self, environment: tuple[EnvironmentPart, ...], obj: ObjectDef) -> None:
+        self.parts = actual_environment(environment)
+        self.object = obj
+        self.samples = object_surface_samples(obj)
+        self.anchors: list[np.ndarray | None] = [None] * len(self.parts)
+
+    def snapshot(self) -> list[np.ndarray | None]:
+        """The friction anchors, to :meth:`restore` later."""
+        return [None if a is None else a.copy() for a in self.anchors]
+
+    def restore(self, snapshot: list[np.ndarray | None]) -> None:
+        """Set the friction anchors back to a :meth:`snapshot`."""
+        self.anchors = [None if a is None else a.copy() for a in snapshot]
+
+    def contacts(self, positions: np.ndarray, rotations: np.ndarray) -> list[Contacts]:
+        """Every part's contact at the poses (S, 3), (S, 3, 3)."""
+        return [part_contacts(p, self.object, positions, rotations, self.samples) for p in self.parts]
+
+    def deepest_part(self, position: np.ndarray, rotation: np.ndarray) -> str:
+        """The name of the part the object at this pose reaches deepest into."""
+        contacts = self.contacts(position[None], rotation[None])
+        return self.parts[int(np.argmax([c.depth[0] for c in contacts]))].name
+
+    def penetration(self, positions: np.ndarray, rotations: np.ndarray) -> np.ndarray:
+        """(S,) the deepest penetration of the object into any part (m, 0 when free)."""
+        depth = np.zeros(len(positions))
+        for c in self.contacts(positions, rotations):
+            depth = np.maximum(depth, c.depth)
+        return depth
+
+    def reaction(
+        self, positions: np.ndarray, rotations: np.ndarray, *, commit: bool = True
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The environment's wrench on the object (S, 6), hand frame, moment about the object
+        origin, and the deepest penetration (S,), at consecutive poses: normal penalty forces and
+        Coulomb friction (stick and slip, module docstring).  With ``commit`` the friction
+        anchors advance through the poses (they are the plan's next steps); without, every pose
+        is evaluated from the current anchors (trial poses of one step)."""
+        wrench = np.zeros((len(positions), 6))
+        deepest = np.zeros(len(positions))
+        for j, (part, c) in enumerate(zip(self.parts, self.contacts(positions, rotations), strict=True)):
+            anchor = self.anchors[j]
+            for k in range(len(positions)):
+                if not commit:
+                    anchor = self.anchors[j]
+                if c.depth[k] <= 0.0:
+                    anchor = None
+                    continue
+                normal_force = part.stiffness * c.depth[k]
+                force = normal_force * c.normal[k]
+                if anchor is None:
+                    anchor = c.point[k].copy()
+                else:
+                    d = c.point[k] - anchor
+                    d_t = d - (d @ c.normal[k]) * c.normal[k]
+                    slide = float(np.linalg.norm(d_t))
+                    limit = part.mu * normal_force
+                    if part.stiffness * slide <= limit:
+                        force = force - part.stiffness * d_t
+                    else:
+                        direction = d_t / slide
+                        force = force - limit * direction
+                        anchor = c.point[k] - (limit / part.stiffness) * direction
+                wrench[k, :3] += force
+                wrench[k, 3:] += np.cross(c.point[k] - positions[k], force)
+                deepest[k] = max(deepest[k], c.depth[k])
+            if commit:
+                self.anchors[j] = anchor
+        return wrench, deepest

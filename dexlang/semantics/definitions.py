@@ -25,6 +25,7 @@ from dexlang.compiled.ir import (
     TablePlane,
     Transform,
 )
+from dexlang.contacts import contact_model, contact_model_names
 from dexlang.errors import SourceSpan
 from dexlang.semantics.evaluate import did_you_mean
 from dexlang.semantics.model import Definitions, Diagnostics
@@ -66,6 +67,8 @@ _JOINT_PROPS = ("axis", "limits", "torque")
 _TABLE_PROPS = ("at", "normal", "stiffness", "mu")
 _HOLE_PROPS = ("at", "axis", "diameter", "depth", "chamfer", "stiffness", "mu", "size")
 _CONTACT_PROPS = ("model", "mu", "mu_n", "fmax")
+#: The components of a hole's ``error`` (hole frame): the insertion simulator's plane.
+HOLE_ERROR_AXES = ("x", "z", "phi_y")
 
 
 def _compose(a: Transform, b: Transform) -> Transform:
@@ -490,12 +493,57 @@ class DefinitionReader:
                 "the block must be larger than the hole's diameter in x and y", found["size"].span
             )
             return None
+        error = self.hole_error(node)
+        if error is None:
+            return None
         axis = np.array([0.0, 0.0, 1.0]) if axis is None else axis
         half = size / 2 if size is not None else np.array([2 * diameter, 2 * diameter, depth])
         pose = Transform(at, rotation_between(np.array([0.0, 0.0, 1.0]), axis))
         return HoleBlock(
-            node.name.name, pose, diameter, depth, width or 0.0, angle, half, stiffness, mu, span=node.span
+            node.name.name,
+            pose,
+            diameter,
+            depth,
+            width or 0.0,
+            angle,
+            half,
+            stiffness,
+            mu,
+            span=node.span,
+            error=error,
         )
+
+    def hole_error(self, node: ast.EnvPartAst) -> dict[str, float] | None:
+        """A hole's ``error x .., z .., phi_y ..``: where the real hole lies, as the peg's error.
+
+        The insertion simulator is planar (the hole's x-z plane, tilt about y), so only ``x``,
+        ``z`` and ``phi_y`` exist; the others are refused here rather than dropped later."""
+        if len(node.errors) > 1:
+            self.diag.error(
+                "a hole's 'error' is given twice", node.errors[1].span, "give every component in one 'error'"
+            )
+            return None
+        error: dict[str, float] = {}
+        ok = True
+        for entry in node.errors[0].entries if node.errors else ():
+            name = entry.name.name
+            if name not in HOLE_ERROR_AXES:
+                hint = (
+                    "the insertion simulator is planar: a hole's error has x, z (lengths) and phi_y "
+                    "(an angle), in the hole frame"
+                )
+                self.diag.error(f"a hole's error has no component '{name}'", entry.name.span, hint)
+                ok = False
+            elif name in error:
+                self.diag.error(f"'{name}' is given twice", entry.name.span)
+                ok = False
+            else:
+                dim = ANGLE if name.startswith("phi") else LENGTH
+                value = self.v.scalar(entry.value, self.scope, dim, f"the error {name}")
+                ok = ok and value is not None
+                if value is not None:
+                    error[name] = value
+        return error if ok else None
 
     def _pair_chamfer(self, props: tuple[ast.Prop, ...]) -> tuple[tuple[ast.Prop, ...], ast.Prop | None]:
         """Split off the ``at ANGLE`` that directly follows ``chamfer WIDTH``."""
@@ -573,7 +621,9 @@ class DefinitionReader:
         fmax = self._scalar(
             self._need(found, "fmax", "a contact", node.finger.span, "5 N"), FORCE, "fmax", positive=True
         )
-        ok = self._model_props(model, found, node.finger.span)
+        ok = self._model_props(
+            model, found, node.finger.span, found["model"].value.span if "model" in found else None
+        )
         if (
             params is None
             or fmax is None
@@ -592,25 +642,34 @@ class DefinitionReader:
             span=node.span,
         )
 
-    def _model_props(self, model: str, found: dict[str, ast.Prop], span: SourceSpan) -> bool:
+    def _model_props(
+        self, model: str, found: dict[str, ast.Prop], span: SourceSpan, model_span: SourceSpan | None
+    ) -> bool:
+        """The contact model is registered and gets exactly the parameters it takes."""
+        names = contact_model_names()
+        if model not in names:
+            hint = did_you_mean(model, names) or f"contact models: {', '.join(names)}"
+            self.diag.error(f"unknown contact model '{model}'", model_span or span, hint)
+            return False
+        kind = contact_model(model)
         ok = True
-        if model in ("PF", "SF") and "mu" not in found:
-            self.diag.error(
-                f"a {model} contact needs the friction coefficient 'mu'", span, "add e.g. 'mu 0.4'"
-            )
-            ok = False
-        if model == "SF" and "mu_n" not in found:
-            self.diag.error(
-                "an SF contact needs the torsional friction 'mu_n'",
-                span,
-                "add e.g. 'mu_n 2 mm' (|m_n| <= mu_n f_n)",
-            )
-            ok = False
-        if model != "SF" and "mu_n" in found:
-            self.diag.error(
-                f"'mu_n' applies to SF contacts only, this one is {model}", found["mu_n"].key.span
-            )
-            ok = False
+        examples = {"mu": "'mu 0.4'", "mu_n": "'mu_n 2 mm' (|m_n| <= mu_n f_n)"}
+        words = {"mu": "the friction coefficient 'mu'", "mu_n": "the torsional friction 'mu_n'"}
+        for param in kind.parameters:
+            if param not in found:
+                article = "an" if model[0] in "AEFHILMNORSX" else "a"
+                self.diag.error(
+                    f"{article} {model} contact needs {words[param]}", span, f"add e.g. {examples[param]}"
+                )
+                ok = False
+        for param in ("mu", "mu_n"):
+            if param in found and param not in kind.parameters:
+                takers = [n for n in names if param in contact_model(n).parameters]
+                self.diag.error(
+                    f"'{param}' applies to {', '.join(takers)} contacts only, this one is {model}",
+                    found[param].key.span,
+                )
+                ok = False
         return ok
 
     def surface(self, node: ast.SurfaceAst, obj: ObjectDef | None) -> tuple[float, float] | None:

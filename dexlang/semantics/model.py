@@ -15,10 +15,9 @@ from dexlang.compiled.ir import (
     GraspDef,
     HandDef,
     MoveKind,
+    MoveSpec,
     ObjectDef,
-    SensorSpec,
     SpectrumRef,
-    StiffnessSpec,
 )
 from dexlang.errors import SourceError, SourceSpan
 from dexlang.semantics.units import Quantity
@@ -119,10 +118,7 @@ class MovePlan:
     motion: MotionPlan
     force: ForcePlan
     grasp: str
-    sensor: SensorSpec | None
-    stiffness: StiffnessSpec | None
-    hole: str | None
-    insertion_error: dict[str, float]
+    spec: MoveSpec
     call_stack: tuple[str, ...]
     span: SourceSpan
 

@@ -9,14 +9,19 @@ import numpy as np
 from dexlang.compiled.ir import (
     BoolOp,
     Comparison,
+    CompliantSpec,
+    FreeSpec,
+    GuardedSpec,
     HoleBlock,
     MoveKind,
+    MoveSpec,
     SensorExpr,
     SensorRef,
     SensorSpec,
     SpectrumRef,
     StiffnessSpec,
 )
+from dexlang.motion.timelaw import duration_for_speed
 from dexlang.semantics.evaluate import did_you_mean
 from dexlang.semantics.model import Definitions, Diagnostics, ForcePlan, MotionPlan, MovePlan
 from dexlang.semantics.units import (
@@ -35,6 +40,7 @@ from dexlang.semantics.units import (
     dim_name,
 )
 from dexlang.semantics.values import Values, fmt
+from dexlang.sensors import fields_of, sensor_field
 from dexlang.syntax import ast
 
 __all__ = ["MoveReader", "WRENCH_AXES", "POSE_AXES", "DEFAULT_DT", "DEFAULT_PROFILE"]
@@ -50,21 +56,8 @@ DEFAULT_PROFILE = "quintic"
 #: The number of simulator runs of a spectrum when ``runs`` is not given.
 DEFAULT_RUNS = 27
 
-_SENSOR_FIELDS: dict[str, dict[str, tuple[str, int, Dim]]] = {
-    "object": {
-        **{n: ("object_wrench", i, FORCE if i < 3 else MOMENT) for i, n in enumerate(WRENCH_AXES)},
-        **{n: ("object_position", i, LENGTH) for i, n in enumerate("xyz")},
-    },
-    "finger": {
-        "x": ("contact_force", 0, FORCE),
-        "y": ("contact_force", 1, FORCE),
-        "z": ("contact_force", 2, FORCE),
-        "normal": ("contact_force", 3, FORCE),
-        "magnitude": ("contact_force", -1, FORCE),
-        "force": ("contact_force", -1, FORCE),
-    },
-    "joint": {"torque": ("joint_torque", 0, MOMENT)},
-}
+#: The dimension of each sensor field's physical quantity (:mod:`dexlang.sensors`).
+_QUANTITY_DIMS: dict[str, Dim] = {"force": FORCE, "moment": MOMENT, "length": LENGTH}
 
 _NEEDS = {
     "FREE_MOVE": (False, False),
@@ -94,9 +87,9 @@ class MoveReader:
         ok = self._spec_shape(node, kind, needs_sensor, needs_stiffness)
         motion = self.motion(node.motion, scope)
         force = self.force(node.force, scope)
-        sensor = self.sensor(node.sensor, scope) if node.sensor is not None else None
-        stiffness, hole, errors = (
-            self.stiffness(node.stiffness, scope) if node.stiffness is not None else (None, None, {})
+        sensor = self.sensor(node.sensor, scope, motion, grasp) if node.sensor is not None else None
+        stiffness, hole = (
+            self.stiffness(node.stiffness, scope) if node.stiffness is not None else (None, None)
         )
         if (
             not ok
@@ -106,9 +99,12 @@ class MoveReader:
             or (node.stiffness is not None and stiffness is None)
         ):
             return None
-        return MovePlan(
-            MoveKind(kind), motion, force, grasp, sensor, stiffness, hole, errors, call_stack, node.span
-        )
+        spec: MoveSpec = FreeSpec()
+        if sensor is not None:
+            spec = GuardedSpec(sensor)
+        elif stiffness is not None:
+            spec = CompliantSpec(stiffness, hole)
+        return MovePlan(MoveKind(kind), motion, force, grasp, spec, call_stack, node.span)
 
     def _spec_shape(self, node: ast.MoveAst, kind: str, needs_sensor: bool, needs_stiffness: bool) -> bool:
         ok = True
@@ -397,20 +393,33 @@ class MoveReader:
         return np.concatenate([force, moment])
 
     # ------------------------------------------------------------------ sensors
-    def sensor(self, node: ast.SensorSpecAst, scope: Mapping[str, Quantity]) -> SensorSpec | None:
-        """The checked sensor spec."""
-        condition = self.condition(node.condition, scope)
+    def sensor(
+        self, node: ast.SensorSpecAst, scope: Mapping[str, Quantity], motion: MotionPlan | None, grasp: str
+    ) -> SensorSpec | None:
+        """The checked sensor spec: its condition can hold with the grasp's contacts, and its
+        timeout falls within the motion (a timeout after the motion's end could never fire)."""
+        condition = self.condition(node.condition, scope, grasp)
         timeout = None
         if node.timeout is not None:
             timeout = self.v.scalar(node.timeout, scope, TIME, "the timeout", positive=True)
             if timeout is None:
                 return None
-        return None if condition is None else SensorSpec(condition, timeout)
+            duration = _duration(motion)
+            if duration is not None and timeout > duration * (1 + 1e-12):
+                self.diag.error(
+                    f"the timeout {fmt(timeout, TIME)} is longer than the motion ({fmt(duration, TIME)}): "
+                    "it could never fire",
+                    node.timeout.span,
+                    f"give a timeout of at most {fmt(duration, TIME)}, or drop it (the guard is checked "
+                    "until the motion ends)",
+                )
+                return None
+        return None if condition is None else SensorSpec(condition, timeout, node.accept_miss is not None)
 
-    def condition(self, node: ast.Cond, scope: Mapping[str, Quantity]) -> SensorExpr | None:
+    def condition(self, node: ast.Cond, scope: Mapping[str, Quantity], grasp: str) -> SensorExpr | None:
         """A condition tree with typed comparisons."""
         if isinstance(node, ast.CondAst):
-            parts = [self.condition(c, scope) for c in node.operands]
+            parts = [self.condition(c, scope, grasp) for c in node.operands]
             if any(p is None for p in parts):
                 return None
             return BoolOp(node.op, tuple(parts))
@@ -422,24 +431,63 @@ class MoveReader:
         )
         if ref is None or threshold is None:
             return None
+        if not self._can_hold(ref, node, threshold, grasp):
+            return None
         return Comparison(ref, node.op, threshold, self.diag.text(node.span), span=node.span)
+
+    def _can_hold(self, ref: SensorRef, node: ast.CompareAst, threshold: float, grasp: str) -> bool:
+        """A comparison that the sensor can never satisfy with this grasp is an error: a contact
+        force above what its cone admits at ``fmax``, a torque beyond the joint's limit."""
+        _, field = sensor_field(node.sensor.kind, ref.field) or (None, None)
+        if field is None or field.range is None:
+            return True
+        grasp_def = self.defs.grasps.get(grasp)
+        contact = next((c for c in grasp_def.contacts if c.finger == ref.finger), None) if grasp_def else None
+        limits = None
+        hand = self.defs.hand
+        if ref.joint is not None and hand is not None and ref.finger in [f.name for f in hand.fingers]:
+            joints = hand.fingers[hand.finger_index(ref.finger)].joints
+            limits = joints[ref.joint].torque_limits if ref.joint < len(joints) else None
+        bounds = field.range(contact, limits)
+        if bounds is None:
+            return True
+        lo, hi = bounds
+        never = (node.op == ">" and threshold >= hi) or (node.op == ">=" and threshold > hi)
+        never |= (node.op == "<" and threshold <= lo) or (node.op == "<=" and threshold < lo)
+        if never:
+            dim = _QUANTITY_DIMS[field.quantity]
+            source = (
+                f"joint {ref.joint + 1} of finger '{ref.finger}'"
+                if ref.joint is not None or contact is None
+                else f"contact '{ref.finger}' ({contact.model}, fmax {fmt(contact.f_max, FORCE)})"
+            )
+            self.diag.error(
+                f"this guard can never hold: {node.sensor.kind}.{ref.field} of {source} stays within "
+                f"[{fmt(lo, dim)}, {fmt(hi, dim)}]",
+                node.span,
+                "lower the threshold, or raise the limit it is above",
+            )
+            return False
+        return True
 
     def sensor_ref(
         self, node: ast.SensorAst, scope: Mapping[str, Quantity]
     ) -> tuple[SensorRef | None, Dim | None]:
         """The sensor a comparison reads and the dimension of its value."""
-        fields = _SENSOR_FIELDS[node.kind]
         field = node.field.name
-        if field not in fields:
+        found = sensor_field(node.kind, field)
+        if found is None:
+            fields = fields_of(node.kind)
             hint = did_you_mean(field, fields) or f"fields: {', '.join(fields)}"
             self.diag.error(f"{node.kind} sensors have no field '{field}'", node.field.span, hint)
             return None, None
-        kind, component, dim = fields[field]
+        kind, declared = found
+        dim = _QUANTITY_DIMS[declared.quantity]
         hand = self.defs.hand
         ok = True
-        if hand is not None and kind not in hand.sensors:
+        if hand is not None and kind.name not in hand.sensors:
             self.diag.error(
-                f"hand '{hand.name}' cannot measure {kind.replace('_', ' ')}",
+                f"hand '{hand.name}' cannot measure {kind.name.replace('_', ' ')}",
                 node.span,
                 f"it has sensors: {', '.join(hand.sensors)}",
             )
@@ -455,7 +503,7 @@ class MoveReader:
         if node.joint is not None:
             joint = self._joint_index(node, scope, finger)
             ok = ok and joint is not None
-        ref = SensorRef(kind, component, finger, joint, span=node.span) if ok else None
+        ref = SensorRef(kind.name, field, finger, joint, span=node.span) if ok else None
         return ref, dim
 
     def _joint_index(
@@ -479,13 +527,13 @@ class MoveReader:
     # ------------------------------------------------------------------ stiffness
     def stiffness(
         self, node: ast.StiffnessSpecAst, scope: Mapping[str, Quantity]
-    ) -> tuple[StiffnessSpec | None, str | None, dict[str, float]]:
-        """The stiffness spec, the hole moved into and the initial insertion error."""
+    ) -> tuple[StiffnessSpec | None, str | None]:
+        """The stiffness spec and the hole moved into."""
         items: dict[str, ast.StiffItem] = {}
         for item in node.items:
             if item.key.name in items:
                 self.diag.error(f"'{item.key.name}' is given twice", item.key.span)
-                return None, None, {}
+                return None, None
             items[item.key.name] = item
         lateral = self._stiff_scalar(items.get("lateral"), scope, LINEAR_STIFFNESS)
         angular = self._stiff_scalar(items.get("angular"), scope, ANGULAR_STIFFNESS)
@@ -493,7 +541,7 @@ class MoveReader:
         if "center" in items:
             center = self._one_vector(items["center"], scope, LENGTH, "the compliance center")
         diagonal = self._diagonal(items.get("diagonal"), scope)
-        hole, errors = (None, {}) if node.into is None else self.into(node.into, scope)
+        hole = None if node.into is None else self.into(node.into)
         failed = any(
             k in items and v is None
             for k, v in (
@@ -504,8 +552,8 @@ class MoveReader:
             )
         )
         if failed or (node.into is not None and hole is None):
-            return None, None, {}
-        return self._stiffness_spec(node, lateral, angular, center, diagonal), hole, errors
+            return None, None
+        return self._stiffness_spec(node, lateral, angular, center, diagonal), hole
 
     def _stiffness_spec(
         self,
@@ -524,8 +572,9 @@ class MoveReader:
                 )
                 return None
             diagonal = np.array([lateral] * 3 + [angular] * 3)
+        # Whitney's K_x and K_theta: the translation along x and the tilt about y (the simulator's plane)
         lateral = diagonal[0] if lateral is None else lateral
-        angular = diagonal[3] if angular is None else angular
+        angular = diagonal[4] if angular is None else angular
         return StiffnessSpec(float(lateral), float(angular), center, diagonal)
 
     def _stiff_scalar(
@@ -566,16 +615,31 @@ class MoveReader:
             return None
         return diagonal
 
-    def into(self, node: ast.IntoAst, scope: Mapping[str, Quantity]) -> tuple[str | None, dict[str, float]]:
-        """The hole of ``into`` and the errors of ``error ...``."""
+    def into(self, node: ast.IntoAst) -> str | None:
+        """The hole of ``into``.  An ``error`` here is refused: where the real hole lies is a
+        property of the world, declared on the hole (every move sees the same hole)."""
         ok = self._hole(node.hole)
-        found = self._entries(node.errors, POSE_AXES, "an insertion error")
-        errors: dict[str, float] = {}
-        for name, entry in (found or {}).items():
-            value = self.v.scalar(entry.value, scope, _pose_dim(name), f"the error {name}")
-            ok = ok and value is not None
-            if value is not None:
-                errors[name] = value
-        if not ok or found is None:
-            return None, {}
-        return node.hole.name, errors
+        if node.errors:
+            entries = ", ".join(self.diag.text(e.span) for e in node.errors)
+            self.diag.error(
+                "the hole's error belongs to the hole, not to the move",
+                node.errors[0].span,
+                f"write it on the hole: 'hole {node.hole.name} ... error {entries}' (every move then sees "
+                "the same real hole, the guarded approach too)",
+            )
+            return None
+        return node.hole.name if ok else None
+
+
+def _duration(motion: MotionPlan | None) -> float | None:
+    """The motion's duration (s): given, or from its peak speeds (None when unknown)."""
+    if motion is None:
+        return None
+    if motion.duration is not None:
+        return motion.duration
+    values = (motion.distance, motion.angle, motion.linear_speed, motion.angular_speed)
+    if any(v is not None and np.isnan(v) for v in values):
+        return None
+    return duration_for_speed(
+        motion.profile, motion.distance, motion.angle, motion.linear_speed, motion.angular_speed
+    )

@@ -37,6 +37,7 @@ __all__ = [
     "UrdfFingerAst",
     "UrdfHandAst",
     "ObjectAst",
+    "HoleErrorAst",
     "EnvPartAst",
     "EnvAst",
     "SurfaceAst",
@@ -289,6 +290,14 @@ class ObjectAst:
 
 
 @dataclass(frozen=True, slots=True)
+class HoleErrorAst:
+    """``error x 2 mm, phi_y 1 deg`` on a hole: where the real hole lies, as the peg's error."""
+
+    entries: tuple[Entry, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
 class EnvPartAst:
     """``table NAME ...`` or ``hole NAME ...`` with its properties."""
 
@@ -296,6 +305,7 @@ class EnvPartAst:
     name: Ident
     props: tuple[Prop, ...]
     span: SourceSpan
+    errors: tuple[HoleErrorAst, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -428,11 +438,12 @@ Cond = CompareAst | CondAst
 
 @dataclass(frozen=True, slots=True)
 class SensorSpecAst:
-    """``until CONDITION [timeout T]``."""
+    """``until CONDITION [timeout T] [else continue]`` (``accept_miss``: the ``else continue``)."""
 
     condition: Cond
     timeout: Expr | None
     span: SourceSpan
+    accept_miss: Ident | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -142,7 +142,12 @@ class _Builder:
         return ast.EnvAst(tuple(c), self._s(meta))
 
     def env_part(self, meta: Any, c: list) -> ast.EnvPartAst:
-        return ast.EnvPartAst(c[0], self._i(c[1]), tuple(c[2:]), self._s(meta))
+        props = tuple(x for x in c[2:] if isinstance(x, ast.Prop))
+        errors = [x for x in c[2:] if isinstance(x, ast.HoleErrorAst)]
+        return ast.EnvPartAst(c[0], self._i(c[1]), props, self._s(meta), tuple(errors))
+
+    def hole_error(self, meta: Any, c: list) -> ast.HoleErrorAst:
+        return ast.HoleErrorAst(tuple(c), self._s(meta))
 
     def prop(self, meta: Any, c: list) -> ast.Prop:
         return ast.Prop(c[0], c[1], self._s(meta))
@@ -258,7 +263,12 @@ class _Builder:
 
     # ---------------------------------------------------------------- sensors
     def sensor_spec(self, meta: Any, c: list) -> ast.SensorSpecAst:
-        return ast.SensorSpecAst(c[0], c[1] if len(c) > 1 else None, self._s(meta))
+        accept = next((x for x in c[1:] if isinstance(x, ast.Ident)), None)
+        timeout = next((x for x in c[1:] if not isinstance(x, ast.Ident)), None)
+        return ast.SensorSpecAst(c[0], timeout, self._s(meta), accept)
+
+    def on_miss(self, meta: Any, c: list) -> ast.Ident:
+        return ast.Ident("continue", self._s(meta))
 
     def timeout(self, meta: Any, c: list) -> Any:
         return c[0]

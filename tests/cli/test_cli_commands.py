@@ -84,8 +84,8 @@ def test_compile_summary_and_json_file(tmp_path: Path) -> None:
         "2 environment part(s), 1 grasp(s), 3 move(s)"
     )
     assert "FREE_MOVE" in lines[1] and "100 steps" in lines[1]
-    assert "GUARDED_MOVE" in lines[2] and "until object.fz > 200 mN timeout 3 s" in lines[2]
-    assert "COMPLIANT_MOVE" in lines[3] and "area 8 vertices" in lines[3]
+    assert "GUARDED_MOVE" in lines[2] and "until object.fz > 200 mN timeout 2 s" in lines[2]
+    assert "COMPLIANT_MOVE" in lines[3] and "spectrum(hole1, 27 runs)" in lines[3]
     assert "into hole1" in lines[3]
     data = json.loads(out.read_text())
     assert data["format"] == "dexlang.compiled/1"

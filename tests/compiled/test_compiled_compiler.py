@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from dexlang.compiled import compile_file, compile_source
 from dexlang.compiled.compiler import force_area
-from dexlang.compiled.ir import MoveKind, Program
+from dexlang.compiled.ir import CompliantSpec, MoveKind, Program
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -188,7 +188,7 @@ def test_spectrum_reference() -> None:
     assert (spec.hole, spec.runs) == ("hole1", 27)
     assert spec.tolerances["x"] == pytest.approx((-0.005, 0.005))
     assert spec.tolerances["phi_y"] == pytest.approx((-math.radians(7), math.radians(7)))
-    assert move.hole == "hole1" and move.insertion_error == {}
+    assert isinstance(move.spec, CompliantSpec) and move.spec.hole == "hole1"
 
 
 def test_peg_in_hole_program() -> None:
@@ -197,10 +197,11 @@ def test_peg_in_hole_program() -> None:
     assert p.hand.name == "karlsruhe" and p.object.name == "peg"
     assert [m.call_stack for m in p.moves] == [("main", "approach"), ("main", "touch"), ("main", "insert")]
     compliant = p.moves[2]
-    assert compliant.force.area.vertices.shape == (8, 6)
-    assert compliant.hole == "hole1"
-    assert compliant.insertion_error == pytest.approx({"x": -0.002, "phi_y": -math.radians(1)})
-    np.testing.assert_allclose(compliant.stiffness.center, [0, 0, -0.06])
+    assert compliant.force.area is None and compliant.force.spectrum.runs == 27
+    assert compliant.spec.hole == "hole1"
+    (hole,) = [e for e in p.environment if e.name == "hole1"]
+    assert hole.error == pytest.approx({"x": -0.002, "phi_y": -math.radians(1)})
+    np.testing.assert_allclose(compliant.spec.stiffness.center, [0, 0, -0.06])
     np.testing.assert_allclose(p.moves[0].trajectory.positions[0], p.object.pose.position)
 
 
@@ -209,5 +210,6 @@ def test_json_form_round_trips() -> None:
     data = json.loads(json.dumps(p.to_json()))
     assert data["format"] == "dexlang.compiled/1" and data["units"] == "SI"
     assert data["moves"][2]["kind"] == "COMPLIANT_MOVE"
-    assert len(data["moves"][2]["force"]["area"]["vertices"]) == 8
+    assert data["moves"][2]["spec"]["hole"] == "hole1" and "sources" not in data
+    assert data["moves"][2]["force"]["spectrum"]["tolerances"]["x"] == pytest.approx([-0.005, 0.0])
     assert data["hand"]["fingers"][0]["tip_radius"] == pytest.approx(0.01)

@@ -166,7 +166,7 @@ def test_golden_errors_in_a_loaded_session(loaded: ReplCore) -> None:
         "<repl>:1:8: error: 'peg' is already defined\n"
         "    object peg { sphere radius 1 mm mass 1 g at (0, 0, 0) mm }\n"
         "           ^^^\n"
-        "hint: the object 'peg' is defined at programs/peg_in_hole.dex:18:1"
+        "hint: the object 'peg' is defined at programs/peg_in_hole.dex:27:1"
     )
 
 
@@ -193,7 +193,9 @@ def test_load_lists_what_the_file_defines(core: ReplCore) -> None:
     out = core.feed_line(":load programs/peg_in_hole.dex")
     lines = out.splitlines()
     assert lines[0] == "loaded programs/peg_in_hole.dex"
-    assert lines[1].startswith("defined hand karlsruhe, constant peg_radius")
+    assert lines[1].startswith(
+        "defined hand karlsruhe, constant err_x, constant err_phi, constant peg_radius"
+    )
     assert "grasp tripod" in lines[1] and "task main" in lines[1]
     assert lines[2] == "(has run main(): :plan plans it)"
 
@@ -203,7 +205,7 @@ def test_show_a_task_definition(loaded: ReplCore) -> None:
         "task touch() {\n"
         "  GUARDED_MOVE translate (0, 0, -20) mm in hand at 10 mm/s linear step 5 ms\n"
         "               force weight\n"
-        "               until object.fz > 200 mN timeout 3 s\n"
+        "               until object.fz > 200 mN timeout 2 s\n"
         "}"
     )
 

@@ -8,8 +8,10 @@ from pathlib import Path
 import pytest
 
 from dexlang.compiled import compile_file
+from dexlang.plan import plan_to_json
 from dexlang.repl.core import ReplCore
 from dexlang.runtime import plan_program
+from dexlang.runtime.report import summary_table
 
 ROOT = Path(__file__).resolve().parents[2]
 PEG = ROOT / "programs" / "peg_in_hole.dex"
@@ -38,7 +40,7 @@ def test_a_typed_move_runs_at_once_and_prints_its_row(repl: ReplCore) -> None:
     rows = _rows(out)
     assert len(rows) == 1 and rows[0].split()[:2] == ["1", "FREE_MOVE"]
     assert repl.plan is not None and len(repl.plan.moves) == 2
-    assert repl.feed_line(":show plan") == repl.plan.summary_table()
+    assert repl.feed_line(":show plan") == summary_table(repl.plan)
     assert "2 move(s) run in this session" in repl.feed_line(":list")
 
 
@@ -46,7 +48,7 @@ def test_moves_continue_where_the_last_one_ended(repl: ReplCore) -> None:
     repl.feed_line("grasp tripod")
     repl.feed_line("approach(5 mm)")
     repl.feed_line("approach(5 mm)")
-    steps = repl.plan.to_json()["steps"]
+    steps = plan_to_json(repl.plan)["steps"]
     start, end = steps[0]["object_pose"]["position"][2], steps[-1]["object_pose"]["position"][2]
     assert end == pytest.approx(start - 0.010, abs=1e-6)
 
@@ -72,9 +74,11 @@ def test_a_physics_error_prints_its_caret_and_keeps_the_session(repl: ReplCore) 
     out = repl.feed_line("FREE_MOVE translate (0, 0, -300) mm in hand over 1 s force weight")
     lines = out.splitlines()
     assert lines[2].split()[:2] == ["1", "FREE_MOVE"]
-    assert lines[-3].startswith("<repl>:1:1: error: ")
-    assert lines[-2] == "    FREE_MOVE translate (0, 0, -300) mm in hand over 1 s force weight"
-    assert lines[-1] == "    " + "^" * len(lines[-2].strip())
+    head = next(k for k, line in enumerate(lines) if line.startswith("<repl>:1:1: error: "))
+    assert "hits 'hole1'" in lines[head]
+    assert lines[head + 1] == "    FREE_MOVE translate (0, 0, -300) mm in hand over 1 s force weight"
+    assert lines[head + 2] == "    " + "^" * len(lines[head + 1].strip())
+    assert lines[head + 3].startswith("hint: keep the path at least")
     assert repl.plan is before
     assert repl.statements_text() == "grasp tripod\napproach(5 mm)"
     assert _rows(repl.feed_line("approach(2 mm)"))[0].split()[:2] == ["1", "FREE_MOVE"]
@@ -82,7 +86,7 @@ def test_a_physics_error_prints_its_caret_and_keeps_the_session(repl: ReplCore) 
 
 def test_plan_command_prints_the_runtime_table(repl: ReplCore) -> None:
     out = repl.feed_line(":plan main()")
-    expected = plan_program(compile_file(PEG), "lp").summary_table()
+    expected = summary_table(plan_program(compile_file(PEG), "lp"))
     assert out == expected
     kinds = [row.split()[1] for row in _rows(out)]
     assert kinds == ["FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE"]
@@ -130,7 +134,7 @@ def test_save_after_moves_writes_a_program_that_replays_them(repl: ReplCore, tmp
     program = compile_file(saved)
     assert [m.kind.value for m in program.moves] == ["FREE_MOVE", "FREE_MOVE"]
     replay = plan_program(program, "lp")
-    assert len(replay.to_json()["steps"]) == len(repl.plan.to_json()["steps"])
+    assert len(plan_to_json(replay)["steps"]) == len(plan_to_json(repl.plan)["steps"])
 
 
 def test_a_typed_run_plans_that_call(tmp_path: Path) -> None:

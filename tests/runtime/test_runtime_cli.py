@@ -1,6 +1,7 @@
 """``dex run`` through a subprocess: exit statuses, the plan file, the figures."""
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -79,7 +80,7 @@ def test_the_cli_knows_the_force_core_methods():
 @pytest.mark.parametrize("method", ["hooke-jeeves", "planning", "socp"])
 def test_other_methods_plan_a_short_program(tmp_path, method):
     out = tmp_path / "plan.json"
-    result = dex("run", str(PROGRAMS / "guard_never.dex"), "--method", method, "--json", str(out))
+    result = dex("run", str(PROGRAMS / "guarded_table.dex"), "--method", method, "--json", str(out))
     assert result.returncode == 0, result.stderr
     plan = json.loads(out.read_text())
     assert plan["method"] == method and all(s["margin"] > 0 for s in plan["steps"])
@@ -89,13 +90,37 @@ def test_physics_error_exits_1_with_the_step_and_writes_the_partial_plan(tmp_pat
     out = tmp_path / "plan.json"
     result = dex("run", str(PROGRAMS / "free_collision.dex"), "--json", str(out))
     assert result.returncode == 1
-    assert (
-        "free_collision.dex:24:3: error: the object hits the environment during a FREE_MOVE" in result.stderr
-    )
+    assert "free_collision.dex:24:3: error: the object hits 'desk' during a FREE_MOVE" in result.stderr
+    assert "      FREE_MOVE translate" in result.stderr and "^" in result.stderr  # the source line, a caret
     assert "Traceback" not in result.stderr
     plan = json.loads(out.read_text())
     # the colliding step is the plan's last: the error points at a step that is in the plan
     assert plan["status"] == "failed" and plan["error"]["step"] == len(plan["steps"]) - 1
+
+
+def test_an_infeasible_plan_exits_1_with_its_verdict_and_writes_the_plan(tmp_path):
+    """A plan that breaks a limit is a failed plan: exit 1, status infeasible, one summary line
+    naming the first and the worst infeasible step with the move's line and a caret, and the
+    verified advice; the plan (and its figures) are still written."""
+    text = (ROOT / "programs" / "peg_in_hole.dex").read_text()
+    variant = tmp_path / "slippery.dex"
+    variant.write_text(text.replace("model PF mu 0.4 fmax 10 N", "model PF mu 0.05 fmax 10 N"))
+    shutil.copytree(ROOT / "programs" / "lib", tmp_path / "lib")
+    out = tmp_path / "plan.json"
+    result = dex("run", str(variant), "--json", str(out))
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    verdict = result.stderr.splitlines()
+    head = next(line for line in verdict if "error: infeasible plan:" in line)
+    assert "steps break a limit; first at step" in head and ", worst at step" in head
+    assert head.startswith(f"{variant}:")
+    k = verdict.index(head)
+    assert "_MOVE" in verdict[k + 1] and "^" in verdict[k + 2]
+    assert verdict[k + 3].startswith("hint: would fix move") and "more friction (every mu x" in verdict[k + 3]
+    plan = json.loads(out.read_text())
+    assert plan["status"] == "infeasible" and plan["complete"]
+    bad = [s for s in plan["steps"] if not s["feasible"]]
+    assert bad and all(s["violations"] for s in bad) and all(s["margin"] < 0 for s in bad)
+    assert plan["verdict"]["infeasible_steps"] == len(bad)
 
 
 def test_usage_and_program_errors(tmp_path):

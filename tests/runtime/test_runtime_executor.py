@@ -12,6 +12,7 @@ import pytest
 
 from dexlang.compiled import compile_file
 from dexlang.kinematics import HandModel
+from dexlang.plan import plan_to_json
 from dexlang.runtime import plan_program
 
 HERE = Path(__file__).parent / "programs"
@@ -26,7 +27,7 @@ def planned(path: Path) -> tuple:
     if path not in _PLANS:
         program = compile_file(path)
         plan = plan_program(program)
-        _PLANS[path] = (program, plan, plan.to_json())
+        _PLANS[path] = (program, plan, plan_to_json(plan))
     return _PLANS[path]
 
 
@@ -157,15 +158,21 @@ def test_compliant_steps_carry_the_insertion_reaction(peg):
         np.testing.assert_allclose(step["external_wrench"], expected, atol=1e-12)
 
 
-def test_the_sec7_insertion_stays_inside_its_programmed_force_area(peg):
+def test_the_sec7_insertion_stays_inside_its_programmed_force_area(tmp_path):
     """The report's sec. 7 box (fx [0, 550] mN, fz [0, 320] mN, my [-33000, 0] mN*mm) holds
     what the simulated insertion actually exerts (object frame, without the weight)."""
-    program, plan, _ = peg
+    text = (ROOT / "programs" / "peg_in_hole.dex").read_text()
+    variant = tmp_path / "peg_box.dex"
+    variant.write_text(text.replace("  touch()\n  insert()", "  touch()\n  insert_box()"))
+    program = compile_file(variant)
+    plan = plan_program(program)
+    assert plan.ok
     move = plan.moves[2]
-    area = move.move.force.area
-    for step in plan.steps[move.first_step : move.last_step + 1]:
+    area = program.moves[2].force.area
+    for k in range(move.first_step, move.last_step + 1):
+        step = plan.step(k)
         rot = step.object_rotation
-        wrench = step.forces.external_wrench_hand.copy()
+        wrench = step.external_wrench.copy()
         wrench[:3] -= np.array([0, 0, -program.object.mass * 9.81])
         local = np.concatenate([rot.T @ wrench[:3], rot.T @ wrench[3:]])
         assert np.all(local >= area.lo - 1e-9) and np.all(local <= area.hi + 1e-9), local
@@ -215,18 +222,45 @@ def test_guard_fires_where_it_first_holds_even_when_contact_starts_inside_a_step
     gap = -0.190 - table_z * 1e-3  # ball bottom at -190 mm
     analytic = (gap + 0.3 / 20000.0) / 0.010
     assert event.t == pytest.approx(analytic, abs=1e-6)
-    last = plan.steps[-1]
+    last = plan.step(-1)
     assert last.t == pytest.approx(event.t)
-    fz = last.forces.external_wrench_hand[2] + 0.08 * 9.81  # environment part (hand = object axes)
+    fz = last.external_wrench[2] + 0.08 * 9.81  # environment part (hand = object axes)
     assert fz > 0.3 and fz - 0.3 < 1e-4
 
 
-def test_guard_that_never_holds_warns_with_the_closest_value():
+def test_guard_that_never_holds_is_an_error_with_the_closest_value():
     plan = run("guard_never.dex")
+    assert plan.status == "failed"
+    assert "'object.fz > 300 mN' never held" in plan.error.message
+    assert plan.error.data["closest_value"] == 0.0 and "else continue" in plan.error.hint
+    assert plan.error.source_line.strip().startswith("GUARDED_MOVE")
+    assert plan.step(-1).t == pytest.approx(0.5)  # planned to the motion's end
+
+
+def test_else_continue_accepts_a_guard_that_never_holds(tmp_path):
+    text = (
+        (HERE / "guard_never.dex")
+        .read_text()
+        .replace("object.fz > 300 mN", "object.fz > 300 mN else continue")
+    )
+    variant = tmp_path / "accept.dex"
+    variant.write_text(text)
+    plan = plan_program(compile_file(variant))
     assert plan.ok
     (event,) = plan.moves[0].events
-    assert event.kind == "guard_not_fired"
-    assert "object.fz > 300 mN" in event.message and event.data["closest_value"] == 0.0
+    assert event.kind == "guard_not_fired" and "accepted: else continue" in event.message
+    assert event.data["closest_value"] == 0.0
+
+
+def test_a_guard_that_holds_when_the_move_starts_is_an_error(tmp_path):
+    """The planned grip force already exceeds the threshold: the move would end at t = 0."""
+    text = (HERE / "guard_never.dex").read_text().replace("object.fz > 300 mN", "finger(f1).normal > 0.1 N")
+    variant = tmp_path / "already.dex"
+    variant.write_text(text)
+    plan = plan_program(compile_file(variant))
+    assert plan.status == "failed"
+    assert "already holds when the GUARDED_MOVE starts" in plan.error.message
+    assert plan.error.data["step"] == 0 and plan.error.data["closest_value"] > 0.1
 
 
 def test_guard_timeout_is_an_error():
@@ -234,17 +268,20 @@ def test_guard_timeout_is_an_error():
     assert not plan.ok
     assert "timed out after 0.5 s" in plan.error.message
     assert plan.error.data["move"] == 0 and plan.error.span.line == 24
-    assert plan.steps[-1].t <= 0.5 + 0.02
+    assert plan.step(-1).t <= 0.5 + 0.02
 
 
 def test_free_move_into_the_table_is_a_collision_at_its_step():
     plan = run("free_collision.dex")
-    assert not plan.ok and "hits the environment" in plan.error.message
+    assert plan.status == "failed" and "hits 'desk' during a FREE_MOVE" in plan.error.message
     # the ball's bottom reaches the table at t = 1 s; the first step beyond is 1.02 s
     assert plan.error.data["t"] == pytest.approx(1.02)
-    assert plan.error.data["step"] == len(plan.steps) - 1 and plan.steps[-1].t == pytest.approx(1.02)
+    assert plan.error.data["step"] == plan.step_count - 1 and plan.step(-1).t == pytest.approx(1.02)
+    # the advice is about the path, in millimetres, not about friction
+    depth = float(plan.error.data["penetration"])
+    assert f"{depth * 1e3:.4g} mm clear of 'desk'" in plan.error.hint and "friction" not in plan.error.hint
     (event,) = plan.moves[0].events
-    assert event.kind == "error" and event.step == len(plan.steps) - 1
+    assert event.kind == "error" and event.step == plan.step_count - 1
 
 
 def test_badly_placed_compliance_centre_jams_and_ends_the_move():
@@ -255,8 +292,9 @@ def test_badly_placed_compliance_centre_jams_and_ends_the_move():
     assert jam.data["phase"] == "two_point"
     assert 0.0 < jam.data["depth"] < 0.015
     # the move stopped at the jam, before its commanded end
-    assert move.t_end - move.t_start < move.move.motion.time_law.duration - 0.1
-    last = plan.steps[move.last_step].insertion
+    duration = compile_file(HERE / "peg_jam.dex").moves[-1].motion.time_law.duration
+    assert move.t_end - move.t_start < duration - 0.1
+    last = plan.step(move.last_step).insertion
     assert last["depth"] <= jam.data["depth"] + 1e-9
 
 
@@ -276,19 +314,18 @@ def test_moves_join_without_jumps(peg):
         assert np.linalg.norm(position(k) - position(k - 1)) < 1.5 * one_step + 1e-6
 
 
-def test_insertion_with_the_simulators_spectrum_as_force_area(tmp_path):
-    """The report's sec. 7 route: the force area of the insertion is the spectrum of a
-    tolerance sweep of the insertion simulator."""
-    text = (ROOT / "programs" / "peg_in_hole.dex").read_text()
-    variant = tmp_path / "peg_spectrum.dex"
-    variant.write_text(text.replace("  insert(-2 mm, -1 deg)", "  insert_spectrum(-2 mm, -1 deg)"))
-    plan = plan_program(compile_file(variant))
+def test_insertion_with_the_simulators_spectrum_as_force_area(peg):
+    """The report's sec. 7 route, as the shipped program plans it: the force area of the
+    insertion is the spectrum of a tolerance sweep of the insertion simulator."""
+    program, plan, _ = peg
     assert plan.ok and plan.moves[-1].least_margin > 0
+    assert program.moves[-1].force.spectrum.tolerances["x"] == pytest.approx((-0.005, 0.0))  # one-sided
     move = plan.moves[-1]
     # the compliant steps' internal forces are robust over the spectrum box (8 corners) and
     # the step's own wrench, so every one of those 9 vertices is balanced within the cones
-    for step in plan.steps[move.first_step : move.last_step + 1]:
-        assert step.forces.feasible and 0 <= step.forces.binding["vertex"] < 9
+    block, _ = plan.locate(move.first_step)
+    rows = block.move == move.index
+    assert block.feasible[rows].all() and (block.binding_vertex[rows] < 9).all()
 
 
 def test_compliant_slide_on_a_table_settles_in_the_springs_series_equilibrium():
@@ -298,14 +335,36 @@ def test_compliant_slide_on_a_table_settles_in_the_springs_series_equilibrium():
     plan = run("slide_on_table.dex")
     assert plan.ok
     k_s, k_t, weight = 200.0, 20000.0, 0.08 * 9.81
-    for step in plan.steps[10::10]:
+    for k in range(10, plan.step_count, 10):
+        step = plan.step(k)
         commanded = 0.001 * step.t / 1.0  # linear profile over 1 s
         force = k_s * k_t / (k_s + k_t) * commanded
-        wrench = step.forces.external_wrench_hand
+        wrench = step.external_wrench
         assert wrench[2] + weight == pytest.approx(force, rel=1e-6, abs=1e-9)
         bottom = step.object_position[2] - 0.030
         assert bottom == pytest.approx(-0.190 - force / k_t, abs=1e-8)
         assert step.phase == ("contact" if force > 0 else "free")
+
+
+def test_the_table_holds_a_sliding_ball_back_with_coulomb_friction():
+    """Sliding on the table (mu 0.5) the ball feels a tangential reaction of exactly mu N
+    against the motion once it slides, and its centre lags the commanded one by that force over
+    the support's lateral stiffness (1 N/mm): the analytic slide."""
+    plan = run("slide_on_table.dex")
+    mu, k_x, weight = 0.5, 1000.0, 0.08 * 9.81
+    sliding = 0
+    for k in range(1, plan.step_count):
+        step = plan.step(k)
+        normal = step.external_wrench[2] + weight
+        fx = step.external_wrench[0]
+        assert abs(fx) <= mu * normal * (1 + 1e-9) + 1e-12  # never beyond the cone
+        if normal > 0 and abs(fx) > 0.999 * mu * normal:
+            sliding += 1
+            assert fx < 0  # against the motion along +x
+            commanded_x = 0.010 * step.t / 1.0
+            lag = mu * normal / k_x  # the support spring carries the friction
+            assert step.object_position[0] == pytest.approx(commanded_x - lag, abs=2e-7)
+    assert sliding > plan.step_count // 2
 
 
 def test_contact_frames_are_proper_rotations_with_z_along_the_normal(any_program):
@@ -324,9 +383,10 @@ def test_unreachable_grasp_is_reported_at_the_contact_with_its_finger(tmp_path):
     variant.write_text(text.replace("deg, 5 mm)", "deg, 25 mm)"))  # too close to the bases
     plan = plan_program(compile_file(variant))
     assert not plan.ok and plan.error.message.startswith("contact out of reach")
-    assert plan.error.data["finger"] == "f1" and plan.error.span.line == 48
+    line = next(n for n, t in enumerate(variant.read_text().split("\n"), 1) if "contact f1 on side" in t)
+    assert plan.error.data["finger"] == "f1" and plan.error.span.line == line
     (event,) = plan.moves[0].events
-    assert event.kind == "error" and not plan.steps
+    assert event.kind == "error" and plan.step_count == 0
 
 
 def test_two_finger_grasp_in_any_contact_order_reports_torques_per_hand_finger(tmp_path):
@@ -344,7 +404,7 @@ def test_two_finger_grasp_in_any_contact_order_reports_torques_per_hand_finger(t
     variant.write_text(text)
     program = compile_file(variant)
     plan = plan_program(program)
-    data = plan.to_json()
+    data = plan_to_json(plan)
     hand = HandModel.from_def(program.hand)
     for step in data["steps"][::10]:
         assert step["joint_torques"][0] is None and len(step["joint_torques"]) == 3
@@ -363,21 +423,30 @@ def test_a_grasp_too_slippery_for_its_force_area_is_an_infeasible_result_with_fi
     text = (ROOT / "programs" / "peg_in_hole.dex").read_text()
     variant = tmp_path / "slippery.dex"
     variant.write_text(text.replace("model PF mu 0.4 fmax 10 N", "model PF mu 0.05 fmax 10 N"))
-    plan = plan_program(compile_file(variant))
-    assert plan.ok
+    program = compile_file(variant)
+    plan = plan_program(program)
+    assert plan.status == "infeasible" and plan.complete
     events = [e for m in plan.moves for e in m.events if e.kind == "infeasible"]
     assert events
     for event in events:
         assert event.data["finger"] in ("f1", "f2", "f3") and event.data["margin"] < 0
         assert f"finger '{event.data['finger']}'" in event.message
-        assert "more friction" in event.message and "best margin" in event.message
-        assert plan.steps[event.step].forces.margin == pytest.approx(event.data["margin"])
+        assert "more friction (every mu x" in event.message and "best margin" in event.message
+        assert plan.step(event.step).margin == pytest.approx(event.data["margin"])
+        assert not plan.step(event.step).feasible and plan.step(event.step).violations
+    # the advice holds for the whole move: with the advised friction every step is feasible
+    worst = plan.moves[plan.verdict.worst_move]
+    factor = float(next(a for a in worst.advice if a.startswith("more friction")).split("x")[1].rstrip(")"))
+    cured = tmp_path / "cured.dex"
+    cured.write_text(text.replace("model PF mu 0.4 fmax 10 N", f"model PF mu {0.05 * factor:.6g} fmax 10 N"))
+    again = plan_program(compile_file(cured))
+    assert all(again.moves[i].infeasible_steps == 0 for i in range(len(again.moves)) if i == worst.index)
 
 
 def test_a_single_fingertip_cannot_hold_a_ball_and_says_so(tmp_path):
     """No internal forces (ndim = 0) and a wrench the grip cannot balance: a result naming the
     equilibrium residual, not a crash."""
-    text = (HERE / "guard_never.dex").read_text()
+    text = (HERE / "guard_never.dex").read_text().replace("300 mN", "300 mN else continue")
     start = text.index("grasp equator {")
     end = text.index("}", start) + 1
     variant = tmp_path / "one.dex"
@@ -387,7 +456,7 @@ def test_a_single_fingertip_cannot_hold_a_ball_and_says_so(tmp_path):
         + text[end:]
     )
     plan = plan_program(compile_file(variant))
-    assert plan.ok and len(plan.steps) > 1
+    assert plan.status == "infeasible" and plan.step_count > 1
     (event,) = [e for e in plan.moves[0].events if e.kind == "infeasible"]
     assert "cannot balance the external wrench" in event.message
-    assert all(step.forces.lambda_.size == 0 for step in plan.steps)
+    assert all(step.lam.size == 0 for step in plan.steps())

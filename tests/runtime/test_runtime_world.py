@@ -8,13 +8,25 @@ from scipy.spatial.transform import Rotation
 
 from dexlang.compiled.ir import HoleBlock, ObjectDef, ShapeKind, TablePlane, Transform
 from dexlang.runtime.world import (
-    contact_wrench_hand,
-    environment_contact,
+    World,
+    actual_environment,
     hole_block_signed_distance,
     object_surface_samples,
-    support_point,
-    weight_wrench_hand,
+    part_contacts,
+    support_points,
+    weight_wrenches_object,
 )
+
+
+def support_point(obj, position, rotation, direction):
+    return support_points(obj, position[None], rotation[None], direction)[0]
+
+
+def reaction(part, obj, position):
+    """One pose's environment wrench (hand frame) and penetration, a fresh world, no rotation."""
+    wrench, depth = World((part,), obj).reaction(np.asarray(position, float)[None], np.eye(3)[None])
+    return wrench[0], depth[0]
+
 
 PEG = ObjectDef("peg", ShapeKind.CYLINDER, 0.05, np.zeros(3), Transform.identity(), radius=0.008, length=0.12)
 SHAPES = [
@@ -74,19 +86,61 @@ def test_support_point_is_the_farthest_surface_point(obj, rot, d):
 def test_table_pushes_a_sphere_with_its_stiffness():
     ball = SHAPES[1]
     table = TablePlane("table", np.array([0.0, 0.0, -0.1]), np.array([0.0, 0.0, 1.0]), 2000.0, 0.5)
-    assert environment_contact(table, ball, np.array([0, 0, -0.069]), np.eye(3)) is None
-    c = environment_contact(table, ball, np.array([0, 0, -0.071]), np.eye(3))
-    assert c.penetration == pytest.approx(0.001)
-    np.testing.assert_allclose(c.force, [0, 0, 2.0], atol=1e-12)
-    np.testing.assert_allclose(c.point, [0, 0, -0.101], atol=1e-12)
+    wrench, depth = reaction(table, ball, [0, 0, -0.069])
+    assert depth == 0.0 and not wrench.any()
+    wrench, depth = reaction(table, ball, [0, 0, -0.071])
+    assert depth == pytest.approx(0.001)
+    np.testing.assert_allclose(wrench[:3], [0, 0, 2.0], atol=1e-12)
     # a force through the centre has no moment about it
-    np.testing.assert_allclose(contact_wrench_hand(c, np.array([0, 0, -0.071]))[3:], 0.0, atol=1e-15)
+    np.testing.assert_allclose(wrench[3:], 0.0, atol=1e-15)
+    c = part_contacts(table, ball, np.array([[0, 0, -0.071]]), np.eye(3)[None], object_surface_samples(ball))
+    np.testing.assert_allclose(c.point[0], [0, 0, -0.101], atol=1e-12)
 
 
 def test_flat_face_on_table_acts_at_the_face_centre():
     table = TablePlane("table", np.array([0.0, 0.0, -0.1]), np.array([0.0, 0.0, 1.0]), 1e4, 0.5)
-    c = environment_contact(table, PEG, np.array([0.0, 0.0, -0.0405]), np.eye(3))
-    np.testing.assert_allclose(c.point, [0.0, 0.0, -0.1005], atol=1e-12)
+    c = part_contacts(
+        table, PEG, np.array([[0.0, 0.0, -0.0405]]), np.eye(3)[None], object_surface_samples(PEG)
+    )
+    np.testing.assert_allclose(c.point[0], [0.0, 0.0, -0.1005], atol=1e-12)
+
+
+def test_friction_sticks_then_slides_at_mu_n_against_the_motion():
+    """Coulomb friction: a box pressed on a table and pulled along +x first sticks (the
+    tangential reaction grows with the displacement, k u) and then slides with exactly mu N
+    against the motion; pulled back it sticks again before sliding the other way."""
+    box = SHAPES[2]
+    k, mu = 2000.0, 0.3
+    table = TablePlane("t", np.array([0.0, 0.0, -0.1]), np.array([0.0, 0.0, 1.0]), k, mu)
+    world = World((table,), box)
+    depth = 0.0005
+    z = -0.1 + box.half_extents[2] - depth
+    xs = np.concatenate([np.linspace(0, 0.002, 41), np.linspace(0.002, 0.0015, 11)[1:]])
+    positions = np.column_stack([xs, np.zeros_like(xs), np.full_like(xs, z)])
+    wrench, _ = world.reaction(positions, np.repeat(np.eye(3)[None], len(xs), axis=0))
+    normal = k * depth
+    assert np.allclose(wrench[:, 2], normal)
+    stick_limit = mu * normal / k  # the displacement at which sticking ends
+    sticking = xs[:41] < stick_limit - 1e-12
+    np.testing.assert_allclose(wrench[:41][sticking, 0], -k * xs[:41][sticking], atol=1e-12)
+    np.testing.assert_allclose(wrench[:41][~sticking, 0], -mu * normal, atol=1e-12)
+    assert np.all(np.abs(wrench[:, 1]) < 1e-15)
+    # reversing: the anchor sits mu N / k behind; the force first relaxes, then pushes back
+    back = wrench[41:, 0]
+    assert back[0] > -mu * normal and np.all(np.diff(back) > -1e-12)
+    np.testing.assert_allclose(back[-1], mu * normal, atol=1e-12)
+    assert np.all(np.abs(back) <= mu * normal + 1e-12)
+
+
+def test_a_hole_with_an_error_lies_where_the_peg_sees_it():
+    hole = HoleBlock(
+        "h", HOLE.pose, HOLE.diameter, HOLE.depth, HOLE.chamfer_width, HOLE.chamfer_angle, HOLE.size, 1e4, 0.3,
+        error={"x": 0.002, "z": -0.001, "phi_y": 0.05},
+    )  # fmt: skip
+    (moved,) = actual_environment((hole,))
+    np.testing.assert_allclose(moved.pose.position, HOLE.pose.position + [-0.002, 0.0, 0.001], atol=1e-15)
+    tilt = Rotation.from_matrix(moved.pose.rotation).as_rotvec()
+    np.testing.assert_allclose(tilt, [0.0, -0.05, 0.0], atol=1e-15)
 
 
 def test_hole_block_signed_distance_regions():
@@ -122,19 +176,22 @@ def test_chamfer_normal_is_at_the_chamfer_angle():
 def test_peg_tip_on_chamfer_is_pushed_up_and_towards_the_axis():
     x = HOLE30.diameter / 2 + HOLE30.chamfer_width / 2 - PEG.radius  # rim over the chamfer's middle
     z_rim = -0.3 - HOLE30.chamfer_width / 2 / np.tan(HOLE30.chamfer_angle) - 2e-4
-    c = environment_contact(HOLE30, PEG, np.array([x, 0, z_rim + PEG.length / 2]), np.eye(3))
-    assert c is not None and c.force[2] > 0 and c.force[0] < 0
+    positions = np.array([[x, 0, z_rim + PEG.length / 2]])
+    c = part_contacts(HOLE30, PEG, positions, np.eye(3)[None], object_surface_samples(PEG))
+    wrench, _ = reaction(HOLE30, PEG, positions[0])
+    assert c.depth[0] > 0 and wrench[2] > 0 and wrench[0] < 0
     np.testing.assert_allclose(
-        np.arctan2(-c.normal[0], c.normal[2]), np.pi / 2 - HOLE30.chamfer_angle, atol=0.05
+        np.arctan2(-c.normal[0, 0], c.normal[0, 2]), np.pi / 2 - HOLE30.chamfer_angle, atol=0.05
     )
 
 
 @given(rotations)
 def test_weight_acts_at_the_centre_of_mass(rot):
     obj = ObjectDef("o", ShapeKind.SPHERE, 0.2, np.array([0.01, 0.0, 0.0]), Transform.identity(), radius=0.02)
-    w = weight_wrench_hand(obj, np.zeros(3), rot)
-    np.testing.assert_allclose(w[:3], [0, 0, -0.2 * 9.81])
-    np.testing.assert_allclose(w[3:], np.cross(rot @ obj.com, w[:3]), atol=1e-15)
+    w = weight_wrenches_object(obj, rot[None])[0]
+    np.testing.assert_allclose(rot @ w[:3], [0, 0, -0.2 * 9.81], atol=1e-15)
+    # the moment about the object origin is that of the weight at the centre of mass
+    np.testing.assert_allclose(rot @ w[3:], np.cross(rot @ obj.com, rot @ w[:3]), atol=1e-15)
 
 
 def test_hole_block_outer_faces_push_outwards():

@@ -229,8 +229,8 @@ def test_stiffness_and_into_checks() -> None:
         "lateral 0.5 N/mm angular 200 N*mm/rad "
     )
     assert errors(one_move(move + "into bench")) == ["'bench' is a table, not a hole"]
-    assert errors(one_move(move + "into hole1 error x 1 deg")) == [
-        "the error x must be a length (mm), not an angle (deg)"
+    assert errors(one_move(move + "into hole1 error x 1 mm")) == [
+        "the hole's error belongs to the hole, not to the move"
     ]
     assert errors(one_move(move + "into hol1")) == ["unknown hole 'hol1'"]
     assert errors(
@@ -306,42 +306,85 @@ def test_sensor_spec_is_typed() -> None:
     text = one_move(
         "GUARDED_MOVE translate (0, 0, -1) mm over 1 s force weight until "
         "object.fz > 200 mN or (finger(f2).normal >= 2 N and "
-        "joint(f3, 2).torque < -0.3 N*m) timeout 3 s"
+        "joint(f3, 2).torque < -0.3 N*m) timeout 1 s"
     )
     (move,) = compile_source(text, "t.dex").moves
-    cond = move.sensor.condition
+    cond = move.spec.sensor.condition
     assert isinstance(cond, BoolOp) and cond.op == "or"
     first, second = cond.operands
     assert isinstance(first, Comparison)
-    assert (first.sensor.kind, first.sensor.component, first.op) == ("object_wrench", 2, ">")
+    assert (first.sensor.kind, first.sensor.field, first.op) == ("object_wrench", "fz", ">")
     assert first.threshold == pytest.approx(0.2) and first.text == "object.fz > 200 mN"
     finger, joint = second.operands
-    assert (finger.sensor.kind, finger.sensor.finger, finger.sensor.component) == ("contact_force", "f2", 3)
+    assert (finger.sensor.kind, finger.sensor.finger, finger.sensor.field) == (
+        "contact_force",
+        "f2",
+        "normal",
+    )
     assert (joint.sensor.kind, joint.sensor.finger, joint.sensor.joint) == ("joint_torque", "f3", 1)
     assert joint.threshold == pytest.approx(-0.3)
-    assert move.sensor.timeout == 3.0
+    assert move.spec.sensor.timeout == 1.0 and not move.spec.sensor.accept_miss
 
 
 def test_stiffness_spec_is_typed() -> None:
     text = one_move(
         "COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight stiffness "
         "lateral 0.5 N/mm angular 200 N*mm/rad center (0, 0, -60) mm "
-        "into hole1 error x 2 mm, phi_y 1 deg"
+        "into hole1"
     )
     (move,) = compile_source(text, "t.dex").moves
-    k = move.stiffness
+    k = move.spec.stiffness
     assert (k.lateral, k.angular) == pytest.approx((500.0, 0.2))
     np.testing.assert_allclose(k.center, [0, 0, -0.06])
     np.testing.assert_allclose(k.diagonal, [500, 500, 500, 0.2, 0.2, 0.2])
-    assert move.hole == "hole1"
-    assert move.insertion_error == pytest.approx({"x": 0.002, "phi_y": math.radians(1)})
+    assert move.spec.hole == "hole1"
     diag = one_move(
         "COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight stiffness "
         "diagonal (1, 2, 3) N/mm, (4, 5, 6) N*mm/rad"
     )
     (move,) = compile_source(diag, "t.dex").moves
-    np.testing.assert_allclose(move.stiffness.diagonal, [1000, 2000, 3000, 4e-3, 5e-3, 6e-3])
-    assert (move.stiffness.lateral, move.stiffness.angular) == pytest.approx((1000.0, 4e-3))
+    np.testing.assert_allclose(move.spec.stiffness.diagonal, [1000, 2000, 3000, 4e-3, 5e-3, 6e-3])
+    # Whitney's K_theta is the stiffness about the simulator's tilt axis, y (not x)
+    assert (move.spec.stiffness.lateral, move.spec.stiffness.angular) == pytest.approx((1000.0, 5e-3))
+
+
+def test_a_hole_s_error_is_declared_on_the_hole() -> None:
+    def hole_with(error: str) -> str:
+        return BASE.replace("stiffness 50 N/mm mu 0.15", f"stiffness 50 N/mm mu 0.15 {error}")
+
+    text = hole_with("error x 2 mm, phi_y 1 deg, z -1 mm") + "run main()\ntask main() { grasp g }\n"
+    program = compile_source(text, "t.dex")
+    (hole,) = [p for p in program.environment if p.name == "hole1"]
+    assert hole.error == pytest.approx({"x": 0.002, "phi_y": math.radians(1), "z": -0.001})
+    assert errors(hole_with("error x 1 deg")) == ["the error x must be a length (mm), not an angle (deg)"]
+    assert errors(hole_with("error y 1 mm")) == ["a hole's error has no component 'y'"]
+    assert errors(hole_with("error x 1 mm, x 2 mm")) == ["'x' is given twice"]
+
+
+def test_guards_that_could_never_hold_or_fire_are_errors() -> None:
+    guarded = "GUARDED_MOVE translate (0, 0, -1) mm over 1 s force weight until "
+    assert errors(one_move(guarded + "finger(f1).normal > 5 N")) == [
+        "this guard can never hold: finger.normal of contact 'f1' (PF, fmax 5 N) stays within [0 N, 5 N]"
+    ]
+    assert errors(one_move(guarded + "finger(f1).normal > 4.9 N")) == []
+    assert errors(one_move(guarded + "finger(f1).magnitude > 5.4 N")) == [
+        "this guard can never hold: finger.magnitude of contact 'f1' (PF, fmax 5 N) stays within [0 N, 5.38516 N]"
+    ]
+    assert errors(one_move(guarded + "joint(f1, 2).torque > 1.5 N*m")) == [
+        "this guard can never hold: joint.torque of joint 2 of finger 'f1' stays within [-1500 N*mm, 1500 N*mm]"
+    ]
+    assert errors(one_move(guarded + "object.fz > 1 N timeout 1.5 s")) == [
+        "the timeout 1.5 s is longer than the motion (1 s): it could never fire"
+    ]
+    assert errors(one_move(guarded + "object.fz > 1 N timeout 1 s else continue")) == []
+    (move,) = compile_source(one_move(guarded + "object.fz > 1 N else continue"), "t.dex").moves
+    assert move.spec.sensor.accept_miss and move.spec.sensor.timeout is None
+
+
+def test_contact_models_come_from_the_registry() -> None:
+    assert errors(
+        BASE.replace("model PF mu 0.4 fmax 5 N\n  contact f2", "model PG mu 0.4 fmax 5 N\n  contact f2")
+    ) == ["unknown contact model 'PG'"]
 
 
 def test_contacts_are_resolved() -> None:

@@ -1,0 +1,76 @@
+"""COMPLIANT_MOVE (report sec. 2): "the execution of the object motion is not pre-computed but
+depends on an active stiffness control strategy under sensor-guidance".
+
+Into a hole, the Whitney insertion simulator gives the executed motion and the hole's reaction
+(:class:`~dexlang.runtime.compliance.CompliantExecution`), and the move ends early on a jam or a
+wedge; elsewhere the stiffness law is in quasi-static equilibrium with the world's push,
+friction included (:class:`~dexlang.runtime.compliance.CompliantContact`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from dexlang.compiled.ir import CompliantSpec, Move, Transform
+from dexlang.plan import Event
+from dexlang.runtime.compliance import Compliant, plan_compliant_contact, plan_compliant_path
+from dexlang.runtime.moves.base import MoveRunner, Stop
+
+if TYPE_CHECKING:
+    from dexlang.runtime.evaluation import Chunk
+    from dexlang.runtime.executor import Executor
+
+__all__ = ["CompliantRunner"]
+
+
+class CompliantRunner(MoveRunner):
+    """A motion that follows the stiffness law against the environment."""
+
+    def __init__(self, ex: Executor, move: Move, start: Transform) -> None:
+        super().__init__(ex, move, start)
+        assert isinstance(move.spec, CompliantSpec)
+        self.compliant: Compliant
+        if move.spec.hole is not None:
+            self.compliant = plan_compliant_path(ex.program, ex.world.parts, move, start)
+        else:
+            self.compliant = plan_compliant_contact(ex.world, move, start)
+        self.path = self.compliant.path
+        self.times = self.compliant.times
+
+    def environment(
+        self, positions: np.ndarray, rotations: np.ndarray, times: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        wrench = np.stack(
+            [self.compliant.reaction_object(float(t), r) for t, r in zip(times, rotations, strict=True)]
+        )
+        return wrench, np.zeros(len(times))
+
+    def keep(self, chunk: Chunk, end: int) -> None:
+        """The compliance law advanced the world itself (friction anchors): nothing to redo."""
+
+    def spectrum_box(self, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        boxes = [self.compliant.spectrum_box_object(r) for r in rotations]
+        return np.stack([b[0] for b in boxes]), np.stack([b[1] for b in boxes])
+
+    def extras(self, times: np.ndarray) -> tuple[list[str | None], np.ndarray, np.ndarray]:
+        phases: list[str | None] = []
+        values = np.zeros((len(times), 6))
+        has = np.zeros(len(times), bool)
+        for k, t in enumerate(times):
+            phase, insertion = self.compliant.sample_json(float(t))
+            phases.append(phase)
+            if insertion is not None:
+                values[k] = [insertion[key] for key in ("depth", "fx", "fz", "my", "tilt", "lateral")]
+                has[k] = True
+        return phases, values, has
+
+    def stop(self, chunk: Chunk, first: int, last_chunk: bool) -> Stop:
+        ended = self.compliant.stop_index(chunk.times[first:])
+        if ended is not None:
+            return Stop(first + ended, done=True)
+        return Stop(len(chunk) - 1, done=last_chunk)
+
+    def finish(self, step: int, t_plan: float, t_move: float) -> list[Event]:
+        return self.compliant.events(step, t_plan, t_move)
