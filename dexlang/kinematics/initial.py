@@ -7,7 +7,9 @@ come from the direct method where the chain allows it (sec. 3.2, 7), else from P
 numerical IK; ``eta_i`` follows from the required tip normal in ``C_f``:
 ``n_t^f = A_f,h^T n_t = (cos e1 cos e2, sin e1 cos e2, sin e2)``.  Among several solutions the
 one with the largest margin to the joint limits and the hemisphere rim is taken.  Contacts
-that cannot be reached raise ``PhysicsError("contact out of reach", finger=..., distance=...)``.
+that cannot be reached raise ``PhysicsError("contact out of reach", finger=..., distance=...)``
+with the true shortfall: the distance from the required fingertip centre to the set the finger
+reaches within its joint limits (:func:`~.inverse_kinematics.reach_shortfall`).
 """
 
 from __future__ import annotations
@@ -18,8 +20,14 @@ from dexlang.compiled.ir import GraspDef, ObjectDef, Transform
 from dexlang.errors import PhysicsError
 from dexlang.kinematics.grasp_geometry import GraspGeometry
 from dexlang.kinematics.hand_model import HandModel
-from dexlang.kinematics.inverse_kinematics import direct_solutions, karlsruhe_chain, numerical_solutions
+from dexlang.kinematics.inverse_kinematics import (
+    direct_solutions,
+    karlsruhe_chain,
+    numerical_solutions,
+    reach_shortfall,
+)
 from dexlang.kinematics.state import KinematicState
+from dexlang.quantities import Physical
 
 __all__ = ["initial_state", "tip_parameters"]
 
@@ -73,14 +81,14 @@ def initial_state(
         else:
             result = numerical_solutions(hand_model, i, target, q)
         if not result.solutions:
-            missed = float(result.distance)
-            why = (
-                f"the fingertip centre would have to be {missed:.4g} m nearer"
-                if missed > 1e-9
-                else "the finger reaches the point only outside its joint limits"
-            )
+            missed = reach_shortfall(hand_model, i, target, q)
             raise PhysicsError(
-                f"contact out of reach: {why}", finger=contact.finger, distance=missed, span=contact.span
+                f"contact out of reach: within its joint limits the fingertip centre stays "
+                f"{Physical(missed, 'length')} away from where this contact needs it",
+                hint="choose a contact point nearer the finger, or move the object towards it",
+                finger=contact.finger,
+                distance=Physical(missed, "length"),
+                span=contact.span,
             )
         sl = hand_model.joint_slices[i]
         lim = hand_model.limits[i]

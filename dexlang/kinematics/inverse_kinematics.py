@@ -22,7 +22,14 @@ import pinocchio as pin
 
 from dexlang.kinematics.hand_model import HandModel
 
-__all__ = ["KarlsruheChain", "karlsruhe_chain", "direct_solutions", "numerical_solutions", "IKResult"]
+__all__ = [
+    "KarlsruheChain",
+    "karlsruhe_chain",
+    "direct_solutions",
+    "numerical_solutions",
+    "IKResult",
+    "reach_shortfall",
+]
 
 _TOL = 1e-12
 
@@ -167,3 +174,36 @@ def numerical_solutions(
             if not any(np.allclose(cand, s, atol=1e-7) for s in sols):
                 sols.append(cand)
     return IKResult(sols, 0.0 if sols else float(best))
+
+
+def reach_shortfall(hand: HandModel, i: int, target: np.ndarray, q_rest: np.ndarray, grid: int = 4) -> float:
+    """How far (m) finger ``i``'s fingertip centre stays from ``target`` at best, with every
+    joint within its limits: ``min_q |C_f(q) - target|`` over the joint box.
+
+    The IK's leftover error is a local value (where the damped iteration stopped); this is the
+    distance to the reachable set, found by bounded quasi-Newton minimisation (L-BFGS-B, gradient
+    ``J^T (p - target)`` from Pinocchio) from every point of a ``grid``-per-joint grid over the
+    limits, the best kept."""
+    from scipy.optimize import minimize
+
+    model, data = hand.model, hand.data
+    sl = hand.joint_slices[i]
+    lim = hand.limits[i]
+    q = np.array(q_rest, dtype=float)
+    target = np.asarray(target, dtype=float)
+
+    def cost(x: np.ndarray) -> tuple[float, np.ndarray]:
+        q[sl] = x
+        pin.computeJointJacobians(model, data, q)
+        pos, _ = hand.tip_poses_from_data([i])
+        err = pos[0] - target
+        jac = hand.point_jacobians_from_data([i], pos)[0][:3]
+        return 0.5 * float(err @ err), jac.T @ err
+
+    axes = [np.linspace(lo, hi, grid) for lo, hi in lim]
+    starts = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(lim))
+    best = np.inf
+    for x0 in starts:
+        res = minimize(cost, x0, jac=True, method="L-BFGS-B", bounds=[tuple(b) for b in lim])
+        best = min(best, float(res.fun))
+    return float(np.sqrt(2.0 * best))

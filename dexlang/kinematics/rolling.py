@@ -34,6 +34,7 @@ from dexlang.kinematics.hand_model import HandModel
 from dexlang.kinematics.run import KinematicRun
 from dexlang.kinematics.state import KinematicState
 from dexlang.motion.path import ObjectPath
+from dexlang.quantities import Physical
 
 __all__ = ["ObjectPath", "RollingIntegrator", "DEFAULT_SINGULAR_THRESHOLD"]
 
@@ -173,7 +174,7 @@ class RollingIntegrator:
                 time=t,
                 move=move,
                 finger=g.contact_finger_names[k],
-                value=float(np.linalg.norm(res[k, :3])),
+                value=Physical(float(np.linalg.norm(res[k, :3])), "length"),
             )
         return ev
 
@@ -211,13 +212,15 @@ class RollingIntegrator:
             k = j - hand.joint_slices[i].start
             raise PhysicsError(
                 "joint limit",
+                hint=f"the motion takes joint '{hand.joint_names[i][k]}' of finger '{hand.finger_names[i]}' "
+                "past its limit: shorten or change the motion, or choose contacts that leave the finger room",
                 step=step,
                 time=t,
                 move=move,
                 finger=hand.finger_names[i],
                 joint=hand.joint_names[i][k],
-                value=float(q[j]),
-                limit=float(self._lower[j] if q[j] < self._lower[j] else self._upper[j]),
+                value=Physical(float(q[j]), "angle"),
+                limit=Physical(float(self._lower[j] if q[j] < self._lower[j] else self._upper[j]), "angle"),
             )
         tip_margin = np.pi / 2 - np.abs(ev.eta)  # the hemisphere |e1|, |e2| <= 90 deg
         if (tip_margin < 0.0).any():
@@ -228,7 +231,7 @@ class RollingIntegrator:
                 time=t,
                 move=move,
                 finger=g.contact_finger_names[k],
-                value=float(tip_margin[k].min()),
+                value=Physical(float(tip_margin[k].min()), "angle"),
             )
         for surface, rows in g.surface_groups:
             margin = surface.margin(ev.xi[rows])

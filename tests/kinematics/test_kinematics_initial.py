@@ -137,3 +137,27 @@ def test_partial_grasp_keeps_other_fingers(karlsruhe_model: HandModel) -> None:
     assert s.contact_finger_names == ("f1", "f3")
     np.testing.assert_allclose(s.joints[1], karlsruhe_model.neutral()[3:6])
     assert s.fingertip_positions.shape == (3, 3) and len(s.jacobians) == 2
+
+
+def test_out_of_reach_reports_the_true_distance_to_the_reachable_set(karlsruhe_model: HandModel) -> None:
+    """The shortfall is the distance from the needed fingertip centre to what the finger reaches
+    within its joint limits: a dense grid over the joint box (forward kinematics only) cannot
+    get closer, and gets within the grid's resolution of it."""
+    from dexlang.kinematics.inverse_kinematics import numerical_solutions, reach_shortfall
+
+    hm = karlsruhe_model
+    target = np.array([0.0, 0.04, -0.30])  # far below finger 1's base
+    q0 = hm.neutral()
+    shortfall = reach_shortfall(hm, 0, target, q0)
+    lim = hm.limits[0]
+    axes = [np.linspace(lo, hi, 41) for lo, hi in lim]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    best = np.inf
+    for x in grid:
+        q = q0.copy()
+        q[hm.joint_slices[0]] = x
+        best = min(best, float(np.linalg.norm(hm.fingertip_pose(q, 0)[0] - target)))
+    assert 0.0 < shortfall <= best + 1e-9
+    assert best - shortfall < 0.003  # the grid's spacing over a 129 mm finger
+    # the local IK's leftover can be far worse than the true shortfall
+    assert numerical_solutions(hm, 0, target, q0).distance >= shortfall - 1e-9
