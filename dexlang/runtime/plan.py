@@ -135,6 +135,11 @@ class MoveRecord:
             "closest_joint_limit": None
             if self.closest_joint_limit is None
             else dict(zip(("finger", "joint", "margin"), self.closest_joint_limit, strict=True)),
+            # what the move was asked to do, as the compiled form has it (read by the figures)
+            "sensor": None if self.move.sensor is None else to_jsonable(self.move.sensor),
+            "force_area": None
+            if (area := self.move.force.area) is None
+            else {"lo": area.lo.tolist(), "hi": area.hi.tolist()},
         }
 
 
