@@ -1,25 +1,116 @@
-"""PNG figures of a plan (``dex run --plot DIR``), drawn from its ``dexlang.plan/1`` JSON.
+"""PNG figures of a plan (``dex run --plot DIR``), drawn from its ``dexlang.plan/1`` JSON only.
 
-* ``insertion_force.png``: for each compliant move, the insertion simulator's F_x, F_z and
-  M_y against depth, phases shaded;
-* ``contact_forces.png``: each contact's normal force and the grasp margin against time;
-* ``friction_cones.png``: the report's Fig. 8 view at the step of least margin - each contact's
-  friction cone seen along its normal, in its contact frame's x-y axes: the outer circle is the
-  cone at the finger's maximal normal force (``mu f_max``), the inner circle the cone at the
-  current normal force (``mu f_n``), the dashed square the linearised pyramid of sec. 6.1
-  (``mu / sqrt(2) f_n``) the optimiser keeps the force in, and the arrow the tangential force.
+Every figure is titled with the program's file and what it shows; every time axis marks the
+move boundaries with the move's index, kind and source line; a finger has the same colour in
+every figure and in the preview (:func:`dexlang.preview.colors.finger_color`, by the finger's
+index in the plan's hand); quantities are SI (N, N·m, m, s).  A figure that would be empty is
+not written:
 
-matplotlib is imported here only, with the non-interactive Agg backend.
+* ``contact_forces.png`` (a plan with steps): each contact's normal force against time with its
+  finger's ``f_max`` (dashed), and below it the grasp margin ``d(lambda)`` (report sec. 6.3; the
+  distance to the nearest force limit over the whole force area, negative = infeasible);
+* ``friction_cones.png`` (a plan with a finite margin): the report's Fig. 8 view at the step of
+  least margin - each contact's friction cone seen along its normal, in its contact frame's x-y
+  axes: the outer circle is the cone at the finger's maximal normal force (``mu f_max``), the
+  inner circle the cone at the current normal force (``mu f_n``), the dashed square the
+  linearised pyramid of sec. 6.1 (``mu / sqrt(2) f_n``), the arrow the tangential force;
+* ``insertion_force.png`` (compliant moves into a hole; a compliant move against anything else
+  draws none): per such move, the insertion depth and the reaction of the environment on the
+  object - F_x, F_z and M_y in the object frame about its origin, the frame and point of the
+  move's force area - against time, the force area's ``box`` bounds shaded, Whitney's contact
+  phases shaded behind the curves (report sec. 7);
+* ``guard.png`` (guarded moves): per guarded move and per comparison of its condition, the
+  sensor's value against time since the move's start, the threshold, the instant the guard fired
+  and the timeout.  Sensor values are recomputed from the plan by :mod:`dexlang.runtime.readings`.
+
+matplotlib is imported here only, through :class:`matplotlib.figure.Figure` (Agg, no pyplot).
 """
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-__all__ = ["write_plots"]
+from dexlang.compiled.ir import condition_text
+from dexlang.preview.colors import finger_color
+from dexlang.runtime.readings import GuardSeries, environment_wrench, guard_series
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+__all__ = ["move_label", "figures", "write_plots"]
+
+_PHASE_COLOURS = {
+    "chamfer": "tab:orange",
+    "one_point": "tab:green",
+    "two_point": "tab:red",
+    "jammed": "black",
+    "wedged": "black",
+    "inserted": "tab:blue",
+}
+_DPI = 110
+_FORCE_AREA_COLOUR = "tab:purple"
+#: Guard figure: colours that are no finger's (fingers: red, blue, green, purple, orange, brown).
+_THRESHOLD_COLOUR = "0.35"
+_FIRED_COLOUR = "#d01c8b"
+_TITLE_WIDTH = 110
+
+
+# ---------------------------------------------------------------------- shared pieces
+
+
+def _figure(width: float, height: float) -> Figure:
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width, height), layout="constrained")
+
+
+def _rgb(plan: dict[str, Any], finger: str) -> tuple[float, float, float]:
+    """The finger's colour (as in the preview), by its index in the plan's hand."""
+    names = [f["name"] for f in plan["hand"]["fingers"]]
+    r, g, b = finger_color(names.index(finger))
+    return (r / 255.0, g / 255.0, b / 255.0)
+
+
+def _program(plan: dict[str, Any]) -> str:
+    return Path(plan["program"]).name
+
+
+def move_label(move: dict[str, Any]) -> str:
+    """A move as figures name it: ``2 COMPLIANT_MOVE (line 71)``."""
+    line = f" (line {move['line']})" if move.get("line") is not None else ""
+    return f"{move['index']} {move['kind']}{line}"
+
+
+def _mark_moves(axes: Sequence[Axes], plan: dict[str, Any], label_axis: Axes) -> None:
+    """Move boundaries on every time axis; the moves' names on ``label_axis``."""
+    from matplotlib.transforms import offset_copy
+
+    for move in plan["moves"]:
+        for ax in axes:
+            ax.axvline(move["t_start"], color="0.55", lw=0.8, ls="-", zorder=0)
+        label_axis.text(
+            move["t_start"],
+            0.98,
+            move_label(move),
+            transform=offset_copy(label_axis.get_xaxis_transform(), x=4, units="dots"),
+            rotation=90,
+            ha="left",
+            va="top",
+            fontsize=8,
+            color="0.2",
+            bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.75, "pad": 1.5},
+        )
+
+
+def _steps_of(plan: dict[str, Any], move: dict[str, Any]) -> list[dict[str, Any]]:
+    return plan["steps"][move["first_step"] : move["last_step"] + 1]
 
 
 def _normal_and_tangential(contact: dict[str, Any]) -> tuple[float, np.ndarray]:
@@ -30,106 +121,76 @@ def _normal_and_tangential(contact: dict[str, Any]) -> tuple[float, np.ndarray]:
     return f_n, tangential
 
 
-def _save(fig, plt, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+# ---------------------------------------------------------------------- contact forces
 
 
-_PHASE_COLOURS = {
-    "chamfer": "tab:orange",
-    "one_point": "tab:green",
-    "two_point": "tab:red",
-    "jammed": "black",
-    "wedged": "black",
-    "inserted": "tab:blue",
-}
-
-
-def _shade_phases(ax, depth: np.ndarray, phases: list[str]) -> None:
-    """Shade the depth ranges of each contact phase (Whitney's phases) behind the curves."""
-    start = 0
-    for k in range(1, len(phases) + 1):
-        if k == len(phases) or phases[k] != phases[start]:
-            colour = _PHASE_COLOURS.get(phases[start])
-            if colour is not None:
-                ax.axvspan(depth[start], depth[k - 1], color=colour, alpha=0.12, lw=0)
-                ax.text(
-                    0.5 * (depth[start] + depth[k - 1]),
-                    0.98,
-                    phases[start].replace("_", "-"),
-                    transform=ax.get_xaxis_transform(),
-                    ha="center",
-                    va="top",
-                    fontsize=8,
-                )
-            start = k
-
-
-def _plot_insertion(plan: dict[str, Any], plt, out: Path) -> Path | None:
-    steps = plan["steps"]
-    moves = [m for m in plan["moves"] if m["kind"] == "COMPLIANT_MOVE"]
-    if not moves:
-        return None
-    fig, axes = plt.subplots(len(moves), 1, figsize=(8, 4 * len(moves)), squeeze=False)
-    for ax, move in zip(axes[:, 0], moves):
-        rows = [s["insertion"] for s in steps[move["first_step"] : move["last_step"] + 1] if s["insertion"]]
-        if not rows:
-            continue
-        depth = np.array([r["depth"] for r in rows]) * 1e3
-        phases = [s["phase"] for s in steps[move["first_step"] : move["last_step"] + 1] if s["insertion"]]
-        _shade_phases(ax, depth, phases)
-        ax.plot(depth, [r["fx"] for r in rows], label="F_x [N]")
-        ax.plot(depth, [r["fz"] for r in rows], label="F_z [N]")
-        ax.plot(depth, np.array([r["my"] for r in rows]) * 10.0, label="M_y [N·m] x 10")
-        ax.set_xlabel("insertion depth [mm]")
-        ax.set_title(f"move {move['index']} (line {move['line']}): insertion reaction on the peg")
-        ax.grid(True, alpha=0.3)
-        ax.legend()
-    return _save(fig, plt, out / "insertion_force.png")
-
-
-def _plot_contact_forces(plan: dict[str, Any], plt, out: Path) -> Path:
+def _contact_forces(plan: dict[str, Any]) -> Figure:
     steps = plan["steps"]
     t = np.array([s["t"] for s in steps])
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
-    n = len(steps[0]["contacts"]) if steps else 0
-    for k in range(n):
+    fig = _figure(9, 7.5)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    contacts = steps[0]["contacts"]
+    for k, contact in enumerate(contacts):
         f_n = [_normal_and_tangential(s["contacts"][k])[0] for s in steps]
-        ax1.plot(t, f_n, label=f"{steps[0]['contacts'][k]['finger']} normal force")
-    ax1.set_ylabel("normal force [N]")
+        ax1.plot(t, f_n, color=_rgb(plan, contact["finger"]), lw=1.8, label=f"{contact['finger']}")
+    limits = {c["fmax"] for c in contacts}
+    for contact in contacts if len(limits) > 1 else []:
+        f_max = contact["fmax"]
+        ax1.axhline(f_max, color=_rgb(plan, contact["finger"]), ls="--", lw=1.2, label=f"f_max {f_max:g} N")
+    if len(limits) == 1:
+        ax1.axhline(
+            limits.pop(),
+            color="0.2",
+            ls="--",
+            lw=1.2,
+            label=f"f_max {contacts[0]['fmax']:g} N (every finger)",
+        )
+    ax1.set_ylabel("normal force f_n [N]")
+    ax1.set_ylim(bottom=0.0)
     ax1.grid(True, alpha=0.3)
-    ax1.legend()
-    ax2.plot(t, [s["margin"] for s in steps], color="k")
-    ax2.axhline(0.0, color="r", lw=0.8)
-    ax2.set_ylabel("margin d(lambda) [N]")
+    ax1.legend(loc="lower right", fontsize=8, ncol=2)
+    margins = np.array([np.nan if s["margin"] is None else s["margin"] for s in steps])
+    ax2.plot(t, margins, color="black", lw=1.5, label="margin d(lambda)")
+    ax2.axhline(0.0, color="tab:red", lw=1.0, label="0: below, the grasp cannot hold its force area")
+    ax2.set_ylabel("grasp margin d(lambda) [N]")
     ax2.set_xlabel("t [s]")
     ax2.grid(True, alpha=0.3)
-    for move in plan["moves"]:
-        for ax in (ax1, ax2):
-            ax.axvline(move["t_start"], color="0.7", lw=0.6)
-    return _save(fig, plt, out / "contact_forces.png")
+    ax2.legend(loc="lower right", fontsize=8)
+    _mark_moves((ax1, ax2), plan, ax1)
+    fig.suptitle(
+        f"{_program(plan)}: contact normal forces and the grasp margin, method {plan['method']}\n"
+        "(margin: distance of the grasp forces to the nearest force limit over the whole force area)"
+    )
+    return fig
 
 
-def _plot_friction_cones(plan: dict[str, Any], plt, out: Path) -> Path:
+# ---------------------------------------------------------------------- friction cones
+
+
+def _friction_cones(plan: dict[str, Any]) -> Figure | None:
     steps = plan["steps"]
-    k_step = int(np.argmin([s["margin"] for s in steps]))
-    contacts = steps[k_step]["contacts"]
-    fig, axes = plt.subplots(1, len(contacts), figsize=(4 * len(contacts), 4), squeeze=False)
+    margins = np.array([np.nan if s["margin"] is None else s["margin"] for s in steps])
+    if not np.any(np.isfinite(margins)):
+        return None
+    k_step = int(np.nanargmin(margins))
+    step = steps[k_step]
+    contacts = step["contacts"]
+    fig = _figure(4 * len(contacts), 4.6)
+    axes = fig.subplots(1, len(contacts), squeeze=False)[0]
     circle = np.linspace(0, 2 * np.pi, 200)
-    for ax, c in zip(axes[0], contacts):
+    for ax, c in zip(axes, contacts, strict=True):
+        colour = _rgb(plan, c["finger"])
         f_n, tangential = _normal_and_tangential(c)
         frame = np.asarray(c["frame"])  # the contact frame: the pyramid's axes are its x and y
         e1, e2 = frame[:, 0], frame[:, 1]
         outer, inner = c["mu"] * c["fmax"], c["mu"] * max(f_n, 0.0)
         half = inner / np.sqrt(2.0)  # the linearised cone of sec. 6.1, mu' = mu / sqrt(2)
         ax.plot(outer * np.cos(circle), outer * np.sin(circle), color="0.3", label="cone at f_max")
-        ax.plot(inner * np.cos(circle), inner * np.sin(circle), color="tab:blue", label="cone at f_n")
+        ax.plot(inner * np.cos(circle), inner * np.sin(circle), color=colour, label="cone at f_n")
         ax.plot(
             [-half, half, half, -half, -half],
             [-half, -half, half, half, -half],
-            color="tab:blue",
+            color=colour,
             ls="--",
             lw=0.8,
             label="pyramid at f_n",
@@ -138,29 +199,212 @@ def _plot_friction_cones(plan: dict[str, Any], plt, out: Path) -> Path:
             "",
             xy=(tangential @ e1, tangential @ e2),
             xytext=(0, 0),
-            arrowprops={"arrowstyle": "->", "color": "tab:red", "lw": 2},
+            arrowprops={"arrowstyle": "->", "color": colour, "lw": 2.5},
         )
-        ax.set_aspect("equal")
-        ax.set_title(f"{c['finger']}: f_n = {f_n:.3f} N")
-        ax.set_xlabel("tangential [N]")
+        ax.plot([], [], color=colour, lw=2.5, label="tangential force")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_title(f"{c['finger']} ({c['model']}, mu {c['mu']:g}): f_n = {f_n:.3f} N")
+        ax.set_xlabel("contact frame x [N]")
+        ax.set_ylabel("contact frame y [N]")
         ax.grid(True, alpha=0.3)
-    axes[0][0].legend(loc="lower left", fontsize=8)
-    fig.suptitle(f"friction cones at step {k_step} (t = {steps[k_step]['t']:.3f} s, least margin)")
-    return _save(fig, plt, out / "friction_cones.png")
+    axes[0].legend(loc="lower left", fontsize=8)
+    move = plan["moves"][step["move"]]
+    fig.suptitle(
+        f"{_program(plan)}: friction cones seen along each contact normal at the least margin "
+        f"d = {margins[k_step]:.4g} N\n(step {k_step}, t = {step['t']:.3f} s, move {move_label(move)})"
+    )
+    return fig
+
+
+# ---------------------------------------------------------------------- insertion
+
+
+def _phase_runs(phases: list[str]) -> list[tuple[int, int, str]]:
+    """``(first, last, phase)`` of each run of equal phases."""
+    runs, start = [], 0
+    for k in range(1, len(phases) + 1):
+        if k == len(phases) or phases[k] != phases[start]:
+            runs.append((start, k - 1, phases[start]))
+            start = k
+    return runs
+
+
+def _shade_phases(ax: Axes, t: np.ndarray, phases: list[str]) -> None:
+    """Shade and name the time ranges of each contact phase (Whitney's phases)."""
+    for first, last, phase in _phase_runs(phases):
+        colour = _PHASE_COLOURS.get(phase)
+        if colour is not None:
+            ax.axvspan(t[first], t[last], color=colour, alpha=0.15, lw=0)
+        ax.text(
+            0.5 * (t[first] + t[last]),
+            0.97,
+            phase.replace("_", "-"),
+            transform=ax.get_xaxis_transform(),
+            ha="center",
+            va="top",
+            fontsize=8,
+        )
+
+
+def _phase_changes(ax: Axes, t: np.ndarray, phases: list[str]) -> None:
+    """Thin lines where the contact phase changes."""
+    for first, _, _ in _phase_runs(phases)[1:]:
+        ax.axvline(t[first], color="0.5", ls=":", lw=1.0)
+
+
+#: The insertion figure's panels: label, unit, component of the object-frame wrench.
+_REACTION = (("F_x", "N", 0), ("F_z", "N", 2), ("M_y", "N·m", 4))
+
+
+def _insertion_moves(plan: dict[str, Any]) -> list[dict[str, Any]]:
+    return [
+        m
+        for m in plan["moves"]
+        if m["kind"] == "COMPLIANT_MOVE" and any(s["insertion"] for s in _steps_of(plan, m))
+    ]
+
+
+def _insertion(plan: dict[str, Any]) -> Figure | None:
+    moves = _insertion_moves(plan)
+    if not moves:
+        return None
+    fig = _figure(10 * len(moves), 10.5)
+    grid = fig.subplots(4, len(moves), squeeze=False, sharex="col")
+    for col, move in enumerate(moves):
+        steps = [s for s in _steps_of(plan, move) if s["insertion"]]
+        t = np.array([s["t"] for s in steps])
+        phases = [s["phase"] for s in steps]
+        wrench = np.array([environment_wrench(plan, s) for s in steps])
+        area = move.get("force_area")
+        depth_ax = grid[0, col]
+        depth_ax.plot(t, [s["insertion"]["depth"] for s in steps], color="black")
+        depth_ax.set_ylabel("depth below the mouth [m]")
+        outcome = "; ".join(e["message"] for e in move["events"] if e["kind"] in ("inserted", "jam", "wedge"))
+        depth_ax.set_title(f"move {move_label(move)}" + (f": {outcome}" if outcome else ""))
+        for row, (name, unit, component) in enumerate(_REACTION, start=1):
+            ax = grid[row, col]
+            ax.plot(t, wrench[:, component], color="black", lw=1.6, label=f"reaction {name}")
+            if area is not None:
+                lo, hi = area["lo"][component], area["hi"][component]
+                ax.axhspan(lo, hi, color=_FORCE_AREA_COLOUR, alpha=0.15, lw=0)
+                for bound in (lo, hi):
+                    ax.axhline(bound, color=_FORCE_AREA_COLOUR, ls="--", lw=1.0)
+                ax.plot(
+                    [],
+                    [],
+                    color=_FORCE_AREA_COLOUR,
+                    ls="--",
+                    label=f"force area: {name} in [{lo:g}, {hi:g}] {unit} (the weight on top)",
+                )
+            ax.set_ylabel(f"{name} [{unit}]")
+            ax.legend(loc="best", fontsize=8)
+        grid[-1, col].set_xlabel("t [s]")
+        _shade_phases(depth_ax, t, phases)
+        for row in range(4):
+            _phase_changes(grid[row, col], t, phases)
+            grid[row, col].grid(True, alpha=0.3)
+    fig.suptitle(
+        f"{_program(plan)}: insertion - depth and Whitney's contact phases (top), and the hole's\n"
+        "reaction on the object (object frame, about its origin) against the move's force area (shaded)"
+    )
+    return fig
+
+
+# ---------------------------------------------------------------------- guards
+
+
+def _sensor_unit(kind: str, component: int) -> str:
+    if kind == "object_position":
+        return "m"
+    if kind == "joint_torque" or (kind == "object_wrench" and component >= 3):
+        return "N·m"
+    return "N"
+
+
+def _guards(plan: dict[str, Any]) -> list[tuple[dict[str, Any], GuardSeries]]:
+    found = []
+    for move in plan["moves"]:
+        series = guard_series(plan, move)
+        if series is not None:
+            found.append((move, series))
+    return found
+
+
+def _guard_panel(ax: Axes, plan: dict[str, Any], move: dict[str, Any], series: GuardSeries, k: int) -> None:
+    comparison = series.comparisons[k]
+    sensor = comparison.sensor
+    colour = _rgb(plan, sensor.finger) if sensor.finger is not None else (0.0, 0.0, 0.0)
+    unit = _sensor_unit(sensor.kind, sensor.component)
+    t = series.t - move["t_start"]
+    name = comparison.text.split(comparison.op)[0].strip()
+    held = "holds at the end of the move" if series.held[k, -1] else "does not hold at the end of the move"
+    ax.plot(t, series.values[k], color=colour, lw=1.8, label=f"{name} [{unit}]: {held}")
+    ax.axhline(
+        comparison.threshold,
+        color=_THRESHOLD_COLOUR,
+        ls="--",
+        lw=1.4,
+        label=f"threshold: {comparison.op} {comparison.threshold:g} {unit} ({comparison.text})",
+    )
+    for event in move["events"]:
+        if event["kind"] == "guard_fired":
+            fired = event["t"] - move["t_start"]
+            ax.axvline(fired, color=_FIRED_COLOUR, lw=1.4, label=f"guard fired at {fired:.4f} s")
+    timeout = move["sensor"]["timeout"]
+    if timeout is not None and timeout <= t[-1] + 1e-9:
+        ax.axvline(timeout, color="0.3", ls=":", lw=1.2, label=f"timeout {timeout:g} s")
+    ax.set_ylabel(f"{name} [{unit}]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+
+
+def _guard(plan: dict[str, Any]) -> Figure | None:
+    guards = _guards(plan)
+    if not guards:
+        return None
+    rows = sum(len(series.comparisons) for _, series in guards)
+    fig = _figure(9, 2.8 * rows + 1.0)
+    axes = list(fig.subplots(rows, 1, squeeze=False)[:, 0])
+    for move, series in guards:
+        timeout = move["sensor"]["timeout"]
+        title = f"move {move_label(move)}: until {condition_text(series.condition)}" + (
+            f" timeout {timeout:g} s" if timeout is not None else ""
+        )
+        axes[0].set_title(textwrap.fill(title, _TITLE_WIDTH), fontsize=10)
+        for k in range(len(series.comparisons)):
+            _guard_panel(axes.pop(0), plan, move, series, k)
+    for ax in fig.axes:
+        ax.set_xlabel("t since the move's start [s]")
+    fig.suptitle(f"{_program(plan)}: guarded moves - each sensor of the condition against its threshold")
+    return fig
+
+
+# ---------------------------------------------------------------------- all of them
+
+
+#: Every figure, by file name, in the order they are written.
+_DRAWERS = {
+    "contact_forces.png": _contact_forces,
+    "friction_cones.png": _friction_cones,
+    "insertion_force.png": _insertion,
+    "guard.png": _guard,
+}
+
+
+def figures(plan: dict[str, Any]) -> dict[str, Figure]:
+    """The figures of ``plan`` (its JSON form) that are not empty, by file name, as
+    :class:`matplotlib.figure.Figure` s (none for a plan without steps)."""
+    if not plan["steps"]:
+        return {}
+    drawn = {name: draw(plan) for name, draw in _DRAWERS.items()}
+    return {name: fig for name, fig in drawn.items() if fig is not None}
 
 
 def write_plots(plan: dict[str, Any], out_dir: Path) -> list[Path]:
     """Write the figures of ``plan`` (its JSON form) into ``out_dir``; return their paths."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     out_dir.mkdir(parents=True, exist_ok=True)
-    if not plan["steps"]:
-        return []
-    written = [_plot_contact_forces(plan, plt, out_dir), _plot_friction_cones(plan, plt, out_dir)]
-    insertion = _plot_insertion(plan, plt, out_dir)
-    if insertion is not None:
-        written.insert(0, insertion)
+    written = []
+    for name, fig in figures(plan).items():
+        fig.savefig(out_dir / name, dpi=_DPI)
+        written.append(out_dir / name)
     return written

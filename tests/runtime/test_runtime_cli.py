@@ -68,7 +68,7 @@ def test_run_writes_the_plan_and_figures(tmp_path):
     )
     assert set(plan["steps"][0]) >= STEP_FIELDS
     assert set(plan["steps"][0]["contacts"][0]) >= CONTACT_FIELDS
-    for name in ("insertion_force.png", "contact_forces.png", "friction_cones.png"):
+    for name in ("insertion_force.png", "contact_forces.png", "friction_cones.png", "guard.png"):
         assert (tmp_path / "fig" / name).stat().st_size > 10_000
 
 

@@ -1,0 +1,156 @@
+"""The figures of ``dex run --plot``, read back: which figures a program gets, what their titles,
+move labels, limit lines and bands say (from the matplotlib figures), and the finger colours in
+the written PNGs (the preview's palette)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.image import imread
+
+from dexlang.preview.colors import finger_color
+from dexlang.runtime.plots import figures, move_label, write_plots
+
+ROOT = Path(__file__).resolve().parents[2]
+PROGRAMS = Path(__file__).parent / "programs"
+PEG = ROOT / "programs" / "peg_in_hole.dex"
+
+
+def texts(fig) -> list[str]:
+    return [t.get_text() for ax in fig.axes for t in ax.texts]
+
+
+def horizontal_lines(ax) -> list[float]:
+    """The y of every horizontal line drawn across the axes (axhline)."""
+    return [
+        float(line.get_ydata()[0])
+        for line in ax.get_lines()
+        if len(line.get_ydata()) == 2
+        and line.get_ydata()[0] == line.get_ydata()[1]
+        and tuple(line.get_xdata()) == (0, 1)
+    ]
+
+
+def vertical_lines(ax) -> list[float]:
+    return [
+        float(line.get_xdata()[0])
+        for line in ax.get_lines()
+        if len(line.get_xdata()) == 2
+        and line.get_xdata()[0] == line.get_xdata()[1]
+        and tuple(line.get_ydata()) == (0, 1)
+    ]
+
+
+def colour_pixels(path: Path, rgb: tuple[int, int, int]) -> int:
+    pixels = np.round(imread(path)[..., :3] * 255.0)
+    return int(np.all(np.abs(pixels - np.array(rgb)) <= 1.0, axis=-1).sum())
+
+
+@pytest.mark.parametrize(
+    ("path", "expected"),
+    [
+        (PEG, ["contact_forces.png", "friction_cones.png", "insertion_force.png", "guard.png"]),
+        (PROGRAMS / "guarded_table.dex", ["contact_forces.png", "friction_cones.png", "guard.png"]),
+        # a compliant move that slides on a table (no hole): no insertion figure, and no guard
+        (PROGRAMS / "slide_on_table.dex", ["contact_forces.png", "friction_cones.png"]),
+    ],
+    ids=lambda v: v.name if isinstance(v, Path) else None,
+)
+def test_each_program_gets_the_figures_it_has_data_for(plan_json, path, expected, tmp_path):
+    plan = plan_json(path)
+    assert list(figures(plan)) == expected
+    written = write_plots(plan, tmp_path / "figs")
+    assert [p.name for p in written] == expected
+    assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == sorted(expected)
+    for figure in written:
+        image = imread(figure)
+        assert image.shape[0] > 300 and np.ptp(image[..., :3]) > 0.5  # drawn, not blank
+
+
+def test_a_plan_without_steps_has_no_figures(plan_json, tmp_path):
+    plan = {**plan_json(PEG), "steps": []}
+    assert figures(plan) == {} and write_plots(plan, tmp_path) == []
+
+
+def test_every_figure_is_titled_with_the_program(plan_json):
+    for name, fig in figures(plan_json(PEG)).items():
+        title = fig.get_suptitle()
+        assert title.startswith("peg_in_hole.dex: "), name
+    assert "insertion" in figures(plan_json(PEG))["insertion_force.png"].get_suptitle()
+
+
+def test_contact_forces_name_the_moves_at_their_boundaries_and_draw_f_max(plan_json):
+    plan = plan_json(PEG)
+    fig = figures(plan)["contact_forces.png"]
+    labels = texts(fig)
+    assert [move_label(m) for m in plan["moves"]] == [
+        "0 FREE_MOVE (line 56)",
+        "1 GUARDED_MOVE (line 63)",
+        "2 COMPLIANT_MOVE (line 71)",
+    ]
+    for move in plan["moves"]:
+        assert move_label(move) in labels
+    forces, margin = fig.axes
+    for ax in (forces, margin):
+        assert sorted(vertical_lines(ax)) == pytest.approx([m["t_start"] for m in plan["moves"]])
+    assert 10.0 in horizontal_lines(forces)  # every contact has fmax 10 N
+    assert 0.0 in horizontal_lines(margin)
+    # the normal forces drawn are the plan's: -f . n per contact
+    step = plan["steps"][-1]
+    for line, contact in zip(forces.get_lines(), step["contacts"], strict=False):
+        assert line.get_label() == contact["finger"]
+        assert line.get_ydata()[-1] == pytest.approx(-np.dot(contact["force"], contact["normal"]))
+
+
+def test_the_insertion_figure_shows_the_force_area_bounds(plan_json):
+    plan = plan_json(PEG)
+    fig = figures(plan)["insertion_force.png"]
+    depth, fx, fz, my = fig.axes
+    # the program's box { fx [0, 550] mN  fz [0, 320] mN  my [-33000, 0] mN*mm }, in SI
+    for ax, (lo, hi) in ((fx, (0.0, 0.55)), (fz, (0.0, 0.32)), (my, (-0.033, 0.0))):
+        assert sorted(horizontal_lines(ax)) == pytest.approx([lo, hi])
+        (band,) = [p for p in ax.patches if p.get_width() == 1]
+        assert (band.get_y(), band.get_y() + band.get_height()) == pytest.approx((lo, hi))
+        # the reaction stays inside the force area in this plan
+        values = ax.get_lines()[0].get_ydata()
+        assert lo - 1e-9 <= values.min() and values.max() <= hi + 1e-9
+    assert {"chamfer", "one-point"} <= set(texts(fig))
+    assert "peg 11.30 mm deep in 'hole1' (one-point)" in depth.get_title()
+
+
+def test_the_guard_figure_draws_the_sensor_against_its_threshold(plan_json):
+    plan = plan_json(PEG)
+    (ax,) = figures(plan)["guard.png"].axes
+    guard = plan["moves"][1]
+    (fired,) = guard["events"]
+    assert "object.fz > 200 mN timeout 3 s" in ax.get_title()
+    assert horizontal_lines(ax) == [pytest.approx(0.2)]
+    assert vertical_lines(ax) == [pytest.approx(fired["t"] - guard["t_start"])]
+    sensor = ax.get_lines()[0]
+    assert sensor.get_xdata()[-1] == pytest.approx(fired["t"] - guard["t_start"])
+    assert sensor.get_ydata()[-1] == pytest.approx(0.2, abs=1e-6)
+
+
+def test_the_figures_use_the_preview_finger_colours(plan_json, tmp_path):
+    plan = plan_json(PEG)
+    written = {p.name: p for p in write_plots(plan, tmp_path)}
+    hand = [f["name"] for f in plan["hand"]["fingers"]]
+    assert hand == ["f1", "f2", "f3"]
+    for name in ("contact_forces.png", "friction_cones.png"):
+        for i in range(3):
+            assert colour_pixels(written[name], finger_color(i)) > 100, (name, i)
+        assert colour_pixels(written[name], finger_color(3)) == 0  # no fourth finger
+
+
+def test_a_guard_on_a_finger_is_drawn_in_that_fingers_colour(plan_json, tmp_path):
+    plan = plan_json(ROOT / "programs" / "table_approach.dex")
+    fig = figures(plan)["guard.png"]
+    fz, magnitude, torque = fig.axes
+    red = tuple(c / 255 for c in finger_color(0))
+    assert fz.get_lines()[0].get_color() == (0.0, 0.0, 0.0)  # an object sensor: black
+    assert magnitude.get_lines()[0].get_color() == pytest.approx(red)
+    assert torque.get_lines()[0].get_color() == pytest.approx(red)
+    assert horizontal_lines(magnitude) == [pytest.approx(10.0)]
+    assert horizontal_lines(torque) == [pytest.approx(0.8)]
+    path = write_plots(plan, tmp_path)[-1]
+    assert path.name == "guard.png" and colour_pixels(path, finger_color(0)) > 100
