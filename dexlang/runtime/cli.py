@@ -1,10 +1,11 @@
 """``dex run FILE``: plan a program and report it.
 
 Prints the per-move table (kind, duration, steps, least margin, largest |tau|, largest contact
-gap, events, closest joint limit), writes the plan (``--json OUT``, format ``dexlang.plan/1``)
-and figures (``--plot DIR``).  A progress bar is shown on long runs when standard error is a
-terminal.  Exit status 0 when the plan is complete, 1 when a physics error stopped it (the
-plan up to that point is still written) or the program has errors, 2 for usage errors.
+gap, events, closest joint limit), writes the plan (``--json OUT``, format ``dexlang.plan/1``),
+figures (``--plot DIR``) and an MCAP file for Foxglove (``--mcap OUT``).  A progress bar is
+shown on long runs when standard error is a terminal.  Exit status 0 when the plan is complete,
+1 when a physics error stopped it (the plan up to that point is still written) or the program
+has errors, 2 for usage errors.
 """
 
 from __future__ import annotations
@@ -47,6 +48,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "or the true friction cones as a second-order cone programme",
     )
     parser.add_argument("--plot", metavar="DIR", help="write PNG figures into DIR")
+    parser.add_argument(
+        "--mcap",
+        metavar="OUT",
+        help="write the plan as MCAP for Foxglove (joint states, link frames, fingertip and object "
+        "poses, contact forces over time)",
+    )
     parser.set_defaults(handler=run_run)
     return parser
 
@@ -67,6 +74,10 @@ def run_run(args: argparse.Namespace) -> int:
     path = Path(args.file)
     if not path.is_file():
         raise UsageError(f"no such file: {args.file}")
+    if args.mcap and Path(args.mcap).is_dir():
+        raise UsageError(f"--mcap {args.mcap}: is a folder (give a file name, e.g. plan.mcap)")
+    if args.mcap and not Path(args.mcap).resolve().parent.is_dir():
+        raise UsageError(f"--mcap {args.mcap}: no folder {Path(args.mcap).parent}")
     program = compile_file(path)
     bar, on_step = _progress(sum(len(m.trajectory.times) for m in program.moves))
     try:
@@ -81,7 +92,7 @@ def run_run(args: argparse.Namespace) -> int:
         file=text_out,
     )
     print(plan.summary_table(), file=text_out)
-    data = plan.to_json() if (args.json or args.plot) else None
+    data = plan.to_json() if (args.json or args.plot or args.mcap) else None
     if args.json:
         write_json(data, args.json, text_out, indent=None)
     if args.plot:
@@ -89,6 +100,12 @@ def run_run(args: argparse.Namespace) -> int:
 
         for figure in write_plots(data, Path(args.plot)):
             print(f"wrote {figure}", file=text_out)
+    if args.mcap:
+        from dexlang.kinematics import HandModel
+        from dexlang.runtime.mcap_export import write_mcap
+
+        hand = HandModel.from_def(program.hand, Path(program.file).parent)
+        print(f"wrote {write_mcap(data, Path(args.mcap), hand)}", file=text_out)
     if plan.error is not None:
         print(plan.error.render(), file=sys.stderr)
         return 1
