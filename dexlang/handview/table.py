@@ -1,8 +1,9 @@
 """The tables ``dex show hand`` prints (rich): the finger layout and the joints.
 
-Numbers and units are apart: units stand in the column headers.  Lengths are printed in mm and
-angles in deg because hands are written and read in those units (the program's own units);
-directions are unit vectors in the hand frame ``C_h``, torques in N·m.  Everything is at the
+Numbers and units are apart: units stand in the column headers, spelled as in the language
+(``N*m``, ASCII, so that any terminal prints them).  Lengths are printed in mm and angles in
+deg because hands are written and read in those units (the program's own units); directions
+are unit vectors in the hand frame ``C_h``, torques in N*m.  Everything is at the
 zero pose (every joint angle 0, see :mod:`dexlang.handview.layout`).
 """
 
@@ -61,8 +62,8 @@ def joint_table(layout: HandLayout) -> Table:
         "joints (base first; axes at the zero pose, hand frame C_h)",
         [("finger", "left"), ("joint", "left")]
         + [(f"axis {c}", "right") for c in "xyz"]
-        + [("min [deg]", "right"), ("max [deg]", "right"), ("min torque [N·m]", "right")]
-        + [("max torque [N·m]", "right")],
+        + [("min [deg]", "right"), ("max [deg]", "right"), ("min torque [N*m]", "right")]
+        + [("max torque [N*m]", "right")],
     )
     for f in layout.fingers:
         for k, j in enumerate(f.joints):

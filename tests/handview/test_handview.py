@@ -4,6 +4,7 @@ placements), and the picture read back (each finger's colour present)."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -37,7 +38,7 @@ def parse_tables(text: str) -> tuple[dict[str, list[float]], dict[str, list[tupl
     joints: dict[str, list[tuple[str, list[float]]]] = {}
     section, current = None, None
     for line in text.splitlines():
-        words = line.split()
+        words = line.replace("|", " ").split()  # (ASCII terminals get '|' box lines)
         if line.startswith("fingers ("):
             section = "fingers"
         elif line.startswith("joints ("):
@@ -92,7 +93,7 @@ def test_the_karlsruhe_table_has_the_definitions_numbers(karlsruhe):
     result = dex("show", "hand", "karlsruhe")
     assert result.returncode == 0, result.stderr
     assert result.stdout.startswith("hand karlsruhe (stdlib/hands/karlsruhe.dex): 3 fingers, 9 joints\n")
-    assert "base x [mm]" in result.stdout and "min [deg]" in result.stdout and "[N·m]" in result.stdout
+    assert "base x [mm]" in result.stdout and "min [deg]" in result.stdout and "torque [N*m]" in result.stdout
     fingers, joints = parse_tables(result.stdout)
     assert list(fingers) == ["f1", "f2", "f3"]
     for finger in hand.fingers:
@@ -153,6 +154,20 @@ def test_a_zero_pose_outside_a_range_is_noted(tmp_path):
         "definition's reference pose, not a reachable one"
     ) in result.stdout
     assert "note: finger f2" not in result.stdout
+
+
+def test_an_ascii_terminal_gets_the_same_table():
+    result = subprocess.run(
+        [sys.executable, "-m", "dexlang", "show", "hand", "karlsruhe"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "PYTHONIOENCODING": "ascii"},
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.isascii()
+    assert parse_tables(result.stdout) == parse_tables(dex("show", "hand", "karlsruhe").stdout)
 
 
 def test_usage_and_program_errors(tmp_path):
