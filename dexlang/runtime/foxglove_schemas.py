@@ -180,5 +180,5 @@ JOINT_STATES = {
 
 #: Every schema by its name (the MCAP schema record's name).
 SCHEMAS: dict[str, dict[str, Any]] = {
-    s["title"]: s for s in (FRAME_TRANSFORMS, POSE_IN_FRAME, POSES_IN_FRAME, SCENE_UPDATE, JOINT_STATES)
+    str(s["title"]): s for s in (FRAME_TRANSFORMS, POSE_IN_FRAME, POSES_IN_FRAME, SCENE_UPDATE, JOINT_STATES)
 }

@@ -17,10 +17,11 @@ topic                schema                     content (SI units, frame ``hand`
 ``/object_pose``     ``foxglove.PoseInFrame``   the object's pose in ``hand``
 ``/fingertip_poses`` ``foxglove.PosesInFrame``  every fingertip frame ``C_f`` in ``hand``, the
                                                 hand's finger order
-``/contact_forces``  ``foxglove.SceneUpdate``   one entity ``contact/<finger>`` per contact: an
-                                                arrow of the force the finger exerts on the
-                                                object, its head on the contact point, length
-                                                ``FORCE_SCALE`` m per N, the finger's colour
+``/contact_forces``  ``foxglove.SceneUpdate``   one entity ``contact/<finger>`` per finger of
+                                                the hand: an arrow of the force the finger
+                                                exerts on the object, its head on the contact
+                                                point, ``FORCE_SCALE`` m per N, the finger's
+                                                colour; no arrow while it has no contact
 ``/joint_states``    ``dexlang.JointStates``    joint angles (rad) and torques (N·m)
 ==================== ========================== =============================================
 
@@ -150,11 +151,11 @@ def _arrow_orientation(direction: np.ndarray) -> np.ndarray:
     return Rotation.from_rotvec(axis / sine * np.arctan2(sine, cosine)).as_matrix()
 
 
-def _contact_entity(plan: dict[str, Any], contact: dict[str, Any], stamp: dict[str, int]) -> dict[str, Any]:
+def _arrow(contact: dict[str, Any], colour: tuple[int, int, int]) -> list[dict[str, Any]]:
+    """The contact's force arrow (none for a zero force)."""
     force = np.asarray(contact["force"], dtype=float)
     magnitude = float(np.linalg.norm(force))
-    names = [f["name"] for f in plan["hand"]["fingers"]]
-    r, g, b = finger_color(names.index(contact["finger"]))
+    r, g, b = colour
     arrows = []
     if magnitude > 0.0:
         length = FORCE_SCALE * magnitude
@@ -171,18 +172,30 @@ def _contact_entity(plan: dict[str, Any], contact: dict[str, Any], stamp: dict[s
                 "color": {"r": r / 255.0, "g": g / 255.0, "b": b / 255.0, "a": 1.0},
             }
         )
-    normal_force = float(-force @ np.asarray(contact["normal"], dtype=float))
+    return arrows
+
+
+def _contact_entity(
+    finger: str, index: int, contact: dict[str, Any] | None, stamp: dict[str, int]
+) -> dict[str, Any]:
+    """Hand finger ``index``'s entity: its contact's force arrow, or nothing without contact."""
+    if contact is None:
+        metadata, arrows = [{"key": "contact", "value": "none"}], []
+    else:
+        force = np.asarray(contact["force"], dtype=float)
+        normal_force = float(-force @ np.asarray(contact["normal"], dtype=float))
+        metadata = [
+            {"key": "force [N]", "value": " ".join(f"{v:.9g}" for v in force)},
+            {"key": "normal force [N]", "value": f"{normal_force:.9g}"},
+        ]
+        arrows = _arrow(contact, finger_color(index))
     return {
         "timestamp": stamp,
         "frame_id": HAND_FRAME,
-        "id": f"contact/{contact['finger']}",
+        "id": f"contact/{finger}",
         "lifetime": {"sec": 0, "nsec": 0},
         "frame_locked": False,
-        "metadata": [
-            {"key": "finger", "value": contact["finger"]},
-            {"key": "force [N]", "value": " ".join(f"{v:.9g}" for v in force)},
-            {"key": "normal force [N]", "value": f"{normal_force:.9g}"},
-        ],
+        "metadata": [{"key": "finger", "value": finger}, *metadata],
         "arrows": arrows,
         "cubes": [],
         "spheres": [],
@@ -194,12 +207,11 @@ def _contact_entity(plan: dict[str, Any], contact: dict[str, Any], stamp: dict[s
     }
 
 
-def _messages(
-    plan: dict[str, Any], frames: _Frames, step: dict[str, Any], ns: int
-) -> dict[str, dict[str, Any]]:
+def _messages(frames: _Frames, step: dict[str, Any], ns: int) -> dict[str, dict[str, Any]]:
     """The message of every topic at one step."""
     stamp = _time(ns)
     hand = frames.hand
+    contacts = {c["finger"]: c for c in step["contacts"]}
     torques = [
         t if t is not None else [0.0] * len(joints)
         for t, joints in zip(step["joint_torques"], hand.joint_names)
@@ -218,7 +230,10 @@ def _messages(
         },
         "/contact_forces": {
             "deletions": [],
-            "entities": [_contact_entity(plan, c, stamp) for c in step["contacts"]],
+            "entities": [
+                _contact_entity(finger, i, contacts.get(finger), stamp)
+                for i, finger in enumerate(hand.finger_names)
+            ],
         },
         "/joint_states": {
             "timestamp": stamp,
@@ -254,7 +269,7 @@ def _write(stream: BinaryIO, plan: dict[str, Any], hand: HandModel) -> None:
     frames = _Frames(hand)
     for step in plan["steps"]:
         ns = round(step["t"] * 1e9)
-        for topic, message in _messages(plan, frames, step, ns).items():
+        for topic, message in _messages(frames, step, ns).items():
             writer.add_message(
                 channels[topic], log_time=ns, publish_time=ns, data=json.dumps(message).encode()
             )

@@ -6,9 +6,10 @@ every figure and in the preview (:func:`dexlang.preview.colors.finger_color`, by
 index in the plan's hand); quantities are SI (N, N·m, m, s).  A figure that would be empty is
 not written:
 
-* ``contact_forces.png`` (a plan with steps): each contact's normal force against time with its
-  finger's ``f_max`` (dashed), and below it the grasp margin ``d(lambda)`` (report sec. 6.3; the
-  distance to the nearest force limit over the whole force area, negative = infeasible);
+* ``contact_forces.png`` (a plan with steps): each finger's normal force against time (a gap
+  where a grasp leaves the finger out) with its ``f_max`` (dashed), and below it the grasp
+  margin ``d(lambda)`` (report sec. 6.3; the distance to the nearest force limit over the whole
+  force area, negative = infeasible);
 * ``friction_cones.png`` (a plan with a finite margin): the report's Fig. 8 view at the step of
   least margin - each contact's friction cone seen along its normal, in its contact frame's x-y
   axes: the outer circle is the cone at the finger's maximal normal force (``mu f_max``), the
@@ -18,7 +19,7 @@ not written:
   draws none): per such move, the insertion depth and the reaction of the environment on the
   object - F_x, F_z and M_y in the object frame about its origin, the frame and point of the
   move's force area - against time, the force area's ``box`` bounds shaded, Whitney's contact
-  phases shaded behind the curves (report sec. 7);
+  phases shaded on the depth panel and their changes dotted on the others (report sec. 7);
 * ``guard.png`` (guarded moves): per guarded move and per comparison of its condition, the
   sensor's value against time since the move's start, the threshold, the instant the guard fired
   and the timeout.  Sensor values are recomputed from the plan by :mod:`dexlang.runtime.readings`.
@@ -124,27 +125,35 @@ def _normal_and_tangential(contact: dict[str, Any]) -> tuple[float, np.ndarray]:
 # ---------------------------------------------------------------------- contact forces
 
 
+def _normal_forces(plan: dict[str, Any]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Per finger with a contact (hand order): its normal force and its ``f_max`` per step, NaN
+    where it has no contact (grasps may change fingers and limits)."""
+    fingers = [f["name"] for f in plan["hand"]["fingers"]]
+    series = np.full((2, len(fingers), len(plan["steps"])), np.nan)
+    for k, step in enumerate(plan["steps"]):
+        for contact in step["contacts"]:
+            i = fingers.index(contact["finger"])
+            series[:, i, k] = _normal_and_tangential(contact)[0], contact["fmax"]
+    return {
+        f: (series[0, i], series[1, i]) for i, f in enumerate(fingers) if np.any(np.isfinite(series[0, i]))
+    }
+
+
 def _contact_forces(plan: dict[str, Any]) -> Figure:
     steps = plan["steps"]
     t = np.array([s["t"] for s in steps])
     fig = _figure(9, 7.5)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    contacts = steps[0]["contacts"]
-    for k, contact in enumerate(contacts):
-        f_n = [_normal_and_tangential(s["contacts"][k])[0] for s in steps]
-        ax1.plot(t, f_n, color=_rgb(plan, contact["finger"]), lw=1.8, label=f"{contact['finger']}")
-    limits = {c["fmax"] for c in contacts}
-    for contact in contacts if len(limits) > 1 else []:
-        f_max = contact["fmax"]
-        ax1.axhline(f_max, color=_rgb(plan, contact["finger"]), ls="--", lw=1.2, label=f"f_max {f_max:g} N")
-    if len(limits) == 1:
-        ax1.axhline(
-            limits.pop(),
-            color="0.2",
-            ls="--",
-            lw=1.2,
-            label=f"f_max {contacts[0]['fmax']:g} N (every finger)",
-        )
+    forces = _normal_forces(plan)
+    for finger, (f_n, _) in forces.items():
+        ax1.plot(t, f_n, color=_rgb(plan, finger), lw=1.8, label=finger)
+    limits = {float(v) for _, f_max in forces.values() for v in f_max[np.isfinite(f_max)]}
+    if len(limits) == 1 and all(np.all(np.isfinite(f_max)) for _, f_max in forces.values()):
+        (value,) = limits  # one limit for every finger all the time: one line
+        ax1.axhline(value, color="0.2", ls="--", lw=1.2, label=f"f_max {value:g} N (every finger)")
+    else:
+        for finger, (_, f_max) in forces.items():
+            ax1.plot(t, f_max, color=_rgb(plan, finger), ls="--", lw=1.2, label=f"{finger}: f_max")
     ax1.set_ylabel("normal force f_n [N]")
     ax1.set_ylim(bottom=0.0)
     ax1.grid(True, alpha=0.3)

@@ -219,3 +219,21 @@ def test_a_failed_plan_exports_its_steps_and_bad_paths_are_usage_errors(tmp_path
     assert (
         missing.returncode == 2 and f"error: --mcap {tmp_path / 'no' / 'p.mcap'}: no folder" in missing.stderr
     )
+
+
+def test_a_finger_that_lets_go_keeps_its_entity_without_an_arrow(plan_json, tmp_path):
+    path = PROGRAMS / "regrasp_pair.dex"
+    plan = plan_json(path)
+    write_mcap(plan, tmp_path / "r.mcap", HandModel.from_def(compile_file(path).hand))
+    _, messages, _ = read_mcap(tmp_path / "r.mcap")
+    second = plan["moves"][1]
+    for k, step in enumerate(plan["steps"]):
+        entities = {e["id"]: e for e in messages["/contact_forces"][k][2]["entities"]}
+        assert list(entities) == ["contact/f1", "contact/f2", "contact/f3"]
+        contacts = {c["finger"]: c for c in step["contacts"]}
+        for finger in ("f1", "f2", "f3"):
+            arrows = entities[f"contact/{finger}"]["arrows"]
+            assert len(arrows) == (finger in contacts)
+        assert (k >= second["first_step"]) == ("f3" not in contacts)
+        f3_torques = step["joint_torques"][2] if "f3" in contacts else [0.0] * 3  # no contact, no torque
+        assert messages["/joint_states"][k][2]["effort"][6:] == f3_torques

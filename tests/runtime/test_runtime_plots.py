@@ -154,3 +154,20 @@ def test_a_guard_on_a_finger_is_drawn_in_that_fingers_colour(plan_json, tmp_path
     assert horizontal_lines(torque) == [pytest.approx(0.8)]
     path = write_plots(plan, tmp_path)[-1]
     assert path.name == "guard.png" and colour_pixels(path, finger_color(0)) > 100
+
+
+def test_a_grasp_change_is_followed_by_finger(plan_json, tmp_path):
+    plan = plan_json(PROGRAMS / "regrasp_pair.dex")
+    first, second = plan["moves"]
+    assert [c["finger"] for c in plan["steps"][-1]["contacts"]] == ["f1", "f2"]
+    forces = figures(plan)["contact_forces.png"].axes[0]
+    lines = {line.get_label(): line.get_ydata() for line in forces.get_lines()}
+    f3 = lines["f3"]
+    assert np.all(np.isfinite(f3[: first["last_step"] + 1]))
+    assert np.all(np.isnan(f3[second["first_step"] :]))  # f3 let go
+    # f_max follows the grasps: 8 N for everyone, then 6 N for f1 and f2
+    assert horizontal_lines(forces) == []
+    assert lines["f1: f_max"][0] == 8.0 and lines["f1: f_max"][-1] == 6.0
+    assert lines["f3: f_max"][0] == 8.0 and np.isnan(lines["f3: f_max"][-1])
+    for i in range(3):
+        assert colour_pixels(write_plots(plan, tmp_path)[0], finger_color(i)) > 100
