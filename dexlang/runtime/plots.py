@@ -18,8 +18,9 @@ not written:
 * ``insertion_force.png`` (compliant moves into a hole; a compliant move against anything else
   draws none): per such move, the insertion depth and the reaction of the environment on the
   object - F_x, F_z and M_y in the object frame about its origin, the frame and point of the
-  move's force area - against time, the force area's ``box`` bounds shaded, Whitney's contact
-  phases shaded on the depth panel and their changes dotted on the others (report sec. 7);
+  move's force area - against time, the force area's ``box`` bounds shaded (samples outside them
+  marked red), Whitney's contact phases shaded on the depth panel and their changes dotted on
+  the others (report sec. 7);
 * ``guard.png`` (guarded moves): per guarded move and per comparison of its condition, the
   sensor's value against time since the move's start, the threshold, the instant the guard fired
   and the timeout.  Sensor values are recomputed from the plan by :mod:`dexlang.runtime.readings`.
@@ -57,6 +58,8 @@ _PHASE_COLOURS = {
 }
 _DPI = 110
 _FORCE_AREA_COLOUR = "tab:purple"
+#: A reaction this far (N, N·m) beyond the force area's bounds is marked as outside it.
+_OUTSIDE_TOL = 1e-9
 #: Guard figure: colours that are no finger's (fingers: red, blue, green, purple, orange, brown).
 _THRESHOLD_COLOUR = "0.35"
 _FIRED_COLOUR = "#d01c8b"
@@ -289,7 +292,8 @@ def _insertion(plan: dict[str, Any]) -> Figure | None:
         depth_ax.plot(t, [s["insertion"]["depth"] for s in steps], color="black")
         depth_ax.set_ylabel("depth below the mouth [m]")
         outcome = "; ".join(e["message"] for e in move["events"] if e["kind"] in ("inserted", "jam", "wedge"))
-        depth_ax.set_title(f"move {move_label(move)}" + (f": {outcome}" if outcome else ""))
+        title = f"move {move_label(move)}" + (f": {outcome}" if outcome else "")
+        depth_ax.set_title(textwrap.fill(title, _TITLE_WIDTH), fontsize=10)
         for row, (name, unit, component) in enumerate(_REACTION, start=1):
             ax = grid[row, col]
             ax.plot(t, wrench[:, component], color="black", lw=1.6, label=f"reaction {name}")
@@ -305,6 +309,17 @@ def _insertion(plan: dict[str, Any]) -> Figure | None:
                     ls="--",
                     label=f"force area: {name} in [{lo:g}, {hi:g}] {unit} (the weight on top)",
                 )
+                values = wrench[:, component]
+                outside = (values < lo - _OUTSIDE_TOL) | (values > hi + _OUTSIDE_TOL)
+                if np.any(outside):
+                    ax.plot(
+                        t[outside],
+                        values[outside],
+                        "o",
+                        color="tab:red",
+                        ms=3,
+                        label="outside the force area",
+                    )
             ax.set_ylabel(f"{name} [{unit}]")
             ax.legend(loc="best", fontsize=8)
         grid[-1, col].set_xlabel("t [s]")

@@ -171,3 +171,12 @@ def test_a_grasp_change_is_followed_by_finger(plan_json, tmp_path):
     assert lines["f3: f_max"][0] == 8.0 and np.isnan(lines["f3: f_max"][-1])
     for i in range(3):
         assert colour_pixels(write_plots(plan, tmp_path)[0], finger_color(i)) > 100
+
+
+def test_a_reaction_outside_the_force_area_is_marked(plan_json):
+    plan = plan_json(PROGRAMS / "peg_jam.dex")
+    fx = figures(plan)["insertion_force.png"].axes[1]
+    (marked,) = [line for line in fx.get_lines() if line.get_label() == "outside the force area"]
+    assert len(marked.get_ydata()) > 0 and np.all(marked.get_ydata() < 0.0)  # F_x below its 0 N bound
+    inside = figures(plan_json(PEG))["insertion_force.png"].axes
+    assert all(line.get_label() != "outside the force area" for ax in inside for line in ax.get_lines())
