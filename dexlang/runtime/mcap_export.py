@@ -40,7 +40,6 @@ from typing import Any, BinaryIO
 import numpy as np
 import pinocchio as pin
 from mcap.writer import Writer
-from scipy.spatial.transform import Rotation
 
 from dexlang.errors import DexError
 from dexlang.kinematics import HandModel
@@ -76,7 +75,7 @@ def _vector(v: np.ndarray) -> dict[str, float]:
 
 
 def _quaternion(rotation: np.ndarray) -> dict[str, float]:
-    x, y, z, w = Rotation.from_matrix(np.asarray(rotation, dtype=float)).as_quat()  # scalar last
+    x, y, z, w = pin.Quaternion(np.asarray(rotation, dtype=float)).coeffs()  # Eigen: scalar last
     return {"x": float(x), "y": float(y), "z": float(z), "w": float(w)}
 
 
@@ -147,8 +146,8 @@ def _arrow_orientation(direction: np.ndarray) -> np.ndarray:
     axis = np.cross(ex, direction)
     sine, cosine = float(np.linalg.norm(axis)), float(ex @ direction)
     if sine < 1e-12:
-        return np.eye(3) if cosine > 0 else Rotation.from_rotvec([0.0, 0.0, np.pi]).as_matrix()
-    return Rotation.from_rotvec(axis / sine * np.arctan2(sine, cosine)).as_matrix()
+        return np.eye(3) if cosine > 0 else np.diag([-1.0, -1.0, 1.0])  # half a turn about z
+    return pin.exp3(axis / sine * np.arctan2(sine, cosine))  # Rodrigues: rotation vector -> matrix
 
 
 def _arrow(contact: dict[str, Any], colour: tuple[int, int, int]) -> list[dict[str, Any]]:

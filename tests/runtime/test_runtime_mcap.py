@@ -237,3 +237,14 @@ def test_a_finger_that_lets_go_keeps_its_entity_without_an_arrow(plan_json, tmp_
         assert (k >= second["first_step"]) == ("f3" not in contacts)
         f3_torques = step["joint_torques"][2] if "f3" in contacts else [0.0] * 3  # no contact, no torque
         assert messages["/joint_states"][k][2]["effort"][6:] == f3_torques
+
+
+@pytest.mark.parametrize("direction", [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, 0, -1), (0.3, -0.4, 0.866)])
+def test_an_arrow_points_along_its_force_in_every_direction(direction):
+    from dexlang.runtime.mcap_export import _arrow_orientation
+
+    d = np.asarray(direction, dtype=float) / np.linalg.norm(direction)
+    r = _arrow_orientation(d)
+    np.testing.assert_allclose(r @ [1.0, 0.0, 0.0], d, atol=1e-12)
+    np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(r) == pytest.approx(1.0)
