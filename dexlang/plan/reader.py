@@ -89,6 +89,8 @@ def _move(data: dict[str, Any], program: str) -> MoveRecord:
         infeasible_steps=int(data.get("infeasible_steps", 0)),
         worst_step=data.get("worst_step"),
         advice=tuple(data.get("advice", ())),
+        sensor=data.get("sensor"),
+        force_area=data.get("force_area"),
     )
 
 

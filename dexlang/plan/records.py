@@ -249,6 +249,10 @@ class MoveRecord:
     infeasible_steps: int = 0
     worst_step: int | None = None
     advice: tuple[str, ...] = ()
+    #: what the move was asked to do, as the compiled form has it: a guarded move's sensor spec
+    #: and the force spec's box ``{lo, hi}`` (object frame), for readers such as the figures
+    sensor: dict[str, Any] | None = None
+    force_area: dict[str, Any] | None = None
 
     @property
     def line(self) -> int | None:

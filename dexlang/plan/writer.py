@@ -82,6 +82,8 @@ def move_json(move: MoveRecord) -> dict[str, Any]:
         "infeasible_steps": move.infeasible_steps,
         "worst_step": move.worst_step,
         "advice": list(move.advice),
+        "sensor": _plain(move.sensor),
+        "force_area": _plain(move.force_area),
     }
 
 

@@ -278,7 +278,7 @@ def start_preview(
 ) -> PreviewServer:
     """Start a Viser server on ``host:port`` (the next free port if taken) showing ``plan``.
 
-    ``plan`` is a ``dexlang.plan/1`` dict (``Plan.to_json()``), ``program`` the compiled program
+    ``plan`` is a ``dexlang.plan/1`` dict (``dexlang.plan.plan_to_json``), ``program`` the compiled program
     (for the URDF of a URDF hand; may be None), ``hand_model`` its
     :class:`dexlang.kinematics.HandModel`.
     """

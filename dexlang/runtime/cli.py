@@ -1,10 +1,11 @@
 """``dex run FILE``: plan a program and report it.
 
 Prints the per-move table (kind, duration, steps, least margin, largest |tau|, largest contact
-gap, events, closest joint limit), writes the plan (``--json OUT``, format ``dexlang.plan/1``)
-and figures (``--plot DIR``).  A progress bar is shown on long runs when standard error is a
-terminal.  Exit status 0 when the plan is complete, 1 when a physics error stopped it (the
-plan up to that point is still written) or the program has errors, 2 for usage errors.
+gap, events, closest joint limit), writes the plan (``--json OUT``, format ``dexlang.plan/1``),
+figures (``--plot DIR``) and an MCAP file for Foxglove (``--mcap OUT``).  A progress bar is
+shown on long runs when standard error is a terminal.  Exit status 0 when the plan is complete,
+1 when a physics error stopped it (the plan up to that point is still written) or the program
+has errors, 2 for usage errors.
 """
 
 from __future__ import annotations
@@ -43,6 +44,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="internal-force method: " + "; ".join(f"{m}: {method_summary(m)}" for m in METHODS),
     )
     parser.add_argument("--plot", metavar="DIR", help="write PNG figures into DIR")
+    parser.add_argument(
+        "--mcap",
+        metavar="OUT",
+        help="write the plan as MCAP for Foxglove (joint states, link frames, fingertip and object "
+        "poses, contact forces over time)",
+    )
     parser.set_defaults(handler=run_run)
     return parser
 
@@ -79,10 +86,17 @@ def run_run(args: argparse.Namespace) -> int:
     path = Path(args.file)
     if not path.is_file():
         raise UsageError(f"no such file: {args.file}")
+    if args.mcap and Path(args.mcap).is_dir():
+        raise UsageError(f"--mcap {args.mcap}: is a folder (give a file name, e.g. plan.mcap)")
+    if args.mcap and not Path(args.mcap).resolve().parent.is_dir():
+        raise UsageError(f"--mcap {args.mcap}: no folder {Path(args.mcap).parent}")
     program = compile_file(path)
+    from dexlang.kinematics import HandModel
+
+    hand = HandModel.from_def(program.hand, Path(program.file).parent)
     bar, on_step = _progress(sum(len(m.trajectory.times) for m in program.moves))
     try:
-        plan = plan_program(program, args.method, on_step)
+        plan = plan_program(program, args.method, on_step, hand_model=hand)
     finally:
         if bar is not None:
             bar.close()
@@ -91,12 +105,20 @@ def run_run(args: argparse.Namespace) -> int:
     print(summary_table(plan), file=text_out)
     if args.json:
         write_plan_file(plan, args.json, text_out)
-    if args.plot:
+    data = None
+    if args.plot or args.mcap:
         from dexlang.plan import plan_to_json
+
+        data = plan_to_json(plan)
+    if args.plot:
         from dexlang.runtime.plots import write_plots
 
-        for figure in write_plots(plan_to_json(plan), Path(args.plot)):
+        for figure in write_plots(data, Path(args.plot)):
             print(f"wrote {figure}", file=text_out)
+    if args.mcap:
+        from dexlang.runtime.mcap_export import write_mcap
+
+        print(f"wrote {write_mcap(data, Path(args.mcap), hand)}", file=text_out)
     verdict = verdict_text(plan, program)
     if verdict is not None:
         print(verdict, file=sys.stderr)

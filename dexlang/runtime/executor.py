@@ -28,7 +28,16 @@ from typing import Any
 
 import numpy as np
 
-from dexlang.compiled.ir import GraspDef, HoleBlock, Move, Program, TablePlane, Transform, to_jsonable
+from dexlang.compiled.ir import (
+    GraspDef,
+    GuardedSpec,
+    HoleBlock,
+    Move,
+    Program,
+    TablePlane,
+    Transform,
+    to_jsonable,
+)
 from dexlang.contacts import ContactSpec
 from dexlang.errors import PhysicsError
 from dexlang.forces import StepGeometry, advise, prepare
@@ -139,11 +148,13 @@ class Executor:
             self.t,
             self.recorded,
             self.recorded - 1,
+            sensor=to_jsonable(move.spec.sensor) if isinstance(move.spec, GuardedSpec) else None,
         )
         self.plan.moves.append(record)
         self._infeasible = []
         self._take_grasp(move)
         runner = RUNNERS[move.kind](self, move, self.pose)
+        record.force_area = _force_area_box(move, runner, self.pose)
         times = runner.times
         if self.max_steps is not None:
             room = self.max_steps - self.recorded + (1 if self.recorded else 0)
@@ -334,6 +345,21 @@ def hand_info(hand: HandModel) -> HandInfo:
             )
         ),
     )
+
+
+def _force_area_box(move: Move, runner: MoveRunner, start: Transform) -> dict[str, Any] | None:
+    """The move's force area as one box ``{lo, hi}`` (object frame, at the move's start): the
+    spec's box and its spectrum's box summed (the runtime's area, without weight and constant)."""
+    area = move.force.area
+    spectrum = runner.spectrum_box(start.rotation[None]) if move.force.spectrum is not None else None
+    if area is None and spectrum is None:
+        return None
+    lo, hi = np.zeros(6), np.zeros(6)
+    if area is not None:
+        lo, hi = lo + area.lo, hi + area.hi
+    if spectrum is not None:
+        lo, hi = lo + spectrum[0][0], hi + spectrum[1][0]
+    return {"lo": lo.tolist(), "hi": hi.tolist()}
 
 
 def _named_binding(binding: dict[str, Any], specs: tuple[ContactSpec, ...]) -> dict[str, Any]:
