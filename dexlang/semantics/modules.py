@@ -3,11 +3,15 @@
 Modules load depth-first; each file once.  The result lists modules with every module after
 the modules it imports, so that definitions are seen in dependency order.  A cyclic import is
 an error at the ``use`` that closes the cycle, naming the whole cycle.
+
+Files are read through a :data:`Reader` (default: the file on disk, UTF-8 with an optional
+BOM); the language server passes one that gives the unsaved text of files open in the editor.
 """
 
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,7 +20,22 @@ from dexlang.resources import stdlib_dir
 from dexlang.semantics.evaluate import did_you_mean
 from dexlang.syntax import ast, parse
 
-__all__ = ["LoadedProgram", "load_program", "load_source", "display_name", "stdlib_modules"]
+__all__ = [
+    "LoadedProgram",
+    "Reader",
+    "load_program",
+    "load_source",
+    "use_target",
+    "display_name",
+    "stdlib_modules",
+]
+
+#: Reads a source file's text; raises OSError or UnicodeDecodeError like ``Path.read_text``.
+Reader = Callable[[Path], str]
+
+
+def _read_file(path: Path) -> str:
+    return path.read_text(encoding="utf-8-sig")
 
 
 @dataclass
@@ -48,8 +67,9 @@ def stdlib_modules() -> list[str]:
 
 
 class _Loader:
-    def __init__(self, base_dir: Path, loaded: set[Path] | None = None) -> None:
+    def __init__(self, base_dir: Path, loaded: set[Path] | None = None, read: Reader = _read_file) -> None:
         self.base_dir = base_dir
+        self.read = read
         self.result = LoadedProgram()
         self.done: set[Path] = set(loaded or ())
         self.stack: list[Path] = []
@@ -86,7 +106,7 @@ class _Loader:
         if target in self.done:
             return
         try:
-            text = target.read_text(encoding="utf-8-sig")
+            text = self.read(target)
         except (OSError, UnicodeDecodeError) as exc:
             reason = exc.strerror if isinstance(exc, OSError) else "it is not UTF-8 text"
             self.result.errors.append(SourceError(f"cannot read '{use.module}': {reason}", use.span))
@@ -116,31 +136,36 @@ class _Loader:
         return target
 
 
-def load_program(path: Path) -> LoadedProgram:
-    """Parse ``path`` and everything it imports.
+def use_target(use: ast.Use, here: Path) -> Path | None:
+    """The file a ``use`` imports (``here``: the importing file's folder), or None when there is none."""
+    return _Loader(here)._resolve(use, here)
+
+
+def load_program(path: Path, read: Reader = _read_file) -> LoadedProgram:
+    """Parse ``path`` and everything it imports, each file's text from ``read``.
 
     Syntax errors in the main file raise SourceErrors; an unreadable file raises UsageError.
     """
     path = path.resolve()
     try:
-        text = path.read_text(encoding="utf-8-sig")
+        text = read(path)
     except OSError as exc:
         raise UsageError(f"cannot read {display_name(path)}: {exc.strerror}") from None
     except UnicodeDecodeError:
         raise UsageError(f"cannot read {display_name(path)}: it is not UTF-8 text") from None
-    loader = _Loader(path.parent)
+    loader = _Loader(path.parent, read=read)
     loader.load_text(text, display_name(path), path)
     return loader.result
 
 
 def load_source(
-    text: str, filename: str, base_dir: Path, loaded: set[Path] | None = None
+    text: str, filename: str, base_dir: Path, loaded: set[Path] | None = None, read: Reader = _read_file
 ) -> tuple[LoadedProgram, set[Path]]:
     """Parse source text (not from a file) and its imports relative to ``base_dir``.
 
-    ``loaded``: files already loaded (by an earlier REPL input) that are not loaded again.
-    Returns the program and the set of files loaded so far.
+    ``loaded``: files already loaded (by an earlier REPL input) that are not loaded again;
+    ``read``: how imported files are read.  Returns the program and the set of files loaded so far.
     """
-    loader = _Loader(base_dir, loaded)
+    loader = _Loader(base_dir, loaded, read)
     loader.load_text(text, filename, None)
     return loader.result, loader.done

@@ -21,7 +21,7 @@ from dexlang.resources import grammar_dir
 from dexlang.syntax import ast
 from dexlang.syntax.lexicon import UNIT_NAMES, bracket_balance, describe_terminal, unclosed_bracket
 
-__all__ = ["parse", "parse_statements", "parse_expression", "describe_token"]
+__all__ = ["parse", "parse_statements", "parse_expression", "describe_token", "grammar_parser"]
 
 _LOCK = threading.Lock()
 
@@ -351,6 +351,13 @@ def _parser() -> Lark:
         start=["start", "statements", "expr"],
         cache=True,
     )
+
+
+def grammar_parser() -> Lark:
+    """The Lark parser of the grammar, for tools that need its terminals or an interactive parse
+    (what the grammar accepts at a cursor: :mod:`dexlang.completion`); start symbols
+    ``start``, ``statements`` and ``expr``."""
+    return _parser()
 
 
 def parse(text: str, filename: str = "<input>") -> ast.Module:
