@@ -1,26 +1,27 @@
-"""Tab completion for the REPL: keywords, names in scope, units, stdlib modules and commands.
+"""Tab completion for the REPL: the shared engine (:mod:`dexlang.completion`) behind prompt_toolkit.
 
-The vocabulary comes from the shipped files, so it follows the language: keywords are the
-quoted words of ``grammar/dexlang.lark``, units the lexer's :data:`UNIT_NAMES`, stdlib modules
-the ``.dex`` files under ``stdlib/`` (``hands.karlsruhe``).  Names in scope are asked from the
-session each time.  :func:`candidates` is plain Python (tested directly);
-:class:`DexCompleter` wraps it for prompt_toolkit.
+The whole entry before the cursor (every line typed so far) is completed against the
+session's definitions, as a file or as task-body statements, so the REPL offers what the
+language server offers: after ``finger(`` the hand's fingers, after ``box {`` the wrench
+components, after a number the units of the dimension expected there.  The REPL's own
+``:`` commands complete at the start of a line, and ``:load``/``:save`` complete ``.dex``
+file names relative to the REPL's folder.
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Iterable, Iterator
-from functools import cache
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Protocol
 
 from prompt_toolkit.completion import CompleteEvent, Completer, Completion
 from prompt_toolkit.document import Document
 
-from dexlang.resources import grammar_dir, stdlib_dir
-from dexlang.syntax.lexicon import UNIT_NAMES
+from dexlang.completion import Candidate, Scope, complete, path_candidates
+from dexlang.semantics.session import Session
 
-__all__ = ["COMMANDS", "keywords", "stdlib_modules", "candidates", "DexCompleter"]
+__all__ = ["COMMANDS", "session_scope", "commands", "DexCompleter"]
 
 #: REPL commands with their argument hint (shown by ``:help``).
 COMMANDS: dict[str, str] = {
@@ -35,73 +36,51 @@ COMMANDS: dict[str, str] = {
     ":quit": "leave the REPL",
 }
 
-_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_.]*$")
-_NUMBER_TAIL = re.compile(r"(?:(?:^|[^A-Za-z0-9_.])\d+(?:\.\d*)?(?:[eE][+-]?\d+)?|[)\]])\s*([A-Za-z]*)$")
+_FILE_COMMAND = re.compile(r"^\s*:(load|save)\s+(\S*)$")
 
 
-@cache
-def keywords() -> tuple[str, ...]:
-    """The language's keywords: every quoted word in the grammar files."""
-    words: set[str] = set()
-    for path in sorted(Path(grammar_dir()).glob("*.lark")):
-        words.update(re.findall(r'"([A-Za-z_][A-Za-z0-9_]*)"', path.read_text(encoding="utf-8")))
-    return tuple(sorted(words))
+class _HasSession(Protocol):
+    """What the completer needs of the REPL: its current session and its folder."""
+
+    session: Session
+    base_dir: Path
 
 
-@cache
-def stdlib_modules() -> tuple[str, ...]:
-    """Dotted names of the stdlib's modules (``hands.karlsruhe`` for ``stdlib/hands/karlsruhe.dex``)."""
-    root = Path(stdlib_dir())
-    names = (".".join(p.relative_to(root).with_suffix("").parts) for p in root.rglob("*.dex"))
-    return tuple(sorted(names))
+def session_scope(session: Session, base_dir: Path) -> Scope:
+    """The completion scope of a REPL session."""
+    return Scope.of(session.kinds(), session.resolved, base_dir)
 
 
-def _prefixed(words: Iterable[str], prefix: str) -> list[str]:
-    """The words that start with ``prefix`` (and are longer), sorted."""
-    return sorted({w for w in words if w.startswith(prefix) and w != prefix})
-
-
-def candidates(line: str, names: Callable[[], Iterable[str]]) -> tuple[str, list[str]]:
-    """What may complete the text before the cursor: ``(prefix being completed, candidates)``.
-
-    * ``:`` commands at the start of a line;
-    * after ``use``: stdlib module names;
-    * right after a number or a closing bracket (``12 m``, ``(0, 0, 1) m``): units, when
-      some unit starts that way;
-    * otherwise keywords and the session's names in scope, then units.
-    """
+def commands(line: str, base_dir: Path) -> tuple[str, list[Candidate]] | None:
+    """Completion of a REPL command line (``:sh``, ``:load progr``), or None for other lines."""
     stripped = line.lstrip()
     if stripped.startswith(":") and " " not in stripped:
-        return stripped, _prefixed(COMMANDS, stripped)
-    if re.match(r"^\s*:(load|save)\s", line):
+        return stripped, [
+            Candidate(c, "command", COMMANDS[c]) for c in sorted(COMMANDS) if c.startswith(stripped)
+        ]
+    match = _FILE_COMMAND.match(line)
+    if match is not None:
+        return path_candidates(base_dir, match.group(2), ".dex")
+    if stripped.startswith(":"):
         return "", []
-    number = _NUMBER_TAIL.search(line)
-    if number:
-        prefix = number.group(1)
-        units = _prefixed(UNIT_NAMES, prefix) if prefix else sorted(UNIT_NAMES)
-        if units or not prefix:
-            return prefix, units
-    match = _WORD.search(line)
-    prefix = match.group(0) if match else ""
-    before = line[: len(line) - len(prefix)]
-    if re.search(r"(^|[\s;{])use\s+$", before):
-        return prefix, _prefixed(stdlib_modules(), prefix)
-    if not prefix:
-        return "", []
-    scope = list(names())
-    found = _prefixed(keywords(), prefix) + [n for n in _prefixed(scope, prefix) if n not in keywords()]
-    found += [u for u in _prefixed(UNIT_NAMES, prefix) if u not in found]
-    return prefix, found
+    return None
 
 
 class DexCompleter(Completer):
-    """prompt_toolkit completer over :func:`candidates`; ``names`` lists the names in scope."""
+    """prompt_toolkit completer: the REPL's commands, else :func:`dexlang.completion.complete`
+    on the entry with the session's scope (asked for each time: ``:load`` changes it)."""
 
-    def __init__(self, names: Callable[[], Iterable[str]]) -> None:
-        self.names = names
+    def __init__(self, repl: _HasSession) -> None:
+        self.repl = repl
 
     def get_completions(self, document: Document, complete_event: CompleteEvent) -> Iterator[Completion]:
         """Completions of the word before the cursor."""
-        prefix, found = candidates(document.current_line_before_cursor, self.names)
-        for word in found:
-            yield Completion(word, start_position=-len(prefix))
+        command = commands(document.current_line_before_cursor, self.repl.base_dir)
+        if command is not None:
+            prefix, found = command
+        else:
+            scope = session_scope(self.repl.session, self.repl.base_dir)
+            result = complete(document.text, document.cursor_position, scope, starts=("statements", "start"))
+            prefix, found = result.prefix, list(result.candidates)
+        for candidate in found:
+            yield Completion(candidate.label, start_position=-len(prefix), display_meta=candidate.detail)

@@ -63,7 +63,7 @@ def run_terminal(core: ReplCore) -> int:
     path.parent.mkdir(parents=True, exist_ok=True)
     session: PromptSession[str] = PromptSession(
         history=FileHistory(str(path)),
-        completer=DexCompleter(core.names),
+        completer=DexCompleter(core),
         complete_while_typing=False,
         multiline=True,
         key_bindings=_key_bindings(core),

@@ -37,7 +37,7 @@ from dexlang.semantics.units import (
 from dexlang.semantics.values import Values, fmt
 from dexlang.syntax import ast
 
-__all__ = ["MoveReader", "WRENCH_AXES", "POSE_AXES", "DEFAULT_DT", "DEFAULT_PROFILE"]
+__all__ = ["MoveReader", "WRENCH_AXES", "POSE_AXES", "SENSOR_FIELDS", "DEFAULT_DT", "DEFAULT_PROFILE"]
 
 #: Names of the 6 wrench components (force area boxes, object sensor).
 WRENCH_AXES = ("fx", "fy", "fz", "mx", "my", "mz")
@@ -65,6 +65,9 @@ _SENSOR_FIELDS: dict[str, dict[str, tuple[str, int, Dim]]] = {
     },
     "joint": {"torque": ("joint_torque", 0, MOMENT)},
 }
+
+#: Sensor fields per sensor kind (``object``, ``finger``, ``joint``): (sensor, component, dimension).
+SENSOR_FIELDS = _SENSOR_FIELDS
 
 _NEEDS = {
     "FREE_MOVE": (False, False),
