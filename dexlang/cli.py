@@ -166,9 +166,10 @@ def summary(program: Any) -> str:
 
 
 # ---------------------------------------------------------------------- front ends
-# ``dex run`` (runtime), ``dex repl`` and ``dex preview``: their registrars import nothing
-# heavy, so ``dex check`` starts without numpy-heavy stages or Viser.
+# ``dex run`` (runtime), ``dex repl``, ``dex preview`` and ``dex lsp``: their registrars import
+# nothing heavy, so ``dex check`` starts without numpy-heavy stages, Viser or pygls.
 
+from dexlang.lsp.cli import add_parser as _add_lsp  # noqa: E402
 from dexlang.preview.cli import add_parser as _add_preview  # noqa: E402
 from dexlang.repl.cli import add_parser as _add_repl  # noqa: E402
 from dexlang.runtime.cli import add_parser as _add_run  # noqa: E402
@@ -176,6 +177,7 @@ from dexlang.runtime.cli import add_parser as _add_run  # noqa: E402
 register(_add_run)
 register(_add_repl)
 register(_add_preview)
+register(_add_lsp)
 
 
 # ---------------------------------------------------------------------- main

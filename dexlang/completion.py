@@ -77,6 +77,8 @@ __all__ = [
     "keywords",
     "units_of",
     "describe_unit",
+    "describe_component",
+    "si_unit",
     "path_candidates",
 ]
 
@@ -230,6 +232,11 @@ def units_of(dims: Iterable[Dim] | None) -> list[str]:
         return list(UNIT_NAMES) + usual
     wanted = set(dims)
     return [u for u in _compound_units() if _unit_dim(u) in wanted]
+
+
+def si_unit(dim: Dim) -> str | None:
+    """The SI unit values of a named dimension are given in (``N·m`` for a moment), else None."""
+    return _SI_UNIT.get(dim)
 
 
 def describe_unit(unit: str) -> str | None:
@@ -652,33 +659,41 @@ def _entry_candidates(tokens: list[Token]) -> list[Candidate] | None:
             if not _expects_key(tokens, opened):
                 return None
             given = _given(tokens, opened)
-            return [Candidate(a, "component", _component_detail(a)) for a in WRENCH_AXES if a not in given]
+            return [
+                Candidate(a, "component", describe_component(a) or "") for a in WRENCH_AXES if a not in given
+            ]
         if container == "SPECTRUM" and _enclosing(tokens, len(tokens))[1] >= 1:
             if not _expects_key(tokens, opened):
                 return None
             given = _given(tokens, opened)
             names = [*POSE_AXES, "runs"]
-            return [Candidate(a, "component", _component_detail(a)) for a in names if a not in given]
+            return [Candidate(a, "component", describe_component(a) or "") for a in names if a not in given]
     for j in range(len(tokens) - 1, -1, -1):
         if tokens[j].type == "ERROR":  # `error x 1 mm, phi_y 2 deg`: a name after `error` and commas
             if tokens[-1].type not in ("ERROR", "COMMA"):
                 return None
             given = _given(tokens, j)
-            return [Candidate(a, "component", _component_detail(a)) for a in POSE_AXES if a not in given]
+            return [
+                Candidate(a, "component", describe_component(a) or "") for a in POSE_AXES if a not in given
+            ]
         if tokens[j].type in _MOVE_KINDS or tokens[j].type in _OPEN or tokens[j].type in _CLOSE:
             break
     return None
 
 
-def _component_detail(name: str) -> str:
+def describe_component(name: str) -> str | None:
+    """A component of a force box, a spectrum or an insertion error in words (None: no component)."""
     if name in WRENCH_AXES:
-        what = "force" if WRENCH_AXES.index(name) < 3 else "moment"
-        return f"{what} along {name[1]} (the object's wrench)"
+        if WRENCH_AXES.index(name) < 3:
+            return f"force along {name[1]} of the wrench on the object (N)"
+        return f"moment about {name[1]} of the wrench on the object (N·m)"
     if name == "runs":
-        return "number of simulator runs"
-    dims = _pose_dim(name)
-    axis = name[-1]
-    return f"{'position' if dims == {LENGTH} else 'rotation'} error along {axis}"
+        return "number of simulator runs (a plain number)"
+    if name in ("x", "y", "z"):
+        return f"position error along {name} (a length)"
+    if name in POSE_AXES:
+        return f"rotation error about {name[-1]} (an angle)"
+    return None
 
 
 def _sensor_fields(tokens: list[Token]) -> list[Candidate] | None:

@@ -1,0 +1,196 @@
+"""Hover text (Markdown) for what is under the cursor.
+
+* a **name** shows its definition's source (its first lines), what kind of definition it is,
+  where it is defined (``file:line:col``, across ``use`` imports) and, for a constant, its
+  value in its units with its dimension (``10 mm``, a length; ``0.01 m`` in SI); for a task
+  parameter its dimension; for a finger its hand, joints and fingertip radius;
+* a **finger in a grasp's contact** also shows the contact: the surface and its parameters on
+  the object, the contact model (report sec. 4.1: P, PF, SF), mu, mu_n and fmax;
+* a **unit** shows its dimension and its factor to SI (``N*mm``: a moment, 1 N*mm = 0.001 N·m);
+* a **surface**, a **wrench or pose component**, a **sensor field**, a **built-in function**
+  and a **use** (the file it imports) show what they are.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from dexlang.completion import describe_component, describe_unit, si_unit
+from dexlang.lsp.documents import Checked
+from dexlang.lsp.index import Occurrence, Symbol
+from dexlang.semantics.definitions import SURFACES
+from dexlang.semantics.modules import display_name
+from dexlang.semantics.moves import SENSOR_FIELDS
+from dexlang.semantics.units import LENGTH, Quantity, dim_name, display_unit, unit_value
+from dexlang.semantics.values import fmt
+from dexlang.syntax import ast
+
+__all__ = ["CONTACT_MODELS", "SOURCE_LINES", "hover_text", "format_quantity"]
+
+#: The contact models of report sec. 4.1 in words.
+CONTACT_MODELS = {
+    "P": "point contact without friction",
+    "PF": "point contact with friction",
+    "SF": "soft-finger contact (friction and a torque about the normal)",
+}
+
+#: How many lines of a definition's source a hover shows.
+SOURCE_LINES = 8
+
+
+def _numbers(values: Sequence[float], unit: str) -> str:
+    factor = unit_value(unit)[0] if unit else 1.0
+    return ", ".join(f"{v / factor:g}" for v in values)
+
+
+def format_quantity(q: Quantity) -> str:
+    """A value in its dimension's usual unit: ``10 mm``, ``(0, 0, -145) mm``, ``[0, 550] mN``."""
+    value = np.asarray(q.value, dtype=float)
+    if q.dim is None or bool(np.any(np.isnan(value))):
+        return "unknown"
+    unit = display_unit(q.dim)
+    suffix = f" {unit}" if unit else ""
+    if q.kind == "scalar":
+        return fmt(float(value), q.dim)
+    if q.kind == "vector":
+        return f"({_numbers(value, unit)}){suffix}"
+    if q.kind == "list":
+        return f"[{_numbers(value, unit)}]{suffix}"
+    rows = ", ".join(f"[{_numbers(row, unit)}]" for row in value)
+    return f"[{rows}]{suffix}"
+
+
+def _si(q: Quantity) -> str:
+    si = si_unit(q.dim) if q.dim is not None else None
+    if q.kind != "scalar" or not si or display_unit(q.dim) == si:
+        return ""
+    return f" ({float(q.value):g} {si} in SI)"
+
+
+def _source(checked: Checked, symbol: Symbol) -> str:
+    module = next((m for m in checked.modules if m.file == symbol.span.file), None)
+    if module is None:
+        return ""
+    lines = module.text.split("\n")
+    end = min(symbol.span.end_line or symbol.span.line, symbol.span.line + SOURCE_LINES - 1)
+    chunk = lines[symbol.span.line - 1 : end]
+    if chunk:
+        chunk[0] = " " * (symbol.span.column - 1) + chunk[0][symbol.span.column - 1 :]
+    more = "\n..." if (symbol.span.end_line or symbol.span.line) > end else ""
+    text = "\n".join(chunk).rstrip()
+    indent = min((len(x) - len(x.lstrip()) for x in chunk if x.strip()), default=0)
+    text = "\n".join(x[indent:] for x in text.split("\n"))
+    return f"```dex\n{text}{more}\n```\n"
+
+
+def _where(symbol: Symbol) -> str:
+    return f"defined at `{symbol.name_span}`"
+
+
+def _symbol_facts(checked: Checked, symbol: Symbol) -> list[str]:
+    """What the checker resolved about a definition."""
+    defs = checked.analysis.defs if checked.analysis is not None else None
+    if symbol.kind == "constant" and defs is not None and symbol.name in defs.consts:
+        q = defs.consts[symbol.name]
+        if q.dim is None:
+            return ["its value has an error"]
+        return [f"`{format_quantity(q)}`{_si(q)}: {q.describe()}"]
+    if symbol.kind == "parameter":
+        unit = symbol.node.unit
+        if unit is None:
+            return [f"parameter of task `{symbol.container}`, of any dimension"]
+        return [f"parameter of task `{symbol.container}`: {dim_name(unit_value(unit)[1])}"]
+    if symbol.kind == "finger" and defs is not None:
+        return _finger_facts(defs.hands.get(symbol.container or ""), symbol.name)
+    if symbol.kind == "hand" and defs is not None and symbol.name in defs.hands:
+        hand = defs.hands[symbol.name]
+        source = f", from `{display_name(Path(hand.urdf))}`" if hand.urdf else ""
+        return [
+            f"fingers {', '.join(f.name for f in hand.fingers)}{source}; sensors {', '.join(hand.sensors)}"
+        ]
+    return []
+
+
+def _finger_facts(hand: object, name: str) -> list[str]:
+    fingers = getattr(hand, "fingers", ())
+    finger = next((f for f in fingers if f.name == name), None)
+    if finger is None:
+        return []
+    joints = ", ".join(j.name for j in finger.joints)
+    facts = [f"finger of hand `{getattr(hand, 'name', '')}`, tip radius {fmt(finger.tip_radius, LENGTH)}"]
+    if joints:
+        base = _numbers(finger.base.position, "mm")
+        facts.append(f"{len(finger.joints)} joints ({joints}), base at ({base}) mm")
+    return facts
+
+
+def _contact_facts(checked: Checked, contact: ast.ContactAst) -> list[str]:
+    """A grasp's contact: where on the object, which model, friction and force limit."""
+    defs = checked.analysis.defs if checked.analysis is not None else None
+    if defs is None:
+        return []
+    for grasp in defs.grasps.values():
+        for c in grasp.contacts:
+            if c.span != contact.span:
+                continue
+            obj = defs.object
+            dims = {s: d for table in SURFACES.values() for s, d in table.items()}.get(
+                c.surface, (LENGTH, LENGTH)
+            )
+            params = ", ".join(fmt(v, d) for v, d in zip(c.params, dims))
+            on = f" of the {obj.shape.value} `{obj.name}`" if obj is not None else ""
+            friction = f", mu {c.mu:g}" if c.model != "P" else ""
+            friction += f", mu_n {fmt(c.mu_n, LENGTH)}" if c.model == "SF" else ""
+            return [
+                f"contact of grasp `{grasp.name}` on `{c.surface}({params})`{on}",
+                f"model {c.model}: {CONTACT_MODELS[c.model]}{friction}, fmax {c.f_max:g} N",
+            ]
+    return []
+
+
+def _field_text(occurrence: Occurrence) -> str | None:
+    sensor = occurrence.parent
+    fields = SENSOR_FIELDS.get(sensor.kind, {})
+    if occurrence.name not in fields:
+        return None
+    measured, _, dim = fields[occurrence.name]
+    return f"`{sensor.kind}.{occurrence.name}`: {measured.replace('_', ' ')}, {dim_name(dim)}"
+
+
+def _surface_text(name: str) -> str | None:
+    for shape, table in SURFACES.items():
+        if name in table:
+            du, dv = table[name]
+            return f"surface `{name}` of a {shape.value}: `{name}({dim_name(du)}, {dim_name(dv)})`"
+    return None
+
+
+def hover_text(checked: Checked, occurrence: Occurrence) -> str | None:
+    """The Markdown shown for an occurrence, or None when there is nothing to say."""
+    role = occurrence.role
+    if role == "unit":
+        text = describe_unit(occurrence.name)
+        return f"**{text.split(':')[0]}**:{text.split(':', 1)[1]}" if text else None
+    if role == "module":
+        target = checked.index.module_target(occurrence)
+        return f"module `{occurrence.name}`: `{display_name(target)}`" if target is not None else None
+    if role == "surface":
+        return _surface_text(occurrence.name)
+    if role == "component":
+        text = describe_component(occurrence.name)
+        return f"`{occurrence.name}`: {text}" if text else None
+    if role == "field":
+        return _field_text(occurrence)
+    if role == "function":
+        return f"built-in function `{occurrence.name}`"
+    symbol = checked.index.resolve(occurrence)
+    if symbol is None:
+        return None
+    facts = _symbol_facts(checked, symbol)
+    if isinstance(occurrence.parent, ast.ContactAst):
+        facts = _contact_facts(checked, occurrence.parent) + facts
+    head = f"**{symbol.kind}** `{symbol.name}` — {_where(symbol)}"
+    return _source(checked, symbol) + "\n\n".join([head, *facts])
