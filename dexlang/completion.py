@@ -347,7 +347,7 @@ def _operand_start(tokens: list[Token], j: int) -> int:
         j -= 1
     if tokens[j].type in _CLOSE:
         j = _match_open(tokens, j)
-        if j > 0 and tokens[j - 1].type == "NAME":  # a call
+        if tokens[j].type == "LPAR" and j > 0 and tokens[j - 1].type == "NAME":  # a call
             j -= 1
     return j
 
@@ -520,7 +520,8 @@ def _call_dims(tokens: list[Token], opened: int, index: int, scope: Scope) -> Di
 def _in_brackets(tokens: list[Token], before: int, scope: Scope) -> Dims | None:
     """A value right after ``(``, ``[`` or ``,`` (at index ``before``)."""
     opened, index = _enclosing(tokens, before + 1)
-    if opened is None:  # a comma between clause values: `at 5 mm/s, 20 deg/s`, `diagonal A, B`
+    if opened is None or tokens[opened].type == "LBRACE":  # a comma between clause values:
+        # `at 5 mm/s, 20 deg/s`, `step 5 ms, 1 mm`, `diagonal A, B` (in a block, or at the top)
         if tokens[before].type != "COMMA" or not _ends_operand(tokens, before - 1):
             return None
         start, _ = _chain_start(tokens, _operand_start(tokens, before - 1))
@@ -532,8 +533,6 @@ def _in_brackets(tokens: list[Token], before: int, scope: Scope) -> Dims | None:
         }.get(governing)
     bracket = tokens[opened].type
     callee = tokens[opened - 1].type if opened > 0 else ""
-    if bracket == "LBRACE":
-        return None
     if bracket == "LPAR" and callee in ("NAME", "FACE"):
         return _call_dims(tokens, opened, index, scope)
     if bracket == "LPAR" and callee == "WRENCH":

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from pygls.uris import to_fs_path, uri_scheme
 
+from dexlang.completion import Scope
 from dexlang.errors import SourceError, SourceErrors, UsageError
 from dexlang.lsp.index import ProgramIndex
 from dexlang.semantics.checker import Analysis, analyse
@@ -67,6 +68,20 @@ class Checked:
     def parsed(self) -> bool:
         """Whether the document parsed (it has an AST)."""
         return bool(self.modules)
+
+    def scope(self) -> Scope:
+        """What the program defines, for completion (``use "..."`` paths relative to the
+        document's folder)."""
+        base_dir = self.path.parent if self.path is not None else Path.cwd()
+        if self.analysis is None:
+            return Scope(base_dir=base_dir)
+        defs = self.analysis.defs
+        tables = (defs.consts, defs.hands, defs.objects, defs.environment, defs.grasps, defs.tasks)
+
+        def resolved(name: str) -> object:
+            return next((table[name] for table in tables if name in table), None)
+
+        return Scope.of({n: k for n, (k, _) in defs.where.items()}, resolved, base_dir)
 
 
 @cache

@@ -222,18 +222,6 @@ def _completion_item(candidate: Candidate, order: int, edit_range: types.Range) 
     )
 
 
-def _scope(checked: Checked | None, base_dir: Path | None) -> Scope:
-    if checked is None or checked.analysis is None:
-        return Scope(base_dir=base_dir)
-    defs = checked.analysis.defs
-    tables = (defs.consts, defs.hands, defs.objects, defs.environment, defs.grasps, defs.tasks)
-
-    def resolved(name: str) -> object:
-        return next((table[name] for table in tables if name in table), None)
-
-    return Scope.of({n: k for n, (k, _) in defs.where.items()}, resolved, base_dir)
-
-
 def create_server(debounce: float = DEBOUNCE) -> DexLanguageServer:
     """The language server with every feature registered."""
     server = DexLanguageServer(debounce)
@@ -314,8 +302,11 @@ def create_server(debounce: float = DEBOUNCE) -> DexLanguageServer:
         document = ls.workspace.get_text_document(uri)
         lines = LineIndex(document.source, ls.encoding)
         cursor = lines.offset(params.position)
+        checked = ls.parsed.get(uri)
         path = document_path(uri)
-        scope = _scope(ls.parsed.get(uri), path.parent if path is not None else Path.cwd())
+        scope = (
+            checked.scope() if checked is not None else Scope(base_dir=path.parent if path else Path.cwd())
+        )
         result = complete(document.source, cursor, scope)
         start = lines.position_of_offset(cursor - len(result.prefix))
         edit_range = types.Range(start, params.position)
