@@ -287,8 +287,9 @@ def _lex(text: str) -> list[Token]:
             break
         except UnexpectedInput as exc:
             # keep what lexed before the unreadable character, then go on after it
-            tokens.extend(parser.lex(rest[: exc.pos_in_stream]))
-            rest = rest[exc.pos_in_stream + 1 :]
+            at = exc.pos_in_stream or 0
+            tokens.extend(parser.lex(rest[:at]))
+            rest = rest[at + 1 :]
     for i, tok in enumerate(tokens):
         if tok.type == "UNIT" and (i == 0 or tokens[i - 1].type not in ("NUMBER", "RPAR", "RSQB")):
             tokens[i] = Token("NAME", str(tok))
@@ -876,10 +877,10 @@ def complete(text: str, cursor: int, scope: Scope, *, starts: tuple[str, ...] = 
         match = _STRING_START.search(line)
         if match is None or scope.base_dir is None:
             return Completion("")
-        stem, found = path_candidates(
+        stem, paths = path_candidates(
             scope.base_dir, match.group(2), ".dex" if match[1] == "use" else ".urdf"
         )
-        return Completion(stem, tuple(found))
+        return Completion(stem, tuple(paths))
     use = _USE.search(before)
     if use is not None:
         typed = use.group(1) or ""

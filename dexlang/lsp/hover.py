@@ -41,7 +41,7 @@ CONTACT_MODELS = {
 SOURCE_LINES = 8
 
 
-def _numbers(values: Sequence[float], unit: str) -> str:
+def _numbers(values: Sequence[float] | np.ndarray, unit: str) -> str:
     factor = unit_value(unit)[0] if unit else 1.0
     return ", ".join(f"{v / factor:g}" for v in values)
 
@@ -64,8 +64,10 @@ def format_quantity(q: Quantity) -> str:
 
 
 def _si(q: Quantity) -> str:
-    si = si_unit(q.dim) if q.dim is not None else None
-    if q.kind != "scalar" or not si or display_unit(q.dim) == si:
+    if q.dim is None or q.kind != "scalar":
+        return ""
+    si = si_unit(q.dim)
+    if not si or display_unit(q.dim) == si:
         return ""
     return f" ({float(q.value):g} {si} in SI)"
 

@@ -77,7 +77,7 @@ def contains(span: SourceSpan, line: int, column: int) -> bool:
     return (span.line, span.column) <= (line, column) <= (end_line, end_column)
 
 
-def _unit_span(node: Any) -> SourceSpan:
+def _unit_span(node: Any) -> SourceSpan:  # a Number, Paren, VectorLit, ListLit or Param
     """Where the unit written after a number or a bracket is: the end of the node's span."""
     span = node.span
     end_line = span.end_line or span.line
@@ -107,7 +107,7 @@ class _Walker:
         if isinstance(item, ast.Use):
             self.occurrences.append(Occurrence(item.module, "module", item.span, parent=item))
             return
-        if isinstance(item, tuple(KIND_WORDS)):
+        if not isinstance(item, ast.RunAst):
             self._define(item.name, KIND_WORDS[type(item)], item)
         if isinstance(item, (ast.HandAst, ast.UrdfHandAst)):
             for finger in item.fingers:
@@ -137,8 +137,9 @@ class _Walker:
         if isinstance(node, ast.Name):
             self.occurrences.append(Occurrence(node.name, "value", node.span, self.task, node))
             return
-        if getattr(node, "unit", None):
-            self.occurrences.append(Occurrence(node.unit, "unit", _unit_span(node), self.task, node))
+        unit = getattr(node, "unit", None)
+        if unit:
+            self.occurrences.append(Occurrence(unit, "unit", _unit_span(node), self.task, node))
         for f in dataclasses.fields(node):
             value = getattr(node, f.name)
             role = _ROLES.get((type(node), f.name))
