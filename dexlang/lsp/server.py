@@ -5,7 +5,9 @@ text, so no edit range is interpreted with a line model other than dexlang's).  
 is checked when it opens and :data:`DEBOUNCE` seconds after the last change (typing does
 not check every keystroke), in a worker thread; the diagnostics of a check are published
 only if the document has not changed meanwhile.  When a document changes, the other open
-documents whose programs read it are checked again.  Requests that point into the document
+documents whose programs read it are checked again; so are they when a file they read changes
+on disk (``workspace/didChangeWatchedFiles``, which the VS Code extension sends for ``.dex``
+and ``.urdf`` files).  Requests that point into the document
 (hover, definition, references, symbols) check it first if their result is stale; completion
 uses the current text and the definitions of the last check that parsed.
 
@@ -154,6 +156,14 @@ class DexLanguageServer(LanguageServer):
             return checked
         return await self.check(uri)
 
+    def files_changed(self, paths: set[Path | None]) -> None:
+        """Files changed on disk: check again the open documents that read one of them (any
+        document, when a URDF file changed: the checker reads hands' URDF files itself)."""
+        urdf = any(p is not None and p.suffix == ".urdf" for p in paths)
+        for uri, result in list(self.checked.items()):
+            if urdf or (result.files - {result.path}) & paths:
+                self.schedule(uri, self.debounce)
+
     def forget(self, uri: str) -> None:
         """A document closed: drop its state and clear its diagnostics."""
         timer = self._timers.pop(uri, None)
@@ -237,6 +247,10 @@ def create_server(debounce: float = DEBOUNCE) -> DexLanguageServer:
     @server.feature(types.TEXT_DOCUMENT_DID_CLOSE)
     def did_close(ls: DexLanguageServer, params: types.DidCloseTextDocumentParams) -> None:
         ls.forget(params.text_document.uri)
+
+    @server.feature(types.WORKSPACE_DID_CHANGE_WATCHED_FILES)
+    def watched(ls: DexLanguageServer, params: types.DidChangeWatchedFilesParams) -> None:
+        ls.files_changed({document_path(change.uri) for change in params.changes} - {None})
 
     @server.feature(types.TEXT_DOCUMENT_HOVER)
     async def hover(ls: DexLanguageServer, params: types.HoverParams) -> types.Hover | None:

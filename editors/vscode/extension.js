@@ -26,6 +26,8 @@ function activate(context) {
         { scheme: "file", language: "dexlang" },
         { scheme: "untitled", language: "dexlang" },
       ],
+      // imported modules and URDF hands changed on disk: the server checks their importers again
+      synchronize: { fileEvents: vscode.workspace.createFileSystemWatcher("**/*.{dex,urdf}") },
     },
   );
   context.subscriptions.push({ dispose: () => client && client.stop() });

@@ -223,6 +223,37 @@ def test_an_error_in_an_imported_file_shows_on_its_use(client: LspClient, worksp
     assert [r["message"] for r in wiggle] == [f"note: in roll_once(tilt) called at {ROLLING}:42:5"]
 
 
+def test_a_library_changed_on_disk_is_read_again(client: LspClient, workspace: Path) -> None:
+    library = workspace / "programs/lib/disk.dex"
+    library.write_text(
+        "task lower(h: mm) {\n  FREE_MOVE translate (0, 0, -h) in hand over 1 s force weight\n}\n"
+    )
+    text = (
+        (workspace / PEG)
+        .read_text()
+        .replace("use hands.karlsruhe", 'use hands.karlsruhe\nuse "lib/disk.dex"', 1)
+    )
+    text = text.replace("  approach(10 mm)\n", "  approach(10 mm)\n  lower(2 mm)\n", 1)
+    document = client.open(workspace / "programs/uses_disk.dex", text)
+    assert client.diagnostics(document, 1) == []
+    library.write_text(library.read_text().replace("lower(", "sink(", 1))  # saved by another program
+    client.notify("workspace/didChangeWatchedFiles", {"changes": [{"uri": uri(library), "type": 2}]})
+    assert [d["message"] for d in client.diagnostics(document, 1)] == ["unknown task 'lower'"]
+
+
+def test_an_untitled_document_imports_relative_to_the_working_directory(client: LspClient) -> None:
+    text = 'use "programs/lib/moves.dex"\ntask t() {\n  lift(1 mm, 1 s)\n  sink(2 mm)\n}\n'
+    document = "untitled:Untitled-1"
+    client.notify(
+        "textDocument/didOpen",
+        {"textDocument": {"uri": document, "languageId": "dexlang", "version": 1, "text": text}},
+    )
+    client.opened.add(document)
+    (diagnostic,) = client.diagnostics(document, 1)
+    assert diagnostic["message"] == "unknown task 'sink'"
+    assert position(diagnostic) == (3, 2, 3, 6)
+
+
 def test_changes_are_checked_once_typing_pauses(client: LspClient, workspace: Path) -> None:
     text = (workspace / PEG).read_text()
     path = workspace / "programs/typing.dex"
