@@ -7,8 +7,9 @@
 * a **finger in a grasp's contact** also shows the contact: the surface and its parameters on
   the object, the contact model (report sec. 4.1: P, PF, SF), mu, mu_n and fmax;
 * a **unit** shows its dimension and its factor to SI (``N*mm``: a moment, 1 N*mm = 0.001 N·m);
-* a **surface**, a **wrench or pose component**, a **sensor field**, a **built-in function**
-  and a **use** (the file it imports) show what they are.
+* a **surface**, a **wrench or pose component**, a **sensor field**, a **built-in function**,
+  a **move kind** (report sec. 2), a **contact model** and a **use** (the file it imports)
+  show what they are.
 """
 
 from __future__ import annotations
@@ -28,13 +29,23 @@ from dexlang.semantics.units import LENGTH, Quantity, dim_name, display_unit, un
 from dexlang.semantics.values import fmt
 from dexlang.syntax import ast
 
-__all__ = ["CONTACT_MODELS", "SOURCE_LINES", "hover_text", "format_quantity"]
+__all__ = ["CONTACT_MODELS", "MOVE_KINDS", "SOURCE_LINES", "hover_text", "format_quantity"]
 
 #: The contact models of report sec. 4.1 in words.
 CONTACT_MODELS = {
     "P": "point contact without friction",
     "PF": "point contact with friction",
     "SF": "soft-finger contact (friction and a torque about the normal)",
+}
+
+#: The three motion types of report sec. 2.
+MOVE_KINDS = {
+    "FREE_MOVE": "a free move: the object moves unconstrained, no contact with the environment is "
+    "expected (motion and force spec; report sec. 2)",
+    "GUARDED_MOVE": "a guarded move: a motion in free space under sensor supervision, stopped when its "
+    "`until` condition holds (motion, force and sensor spec; report sec. 2)",
+    "COMPLIANT_MOVE": "a compliant move: the motion follows an active stiffness under sensor guidance, "
+    "for parts mating such as a peg-in-hole insertion (motion, force and stiffness spec; report sec. 2)",
 }
 
 #: How many lines of a definition's source a hover shows.
@@ -188,6 +199,11 @@ def hover_text(checked: Checked, occurrence: Occurrence) -> str | None:
         return _field_text(occurrence)
     if role == "function":
         return f"built-in function `{occurrence.name}`"
+    if role == "move":
+        return f"`{occurrence.name}`: {MOVE_KINDS[occurrence.name]}"
+    if role == "model":
+        model = CONTACT_MODELS.get(occurrence.name)
+        return f"contact model `{occurrence.name}`: {model} (report sec. 4.1)" if model else None
     symbol = checked.index.resolve(occurrence)
     if symbol is None:
         return None

@@ -39,6 +39,8 @@ _ROLES: dict[tuple[type, str], str] = {
     (ast.SurfaceAst, "name"): "surface",
     (ast.Entry, "name"): "component",
     (ast.SensorAst, "field"): "field",
+    (ast.MoveAst, "kind"): "move",
+    (ast.Prop, "value"): "model",  # the only property whose value is a word: `model PF`
 }
 
 #: Roles that resolve to a top-level definition of that name.
@@ -199,7 +201,16 @@ class ProgramIndex:
     def references(self, symbol: Symbol) -> Iterator[Occurrence]:
         """Every occurrence that resolves to ``symbol`` (its definition included)."""
         for occurrence in self.occurrences:
-            if occurrence.role in ("unit", "module", "surface", "component", "field", "function"):
+            if occurrence.role in (
+                "unit",
+                "module",
+                "surface",
+                "component",
+                "field",
+                "function",
+                "move",
+                "model",
+            ):
                 continue
             if occurrence.name == symbol.name and self.resolve(occurrence) == symbol:
                 yield occurrence

@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 from lsp_client import LspClient, default_capabilities, uri
 
+ROOT = Path(__file__).resolve().parents[2]
 PEG = "programs/peg_in_hole.dex"
 ROLLING = "programs/rolling_sphere.dex"
 MOVES = "programs/lib/moves.dex"
@@ -115,6 +116,13 @@ def test_hover_shows_a_contact_and_a_unit(client: LspClient, workspace: Path) ->
     hover = client.at("textDocument/hover", document, line, column + 1)
     assert hover["contents"]["value"] == "**mN*mm**: a moment, 1 mN*mm = 1e-06 N·m"
     assert hover["range"]["start"] == {"line": line, "character": column}
+    line, column = line_of(text, "PF", after="contact f1")
+    hover = client.at("textDocument/hover", document, line, column)["contents"]["value"]
+    assert hover == "contact model `PF`: point contact with friction (report sec. 4.1)"
+    line, column = line_of(text, "GUARDED_MOVE")
+    assert (
+        "sensor supervision" in client.at("textDocument/hover", document, line, column)["contents"]["value"]
+    )
     line, column = line_of(text, "N*mm/rad", after="angular")
     hover = client.at("textDocument/hover", document, line, column)
     assert hover["contents"]["value"] == "**N*mm/rad**: an angular stiffness, 1 N*mm/rad = 0.001 N·m/rad"
@@ -189,6 +197,12 @@ def test_document_symbols_list_definitions_and_moves(client: LspClient, workspac
     }
     kinds = {s["name"]: s["kind"] for s in symbols}
     assert kinds["peg"] == 19 and kinds["tripod"] == 23 and kinds["touch"] == 12  # Object, Struct, Function
+    hand = client.open(ROOT / "stdlib/hands/karlsruhe.dex")
+    (karlsruhe,) = client.request("textDocument/documentSymbol", {"textDocument": {"uri": hand}})
+    assert karlsruhe["name"] == "karlsruhe" and karlsruhe["kind"] == 5  # Class
+    assert [(f["name"], [j["name"] for j in f["children"]]) for f in karlsruhe["children"]] == [
+        (finger, ["th1", "th2", "th3"]) for finger in ("f1", "f2", "f3")
+    ]
 
 
 def test_unsaved_imports_are_read_from_the_editor(client: LspClient, workspace: Path) -> None:
