@@ -40,10 +40,10 @@ from dexlang.semantics.units import (
     dim_name,
 )
 from dexlang.semantics.values import Values, fmt
-from dexlang.sensors import fields_of, sensor_field
+from dexlang.sensors import fields_of, heads, sensor_field
 from dexlang.syntax import ast
 
-__all__ = ["MoveReader", "WRENCH_AXES", "POSE_AXES", "DEFAULT_DT", "DEFAULT_PROFILE"]
+__all__ = ["MoveReader", "WRENCH_AXES", "POSE_AXES", "SENSOR_FIELDS", "DEFAULT_DT", "DEFAULT_PROFILE"]
 
 #: Names of the 6 wrench components (force area boxes, object sensor).
 WRENCH_AXES = ("fx", "fy", "fz", "mx", "my", "mz")
@@ -58,6 +58,13 @@ DEFAULT_RUNS = 27
 
 #: The dimension of each sensor field's physical quantity (:mod:`dexlang.sensors`).
 _QUANTITY_DIMS: dict[str, Dim] = {"force": FORCE, "moment": MOMENT, "length": LENGTH}
+
+#: Sensor fields per language head (``object``, ``finger``, ``joint``): field -> (sensor kind,
+#: field, dimension), a view of the declarations in :mod:`dexlang.sensors` for tools (completion).
+SENSOR_FIELDS: dict[str, dict[str, tuple[str, str, Dim]]] = {
+    head: {name: (kind.name, name, _QUANTITY_DIMS[f.quantity]) for name, (kind, f) in fields_of(head).items()}
+    for head in heads()
+}
 
 _NEEDS = {
     "FREE_MOVE": (False, False),
