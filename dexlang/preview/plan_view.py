@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from dexlang.contacts import contact_model
 from dexlang.errors import DexError
 
 __all__ = ["PLAN_MAJOR", "ContactTrack", "PlanView", "tangent_frames"]
@@ -75,8 +76,18 @@ class ContactTrack:
     tangent_x: np.ndarray
     tangent_y: np.ndarray
 
+    @property
+    def has_cone(self) -> bool:
+        """Whether the contact model has a friction cone to draw (a frictionless ``P`` has none)."""
+        return contact_model(self.model).draws_cone
+
     def friction_slack(self) -> np.ndarray:
-        """``1 - |f_t| / (mu f_n)`` per step: 1 = pure normal push, 0 = on the cone, < 0 = slipping."""
+        """``1 - |f_t| / (mu f_n)`` per step: 1 = pure normal push, 0 = on the cone, < 0 = slipping.
+
+        A contact without a cone (``P``) transmits only a normal push: its slack is 1 where present.
+        """
+        if not self.has_cone:
+            return np.where(self.present, 1.0, np.nan)
         capacity = self.mu * np.maximum(self.normal_force, 1e-12)
         slack = 1.0 - np.linalg.norm(self.tangential, axis=1) / capacity
         return np.where(self.present, slack, np.nan)

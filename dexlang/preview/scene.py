@@ -281,6 +281,7 @@ class PreviewScene:
                 (40, 180, 40),
                 opacity=0.35,
                 side="double",
+                visible=track.has_cone,
             )
             pyramid = self._mesh(
                 f"/contacts/{finger}/cone_linear",
@@ -452,8 +453,8 @@ class PreviewScene:
             p, n, tx = track.point[step], track.normal[step], track.tangent_x[step]
             rotation = np.column_stack([tx, np.cross(n, tx), n])
             nodes.frame.wxyz, nodes.frame.position = _wxyz(rotation), p
-            nodes.cone_true.visible = mode in ("true", "both")
-            nodes.cone_linear.visible = mode in ("linearised", "both")
+            nodes.cone_true.visible = track.has_cone and mode in ("true", "both")
+            nodes.cone_linear.visible = track.has_cone and mode in ("linearised", "both")
             color = colors.margin_color(min(float(track.friction_slack()[step]), margin_fraction))
             if color != nodes.last_color:
                 nodes.cone_true.color = color

@@ -1,0 +1,54 @@
+"""A test-only contact model in one file: PF8, a point contact with friction whose cone is
+linearised by the inscribed regular *octagonal* pyramid (instead of PF's square one).
+
+It exists to prove the seam: registering this one module is all it takes for the language to
+accept ``model PF8``, the force core to build its rows, plans to record it and the preview to draw
+it (docs/extending.md).  The octagon hugs the cone more closely than the square (its inscribed
+coefficient is ``mu cos(pi/8)`` against ``mu / sqrt(2)``), so its margins lie between PF's and the
+true cone's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dexlang.contacts import Cone, ContactModel, ContactSpec, register_contact_model
+
+_ANGLES = np.arange(8) * np.pi / 4
+
+
+class OctagonalPointFriction(ContactModel):
+    """PF with an octagonal friction pyramid."""
+
+    name = "PF8"
+    title = "point contact with friction, octagonal pyramid (test model)"
+    cmod = 3
+    parameters = ("mu",)
+    normal = 2
+    squeeze_basis = True
+    draws_cone = True
+
+    def contact_matrix(self) -> np.ndarray:
+        q = np.zeros((6, 3))
+        q[:3] = np.eye(3)
+        return q
+
+    def pyramid_rows(
+        self, spec: ContactSpec, pyramid_mu: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        # the octagon inscribed in the circle of radius mu |f_z|: faces at mu cos(pi/8) |f_z|
+        m = spec.mu * np.cos(np.pi / 8) if pyramid_mu is None else float(pyramid_mu)
+        faces = [[-np.cos(a), -np.sin(a), -m] for a in _ANGLES]  # c_a . f_t <= m |f_z|
+        rows = np.array([[0.0, 0.0, -1.0], *faces, [0.0, 0.0, 1.0]])
+        rhs = np.zeros(len(rows))
+        rhs[-1] = -spec.f_max
+        return rows, rhs
+
+    def row_names(self) -> tuple[str, ...]:
+        return ("unilateral", *(f"cone {k * 45} deg" for k in range(8)), "fmax")
+
+    def cones(self, spec: ContactSpec) -> tuple[Cone, ...]:
+        return (Cone(2, (0, 1)),)
+
+
+PF8 = register_contact_model(OctagonalPointFriction())

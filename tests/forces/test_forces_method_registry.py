@@ -1,0 +1,52 @@
+"""The force-method seam: a method added in one file (tests/forces/method_highs.py) is selectable
+by name everywhere a method is (the force core, the runtime), and agrees with the default LP."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dexlang.compiled import compile_file
+from dexlang.forces import solve_step
+from dexlang.forces.examples import peg_force_area, peg_grasp, random_grasp
+from dexlang.forces.force_area import box_vertices
+from dexlang.forces.methods import get_method, method_names, method_summary, register_method
+from dexlang.runtime import plan_program
+
+from .method_highs import METHOD
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_a_registered_method_is_listed_and_found():
+    assert "highs" in method_names() and get_method("highs") is METHOD
+    assert method_summary("highs").startswith("the sec. 6.3 max-min LP by scipy")
+
+    class Shadow(type(METHOD)):
+        name = "lp"
+
+    with pytest.raises(ValueError, match="built-in"):
+        register_method(Shadow())  # a plug-in cannot replace a built-in method
+
+
+def test_the_default_dual_simplex_finds_the_same_optimum_as_highs():
+    rng = np.random.default_rng(4)
+    for _ in range(8):
+        geom, specs = random_grasp(rng, 3, mu=0.6, f_max=10.0, torque_limit=1.0)
+        verts = box_vertices([-0.3, -0.3, -0.3, -0.01, -0.01, -0.01], [0.3, 0.3, 0.3, 0.01, 0.01, 0.01])
+        lp = solve_step(geom, specs, verts, verts[3])
+        highs = solve_step(geom, specs, verts, verts[3], method="highs")
+        assert highs.margin == pytest.approx(lp.margin, rel=1e-7, abs=1e-9)
+    geom, specs = peg_grasp(mu=0.4)
+    verts = peg_force_area(8)
+    assert solve_step(geom, specs, verts, verts[0], method="highs").margin == pytest.approx(
+        solve_step(geom, specs, verts, verts[0]).margin, rel=1e-7
+    )
+
+
+def test_the_runtime_plans_with_a_registered_method():
+    program = compile_file(ROOT / "programs" / "peg_in_hole.dex")
+    plan = plan_program(program, "highs", max_steps=60)
+    assert plan.method == "highs" and plan.step_count == 60
+    reference = plan_program(program, "lp", max_steps=60)
+    np.testing.assert_allclose(plan.margins(), reference.margins(), rtol=1e-7, atol=1e-9)
