@@ -133,7 +133,10 @@ def _hole_profile(block: HoleBlock) -> np.ndarray:
     else:
         pts += [(r_bore, bottom - far)]
     pts += [(r_bore, -depth), (r_bore, -chamfer_depth)]
-    return np.array(pts)
+    polygon = np.array(pts)
+    # without a chamfer the mouth and the bore's top are one point: no zero-length edges
+    keep = np.linalg.norm(polygon - np.roll(polygon, 1, axis=0), axis=1) > 0.0
+    return polygon[keep]
 
 
 def _polygon_signed_distance(points: np.ndarray, polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -143,7 +146,10 @@ def _polygon_signed_distance(points: np.ndarray, polygon: np.ndarray) -> tuple[n
     b = np.roll(polygon, -1, axis=0)
     ab = b - a
     ap = points[:, None, :] - a[None, :, :]
-    t = np.clip(np.einsum("mkj,kj->mk", ap, ab) / np.einsum("kj,kj->k", ab, ab), 0.0, 1.0)
+    length2 = np.einsum("kj,kj->k", ab, ab)
+    if np.any(length2 <= 0.0):
+        raise ValueError("polygon has a zero-length edge")
+    t = np.clip(np.einsum("mkj,kj->mk", ap, ab) / length2, 0.0, 1.0)
     nearest = a[None] + t[..., None] * ab[None]
     dist = np.linalg.norm(points[:, None, :] - nearest, axis=2)
     k = np.argmin(dist, axis=1)

@@ -161,6 +161,22 @@ def test_hole_block_signed_distance_regions():
     np.testing.assert_allclose(n[3], [0, 0, 1], atol=1e-12)  # floor pushes up
 
 
+def test_a_hole_without_a_chamfer_has_finite_distances_and_a_square_edge():
+    """Chamfer width 0 (the language's default) once closed the profile with a zero-length edge
+    whose 0/0 made every distance NaN (found by the fuzz test)."""
+    sharp = HoleBlock(
+        "sharp", HOLE.pose, 0.0162, 0.04, 0.0, np.deg2rad(45), np.array([0.05, 0.05, 0.03]), 1e4, 0.3
+    )
+    r_bore = sharp.diameter / 2
+    pts = np.array([[0.0, 0.0, -0.01], [r_bore + 0.001, 0.0, 0.0005], [r_bore - 0.0005, 0.0, 0.0001]])
+    d, n = hole_block_signed_distance(sharp, pts)
+    assert np.all(np.isfinite(d)) and np.all(np.isfinite(n))
+    assert d[0] == pytest.approx(r_bore)
+    assert d[1] == pytest.approx(0.0005)  # above the top face, beside the mouth's square edge
+    np.testing.assert_allclose(n[1], [0, 0, 1], atol=1e-12)
+    assert d[2] == pytest.approx(np.hypot(0.0005, 0.0001))  # over the bore, nearest the edge itself
+
+
 def test_chamfer_normal_is_at_the_chamfer_angle():
     # a point just inside the material behind the chamfer's middle
     r_mid = HOLE30.diameter / 2 + HOLE30.chamfer_width / 2
