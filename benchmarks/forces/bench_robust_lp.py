@@ -26,8 +26,9 @@ import numpy as np
 from dexlang.forces import solve_step, solve_steps
 from dexlang.forces.examples import peg_force_area, peg_grasp
 from dexlang.forces.force_area import robust_system
+from dexlang.forces.methods.adaptive import adaptive_system, area_coordinates
 from dexlang.forces.robust_lp import linprog_stacked, solve_maxmin
-from dexlang.forces.solve import prepare
+from dexlang.forces.batch import prepare
 
 
 def plan(steps: int):
@@ -73,7 +74,7 @@ def main() -> None:
     print(f"robust LP benchmark: {args.steps} steps x {len(verts)} vertices, fno=3, PF, ndim=3")
 
     # ---- one step
-    b1 = prepare(geoms[:1], specs, verts)
+    b1 = prepare(geoms[:1], specs, verts, actual[:1])
     t_lin1, (_, t_ref) = timed(lambda: linprog_stacked(b1.system.a[0], b1.system.b_all[0]), 21)
     t_our1, sol1 = timed(lambda: ours_lp(b1), 201)
     t_full1, _ = timed(lambda: solve_step(geoms[0], specs, verts, actual[0]), 51)
@@ -84,12 +85,12 @@ def main() -> None:
     print(f"  optimum: ours {sol1.t[0]:.12f}  linprog {t_ref:.12f}  |diff| {abs(sol1.t[0] - t_ref):.2e}")
 
     # ---- the whole plan
-    batch = prepare(geoms, specs, verts)
+    batch = prepare(geoms, specs, verts, actual)
     t0 = time.perf_counter()
     ref = np.array([linprog_stacked(batch.system.a[k], batch.system.b_all[k])[1] for k in range(args.steps)])
     t_lin = time.perf_counter() - t0
     t_our, sol = timed(lambda: ours_lp(batch), args.repeats)
-    t_prep, _ = timed(lambda: prepare(geoms, specs, verts), args.repeats)
+    t_prep, _ = timed(lambda: prepare(geoms, specs, verts, actual), args.repeats)
     t_full, results = timed(lambda: solve_steps(geoms, specs, verts, actual), args.repeats)
     err = np.abs(sol.t - ref).max()
     print(f"\n{args.steps}-step plan x {len(verts)} vertices:")
@@ -123,6 +124,33 @@ def main() -> None:
     )
     print(f"  sec. 5 planner (true cones)        {t_pl / n_pl * 1e3:9.3f} ms")
     print(f"  SOCP true cones (clarabel)         {t_so / n_so * 1e3:9.3f} ms")
+
+    # ---- beyond the report: the internal force adapting linearly to the load (method adaptive)
+    n_ad = min(50, args.steps)
+    t_ad, ad = timed(lambda: solve_steps(geoms[:n_ad], specs, verts, actual[:n_ad], method="adaptive"), 1)
+    gain = np.array([a.margin - results[k].margin for k, a in enumerate(ad)])
+    b_ad = batch.subset(np.arange(n_ad))
+    t_ad_lin = 0.0
+    for s_ in range(n_ad):
+        coords = [area_coordinates(b_ad.vertices[s_], float(b_ad.length[s_]))]
+        a_s, b_s, _ = adaptive_system(b_ad, np.array([s_]), coords)
+        t0 = time.perf_counter()
+        _, t_lin_ad = linprog_stacked(a_s[0], b_s[0][:, None])
+        t_ad_lin += time.perf_counter() - t0
+        assert abs(t_lin_ad - ad[s_].details["t"]) <= 1e-6 * max(1.0, abs(t_lin_ad)), (t_lin_ad, ad[s_].details)
+    print("\nadaptive internal force (lambda(w) = lambda0 + K c(w), one LP per step):")
+    print(
+        f"  ours, per step (whole pipeline)    {t_ad / n_ad * 1e3:9.3f} ms   "
+        f"x{t_ad / n_ad / (t_full / args.steps):.1f} the lp method's cost"
+    )
+    print(
+        f"  linprog on the same LP, per step   {t_ad_lin / n_ad * 1e3:9.3f} ms   "
+        f"x{t_ad_lin / t_ad:.1f} slower than ours"
+    )
+    print(
+        f"  stability margin gained over lp   mean {gain.mean():+.4f} N, min {gain.min():+.4f} N, "
+        f"max {gain.max():+.4f} N  (never below lp: {'yes' if gain.min() >= -1e-9 else 'NO'})"
+    )
 
 
 if __name__ == "__main__":

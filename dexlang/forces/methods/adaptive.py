@@ -38,7 +38,7 @@ from dexlang.forces.robust_lp import solve_maxmin
 if TYPE_CHECKING:
     from dexlang.forces.batch import StepBatch
 
-__all__ = ["AdaptiveMethod", "METHOD", "area_coordinates"]
+__all__ = ["AdaptiveMethod", "METHOD", "adaptive_system", "area_coordinates"]
 
 _RANK_TOL = 1e-9
 
@@ -54,6 +54,20 @@ def area_coordinates(vertices: np.ndarray, length: float) -> np.ndarray:
     return coords / np.maximum(np.abs(coords).max(axis=0), 1e-300)
 
 
+def adaptive_system(
+    batch: StepBatch, idx: np.ndarray, coords: list[np.ndarray]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The LP of the steps ``idx`` (their area coordinates ``coords``, all of one dimension ``d``):
+    rows ``a`` (S, R K, ndim (d + 1)) over ``(lambda_0, vec K)``, right-hand sides ``b`` (S, R K)
+    (``-inf`` for rows without a bound) and ``ck`` (S, K, d + 1) = ``(1, c_k)`` per vertex."""
+    sys = batch.system
+    ck = np.concatenate([np.ones((len(idx), batch.vertices.shape[1], 1)), np.stack(coords)], axis=2)
+    # rows (r, k): [a_r, a_r (x) c_k] . (lambda_0, vec K) - t >= b_r,k
+    a = np.einsum("srn,skj->srknj", sys.a[idx], ck).reshape(len(idx), -1, batch.ndim * ck.shape[2])
+    b = np.where(sys.finite[idx][..., None], sys.b_all[idx], -np.inf).reshape(len(idx), -1)
+    return a, b, ck
+
+
 class AdaptiveMethod(ForceMethod):
     """The best affine internal-force law over the force area (an LP)."""
 
@@ -62,23 +76,20 @@ class AdaptiveMethod(ForceMethod):
     adapts = True
 
     def solve(self, batch: StepBatch, options: dict[str, Any]) -> MethodSolution:
-        sys = batch.system
         nd, k_count = batch.ndim, batch.vertices.shape[1]
         lam_vertices = np.zeros((batch.steps, k_count, nd))
         details: list[dict[str, Any]] = [{} for _ in range(batch.steps)]
         coords = [area_coordinates(batch.vertices[s], float(batch.length[s])) for s in range(batch.steps)]
         for d in sorted({c.shape[1] for c in coords}):
             idx = np.array([s for s in range(batch.steps) if coords[s].shape[1] == d])
-            # rows (r, k): [a_r, a_r (x) c_k] . (lambda_0, vec K) - t >= b_r,k
-            ck = np.concatenate([np.ones((len(idx), k_count, 1)), np.stack([coords[s] for s in idx])], axis=2)
-            a = np.einsum("srn,skj->srknj", sys.a[idx], ck).reshape(len(idx), -1, nd * (d + 1))
-            b = np.where(sys.finite[idx][..., None], sys.b_all[idx], -np.inf).reshape(len(idx), -1)
+            a, b, ck = adaptive_system(batch, idx, [coords[s] for s in idx])
             sol = solve_maxmin(a, b)
             gains = sol.lam.reshape(len(idx), nd, d + 1)  # column 0: lambda_0, then K
             lam_vertices[idx] = np.einsum("snj,skj->skn", gains, ck)
             for j, s in enumerate(idx):
                 details[s] = {
                     "area_dimension": d,
+                    "t": float(sol.t[j]),
                     "lambda_0": gains[j, :, 0].tolist(),
                     "gain": gains[j, :, 1:].tolist(),
                     "iterations": int(sol.iterations[j]),
