@@ -24,11 +24,11 @@ import time
 import numpy as np
 
 from dexlang.forces import solve_step, solve_steps
+from dexlang.forces.batch import prepare
 from dexlang.forces.examples import peg_force_area, peg_grasp
 from dexlang.forces.force_area import robust_system
 from dexlang.forces.methods.adaptive import adaptive_system, area_coordinates
 from dexlang.forces.robust_lp import linprog_stacked, solve_maxmin
-from dexlang.forces.batch import prepare
 
 
 def plan(steps: int):

@@ -8,8 +8,9 @@ from dexlang.forces.methods import get_method, method_names, method_summary
 
 
 def test_methods_registry_lists_every_builtin_without_importing_them():
+    builtin = {"lp", "adaptive", "hooke-jeeves", "planning", "socp"}
     assert method_names()[0] == "lp"
-    assert set(method_names()) == {"lp", "adaptive", "hooke-jeeves", "planning", "socp"}
+    assert set(method_names()[: len(builtin)]) == builtin  # plug-ins (a test's own) come after them
     for name in method_names():
         assert get_method(name).name == name
         assert method_summary(name)
