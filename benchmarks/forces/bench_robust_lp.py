@@ -137,7 +137,10 @@ def main() -> None:
         t0 = time.perf_counter()
         _, t_lin_ad = linprog_stacked(a_s[0], b_s[0][:, None])
         t_ad_lin += time.perf_counter() - t0
-        assert abs(t_lin_ad - ad[s_].details["t"]) <= 1e-6 * max(1.0, abs(t_lin_ad)), (t_lin_ad, ad[s_].details)
+        assert abs(t_lin_ad - ad[s_].details["t"]) <= 1e-6 * max(1.0, abs(t_lin_ad)), (
+            t_lin_ad,
+            ad[s_].details,
+        )
     print("\nadaptive internal force (lambda(w) = lambda0 + K c(w), one LP per step):")
     print(
         f"  ours, per step (whole pipeline)    {t_ad / n_ad * 1e3:9.3f} ms   "

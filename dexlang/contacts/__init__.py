@@ -10,7 +10,12 @@ Adding one: ``docs/extending.md``.
 
 from dexlang.contacts import point, point_friction, soft_finger  # noqa: F401 - they register themselves
 from dexlang.contacts.model import Cone, ContactModel, ContactSpec, omega_max
-from dexlang.contacts.registry import contact_model, contact_model_names, register_contact_model
+from dexlang.contacts.registry import (
+    contact_model,
+    contact_model_names,
+    register_contact_model,
+    unregister_contact_model,
+)
 
 __all__ = [
     "Cone",
@@ -20,4 +25,5 @@ __all__ = [
     "contact_model",
     "contact_model_names",
     "register_contact_model",
+    "unregister_contact_model",
 ]

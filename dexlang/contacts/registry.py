@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dexlang.contacts.model import ContactModel
 
-__all__ = ["register_contact_model", "contact_model", "contact_model_names"]
+__all__ = ["register_contact_model", "unregister_contact_model", "contact_model", "contact_model_names"]
 
 _MODELS: dict[str, ContactModel] = {}
 
@@ -22,6 +22,15 @@ def register_contact_model(model: ContactModel) -> ContactModel:
         raise ValueError(f"a contact model named {model.name!r} is registered already")
     _MODELS[model.name] = model
     return model
+
+
+def unregister_contact_model(name: str) -> None:
+    """Forget a plug-in model (e.g. when a test that registered it ends); built-in models, the
+    ones defined in this package, stay."""
+    model = _MODELS.get(name)
+    if model is not None and type(model).__module__.startswith(f"{__package__}."):
+        raise ValueError(f"{name!r} is a built-in contact model")
+    _MODELS.pop(name, None)
 
 
 def contact_model(name: str) -> ContactModel:

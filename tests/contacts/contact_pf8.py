@@ -1,7 +1,7 @@
 """A test-only contact model in one file: PF8, a point contact with friction whose cone is
 linearised by the inscribed regular *octagonal* pyramid (instead of PF's square one).
 
-It exists to prove the seam: registering this one module is all it takes for the language to
+It exists to prove the seam: registering the model this module defines is all it takes for the language to
 accept ``model PF8``, the force core to build its rows, plans to record it and the preview to draw
 it (docs/extending.md).  The octagon hugs the cone more closely than the square (its inscribed
 coefficient is ``mu cos(pi/8)`` against ``mu / sqrt(2)``), so its margins lie between PF's and the
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dexlang.contacts import Cone, ContactModel, ContactSpec, register_contact_model
+from dexlang.contacts import Cone, ContactModel, ContactSpec
 
 _ANGLES = np.arange(8) * np.pi / 4
 
@@ -51,4 +51,5 @@ class OctagonalPointFriction(ContactModel):
         return (Cone(2, (0, 1)),)
 
 
-PF8 = register_contact_model(OctagonalPointFriction())
+#: Registered by the tests that use it, only while they run (tests/contacts/test_contacts_extension.py).
+PF8 = OctagonalPointFriction()

@@ -2,13 +2,19 @@
 through the whole pipeline - the checker accepts it, the force core plans with it, the plan
 records it - and its linearisation lies between PF's square pyramid and the true cone."""
 
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from dexlang.compiled import compile_source
-from dexlang.contacts import ContactSpec, contact_model_names
+from dexlang.contacts import (
+    ContactSpec,
+    contact_model_names,
+    register_contact_model,
+    unregister_contact_model,
+)
 from dexlang.forces import solve_step
 from dexlang.forces.examples import peg_force_area, peg_grasp
 from dexlang.plan import plan_to_json
@@ -19,7 +25,15 @@ from .contact_pf8 import PF8
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_the_model_is_registered_by_importing_its_module():
+@pytest.fixture(autouse=True, scope="module")
+def _pf8_registered() -> Iterator[None]:
+    """PF8 is known while this module's tests run, and only then (the other tests see the built-ins)."""
+    register_contact_model(PF8)
+    yield
+    unregister_contact_model(PF8.name)
+
+
+def test_the_model_is_found_by_its_name_once_registered():
     assert "PF8" in contact_model_names() and ContactSpec("PF8", 0.4, 0.0, 10.0).kind is PF8
 
 

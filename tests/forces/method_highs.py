@@ -10,7 +10,6 @@ import numpy as np
 from scipy.optimize import linprog
 
 from dexlang.forces.batch import StepBatch
-from dexlang.forces.methods import register_method
 from dexlang.forces.methods.base import ForceMethod, MethodSolution
 
 
@@ -41,4 +40,5 @@ class HighsMethod(ForceMethod):
         return MethodSolution(np.array(lams).reshape(batch.steps, batch.ndim), details)
 
 
-METHOD = register_method(HighsMethod())
+#: Registered by the tests that use it, only while they run (tests/forces/test_forces_method_registry.py).
+METHOD = HighsMethod()

@@ -1,6 +1,7 @@
 """The force-method seam: a method added in one file (tests/forces/method_highs.py) is selectable
 by name everywhere a method is (the force core, the runtime), and agrees with the default LP."""
 
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -10,12 +11,26 @@ from dexlang.compiled import compile_file
 from dexlang.forces import solve_step
 from dexlang.forces.examples import peg_force_area, peg_grasp, random_grasp
 from dexlang.forces.force_area import box_vertices
-from dexlang.forces.methods import get_method, method_names, method_summary, register_method
+from dexlang.forces.methods import (
+    get_method,
+    method_names,
+    method_summary,
+    register_method,
+    unregister_method,
+)
 from dexlang.runtime import plan_program
 
 from .method_highs import METHOD
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _highs_registered() -> Iterator[None]:
+    """'highs' is known while this module's tests run, and only then."""
+    register_method(METHOD)
+    yield
+    unregister_method(METHOD.name)
 
 
 def test_a_registered_method_is_listed_and_found():

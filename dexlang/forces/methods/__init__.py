@@ -23,7 +23,14 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from dexlang.forces.methods.base import ForceMethod
 
-__all__ = ["DEFAULT_METHOD", "method_names", "method_summary", "get_method", "register_method"]
+__all__ = [
+    "DEFAULT_METHOD",
+    "method_names",
+    "method_summary",
+    "get_method",
+    "register_method",
+    "unregister_method",
+]
 
 DEFAULT_METHOD = "lp"
 _PACKAGE = Path(__file__).resolve().parent
@@ -73,3 +80,8 @@ def register_method(method: ForceMethod) -> ForceMethod:
         raise ValueError(f"{method.name!r} is a built-in method")
     _REGISTERED[method.name] = method
     return method
+
+
+def unregister_method(name: str) -> None:
+    """Forget a plug-in method (e.g. when a test that registered it ends)."""
+    _REGISTERED.pop(name, None)
