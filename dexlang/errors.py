@@ -18,12 +18,16 @@ Every error dexlang raises on purpose derives from :class:`DexError`.  Three fam
   so that callers can report or inspect it.
 
 Exit statuses used by the command line: 1 for program and physics errors, 2 for usage errors.
+Rendered text draws invisible characters visibly (:func:`dexlang.source.printable`): text
+from a program or a command line cannot hide itself or drive the terminal.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Any
+
+from dexlang.source import printable, render_caret
 
 __all__ = [
     "DexError",
@@ -42,8 +46,8 @@ class DexError(Exception):
     exit_status: int = 1
 
     def render(self) -> str:
-        """The text a user sees for this error (no traceback)."""
-        return f"error: {self}"
+        """The text a user sees for this error (no traceback; invisible characters drawn)."""
+        return printable(f"error: {self}")
 
 
 @dataclass(frozen=True)
@@ -63,18 +67,12 @@ class SourceSpan:
         return {"file": self.file, "line": self.line, "column": self.column}
 
 
-def render_caret(source_line: str, column: int, width: int = 1) -> str:
-    """The source line and a caret line under ``column`` (1-based), ``width`` carets wide."""
-    line = source_line.rstrip("\n").expandtabs(1)
-    width = max(1, min(width, max(1, len(line) - column + 1)))
-    return f"    {line}\n    {' ' * (column - 1)}{'^' * width}"
-
-
 class SourceError(DexError):
     """An error at a place in the user's program text.
 
-    ``source_line`` is the text of the offending line (filled in by whoever has the
-    source, so that rendering needs no file access); ``hint`` is a likely fix.
+    ``source_line`` is the text of the offending line as :func:`dexlang.source.line_text` cuts
+    it (filled in by whoever has the source, so that rendering needs no file access; drawn by
+    :func:`~dexlang.source.render_caret`); ``hint`` is a likely fix.
     """
 
     def __init__(
@@ -95,15 +93,15 @@ class SourceError(DexError):
 
     def render(self) -> str:
         head = f"error: {self.message}" if self.span is None else f"{self.span}: error: {self.message}"
-        parts = [head]
+        parts = [printable(head)]
         if self.span is not None and self.source_line is not None:
             width = 1
             if self.span.end_line == self.span.line and self.span.end_column:
                 width = self.span.end_column - self.span.column
             parts.append(render_caret(self.source_line, self.span.column, width))
         if self.hint:
-            parts.append(f"hint: {self.hint}")
-        parts.extend(f"note: {note}" for note in self.notes)
+            parts.append(printable(f"hint: {self.hint}"))
+        parts.extend(printable(f"note: {note}") for note in self.notes)
         return "\n".join(parts)
 
     def __str__(self) -> str:
@@ -152,7 +150,7 @@ class PhysicsError(DexError):
     def render(self) -> str:
         where = f"{self.span}: " if self.span else ""
         details = ", ".join(f"{k}={_fmt(v)}" for k, v in self.data.items())
-        return f"{where}error: {self.message}" + (f" ({details})" if details else "")
+        return printable(f"{where}error: {self.message}" + (f" ({details})" if details else ""))
 
     def __str__(self) -> str:
         return self.render()

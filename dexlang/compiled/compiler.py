@@ -10,6 +10,7 @@ hull's facets in that ``k``-dimensional subspace (scipy's qhull).
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +29,7 @@ from dexlang.compiled.ir import (
 from dexlang.errors import SourceError, SourceErrors, SourceSpan
 from dexlang.motion import dt_for_resolution, duration_for_speed, sample_motion
 from dexlang.semantics.checker import analyse, check_path
-from dexlang.semantics.model import CheckedProgram, ForcePlan, MotionPlan, MovePlan
+from dexlang.semantics.model import CheckedProgram, Diagnostics, ForcePlan, MotionPlan, MovePlan
 from dexlang.semantics.modules import load_source
 
 __all__ = [
@@ -143,7 +144,7 @@ def _too_many_samples(plan: MovePlan, law: TimeLaw | None, total: int) -> Source
     return None
 
 
-def compile_checked(checked: CheckedProgram, sources: dict[str, str] | None = None) -> Program:
+def compile_checked(checked: CheckedProgram, sources: Mapping[str, str] | None = None) -> Program:
     """Sample every move's trajectory (chained) and build its force area.
 
     ``sources`` (file -> text) fills in the source line of a sample-count error.
@@ -156,8 +157,7 @@ def compile_checked(checked: CheckedProgram, sources: dict[str, str] | None = No
         law = time_law(plan.motion) if error is None else None
         error = error or _too_many_samples(plan, law, total)
         if error is not None:
-            text = (sources or {}).get(plan.span.file, "").splitlines()
-            error.source_line = text[plan.span.line - 1] if len(text) >= plan.span.line else None
+            error.source_line = Diagnostics(sources or {}).line(plan.span)
             raise SourceErrors([error])
         assert law is not None
         total += int(law.duration / law.dt) + 1

@@ -36,6 +36,7 @@ from dexlang.errors import (
     render_caret,
 )
 from dexlang.semantics.session import Session
+from dexlang.source import line_text
 from dexlang.syntax import parse, parse_statements
 
 __all__ = ["PROMPT", "CONTINUATION_PROMPT", "METHODS", "REPL_FILE", "ReplCore", "help_text"]
@@ -433,5 +434,5 @@ def _physics(error: PhysicsError, joined: str, offset: int) -> str:
         return error.render()
     line = span.line - offset
     error.span = SourceSpan(span.file, line, span.column, None, None)
-    source = joined.split("\n")[span.line - 1]
+    source = line_text(joined, span.line) or ""
     return f"{error.render()}\n{render_caret(source, span.column, len(source.strip()))}"

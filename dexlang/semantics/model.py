@@ -6,6 +6,7 @@ The compiler (:mod:`dexlang.compiled.compiler`) turns a :class:`CheckedProgram` 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,15 +23,18 @@ from dexlang.compiled.ir import (
 )
 from dexlang.errors import SourceError, SourceSpan
 from dexlang.semantics.units import Quantity
+from dexlang.source import split_lines, text_of
 from dexlang.syntax import ast
 
 __all__ = ["Diagnostics", "MotionPlan", "ForcePlan", "MovePlan", "Definitions", "CheckedProgram"]
 
 
 class Diagnostics:
-    """Collects independent errors, without duplicates, and fills in their source lines."""
+    """Collects independent errors, without duplicates, and fills in their source lines
+    (:func:`dexlang.source.split_lines` lines, as the parser counts them, of the text the span's
+    :class:`~dexlang.source.SourceName` holds, else of ``sources[file]``)."""
 
-    def __init__(self, sources: dict[str, str]) -> None:
+    def __init__(self, sources: Mapping[str, str]) -> None:
         self.sources = sources
         self.errors: list[SourceError] = []
         self._seen: set[tuple] = set()
@@ -55,9 +59,16 @@ class Diagnostics:
         self.add(SourceError(message, span, hint=hint))
 
     def _lines(self, file: str) -> list[str] | None:
-        lines = self._line_cache.get(file)
-        if lines is None and file in self.sources:
-            lines = self._line_cache[file] = self.sources[file].splitlines()
+        """The lines of the text a span's file names: the text its :class:`SourceName` holds,
+        else ``sources[file]``."""
+        text = text_of(file)
+        if text is None:
+            text = self.sources.get(file)
+        if text is None:
+            return None
+        lines = self._line_cache.get(text)
+        if lines is None:
+            lines = self._line_cache[text] = split_lines(text)
         return lines
 
     def line(self, span: SourceSpan) -> str | None:

@@ -17,6 +17,7 @@ from dexlang.errors import SourceErrors, SourceSpan, UsageError
 from dexlang.semantics.checker import Analysis, analyse
 from dexlang.semantics.evaluate import FUNCTIONS, did_you_mean
 from dexlang.semantics.modules import load_source
+from dexlang.source import split_lines
 from dexlang.syntax import ast, parse, parse_statements
 from dexlang.syntax.lexicon import unclosed_bracket
 
@@ -62,7 +63,7 @@ def _items_named(module: ast.Module, name: str) -> Iterator[Any]:
 
 
 def _span_text(text: str, span: SourceSpan) -> str:
-    lines = text.splitlines()[span.line - 1 : span.end_line]
+    lines = split_lines(text)[span.line - 1 : span.end_line]
     if lines:
         lines[-1] = lines[-1][: span.end_column - 1]
         lines[0] = lines[0][span.column - 1 :]

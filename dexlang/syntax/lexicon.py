@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from lark import Lark
 
+from dexlang.source import split_lines
+
 __all__ = ["UNIT_NAMES", "KEYWORD_TERMINALS", "describe_terminal", "unclosed_bracket", "bracket_balance"]
 
 #: The unit names the lexer knows (compound units join them with ``*``, ``·`` or ``/``).
@@ -82,7 +84,7 @@ def unclosed_bracket(text: str) -> tuple[str, int, int] | None:
     Brackets inside strings and comments are skipped.
     """
     stack: list[tuple[str, int, int]] = []
-    for line_no, line in enumerate(text.splitlines(), start=1):
+    for line_no, line in enumerate(split_lines(text), start=1):
         in_string = False
         for col, ch in enumerate(line, start=1):
             if in_string:
