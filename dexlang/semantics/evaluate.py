@@ -250,14 +250,22 @@ def _list(e: ast.ListLit, scope: Mapping[str, Quantity]) -> Quantity:
     return _apply_unit(q, e.unit, e.span)
 
 
-def _binop(e: ast.BinOp, scope: Mapping[str, Quantity]) -> Quantity:
-    a = _eval(e.left, scope)
-    b = _eval(e.right, scope)
+def _chain(e: ast.Chain, scope: Mapping[str, Quantity]) -> Quantity:
+    """A sum or product, left to right; the k-th operation's errors point at the chain up to
+    its k-th operand, as a nested binary operation's would."""
+    result = _eval(e.operands[0], scope)
+    for k, op in enumerate(e.ops, start=1):
+        right = e.operands[k]
+        result = _operate(op, result, _eval(right, scope), e.upto(k), right.span)
+    return result
+
+
+def _operate(op: str, a: Quantity, b: Quantity, span: SourceSpan, right: SourceSpan) -> Quantity:
     if a.kind == "any" or b.kind == "any" or a.dim is None or b.dim is None:
-        return _unknown_binop(e.op, a, b)
-    if e.op in "+-":
-        return _in_range(_add(e, a, b), e.span)
-    return _in_range(_mul(e, a, b), e.span)
+        return _unknown_binop(op, a, b)
+    if op in "+-":
+        return _in_range(_add(op, a, b, span), span)
+    return _in_range(_mul(op, a, b, span, right), span)
 
 
 def _unknown_binop(op: str, a: Quantity, b: Quantity) -> Quantity:
@@ -272,30 +280,30 @@ def _unknown_binop(op: str, a: Quantity, b: Quantity) -> Quantity:
     return Quantity(value, a.dim * b.dim if op == "*" else a.dim / b.dim, kind)
 
 
-def _add(e: ast.BinOp, a: Quantity, b: Quantity) -> Quantity:
-    word = "add" if e.op == "+" else "subtract"
+def _add(op: str, a: Quantity, b: Quantity, span: SourceSpan) -> Quantity:
+    word = "add" if op == "+" else "subtract"
     if a.dim != b.dim:
-        raise _fail(f"cannot {word} {a.describe()} and {b.describe()}", e.span)
+        raise _fail(f"cannot {word} {a.describe()} and {b.describe()}", span)
     if a.kind != b.kind or np.shape(a.value) != np.shape(b.value):
-        raise _fail(f"cannot {word} {a.describe()} and {b.describe()} (shapes differ)", e.span)
-    value = a.value + b.value if e.op == "+" else a.value - b.value
+        raise _fail(f"cannot {word} {a.describe()} and {b.describe()} (shapes differ)", span)
+    value = a.value + b.value if op == "+" else a.value - b.value
     return Quantity(value, a.dim, a.kind)
 
 
-def _mul(e: ast.BinOp, a: Quantity, b: Quantity) -> Quantity:
-    dim = a.dim * b.dim if e.op == "*" else a.dim / b.dim
-    if e.op == "/":
+def _mul(op: str, a: Quantity, b: Quantity, span: SourceSpan, right: SourceSpan) -> Quantity:
+    dim = a.dim * b.dim if op == "*" else a.dim / b.dim
+    if op == "/":
         if b.kind != "scalar":
-            raise _fail(f"cannot divide by {b.describe()}", e.right.span)
+            raise _fail(f"cannot divide by {b.describe()}", right)
         if b.value == 0:
-            raise _fail("division by zero", e.right.span)
+            raise _fail("division by zero", right)
         return Quantity(a.value / b.value, dim, a.kind)
     if a.kind == "scalar" or b.kind == "scalar":
         kind = b.kind if a.kind == "scalar" else a.kind
         return Quantity(a.value * b.value, dim, kind)
     if a.kind == "matrix" and b.kind in ("matrix", "vector") and a.value.shape[1] == b.value.shape[0]:
         return Quantity(a.value @ b.value, dim, b.kind)
-    raise _fail(f"cannot multiply {a.describe()} by {b.describe()}", e.span)
+    raise _fail(f"cannot multiply {a.describe()} by {b.describe()}", span)
 
 
 def _neg(e: ast.Neg, scope: Mapping[str, Quantity]) -> Quantity:
@@ -310,6 +318,6 @@ _DISPATCH: dict[type, Callable[[Any, Mapping[str, Quantity]], Quantity]] = {
     ast.Paren: _paren,
     ast.VectorLit: _vector,
     ast.ListLit: _list,
-    ast.BinOp: _binop,
+    ast.Chain: _chain,
     ast.Neg: _neg,
 }

@@ -20,7 +20,7 @@ __all__ = [
     "Paren",
     "VectorLit",
     "ListLit",
-    "BinOp",
+    "Chain",
     "Neg",
     "Expr",
     "Prop",
@@ -134,24 +134,31 @@ class ListLit:
 
 
 @dataclass(frozen=True, slots=True)
-class BinOp:
-    """``left op right`` for ``op`` in ``+ - * /``."""
+class Chain:
+    """A left-associative chain of one precedence level: ``a + b - c`` (``ops`` among ``+ -``)
+    or ``a * b / c`` (among ``* /``), evaluated left to right; ``ops[k]`` joins the result so far
+    with ``operands[k + 1]``.  One node however long, so a 5,000-term sum nests nothing."""
 
-    op: str
-    left: Expr
-    right: Expr
+    ops: tuple[str, ...]
+    operands: tuple[Expr, ...]
     span: SourceSpan
+
+    def upto(self, k: int) -> SourceSpan:
+        """The span of the chain's first ``k + 1`` operands: where ``ops[k - 1]`` ends (the
+        span a left-nested binary operation would have had)."""
+        end = self.operands[k].span
+        return SourceSpan(self.span.file, self.span.line, self.span.column, end.end_line, end.end_column)
 
 
 @dataclass(frozen=True, slots=True)
 class Neg:
-    """Unary minus."""
+    """Unary minus (a chain of signs is read as one: ``- - x`` is ``x``)."""
 
     operand: Expr
     span: SourceSpan
 
 
-Expr = Number | Name | Call | Paren | VectorLit | ListLit | BinOp | Neg
+Expr = Number | Name | Call | Paren | VectorLit | ListLit | Chain | Neg
 
 
 @dataclass(frozen=True, slots=True)

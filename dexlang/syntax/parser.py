@@ -4,6 +4,16 @@ The grammar is ``grammar/dexlang.lark`` found through :func:`dexlang.resources.g
 Parse errors become :class:`~dexlang.errors.SourceErrors` holding one
 :class:`~dexlang.errors.SourceError` with the place, the offending line, a caret, what was
 expected in words and a hint when a likely fix is known.
+
+Bounded work for any input: a text longer than :data:`~dexlang.limits.MAX_SOURCE_SIZE` is
+refused before parsing; brackets ``( [ {`` nested deeper than
+:data:`~dexlang.limits.MAX_NESTING` are refused at the bracket that goes too deep (counted by
+the lexer, so the parse stops there).  Lark's LALR parser keeps its own stack, and the AST is
+built from Lark's tree with an explicit stack too, reading a run of ``+``/``-`` (or ``*``/``/``)
+as one :class:`~dexlang.syntax.ast.Chain` and a run of unary signs as at most one
+:class:`~dexlang.syntax.ast.Neg`: no input can exhaust Python's recursion limit, and what is
+left nested in the AST is bounded by the bracket depth.  Lines are
+:func:`dexlang.source.split_lines` lines, as Lark counts them.
 """
 
 from __future__ import annotations
@@ -17,11 +27,13 @@ from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from dexlang.errors import SourceError, SourceErrors, SourceSpan
+from dexlang.limits import MAX_NESTING, MAX_SOURCE_SIZE
 from dexlang.resources import grammar_dir
+from dexlang.source import SourceName, line_text, printable, split_lines
 from dexlang.syntax import ast
 from dexlang.syntax.lexicon import UNIT_NAMES, bracket_balance, describe_terminal, unclosed_bracket
 
-__all__ = ["parse", "parse_statements", "parse_expression", "describe_token"]
+__all__ = ["parse", "parse_statements", "parse_expression", "describe_token", "too_large"]
 
 _LOCK = threading.Lock()
 
@@ -38,11 +50,29 @@ def _unit(tok: Token | None) -> str | None:
     return None if tok is None else str(tok).replace("·", "*")
 
 
+#: Lark rules that chain left-associatively, with their operator and precedence level.
+_CHAINS = {"add": ("+", "sum"), "sub": ("-", "sum"), "mul": ("*", "product"), "div": ("/", "product")}
+
+
+class _Frame:
+    """One tree node being built: its children (flattened for chains), those built so far and
+    how to build the node from them."""
+
+    __slots__ = ("build", "built", "children", "meta", "next")
+
+    def __init__(self, build: Any, meta: Any, children: list) -> None:
+        self.build = build
+        self.meta = meta
+        self.children = children
+        self.built: list = []
+        self.next = 0
+
+
 class _Builder:
     """Builds AST nodes from Lark's parse tree, with the positions Lark propagated.
 
     Each rule ``r`` of the grammar has a method ``r(meta, children)``; :meth:`transform` calls
-    them bottom-up (a plain recursive walk: faster than Lark's generic Transformer).
+    them bottom-up with an explicit stack, so that no depth of the tree recurses in Python.
     """
 
     file = "<input>"
@@ -50,14 +80,64 @@ class _Builder:
     def __init__(self) -> None:
         self._methods: dict[str, Any] = {}
 
-    def transform(self, node: Any) -> Any:
-        """The AST of a parse tree (node by node, bottom-up)."""
-        if not isinstance(node, Tree):
-            return node
-        method = self._methods.get(node.data)
+    def transform(self, root: Any) -> Any:
+        """The AST of a parse tree (node by node, bottom-up, without recursion)."""
+        if not isinstance(root, Tree):
+            return root
+        stack = [self._frame(root)]
+        while True:
+            frame = stack[-1]
+            if frame.next < len(frame.children):
+                child = frame.children[frame.next]
+                frame.next += 1
+                if isinstance(child, Tree):
+                    stack.append(self._frame(child))
+                else:
+                    frame.built.append(child)
+                continue
+            stack.pop()
+            node = frame.build(frame.meta, frame.built)
+            if not stack:
+                return node
+            stack[-1].built.append(node)
+
+    def _frame(self, tree: Tree) -> _Frame:
+        """The frame of ``tree``; a chain's whole left spine, or a run of signs, is one frame."""
+        rule = str(tree.data)
+        if rule in _CHAINS:
+            return self._chain_frame(tree, _CHAINS[rule][1])
+        if rule == "neg":
+            signs, inner = 0, tree
+            while isinstance(inner, Tree) and inner.data == "neg":
+                signs, inner = signs + 1, inner.children[0]
+            return _Frame(self._signs(signs % 2 == 1), tree.meta, [inner])
+        method = self._methods.get(rule)
         if method is None:
-            method = self._methods[node.data] = getattr(self, str(node.data))
-        return method(node.meta, [self.transform(child) for child in node.children])
+            method = self._methods[rule] = getattr(self, rule)
+        return _Frame(method, tree.meta, list(tree.children))
+
+    def _chain_frame(self, tree: Tree, level: str) -> _Frame:
+        ops: list[str] = []
+        rights: list[Any] = []
+        node: Any = tree
+        while isinstance(node, Tree) and _CHAINS.get(str(node.data), ("", ""))[1] == level:
+            ops.append(_CHAINS[str(node.data)][0])
+            rights.append(node.children[1])
+            node = node.children[0]
+        ops.reverse()
+        rights.reverse()
+        chain_ops = tuple(ops)
+
+        def build(meta: Any, operands: list) -> ast.Chain:
+            return ast.Chain(chain_ops, tuple(operands), self._s(meta))
+
+        return _Frame(build, tree.meta, [node, *rights])
+
+    def _signs(self, odd: bool) -> Any:
+        def build(meta: Any, c: list) -> ast.Expr:
+            return ast.Neg(c[0], self._s(meta)) if odd else c[0]
+
+        return build
 
     def _s(self, meta: Any) -> SourceSpan:
         return _span(self.file, meta)
@@ -317,31 +397,43 @@ class _Builder:
         items = tuple(x for x in c[:-1] if x is not None)
         return ast.ListLit(items, _unit(c[-1]), self._s(meta))
 
-    def _binop(self, op: str, meta: Any, c: list) -> ast.BinOp:
-        return ast.BinOp(op, c[0], c[1], self._s(meta))
-
-    def add(self, meta: Any, c: list) -> ast.BinOp:
-        return self._binop("+", meta, c)
-
-    def sub(self, meta: Any, c: list) -> ast.BinOp:
-        return self._binop("-", meta, c)
-
-    def mul(self, meta: Any, c: list) -> ast.BinOp:
-        return self._binop("*", meta, c)
-
-    def div(self, meta: Any, c: list) -> ast.BinOp:
-        return self._binop("/", meta, c)
-
-    def neg(self, meta: Any, c: list) -> ast.Neg:
-        return ast.Neg(c[0], self._s(meta))
-
 
 _BUILDER = _Builder()
+
+
+class _TooDeep(Exception):
+    """Raised by the lexer at the bracket that nests deeper than MAX_NESTING."""
+
+    def __init__(self, token: Token) -> None:
+        super().__init__(str(token))
+        self.token = token
+
+
+class _Depth:
+    """The bracket depth of the text being lexed (one parse at a time: ``_LOCK``)."""
+
+    def __init__(self) -> None:
+        self.depth = 0
+
+    def open(self, token: Token) -> Token:
+        self.depth += 1
+        if self.depth > MAX_NESTING:
+            raise _TooDeep(token)
+        return token
+
+    def close(self, token: Token) -> Token:
+        self.depth = max(0, self.depth - 1)
+        return token
+
+
+_DEPTH = _Depth()
 
 
 @cache
 def _parser() -> Lark:
     grammar = (grammar_dir() / "dexlang.lark").read_text(encoding="utf-8")
+    brackets = {name: _DEPTH.open for name in ("LPAR", "LSQB", "LBRACE")}
+    brackets.update({name: _DEPTH.close for name in ("RPAR", "RSQB", "RBRACE")})
     return Lark(
         grammar,
         parser="lalr",
@@ -350,6 +442,7 @@ def _parser() -> Lark:
         maybe_placeholders=True,
         start=["start", "statements", "expr"],
         cache=True,
+        lexer_callbacks=brackets,
     )
 
 
@@ -373,7 +466,7 @@ _TOP_LEVEL = re.compile(r"(use|const|hand|object|environment|grasp|task|run)\b")
 def _item_starts(text: str) -> list[int]:
     """0-based indices of lines that start a top-level item outside every bracket."""
     starts, depth = [], 0
-    for index, line in enumerate(text.splitlines()):
+    for index, line in enumerate(split_lines(text)):
         if depth == 0 and _TOP_LEVEL.match(line):
             starts.append(index)
         depth = max(0, depth + bracket_balance(line))
@@ -383,12 +476,12 @@ def _item_starts(text: str) -> list[int]:
 def _later_errors(text: str, filename: str, first: SourceError) -> list[SourceError]:
     """Syntax errors after ``first``, each in a later top-level item."""
     found: list[SourceError] = []
-    lines = text.splitlines(keepends=True)
+    lines = text.split("\n")
     last_line = first.span.line if first.span else len(lines)
     for start in _item_starts(text):
         if start + 1 <= last_line:
             continue
-        rest = "\n" * start + "".join(lines[start:])
+        rest = "\n" * start + "\n".join(lines[start:])
         try:
             _run("start", rest, filename)
         except SourceErrors as exc:
@@ -412,19 +505,41 @@ def parse_expression(text: str, filename: str = "<expr>") -> ast.Expr:
 
 
 def _run(start: str, text: str, filename: str) -> Any:
+    if len(text) > MAX_SOURCE_SIZE:
+        raise SourceErrors([too_large(filename, f"{len(text)} characters")])
     parser = _parser()
     with _LOCK:
-        _BUILDER.file = filename
+        _BUILDER.file = SourceName(filename, text)
+        _DEPTH.depth = 0
         try:
             tree = parser.parse(text, start=start)
         except UnexpectedInput as exc:
             raise SourceErrors([_syntax_error(parser, exc, text, filename)]) from None
+        except _TooDeep as exc:
+            raise SourceErrors([_too_deep(exc.token, text, filename)]) from None
         return _BUILDER.transform(tree)
 
 
+def too_large(filename: str, size: str) -> SourceError:
+    """The error for a source of ``size`` (in words) beyond MAX_SOURCE_SIZE (no line shown)."""
+    return SourceError(
+        f"this source is too large ({size}; at most {MAX_SOURCE_SIZE:,} are read)",
+        SourceSpan(filename, 1, 1),
+        hint="split it into modules joined with 'use \"file.dex\"'",
+    )
+
+
+def _too_deep(token: Token, text: str, filename: str) -> SourceError:
+    return SourceError(
+        f"brackets and blocks nest more than {MAX_NESTING} deep here",
+        SourceSpan(filename, token.line, token.column, token.line, token.column + 1),
+        hint="name inner values with 'const', or move inner blocks into tasks of their own",
+        source_line=_source_line(text, token.line),
+    )
+
+
 def _source_line(text: str, line: int) -> str:
-    lines = text.splitlines()
-    return lines[line - 1] if 0 < line <= len(lines) else ""
+    return line_text(text, line) or ""
 
 
 def _expected_words(parser: Lark, names: set[str]) -> str:
@@ -446,7 +561,7 @@ def _syntax_error(parser: Lark, exc: UnexpectedInput, text: str, filename: str) 
 
 
 def _eof_error(parser: Lark, exc: UnexpectedInput, text: str, filename: str) -> SourceError:
-    lines = text.splitlines() or [""]
+    lines = split_lines(text)
     line = len(lines)
     while line > 1 and not lines[line - 1].strip():
         line -= 1
@@ -520,10 +635,11 @@ def _token_hint(value: str, kind: str, expected: set[str], text: str, tok: Token
 
 
 def _char_error(parser: Lark, exc: UnexpectedCharacters, text: str, filename: str) -> SourceError:
-    line_text = _source_line(text, exc.line)
-    char = line_text[exc.column - 1] if 0 < exc.column <= len(line_text) else ""
+    source = _source_line(text, exc.line)
+    char = source[exc.column - 1] if 0 < exc.column <= len(source) else ""
     allowed = set(exc.allowed or ())
-    message = f"unexpected character '{char}'"
+    visible = printable(char) == char
+    message = f"unexpected character '{char}'" if visible else f"unexpected character U+{ord(char):04X}"
     if allowed:
         message += f"; expected {_expected_words(parser, allowed)}"
     hints = {
@@ -533,11 +649,16 @@ def _char_error(parser: Lark, exc: UnexpectedCharacters, text: str, filename: st
         "µ": "write micrometres as 'um'",
     }
     hint = hints.get(char)
+    if hint is None and not visible:
+        hint = (
+            f"an invisible character (drawn as {printable(char)} above) is not allowed here; "
+            "words are separated by spaces, tabs and line feeds only"
+        )
     if hint is None and "UNIT" in allowed and char.isalpha():
-        word = _word_at(line_text, exc.column)
+        word = _word_at(source, exc.column)
         hint = f"'{word}' is not a unit; units are: {' '.join(UNIT_NAMES)}"
     span = SourceSpan(filename, exc.line, exc.column, exc.line, exc.column + 1)
-    return SourceError(message, span, hint=hint, source_line=line_text)
+    return SourceError(message, span, hint=hint, source_line=source)
 
 
 def _word_at(line: str, column: int) -> str:

@@ -252,20 +252,29 @@ def test_rotate_move(module: ast.Module) -> None:
 @pytest.mark.parametrize(
     "text, shape",
     [
-        ("1 + 2 * 3", ("+", "Number", "*")),
-        ("(1 + 2) * 3", ("*", "BinOp", "Number")),
-        ("-2 mm - 3 mm", ("-", "Neg", "Number")),
-        ("a / b", ("/", "Name", "Name")),
+        ("1 + 2 * 3", (("+",), ("Number", "Chain"))),
+        ("(1 + 2) * 3", (("*",), ("Chain", "Number"))),
+        ("-2 mm - 3 mm", (("-",), ("Neg", "Number"))),
+        ("a / b * c", (("/", "*"), ("Name", "Name", "Name"))),
+        ("1 - 2 + 3 - 4", (("-", "+", "-"), ("Number",) * 4)),
     ],
 )
-def test_expression_precedence(text: str, shape: tuple[str, str, str]) -> None:
+def test_expression_precedence(text: str, shape: tuple[tuple[str, ...], tuple[str, ...]]) -> None:
     expr = parse_expression(text)
-    assert isinstance(expr, ast.BinOp)
-    assert (
-        expr.op,
-        type(expr.left).__name__,
-        type(expr.right).__name__ if not isinstance(expr.right, ast.BinOp) else expr.right.op,
-    ) == shape
+    assert isinstance(expr, ast.Chain)
+    assert (expr.ops, tuple(type(x).__name__ for x in expr.operands)) == shape
+
+
+def test_a_long_sum_is_one_flat_chain_and_signs_collapse() -> None:
+    expr = parse_expression(" + ".join(["1 mm"] * 5000) + " - 2 mm * 3")
+    assert isinstance(expr, ast.Chain) and len(expr.operands) == 5001
+    assert expr.ops[-1] == "-" and isinstance(expr.operands[-1], ast.Chain)
+    last = expr.upto(5000)
+    assert (last.line, last.column, last.end_column) == (1, 1, expr.span.end_column)
+    assert isinstance(parse_expression("-" * 999 + "x"), ast.Neg)
+    assert isinstance(parse_expression("-" * 1000 + "x"), ast.Name)
+    neg = parse_expression("- - - x")
+    assert isinstance(neg, ast.Neg) and isinstance(neg.operand, ast.Name) and neg.span.column == 1
 
 
 def test_expression_forms() -> None:
@@ -276,7 +285,7 @@ def test_expression_forms() -> None:
     paren = parse_expression("(a + b) mm")
     assert isinstance(paren, ast.Paren) and paren.unit == "mm"
     plain = parse_expression("(a + b)")
-    assert isinstance(plain, ast.BinOp)
+    assert isinstance(plain, ast.Chain)
     num = parse_expression("1.5e3 N*mm/rad")
     assert num.value == 1500.0 and num.unit == "N*mm/rad"
 
