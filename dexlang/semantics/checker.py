@@ -2,27 +2,34 @@
 
 Order of work: register every definition's name (duplicates are errors), evaluate constants,
 resolve hands, objects and environment parts, then grasps (they need the hand and object),
-then tasks: recursion, the ``run`` call's expansion, and every task no ``run`` reaches (checked
-with unknown parameter values).  All independent errors are collected and raised together.
+then tasks: recursion, the ``run`` call's walk (counting moves and iterations against the
+limits) and, when compiling, its expansion, and every task no ``run`` reaches (checked with
+unknown parameter values).  All independent errors are collected and raised together.
+
+A :class:`Checker` holds what was checked so far and checks further modules against it
+(:meth:`Checker.define`): a program's modules are checked at once by :func:`analyse`, a REPL
+session's inputs one after the other at a cost that does not grow with the session, an input
+with errors being undone with :meth:`Checker.rollback`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from collections import ChainMap
+from collections.abc import Callable, Collection, Iterator, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from dexlang.errors import SourceError, SourceErrors, UsageError
 from dexlang.semantics.definitions import DefinitionReader
 from dexlang.semantics.evaluate import FUNCTIONS, UNKNOWN
-from dexlang.semantics.model import CheckedProgram, Definitions, Diagnostics
+from dexlang.semantics.model import CheckedProgram, Definitions, Diagnostics, MovePlan
 from dexlang.semantics.modules import LoadedProgram, load_program
-from dexlang.semantics.tasks import TaskWalker
+from dexlang.semantics.tasks import Count, TaskWalker
 from dexlang.semantics.values import Values
 from dexlang.syntax import ast
 
-__all__ = ["Analysis", "analyse", "check_path", "KIND_WORDS"]
+__all__ = ["Analysis", "Checker", "analyse", "check_path", "KIND_WORDS"]
 
 #: The word for each kind of definition, as used in messages and by the REPL.
 KIND_WORDS: dict[type, str] = {
@@ -43,7 +50,7 @@ class Analysis:
     defs: Definitions
     program: CheckedProgram | None
     errors: list[SourceError]
-    sources: dict[str, str]
+    sources: Mapping[str, str]
 
     def raise_errors(self) -> None:
         """Raise SourceErrors if any error was found."""
@@ -93,7 +100,10 @@ def _items(modules: list[ast.Module], kinds: tuple[type, ...], skipped: set[int]
                 yield item
 
 
-def _resolve(modules: list[ast.Module], diag: Diagnostics, defs: Definitions, skipped: set[int]) -> None:
+def _resolve(
+    modules: list[ast.Module], diag: Diagnostics, defs: Definitions, skipped: set[int]
+) -> list[ast.TaskAst]:
+    """Resolve the modules' definitions into ``defs``; returns the tasks added."""
     reader = DefinitionReader(diag, defs)
     values = Values(diag)
     for const in _items(modules, (ast.Const,), skipped):
@@ -113,9 +123,11 @@ def _resolve(modules: list[ast.Module], diag: Diagnostics, defs: Definitions, sk
             built = build(node)
             if built is not None:
                 table[built.name] = built
-    for task in _items(modules, (ast.TaskAst,), skipped):
+    tasks = list(_items(modules, (ast.TaskAst,), skipped))
+    for task in tasks:
         _check_params(task, diag)
         defs.tasks[task.name.name] = task
+    return tasks
 
 
 def _check_params(task: ast.TaskAst, diag: Diagnostics) -> None:
@@ -172,6 +184,103 @@ def _one(defs: Definitions, diag: Diagnostics, run: ast.RunAst) -> bool:
     return ok
 
 
+@dataclass(frozen=True)
+class _Mark:
+    """The sizes of a :class:`Checker`'s tables at some point (see :meth:`Checker.mark`)."""
+
+    sizes: tuple[int, ...]
+    memo: dict[tuple, tuple[str, Count]]
+    memo_size: int
+    tasks: frozenset[str]
+
+
+@dataclass
+class Checker:
+    """Definitions checked so far, which further modules are checked against."""
+
+    defs: Definitions = field(default_factory=Definitions)
+    #: text of every module defined, by file name (for errors at spans made without a text)
+    sources: dict[str, str] = field(default_factory=dict)
+    #: tasks in a cycle of calls (reported), and tasks whose calls were searched for cycles
+    recursive: set[str] = field(default_factory=set)
+    searched: set[str] = field(default_factory=set)
+    #: the check walk's results per call (task, argument values, grasp): definitions never
+    #: change once checked, so they stay valid as more modules come
+    memo: dict[tuple, tuple[str, Count]] = field(default_factory=dict)
+
+    def _tables(self) -> tuple[dict, ...]:
+        d = self.defs
+        return (d.consts, d.hands, d.objects, d.environment, d.grasps, d.tasks, d.where, self.sources)
+
+    def mark(self) -> _Mark:
+        """The state to :meth:`rollback` to (definitions are only ever added)."""
+        return _Mark(
+            tuple(len(t) for t in self._tables()) + (len(self.defs.runs),),
+            self.memo,
+            len(self.memo),
+            frozenset(self.defs.tasks),
+        )
+
+    def rollback(self, mark: _Mark) -> None:
+        """Forget everything defined since ``mark`` (at a cost of what was added)."""
+        *sizes, runs = mark.sizes
+        for table, size in zip(self._tables(), sizes):
+            while len(table) > size:
+                table.popitem()  # dicts keep insertion order: the newest go first
+        del self.defs.runs[runs:]
+        self.memo = mark.memo
+        while len(self.memo) > mark.memo_size:
+            self.memo.popitem()
+        # cycles and searches found since the mark can only involve tasks added since
+        self.recursive &= mark.tasks
+        self.searched &= mark.tasks
+
+    def diagnostics(self, extra: dict[str, str] | None = None) -> Diagnostics:
+        """A collector of errors that finds source lines in the checked modules and ``extra``."""
+        return Diagnostics(ChainMap(extra, self.sources) if extra else self.sources)
+
+    def define(
+        self, modules: list[ast.Module], diag: Diagnostics, *, main: ast.Module | None
+    ) -> list[ast.TaskAst]:
+        """Register and resolve the definitions of ``modules`` (dependencies first), keep their
+        ``run`` s (only ``main`` may have one) and search their tasks' calls for cycles;
+        returns the tasks they add, which are yet to be walked."""
+        for module in modules:
+            self.sources[module.file] = module.text
+        skipped = _register(modules, diag, self.defs)
+        tasks = _resolve(modules, diag, self.defs, skipped)
+        _runs(modules, main, diag, self.defs)
+        self.walker(diag).check_recursion([t.name.name for t in tasks], self.searched)
+        return tasks
+
+    def walker(self, diag: Diagnostics, *, compile_mode: bool = False) -> TaskWalker:
+        """A task walker over the definitions (check mode shares :attr:`memo`)."""
+        walker = TaskWalker(
+            diag, self.defs, compile_mode=compile_mode, memo=None if compile_mode else self.memo
+        )
+        walker.recursive = self.recursive
+        return walker
+
+    def moves(
+        self, run: ast.RunAst, diag: Diagnostics, walker: TaskWalker, *, compile_mode: bool
+    ) -> list[MovePlan] | None:
+        """Walk ``run`` with ``walker`` (check mode); when compiling and nothing is wrong so far,
+        expand it.  None when the program cannot run (reported)."""
+        if not _one(self.defs, diag, run):
+            return None
+        checked = walker.run(run)
+        if checked is None or not compile_mode or diag.errors:
+            return checked
+        return self.walker(diag, compile_mode=True).run(run)
+
+    def check_alone(self, tasks: list[ast.TaskAst], diag: Diagnostics, walked: Collection[str] = ()) -> None:
+        """Check each of ``tasks`` not in ``walked`` on its own (unknown parameter values)."""
+        alone = self.walker(diag)
+        for task in tasks:
+            if task.name.name not in walked:
+                alone.check_alone(task)
+
+
 def analyse(
     modules: list[ast.Module],
     errors: list[SourceError],
@@ -187,24 +296,16 @@ def analyse(
     ``run``: a run call that overrides the program's own; ``sources``: text of extra files
     (e.g. where ``run`` was typed) for rendering errors.
     """
-    diag = Diagnostics({**{m.file: m.text for m in modules}, **(sources or {})})
+    checker = Checker()
+    diag = checker.diagnostics(sources)
     for err in errors:
         diag.add(err)
-    defs = Definitions()
-    skipped = _register(modules, diag, defs)
-    _resolve(modules, diag, defs, skipped)
-    _runs(modules, main, diag, defs)
-    walker = TaskWalker(diag, defs, compile_mode=compile_mode)
-    walker.check_recursion()
+    tasks = checker.define(modules, diag, main=main)
+    defs = checker.defs
+    walker = checker.walker(diag)
     target = run if run is not None else (defs.runs[0] if defs.runs else None)
-    moves = None
-    if target is not None and _one(defs, diag, target):
-        moves = walker.run(target)
-    alone = TaskWalker(diag, defs, compile_mode=False)
-    alone.recursive = walker.recursive
-    for name, task in defs.tasks.items():
-        if name not in walker.walked:
-            alone.check_alone(task)
+    moves = None if target is None else checker.moves(target, diag, walker, compile_mode=compile_mode)
+    checker.check_alone(tasks, diag, walker.walked)
     program = None
     if target is not None and moves is not None and not diag.errors:
         assert defs.hand is not None and defs.object is not None  # _one() made sure

@@ -3,15 +3,26 @@
 Expansion walks a task body with concrete argument values and the current grasp, and
 produces the flat list of :class:`~dexlang.semantics.model.MovePlan` s.  In *check* mode a
 call with the same arguments and grasp is walked once and a ``repeat`` body at most twice
-(there are no loop variables, so more iterations cannot find new errors); in *compile* mode
-everything is expanded, up to :data:`MAX_MOVES` moves.
+(there are no loop variables, so more iterations cannot find new errors), and the walk counts
+what the full expansion would make - moves and ``repeat`` iterations, nested counts
+multiplied - so that :data:`~dexlang.limits.MAX_MOVES` and
+:data:`~dexlang.limits.MAX_ITERATIONS` are enforced at check time, at the ``repeat`` (or task,
+or ``run``) that exceeds them; in *compile* mode everything is expanded, which the checker only
+asks for once the check walk found the program within its limits.
+
+The walk keeps its own stack: each body, call and ``repeat`` is a generator that yields the
+generators of its parts, driven by :func:`_drive`.  Long call chains and deep blocks therefore
+cost no Python recursion; calls nested deeper than :data:`~dexlang.limits.MAX_CALL_DEPTH` are
+refused at the call that goes too deep.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Generator, Iterable, Iterator, Mapping
+from typing import Any, NamedTuple
 
 from dexlang.errors import SourceSpan
+from dexlang.limits import MAX_CALL_DEPTH, MAX_ITERATIONS, MAX_MOVES
 from dexlang.semantics.evaluate import did_you_mean, unknown_of
 from dexlang.semantics.model import Definitions, Diagnostics, MovePlan
 from dexlang.semantics.moves import MoveReader
@@ -19,24 +30,85 @@ from dexlang.semantics.units import Dim, Quantity, dim_name, unit_value
 from dexlang.semantics.values import Values
 from dexlang.syntax import ast
 
-__all__ = ["MAX_MOVES", "TaskWalker", "NO_GRASP", "ANY_GRASP"]
-
-#: The most moves one program may expand to.
-MAX_MOVES = 200_000
+__all__ = ["TaskWalker", "Count", "NO_GRASP", "ANY_GRASP"]
 
 #: Grasp states while walking: no grasp yet, or unknown (a task checked on its own).
 NO_GRASP = ""
 ANY_GRASP = "*"
 
 
-class _TooManyMoves(Exception):
-    """Raised inside the expansion when a program would exceed the move/sample limits."""
+class Count(NamedTuple):
+    """What walking a body amounts to once expanded: ``moves``, ``repeat`` ``iterations`` and
+    ``calls``, the depth of task calls nested inside it (0: it calls no task)."""
+
+    moves: int = 0
+    iterations: int = 0
+    calls: int = 0
+
+    def then(self, other: Count) -> Count:
+        """This, followed by ``other``."""
+        return Count(
+            self.moves + other.moves, self.iterations + other.iterations, max(self.calls, other.calls)
+        )
+
+
+_NONE = Count()
+_ONE_MOVE = Count(moves=1)
+
+#: A walk: a generator yielding the walks of its parts (sent back their ``(grasp, Count)``)
+#: and returning its own ``(grasp, Count)``.
+Walk = Generator[Any, Any, tuple[str, Count]]
+
+
+def _drive(walk: Walk) -> tuple[str, Count]:
+    """Run a walk and the walks it yields, with an explicit stack instead of recursion.
+
+    An exception raised in a part is thrown into the walk that yielded it, so that its
+    ``finally`` clauses run as they would in a recursive walk.
+    """
+    stack = [walk]
+    value: Any = None
+    error: BaseException | None = None
+    while True:
+        top = stack[-1]
+        try:
+            part = top.send(value) if error is None else top.throw(error)
+        except StopIteration as done:
+            stack.pop()
+            if not stack:
+                return done.value
+            value, error = done.value, None
+            continue
+        except BaseException as exc:
+            stack.pop()
+            if not stack:
+                raise
+            value, error = None, exc
+            continue
+        stack.append(part)
+        value, error = None, None
+
+
+def _amount(n: int) -> str:
+    """A count for a message: ``1,500,000``, or ``about 10^40`` when it has no sensible digits."""
+    return f"{n:,}" if n < 10**15 else f"about 10^{len(str(n)) - 1}"
 
 
 class TaskWalker:
-    """Checks and expands tasks."""
+    """Checks and expands tasks.
 
-    def __init__(self, diag: Diagnostics, defs: Definitions, *, compile_mode: bool) -> None:
+    ``memo`` (check mode): the results of calls walked before, by task, argument values and
+    grasp; a REPL session keeps one across its inputs, as their definitions never change.
+    """
+
+    def __init__(
+        self,
+        diag: Diagnostics,
+        defs: Definitions,
+        *,
+        compile_mode: bool,
+        memo: dict[tuple, tuple[str, Count]] | None = None,
+    ) -> None:
         self.diag = diag
         self.defs = defs
         self.v = Values(diag)
@@ -45,25 +117,36 @@ class TaskWalker:
         self.moves: list[MovePlan] = []
         self.recursive: set[str] = set()
         self.walked: set[str] = set()
-        self._memo: dict[tuple, str] = {}
+        self._memo: dict[tuple, tuple[str, Count]] = {} if memo is None else memo
+        self._over_limit = False
 
     # ------------------------------------------------------------------ call graph
-    def check_recursion(self) -> None:
-        """Report every call that closes a cycle of task calls."""
-        state: dict[str, int] = {}
-        for name in self.defs.tasks:
-            if name not in state:
-                self._dfs(name, [], state)
+    def check_recursion(self, names: Iterable[str], finished: set[str] | None = None) -> None:
+        """Report every call that closes a cycle of task calls, searching from the tasks
+        ``names``; ``finished`` (updated) holds tasks whose calls were searched before."""
+        done = set() if finished is None else finished
+        for root in names:
+            if root not in done:
+                self._search(root, done)
 
-    def _dfs(self, name: str, path: list[str], state: dict[str, int]) -> None:
-        state[name] = 1
-        path.append(name)
-        for call in _calls(self.defs.tasks[name].body):
-            callee = call.task.name
-            if callee not in self.defs.tasks:
+    def _search(self, root: str, done: set[str]) -> None:
+        """Depth-first search of the calls from ``root`` (an explicit stack)."""
+        path = [root]
+        on_path = {root: 0}
+        todo: list[Iterator[ast.CallStmt]] = [iter(_calls(self.defs.tasks[root].body))]
+        while todo:
+            call = next(todo[-1], None)
+            if call is None:
+                todo.pop()
+                finished = path.pop()
+                del on_path[finished]
+                done.add(finished)
                 continue
-            if state.get(callee) == 1:
-                cycle = path[path.index(callee) :] + [callee]
+            callee = call.task.name
+            if callee not in self.defs.tasks or callee in done:
+                continue
+            if callee in on_path:
+                cycle = path[on_path[callee] :] + [callee]
                 self.recursive.update(cycle)
                 self.diag.error(
                     f"recursive task call: {' -> '.join(cycle)}",
@@ -71,23 +154,18 @@ class TaskWalker:
                     "tasks cannot call themselves, directly or through others; "
                     "use 'repeat N { ... }' to do something several times",
                 )
-            elif callee not in state:
-                self._dfs(callee, path, state)
-        path.pop()
-        state[name] = 2
+                continue
+            on_path[callee] = len(path)
+            path.append(callee)
+            todo.append(iter(_calls(self.defs.tasks[callee].body)))
 
     # ------------------------------------------------------------------ entry points
     def run(self, node: ast.RunAst) -> list[MovePlan] | None:
-        """Expand ``run TASK(args)`` from no grasp; None when the call itself is bad."""
-        scope = self.defs.consts
-        try:
-            self._call(node.task, node.args, node.span, scope, NO_GRASP, ())
-        except _TooManyMoves:
-            self.diag.error(
-                f"this program expands to more than {MAX_MOVES} moves", node.span, "lower the repeat counts"
-            )
-            return None
-        return self.moves
+        """Walk ``run TASK(args)`` from no grasp: the expanded moves (none in check mode), or
+        None when the program goes beyond a limit (reported)."""
+        _, count = _drive(self._call(node.task, node.args, node.span, self.defs.consts, NO_GRASP, ()))
+        self._within(count, node.span, "this program")
+        return None if self._over_limit else self.moves
 
     def check_alone(self, task: ast.TaskAst) -> None:
         """Check a task that no ``run`` reaches, its parameters unknown (or of their unit)."""
@@ -95,7 +173,21 @@ class TaskWalker:
         for param in task.params:
             scope[param.name.name] = unknown_of(self._param_dim(param))
         self.walked.add(task.name.name)
-        self._body(task.body, scope, ANY_GRASP, (task.name.name,))
+        _, count = _drive(self._body(task.body, scope, ANY_GRASP, (task.name.name,)))
+        self._within(count, task.name.span, f"task '{task.name.name}'")
+
+    def _within(self, count: Count, span: SourceSpan, what: str) -> None:
+        """Report (once per walker) a count beyond MAX_MOVES or MAX_ITERATIONS."""
+        if self._over_limit:
+            return
+        if count.moves > MAX_MOVES:
+            message = f"{what} expands to {_amount(count.moves)} moves (at most {MAX_MOVES:,})"
+        elif count.iterations > MAX_ITERATIONS:
+            message = f"{what} repeats {_amount(count.iterations)} times in all (at most {MAX_ITERATIONS:,})"
+        else:
+            return
+        self._over_limit = True
+        self.diag.error(message, span, "lower the repeat counts")
 
     def _param_dim(self, param: ast.Param) -> Dim | None:
         if param.unit is None:
@@ -109,20 +201,23 @@ class TaskWalker:
     # ------------------------------------------------------------------ walking
     def _body(
         self, body: tuple[ast.Stmt, ...], scope: Mapping[str, Quantity], grasp: str, stack: tuple[str, ...]
-    ) -> str:
+    ) -> Walk:
+        count = _NONE
         for stmt in body:
-            grasp = self._stmt(stmt, scope, grasp, stack)
-        return grasp
-
-    def _stmt(self, stmt: ast.Stmt, scope: Mapping[str, Quantity], grasp: str, stack: tuple[str, ...]) -> str:
-        if isinstance(stmt, ast.GraspStmt):
-            return self._grasp(stmt, grasp)
-        if isinstance(stmt, ast.CallStmt):
-            return self._call(stmt.task, stmt.args, stmt.span, scope, grasp, stack)
-        if isinstance(stmt, ast.RepeatStmt):
-            return self._repeat(stmt, scope, grasp, stack)
-        self._move(stmt, scope, grasp, stack)
-        return grasp
+            if isinstance(stmt, ast.GraspStmt):
+                grasp = self._grasp(stmt, grasp)
+            elif isinstance(stmt, ast.MoveAst):
+                self._move(stmt, scope, grasp, stack)
+                count = count.then(_ONE_MOVE)
+            else:
+                part = (
+                    self._call(stmt.task, stmt.args, stmt.span, scope, grasp, stack)
+                    if isinstance(stmt, ast.CallStmt)
+                    else self._repeat(stmt, scope, grasp, stack)
+                )
+                grasp, inner = yield part
+                count = count.then(inner)
+        return grasp, count
 
     def _grasp(self, stmt: ast.GraspStmt, grasp: str) -> str:
         name = stmt.grasp.name
@@ -143,14 +238,17 @@ class TaskWalker:
 
     def _repeat(
         self, stmt: ast.RepeatStmt, scope: Mapping[str, Quantity], grasp: str, stack: tuple[str, ...]
-    ) -> str:
+    ) -> Walk:
         count = self.v.integer(stmt.count, scope, "the repeat count")
         if count is None:
             count = 1
-        times = count if self.compile_mode else min(count, 2)
-        for _ in range(times):
-            grasp = self._body(stmt.body, scope, grasp, stack)
-        return grasp
+        once = _NONE
+        for k in range(count if self.compile_mode else min(count, 2)):
+            grasp, walked = yield self._body(stmt.body, scope, grasp, stack)
+            once = walked if k == 0 else once
+        total = Count(count * once.moves, count * (once.iterations + 1), once.calls)
+        self._within(total, stmt.count.span, "this repeat")
+        return grasp, total
 
     def _move(
         self, stmt: ast.MoveAst, scope: Mapping[str, Quantity], grasp: str, stack: tuple[str, ...]
@@ -167,8 +265,6 @@ class TaskWalker:
         plan = self.reader.move(stmt, scope, grasp if grasp != ANY_GRASP else "", stack)
         if plan is not None and self.compile_mode:
             self.moves.append(plan)
-            if len(self.moves) > MAX_MOVES:
-                raise _TooManyMoves
 
     def _call(
         self,
@@ -178,29 +274,49 @@ class TaskWalker:
         scope: Mapping[str, Quantity],
         grasp: str,
         stack: tuple[str, ...],
-    ) -> str:
+    ) -> Walk:
         task = self.defs.tasks.get(ident.name)
         if task is None:
             self._unknown_task(ident)
-            return grasp
+            return grasp, _NONE
         values = self._args(task, args, span, scope)
         if values is None or ident.name in self.recursive:
-            return grasp
+            return grasp, _NONE
         key = (ident.name, tuple(v.key() for v in values), grasp)
+        depth = len(stack) + 1
         if not self.compile_mode and key in self._memo:
-            return self._memo[key]
+            result, count = self._memo[key]
+            if depth + count.calls - 1 > MAX_CALL_DEPTH:
+                self._too_deep(ident, stack)
+            return result, count
+        if depth > MAX_CALL_DEPTH:
+            self._too_deep(ident, stack)
+            return grasp, _NONE
         self.walked.add(ident.name)
         inner = dict(self.defs.consts)
         inner.update({p.name.name: v for p, v in zip(task.params, values)})
         if args:  # errors in the body may come from the arguments: say which call it was
             self.diag.calls.append(f"in {ident.name}({self._args_text(span)}) called at {span}")
         try:
-            result = self._body(task.body, inner, grasp, stack + (ident.name,))
+            result, count = yield self._body(task.body, inner, grasp, stack + (ident.name,))
         finally:
             if args:
                 self.diag.calls.pop()
-        self._memo[key] = result
-        return result
+        count = count._replace(calls=count.calls + 1)
+        self._memo[key] = (result, count)
+        return result, count
+
+    def _too_deep(self, ident: ast.Ident, stack: tuple[str, ...]) -> None:
+        """Report a call nested beyond MAX_CALL_DEPTH; every task it reaches counts as walked,
+        so that one chain gives one error."""
+        chain = list(stack) + [ident.name]
+        shown = " -> ".join(chain if len(chain) <= 7 else chain[:3] + ["..."] + chain[-3:])
+        self.diag.error(
+            f"task calls nest more than {MAX_CALL_DEPTH} deep through this call",
+            ident.span,
+            f"the chain of calls: {shown}; call fewer tasks inside each other",
+        )
+        self.walked.update(_reachable(ident.name, self.defs.tasks))
 
     def _args_text(self, span: SourceSpan) -> str:
         """The argument list of a call as written (from its source line)."""
@@ -260,10 +376,28 @@ class TaskWalker:
 
 
 def _calls(body: tuple[ast.Stmt, ...]) -> list[ast.CallStmt]:
+    """The task calls in a body, ``repeat`` bodies included, in source order."""
     out: list[ast.CallStmt] = []
-    for stmt in body:
-        if isinstance(stmt, ast.CallStmt):
+    todo = [iter(body)]
+    while todo:
+        stmt = next(todo[-1], None)
+        if stmt is None:
+            todo.pop()
+        elif isinstance(stmt, ast.CallStmt):
             out.append(stmt)
         elif isinstance(stmt, ast.RepeatStmt):
-            out.extend(_calls(stmt.body))
+            todo.append(iter(stmt.body))
     return out
+
+
+def _reachable(name: str, tasks: Mapping[str, ast.TaskAst]) -> set[str]:
+    """``name`` and every task its calls reach."""
+    seen = {name}
+    todo = [name]
+    while todo:
+        for call in _calls(tasks[todo.pop()].body):
+            callee = call.task.name
+            if callee in tasks and callee not in seen:
+                seen.add(callee)
+                todo.append(callee)
+    return seen
