@@ -216,7 +216,8 @@ class MoveReader:
         if law.duration is None and not self._speeds_cover(law, geometry, out):
             return None
         if out["dt"] is None and out["linear_step"] is None and out["angular_step"] is None:
-            out["dt"] = DEFAULT_DT
+            out["dt"] = DEFAULT_DT  # a move shorter than this default is one step (the compiler clamps it)
+            return out
         duration, dt = out["duration"], out["dt"]
         if duration is not None and dt is not None and dt > duration:
             self.diag.error(
