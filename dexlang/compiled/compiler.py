@@ -10,6 +10,7 @@ hull's facets in that ``k``-dimensional subspace (scipy's qhull).
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -27,6 +28,7 @@ from dexlang.compiled.ir import (
     Transform,
 )
 from dexlang.errors import SourceError, SourceErrors, SourceSpan
+from dexlang.limits import MAX_SAMPLES, MAX_SAMPLES_PER_MOVE
 from dexlang.motion import dt_for_resolution, duration_for_speed, sample_motion
 from dexlang.semantics.checker import analyse, check_path
 from dexlang.semantics.model import CheckedProgram, Diagnostics, ForcePlan, MotionPlan, MovePlan
@@ -46,9 +48,6 @@ __all__ = [
 #: Box axes narrower than this fraction of the box's size (at least 1 N or N·m) count as
 #: degenerate: the hull of the others would be numerically flat.
 DEGENERATE_WIDTH = 1e-9
-#: The most trajectory samples one move, and one program, may have.
-MAX_SAMPLES_PER_MOVE = 200_000
-MAX_SAMPLES = 2_000_000
 
 
 def force_area(lo: np.ndarray, hi: np.ndarray) -> ForceArea:
@@ -128,16 +127,19 @@ def _resolution_steps(motion: MotionPlan) -> float:
 
 
 def _too_many_samples(plan: MovePlan, law: TimeLaw | None, total: int) -> SourceError | None:
+    """The error of a move beyond MAX_SAMPLES_PER_MOVE or a program beyond MAX_SAMPLES, before
+    sampling.  A speed so slow that the duration overflows counts as infinitely many samples."""
     samples = _resolution_steps(plan.motion) if law is None else law.duration / law.dt
-    if samples > MAX_SAMPLES_PER_MOVE:
+    if not samples <= MAX_SAMPLES_PER_MOVE:  # NaN (inf / inf) too
+        count = f"{samples:.3g}" if math.isfinite(samples) else "infinitely many"
         return SourceError(
-            f"this move would have {samples:.3g} samples (most: {MAX_SAMPLES_PER_MOVE})",
+            f"this move would have {count} samples (a move may have {MAX_SAMPLES_PER_MOVE:,})",
             plan.span,
-            hint="give a larger 'step' or a shorter move",
+            hint="give a larger 'step', a shorter move or a higher speed",
         )
     if total + samples > MAX_SAMPLES:
         return SourceError(
-            f"the program would have more than {MAX_SAMPLES} trajectory samples",
+            f"the program would have more than {MAX_SAMPLES:,} trajectory samples",
             plan.span,
             hint="use larger steps or fewer moves",
         )

@@ -17,6 +17,7 @@ from dexlang.compiled.ir import (
     SpectrumRef,
     StiffnessSpec,
 )
+from dexlang.limits import MAX_SPECTRUM_RUNS
 from dexlang.semantics.evaluate import did_you_mean
 from dexlang.semantics.model import Definitions, Diagnostics, ForcePlan, MotionPlan, MovePlan
 from dexlang.semantics.units import (
@@ -357,6 +358,13 @@ class MoveReader:
             ok = False
         elif runs_entries:
             value = self.v.integer(runs_entries[0].value, scope, "runs")
+            if value is not None and value > MAX_SPECTRUM_RUNS:
+                self.diag.error(
+                    f"a spectrum may ask for {MAX_SPECTRUM_RUNS:,} simulator runs, not {value:,}",
+                    runs_entries[0].value.span,
+                    "the corners of the tolerance box and a few hundred inner points are usually enough",
+                )
+                value = None
             ok = ok and value is not None
             runs = value or runs
         tolerances: dict[str, tuple[float, float]] = {}

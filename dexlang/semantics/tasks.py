@@ -181,9 +181,12 @@ class TaskWalker:
         if self._over_limit:
             return
         if count.moves > MAX_MOVES:
-            message = f"{what} expands to {_amount(count.moves)} moves (at most {MAX_MOVES:,})"
+            message = f"{what} expands to {_amount(count.moves)} moves (a program may have {MAX_MOVES:,})"
         elif count.iterations > MAX_ITERATIONS:
-            message = f"{what} repeats {_amount(count.iterations)} times in all (at most {MAX_ITERATIONS:,})"
+            message = (
+                f"{what} makes {_amount(count.iterations)} repeat iterations "
+                f"(a program may make {MAX_ITERATIONS:,})"
+            )
         else:
             return
         self._over_limit = True
@@ -309,7 +312,7 @@ class TaskWalker:
     def _too_deep(self, ident: ast.Ident, stack: tuple[str, ...]) -> None:
         """Report a call nested beyond MAX_CALL_DEPTH; every task it reaches counts as walked,
         so that one chain gives one error."""
-        chain = list(stack) + [ident.name]
+        chain = [t for t in stack if not t.startswith("__")] + [ident.name]
         shown = " -> ".join(chain if len(chain) <= 7 else chain[:3] + ["..."] + chain[-3:])
         self.diag.error(
             f"task calls nest more than {MAX_CALL_DEPTH} deep through this call",
