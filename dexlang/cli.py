@@ -6,7 +6,9 @@ further front ends (``run``, ``repl``, ``preview``) register the same way, e.g.
 ``register(dexlang.preview.cli.add_parser)``.  Exit statuses: 0 ok, 1 program errors, 2 usage
 errors.  A :class:`~dexlang.errors.DexError` is printed without a traceback; any other
 exception is a bug and is reported as an internal error (exit status 3; the traceback only
-with ``DEX_DEBUG=1``).
+with ``DEX_DEBUG=1``).  Paths are checked (:mod:`dexlang.paths`) before any work: inputs
+must exist, outputs must be writable.  Standard output and error never fail on characters
+their encoding lacks: they are written as backslash escapes.
 """
 
 from __future__ import annotations
@@ -46,13 +48,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _existing(paths: Sequence[str]) -> list[Path]:
-    out = []
-    for name in paths:
-        path = Path(name)
-        if not path.is_file():
-            raise UsageError(f"no such file: {name}")
-        out.append(path)
-    return out
+    from dexlang.paths import input_file
+
+    return [input_file(name) for name in paths]
 
 
 # ---------------------------------------------------------------------- dex check
@@ -110,12 +108,15 @@ def add_compile(subparsers: Any) -> argparse.ArgumentParser:
 def run_compile(args: argparse.Namespace) -> int:
     """Handler of ``dex compile``."""
     from dexlang.compiled.compiler import compile_file
+    from dexlang.paths import output_file
 
     (path,) = _existing([args.file])
+    if args.json is not None:
+        output_file(args.json, "--json")
     program = compile_file(path)
     text_out = sys.stderr if args.json == "-" else sys.stdout
     print(summary(program), file=text_out)
-    if args.json:
+    if args.json is not None:
         from dexlang.output import write_json
 
         write_json(program.to_json(), args.json, text_out)
@@ -193,8 +194,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _tolerant_streams() -> None:
+    """Standard output and error write what their encoding cannot hold as escapes (a file
+    name in another script under ``PYTHONIOENCODING=ascii``) instead of failing."""
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            reconfigure(errors="backslashreplace")
+
+
 def main(argv: Sequence[str] | None = None, *, stderr: TextIO | None = None) -> int:
     """Run ``dex`` with ``argv`` (default: the process's arguments); returns the exit status."""
+    _tolerant_streams()
     err = stderr or sys.stderr
     try:
         args = build_parser().parse_args(argv)

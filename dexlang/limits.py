@@ -43,10 +43,11 @@ MAX_SAMPLES = 2_000_000
 MAX_SPECTRUM_RUNS = 10_000
 #: The largest URDF file (bytes).
 MAX_URDF_SIZE = 4_000_000
-#: The most ``<link>`` elements a URDF hand may have.
+#: The most ``<link>`` elements a URDF hand may have (Pinocchio crashed on a 4,000-link chain).
 MAX_URDF_LINKS = 256
-#: The most ``<joint>`` elements a URDF hand may have.
-MAX_URDF_JOINTS = 256
+#: The most movable (not ``fixed``) joints a URDF hand may have: Pinocchio's model data holds
+#: tensors of the cube of their number (a 255-joint chain took 1.2 GB, 128 joints 0.3 GB).
+MAX_URDF_JOINTS = 128
 #: The longest path a program or the command line may name (characters).
 MAX_PATH_LENGTH = 4096
 #: The longest single file or folder name in a path (characters).

@@ -3,7 +3,8 @@
 :func:`add_parser` registers the subcommand on the ``dex`` argument parser; it imports
 nothing heavy, so ``dex`` starts without Viser.  The handler :func:`run_preview` compiles and
 plans the program, starts the preview server on ``--host`` (127.0.0.1 unless told otherwise)
-and ``--port`` (8080; the next free port when taken), prints the URL and serves until
+and ``--port`` (8080; the next free port when taken, which it says), prints the URL it listens
+on (a warning on standard error when that is beyond this machine) and serves until
 interrupted.  With ``--record OUT.viser`` it writes a recording that Viser's client replays
 offline and exits.
 """
@@ -65,9 +66,15 @@ def _interrupt(signum: int, frame: Any) -> None:
 
 
 def run_preview(args: argparse.Namespace) -> int:
-    """Handler of ``dex preview``; returns the exit status."""
-    from dexlang.preview.server import start_preview
+    """Handler of ``dex preview``; returns the exit status.  The input, ``--record`` and the
+    address to listen on are checked before anything is planned."""
+    from dexlang.paths import input_file, output_file
+    from dexlang.preview.server import check_listen, start_preview
 
+    input_file(args.file)
+    if args.record is not None:
+        output_file(args.record, "--record", create_folders=True, stdout=False)
+    check_listen(args.host, args.port)
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _interrupt)
     plan, program, hand_model = plan_for_preview(args.file, args.method)
@@ -75,10 +82,12 @@ def run_preview(args: argparse.Namespace) -> int:
         print(f"warning: the plan stopped early: {plan['error'].get('message', '')}", file=sys.stderr)
     preview = start_preview(plan, program, hand_model, host=args.host, port=args.port)
     try:
-        if args.record:
+        if args.record is not None:
             out = preview.record(args.record)
             print(f"wrote {out} ({preview.step_count} steps)", flush=True)
             return 0
+        for notice in preview.notices():
+            print(notice, file=sys.stderr, flush=True)
         print(f"dexlang preview of {args.file}: {preview.url}", flush=True)
         print("press Ctrl-C to stop", flush=True)
         threading.Event().wait()

@@ -6,12 +6,17 @@ returns a :class:`PreviewServer`.  The timeline (play/pause, step slider, speed,
 and the option checkboxes live in the GUI panel; a background thread advances the step while
 playing.  :meth:`PreviewServer.update` swaps in a new plan (the REPL keeps the preview in step
 with its session that way) and :meth:`PreviewServer.record` writes a ``.viser`` recording.
+
+:attr:`PreviewServer.url` is the address listened on (``http://[::1]:8080/`` for IPv6);
+:meth:`PreviewServer.notices` says when the asked port was busy and another was taken (Viser
+moves to the next free one), and warns when the server listens beyond this machine.
 """
 
 from __future__ import annotations
 
 import contextlib
 import io
+import ipaddress
 import socket
 import threading
 import time
@@ -29,7 +34,7 @@ from dexlang.preview.plots import PlanPlots
 from dexlang.preview.scene import ConeMode, PreviewScene
 from dexlang.preview.skeleton import HandSkeleton
 
-__all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "PreviewServer", "start_preview"]
+__all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "PreviewServer", "start_preview", "check_listen", "is_loopback"]
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
@@ -81,11 +86,17 @@ class PreviewServer:
     """A running preview.  ``port``/``host``/``url`` say where; ``set_step`` moves the scene."""
 
     def __init__(
-        self, server: viser.ViserServer, plan: dict[str, Any], program: Program | None, hand_model: Any
+        self,
+        server: viser.ViserServer,
+        plan: dict[str, Any],
+        program: Program | None,
+        hand_model: Any,
+        requested_port: int | None = None,
     ) -> None:
         self.server = server
         self.host = server.get_host()
         self.port = int(server.get_port())
+        self.requested_port = requested_port
         self._lock = threading.RLock()
         self._playing = threading.Event()
         self._stopping = threading.Event()
@@ -121,9 +132,27 @@ class PreviewServer:
 
     @property
     def url(self) -> str:
-        """The address to open in a browser."""
-        host = "127.0.0.1" if self.host in ("", "0.0.0.0", "localhost") else self.host
-        return f"http://{host}:{self.port}/"
+        """The address the server listens on, as a URL (an IPv6 address in brackets)."""
+        return f"http://{_url_host(self.host)}:{self.port}/"
+
+    def notices(self) -> list[str]:
+        """Warnings for the user: a port taken because the asked one was busy, and listening
+        beyond this machine (``--host 0.0.0.0``, ``::`` or a network address)."""
+        out = []
+        if self.requested_port and self.requested_port != self.port:
+            out.append(f"note: port {self.requested_port} is in use; the preview took port {self.port}")
+        if is_loopback(self.host):
+            return out
+        reach = f"anyone who can reach this machine on port {self.port} can see the plan"
+        if self.host in ("", "0.0.0.0", "::"):
+            local = f"http://{'[::1]' if ':' in self.host else '127.0.0.1'}:{self.port}/"
+            out.append(
+                f"warning: the preview listens on every network interface ({self.host or 'all'}): "
+                f"{reach}; on this machine open {local}"
+            )
+        else:
+            out.append(f"warning: the preview listens on {self.host}, a network address: {reach}")
+        return out
 
     @property
     def step_count(self) -> int:
@@ -255,7 +284,22 @@ class PreviewServer:
             self.server.stop()
 
 
-def _check_listen(host: str, port: int) -> None:
+def _url_host(host: str) -> str:
+    """``host`` as it is written in a URL: an IPv6 address in brackets."""
+    return f"[{host}]" if ":" in host and not host.startswith("[") else host
+
+
+def is_loopback(host: str) -> bool:
+    """Whether every address ``host`` names is a loopback address (only this machine reaches
+    it); an unknown or empty host is not."""
+    try:
+        infos = socket.getaddrinfo(host or None, None, proto=socket.IPPROTO_TCP)
+    except OSError:
+        return False
+    return bool(infos) and all(ipaddress.ip_address(info[4][0].split("%")[0]).is_loopback for info in infos)
+
+
+def check_listen(host: str, port: int) -> None:
     """Refuse a port outside 0-65535 or an interface this machine does not have, before Viser
     (whose server thread would otherwise fail and leave the caller waiting)."""
     if not 0 <= int(port) <= 65535:
@@ -282,12 +326,12 @@ def start_preview(
     (for the URDF of a URDF hand; may be None), ``hand_model`` its
     :class:`dexlang.kinematics.HandModel`.
     """
-    _check_listen(host, port)
+    check_listen(host, port)
     with contextlib.redirect_stdout(io.StringIO()):  # viser prints a banner; callers print the URL
         server = viser.ViserServer(host=host, port=port, verbose=False)
     try:
         server.gui.configure_theme(control_width="large", show_logo=False, show_share_button=False)
-        return PreviewServer(server, plan, program, hand_model)
+        return PreviewServer(server, plan, program, hand_model, requested_port=port)
     except BaseException:
         server.stop()
         raise

@@ -35,6 +35,8 @@ from dexlang.errors import (
     UsageError,
     render_caret,
 )
+from dexlang.paths import length_problem
+from dexlang.semantics.modules import read_source
 from dexlang.semantics.session import Session
 from dexlang.source import line_text
 from dexlang.syntax import parse, parse_statements
@@ -285,6 +287,9 @@ class ReplCore:
         """A command's file argument, relative to ``base_dir``."""
         if not argument:
             raise UsageError(f"{command} needs a file name, e.g. {command} programs/peg_in_hole.dex")
+        problem = length_problem(argument)
+        if problem is not None:
+            raise UsageError(f"{command}: {problem}")
         path = Path(argument).expanduser()
         return path if path.is_absolute() else self.base_dir / path
 
@@ -293,7 +298,7 @@ class ReplCore:
         path = self._path(argument, ":load")
         if not path.is_file():
             raise UsageError(f"no such file: {argument}")
-        text = _absolute_imports(path.read_text(encoding="utf-8-sig"), path.parent)
+        text = _absolute_imports(read_source(path, argument), path.parent)
         out = self._define(text, argument)
         return f"loaded {argument}" + (f"\n{out}" if out else "")
 
@@ -369,6 +374,7 @@ class ReplCore:
             if not argument.isdigit():
                 raise UsageError(f":preview takes a port number, not '{argument}'")
             port = int(argument)
+        notices: list[str] = []
         if self.preview is None:
             from dexlang.preview import start_preview
 
@@ -376,7 +382,8 @@ class ReplCore:
                 self.plan.to_json(), self.program, _hand_model(self.program), port=port
             )
             self.preview.set_step(self.preview.step_count - 1)
-        return f"preview at {self.preview.url} (follows the session)"
+            notices = self.preview.notices()
+        return "\n".join([*notices, f"preview at {self.preview.url} (follows the session)"])
 
     def _quit(self, argument: str) -> str:
         """:quit"""

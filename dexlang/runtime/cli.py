@@ -4,7 +4,8 @@ Prints the per-move table (kind, duration, steps, least margin, largest |tau|, l
 gap, events, closest joint limit), writes the plan (``--json OUT``, format ``dexlang.plan/1``)
 and figures (``--plot DIR``).  A progress bar is shown on long runs when standard error is a
 terminal.  Exit status 0 when the plan is complete, 1 when a physics error stopped it (the
-plan up to that point is still written) or the program has errors, 2 for usage errors.
+plan up to that point is still written) or the program has errors, 2 for usage errors (output
+paths are checked before anything is planned, so a plan is never computed in vain).
 """
 
 from __future__ import annotations
@@ -61,12 +62,16 @@ def _progress(total: int):
 
 
 def run_run(args: argparse.Namespace) -> int:
+    """Handler of ``dex run``: the outputs are checked before anything is planned."""
     from dexlang.compiled import compile_file
+    from dexlang.paths import input_file, output_file, output_folder
     from dexlang.runtime import plan_program
 
-    path = Path(args.file)
-    if not path.is_file():
-        raise UsageError(f"no such file: {args.file}")
+    path = input_file(args.file)
+    if args.json is not None:
+        output_file(args.json, "--json")
+    if args.plot is not None:
+        output_folder(args.plot, "--plot")
     program = compile_file(path)
     bar, on_step = _progress(sum(len(m.trajectory.times) for m in program.moves))
     try:
@@ -81,15 +86,25 @@ def run_run(args: argparse.Namespace) -> int:
         file=text_out,
     )
     print(plan.summary_table(), file=text_out)
-    data = plan.to_json() if (args.json or args.plot) else None
-    if args.json:
+    if plan.error is not None:  # before the outputs: a failure to write them cannot hide it
+        print(plan.error.render(), file=sys.stderr)
+    _write_outputs(plan, args, text_out)
+    return 1 if plan.error is not None else 0
+
+
+def _write_outputs(plan: Any, args: argparse.Namespace, text_out: Any) -> None:
+    """Write ``--json`` and ``--plot`` (checked before planning; a failure now is a usage error)."""
+    if args.json is None and args.plot is None:
+        return
+    data = plan.to_json()
+    if args.json is not None:
         write_json(data, args.json, text_out, indent=None)
-    if args.plot:
+    if args.plot is not None:
         from dexlang.runtime.plots import write_plots
 
-        for figure in write_plots(data, Path(args.plot)):
+        try:
+            figures = write_plots(data, Path(args.plot))
+        except OSError as exc:
+            raise UsageError(f"cannot write the figures into {args.plot}: {exc.strerror or exc}") from None
+        for figure in figures:
             print(f"wrote {figure}", file=text_out)
-    if plan.error is not None:
-        print(plan.error.render(), file=sys.stderr)
-        return 1
-    return 0

@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from xml.etree import ElementTree
 
 import numpy as np
 
@@ -26,6 +25,7 @@ from dexlang.compiled.ir import (
     Transform,
 )
 from dexlang.errors import SourceSpan
+from dexlang.paths import length_problem
 from dexlang.semantics.evaluate import did_you_mean
 from dexlang.semantics.model import Definitions, Diagnostics
 from dexlang.semantics.units import (
@@ -39,6 +39,7 @@ from dexlang.semantics.units import (
     Dim,
     Quantity,
 )
+from dexlang.semantics.urdf import FINGER_JOINT_TYPES, UrdfJoint, UrdfProblem, UrdfTree, read_urdf
 from dexlang.semantics.values import Values, fmt, rotation_between
 from dexlang.syntax import ast
 
@@ -296,16 +297,20 @@ class DefinitionReader:
         return JointDef(node.name.name, origin, axis, limits, torque)
 
     def urdf_hand(self, node: ast.UrdfHandAst) -> HandDef | None:
-        """A hand from a URDF file; the fingertip frames must be links of it."""
-        path = (Path(node.span.file).resolve().parent / node.path).resolve()
-        links = self._urdf_links(path, node)
-        if links is None:
+        """A hand from a URDF file, checked (:mod:`dexlang.semantics.urdf`) before Pinocchio
+        reads it; the fingertip frames must be links of it, each at the end of a chain of
+        bounded joints of its own."""
+        tree = self._urdf_tree(node)
+        if tree is None:
             return None
         fingers, frames, ok = [], [], True
+        owners: dict[str, str] = {}
         for finger in node.fingers:
-            if finger.tip_frame not in links:
-                hint = did_you_mean(finger.tip_frame, links)
+            if finger.tip_frame not in tree.links:
+                hint = did_you_mean(finger.tip_frame, tree.links)
                 self.diag.error(f"the URDF has no link '{finger.tip_frame}'", finger.tip_frame_span, hint)
+                ok = False
+            elif not self._urdf_chain(tree, finger, owners):
                 ok = False
             radius = self.v.scalar(finger.radius, self.scope, LENGTH, "the fingertip radius", positive=True)
             if radius is None:
@@ -330,26 +335,45 @@ class DefinitionReader:
         return HandDef(
             node.name.name,
             tuple(fingers),
-            urdf=str(path),
+            urdf=str(self._urdf_path(node)),
             urdf_tip_frames=tuple(frames),
             sensors=sensors,
             span=node.span,
         )
 
-    def _urdf_links(self, path: Path, node: ast.UrdfHandAst) -> list[str] | None:
+    @staticmethod
+    def _urdf_path(node: ast.UrdfHandAst) -> Path:
+        return (Path(node.span.file).resolve().parent / node.path).resolve()
+
+    def _urdf_tree(self, node: ast.UrdfHandAst) -> UrdfTree | None:
+        """The checked tree of the hand's URDF file, or None (reported at the file name)."""
+        problem, hint = length_problem(node.path), None
         try:
-            root = ElementTree.parse(path).getroot()
-        except OSError:
-            self.diag.error(
-                f"cannot read the URDF file '{node.path}'",
-                node.path_span,
-                "the path is relative to this source file",
-            )
+            tree = read_urdf(self._urdf_path(node)) if problem is None else None
+        except OSError as exc:
+            problem = f"cannot read the URDF file '{node.path}': {exc.strerror or exc}"
+            hint = "the path is relative to this source file"
+        except UrdfProblem as exc:
+            problem = f"the URDF file '{node.path}' cannot be used: {exc}"
+        if problem is not None:
+            self.diag.error(problem, node.path_span, hint)
             return None
-        except ElementTree.ParseError as exc:
-            self.diag.error(f"the URDF file '{node.path}' is not valid XML: {exc}", node.path_span)
-            return None
-        return [link.get("name", "") for link in root.iter("link")]
+        return tree
+
+    def _urdf_chain(self, tree: UrdfTree, finger: ast.UrdfFingerAst, owners: dict[str, str]) -> bool:
+        """Check the joints leading to a finger's tip: at least one, each revolute or prismatic
+        with ``lower < upper``, none shared with another finger (``owners``: joint -> finger)."""
+        name = finger.name.name
+        joints = [j for j in tree.chain(finger.tip_frame) if j.type != "fixed"]
+        problems = (_joint_problem(joint, name, owners) for joint in joints)
+        problem = (
+            f"finger '{name}' has no joints: only fixed joints lead to link '{finger.tip_frame}'"
+            if not joints
+            else next((p for p in problems if p is not None), None)
+        )
+        if problem is not None:
+            self.diag.error(problem, finger.tip_frame_span)
+        return problem is None
 
     # ------------------------------------------------------------------ objects
     def object(self, node: ast.ObjectAst) -> ObjectDef | None:
@@ -656,3 +680,24 @@ class DefinitionReader:
             self.diag.error(message, node.span)
             return False
         return True
+
+
+def _joint_problem(joint: UrdfJoint, finger: str, owners: dict[str, str]) -> str | None:
+    """What keeps a URDF joint out of finger ``finger``'s chain, or None."""
+    where = f"(URDF line {joint.line})"
+    if joint.type not in FINGER_JOINT_TYPES:
+        return (
+            f"joint '{joint.name}' of finger '{finger}' is {joint.type} {where}; "
+            f"a finger's joints must be {' or '.join(FINGER_JOINT_TYPES)}"
+        )
+    if not joint.lower < joint.upper:
+        return (
+            f"joint '{joint.name}' of finger '{finger}' has the limits [{joint.lower:g}, {joint.upper:g}] "
+            f"{where}; they must satisfy lower < upper"
+        )
+    if owners.setdefault(joint.name, finger) != finger:
+        return (
+            f"fingers '{owners[joint.name]}' and '{finger}' share joint '{joint.name}' {where}; "
+            "each finger must be a branch of its own from the palm"
+        )
+    return None

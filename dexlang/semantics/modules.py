@@ -3,20 +3,34 @@
 Modules load depth-first; each file once.  The result lists modules with every module after
 the modules it imports, so that definitions are seen in dependency order.  A cyclic import is
 an error at the ``use`` that closes the cycle, naming the whole cycle.
+
+Reading a source (:func:`read_source`, the main file and every import alike): at most
+:data:`~dexlang.limits.MAX_SOURCE_SIZE` bytes, UTF-8 (a leading BOM is dropped); a file that
+is not UTF-8 is a program error at its first bad byte (exit status 1, main file or import).
+``use "FILE"`` imports ``.dex`` files only (after following links), so that no other file is
+ever read as a program - and no line of it ever shown in a diagnostic.
 """
 
 from __future__ import annotations
 
+import codecs
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from dexlang.errors import SourceError, SourceErrors, UsageError
+from dexlang.errors import SourceError, SourceErrors, SourceSpan, UsageError
+from dexlang.limits import MAX_SOURCE_SIZE
+from dexlang.paths import length_problem
 from dexlang.resources import stdlib_dir
 from dexlang.semantics.evaluate import did_you_mean
+from dexlang.source import line_text
 from dexlang.syntax import ast, parse
+from dexlang.syntax.parser import too_large
 
-__all__ = ["LoadedProgram", "load_program", "load_source", "display_name", "stdlib_modules"]
+__all__ = ["LoadedProgram", "load_program", "load_source", "read_source", "display_name", "stdlib_modules"]
+
+#: What ``use "FILE"`` may import.
+SOURCE_SUFFIX = ".dex"
 
 
 @dataclass
@@ -45,6 +59,41 @@ def stdlib_modules() -> list[str]:
     """The dotted names of every stdlib module (``hands.karlsruhe``, ...)."""
     root = stdlib_dir()
     return sorted(".".join(p.relative_to(root).with_suffix("").parts) for p in root.rglob("*.dex"))
+
+
+def read_source(path: Path, name: str) -> str:
+    """The text of the source file ``path``, shown as ``name`` in errors.
+
+    Raises :class:`OSError` when it cannot be read, :class:`SourceErrors` when it is larger
+    than MAX_SOURCE_SIZE or not UTF-8 (located at the first byte that is not).
+    """
+    size = path.stat().st_size
+    if size > MAX_SOURCE_SIZE:
+        raise SourceErrors([too_large(name, f"{size:,} bytes")])
+    with path.open("rb") as stream:
+        data = stream.read(MAX_SOURCE_SIZE + 1)  # a file may grow, or not know its size (/proc)
+    if len(data) > MAX_SOURCE_SIZE:
+        raise SourceErrors([too_large(name, f"more than {MAX_SOURCE_SIZE:,} bytes")])
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise SourceErrors([_not_utf8(data, exc, name)]) from None
+
+
+def _not_utf8(data: bytes, exc: UnicodeDecodeError, name: str) -> SourceError:
+    """The error at the first byte of ``data`` that is not UTF-8, with its line (bad bytes
+    drawn as U+FFFD)."""
+    start = len(codecs.BOM_UTF8) if data.startswith(codecs.BOM_UTF8) else 0
+    before = data[start : exc.start].decode("utf-8")
+    line = before.count("\n") + 1
+    column = len(before) - before.rfind("\n")
+    text = data[start:].decode("utf-8", errors="replace")
+    return SourceError(
+        f"this file is not UTF-8 text: byte 0x{data[exc.start]:02X} cannot be decoded",
+        SourceSpan(name, line, column, line, column + 1),
+        hint="save it as UTF-8",
+        source_line=line_text(text, line),
+    )
 
 
 class _Loader:
@@ -85,49 +134,64 @@ class _Loader:
             return
         if target in self.done:
             return
+        self.done.add(target)
         try:
-            text = target.read_text(encoding="utf-8-sig")
-        except (OSError, UnicodeDecodeError) as exc:
-            reason = exc.strerror if isinstance(exc, OSError) else "it is not UTF-8 text"
-            self.result.errors.append(SourceError(f"cannot read '{use.module}': {reason}", use.span))
-            self.done.add(target)
-            return
-        try:
-            self.load_text(text, display_name(target), target)
+            self.load_text(read_source(target, display_name(target)), display_name(target), target)
+        except OSError as exc:
+            self._error(f"cannot read '{use.module}': {exc.strerror or exc}", use)
         except SourceErrors as exc:
             self.result.errors.extend(exc.errors)
-            self.done.add(target)
+
+    def _error(self, message: str, use: ast.Use, hint: str | None = None) -> None:
+        self.result.errors.append(SourceError(message, use.span, hint=hint))
 
     def _resolve(self, use: ast.Use, here: Path) -> Path | None:
+        """The file ``use`` names, or None (reported): a ``.dex`` file, in the stdlib for a
+        dotted name, relative to the importing file for a path."""
+        problem = length_problem(use.module)
+        if problem is not None:
+            self._error(problem, use)
+            return None
         if use.is_path:
-            target = (here / use.module).resolve()
-            if not target.is_file():
-                self.result.errors.append(
-                    SourceError(f"no file '{use.module}' (looked for {display_name(target)})", use.span)
-                )
-                return None
+            named = here / use.module
+        else:
+            named = (stdlib_dir() / Path(*use.module.split("."))).with_suffix(SOURCE_SUFFIX)
+        try:
+            target = named.resolve()
+            found = target.is_file()
+        except (OSError, RuntimeError) as exc:  # RuntimeError: a loop of symbolic links
+            self._error(f"cannot read '{use.module}': {getattr(exc, 'strerror', None) or exc}", use)
+            return None
+        if use.is_path and target.suffix != SOURCE_SUFFIX:
+            leads = "" if Path(use.module).suffix == SOURCE_SUFFIX else f" ({display_name(target)})"
+            self._error(
+                f"only {SOURCE_SUFFIX} files can be imported, not '{use.module}'{leads}",
+                use,
+                "'use' imports dexlang modules; a URDF hand is named in 'hand NAME from urdf \"FILE\"'",
+            )
+            return None
+        if found:
             return target
-        target = (stdlib_dir() / Path(*use.module.split("."))).with_suffix(".dex").resolve()
-        if not target.is_file():
+        if use.is_path:
+            self._error(f"no file '{use.module}' (looked for {display_name(target)})", use)
+        else:
             known = stdlib_modules()
             hint = did_you_mean(use.module, known) or f"stdlib modules: {', '.join(known)}"
-            self.result.errors.append(SourceError(f"no stdlib module '{use.module}'", use.span, hint=hint))
-            return None
-        return target
+            self._error(f"no stdlib module '{use.module}'", use, hint)
+        return None
 
 
 def load_program(path: Path) -> LoadedProgram:
     """Parse ``path`` and everything it imports.
 
-    Syntax errors in the main file raise SourceErrors; an unreadable file raises UsageError.
+    Syntax errors in the main file (and a main file too large or not UTF-8) raise SourceErrors;
+    an unreadable file raises UsageError.
     """
     path = path.resolve()
     try:
-        text = path.read_text(encoding="utf-8-sig")
+        text = read_source(path, display_name(path))
     except OSError as exc:
         raise UsageError(f"cannot read {display_name(path)}: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise UsageError(f"cannot read {display_name(path)}: it is not UTF-8 text") from None
     loader = _Loader(path.parent)
     loader.load_text(text, display_name(path), path)
     return loader.result

@@ -63,15 +63,20 @@ def test_usage_errors_exit_2(tmp_path: Path) -> None:
     assert dex("compile").returncode == 2
 
 
-def test_unreadable_files(tmp_path: Path) -> None:
-    (tmp_path / "latin1.dex").write_bytes(b"const caf\xe9 = 1\n")
+def test_files_that_are_not_utf8_are_program_errors_at_the_first_bad_byte(tmp_path: Path) -> None:
+    """Main file or import alike: exit status 1 and the place of the byte, its line drawn."""
+    (tmp_path / "latin1.dex").write_bytes(b"const a = 1\nconst caf\xe9 = 1\n")
+    expected = [
+        "latin1.dex:2:10: error: this file is not UTF-8 text: byte 0xE9 cannot be decoded",
+        "    const caf\ufffd = 1",
+        "             ^",
+        "hint: save it as UTF-8",
+    ]
     result = dex("check", "latin1.dex", cwd=tmp_path)
-    assert result.returncode == 2
-    assert result.stderr.strip() == "error: cannot read latin1.dex: it is not UTF-8 text"
+    assert (result.returncode, result.stderr.splitlines()) == (1, expected)
     (tmp_path / "main.dex").write_text('use "latin1.dex"\n')
     result = dex("check", "main.dex", cwd=tmp_path)
-    assert result.returncode == 1
-    assert "cannot read 'latin1.dex': it is not UTF-8 text" in result.stderr
+    assert (result.returncode, result.stderr.splitlines()) == (1, expected)
 
 
 def test_compile_summary_and_json_file(tmp_path: Path) -> None:

@@ -263,7 +263,11 @@ def test_hand_checks() -> None:
 
 
 def test_urdf_hand(tmp_path: Path) -> None:
-    (tmp_path / "h.urdf").write_text('<robot name="r"><link name="palm"/><link name="fftip"/></robot>')
+    (tmp_path / "h.urdf").write_text(
+        '<robot name="r"><link name="palm"/><link name="fftip"/><joint name="j" type="revolute">'
+        '<parent link="palm"/><child link="fftip"/><limit lower="-1" upper="1" effort="1" velocity="1"/>'
+        "</joint></robot>"
+    )
     ok = 'hand r from urdf "h.urdf" { finger ff tip_frame "fftip" radius 8 mm }\n'
     path = tmp_path / "ok.dex"
     path.write_text(ok)
