@@ -191,7 +191,6 @@ class _Mark:
     sizes: tuple[int, ...]
     memo: dict[tuple, tuple[str, Count]]
     memo_size: int
-    tasks: frozenset[str]
 
 
 @dataclass
@@ -215,10 +214,7 @@ class Checker:
     def mark(self) -> _Mark:
         """The state to :meth:`rollback` to (definitions are only ever added)."""
         return _Mark(
-            tuple(len(t) for t in self._tables()) + (len(self.defs.runs),),
-            self.memo,
-            len(self.memo),
-            frozenset(self.defs.tasks),
+            tuple(len(t) for t in self._tables()) + (len(self.defs.runs),), self.memo, len(self.memo)
         )
 
     def rollback(self, mark: _Mark) -> None:
@@ -226,14 +222,15 @@ class Checker:
         *sizes, runs = mark.sizes
         for table, size in zip(self._tables(), sizes):
             while len(table) > size:
-                table.popitem()  # dicts keep insertion order: the newest go first
+                name, _ = table.popitem()  # dicts keep insertion order: the newest go first
+                if table is self.defs.tasks:
+                    # cycles and searches found since the mark involve only tasks added since
+                    self.recursive.discard(name)
+                    self.searched.discard(name)
         del self.defs.runs[runs:]
         self.memo = mark.memo
         while len(self.memo) > mark.memo_size:
             self.memo.popitem()
-        # cycles and searches found since the mark can only involve tasks added since
-        self.recursive &= mark.tasks
-        self.searched &= mark.tasks
 
     def diagnostics(self, extra: dict[str, str] | None = None) -> Diagnostics:
         """A collector of errors that finds source lines in the checked modules and ``extra``."""
@@ -280,6 +277,23 @@ class Checker:
             if task.name.name not in walked:
                 alone.check_alone(task)
 
+    def recheck(self, modules: list[ast.Module], diag: Diagnostics) -> None:
+        """Check the grasps and tasks of ``modules`` (defined earlier) again, against a hand or
+        object that changed since: what a checking of all modules at once would report."""
+        reader = DefinitionReader(diag, self.defs)
+        for grasp in _items(modules, (ast.GraspAst,), set()):
+            reader.grasp(grasp)
+        self.memo = {}
+        self.check_alone(list(_items(modules, (ast.TaskAst,), set())), diag)
+
+    def program(self, file: str, moves: list[MovePlan]) -> CheckedProgram:
+        """The checked program of ``moves`` (``moves()`` made sure of one hand and object)."""
+        defs = self.defs
+        assert defs.hand is not None and defs.object is not None
+        return CheckedProgram(
+            file, defs.hand, defs.object, tuple(defs.environment.values()), dict(defs.grasps), tuple(moves)
+        )
+
 
 def analyse(
     modules: list[ast.Module],
@@ -308,15 +322,7 @@ def analyse(
     checker.check_alone(tasks, diag, walker.walked)
     program = None
     if target is not None and moves is not None and not diag.errors:
-        assert defs.hand is not None and defs.object is not None  # _one() made sure
-        program = CheckedProgram(
-            main.file if main is not None else target.span.file,
-            defs.hand,
-            defs.object,
-            tuple(defs.environment.values()),
-            dict(defs.grasps),
-            tuple(moves),
-        )
+        program = checker.program(main.file if main is not None else target.span.file, moves)
     return Analysis(defs, program, diag.errors, diag.sources)
 
 

@@ -1,9 +1,16 @@
 """An incremental checking session: the language side of the REPL (issue 6).
 
 Text fed to a :class:`Session` accumulates: each :meth:`Session.feed` adds its definitions
-(and its imports) to what earlier feeds defined, after checking everything together.  Text
-with errors raises :class:`~dexlang.errors.SourceErrors` and leaves the session unchanged.
-A ``run TASK(args)`` fed to the session is remembered as the session's program entry.
+(and its imports) to what earlier feeds defined.  Text with errors raises
+:class:`~dexlang.errors.SourceErrors` and leaves the session unchanged.  A ``run TASK(args)``
+fed to the session is remembered as the session's program entry.
+
+Checking is incremental (a :class:`~dexlang.semantics.checker.Checker` kept across feeds): a
+feed is checked against what the session holds, at a cost that does not grow with the session
+(the 4,000th definition costs what the 1st did), and undone on error.  The result is what
+checking all the feeds at once would give: a feed that changes the hand or the object also
+checks the session's grasps and tasks again against it.  Compiling (a ``run``, typed statements)
+walks only the call being compiled.
 """
 
 from __future__ import annotations
@@ -14,7 +21,7 @@ from typing import Any
 
 from dexlang.compiled.ir import Program
 from dexlang.errors import SourceErrors, SourceSpan, UsageError
-from dexlang.semantics.checker import Analysis, analyse
+from dexlang.semantics.checker import Checker
 from dexlang.semantics.evaluate import FUNCTIONS, did_you_mean
 from dexlang.semantics.modules import load_source
 from dexlang.source import split_lines
@@ -79,7 +86,7 @@ class Session:
         self._loaded: set[Path] = set()
         self._run: ast.RunAst | None = None
         self._run_text: dict[str, str] = {}
-        self._analysis: Analysis = analyse([], [], main=None, compile_mode=False)
+        self._checker = Checker()
 
     # ------------------------------------------------------------------ feeding
     def feed(self, text: str, filename: str = "<repl>") -> list[Defined]:
@@ -89,10 +96,19 @@ class Session:
             raise SourceErrors(loaded.errors)
         main, runs = _strip_runs(loaded.main)
         new_modules = loaded.modules[:-1] + [main]
-        candidate = self._modules + new_modules
-        analysis = analyse(candidate, [], main=None, compile_mode=False)
-        analysis.raise_errors()
-        self._modules, self._loaded, self._analysis = candidate, done, analysis
+        checker = self._checker
+        mark = checker.mark()
+        diag = checker.diagnostics()
+        hand, obj = checker.defs.hand, checker.defs.object
+        tasks = checker.define(new_modules, diag, main=None)
+        if checker.defs.hand is not hand or checker.defs.object is not obj:
+            checker.recheck(self._modules, diag)
+        checker.check_alone(tasks, diag)
+        if diag.errors:
+            checker.rollback(mark)
+            raise SourceErrors(diag.errors)
+        self._modules.extend(new_modules)
+        self._loaded = done
         defined = [d for m in new_modules for d in _defined(m)]
         if runs:
             self._run = runs[-1]
@@ -108,25 +124,25 @@ class Session:
     # ------------------------------------------------------------------ queries
     def names(self) -> list[str]:
         """Every name in scope: definitions, fingers of the hands, built-in functions."""
-        defs = self._analysis.defs
+        defs = self._checker.defs
         fingers = {f.name for hand in defs.hands.values() for f in hand.fingers}
         return sorted(set(defs.where) | fingers | set(FUNCTIONS))
 
     def kinds(self) -> dict[str, str]:
         """Each defined name with its kind (constant, hand, object, table, hole, grasp, task)."""
-        return {name: kind for name, (kind, _) in self._analysis.defs.where.items()}
+        return {name: kind for name, (kind, _) in self._checker.defs.where.items()}
 
     def definition(self, name: str) -> str:
         """The source text of the definition of ``name``."""
         for module in reversed(self._modules):
             for item in _items_named(module, name):
                 return _span_text(module.text, item.span)
-        hint = did_you_mean(name, self._analysis.defs.where)
+        hint = did_you_mean(name, self._checker.defs.where)
         raise UsageError(f"nothing named '{name}' is defined" + (f"; {hint}" if hint else ""))
 
     def resolved(self, name: str) -> Any:
         """The resolved value of ``name``: an IR definition, a Quantity, or a task's AST."""
-        defs = self._analysis.defs
+        defs = self._checker.defs
         for table in (defs.consts, defs.hands, defs.objects, defs.environment, defs.grasps, defs.tasks):
             if name in table:
                 return table[name]
@@ -168,9 +184,20 @@ class Session:
         return self._compile(run, {filename: text}, [extra])
 
     def _compile(self, run: ast.RunAst, sources: dict[str, str], extra: list[ast.Module]) -> Program:
+        """Check ``extra`` (statements typed on their own) and walk ``run`` against the session,
+        expand it and compile the moves; the session is left as it was."""
         from dexlang.compiled.compiler import compile_checked
 
-        analysis = analyse(self._modules + extra, [], main=None, compile_mode=True, run=run, sources=sources)
-        analysis.raise_errors()
-        assert analysis.program is not None
-        return compile_checked(analysis.program, analysis.sources)
+        checker = self._checker
+        mark = checker.mark()
+        diag = checker.diagnostics(sources)
+        try:
+            checker.define(extra, diag, main=None)
+            moves = checker.moves(run, diag, checker.walker(diag), compile_mode=True)
+            if diag.errors:
+                raise SourceErrors(diag.errors)
+            assert moves is not None  # None only with an error reported
+            program = checker.program(run.span.file, moves)
+        finally:
+            checker.rollback(mark)
+        return compile_checked(program, diag.sources)
