@@ -10,6 +10,8 @@ They are far above what a hand-written program needs.
 from __future__ import annotations
 
 __all__ = [
+    "MAX_MAGNITUDE",
+    "MIN_POSITIVE",
     "MAX_SOURCE_SIZE",
     "MAX_NESTING",
     "MAX_CALL_DEPTH",
@@ -25,6 +27,12 @@ __all__ = [
     "MAX_NAME_LENGTH",
 ]
 
+#: The largest magnitude a value may have, in SI units (m, kg, s, rad, N, ...): no infinity arises.
+MAX_MAGNITUDE = 1e12
+#: The smallest value a quantity that must be positive (a length, mass, duration, speed,
+#: stiffness, friction ...) may have, in SI units: below it a value is a typo or an underflow
+#: (``1e-320 mm``) that would divide by zero downstream.
+MIN_POSITIVE = 1e-12
 #: The largest source file (bytes; characters for text given directly, e.g. in the REPL).
 MAX_SOURCE_SIZE = 1_000_000
 #: How deep brackets ``( [ {`` may nest (task bodies, ``repeat`` blocks, expressions).

@@ -10,7 +10,6 @@ hull's facets in that ``k``-dimensional subspace (scipy's qhull).
 from __future__ import annotations
 
 import itertools
-import math
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -128,12 +127,12 @@ def _resolution_steps(motion: MotionPlan) -> float:
 
 def _too_many_samples(plan: MovePlan, law: TimeLaw | None, total: int) -> SourceError | None:
     """The error of a move beyond MAX_SAMPLES_PER_MOVE or a program beyond MAX_SAMPLES, before
-    sampling.  A speed so slow that the duration overflows counts as infinitely many samples."""
+    sampling (values are within MAX_MAGNITUDE and positive ones at least MIN_POSITIVE, so the
+    count is finite; a NaN would be refused too)."""
     samples = _resolution_steps(plan.motion) if law is None else law.duration / law.dt
-    if not samples <= MAX_SAMPLES_PER_MOVE:  # NaN (inf / inf) too
-        count = f"{samples:.3g}" if math.isfinite(samples) else "infinitely many"
+    if not samples <= MAX_SAMPLES_PER_MOVE:
         return SourceError(
-            f"this move would have {count} samples (a move may have {MAX_SAMPLES_PER_MOVE:,})",
+            f"this move would have {samples:.3g} samples (a move may have {MAX_SAMPLES_PER_MOVE:,})",
             plan.span,
             hint="give a larger 'step', a shorter move or a higher speed",
         )

@@ -14,13 +14,11 @@ from typing import Any
 import numpy as np
 
 from dexlang.errors import SourceError, SourceSpan
+from dexlang.limits import MAX_MAGNITUDE
 from dexlang.semantics.units import ANGLE, DIMENSIONLESS, Dim, Quantity, dim_name, unit_value
 from dexlang.syntax import ast
 
-__all__ = ["LIMIT", "UNKNOWN", "evaluate", "did_you_mean", "FUNCTIONS", "unknown_of"]
-
-#: The largest magnitude a value may have, in SI units (m, kg, s, rad, N, ...).
-LIMIT = 1e12
+__all__ = ["UNKNOWN", "evaluate", "did_you_mean", "FUNCTIONS", "unknown_of"]
 
 #: A value of unknown dimension and shape: a task parameter while checking a task on its own.
 UNKNOWN = Quantity(math.nan, None, "any")
@@ -132,7 +130,7 @@ def evaluate(expr: ast.Expr, scope: Mapping[str, Quantity]) -> Quantity:
     """The value of ``expr`` with names looked up in ``scope``.
 
     Every literal and every result of arithmetic or a function must stay within
-    :data:`LIMIT` in SI units (so no infinity arises); NaN stands for "unknown" and passes.
+    :data:`~dexlang.limits.MAX_MAGNITUDE` in SI units (so no infinity arises); NaN stands for "unknown" and passes.
     """
     with np.errstate(all="ignore"):
         return _eval(expr, scope)
@@ -144,9 +142,13 @@ def _eval(expr: ast.Expr, scope: Mapping[str, Quantity]) -> Quantity:
 
 def _in_range(q: Quantity, span: SourceSpan) -> Quantity:
     value = q.value
-    too_large = abs(value) > LIMIT if isinstance(value, float) else bool(np.any(np.abs(value) > LIMIT))
+    too_large = (
+        abs(value) > MAX_MAGNITUDE
+        if isinstance(value, float)
+        else bool(np.any(np.abs(value) > MAX_MAGNITUDE))
+    )
     if too_large:
-        raise _fail(f"this value is out of range (beyond {LIMIT:g} in SI units)", span)
+        raise _fail(f"this value is out of range (beyond {MAX_MAGNITUDE:g} in SI units)", span)
     return q
 
 

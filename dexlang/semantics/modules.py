@@ -16,6 +16,7 @@ from __future__ import annotations
 import codecs
 import os
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 from dexlang.errors import SourceError, SourceErrors, SourceSpan, UsageError
@@ -61,6 +62,14 @@ def stdlib_modules() -> list[str]:
     return sorted(".".join(p.relative_to(root).with_suffix("").parts) for p in root.rglob("*.dex"))
 
 
+@lru_cache(maxsize=64)
+def _parse_import(text: str, name: str) -> ast.Module:
+    """The parse of an imported module, kept for the next check that imports the same text
+    under the same name (an editor checks on every keystroke; the stdlib hand never changes).
+    The AST is immutable; parse errors are not kept."""
+    return parse(text, name)
+
+
 def read_source(path: Path, name: str) -> str:
     """The text of the source file ``path``, shown as ``name`` in errors.
 
@@ -103,9 +112,10 @@ class _Loader:
         self.done: set[Path] = set(loaded or ())
         self.stack: list[Path] = []
 
-    def load_text(self, text: str, filename: str, path: Path | None) -> None:
-        """Parse one module's text and load its imports first."""
-        module = parse(text, filename)
+    def load_text(self, text: str, filename: str, path: Path | None, *, imported: bool = False) -> None:
+        """Parse one module's text (an ``imported`` one through the parse cache) and load its
+        imports first."""
+        module = _parse_import(text, filename) if imported else parse(text, filename)
         if path is not None:
             self.stack.append(path)
         here = path.parent if path is not None else self.base_dir
@@ -136,7 +146,8 @@ class _Loader:
             return
         self.done.add(target)
         try:
-            self.load_text(read_source(target, display_name(target)), display_name(target), target)
+            name = display_name(target)
+            self.load_text(read_source(target, name), name, target, imported=True)
         except OSError as exc:
             self._error(f"cannot read '{use.module}': {exc.strerror or exc}", use)
         except SourceErrors as exc:

@@ -3,7 +3,9 @@
 Expansion walks a task body with concrete argument values and the current grasp, and
 produces the flat list of :class:`~dexlang.semantics.model.MovePlan` s.  In *check* mode a
 call with the same arguments and grasp is walked once and a ``repeat`` body at most twice
-(there are no loop variables, so more iterations cannot find new errors), and the walk counts
+(there are no loop variables, so more iterations cannot find new errors; the second only from
+another grasp), each ``repeat`` once per call and grasp, so that checking costs what the
+statements hold, not what they expand to (nested repeats do not double it); the walk counts
 what the full expansion would make - moves and ``repeat`` iterations, nested counts
 multiplied - so that :data:`~dexlang.limits.MAX_MOVES` and
 :data:`~dexlang.limits.MAX_ITERATIONS` are enforced at check time, at the ``repeat`` (or task,
@@ -118,6 +120,9 @@ class TaskWalker:
         self.recursive: set[str] = set()
         self.walked: set[str] = set()
         self._memo: dict[tuple, tuple[str, Count]] = {} if memo is None else memo
+        #: check mode: each repeat walked, by (call, id of the statement, grasp); the statements
+        #: live in ``defs`` as long as this walker does
+        self._repeats: dict[tuple, tuple[str, Count]] = {}
         self._over_limit = False
 
     # ------------------------------------------------------------------ call graph
@@ -173,7 +178,9 @@ class TaskWalker:
         for param in task.params:
             scope[param.name.name] = unknown_of(self._param_dim(param))
         self.walked.add(task.name.name)
-        _, count = _drive(self._body(task.body, scope, ANY_GRASP, (task.name.name,)))
+        _, count = _drive(
+            self._body(task.body, scope, ANY_GRASP, (task.name.name,), ("alone", task.name.name))
+        )
         self._within(count, task.name.span, f"task '{task.name.name}'")
 
     def _within(self, count: Count, span: SourceSpan, what: str) -> None:
@@ -203,8 +210,15 @@ class TaskWalker:
 
     # ------------------------------------------------------------------ walking
     def _body(
-        self, body: tuple[ast.Stmt, ...], scope: Mapping[str, Quantity], grasp: str, stack: tuple[str, ...]
+        self,
+        body: tuple[ast.Stmt, ...],
+        scope: Mapping[str, Quantity],
+        grasp: str,
+        stack: tuple[str, ...],
+        context: tuple,
     ) -> Walk:
+        """Walk statements; ``context`` identifies the call (task, argument values, grasp) whose
+        body they belong to."""
         count = _NONE
         for stmt in body:
             if isinstance(stmt, ast.GraspStmt):
@@ -216,7 +230,7 @@ class TaskWalker:
                 part = (
                     self._call(stmt.task, stmt.args, stmt.span, scope, grasp, stack)
                     if isinstance(stmt, ast.CallStmt)
-                    else self._repeat(stmt, scope, grasp, stack)
+                    else self._repeat(stmt, scope, grasp, stack, context)
                 )
                 grasp, inner = yield part
                 count = count.then(inner)
@@ -240,17 +254,33 @@ class TaskWalker:
         return grasp
 
     def _repeat(
-        self, stmt: ast.RepeatStmt, scope: Mapping[str, Quantity], grasp: str, stack: tuple[str, ...]
+        self,
+        stmt: ast.RepeatStmt,
+        scope: Mapping[str, Quantity],
+        grasp: str,
+        stack: tuple[str, ...],
+        context: tuple,
     ) -> Walk:
+        """Walk a ``repeat``: in compile mode its body ``count`` times; in check mode once, and a
+        second time only when the first changed the grasp (the second then starts from another
+        one), each (call, statement, grasp) once, so that nested repeats cost no more than the
+        statements they hold."""
+        key = (context, id(stmt), grasp)
+        if not self.compile_mode and key in self._repeats:
+            return self._repeats[key]
         count = self.v.integer(stmt.count, scope, "the repeat count")
         if count is None:
             count = 1
-        once = _NONE
-        for k in range(count if self.compile_mode else min(count, 2)):
-            grasp, walked = yield self._body(stmt.body, scope, grasp, stack)
-            once = walked if k == 0 else once
+        start = grasp
+        grasp, once = yield self._body(stmt.body, scope, grasp, stack, context)
+        if self.compile_mode:
+            for _ in range(count - 1):
+                grasp, _ = yield self._body(stmt.body, scope, grasp, stack, context)
+        elif count > 1 and grasp != start:
+            grasp, _ = yield self._body(stmt.body, scope, grasp, stack, context)
         total = Count(count * once.moves, count * (once.iterations + 1), once.calls)
         self._within(total, stmt.count.span, "this repeat")
+        self._repeats[key] = (grasp, total)
         return grasp, total
 
     def _move(
@@ -301,7 +331,7 @@ class TaskWalker:
         if args:  # errors in the body may come from the arguments: say which call it was
             self.diag.calls.append(f"in {ident.name}({self._args_text(span)}) called at {span}")
         try:
-            result, count = yield self._body(task.body, inner, grasp, stack + (ident.name,))
+            result, count = yield self._body(task.body, inner, grasp, stack + (ident.name,), key)
         finally:
             if args:
                 self.diag.calls.pop()

@@ -9,7 +9,7 @@ message naming the URDF line, which the checker puts under the ``from urdf`` cla
 * its size: at most :data:`~dexlang.limits.MAX_URDF_LINKS` links and
   :data:`~dexlang.limits.MAX_URDF_JOINTS` movable joints;
 * every number urdfdom reads (origins, axes, limits, inertials, geometry, colours): the right
-  count of finite values, each at most :data:`~dexlang.semantics.evaluate.LIMIT` in size;
+  count of finite values, each at most :data:`~dexlang.limits.MAX_MAGNITUDE` in size;
   masses not negative, axes not zero;
 * the tree: unique link and joint names, joint types urdfdom knows, ``<limit>`` on revolute and
   prismatic joints, parents and children that exist, one root, every link reachable from it.
@@ -27,8 +27,7 @@ from pathlib import Path
 from xml.parsers import expat
 
 from dexlang.errors import DexError
-from dexlang.limits import MAX_URDF_JOINTS, MAX_URDF_LINKS, MAX_URDF_SIZE
-from dexlang.semantics.evaluate import LIMIT
+from dexlang.limits import MAX_MAGNITUDE, MAX_URDF_JOINTS, MAX_URDF_LINKS, MAX_URDF_SIZE
 
 __all__ = ["UrdfProblem", "UrdfJoint", "UrdfTree", "read_urdf", "JOINT_TYPES", "FINGER_JOINT_TYPES"]
 
@@ -57,7 +56,7 @@ _NUMBERS: dict[str, dict[str, int]] = {
     "color": {"rgba": 4},
 }
 _NOT_NEGATIVE = {("mass", "value"), ("limit", "effort"), ("limit", "velocity")}
-_LIMIT_TEXT = f"{LIMIT:.0e}".replace("e+", "e")
+_LIMIT_TEXT = f"{MAX_MAGNITUDE:.0e}".replace("e+", "e")
 
 
 class UrdfProblem(DexError):
@@ -220,7 +219,7 @@ class _Reader:
             values = []
         if len(values) != count:
             raise UrdfProblem(f"{where} must hold {count} number{'s' if count > 1 else ''}")
-        if not all(math.isfinite(v) and abs(v) <= LIMIT for v in values):
+        if not all(math.isfinite(v) and abs(v) <= MAX_MAGNITUDE for v in values):
             raise UrdfProblem(f"{where}: every number must be finite and at most {_LIMIT_TEXT} in size")
         if (tag, attr) in _NOT_NEGATIVE and values[0] < 0:
             raise UrdfProblem(f"{where} must not be negative")

@@ -1,7 +1,9 @@
 """Typed reading of expressions: scalars, vectors, intervals and rotations of a given dimension.
 
 Each reader evaluates an expression, checks its dimension, shape and range, records any error
-in the :class:`~dexlang.semantics.model.Diagnostics` and returns ``None`` on error.  Values
+in the :class:`~dexlang.semantics.model.Diagnostics` and returns ``None`` on error.  A value
+that must be positive (or not negative) and is not zero is at least
+:data:`~dexlang.limits.MIN_POSITIVE` in SI units.  Values
 that are unknown (NaN: a task checked without arguments) pass every range check.
 """
 
@@ -13,6 +15,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from dexlang.errors import SourceError, SourceSpan
+from dexlang.limits import MIN_POSITIVE
 from dexlang.semantics.evaluate import evaluate
 from dexlang.semantics.model import Diagnostics
 from dexlang.semantics.units import (
@@ -123,6 +126,12 @@ class Values:
                 return None
             if nonnegative and value < 0:
                 self.diag.error(f"{what} must not be negative, got {fmt(value, dim)}", expr.span)
+                return None
+            if (positive or nonnegative) and 0 < value < MIN_POSITIVE:
+                self.diag.error(
+                    f"{what} is too small to be used: {fmt(value, dim)} (at least {MIN_POSITIVE:g} in SI units)",
+                    expr.span,
+                )
                 return None
         return value
 

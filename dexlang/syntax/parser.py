@@ -506,7 +506,7 @@ def parse_expression(text: str, filename: str = "<expr>") -> ast.Expr:
 
 def _run(start: str, text: str, filename: str) -> Any:
     if len(text) > MAX_SOURCE_SIZE:
-        raise SourceErrors([too_large(filename, f"{len(text)} characters")])
+        raise SourceErrors([too_large(filename, f"{len(text):,} characters")])
     parser = _parser()
     with _LOCK:
         _BUILDER.file = SourceName(filename, text)
