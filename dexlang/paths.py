@@ -7,13 +7,14 @@ fail with ``ENAMETOOLONG``).  Output paths (``--json``, ``--plot``, ``--record``
 before any planning, as usage errors, so that a long plan is never computed only to find
 that its result cannot be written: an empty name, a folder where a file is wanted (or the
 reverse), a missing or unwritable folder, or a special file other than a terminal-like device
-such as ``/dev/null`` is refused.
+such as ``/dev/null`` is refused.  Writability is tried, not read from permission bits: an
+existing file is opened to append (its content unchanged), a folder gets a temporary file.
 """
 
 from __future__ import annotations
 
-import os
 import stat
+import tempfile
 from pathlib import Path
 
 from dexlang.errors import UsageError
@@ -70,7 +71,10 @@ def _folder_problem(folder: Path, *, create: bool) -> str | None:
         existing = existing.parent
     if not existing.is_dir():
         return f"{existing} is not a folder"
-    if not os.access(existing, os.W_OK | os.X_OK):
+    try:  # a trial file says more than permission bits (root, read-only or special file systems)
+        with tempfile.TemporaryFile(dir=existing):
+            pass
+    except OSError:
         return f"the folder {existing} is not writable"
     return None
 
@@ -104,7 +108,12 @@ def _file_problem(path: Path, create_folders: bool) -> str | None:
     if _special(path):
         return "is not a regular file"
     if path.exists():
-        return None if os.access(path, os.W_OK) else "the file is not writable"
+        try:
+            with path.open("ab"):  # opened to append: its content stays as it is
+                pass
+        except OSError:
+            return "the file is not writable"
+        return None
     return _folder_problem(path.parent, create=create_folders)
 
 

@@ -174,7 +174,9 @@ class _Loader:
             self._error(f"cannot read '{use.module}': {getattr(exc, 'strerror', None) or exc}", use)
             return None
         if use.is_path and target.suffix != SOURCE_SUFFIX:
-            leads = "" if Path(use.module).suffix == SOURCE_SUFFIX else f" ({display_name(target)})"
+            leads = (
+                f" (it leads to {display_name(target)})" if Path(use.module).suffix == SOURCE_SUFFIX else ""
+            )
             self._error(
                 f"only {SOURCE_SUFFIX} files can be imported, not '{use.module}'{leads}",
                 use,

@@ -320,7 +320,7 @@ class TaskWalker:
         if not self.compile_mode and key in self._memo:
             result, count = self._memo[key]
             if depth + count.calls - 1 > MAX_CALL_DEPTH:
-                self._too_deep(ident, stack)
+                self._too_deep(ident, stack, count.calls - 1)
             return result, count
         if depth > MAX_CALL_DEPTH:
             self._too_deep(ident, stack)
@@ -339,11 +339,14 @@ class TaskWalker:
         self._memo[key] = (result, count)
         return result, count
 
-    def _too_deep(self, ident: ast.Ident, stack: tuple[str, ...]) -> None:
-        """Report a call nested beyond MAX_CALL_DEPTH; every task it reaches counts as walked,
-        so that one chain gives one error."""
+    def _too_deep(self, ident: ast.Ident, stack: tuple[str, ...], below: int = 0) -> None:
+        """Report a call nested beyond MAX_CALL_DEPTH (``below``: levels of calls inside it, known
+        from an earlier walk); every task it reaches counts as walked, so that one chain gives
+        one error."""
         chain = [t for t in stack if not t.startswith("__")] + [ident.name]
         shown = " -> ".join(chain if len(chain) <= 7 else chain[:3] + ["..."] + chain[-3:])
+        if below:
+            shown += f" -> ... ({below} more levels of calls inside it)"
         self.diag.error(
             f"task calls nest more than {MAX_CALL_DEPTH} deep through this call",
             ident.span,

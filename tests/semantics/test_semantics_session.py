@@ -104,3 +104,56 @@ def test_imports_relative_to_base_dir(tmp_path: Path) -> None:
     s = Session(tmp_path)
     assert s.feed('use "lib.dex"') == [("lib_value", "constant")]
     assert s.feed('use "lib.dex"\nconst twice = 2 * lib_value') == [("twice", "constant")]
+
+
+def test_a_hand_fed_after_a_grasp_checks_that_grasp_as_a_whole_program_would(tmp_path: Path) -> None:
+    """Incremental checking gives what checking every feed at once gives."""
+    s = Session(tmp_path)
+    s.feed(OBJECT)
+    s.feed("grasp h { contact f7 on side(0 deg, 0 mm) model PF mu 0.4 fmax 5 N }")  # no hand yet
+    with pytest.raises(SourceErrors) as info:
+        s.feed("use hands.karlsruhe")
+    assert [e.message for e in info.value.errors] == ["hand 'karlsruhe' has no finger 'f7'"]
+    assert "karlsruhe" not in s.kinds()
+
+
+def test_an_error_inside_an_earlier_input_shows_that_input_s_line(session: Session) -> None:
+    """Every REPL input is file <repl>: each error's line comes from the input it is in."""
+    session.feed("task down2(d) {\n  grasp g\n  FREE_MOVE translate (0, 0, -d) over 1 s force weight\n}")
+    session.feed("const unrelated = 1 mm")
+    with pytest.raises(SourceErrors) as info:
+        session.compile_statements("down2(3 N)")
+    (err,) = info.value.errors
+    assert (err.span.line, err.source_line) == (3, "  FREE_MOVE translate (0, 0, -d) over 1 s force weight")
+    assert err.notes == ("in down2(3 N) called at <repl>:1:1",)
+
+
+def test_a_rejected_feed_leaves_nothing_behind(session: Session) -> None:
+    with pytest.raises(SourceErrors):
+        session.feed("task a() { b() }\ntask b() { a() }\nconst c = 1 mm")  # recursion
+    assert not {"a", "b", "c"} & set(session.kinds())
+    session.feed("task a() { grasp g }\ntask b() { a() }\nconst c = 1 mm")  # the names are free again
+    assert {"a", "b", "c"} <= set(session.kinds())
+
+
+def test_feeding_costs_the_same_however_long_the_session(tmp_path: Path) -> None:
+    """Pasting 4,000 definitions slowed from 4 ms to 23 ms a line: every feed re-checked the
+    whole session.  Now the 2,000th feed costs what the 20th did (medians, generous bound)."""
+    import statistics
+    import time
+
+    s = Session(tmp_path)
+    s.feed("use hands.karlsruhe")
+    s.feed(OBJECT)
+    s.feed(GRASP)
+    costs = []
+    for i in range(2000):
+        text = f"const c{i} = {i} mm" if i % 2 else f"task t{i}(d: mm) {{ grasp g; t{i - 2}(d) }}"
+        if i % 100 == 0:  # chains of 50 calls
+            text = f"task t{i}(d: mm) {{ grasp g; FREE_MOVE translate (0, 0, -d) over 1 s force weight }}"
+        start = time.perf_counter()
+        s.feed(text)
+        costs.append(time.perf_counter() - start)
+    early, late = statistics.median(costs[20:220]), statistics.median(costs[-200:])
+    assert late < 2.5 * early, (early, late)
+    assert len(s.compile("t1998(1 mm)").moves) == 1  # a chain of 50 calls
