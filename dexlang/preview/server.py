@@ -296,7 +296,9 @@ def is_loopback(host: str) -> bool:
         infos = socket.getaddrinfo(host or None, None, proto=socket.IPPROTO_TCP)
     except OSError:
         return False
-    return bool(infos) and all(ipaddress.ip_address(info[4][0].split("%")[0]).is_loopback for info in infos)
+    return bool(infos) and all(
+        ipaddress.ip_address(str(info[4][0]).split("%")[0]).is_loopback for info in infos
+    )
 
 
 def check_listen(host: str, port: int) -> None:

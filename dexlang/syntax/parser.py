@@ -530,11 +530,12 @@ def too_large(filename: str, size: str) -> SourceError:
 
 
 def _too_deep(token: Token, text: str, filename: str) -> SourceError:
+    line, column = token.line or 1, token.column or 1  # lexed tokens always have them
     return SourceError(
         f"brackets and blocks nest more than {MAX_NESTING} deep here",
-        SourceSpan(filename, token.line, token.column, token.line, token.column + 1),
+        SourceSpan(filename, line, column, line, column + 1),
         hint="name inner values with 'const', or move inner blocks into tasks of their own",
-        source_line=_source_line(text, token.line),
+        source_line=_source_line(text, line),
     )
 
 

@@ -36,7 +36,7 @@ from dexlang.errors import DexError, SourceError, SourceErrors
 from dexlang.limits import MAX_NESTING
 from dexlang.source import line_text
 
-__all__ = ["SOURCES", "Case", "cases", "run_case", "Outcome"]
+__all__ = ["SOURCES", "Case", "cases", "run_case", "run_feed", "Outcome"]
 
 ROOT = Path(__file__).resolve().parents[2]
 #: Every shipped source, by absolute path (imports resolve against its folder).
@@ -217,6 +217,8 @@ def _hand_model(program: Any) -> Any:
 def _file_text(case: Case, file: str) -> str | None:
     """The text of the file a span names, as the user has it (read afresh, not taken from the
     span: the oracle must not trust what it checks)."""
+    if str(file) == str(case.path):
+        return case.text
     path = Path(str(file)).resolve()
     if path == case.path:
         return case.text
@@ -298,3 +300,23 @@ def run_case(case: Case, budget: float = 60.0) -> Outcome:
         return Outcome(stage, _dex_error_problem(case, exc))
     except Exception as exc:
         return Outcome(stage, f"{type(exc).__name__} in {stage}: {exc}\n{traceback.format_exc(limit=-6)}")
+
+
+def run_feed(case: Case, budget: float = 60.0) -> Outcome:
+    """Feed ``case`` to a REPL session (as one typed input, file ``<repl>``) and compile its
+    ``run``: the same oracle, carets checked against the text typed."""
+    from dexlang.semantics import Session
+
+    typed = Case(Path("<repl>"), case.text, case.mutations)
+    try:
+        with _budget(budget):
+            session = Session(case.path.parent)
+            session.feed(case.text)
+            if session.run_call is not None:
+                bad = _not_finite(session.compile().to_json(), "program")
+                return Outcome("feed", None if bad is None else f"not finite in the compiled program: {bad}")
+            return Outcome("feed")
+    except DexError as exc:
+        return Outcome("feed", _dex_error_problem(typed, exc))
+    except Exception as exc:
+        return Outcome("feed", f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=-6)}")
