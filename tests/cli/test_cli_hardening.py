@@ -105,33 +105,60 @@ def test_huge_spectrum_runs_end_at_check(tmp_path: Path) -> None:
     )
 
 
-def _urdf_chain(n: int, origin: str = "0 0 -0.01") -> str:
+def _urdf_chain(n: int, origin: str = "0 0 -0.01", kind: str = "revolute", lower: str = "-1") -> str:
     links = "".join(f'<link name="l{i}"/>' for i in range(n))
     joints = "".join(
-        f'<joint name="j{i}" type="revolute"><parent link="{"palm" if i == 0 else f"l{i - 1}"}"/>'
-        f'<child link="l{i}"/><origin xyz="{origin}"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        f'<joint name="j{i}" type="{kind}"><parent link="{"palm" if i == 0 else f"l{i - 1}"}"/>'
+        f'<child link="l{i}"/><origin xyz="{origin}"/>'
+        f'<limit lower="{lower}" upper="1" effort="1" velocity="1"/></joint>'
         for i in range(n)
     )
     return f'<robot name="r"><link name="palm"/>{links}{joints}</robot>'
 
 
+FILE_CARET = "                     ^^^^^^^^"  # under "h.urdf"
+FINGER_CARET = " " * 51 + "^^^^"  # under "l1"
+
+
 @pytest.mark.parametrize(
-    ("urdf", "message"),
+    ("urdf", "message", "caret"),
     [
-        (_urdf_chain(4000), "it has more than 256 links"),
-        (_urdf_chain(2, origin="nan 0 0"), 'line 1: <origin xyz="nan 0 0">: every number must be finite'),
-        (_urdf_chain(2, origin="1e400 0 0"), 'line 1: <origin xyz="1e400 0 0">: every number must be finite'),
+        (_urdf_chain(4000), "it has more than 256 links", FILE_CARET),
+        (_urdf_chain(1000), "it has more than 256 links", FILE_CARET),
+        (
+            _urdf_chain(2, origin="nan 0 0"),
+            'line 1: <origin xyz="nan 0 0">: every number must be finite',
+            FILE_CARET,
+        ),
+        (
+            _urdf_chain(2, origin="1e400 0 0"),
+            '<origin xyz="1e400 0 0">: every number must be finite',
+            FILE_CARET,
+        ),
+        (_urdf_chain(2, lower="nan"), 'line 1: <limit lower="nan">: every number must be finite', FILE_CARET),
+        (
+            _urdf_chain(2, kind="fixed"),
+            "finger 'f' has no joints: only fixed joints lead to link 'l1'",
+            FINGER_CARET,
+        ),
+        (
+            _urdf_chain(2, lower="1"),
+            "joint 'j0' of finger 'f' has the limits [1, 1] (URDF line 1)",
+            FINGER_CARET,
+        ),
     ],
 )
 @pytest.mark.parametrize("command", ["check", "run"])
 def test_bad_urdf_hands_end_at_check_with_a_caret(
-    tmp_path: Path, urdf: str, message: str, command: str
+    tmp_path: Path, urdf: str, message: str, caret: str, command: str
 ) -> None:
+    """They crashed or exhausted memory inside Pinocchio, printed raw urdfdom errors in `run`,
+    or failed in `run` without a place."""
     (tmp_path / "h.urdf").write_text(urdf)
     hand = 'hand h from urdf "h.urdf" { finger f tip_frame "l1" radius 5 mm }\n'
     done = dex(command, write(tmp_path, hand), cwd=tmp_path)
     lines = done.stderr.splitlines()
-    assert done.returncode == 1 and message in lines[0] and lines[2] == "                     ^^^^^^^^"
+    assert done.returncode == 1 and message in lines[0] and lines[2] == caret
     assert "urdfdom" not in done.stderr and "model.cpp" not in done.stderr
 
 
