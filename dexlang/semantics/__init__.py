@@ -2,11 +2,13 @@
 
 * :mod:`~dexlang.semantics.units` - dimensions and :class:`~dexlang.semantics.units.Quantity`;
 * :mod:`~dexlang.semantics.evaluate` - expressions to quantities;
-* :mod:`~dexlang.semantics.modules` - imports (stdlib and relative paths, cycles);
+* :mod:`~dexlang.semantics.modules` - imports (stdlib and relative paths, cycles), reading sources;
 * :mod:`~dexlang.semantics.definitions` - hands, objects, environment, grasps to IR;
+* :mod:`~dexlang.semantics.urdf` - URDF hand files checked before Pinocchio reads them;
 * :mod:`~dexlang.semantics.moves` - motion, force, sensor and stiffness specs;
 * :mod:`~dexlang.semantics.tasks` - calls, recursion, expansion;
-* :mod:`~dexlang.semantics.checker` - all of it in order, every error collected;
+* :mod:`~dexlang.semantics.checker` - all of it in order, every error collected (a
+  :class:`~dexlang.semantics.checker.Checker` extends a check module by module);
 * :mod:`~dexlang.semantics.session` - the REPL's incremental session.
 """
 
