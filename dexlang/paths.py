@@ -2,13 +2,14 @@
 ``from urdf``).
 
 Every path is checked against :data:`~dexlang.limits.MAX_PATH_LENGTH` and
-:data:`~dexlang.limits.MAX_NAME_LENGTH` before the operating system sees it (which would
-fail with ``ENAMETOOLONG``).  Output paths (``--json``, ``--plot``, ``--record``) are checked
-before any planning, as usage errors, so that a long plan is never computed only to find
-that its result cannot be written: an empty name, a folder where a file is wanted (or the
-reverse), a missing or unwritable folder, or a special file other than a terminal-like device
-such as ``/dev/null`` is refused.  Writability is tried, not read from permission bits: an
-existing file is opened to append (its content unchanged), a folder gets a temporary file.
+:data:`~dexlang.limits.MAX_NAME_LENGTH`, and for a NUL character, before the operating system
+sees it (which would fail with ``ENAMETOOLONG``, or Python with ``ValueError``).  Output
+paths (``--json``, ``--plot``, ``--record``) are checked before any planning, as usage
+errors, so that a long plan is never computed only to find that its result cannot be written:
+an empty name, a folder where a file is wanted (or the reverse), a missing or unwritable
+folder, or a special file other than a terminal-like device such as ``/dev/null`` is refused.
+Writability is tried, not read from permission bits: an existing file is opened to append
+(its content unchanged), a folder gets a temporary file.
 """
 
 from __future__ import annotations
@@ -20,11 +21,13 @@ from pathlib import Path
 from dexlang.errors import UsageError
 from dexlang.limits import MAX_NAME_LENGTH, MAX_PATH_LENGTH
 
-__all__ = ["length_problem", "input_file", "output_file", "output_folder"]
+__all__ = ["path_problem", "input_file", "output_file", "output_folder"]
 
 
-def length_problem(path: str) -> str | None:
-    """Why ``path`` is too long to be used, or None."""
+def path_problem(path: str) -> str | None:
+    """Why ``path`` cannot name a file (too long, or holding a NUL character), or None."""
+    if "\0" in path:
+        return "a path cannot hold a NUL character"
     if len(path) > MAX_PATH_LENGTH:
         return f"the path is too long ({len(path):,} characters; at most {MAX_PATH_LENGTH:,})"
     longest = max(Path(path).parts, key=len, default="")
@@ -38,7 +41,7 @@ def length_problem(path: str) -> str | None:
 
 def input_file(name: str) -> Path:
     """A command-line input file, which must exist; :class:`UsageError` otherwise."""
-    problem = length_problem(name)
+    problem = path_problem(name)
     if problem is not None:
         raise UsageError(f"{problem}: {name[:80]}...")
     path = Path(name)
@@ -82,7 +85,7 @@ def _folder_problem(folder: Path, *, create: bool) -> str | None:
 def _checked_name(name: str, option: str) -> Path:
     if not name:
         raise UsageError(f"{option} needs a name")
-    problem = length_problem(name)
+    problem = path_problem(name)
     if problem is not None:
         raise UsageError(f"{option}: {problem}")
     return Path(name)

@@ -35,7 +35,7 @@ from dexlang.errors import (
     UsageError,
     render_caret,
 )
-from dexlang.paths import length_problem
+from dexlang.paths import path_problem
 from dexlang.semantics.modules import read_source
 from dexlang.semantics.session import Session
 from dexlang.source import line_text
@@ -287,7 +287,7 @@ class ReplCore:
         """A command's file argument, relative to ``base_dir``."""
         if not argument:
             raise UsageError(f"{command} needs a file name, e.g. {command} programs/peg_in_hole.dex")
-        problem = length_problem(argument)
+        problem = path_problem(argument)
         if problem is not None:
             raise UsageError(f"{command}: {problem}")
         path = Path(argument).expanduser()

@@ -25,7 +25,7 @@ from dexlang.compiled.ir import (
     Transform,
 )
 from dexlang.errors import SourceSpan
-from dexlang.paths import length_problem
+from dexlang.paths import path_problem
 from dexlang.semantics.evaluate import did_you_mean
 from dexlang.semantics.model import Definitions, Diagnostics
 from dexlang.semantics.units import (
@@ -347,7 +347,7 @@ class DefinitionReader:
 
     def _urdf_tree(self, node: ast.UrdfHandAst) -> UrdfTree | None:
         """The checked tree of the hand's URDF file, or None (reported at the file name)."""
-        problem, hint = length_problem(node.path), None
+        problem, hint = path_problem(node.path), None
         try:
             tree = read_urdf(self._urdf_path(node)) if problem is None else None
         except OSError as exc:

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from dexlang.errors import SourceError, SourceErrors, SourceSpan, UsageError
 from dexlang.limits import MAX_SOURCE_SIZE
-from dexlang.paths import length_problem
+from dexlang.paths import path_problem
 from dexlang.resources import stdlib_dir
 from dexlang.semantics.evaluate import did_you_mean
 from dexlang.source import line_text
@@ -159,7 +159,7 @@ class _Loader:
     def _resolve(self, use: ast.Use, here: Path) -> Path | None:
         """The file ``use`` names, or None (reported): a ``.dex`` file, in the stdlib for a
         dotted name, relative to the importing file for a path."""
-        problem = length_problem(use.module)
+        problem = path_problem(use.module)
         if problem is not None:
             self._error(problem, use)
             return None

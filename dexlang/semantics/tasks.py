@@ -20,6 +20,7 @@ refused at the call that goes too deep.
 
 from __future__ import annotations
 
+from collections import ChainMap
 from collections.abc import Generator, Iterable, Iterator, Mapping
 from typing import Any, NamedTuple
 
@@ -174,9 +175,8 @@ class TaskWalker:
 
     def check_alone(self, task: ast.TaskAst) -> None:
         """Check a task that no ``run`` reaches, its parameters unknown (or of their unit)."""
-        scope = dict(self.defs.consts)
-        for param in task.params:
-            scope[param.name.name] = unknown_of(self._param_dim(param))
+        params = {p.name.name: unknown_of(self._param_dim(p)) for p in task.params}
+        scope = ChainMap(params, self.defs.consts)  # not a copy: a session may hold many constants
         self.walked.add(task.name.name)
         _, count = _drive(
             self._body(task.body, scope, ANY_GRASP, (task.name.name,), ("alone", task.name.name))
@@ -326,8 +326,7 @@ class TaskWalker:
             self._too_deep(ident, stack)
             return grasp, _NONE
         self.walked.add(ident.name)
-        inner = dict(self.defs.consts)
-        inner.update({p.name.name: v for p, v in zip(task.params, values)})
+        inner = ChainMap({p.name.name: v for p, v in zip(task.params, values)}, self.defs.consts)
         if args:  # errors in the body may come from the arguments: say which call it was
             self.diag.calls.append(f"in {ident.name}({self._args_text(span)}) called at {span}")
         try:

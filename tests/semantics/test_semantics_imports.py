@@ -114,3 +114,11 @@ def test_a_fifo_is_not_a_file_to_import(tmp_path: Path) -> None:
     os.mkfifo(tmp_path / "pipe.dex")
     (rendered,) = check(tmp_path, 'use "pipe.dex"\n')
     assert rendered.splitlines()[0] == "main.dex:1:1: error: no file 'pipe.dex' (looked for pipe.dex)"
+
+
+def test_a_nul_character_in_a_path_is_an_error(tmp_path: Path) -> None:
+    """A NUL in `use` or `from urdf` raised ValueError (found by the fuzz test)."""
+    (rendered,) = check(tmp_path, 'use "a\x00b.dex"\n')
+    assert rendered.splitlines()[0] == "main.dex:1:1: error: a path cannot hold a NUL character"
+    (rendered,) = check(tmp_path, 'hand h from urdf "h\x00.urdf" { finger f tip_frame "t" radius 5 mm }\n')
+    assert rendered.splitlines()[0] == "main.dex:1:18: error: a path cannot hold a NUL character"
