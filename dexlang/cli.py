@@ -6,7 +6,9 @@ further front ends (``run``, ``repl``, ``preview``) register the same way, e.g.
 ``register(dexlang.preview.cli.add_parser)``.  Exit statuses: 0 ok, 1 program errors, 2 usage
 errors.  A :class:`~dexlang.errors.DexError` is printed without a traceback; any other
 exception is a bug and is reported as an internal error (exit status 3; the traceback only
-with ``DEX_DEBUG=1``).
+with ``DEX_DEBUG=1``).  Paths are checked (:mod:`dexlang.paths`) before any work: inputs
+must exist, outputs must be writable.  Standard output and error never fail on characters
+their encoding lacks: they are written as backslash escapes.
 """
 
 from __future__ import annotations
@@ -46,13 +48,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _existing(paths: Sequence[str]) -> list[Path]:
-    out = []
-    for name in paths:
-        path = Path(name)
-        if not path.is_file():
-            raise UsageError(f"no such file: {name}")
-        out.append(path)
-    return out
+    from dexlang.paths import input_file
+
+    return [input_file(name) for name in paths]
 
 
 # ---------------------------------------------------------------------- dex check
@@ -64,9 +62,18 @@ def add_check(subparsers: Any) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "check",
         help="check programs and libraries for errors",
-        description="Check each FILE (a program or a library).",
+        description="Check each FILE (a program or a library): the language (names, units, "
+        "ranges, guards that can never hold) and the pre-flight physics that needs no hand model "
+        "(the object does not start inside the environment).  --kinematics loads the hand too and "
+        "checks the first grasp: every contact within reach and the joint limits, no finger or "
+        "fingertip inside the environment, and how far each finger's joints are from their limits.",
     )
     parser.add_argument("files", nargs="+", metavar="FILE", help=".dex files")
+    parser.add_argument(
+        "--kinematics",
+        action="store_true",
+        help="also load the hand model (Pinocchio) and check the first grasp's reach and joint margins",
+    )
     parser.set_defaults(handler=run_check)
     return parser
 
@@ -78,13 +85,47 @@ def run_check(args: argparse.Namespace) -> int:
     status = 0
     for path in _existing(args.files):
         try:
-            check_path(path, compile_mode=False).raise_errors()
+            analysis = check_path(path, compile_mode=False)
+            analysis.raise_errors()
+            report = _preflight(analysis, path, kinematics=args.kinematics)
         except DexError as err:
             print(err.render(), file=sys.stderr)
             status = max(status, err.exit_status)
         else:
             print(f"ok: {path}")
+            for line in report:
+                print(line)
     return status
+
+
+def _preflight(analysis: Any, path: Path, *, kinematics: bool) -> list[str]:
+    """The pre-flight physics of a checked program (nothing for a library): the object's start
+    without a hand model; with ``kinematics`` the first grasp through the hand model (its lines)."""
+    from dexlang.errors import PhysicsError
+    from dexlang.source import line_text
+
+    checked = analysis.program
+    if checked is None:
+        return []
+    try:
+        if not kinematics:
+            from dexlang.runtime.preflight import check_object_start
+            from dexlang.runtime.world import World
+
+            pose = checked.object.pose
+            check_object_start(World(checked.environment, checked.object), pose.position, pose.rotation)
+            return []
+        from dexlang.compiled import compile_file
+        from dexlang.kinematics import HandModel
+        from dexlang.runtime.preflight import initial_grasp_report
+
+        program = compile_file(path)
+        return initial_grasp_report(HandModel.from_def(program.hand, Path(program.file).parent), program)
+    except PhysicsError as err:
+        if err.span is not None and err.source_line is None:
+            text = analysis.sources.get(err.span.file)
+            err.source_line = None if text is None else line_text(text, err.span.line)
+        raise
 
 
 # ---------------------------------------------------------------------- dex compile
@@ -110,12 +151,15 @@ def add_compile(subparsers: Any) -> argparse.ArgumentParser:
 def run_compile(args: argparse.Namespace) -> int:
     """Handler of ``dex compile``."""
     from dexlang.compiled.compiler import compile_file
+    from dexlang.paths import output_file
 
     (path,) = _existing([args.file])
+    if args.json is not None:
+        output_file(args.json, "--json")
     program = compile_file(path)
     text_out = sys.stderr if args.json == "-" else sys.stdout
     print(summary(program), file=text_out)
-    if args.json:
+    if args.json is not None:
         from dexlang.output import write_json
 
         write_json(program.to_json(), args.json, text_out)
@@ -200,8 +244,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _tolerant_streams() -> None:
+    """Standard output and error write what their encoding cannot hold as escapes (a file
+    name in another script under ``PYTHONIOENCODING=ascii``) instead of failing."""
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            reconfigure(errors="backslashreplace")
+
+
 def main(argv: Sequence[str] | None = None, *, stderr: TextIO | None = None) -> int:
     """Run ``dex`` with ``argv`` (default: the process's arguments); returns the exit status."""
+    _tolerant_streams()
     err = stderr or sys.stderr
     try:
         args = build_parser().parse_args(argv)

@@ -10,6 +10,7 @@ hull's facets in that ``k``-dimensional subspace (scipy's qhull).
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -26,9 +27,10 @@ from dexlang.compiled.ir import (
     Transform,
 )
 from dexlang.errors import SourceError, SourceErrors, SourceSpan
+from dexlang.limits import MAX_SAMPLES, MAX_SAMPLES_PER_MOVE
 from dexlang.motion import dt_for_resolution, duration_for_speed, sample_motion
 from dexlang.semantics.checker import analyse, check_path
-from dexlang.semantics.model import CheckedProgram, ForcePlan, MotionPlan, MovePlan
+from dexlang.semantics.model import CheckedProgram, Diagnostics, ForcePlan, MotionPlan, MovePlan
 from dexlang.semantics.modules import load_source
 
 __all__ = [
@@ -45,9 +47,6 @@ __all__ = [
 #: Box axes narrower than this fraction of the box's size (at least 1 N or N·m) count as
 #: degenerate: the hull of the others would be numerically flat.
 DEGENERATE_WIDTH = 1e-9
-#: The most trajectory samples one move, and one program, may have.
-MAX_SAMPLES_PER_MOVE = 200_000
-MAX_SAMPLES = 2_000_000
 
 
 def force_area(lo: np.ndarray, hi: np.ndarray) -> ForceArea:
@@ -124,23 +123,26 @@ def _resolution_steps(motion: MotionPlan) -> float:
 
 
 def _too_many_samples(plan: MovePlan, law: TimeLaw | None, total: int) -> SourceError | None:
+    """The error of a move beyond MAX_SAMPLES_PER_MOVE or a program beyond MAX_SAMPLES, before
+    sampling (values are within MAX_MAGNITUDE and positive ones at least MIN_POSITIVE, so the
+    count is finite; a NaN would be refused too)."""
     samples = _resolution_steps(plan.motion) if law is None else law.duration / law.dt
-    if samples > MAX_SAMPLES_PER_MOVE:
+    if not samples <= MAX_SAMPLES_PER_MOVE:
         return SourceError(
-            f"this move would have {samples:.3g} samples (most: {MAX_SAMPLES_PER_MOVE})",
+            f"this move would have {samples:.3g} samples (a move may have {MAX_SAMPLES_PER_MOVE:,})",
             plan.span,
-            hint="give a larger 'step' or a shorter move",
+            hint="give a larger 'step', a shorter move or a higher speed",
         )
     if total + samples > MAX_SAMPLES:
         return SourceError(
-            f"the program would have more than {MAX_SAMPLES} trajectory samples",
+            f"the program would have more than {MAX_SAMPLES:,} trajectory samples",
             plan.span,
             hint="use larger steps or fewer moves",
         )
     return None
 
 
-def compile_checked(checked: CheckedProgram, sources: dict[str, str] | None = None) -> Program:
+def compile_checked(checked: CheckedProgram, sources: Mapping[str, str] | None = None) -> Program:
     """Sample every move's trajectory (chained) and build its force area.
 
     ``sources`` (file -> text) fills in the source line of a sample-count error.
@@ -153,8 +155,7 @@ def compile_checked(checked: CheckedProgram, sources: dict[str, str] | None = No
         law = time_law(plan.motion) if error is None else None
         error = error or _too_many_samples(plan, law, total)
         if error is not None:
-            text = (sources or {}).get(plan.span.file, "").splitlines()
-            error.source_line = text[plan.span.line - 1] if len(text) >= plan.span.line else None
+            error.source_line = Diagnostics(sources or {}).line(plan.span)
             raise SourceErrors([error])
         assert law is not None
         total += int(law.duration / law.dt) + 1

@@ -34,7 +34,10 @@ from dexlang.errors import (
     SourceSpan,
     UsageError,
 )
+from dexlang.paths import path_problem
+from dexlang.semantics.modules import read_source
 from dexlang.semantics.session import Session
+from dexlang.source import line_text
 from dexlang.syntax import parse, parse_statements
 
 __all__ = ["PROMPT", "CONTINUATION_PROMPT", "METHODS", "REPL_FILE", "ReplCore", "help_text"]
@@ -284,6 +287,9 @@ class ReplCore:
         """A command's file argument, relative to ``base_dir``."""
         if not argument:
             raise UsageError(f"{command} needs a file name, e.g. {command} programs/peg_in_hole.dex")
+        problem = path_problem(argument)
+        if problem is not None:
+            raise UsageError(f"{command}: {problem}")
         path = Path(argument).expanduser()
         return path if path.is_absolute() else self.base_dir / path
 
@@ -292,7 +298,7 @@ class ReplCore:
         path = self._path(argument, ":load")
         if not path.is_file():
             raise UsageError(f"no such file: {argument}")
-        text = _absolute_imports(path.read_text(encoding="utf-8-sig"), path.parent)
+        text = _absolute_imports(read_source(path, argument), path.parent)
         out = self._define(text, argument)
         return f"loaded {argument}" + (f"\n{out}" if out else "")
 
@@ -370,6 +376,7 @@ class ReplCore:
             if not argument.isdigit():
                 raise UsageError(f":preview takes a port number, not '{argument}'")
             port = int(argument)
+        notices: list[str] = []
         if self.preview is None:
             from dexlang.plan import plan_to_json
             from dexlang.preview import start_preview
@@ -378,7 +385,8 @@ class ReplCore:
                 plan_to_json(self.plan), self.program, _hand_model(self.program), port=port
             )
             self.preview.set_step(self.preview.step_count - 1)
-        return f"preview at {self.preview.url} (follows the session)"
+            notices = self.preview.notices()
+        return "\n".join([*notices, f"preview at {self.preview.url} (follows the session)"])
 
     def _quit(self, argument: str) -> str:
         """:quit"""
@@ -442,7 +450,7 @@ def _physics(error: PhysicsError, joined: str, offset: int) -> str:
     span = error.span
     if span is None or span.file != REPL_FILE or span.line <= offset:
         return error.render()
-    error.source_line = joined.split("\n")[span.line - 1]
-    end_column = len(error.source_line) + 1 if span.end_line != span.line else span.end_column
-    error.span = SourceSpan(span.file, span.line - offset, span.column, span.line - offset, end_column)
+    error.source_line = line_text(joined, span.line)
+    end_line = span.end_line - offset if span.end_line is not None else None
+    error.span = SourceSpan(span.file, span.line - offset, span.column, end_line, span.end_column)
     return error.render()

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from dexlang.compiled.ir import Program
-from dexlang.errors import render_caret
+from dexlang.errors import caret_width, render_caret
 from dexlang.plan import Plan
 
 __all__ = ["summary_table", "verdict_text", "headline"]
@@ -70,10 +70,7 @@ def verdict_text(plan: Plan, program: Program) -> str | None:
     if worst.span is not None:
         text = program.source_line(worst.span.file, worst.span.line)
         if text is not None:
-            width = 1
-            if worst.span.end_line == worst.span.line and worst.span.end_column:
-                width = worst.span.end_column - worst.span.column
-            lines.append(render_caret(text, worst.span.column, width))
+            lines.append(render_caret(text, worst.span.column, caret_width(worst.span, text)))
     if worst.advice:
         lines.append(f"hint: would fix move {worst.index}: " + "; ".join(worst.advice))
     return "\n".join(lines)

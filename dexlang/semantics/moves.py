@@ -21,6 +21,7 @@ from dexlang.compiled.ir import (
     SpectrumRef,
     StiffnessSpec,
 )
+from dexlang.limits import MAX_SPECTRUM_RUNS
 from dexlang.motion.timelaw import duration_for_speed
 from dexlang.semantics.evaluate import did_you_mean
 from dexlang.semantics.model import Definitions, Diagnostics, ForcePlan, MotionPlan, MovePlan
@@ -219,7 +220,8 @@ class MoveReader:
         if law.duration is None and not self._speeds_cover(law, geometry, out):
             return None
         if out["dt"] is None and out["linear_step"] is None and out["angular_step"] is None:
-            out["dt"] = DEFAULT_DT
+            out["dt"] = DEFAULT_DT  # a move shorter than this default is one step (the compiler clamps it)
+            return out
         duration, dt = out["duration"], out["dt"]
         if duration is not None and dt is not None and dt > duration:
             self.diag.error(
@@ -359,6 +361,13 @@ class MoveReader:
             ok = False
         elif runs_entries:
             value = self.v.integer(runs_entries[0].value, scope, "runs")
+            if value is not None and value > MAX_SPECTRUM_RUNS:
+                self.diag.error(
+                    f"a spectrum may ask for {MAX_SPECTRUM_RUNS:,} simulator runs, not {value:,}",
+                    runs_entries[0].value.span,
+                    "the corners of the tolerance box and a few hundred inner points are usually enough",
+                )
+                value = None
             ok = ok and value is not None
             runs = value or runs
         tolerances: dict[str, tuple[float, float]] = {}

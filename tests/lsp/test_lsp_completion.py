@@ -13,6 +13,7 @@ import pytest
 
 from dexlang.completion import expected_dims
 from dexlang.lsp.documents import check_document
+from dexlang.semantics.modules import read_source
 from dexlang.semantics.units import unit_value
 from dexlang.syntax.parser import grammar_parser
 
@@ -36,7 +37,7 @@ def units_after_values(text: str) -> list[tuple[int, int, str]]:
 @pytest.mark.parametrize("path", FILES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_the_unit_written_has_the_dimension_completion_expects(path: Path) -> None:
     text = path.read_text(encoding="utf-8")
-    checked = check_document(path.as_uri(), text, 1, lambda p: p.read_text(encoding="utf-8"))
+    checked = check_document(path.as_uri(), text, 1, read_source)
     assert checked.errors == []
     scope = checked.scope()
     lines = text.split("\n")

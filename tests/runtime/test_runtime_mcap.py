@@ -214,10 +214,12 @@ def test_a_failed_plan_exports_its_steps_and_bad_paths_are_usage_errors(tmp_path
     assert read_mcap(out)[0]["counts"] == dict.fromkeys(TOPICS, len(plan["steps"]))
     folder = dex("run", str(PROGRAMS / "guard_never.dex"), "--mcap", str(tmp_path))
     assert folder.returncode == 2
-    assert f"error: --mcap {tmp_path}: is a folder (give a file name, e.g. plan.mcap)" in folder.stderr
+    assert f"error: --mcap {tmp_path}: is a folder, not a file" in folder.stderr
     missing = dex("run", str(PROGRAMS / "guard_never.dex"), "--mcap", str(tmp_path / "no" / "p.mcap"))
     assert (
-        missing.returncode == 2 and f"error: --mcap {tmp_path / 'no' / 'p.mcap'}: no folder" in missing.stderr
+        missing.returncode == 2
+        and f"error: --mcap {tmp_path / 'no' / 'p.mcap'}: there is no folder {tmp_path / 'no'}"
+        in missing.stderr
     )
 
 
