@@ -24,6 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from dexlang.contacts.model import split_force
+
 __all__ = [
     "SensorReadings",
     "SensorField",
@@ -142,7 +144,7 @@ SENSOR_KINDS: dict[str, SensorKind] = {
             "normal": SensorField(
                 "normal",
                 "force",
-                lambda r, i, _j: -np.einsum("sa,sa->s", r.contact_forces[:, i], r.contact_normals[:, i]),
+                lambda r, i, _j: split_force(r.contact_forces[:, i], r.contact_normals[:, i])[0],
                 _normal_range,
             ),
             "magnitude": SensorField(

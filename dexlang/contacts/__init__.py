@@ -9,7 +9,7 @@ Adding one: ``docs/extending.md``.
 """
 
 from dexlang.contacts import point, point_friction, soft_finger  # noqa: F401 - they register themselves
-from dexlang.contacts.model import Cone, ContactModel, ContactSpec, omega_max
+from dexlang.contacts.model import Cone, ContactModel, ContactSpec, omega_max, split_force
 from dexlang.contacts.registry import (
     contact_model,
     contact_model_names,
@@ -22,6 +22,7 @@ __all__ = [
     "ContactModel",
     "ContactSpec",
     "omega_max",
+    "split_force",
     "contact_model",
     "contact_model_names",
     "register_contact_model",

@@ -33,7 +33,20 @@ import numpy as np
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
-__all__ = ["Cone", "ContactModel", "ContactSpec", "omega_max"]
+__all__ = ["Cone", "ContactModel", "ContactSpec", "omega_max", "split_force"]
+
+
+def split_force(force: np.ndarray, normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A contact force's normal force and tangential part (report sec. 4.1, Fig. 8).
+
+    ``force`` (..., 3) is exerted by the finger on the object and ``normal`` (..., 3) is the
+    object's outward unit normal, in the same frame.  Returns ``f_n`` (...,) = ``-f . n``, N,
+    positive when the finger pushes, and ``f_t`` (..., 3) = ``f + f_n n``, the part in the
+    tangent plane, so that ``f = -f_n n + f_t``.  The one place this split is written: the
+    sensors, the figures, the preview and the MCAP export use it."""
+    force, normal = np.asarray(force, dtype=float), np.asarray(normal, dtype=float)
+    f_n = -np.einsum("...a,...a->...", force, normal)
+    return f_n, force + f_n[..., None] * normal
 
 
 @dataclass(frozen=True)
@@ -172,6 +185,28 @@ class ContactModel(ABC):
         """``|f_h,i|`` for the security ``Omega`` of sec. 5: the length of the transmitted force
         (the torsion is not a force and does not count)."""
         return np.linalg.norm(np.asarray(f, dtype=float) @ self.force_rows().T, axis=-1)
+
+    def pyramid_section(self, spec: ContactSpec, normal_force: float) -> np.ndarray:
+        """The linearised cone's cross-section at the normal force ``normal_force`` (N; report
+        sec. 6.1, Fig. 7 - PF's square, half-side ``mu / sqrt(2) f_n``): the vertices (K, 2),
+        counter-clockwise, of the polygon of tangential forces (the first cone's tangent
+        components: contact frame x, y) that :meth:`pyramid_rows` admit with ``|f_z| =
+        normal_force`` and no torsion.  Empty (0, 2) for a model without a cone or at no
+        normal force.  What the Fig. 8 view and the preview draw as the pyramid."""
+        cones = self.cones(spec)
+        if not cones or not normal_force > 0.0:
+            return np.zeros((0, 2))
+        from scipy.spatial import HalfspaceIntersection
+
+        cone = cones[0]
+        rows, rhs = self.pyramid_rows(spec)
+        tangent = rows[:, list(cone.tangent)]
+        faces = np.linalg.norm(tangent, axis=1) > 1e-12  # rows of f_z or torsion alone: no edge
+        # F f >= c with f_z = -f_n:  a . t >= c + F_z f_n, i.e. -a . t + (c + F_z f_n) <= 0
+        offset = rhs[faces] + rows[faces, cone.normal] * normal_force
+        corners = HalfspaceIntersection(np.column_stack([-tangent[faces], offset]), np.zeros(2)).intersections
+        angles = np.arctan2(corners[:, 1], corners[:, 0])
+        return corners[np.argsort(angles)]
 
     def longest_force(self, spec: ContactSpec) -> float:
         """The longest admissible contact force, ``sqrt((mu f_max)^2 + f_max^2)`` with friction

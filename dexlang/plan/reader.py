@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from dexlang.compiled.ir import BoolOp, Comparison, SensorExpr, SensorRef, SensorSpec
 from dexlang.errors import DexError, SourceSpan
 from dexlang.plan.records import (
     PLAN_FORMAT,
@@ -89,8 +90,36 @@ def _move(data: dict[str, Any], program: str) -> MoveRecord:
         infeasible_steps=int(data.get("infeasible_steps", 0)),
         worst_step=data.get("worst_step"),
         advice=tuple(data.get("advice", ())),
-        sensor=data.get("sensor"),
+        sensor=None if data.get("sensor") is None else _sensor(data["sensor"]),
         force_area=data.get("force_area"),
+    )
+
+
+def _span(data: dict[str, Any] | None) -> SourceSpan | None:
+    return None if data is None else SourceSpan(**data)
+
+
+def _condition(data: dict[str, Any]) -> SensorExpr:
+    """A guard's condition: a comparison ``{sensor, op, threshold, text, span}`` or ``{op,
+    operands}`` (the compiled form's :class:`~dexlang.compiled.ir.SensorExpr`)."""
+    if "sensor" in data:
+        ref = data["sensor"]
+        return Comparison(
+            SensorRef(ref["kind"], ref["field"], ref.get("finger"), ref.get("joint"), _span(ref.get("span"))),
+            data["op"],
+            float(data["threshold"]),
+            data["text"],
+            _span(data.get("span")),
+        )
+    return BoolOp(data["op"], tuple(_condition(d) for d in data["operands"]))
+
+
+def _sensor(data: dict[str, Any]) -> SensorSpec:
+    timeout = data.get("timeout")
+    return SensorSpec(
+        _condition(data["condition"]),
+        None if timeout is None else float(timeout),
+        bool(data.get("accept_miss", False)),
     )
 
 
@@ -207,5 +236,9 @@ def read_plan(source: str | Path | dict[str, Any]) -> Plan:
     )
 
 
-def _contact_key(step: dict[str, Any]) -> tuple[str, ...]:
-    return tuple(c["finger"] for c in step.get("contacts", []))
+def _contact_key(step: dict[str, Any]) -> tuple[tuple[Any, ...], ...]:
+    """What a block shares: its contacts, with their models and parameters (a regrasp with the
+    same fingers but another ``fmax`` starts a new block, as in the runtime)."""
+    return tuple(
+        (c["finger"], c["model"], c["mu"], c.get("mu_n", 0.0), c["fmax"]) for c in step.get("contacts", [])
+    )

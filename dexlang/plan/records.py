@@ -17,6 +17,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from dexlang.compiled.ir import SensorSpec
 from dexlang.errors import SourceSpan
 
 __all__ = [
@@ -249,9 +250,10 @@ class MoveRecord:
     infeasible_steps: int = 0
     worst_step: int | None = None
     advice: tuple[str, ...] = ()
-    #: what the move was asked to do, as the compiled form has it: a guarded move's sensor spec
-    #: and the force spec's box ``{lo, hi}`` (object frame), for readers such as the figures
-    sensor: dict[str, Any] | None = None
+    #: what the move was asked to do, as the compiled form has it: a guarded move's guard (the
+    #: IR's :class:`~dexlang.compiled.ir.SensorSpec`) and the force spec's box ``{lo, hi}``
+    #: (object frame, N and N·m), for readers such as the figures
+    sensor: SensorSpec | None = None
     force_area: dict[str, Any] | None = None
 
     @property
@@ -335,11 +337,97 @@ class Plan:
 
     def margins(self) -> np.ndarray:
         """(steps,) every step's margin, N."""
-        return np.concatenate([b.margin for b in self.blocks]) if self.blocks else np.zeros(0)
+        return self.column("margin")
 
     def times(self) -> np.ndarray:
         """(steps,) every step's time, s."""
-        return np.concatenate([b.t for b in self.blocks]) if self.blocks else np.zeros(0)
+        return self.column("t")
+
+    def error_info(self) -> dict[str, Any] | None:
+        """The error that stopped the plan as the plan file has it (``{message, move, step, t,
+        finger, ...}``, SI), whether the runtime built the plan (a PhysicsError) or it was read
+        back (its JSON form); None for a plan that ran to its end."""
+        error = self.error
+        if error is None or isinstance(error, dict):
+            return error
+        return {"message": error.message, **error.data}
+
+    # ------------------------------------------------------------------ columns over the blocks
+    def column(self, name: str) -> np.ndarray:
+        """A per-step field of the blocks (``t``, ``move``, ``margin``, ``object_position``,
+        ``external_wrench``, ``phase`` ...) over the whole plan, one row per step."""
+        if not self.blocks:
+            return np.zeros(0)
+        return np.concatenate([getattr(b, name) for b in self.blocks])
+
+    def contact_fingers(self) -> tuple[str, ...]:
+        """The fingers that touch the object at some step, in the hand's order."""
+        touching = {f for b in self.blocks for f in b.finger_names}
+        return tuple(f.name for f in self.hand.fingers if f.name in touching)
+
+    def contact_column(self, finger: str, name: str) -> np.ndarray:
+        """A per-contact field of ``finger`` (``force``, ``normal``, ``point``, ``frame``,
+        ``force_manipulation`` ...) over the whole plan, one row per step, NaN at the steps where
+        the finger has no contact."""
+        parts = []
+        for b in self.blocks:
+            array = np.asarray(getattr(b, name), dtype=float)
+            if finger in b.finger_names:
+                parts.append(array[:, b.finger_names.index(finger)])
+            else:
+                parts.append(np.full((len(b), *array.shape[2:]), np.nan))
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    def contact_parameter(self, finger: str, name: str) -> np.ndarray:
+        """(steps,) a parameter of ``finger``'s contact (``fmax``, ``mu``, ``mu_n``; SI) at each
+        step, NaN where it has no contact (grasps may change fingers and parameters)."""
+        parts = [
+            np.full(len(b), getattr(b.contacts[b.finger_names.index(finger)], name), dtype=float)
+            if finger in b.finger_names
+            else np.full(len(b), np.nan)
+            for b in self.blocks
+        ]
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    def contact_info(self, finger: str, step: int) -> ContactInfo | None:
+        """``finger``'s contact (model and parameters) at plan step ``step``, None without one."""
+        block, _ = self.locate(step)
+        names = block.finger_names
+        return block.contacts[names.index(finger)] if finger in names else None
+
+    def joint_torque_column(self) -> np.ndarray:
+        """(steps, nq) the joint torques, N·m, NaN for the joints of fingers without contact."""
+        slices = self.hand.joint_slices
+        parts = []
+        for b in self.blocks:
+            tau = b.joint_torques.astype(float)
+            for has, sl in zip(b.has_contact(len(slices)), slices, strict=True):
+                if not has:
+                    tau[:, sl] = np.nan
+            parts.append(tau)
+        return np.concatenate(parts) if parts else np.zeros((0, self.hand.nq))
+
+    def lambda_column(self) -> np.ndarray:
+        """(steps, L) the internal forces, NaN beyond each step's ``lam_size`` (see
+        :attr:`StepBlock.lambda_basis`)."""
+        width = max((b.lam.shape[1] for b in self.blocks), default=0)
+        parts = []
+        for b in self.blocks:
+            lam = np.full((len(b), width), np.nan)
+            valid = np.arange(b.lam.shape[1])[None, :] < b.lam_size[:, None]
+            lam[:, : b.lam.shape[1]] = np.where(valid, b.lam, np.nan)
+            parts.append(lam)
+        return np.concatenate(parts) if parts else np.zeros((0, 0))
+
+    def move_rows(self, move: MoveRecord) -> tuple[StepBlock, slice]:
+        """The block holding ``move``'s steps and their rows in it (a move has one grasp, so
+        its steps lie in one block); ``ValueError`` for a move without steps."""
+        if move.steps == 0:
+            raise ValueError(f"move {move.index} has no steps")
+        block, first = self.locate(move.first_step)
+        if first + move.steps > len(block):
+            raise ValueError(f"move {move.index} spans more than one block of steps")
+        return block, slice(first, first + move.steps)
 
 
 def step_view(plan: Plan, block: StepBlock, k: int, index: int) -> StepView:

@@ -15,6 +15,7 @@ from typing import IO, Any
 
 import numpy as np
 
+from dexlang.compiled.ir import to_jsonable
 from dexlang.plan.records import PLAN_FORMAT, Event, MoveRecord, Plan, StepBlock
 
 __all__ = ["plan_to_json", "write_plan", "step_dicts", "move_json", "NonFiniteError"]
@@ -82,7 +83,7 @@ def move_json(move: MoveRecord) -> dict[str, Any]:
         "infeasible_steps": move.infeasible_steps,
         "worst_step": move.worst_step,
         "advice": list(move.advice),
-        "sensor": _plain(move.sensor),
+        "sensor": _plain(to_jsonable(move.sensor)),
         "force_area": _plain(move.force_area),
     }
 
@@ -179,9 +180,7 @@ def step_dicts(plan: Plan, block: StepBlock, first: int) -> Iterator[dict[str, A
 
 
 def _head(plan: Plan) -> dict[str, Any]:
-    error = plan.error
-    if error is not None and not isinstance(error, dict):
-        error = {"message": error.message, **_plain(error.data)}
+    error = plan.error_info()
     verdict = None if plan.verdict is None else asdict(plan.verdict)
     return {
         "format": PLAN_FORMAT,

@@ -117,16 +117,11 @@ def _write_outputs(plan: Any, args: argparse.Namespace, hand: Any, text_out: Any
     usage error)."""
     if args.json is not None:
         write_plan_file(plan, args.json, text_out)
-    if args.plot is None and args.mcap is None:
-        return
-    from dexlang.plan import plan_to_json
-
-    data = plan_to_json(plan)
     if args.plot is not None:
         from dexlang.runtime.plots import write_plots
 
         try:
-            figures = write_plots(data, Path(args.plot))
+            figures = write_plots(plan, Path(args.plot))
         except OSError as exc:
             raise UsageError(f"cannot write the figures into {args.plot}: {exc.strerror or exc}") from None
         for figure in figures:
@@ -135,7 +130,7 @@ def _write_outputs(plan: Any, args: argparse.Namespace, hand: Any, text_out: Any
         from dexlang.runtime.mcap_export import write_mcap
 
         try:
-            written = write_mcap(data, Path(args.mcap), hand)
+            written = write_mcap(plan, Path(args.mcap), hand)
         except OSError as exc:
             raise UsageError(f"cannot write {args.mcap}: {exc.strerror or exc}") from None
         print(f"wrote {written}", file=text_out)

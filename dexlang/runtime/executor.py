@@ -108,7 +108,7 @@ class Executor:
             method,
             hand_info(self.hand),
             _object_json(program),
-            [_part_json(p) for p in self.world.parts],
+            [_part_json(p, d) for p, d in zip(self.world.parts, program.environment, strict=True)],
         )
         self._infeasible: list[tuple[StepGeometry, np.ndarray, np.ndarray]] = []
 
@@ -148,7 +148,7 @@ class Executor:
             self.t,
             self.recorded,
             self.recorded - 1,
-            sensor=to_jsonable(move.spec.sensor) if isinstance(move.spec, GuardedSpec) else None,
+            sensor=move.spec.sensor if isinstance(move.spec, GuardedSpec) else None,
         )
         self.plan.moves.append(record)
         self._infeasible = []
@@ -403,8 +403,12 @@ def _object_json(program: Program) -> dict[str, Any]:
     return data
 
 
-def _part_json(part: TablePlane | HoleBlock) -> dict[str, Any]:
+def _part_json(part: TablePlane | HoleBlock, declared: TablePlane | HoleBlock) -> dict[str, Any]:
+    """An environment part as the world has it; a hole displaced by its ``error`` also says
+    where the program declared it (``declared_pose``)."""
     data = to_jsonable(part)
     data.pop("span", None)
     data["kind"] = "table" if isinstance(part, TablePlane) else "hole"
+    if isinstance(part, HoleBlock) and isinstance(declared, HoleBlock) and part.error:
+        data["declared_pose"] = to_jsonable(declared.pose)
     return data

@@ -1,8 +1,9 @@
 """A plan as an MCAP file that Foxglove opens (``dex run --mcap OUT.mcap``).
 
-:func:`write_mcap` reads the plan's JSON form (``dexlang.plan/1``, docs/plan-format.md) and the
-hand's Pinocchio model (for the link frames, which the plan does not list) and writes one
-message per plan step on each channel, JSON-encoded, with the schemas of
+:func:`write_mcap` reads the plan's records (:class:`dexlang.plan.Plan`, as built by the runtime
+or read back by :func:`dexlang.plan.read_plan`) and the hand's Pinocchio model (for the link
+frames, which the plan does not list) and writes one message per plan step on each channel,
+JSON-encoded, with the schemas of
 :mod:`dexlang.runtime.foxglove_schemas` embedded:
 
 ==================== ========================== =============================================
@@ -41,8 +42,10 @@ import numpy as np
 import pinocchio as pin
 from mcap.writer import Writer
 
+from dexlang.contacts import split_force
 from dexlang.errors import DexError
 from dexlang.kinematics import HandModel
+from dexlang.plan import PLAN_FORMAT, Plan, StepBlock
 from dexlang.preview.colors import finger_color
 from dexlang.runtime.foxglove_schemas import SCHEMAS
 
@@ -91,12 +94,12 @@ def frame_names(hand: HandModel) -> list[list[str]]:
     ]
 
 
-def _check_hand(plan: dict[str, Any], hand: HandModel) -> None:
-    fingers = [(f["name"], list(f["joints"])) for f in plan["hand"]["fingers"]]
+def _check_hand(plan: Plan, hand: HandModel) -> None:
+    fingers = [(f.name, list(f.joints)) for f in plan.hand.fingers]
     mine = [(n, list(j)) for n, j in zip(hand.finger_names, hand.joint_names, strict=True)]
     if fingers != mine:
         raise DexError(
-            f"the hand model '{hand.name}' is not the plan's hand '{plan['hand']['name']}' "
+            f"the hand model '{hand.name}' is not the plan's hand '{plan.hand.name}' "
             "(fingers and joints differ)"
         )
 
@@ -108,23 +111,24 @@ class _Frames:
         self.hand = hand
         self.names = frame_names(hand)
 
-    def transforms(self, step: dict[str, Any], stamp: dict[str, int]) -> list[dict[str, Any]]:
+    def transforms(self, block: StepBlock, k: int, stamp: dict[str, int]) -> list[dict[str, Any]]:
+        """Row ``k`` of ``block``'s frames."""
         hand = self.hand
-        q = np.zeros(hand.nq)
-        for sl, angles in zip(hand.joint_slices, step["joints"], strict=True):
-            q[sl] = angles
-        pin.forwardKinematics(hand.model, hand.data, q)
+        pin.forwardKinematics(hand.model, hand.data, np.asarray(block.joints[k], dtype=float))
         out = []
         for i, chain in enumerate(hand.joint_ids):
             names = self.names[i]
             parents = [HAND_FRAME, *names[:-1]]
-            for k, joint in enumerate(chain):
+            for j, joint in enumerate(chain):
                 local = hand.data.liMi[joint]  # this joint's frame in the previous one's, at q
-                out.append(self._transform(stamp, parents[k], names[k], local.translation, local.rotation))
+                out.append(self._transform(stamp, parents[j], names[j], local.translation, local.rotation))
             tip = hand.tip_placements[i]
             out.append(self._transform(stamp, parents[-1], names[-1], tip[:3, 3], tip[:3, :3]))
-        pose = step["object_pose"]
-        out.append(self._transform(stamp, HAND_FRAME, OBJECT_FRAME, pose["position"], pose["rotation"]))
+        out.append(
+            self._transform(
+                stamp, HAND_FRAME, OBJECT_FRAME, block.object_position[k], block.object_rotation[k]
+            )
+        )
         return out
 
     @staticmethod
@@ -150,9 +154,8 @@ def _arrow_orientation(direction: np.ndarray) -> np.ndarray:
     return pin.exp3(axis / sine * np.arctan2(sine, cosine))  # Rodrigues: rotation vector -> matrix
 
 
-def _arrow(contact: dict[str, Any], colour: tuple[int, int, int]) -> list[dict[str, Any]]:
-    """The contact's force arrow (none for a zero force)."""
-    force = np.asarray(contact["force"], dtype=float)
+def _arrow(point: np.ndarray, force: np.ndarray, colour: tuple[int, int, int]) -> list[dict[str, Any]]:
+    """The contact's force arrow, its head on the contact ``point`` (none for a zero force)."""
     magnitude = float(np.linalg.norm(force))
     r, g, b = colour
     arrows = []
@@ -160,7 +163,7 @@ def _arrow(contact: dict[str, Any], colour: tuple[int, int, int]) -> list[dict[s
         length = FORCE_SCALE * magnitude
         head = min(_HEAD_FRACTION * length, _HEAD_LENGTH)
         direction = force / magnitude
-        tail = np.asarray(contact["point"], dtype=float) - length * direction
+        tail = point - length * direction
         arrows.append(
             {
                 "pose": _pose(tail, _arrow_orientation(direction)),
@@ -175,19 +178,21 @@ def _arrow(contact: dict[str, Any], colour: tuple[int, int, int]) -> list[dict[s
 
 
 def _contact_entity(
-    finger: str, index: int, contact: dict[str, Any] | None, stamp: dict[str, int]
+    finger: str, index: int, block: StepBlock, k: int, stamp: dict[str, int]
 ) -> dict[str, Any]:
-    """Hand finger ``index``'s entity: its contact's force arrow, or nothing without contact."""
-    if contact is None:
+    """Hand finger ``index``'s entity at row ``k`` of ``block``: its contact's force arrow, or
+    nothing without contact."""
+    if finger not in block.finger_names:
         metadata, arrows = [{"key": "contact", "value": "none"}], []
     else:
-        force = np.asarray(contact["force"], dtype=float)
-        normal_force = float(-force @ np.asarray(contact["normal"], dtype=float))
+        i = block.finger_names.index(finger)
+        force = np.asarray(block.force[k, i], dtype=float)
+        normal_force, _ = split_force(force, block.normal[k, i])
         metadata = [
             {"key": "force [N]", "value": " ".join(f"{v:.9g}" for v in force)},
-            {"key": "normal force [N]", "value": f"{normal_force:.9g}"},
+            {"key": "normal force [N]", "value": f"{float(normal_force):.9g}"},
         ]
-        arrows = _arrow(contact, finger_color(index))
+        arrows = _arrow(np.asarray(block.point[k, i], dtype=float), force, finger_color(index))
     return {
         "timestamp": stamp,
         "frame_id": HAND_FRAME,
@@ -206,44 +211,41 @@ def _contact_entity(
     }
 
 
-def _messages(frames: _Frames, step: dict[str, Any], ns: int) -> dict[str, dict[str, Any]]:
-    """The message of every topic at one step."""
+def _messages(frames: _Frames, block: StepBlock, k: int, ns: int) -> dict[str, dict[str, Any]]:
+    """The message of every topic at row ``k`` of ``block``."""
     stamp = _time(ns)
     hand = frames.hand
-    contacts = {c["finger"]: c for c in step["contacts"]}
-    torques = [
-        t if t is not None else [0.0] * len(joints)
-        for t, joints in zip(step["joint_torques"], hand.joint_names)
-    ]
     return {
-        "/tf": {"transforms": frames.transforms(step, stamp)},
+        "/tf": {"transforms": frames.transforms(block, k, stamp)},
         "/object_pose": {
             "timestamp": stamp,
             "frame_id": HAND_FRAME,
-            "pose": _pose(step["object_pose"]["position"], step["object_pose"]["rotation"]),
+            "pose": _pose(block.object_position[k], block.object_rotation[k]),
         },
         "/fingertip_poses": {
             "timestamp": stamp,
             "frame_id": HAND_FRAME,
-            "poses": [_pose(f["position"], f["rotation"]) for f in step["fingertips"]],
+            "poses": [
+                _pose(p, r)
+                for p, r in zip(block.fingertip_position[k], block.fingertip_rotation[k], strict=True)
+            ],
         },
         "/contact_forces": {
             "deletions": [],
             "entities": [
-                _contact_entity(finger, i, contacts.get(finger), stamp)
-                for i, finger in enumerate(hand.finger_names)
+                _contact_entity(finger, i, block, k, stamp) for i, finger in enumerate(hand.finger_names)
             ],
         },
         "/joint_states": {
             "timestamp": stamp,
             "name": [n for names in frames.names for n in names[:-1]],
-            "position": [float(a) for angles in step["joints"] for a in angles],
-            "effort": [float(t) for finger in torques for t in finger],
+            "position": [float(a) for a in block.joints[k]],
+            "effort": [float(t) for t in block.joint_torques[k]],  # 0 for fingers without contact
         },
     }
 
 
-def _write(stream: BinaryIO, plan: dict[str, Any], hand: HandModel) -> None:
+def _write(stream: BinaryIO, plan: Plan, hand: HandModel) -> None:
     writer = Writer(stream)
     writer.start(profile="", library="dexlang")
     schema_ids = {
@@ -256,28 +258,29 @@ def _write(stream: BinaryIO, plan: dict[str, Any], hand: HandModel) -> None:
     writer.add_metadata(
         "dexlang",
         {
-            "format": plan["format"],
-            "program": plan["program"],
-            "method": plan["method"],
-            "status": plan["status"],
+            "format": PLAN_FORMAT,
+            "program": plan.program,
+            "method": plan.method,
+            "status": plan.status,
             "units": "SI",
             "fingers": ",".join(hand.finger_names),
             "force arrow scale [m/N]": f"{FORCE_SCALE:g}",
         },
     )
     frames = _Frames(hand)
-    for step in plan["steps"]:
-        ns = round(step["t"] * 1e9)
-        for topic, message in _messages(frames, step, ns).items():
-            writer.add_message(
-                channels[topic], log_time=ns, publish_time=ns, data=json.dumps(message).encode()
-            )
+    for block in plan.blocks:
+        for k in range(len(block)):
+            ns = round(float(block.t[k]) * 1e9)
+            for topic, message in _messages(frames, block, k, ns).items():
+                writer.add_message(
+                    channels[topic], log_time=ns, publish_time=ns, data=json.dumps(message).encode()
+                )
     writer.finish()
 
 
-def write_mcap(plan: dict[str, Any], out: Path, hand: HandModel) -> Path:
-    """Write ``plan`` (its JSON form) as MCAP to ``out``; ``hand`` is the plan's hand model
-    (e.g. ``HandModel.from_def(program.hand, base_dir)``).  Returns ``out``."""
+def write_mcap(plan: Plan, out: Path, hand: HandModel) -> Path:
+    """Write ``plan`` as MCAP to ``out``; ``hand`` is the plan's hand model (e.g.
+    ``HandModel.from_def(program.hand, base_dir)``).  Returns ``out``."""
     _check_hand(plan, hand)
     with open(out, "wb") as stream:
         _write(stream, plan, hand)

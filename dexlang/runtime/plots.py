@@ -1,4 +1,8 @@
-"""PNG figures of a plan (``dex run --plot DIR``), drawn from its ``dexlang.plan/1`` JSON only.
+"""PNG figures of a plan (``dex run --plot DIR``), drawn from its records only.
+
+A plan is read as :class:`dexlang.plan.Plan` (the records the runtime builds and
+:func:`dexlang.plan.read_plan` reads back), so a figure drawn from a plan file is the figure
+drawn while planning.
 
 Every figure is titled with the program's file and what it shows; every time axis marks the
 move boundaries with the move's index, kind and source line; a finger has the same colour in
@@ -10,11 +14,10 @@ not written:
   where a grasp leaves the finger out) with its ``f_max`` (dashed), and below it the grasp
   margin ``d(lambda)`` (report sec. 6.3; the distance to the nearest force limit over the whole
   force area, negative = infeasible);
-* ``friction_cones.png`` (a plan with a finite margin): the report's Fig. 8 view at the step of
-  least margin - each contact's friction cone seen along its normal, in its contact frame's x-y
-  axes: the outer circle is the cone at the finger's maximal normal force (``mu f_max``), the
-  inner circle the cone at the current normal force (``mu f_n``), the dashed square the
-  linearised pyramid of sec. 6.1 (``mu / sqrt(2) f_n``), the arrow the tangential force;
+* ``friction_cones.png`` (a plan with steps): the report's Fig. 8 view at the step of least
+  margin, drawn by :mod:`dexlang.runtime.fig8` (the drawing the preview shows): each contact's
+  friction cone seen along its normal, the cone at ``f_max`` and at ``f_n`` (coloured by its
+  friction margin, with a colour bar), the linearised pyramid and the tangential force;
 * ``insertion_force.png`` (compliant moves into a hole; a compliant move against anything else
   draws none): per such move, the insertion depth and the reaction of the environment on the
   object - F_x, F_z and M_y in the object frame about its origin, the frame and point of the
@@ -23,7 +26,8 @@ not written:
   the others (report sec. 7);
 * ``guard.png`` (guarded moves): per guarded move and per comparison of its condition, the
   sensor's value against time since the move's start, the threshold, the instant the guard fired
-  and the timeout.  Sensor values are recomputed from the plan by :mod:`dexlang.runtime.readings`.
+  and the timeout.  Sensor values are recomputed from the plan by :mod:`dexlang.runtime.readings`,
+  normal forces split by :func:`dexlang.contacts.split_force`.
 
 matplotlib is imported here only, through :class:`matplotlib.figure.Figure` (Agg, no pyplot).
 """
@@ -32,13 +36,16 @@ from __future__ import annotations
 
 import textwrap
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dexlang.compiled.ir import condition_text
+from dexlang.contacts import split_force
+from dexlang.plan import MoveRecord, Plan
 from dexlang.preview.colors import finger_color
-from dexlang.runtime.readings import GuardSeries, environment_wrench, guard_series
+from dexlang.runtime.fig8 import Fig8
+from dexlang.runtime.readings import GuardSeries, environment_wrenches, guard_series
 from dexlang.sensors import SENSOR_KINDS
 
 if TYPE_CHECKING:
@@ -47,7 +54,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["move_label", "figures", "write_plots"]
+__all__ = ["move_label", "sensor_unit", "figures", "write_plots"]
 
 _PHASE_COLOURS = {
     "chamfer": "tab:orange",
@@ -76,32 +83,32 @@ def _figure(width: float, height: float) -> Figure:
     return Figure(figsize=(width, height), layout="constrained")
 
 
-def _rgb(plan: dict[str, Any], finger: str) -> tuple[float, float, float]:
+def _rgb(plan: Plan, finger: str) -> tuple[float, float, float]:
     """The finger's colour (as in the preview), by its index in the plan's hand."""
-    names = [f["name"] for f in plan["hand"]["fingers"]]
+    names = [f.name for f in plan.hand.fingers]
     r, g, b = finger_color(names.index(finger))
     return (r / 255.0, g / 255.0, b / 255.0)
 
 
-def _program(plan: dict[str, Any]) -> str:
-    return Path(plan["program"]).name
+def _program(plan: Plan) -> str:
+    return Path(plan.program).name
 
 
-def move_label(move: dict[str, Any]) -> str:
+def move_label(move: MoveRecord) -> str:
     """A move as figures name it: ``2 COMPLIANT_MOVE (line 71)``."""
-    line = f" (line {move['line']})" if move.get("line") is not None else ""
-    return f"{move['index']} {move['kind']}{line}"
+    line = f" (line {move.line})" if move.line is not None else ""
+    return f"{move.index} {move.kind}{line}"
 
 
-def _mark_moves(axes: Sequence[Axes], plan: dict[str, Any], label_axis: Axes) -> None:
+def _mark_moves(axes: Sequence[Axes], plan: Plan, label_axis: Axes) -> None:
     """Move boundaries on every time axis; the moves' names on ``label_axis``."""
     from matplotlib.transforms import offset_copy
 
-    for move in plan["moves"]:
+    for move in plan.moves:
         for ax in axes:
-            ax.axvline(move["t_start"], color="0.55", lw=0.8, ls="-", zorder=0)
+            ax.axvline(move.t_start, color="0.55", lw=0.8, ls="-", zorder=0)
         label_axis.text(
-            move["t_start"],
+            move.t_start,
             0.98,
             move_label(move),
             transform=offset_copy(label_axis.get_xaxis_transform(), x=4, units="dots"),
@@ -114,38 +121,21 @@ def _mark_moves(axes: Sequence[Axes], plan: dict[str, Any], label_axis: Axes) ->
         )
 
 
-def _steps_of(plan: dict[str, Any], move: dict[str, Any]) -> list[dict[str, Any]]:
-    return plan["steps"][move["first_step"] : move["last_step"] + 1]
-
-
-def _normal_and_tangential(contact: dict[str, Any]) -> tuple[float, np.ndarray]:
-    force = np.asarray(contact["force"])
-    normal = np.asarray(contact["normal"])
-    f_n = float(-force @ normal)  # pushing into the object is positive
-    tangential = force + f_n * normal
-    return f_n, tangential
-
-
 # ---------------------------------------------------------------------- contact forces
 
 
-def _normal_forces(plan: dict[str, Any]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+def _normal_forces(plan: Plan) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Per finger with a contact (hand order): its normal force and its ``f_max`` per step, NaN
     where it has no contact (grasps may change fingers and limits)."""
-    fingers = [f["name"] for f in plan["hand"]["fingers"]]
-    series = np.full((2, len(fingers), len(plan["steps"])), np.nan)
-    for k, step in enumerate(plan["steps"]):
-        for contact in step["contacts"]:
-            i = fingers.index(contact["finger"])
-            series[:, i, k] = _normal_and_tangential(contact)[0], contact["fmax"]
-    return {
-        f: (series[0, i], series[1, i]) for i, f in enumerate(fingers) if np.any(np.isfinite(series[0, i]))
-    }
+    out = {}
+    for finger in plan.contact_fingers():
+        f_n, _ = split_force(plan.contact_column(finger, "force"), plan.contact_column(finger, "normal"))
+        out[finger] = (f_n, plan.contact_parameter(finger, "fmax"))
+    return out
 
 
-def _contact_forces(plan: dict[str, Any]) -> Figure:
-    steps = plan["steps"]
-    t = np.array([s["t"] for s in steps])
+def _contact_forces(plan: Plan) -> Figure:
+    t = plan.times()
     fig = _figure(9, 7.5)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     forces = _normal_forces(plan)
@@ -162,8 +152,7 @@ def _contact_forces(plan: dict[str, Any]) -> Figure:
     ax1.set_ylim(bottom=0.0)
     ax1.grid(True, alpha=0.3)
     ax1.legend(loc="lower right", fontsize=8, ncol=2)
-    margins = np.array([np.nan if s["margin"] is None else s["margin"] for s in steps])
-    ax2.plot(t, margins, color="black", lw=1.5, label="margin d(lambda)")
+    ax2.plot(t, plan.margins(), color="black", lw=1.5, label="margin d(lambda)")
     ax2.axhline(0.0, color="tab:red", lw=1.0, label="0: below, the grasp cannot hold its force area")
     ax2.set_ylabel("grasp margin d(lambda) [N]")
     ax2.set_xlabel("t [s]")
@@ -171,7 +160,7 @@ def _contact_forces(plan: dict[str, Any]) -> Figure:
     ax2.legend(loc="lower right", fontsize=8)
     _mark_moves((ax1, ax2), plan, ax1)
     fig.suptitle(
-        f"{_program(plan)}: contact normal forces and the grasp margin, method {plan['method']}\n"
+        f"{_program(plan)}: contact normal forces and the grasp margin, method {plan.method}\n"
         "(margin: distance of the grasp forces to the nearest force limit over the whole force area)"
     )
     return fig
@@ -180,53 +169,19 @@ def _contact_forces(plan: dict[str, Any]) -> Figure:
 # ---------------------------------------------------------------------- friction cones
 
 
-def _friction_cones(plan: dict[str, Any]) -> Figure | None:
-    steps = plan["steps"]
-    margins = np.array([np.nan if s["margin"] is None else s["margin"] for s in steps])
+def _friction_cones(plan: Plan) -> Figure | None:
+    margins = plan.margins()
     if not np.any(np.isfinite(margins)):
         return None
     k_step = int(np.nanargmin(margins))
-    step = steps[k_step]
-    contacts = step["contacts"]
-    fig = _figure(4 * len(contacts), 4.6)
-    axes = fig.subplots(1, len(contacts), squeeze=False)[0]
-    circle = np.linspace(0, 2 * np.pi, 200)
-    for ax, c in zip(axes, contacts, strict=True):
-        colour = _rgb(plan, c["finger"])
-        f_n, tangential = _normal_and_tangential(c)
-        frame = np.asarray(c["frame"])  # the contact frame: the pyramid's axes are its x and y
-        e1, e2 = frame[:, 0], frame[:, 1]
-        outer, inner = c["mu"] * c["fmax"], c["mu"] * max(f_n, 0.0)
-        half = inner / np.sqrt(2.0)  # the linearised cone of sec. 6.1, mu' = mu / sqrt(2)
-        ax.plot(outer * np.cos(circle), outer * np.sin(circle), color="0.3", label="cone at f_max")
-        ax.plot(inner * np.cos(circle), inner * np.sin(circle), color=colour, label="cone at f_n")
-        ax.plot(
-            [-half, half, half, -half, -half],
-            [-half, -half, half, half, -half],
-            color=colour,
-            ls="--",
-            lw=0.8,
-            label="pyramid at f_n",
-        )
-        ax.annotate(
-            "",
-            xy=(tangential @ e1, tangential @ e2),
-            xytext=(0, 0),
-            arrowprops={"arrowstyle": "->", "color": colour, "lw": 2.5},
-        )
-        ax.plot([], [], color=colour, lw=2.5, label="tangential force")
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.set_title(f"{c['finger']} ({c['model']}, mu {c['mu']:g}): f_n = {f_n:.3f} N")
-        ax.set_xlabel("contact frame x [N]")
-        ax.set_ylabel("contact frame y [N]")
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="lower left", fontsize=8)
-    move = plan["moves"][step["move"]]
-    fig.suptitle(
+    step = plan.step(k_step)
+    view = Fig8(plan, dpi=_DPI, title_lines=2)
+    view.show(k_step)
+    view.set_title(
         f"{_program(plan)}: friction cones seen along each contact normal at the least margin "
-        f"d = {margins[k_step]:.4g} N\n(step {k_step}, t = {step['t']:.3f} s, move {move_label(move)})"
+        f"d = {margins[k_step]:.4g} N\n(step {k_step}, t = {step.t:.3f} s, move {move_label(plan.moves[step.move])})"
     )
-    return fig
+    return view.figure
 
 
 # ---------------------------------------------------------------------- insertion
@@ -269,30 +224,41 @@ def _phase_changes(ax: Axes, t: np.ndarray, phases: list[str]) -> None:
 _REACTION = (("F_x", "N", 0), ("F_z", "N", 2), ("M_y", "N·m", 4))
 
 
-def _insertion_moves(plan: dict[str, Any]) -> list[dict[str, Any]]:
-    return [
-        m
-        for m in plan["moves"]
-        if m["kind"] == "COMPLIANT_MOVE" and any(s["insertion"] for s in _steps_of(plan, m))
-    ]
+def _insertion_rows(plan: Plan, move: MoveRecord) -> tuple[np.ndarray, np.ndarray, list[str], np.ndarray]:
+    """A move's steps with an insertion state: ``t`` (N,), the simulator's ``depth`` (N,) m, the
+    contact phases and the environment's wrench on the object (N, 6)."""
+    block, rows = plan.move_rows(move)
+    inserting = block.has_insertion[rows]
+    wrench = environment_wrenches(plan, block, rows)[inserting]
+    return (
+        block.t[rows][inserting],
+        block.insertion[rows][inserting, 0],
+        list(block.phase[rows][inserting]),
+        wrench,
+    )
 
 
-def _insertion(plan: dict[str, Any]) -> Figure | None:
-    moves = _insertion_moves(plan)
+def _inserts(plan: Plan, move: MoveRecord) -> bool:
+    """Whether ``move`` is a compliant move with steps into a hole."""
+    if move.kind != "COMPLIANT_MOVE" or not move.steps:
+        return False
+    block, rows = plan.move_rows(move)
+    return bool(block.has_insertion[rows].any())
+
+
+def _insertion(plan: Plan) -> Figure | None:
+    moves = [m for m in plan.moves if _inserts(plan, m)]
     if not moves:
         return None
     fig = _figure(10 * len(moves), 10.5)
     grid = fig.subplots(4, len(moves), squeeze=False, sharex="col")
     for col, move in enumerate(moves):
-        steps = [s for s in _steps_of(plan, move) if s["insertion"]]
-        t = np.array([s["t"] for s in steps])
-        phases = [s["phase"] for s in steps]
-        wrench = np.array([environment_wrench(plan, s) for s in steps])
-        area = move.get("force_area")
+        t, depth, phases, wrench = _insertion_rows(plan, move)
+        area = move.force_area
         depth_ax = grid[0, col]
-        depth_ax.plot(t, [s["insertion"]["depth"] for s in steps], color="black")
+        depth_ax.plot(t, depth, color="black")
         depth_ax.set_ylabel("depth below the mouth [m]")
-        outcome = "; ".join(e["message"] for e in move["events"] if e["kind"] in ("inserted", "jam", "wedge"))
+        outcome = "; ".join(e.message for e in move.events if e.kind in ("inserted", "jam", "wedge"))
         title = f"move {move_label(move)}" + (f": {outcome}" if outcome else "")
         depth_ax.set_title(textwrap.fill(title, _TITLE_WIDTH), fontsize=10)
         for row, (name, unit, component) in enumerate(_REACTION, start=1):
@@ -341,26 +307,26 @@ def _insertion(plan: dict[str, Any]) -> Figure | None:
 _SI_UNITS = {"force": "N", "moment": "N·m", "length": "m"}
 
 
-def _sensor_unit(kind: str, field: str) -> str:
+def sensor_unit(kind: str, field: str) -> str:
     """The SI unit of a sensor field (:mod:`dexlang.sensors` declares its quantity)."""
     return _SI_UNITS[SENSOR_KINDS[kind].fields[field].quantity]
 
 
-def _guards(plan: dict[str, Any]) -> list[tuple[dict[str, Any], GuardSeries]]:
+def _guards(plan: Plan) -> list[tuple[MoveRecord, GuardSeries]]:
     found = []
-    for move in plan["moves"]:
+    for move in plan.moves:
         series = guard_series(plan, move)
         if series is not None:
             found.append((move, series))
     return found
 
 
-def _guard_panel(ax: Axes, plan: dict[str, Any], move: dict[str, Any], series: GuardSeries, k: int) -> None:
+def _guard_panel(ax: Axes, plan: Plan, move: MoveRecord, series: GuardSeries, k: int) -> None:
     comparison = series.comparisons[k]
     sensor = comparison.sensor
     colour = _rgb(plan, sensor.finger) if sensor.finger is not None else (0.0, 0.0, 0.0)
-    unit = _sensor_unit(sensor.kind, sensor.field)
-    t = series.t - move["t_start"]
+    unit = sensor_unit(sensor.kind, sensor.field)
+    t = series.t - move.t_start
     name = comparison.text.split(comparison.op)[0].strip()
     held = "holds at the end of the move" if series.held[k, -1] else "does not hold at the end of the move"
     ax.plot(t, series.values[k], color=colour, lw=1.8, label=f"{name} [{unit}]: {held}")
@@ -371,11 +337,12 @@ def _guard_panel(ax: Axes, plan: dict[str, Any], move: dict[str, Any], series: G
         lw=1.4,
         label=f"threshold: {comparison.op} {comparison.threshold:g} {unit} ({comparison.text})",
     )
-    for event in move["events"]:
-        if event["kind"] == "guard_fired":
-            fired = event["t"] - move["t_start"]
+    for event in move.events:
+        if event.kind == "guard_fired":
+            fired = event.t - move.t_start
             ax.axvline(fired, color=_FIRED_COLOUR, lw=1.4, label=f"guard fired at {fired:.4f} s")
-    timeout = move["sensor"]["timeout"]
+    assert move.sensor is not None
+    timeout = move.sensor.timeout
     if timeout is not None and timeout <= t[-1] + 1e-9:
         ax.axvline(timeout, color="0.3", ls=":", lw=1.2, label=f"timeout {timeout:g} s")
     ax.set_ylabel(f"{name} [{unit}]")
@@ -383,7 +350,7 @@ def _guard_panel(ax: Axes, plan: dict[str, Any], move: dict[str, Any], series: G
     ax.legend(loc="best", fontsize=8)
 
 
-def _guard(plan: dict[str, Any]) -> Figure | None:
+def _guard(plan: Plan) -> Figure | None:
     guards = _guards(plan)
     if not guards:
         return None
@@ -391,7 +358,7 @@ def _guard(plan: dict[str, Any]) -> Figure | None:
     fig = _figure(9, 2.8 * rows + 1.0)
     axes = list(fig.subplots(rows, 1, squeeze=False)[:, 0])
     for move, series in guards:
-        timeout = move["sensor"]["timeout"]
+        timeout = move.sensor.timeout if move.sensor is not None else None
         title = f"move {move_label(move)}: until {condition_text(series.condition)}" + (
             f" timeout {timeout:g} s" if timeout is not None else ""
         )
@@ -416,17 +383,17 @@ _DRAWERS = {
 }
 
 
-def figures(plan: dict[str, Any]) -> dict[str, Figure]:
-    """The figures of ``plan`` (its JSON form) that are not empty, by file name, as
+def figures(plan: Plan) -> dict[str, Figure]:
+    """The figures of ``plan`` that are not empty, by file name, as
     :class:`matplotlib.figure.Figure` s (none for a plan without steps)."""
-    if not plan["steps"]:
+    if not plan.step_count:
         return {}
     drawn = {name: draw(plan) for name, draw in _DRAWERS.items()}
     return {name: fig for name, fig in drawn.items() if fig is not None}
 
 
-def write_plots(plan: dict[str, Any], out_dir: Path) -> list[Path]:
-    """Write the figures of ``plan`` (its JSON form) into ``out_dir``; return their paths."""
+def write_plots(plan: Plan, out_dir: Path) -> list[Path]:
+    """Write the figures of ``plan`` into ``out_dir``; return their paths."""
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for name, fig in figures(plan).items():

@@ -1,8 +1,9 @@
-"""What the simulated sensors read at each step of a plan, recomputed from its JSON form.
+"""What the simulated sensors read at each step of a plan, recomputed from its records.
 
-The plan (``dexlang.plan/1``, docs/plan-format.md) records per step the object pose, the
-contact forces and normals, the joint torques and the external wrench; a guarded move records
-its ``sensor`` condition.  From these, exactly as the executor read them while planning
+A plan (:class:`dexlang.plan.Plan`, the same records whether the runtime built it or
+:func:`dexlang.plan.read_plan` read it back) holds per step the object pose, the contact forces
+and normals, the joint torques and the external wrench; a guarded move holds its guard
+(``MoveRecord.sensor``).  From these, exactly as the executor read them while planning
 (:mod:`dexlang.runtime.sensors` decides what each sensor means and is reused here):
 
 * the **environment wrench** on the object, object frame, moment about its origin - what the
@@ -12,36 +13,36 @@ its ``sensor`` condition.  From these, exactly as the executor read them while p
 * **sensor values** of a condition's comparisons, and the condition's margin (>= 0 where it
   holds, :func:`dexlang.runtime.sensors.condition_margins`).
 
-Readers of plans (the figures of ``dex run --plot``) use this module instead of the executor,
-so they show what the plan file says.
+Readers of plans (the figures of ``dex run --plot``, the preview's charts) use this module
+instead of the executor, so they show what the plan says.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
-from dexlang.compiled.ir import BoolOp, Comparison, ObjectDef, SensorExpr, SensorRef, ShapeKind, Transform
+from dexlang.compiled.ir import Comparison, ObjectDef, SensorExpr, ShapeKind, Transform
 from dexlang.forces.transforms import rotate_wrench
+from dexlang.plan import MoveRecord, Plan, StepBlock
 from dexlang.runtime.sensors import condition_holds, condition_margins, read_values
 from dexlang.runtime.world import weight_wrenches_object
 from dexlang.sensors import SensorReadings
 
 __all__ = [
-    "environment_wrench",
+    "environment_wrenches",
+    "plan_environment_wrenches",
     "step_readings",
-    "condition_from_json",
     "comparisons",
     "GuardSeries",
     "guard_series",
 ]
 
 
-def _object(plan: dict[str, Any]) -> ObjectDef:
+def _object(plan: Plan) -> ObjectDef:
     """The plan's object as far as its weight needs it (mass, centre of mass)."""
-    obj = plan["object"]
+    obj = plan.object
     return ObjectDef(
         obj["name"],
         ShapeKind(obj["shape"]),
@@ -51,44 +52,31 @@ def _object(plan: dict[str, Any]) -> ObjectDef:
     )
 
 
-def environment_wrench(plan: dict[str, Any], step: dict[str, Any]) -> np.ndarray:
-    """The environment's wrench on the object at ``step`` (6,), object frame, about its origin."""
-    rotation = np.asarray(step["object_pose"]["rotation"], dtype=float)
-    external = np.asarray(step["external_wrench"], dtype=float)
-    return rotate_wrench(rotation.T, external) - weight_wrenches_object(_object(plan), rotation[None])[0]
+def environment_wrenches(plan: Plan, block: StepBlock, rows: slice = slice(None)) -> np.ndarray:
+    """The environment's wrench on the object (S, 6) at ``rows`` of ``block``, object frame,
+    moment about its origin (N, N·m)."""
+    rotation = block.object_rotation[rows]
+    external = rotate_wrench(np.swapaxes(rotation, -1, -2), block.external_wrench[rows])
+    return external - weight_wrenches_object(_object(plan), rotation)
 
 
-def step_readings(plan: dict[str, Any], steps: list[dict[str, Any]]) -> SensorReadings:
-    """The sensor readings of consecutive steps of one grasp (contacts in grasp order)."""
-    hand_fingers = [f["name"] for f in plan["hand"]["fingers"]]
-    contacts = steps[0]["contacts"]
-    n = len(contacts)
-    fingers = [hand_fingers.index(c["finger"]) for c in contacts]
+def plan_environment_wrenches(plan: Plan) -> np.ndarray:
+    """(steps, 6) the environment's wrench on the object at every step of the plan."""
+    parts = [environment_wrenches(plan, b) for b in plan.blocks]
+    return np.concatenate(parts) if parts else np.zeros((0, 6))
+
+
+def step_readings(plan: Plan, block: StepBlock, rows: slice = slice(None)) -> SensorReadings:
+    """The sensor readings at ``rows`` of ``block`` (contacts in the block's grasp order)."""
+    slices = plan.hand.joint_slices
     return SensorReadings(
-        object_wrench=np.array([environment_wrench(plan, s) for s in steps]),
-        contact_forces=np.array([[c["force"] for c in s["contacts"]] for s in steps], dtype=float).reshape(
-            -1, n, 3
-        ),
-        contact_normals=np.array([[c["normal"] for c in s["contacts"]] for s in steps], dtype=float).reshape(
-            -1, n, 3
-        ),
-        joint_torques=[np.array([s["joint_torques"][i] for s in steps], dtype=float) for i in fingers],
-        object_position=np.array([s["object_pose"]["position"] for s in steps], dtype=float),
-        finger_names=tuple(c["finger"] for c in contacts),
+        object_wrench=environment_wrenches(plan, block, rows),
+        contact_forces=block.force[rows],
+        contact_normals=block.normal[rows],
+        joint_torques=[block.joint_torques[rows][:, slices[i]] for i in block.contact_fingers],
+        object_position=block.object_position[rows],
+        finger_names=block.finger_names,
     )
-
-
-def condition_from_json(data: dict[str, Any]) -> SensorExpr:
-    """A move's ``sensor.condition`` (plan JSON) as the IR's :data:`SensorExpr`."""
-    if "sensor" in data:
-        ref = data["sensor"]
-        return Comparison(
-            SensorRef(ref["kind"], ref["field"], ref.get("finger"), ref.get("joint")),
-            data["op"],
-            float(data["threshold"]),
-            data["text"],
-        )
-    return BoolOp(data["op"], tuple(condition_from_json(d) for d in data["operands"]))
 
 
 def comparisons(expr: SensorExpr) -> list[Comparison]:
@@ -113,20 +101,19 @@ class GuardSeries:
     margin: np.ndarray
 
 
-def guard_series(plan: dict[str, Any], move: dict[str, Any]) -> GuardSeries | None:
-    """The sensor series of a guarded ``move`` (an entry of ``plan["moves"]``), None when the
-    move has no sensor or no steps."""
-    if move.get("sensor") is None or move["last_step"] < move["first_step"]:
+def guard_series(plan: Plan, move: MoveRecord) -> GuardSeries | None:
+    """The sensor series of a guarded ``move``, None when the move has no guard or no steps."""
+    if move.sensor is None or move.steps == 0:
         return None
-    condition = condition_from_json(move["sensor"]["condition"])
+    condition = move.sensor.condition
     parts = tuple(comparisons(condition))
-    steps = plan["steps"][move["first_step"] : move["last_step"] + 1]
-    readings = step_readings(plan, steps)
+    block, rows = plan.move_rows(move)
+    readings = step_readings(plan, block, rows)
     return GuardSeries(
-        move["index"],
+        move.index,
         condition,
         parts,
-        np.array([s["t"] for s in steps]),
+        block.t[rows],
         np.array([read_values(c, readings) for c in parts]),
         np.array([condition_holds(c, readings) for c in parts], dtype=bool),
         condition_margins(condition, readings),

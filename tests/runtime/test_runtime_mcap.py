@@ -184,12 +184,12 @@ def test_contact_arrows_end_on_the_contact_and_scale_with_the_force(peg_export):
     )
 
 
-def test_a_urdf_hand_exports_its_link_tree(plan_json, tmp_path):
+def test_a_urdf_hand_exports_its_link_tree(planned, plan_json, tmp_path):
     path = ROOT / "programs" / "urdf_hand_ball.dex"
     plan = plan_json(path)
     program = compile_file(path)
     hand = HandModel.from_def(program.hand, path.parent)
-    write_mcap(plan, tmp_path / "u.mcap", hand)
+    write_mcap(planned(path), tmp_path / "u.mcap", hand)
     facts, messages, _ = read_mcap(tmp_path / "u.mcap")
     assert facts["counts"] == dict.fromkeys(TOPICS, len(plan["steps"]))
     step, transforms = plan["steps"][-1], messages["/tf"][-1][2]["transforms"]
@@ -201,7 +201,7 @@ def test_a_urdf_hand_exports_its_link_tree(plan_json, tmp_path):
     # a hand model that is not the plan's is refused
     other = HandModel.from_def(compile_file(ROOT / "programs" / "peg_in_hole.dex").hand)
     with pytest.raises(DexError, match="the hand model 'karlsruhe' is not the plan's hand 'four_finger'"):
-        write_mcap(plan, tmp_path / "v.mcap", other)
+        write_mcap(planned(path), tmp_path / "v.mcap", other)
 
 
 def test_a_failed_plan_exports_its_steps_and_bad_paths_are_usage_errors(tmp_path):
@@ -223,10 +223,10 @@ def test_a_failed_plan_exports_its_steps_and_bad_paths_are_usage_errors(tmp_path
     )
 
 
-def test_a_finger_that_lets_go_keeps_its_entity_without_an_arrow(plan_json, tmp_path):
+def test_a_finger_that_lets_go_keeps_its_entity_without_an_arrow(planned, plan_json, tmp_path):
     path = PROGRAMS / "regrasp_pair.dex"
     plan = plan_json(path)
-    write_mcap(plan, tmp_path / "r.mcap", HandModel.from_def(compile_file(path).hand))
+    write_mcap(planned(path), tmp_path / "r.mcap", HandModel.from_def(compile_file(path).hand))
     _, messages, _ = read_mcap(tmp_path / "r.mcap")
     second = plan["moves"][1]
     for k, step in enumerate(plan["steps"]):
@@ -250,3 +250,15 @@ def test_an_arrow_points_along_its_force_in_every_direction(direction):
     np.testing.assert_allclose(r @ [1.0, 0.0, 0.0], d, atol=1e-12)
     np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
     assert np.linalg.det(r) == pytest.approx(1.0)
+
+
+def test_a_plan_read_back_from_its_file_exports_the_same_messages(planned, plan_json, tmp_path):
+    """One reader: the export of the runtime's plan and of the same plan read back from its JSON
+    are message for message the same."""
+    from dexlang.plan import read_plan
+
+    path = PROGRAMS / "regrasp_pair.dex"
+    hand = HandModel.from_def(compile_file(path).hand)
+    write_mcap(planned(path), tmp_path / "a.mcap", hand)
+    write_mcap(read_plan(plan_json(path)), tmp_path / "b.mcap", hand)
+    assert read_mcap(tmp_path / "a.mcap")[1] == read_mcap(tmp_path / "b.mcap")[1]

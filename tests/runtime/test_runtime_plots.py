@@ -1,6 +1,7 @@
 """The figures of ``dex run --plot``, read back: which figures a program gets, what their titles,
-move labels, limit lines and bands say (from the matplotlib figures), and the finger colours in
-the written PNGs (the preview's palette)."""
+move labels, limit lines and bands say (from the matplotlib figures), the finger colours in
+the written PNGs (the preview's palette), and the same figures from a plan read back from its
+file (one reader: the records)."""
 
 from pathlib import Path
 
@@ -8,6 +9,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
+from dexlang.plan import read_plan
 from dexlang.preview.colors import finger_color
 from dexlang.runtime.plots import figures, move_label, write_plots
 
@@ -56,8 +58,8 @@ def colour_pixels(path: Path, rgb: tuple[int, int, int]) -> int:
     ],
     ids=lambda v: v.name if isinstance(v, Path) else None,
 )
-def test_each_program_gets_the_figures_it_has_data_for(plan_json, path, expected, tmp_path):
-    plan = plan_json(path)
+def test_each_program_gets_the_figures_it_has_data_for(planned, path, expected, tmp_path):
+    plan = planned(path)
     assert list(figures(plan)) == expected
     written = write_plots(plan, tmp_path / "figs")
     assert [p.name for p in written] == expected
@@ -68,27 +70,27 @@ def test_each_program_gets_the_figures_it_has_data_for(plan_json, path, expected
 
 
 def test_a_plan_without_steps_has_no_figures(plan_json, tmp_path):
-    plan = {**plan_json(PEG), "steps": []}
+    plan = read_plan({**plan_json(PEG), "steps": []})
     assert figures(plan) == {} and write_plots(plan, tmp_path) == []
 
 
-def test_every_figure_is_titled_with_the_program(plan_json):
-    for name, fig in figures(plan_json(PEG)).items():
+def test_every_figure_is_titled_with_the_program(planned):
+    for name, fig in figures(planned(PEG)).items():
         title = fig.get_suptitle()
         assert title.startswith("peg_in_hole.dex: "), name
-    assert "insertion" in figures(plan_json(PEG))["insertion_force.png"].get_suptitle()
+    assert "insertion" in figures(planned(PEG))["insertion_force.png"].get_suptitle()
 
 
-def test_contact_forces_name_the_moves_at_their_boundaries_and_draw_f_max(plan_json):
+def test_contact_forces_name_the_moves_at_their_boundaries_and_draw_f_max(planned, plan_json):
+    fig = figures(planned(PEG))["contact_forces.png"]
     plan = plan_json(PEG)
-    fig = figures(plan)["contact_forces.png"]
     labels = texts(fig)
-    assert [move_label(m) for m in plan["moves"]] == [
+    assert [move_label(m) for m in planned(PEG).moves] == [
         "0 FREE_MOVE (line 66)",
         "1 GUARDED_MOVE (line 73)",
         "2 COMPLIANT_MOVE (line 83)",
     ]
-    for move in plan["moves"]:
+    for move in planned(PEG).moves:
         assert move_label(move) in labels
     forces, margin = fig.axes
     for ax in (forces, margin):
@@ -102,9 +104,9 @@ def test_contact_forces_name_the_moves_at_their_boundaries_and_draw_f_max(plan_j
         assert line.get_ydata()[-1] == pytest.approx(-np.dot(contact["force"], contact["normal"]))
 
 
-def test_the_insertion_figure_shows_the_force_area_bounds(plan_json):
+def test_the_insertion_figure_shows_the_force_area_bounds(planned, plan_json):
     plan = plan_json(PEG)
-    fig = figures(plan)["insertion_force.png"]
+    fig = figures(planned(PEG))["insertion_force.png"]
     depth, fx, fz, my = fig.axes
     # the move's force area: the insertion simulator's spectrum over the sec. 7 tolerances
     area = plan["moves"][2]["force_area"]
@@ -121,9 +123,9 @@ def test_the_insertion_figure_shows_the_force_area_bounds(plan_json):
     assert "mm deep in 'hole1' (one-point)" in depth.get_title()
 
 
-def test_the_guard_figure_draws_the_sensor_against_its_threshold(plan_json):
+def test_the_guard_figure_draws_the_sensor_against_its_threshold(planned, plan_json):
     plan = plan_json(PEG)
-    (ax,) = figures(plan)["guard.png"].axes
+    (ax,) = figures(planned(PEG))["guard.png"].axes
     guard = plan["moves"][1]
     (fired,) = guard["events"]
     assert "object.fz > 200 mN timeout 2 s" in ax.get_title()
@@ -134,10 +136,10 @@ def test_the_guard_figure_draws_the_sensor_against_its_threshold(plan_json):
     assert sensor.get_ydata()[-1] == pytest.approx(0.2, abs=1e-6)
 
 
-def test_the_figures_use_the_preview_finger_colours(plan_json, tmp_path):
-    plan = plan_json(PEG)
+def test_the_figures_use_the_preview_finger_colours(planned, tmp_path):
+    plan = planned(PEG)
     written = {p.name: p for p in write_plots(plan, tmp_path)}
-    hand = [f["name"] for f in plan["hand"]["fingers"]]
+    hand = [f.name for f in plan.hand.fingers]
     assert hand == ["f1", "f2", "f3"]
     for name in ("contact_forces.png", "friction_cones.png"):
         for i in range(3):
@@ -145,8 +147,8 @@ def test_the_figures_use_the_preview_finger_colours(plan_json, tmp_path):
         assert colour_pixels(written[name], finger_color(3)) == 0  # no fourth finger
 
 
-def test_a_guard_on_a_finger_is_drawn_in_that_fingers_colour(plan_json, tmp_path):
-    plan = plan_json(ROOT / "programs" / "table_approach.dex")
+def test_a_guard_on_a_finger_is_drawn_in_that_fingers_colour(planned, tmp_path):
+    plan = planned(ROOT / "programs" / "table_approach.dex")
     fig = figures(plan)["guard.png"]
     fz, magnitude, torque = fig.axes
     red = tuple(c / 255 for c in finger_color(0))
@@ -159,15 +161,15 @@ def test_a_guard_on_a_finger_is_drawn_in_that_fingers_colour(plan_json, tmp_path
     assert path.name == "guard.png" and colour_pixels(path, finger_color(0)) > 100
 
 
-def test_a_grasp_change_is_followed_by_finger(plan_json, tmp_path):
-    plan = plan_json(PROGRAMS / "regrasp_pair.dex")
-    first, second = plan["moves"]
-    assert [c["finger"] for c in plan["steps"][-1]["contacts"]] == ["f1", "f2"]
+def test_a_grasp_change_is_followed_by_finger(planned, tmp_path):
+    plan = planned(PROGRAMS / "regrasp_pair.dex")
+    first, second = plan.moves
+    assert [c.finger for c in plan.step(-1).contacts] == ["f1", "f2"]
     forces = figures(plan)["contact_forces.png"].axes[0]
     lines = {line.get_label(): line.get_ydata() for line in forces.get_lines()}
     f3 = lines["f3"]
-    assert np.all(np.isfinite(f3[: first["last_step"] + 1]))
-    assert np.all(np.isnan(f3[second["first_step"] :]))  # f3 let go
+    assert np.all(np.isfinite(f3[: first.last_step + 1]))
+    assert np.all(np.isnan(f3[second.first_step :]))  # f3 let go
     # f_max follows the grasps: 8 N for everyone, then 6 N for f1 and f2
     assert horizontal_lines(forces) == []
     assert lines["f1: f_max"][0] == 8.0 and lines["f1: f_max"][-1] == 6.0
@@ -176,10 +178,10 @@ def test_a_grasp_change_is_followed_by_finger(plan_json, tmp_path):
         assert colour_pixels(write_plots(plan, tmp_path)[0], finger_color(i)) > 100
 
 
-def test_a_reaction_outside_the_force_area_is_marked(plan_json):
-    plan = plan_json(PROGRAMS / "peg_jam.dex")
+def test_a_reaction_outside_the_force_area_is_marked(planned):
+    plan = planned(PROGRAMS / "peg_jam.dex")
     fx = figures(plan)["insertion_force.png"].axes[1]
     (marked,) = [line for line in fx.get_lines() if line.get_label() == "outside the force area"]
     assert len(marked.get_ydata()) > 0 and np.all(marked.get_ydata() < 0.0)  # F_x below its 0 N bound
-    inside = figures(plan_json(PEG))["insertion_force.png"].axes
+    inside = figures(planned(PEG))["insertion_force.png"].axes
     assert all(line.get_label() != "outside the force area" for ax in inside for line in ax.get_lines())
