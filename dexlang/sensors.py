@@ -28,6 +28,7 @@ from dexlang.contacts.model import split_force
 
 __all__ = [
     "SensorReadings",
+    "SI_UNITS",
     "SensorField",
     "SensorKind",
     "SENSOR_KINDS",
@@ -62,6 +63,10 @@ Reader = Callable[[SensorReadings, int, int], np.ndarray]
 Range = Callable[[Any, Any], tuple[float, float] | None]
 
 
+#: The SI unit of each sensor quantity (what plans and figures show).
+SI_UNITS = {"force": "N", "moment": "N·m", "length": "m"}
+
+
 @dataclass(frozen=True)
 class SensorField:
     """One readable value of a sensor kind: its name, physical quantity and reader."""
@@ -70,6 +75,11 @@ class SensorField:
     quantity: str  # "force", "moment" or "length"
     read: Reader
     range: Range | None = None
+
+    @property
+    def unit(self) -> str:
+        """The SI unit of the values read (N, N·m or m)."""
+        return SI_UNITS[self.quantity]
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,7 @@
 Modules: :mod:`~dexlang.preview.plan_view` (the plan as arrays), :mod:`~dexlang.preview.meshes`
 (cones, pyramids, hemispheres, hole block), :mod:`~dexlang.preview.skeleton` (links from the
 Pinocchio model), :mod:`~dexlang.preview.scene` (scene nodes and their per-step update),
-:mod:`~dexlang.preview.plots` and :mod:`~dexlang.preview.fig8` (panels),
+:mod:`~dexlang.preview.plots` (charts; the Fig. 8 panel is :mod:`dexlang.runtime.fig8`),
 :mod:`~dexlang.preview.server` (server, timeline, recording) and :mod:`~dexlang.preview.cli`.
 
 Viser is imported only when a preview starts: this package's ``__init__`` and its ``cli``

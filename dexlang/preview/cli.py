@@ -48,17 +48,16 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     return parser
 
 
-def plan_for_preview(path: str | Path, method: str) -> tuple[dict[str, Any], Any, Any]:
-    """Compile and plan ``path``: ``(plan JSON, Program, HandModel)``."""
+def plan_for_preview(path: str | Path, method: str) -> tuple[Any, Any, Any]:
+    """Compile and plan ``path``: ``(Plan, Program, HandModel)``."""
     from dexlang.compiled import compile_file
     from dexlang.kinematics import HandModel
-    from dexlang.plan import plan_to_json
     from dexlang.runtime import plan_program
 
     program = compile_file(str(path))
     hand_model = HandModel.from_def(program.hand, Path(program.file).parent)
     plan = plan_program(program, method, hand_model=hand_model)
-    return plan_to_json(plan), program, hand_model
+    return plan, program, hand_model
 
 
 def _interrupt(signum: int, frame: Any) -> None:
@@ -79,8 +78,9 @@ def run_preview(args: argparse.Namespace) -> int:
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _interrupt)
     plan, program, hand_model = plan_for_preview(args.file, args.method)
-    if plan.get("status") == "failed" and plan.get("error"):
-        print(f"warning: the plan stopped early: {plan['error'].get('message', '')}", file=sys.stderr)
+    error = plan.error_info()
+    if error is not None:
+        print(f"warning: the plan stopped early: {error.get('message', '')}", file=sys.stderr)
     preview = start_preview(plan, program, hand_model, host=args.host, port=args.port)
     try:
         if args.record is not None:

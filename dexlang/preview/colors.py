@@ -18,6 +18,8 @@ __all__ = [
     "TOTAL",
     "WRENCH_FORCE",
     "WRENCH_MOMENT",
+    "REAL_HOLE",
+    "DECLARED_HOLE",
     "margin_color",
     "finger_color",
 ]
@@ -37,6 +39,9 @@ GRASP: Rgb = (240, 140, 20)
 TOTAL: Rgb = (20, 20, 20)
 WRENCH_FORCE: Rgb = (200, 30, 160)
 WRENCH_MOMENT: Rgb = (120, 40, 200)
+#: A hole with an error: where it really is and where the program believes it is.
+REAL_HOLE: Rgb = (215, 40, 40)
+DECLARED_HOLE: Rgb = (30, 90, 230)
 
 _FINGERS: tuple[Rgb, ...] = (
     (228, 26, 28),

@@ -228,6 +228,13 @@ def hole_block(
     return mesh
 
 
+def feature_edges(mesh: trimesh.Trimesh, min_angle: float = math.radians(25.0)) -> np.ndarray:
+    """The mesh's outline as line segments (E, 2, 3): the edges whose two faces meet at more
+    than ``min_angle`` (rad) - box edges and rims, not the triangulation of flat or smooth parts."""
+    sharp = mesh.face_adjacency_edges[mesh.face_adjacency_angles > min_angle]
+    return np.asarray(mesh.vertices)[sharp]
+
+
 def palm_mesh(base_points: np.ndarray, thickness: float, margin: float) -> trimesh.Trimesh:
     """A rounded plate spanning the finger bases: the convex hull of discs around each base.
 

@@ -7,10 +7,13 @@ Scene node names (server side, stable, used by the tests):
   (the fingertip hemisphere at ``C_f``); URDF visual meshes as ``/hand/visual/<name>``;
 * ``/object`` (the object frame ``C_o``) with ``/object/shape``;
 * ``/environment/<name>`` (table slab, hole block); ``/path/object`` (the planned path);
+* ``/hole_error/<hole>/declared``, ``/hole_error/<hole>/axis`` and
+  ``/hole_error/<hole>/declared_axis``, ``/labels/<hole>``: a hole with an ``error`` - a ghost
+  of the block where the program believes the hole is, both holes' axes and the error in words;
 * per contact finger ``/contacts/<finger>`` (contact frame: z = the object's outward normal)
   with ``cone_true``, ``cone_linear`` and ``point``; ``/forces/<finger>/manipulation``,
-  ``/forces/<finger>/grasp`` (drawn tip to tail: their sum ends at the contact) and
-  ``/forces/<finger>/total``;
+  ``/forces/<finger>/grasp`` and ``/forces/<finger>/total`` (see :meth:`PreviewScene._place_force_arrows`:
+  drawn from the contact outward, inside the cone opening outward);
 * ``/wrench/force`` and ``/wrench/moment`` (the external wrench at the object origin);
 * ``/labels/move``: a caption above the object with the move kind, phase and last event;
 * frames on demand under ``/frames/`` (hand, object, fingertips, contacts).
@@ -36,6 +39,14 @@ from dexlang.preview.skeleton import HandSkeleton, load_urdf_visuals
 __all__ = ["ConeMode", "SceneScales", "PreviewScene"]
 
 ConeMode = Literal["true", "linearised", "both", "none"]
+
+#: The fingers are drawn see-through, so that the force arrows leaving the contacts outward
+#: (along the fingertip and its link) stay visible.
+_FINGER_OPACITY = 0.45
+#: A force arrow's shaft radius, in link radii.
+_ARROW_SHAFT = 0.7
+#: How far above a hole's mouth its axis is drawn, in scene extents (above the grasped peg).
+_HOLE_AXIS = 1.6
 
 
 def _wxyz(rotation: np.ndarray) -> np.ndarray:
@@ -201,15 +212,18 @@ class PreviewScene:
                 f"/hand/{finger}/link{link.index + 1}",
                 meshes.link_cylinder(link.vector, sc.link_radius),
                 colors.LINK,
+                opacity=_FINGER_OPACITY,
             )
             self._mesh(
                 f"/hand/{finger}/joint{link.index + 1}",
                 meshes.joint_cylinder(link.axis, 1.5 * sc.link_radius, 3.5 * sc.link_radius),
                 colors.JOINT,
+                opacity=_FINGER_OPACITY,
             )
-        radii = [float(f.get("tip_radius", sc.link_radius * 2)) for f in self.view.hand["fingers"]]
-        for i, finger in enumerate(sk.finger_names):
-            self._mesh(f"/hand/{finger}/tip", meshes.hemisphere(radii[i]), colors.TIP)
+        for finger, info in zip(sk.finger_names, self.view.hand.fingers, strict=True):
+            self._mesh(
+                f"/hand/{finger}/tip", meshes.hemisphere(info.tip_radius), colors.TIP, opacity=_FINGER_OPACITY
+            )
         self.visuals = []
         if urdf:
             self.visuals, self.state.problems = load_urdf_visuals(sk.model, urdf)
@@ -243,6 +257,57 @@ class PreviewScene:
                     wxyz=_wxyz(pose["rotation"]),
                     position=np.asarray(pose["position"], dtype=float),
                 )
+                if part.get("declared_pose") is not None:
+                    self._build_hole_error(part, block)
+
+    def _build_hole_error(self, part: dict[str, Any], block: trimesh.Trimesh) -> None:
+        """A hole with an ``error``: where the program believes it is (the declared pose) beside
+        where it really is (the world's pose) - the block's outline at the declared pose, both
+        holes' axes from the bore's bottom to high above the mouth (real: red, declared: blue;
+        the millimetres of an error show as the two lines part) and a label with the error (SI)."""
+        real, declared = part["pose"], part["declared_pose"]
+        name = f"/hole_error/{part['name']}"
+        self._add(
+            self.server.scene.add_line_segments(
+                f"{name}/declared",
+                meshes.feature_edges(block).astype(np.float32),
+                colors.DECLARED_HOLE,
+                thickness=2.5,
+                thickness_units="screen",
+                wxyz=_wxyz(declared["rotation"]),
+                position=np.asarray(declared["position"], dtype=float),
+            )
+        )
+        below, above = float(part["depth"]), _HOLE_AXIS * self.scales.extent
+        tops = {}
+        for node, pose, colour in (
+            ("axis", real, colors.REAL_HOLE),
+            ("declared_axis", declared, colors.DECLARED_HOLE),
+        ):
+            origin = np.asarray(pose["position"], dtype=float)
+            axis = np.asarray(pose["rotation"], dtype=float)[:, 2]
+            tops[node] = origin + above * axis
+            self._add(
+                self.server.scene.add_line_segments(
+                    f"{name}/{node}",
+                    np.array([[origin - below * axis, tops[node]]], dtype=np.float32),
+                    colour,
+                    thickness=3.0,
+                    thickness_units="screen",
+                )
+            )
+        error = ", ".join(
+            f"{k} {v:+.4g} {'rad' if k.startswith('phi') else 'm'}" for k, v in part["error"].items()
+        )
+        self._add(
+            self.server.scene.add_label(
+                f"/labels/{part['name']}",
+                f"{part['name']}: real (red) vs declared (blue), error {error}",
+                position=tuple(tops["axis"]),
+                font_screen_scale=0.9,
+                anchor="bottom-center",
+            )
+        )
 
     def _build_table(self, name: str, part: dict[str, Any]) -> None:
         """A slab under the object whose top face is the table plane."""
@@ -272,7 +337,7 @@ class PreviewScene:
         scene, sc = self.server.scene, self.scales
         self.contacts: dict[str, _ContactNodes] = {}
         zero = np.zeros((1, 2, 3), dtype=np.float32)
-        shaft = 0.03 * sc.extent
+        shaft = _ARROW_SHAFT * sc.link_radius  # as thick as the links, whatever the scene's size
         for finger, track in self.view.contacts.items():
             frame = self._add(scene.add_frame(f"/contacts/{finger}", show_axes=False))
             cone = self._mesh(
@@ -293,7 +358,7 @@ class PreviewScene:
                 visible=False,
             )
             point = self._add(
-                scene.add_icosphere(f"/contacts/{finger}/point", radius=0.12 * shaft * 4, color=colors.TOTAL)
+                scene.add_icosphere(f"/contacts/{finger}/point", radius=1.2 * shaft, color=colors.TOTAL)
             )
             arrows = {
                 role: self._add(
@@ -301,9 +366,9 @@ class PreviewScene:
                         f"/forces/{finger}/{role}",
                         zero,
                         color,
-                        shaft_radius=shaft * (0.25 if role == "total" else 0.35),
-                        head_radius=shaft * 0.8,
-                        head_length=shaft * 2.0,
+                        shaft_radius=shaft * (0.6 if role == "total" else 1.0),
+                        head_radius=shaft * 2.2,
+                        head_length=shaft * 5.0,
                     )
                 )
                 for role, color in (
@@ -467,14 +532,19 @@ class PreviewScene:
     def _place_force_arrows(
         self, nodes: _ContactNodes, p: np.ndarray, f_p: np.ndarray, f_h: np.ndarray, scale: float
     ) -> None:
-        """Grasp part then manipulation part, tip to tail, the sum ending at the contact point."""
+        """The contact force drawn from the contact outward: the arrows are the force the object
+        exerts on the fingertip, ``-f`` (the finger pushes the object with ``f``, report sec.
+        4.3's ``f = f_p + f_h``), so that they stay outside the object and inside the friction
+        cone drawn at the contact (it opens outward) exactly when the contact does not slip:
+        ``-f_p`` (manipulation) from the contact, then ``-f_h`` (grasp) from its head, and the
+        total ``-f`` from the contact."""
         f_p, f_h = np.nan_to_num(f_p), np.nan_to_num(f_h)
-        tail_total = p - scale * (f_p + f_h)
-        tail_manip = p - scale * f_p
+        head_manip = p - scale * f_p
+        head_total = head_manip - scale * f_h
         segments = {
-            "grasp": (tail_total, tail_manip),
-            "manipulation": (tail_manip, p),
-            "total": (tail_total, p),
+            "manipulation": (p, head_manip),
+            "grasp": (head_manip, head_total),
+            "total": (p, head_total),
         }
         for role, (a, b) in segments.items():
             arrow = getattr(nodes, role)

@@ -1,11 +1,13 @@
 """The preview server: a Viser server showing one plan, with its timeline, panels and recorder.
 
-:func:`start_preview` takes the plan's JSON form (``dexlang.plan/1``), the compiled program and
-the hand's kinematic model, starts ``viser.ViserServer`` on ``host`` (loopback by default) and
+:func:`start_preview` takes the plan's records (:class:`dexlang.plan.Plan`), the compiled program
+and the hand's kinematic model, starts ``viser.ViserServer`` on ``host`` (loopback by default) and
 returns a :class:`PreviewServer`.  The timeline (play/pause, step slider, speed, jump to a move)
-and the option checkboxes live in the GUI panel; a background thread advances the step while
-playing.  :meth:`PreviewServer.update` swaps in a new plan (the REPL keeps the preview in step
-with its session that way) and :meth:`PreviewServer.record` writes a ``.viser`` recording.
+and the option checkboxes live in the GUI panel, with a few lines saying what the arrows and
+colours mean; the move dropdown follows the step shown (the scrubber, playing), and choosing a
+move jumps to its first step; a background thread advances the step while playing.
+:meth:`PreviewServer.update` swaps in a new plan (the REPL keeps the preview in step with its
+session that way) and :meth:`PreviewServer.record` writes a ``.viser`` recording.
 
 :attr:`PreviewServer.url` is the address listened on (``http://[::1]:8080/`` for IPv6);
 :meth:`PreviewServer.notices` says when the asked port was busy and another was taken (Viser
@@ -28,11 +30,12 @@ import viser
 
 from dexlang.compiled.ir import Program
 from dexlang.errors import DexError, UsageError
-from dexlang.preview.fig8 import Fig8Renderer
+from dexlang.plan import Plan
 from dexlang.preview.plan_view import PlanView
 from dexlang.preview.plots import PlanPlots
 from dexlang.preview.scene import ConeMode, PreviewScene
 from dexlang.preview.skeleton import HandSkeleton
+from dexlang.runtime.fig8 import Fig8
 
 __all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "PreviewServer", "start_preview", "check_listen", "is_loopback"]
 
@@ -40,6 +43,18 @@ DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
 _FRAME_PERIOD = 1.0 / 30.0
 _PANEL_PERIOD = 0.25  # s between plot-cursor and Fig. 8 refreshes while playing
+#: What the scene's arrows and colours mean (the Display folder).
+LEGEND = (
+    "**Arrows** leave each contact outward: the force the object exerts on the fingertip (the "
+    "finger pushes the object with the opposite force f). Blue: the manipulation part -f_p, "
+    "orange: the grasp (internal) part -f_h, black: the total -f. Inside the cone the contact "
+    "holds; the cone turns from green to red as the friction or grasp margin shrinks. "
+    "Magenta / purple: the external force / moment on the object at its origin."
+)
+HOLE_LEGEND = (
+    "**Hole error**: the solid block is where the hole really is (red axis), the blue wireframe "
+    "where the program believes it is (blue axis)."
+)
 
 
 class _Timeline:
@@ -55,8 +70,8 @@ class _Timeline:
                 "step", min=0, max=max(last, 1), step=1, initial_value=0, disabled=last == 0
             )
             self.speed = gui.add_slider("speed", min=0.1, max=5.0, step=0.1, initial_value=1.0)
-            labels = tuple(view.move_label(k) for k in range(len(view.moves))) or ("(no moves)",)
-            self.jump = gui.add_dropdown("jump to move", labels, initial_value=labels[0])
+            self.labels = tuple(view.move_label(k) for k in range(len(view.moves))) or ("(no moves)",)
+            self.jump = gui.add_dropdown("jump to move", self.labels, initial_value=self.labels[0])
             self.status = gui.add_markdown(view.status_text(0))
         with gui.add_folder("Display"):
             self.frames = gui.add_checkbox("frames", initial_value=False)
@@ -64,12 +79,29 @@ class _Timeline:
                 "friction cones", ("true", "linearised", "both", "none"), initial_value="true"
             )
             self.forces = gui.add_checkbox("forces", initial_value=True)
+            self.legend = gui.add_markdown(self._legend())
+        self._following = False
         self.play.on_click(lambda _: preview.toggle_play())
         self.slider.on_update(lambda _: preview._on_slider(int(self.slider.value)))
-        self.jump.on_update(lambda _: preview._jump(labels.index(self.jump.value)))
+        self.jump.on_update(lambda _: self._following or preview._jump(self.labels.index(self.jump.value)))
         self.frames.on_update(lambda _: preview.scene.set_frames_visible(bool(self.frames.value)))
         self.cones.on_update(lambda _: preview.scene.set_cone_mode(self._cone_mode()))
         self.forces.on_update(lambda _: preview.scene.set_forces_visible(bool(self.forces.value)))
+
+    def _legend(self) -> str:
+        """The Display folder's key to the scene (the hole part only for a hole with an error)."""
+        holes = any(part.get("declared_pose") is not None for part in self.view.environment)
+        return LEGEND + ("  \n" + HOLE_LEGEND if holes else "")
+
+    def follow(self, step: int) -> None:
+        """Show the move of ``step`` in the dropdown, without jumping to the move's start."""
+        index = int(self.view.move_of_step[step])
+        if 0 <= index < len(self.view.moves) and self.jump.value != self.labels[index]:
+            self._following = True  # viser calls on_update synchronously: this is not a choice
+            try:
+                self.jump.value = self.labels[index]
+            finally:
+                self._following = False
 
     def _cone_mode(self) -> ConeMode:
         """The chosen friction-cone display."""
@@ -88,7 +120,7 @@ class PreviewServer:
     def __init__(
         self,
         server: viser.ViserServer,
-        plan: dict[str, Any],
+        plan: Plan,
         program: Program | None,
         hand_model: Any,
         requested_port: int | None = None,
@@ -106,9 +138,9 @@ class PreviewServer:
         self._thread.start()
 
     # ------------------------------------------------------------------ set-up
-    def _load(self, plan: dict[str, Any], program: Program | None, hand_model: Any) -> None:
+    def _load(self, plan: Plan, program: Program | None, hand_model: Any) -> None:
         """Build scene, timeline and panels for ``plan``."""
-        view = PlanView.from_json(plan)
+        view = PlanView.from_plan(plan)
         skeleton = HandSkeleton(hand_model)
         if tuple(view.finger_names) != skeleton.finger_names:
             raise DexError(
@@ -123,9 +155,10 @@ class PreviewServer:
         self.scene = PreviewScene(self.server, view, skeleton, urdf)
         self.timeline = _Timeline(self.server, view, self)
         with self.server.gui.add_folder("Fig. 8: friction cones"):
-            self.fig8 = Fig8Renderer(view)
+            # drawn at twice the panel's width (~350 px): 14 pt text shows at ~13 px
+            self.fig8 = Fig8(plan, columns=2, cell=2.6, font=14, dpi=140)
             self.fig8_image = self.server.gui.add_image(
-                self.fig8.render(0), label="tangential force in each cone"
+                self.fig8.image(0), label="tangential force in each cone", format="png"
             )
         self.plots = PlanPlots(self.server, view)
         self.step = 0
@@ -178,10 +211,11 @@ class PreviewServer:
             self.step = step
             self.scene.show_step(step)
             self.timeline.status.content = self.view.status_text(step)
+            self.timeline.follow(step)
             if panels or time.monotonic() - self._panel_time > _PANEL_PERIOD:
                 self._panel_time = time.monotonic()
                 self.plots.set_step(step)
-                self.fig8_image.image = self.fig8.render(step)
+                self.fig8_image.image = self.fig8.image(step)
 
     def _on_slider(self, step: int) -> None:
         """A slider move: show the step unless it is the one already shown."""
@@ -191,7 +225,7 @@ class PreviewServer:
     def _jump(self, move: int) -> None:
         """Go to the first step of move ``move``."""
         if 0 <= move < len(self.view.moves):
-            self.set_step(int(self.view.moves[move].get("first_step", 0)))
+            self.set_step(self.view.moves[move].first_step)
 
     def play(self) -> None:
         """Start playing from the current step (from the start when at the end)."""
@@ -236,7 +270,7 @@ class PreviewServer:
             time.sleep(_FRAME_PERIOD)
 
     # ------------------------------------------------------------------ plans
-    def update(self, plan: dict[str, Any], program: Program | None, hand_model: Any) -> None:
+    def update(self, plan: Plan, program: Program | None, hand_model: Any) -> None:
         """Replace the shown plan (scene and GUI are rebuilt) and go to its last step."""
         with self._lock:
             self._playing.clear()
@@ -315,7 +349,7 @@ def check_listen(host: str, port: int) -> None:
 
 
 def start_preview(
-    plan: dict[str, Any],
+    plan: Plan,
     program: Program | None,
     hand_model: Any,
     *,
@@ -324,8 +358,8 @@ def start_preview(
 ) -> PreviewServer:
     """Start a Viser server on ``host:port`` (the next free port if taken) showing ``plan``.
 
-    ``plan`` is a ``dexlang.plan/1`` dict (``dexlang.plan.plan_to_json``), ``program`` the compiled program
-    (for the URDF of a URDF hand; may be None), ``hand_model`` its
+    ``plan`` is the plan's records (``dexlang.runtime.plan_program`` or ``dexlang.plan.read_plan``),
+    ``program`` the compiled program (for the URDF of a URDF hand; may be None), ``hand_model`` its
     :class:`dexlang.kinematics.HandModel`.
     """
     check_listen(host, port)

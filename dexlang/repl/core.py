@@ -240,9 +240,7 @@ class ReplCore:
         """Make ``plan`` the session's current plan and show it in a running preview."""
         self.plan, self.program = plan, program
         if self.preview is not None:
-            from dexlang.plan import plan_to_json
-
-            self.preview.update(plan_to_json(plan), program, _hand_model(program))
+            self.preview.update(plan, program, _hand_model(program))
 
     def _plan_call(self, call: str) -> str:
         """Compile and plan a task call; it becomes the current plan."""
@@ -378,12 +376,9 @@ class ReplCore:
             port = int(argument)
         notices: list[str] = []
         if self.preview is None:
-            from dexlang.plan import plan_to_json
             from dexlang.preview import start_preview
 
-            self.preview = start_preview(
-                plan_to_json(self.plan), self.program, _hand_model(self.program), port=port
-            )
+            self.preview = start_preview(self.plan, self.program, _hand_model(self.program), port=port)
             self.preview.set_step(self.preview.step_count - 1)
             notices = self.preview.notices()
         return "\n".join([*notices, f"preview at {self.preview.url} (follows the session)"])

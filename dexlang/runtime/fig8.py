@@ -220,6 +220,7 @@ class Fig8:
     # ------------------------------------------------------------------ building
     def _cell(self, track: ConeTrack, ax: Axes) -> _Cell:
         from matplotlib.patches import FancyArrowPatch
+        from matplotlib.ticker import MaxNLocator
 
         colour, lim, small = track.colour, track.limit, self.font - 1
         ax.set_xlim(-lim, lim)
@@ -228,6 +229,8 @@ class Fig8:
         ax.axhline(0.0, color="0.88", lw=0.8, zorder=0)
         ax.axvline(0.0, color="0.88", lw=0.8, zorder=0)
         ax.tick_params(labelsize=small - 1)
+        ax.xaxis.set_major_locator(MaxNLocator(3, symmetric=True))
+        ax.yaxis.set_major_locator(MaxNLocator(3, symmetric=True))
         for spine in ax.spines.values():
             spine.set_edgecolor(colour)
             spine.set_linewidth(2.5)
@@ -250,19 +253,29 @@ class Fig8:
 
         ramp = ListedColormap([tuple(c / 255.0 for c in margin_color(x)) for x in np.linspace(0, 1, 64)])
         handles = [
-            Line2D([], [], color=_RIM, lw=1.4, label="cone at f_max (radius mu f_max)"),
-            Line2D(
-                [], [], color=tuple(c / 255 for c in margin_color(1.0)), lw=3.0, label="cone at f_n (mu f_n)"
-            ),
-            Line2D([], [], color=_PYRAMID, lw=1.2, ls="--", label="linearised pyramid at f_n"),
-            Line2D([], [], color="0.2", lw=2.5, marker=">", label="tangential force f_t (finger colour)"),
+            Line2D([], [], color=_RIM, lw=1.4, label="cone at f_max"),
+            Line2D([], [], color=tuple(c / 255 for c in margin_color(1.0)), lw=3.0, label="cone at f_n"),
+            Line2D([], [], color=_PYRAMID, lw=1.2, ls="--", label="pyramid at f_n"),
+            Line2D([], [], color="0.2", lw=2.5, marker=">", label="tangential force"),
         ]
-        title = "cells: the contact frame's x-y plane [N]"
+        title = "contact frame x, y [N]"
         if spare is not None:
-            spare.legend(handles=handles, loc="center", fontsize=self.font - 1, title=title, frameon=False)
+            spare.legend(
+                handles=handles,
+                loc="center",
+                fontsize=self.font - 1,
+                title=title,
+                title_fontsize=self.font - 1,
+                frameon=False,
+            )
         else:
             self.figure.legend(
-                handles=handles, loc="outside lower center", ncols=2, fontsize=self.font - 1, title=title
+                handles=handles,
+                loc="outside lower center",
+                ncols=4,
+                fontsize=self.font - 1,
+                title=title,
+                title_fontsize=self.font - 1,
             )
         bar = self.figure.colorbar(
             ScalarMappable(Normalize(0.0, 1.0), ramp),
@@ -274,9 +287,7 @@ class Fig8:
             ticks=[0.0, 0.5, 1.0],
         )
         bar.ax.set_xticklabels(["0: slips", "0.5", "1: pure push"], fontsize=self.font - 1)
-        bar.set_label(
-            "colour of the cone at f_n: friction margin 1 - |f_t| / (mu f_n)", fontsize=self.font - 1
-        )
+        bar.set_label("cone colour: friction margin 1 - |f_t|/(mu f_n)", fontsize=self.font - 1)
 
     # ------------------------------------------------------------------ a step
     def show(self, step: int) -> None:

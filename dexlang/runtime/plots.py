@@ -54,7 +54,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["move_label", "sensor_unit", "figures", "write_plots"]
+__all__ = ["move_label", "figures", "write_plots"]
 
 _PHASE_COLOURS = {
     "chamfer": "tab:orange",
@@ -304,14 +304,6 @@ def _insertion(plan: Plan) -> Figure | None:
 # ---------------------------------------------------------------------- guards
 
 
-_SI_UNITS = {"force": "N", "moment": "N·m", "length": "m"}
-
-
-def sensor_unit(kind: str, field: str) -> str:
-    """The SI unit of a sensor field (:mod:`dexlang.sensors` declares its quantity)."""
-    return _SI_UNITS[SENSOR_KINDS[kind].fields[field].quantity]
-
-
 def _guards(plan: Plan) -> list[tuple[MoveRecord, GuardSeries]]:
     found = []
     for move in plan.moves:
@@ -325,7 +317,7 @@ def _guard_panel(ax: Axes, plan: Plan, move: MoveRecord, series: GuardSeries, k:
     comparison = series.comparisons[k]
     sensor = comparison.sensor
     colour = _rgb(plan, sensor.finger) if sensor.finger is not None else (0.0, 0.0, 0.0)
-    unit = sensor_unit(sensor.kind, sensor.field)
+    unit = SENSOR_KINDS[sensor.kind].fields[sensor.field].unit
     t = series.t - move.t_start
     name = comparison.text.split(comparison.op)[0].strip()
     held = "holds at the end of the move" if series.held[k, -1] else "does not hold at the end of the move"

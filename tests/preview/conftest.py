@@ -25,11 +25,19 @@ CHROMIUM_FLAGS = [
 
 
 @pytest.fixture(scope="session")
-def peg_plan() -> tuple[dict[str, Any], Any, Any]:
-    """``(plan JSON, Program, HandModel)`` of the real sec. 7 task, planned once."""
+def peg_plan() -> tuple[Any, Any, Any]:
+    """``(Plan, Program, HandModel)`` of the real sec. 7 task, planned once."""
     from dexlang.preview.cli import plan_for_preview
 
     return plan_for_preview(PEG, "lp")
+
+
+@pytest.fixture(scope="session")
+def peg_json(peg_plan: tuple[Any, Any, Any]) -> dict[str, Any]:
+    """The JSON form of ``peg_plan``'s plan: what the plan file says, to check the preview by."""
+    from dexlang.plan import plan_to_json
+
+    return plan_to_json(peg_plan[0])
 
 
 @pytest.fixture(scope="session")

@@ -11,6 +11,7 @@ from __future__ import annotations
 import functools
 import http.server
 import io
+import os
 import shutil
 import threading
 import time
@@ -56,9 +57,9 @@ def preview(peg_plan: Plan) -> Iterator[PreviewServer]:
 
 
 def test_browser_shows_the_plan_and_follows_the_timeline(
-    browser: Any, preview: PreviewServer, peg_plan: Plan
+    browser: Any, preview: PreviewServer, peg_json: dict[str, Any]
 ) -> None:
-    plan = peg_plan[0]
+    plan = peg_json
     assert preview.host == "127.0.0.1"
     page = browser.new_page(viewport={"width": 1280, "height": 800})
     try:
@@ -92,7 +93,102 @@ def test_browser_shows_the_plan_and_follows_the_timeline(
         assert np.abs(after - before).mean() > 0.05, "the rendered scene did not change"
         for label in ("Timeline", "jump to move", "Fig. 8: friction cones", "Plots", "friction cones"):
             assert page.get_by_text(label, exact=True).count() >= 1, label
-        assert preview.view.moves[-1]["kind"] in page.content()  # the status panel names the move
+        assert preview.view.moves[-1].kind in page.content()  # the status panel names the move
+    finally:
+        page.close()
+
+
+def _keep(name: str, png: bytes) -> None:
+    """Keep a screenshot in $DEXLANG_SCREENSHOTS (when set) for people to look at."""
+    folder = os.environ.get("DEXLANG_SCREENSHOTS")
+    if folder:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        (Path(folder) / name).write_bytes(png)
+
+
+def _colour_pixels(pixels: np.ndarray, rgb: tuple[int, int, int], tol: float) -> int:
+    """How many pixels are within ``tol`` (RGB distance) of ``rgb``."""
+    return int((np.linalg.norm(pixels - np.asarray(rgb, dtype=float), axis=-1) < tol).sum())
+
+
+def _inputs(page: Any) -> list[str]:
+    return page.evaluate("() => Array.from(document.querySelectorAll('input')).map(e => e.value)")
+
+
+def test_browser_shows_forces_the_hole_error_fig8_and_the_charts(
+    browser: Any, preview: PreviewServer
+) -> None:
+    """The pictures of issue 14 as a person sees them at the default camera: force arrows that
+    show (toggling them changes many pixels), the hole's declared outline and its label, the
+    move dropdown following the step, a Fig. 8 panel drawn at twice its displayed size with its
+    legend, and the insertion and guard charts."""
+    from dexlang.preview import colors
+
+    page = browser.new_page(viewport={"width": 1280, "height": 900})
+    try:
+        page.goto(f"http://127.0.0.1:{preview.port}/?hideViserLogo=", timeout=30_000)
+        page.wait_for_selector("canvas", timeout=30_000)
+        _wait_for(lambda: len(preview.server.get_clients()) > 0, 30.0, "a connected client")
+        page.wait_for_timeout(3_000)
+        step = preview.view.moves[2].first_step + 100  # inserting: peg in the chamfer
+        preview.set_step(step)
+        label = preview.view.move_label(2)
+        page.wait_for_function(
+            f"() => document.body.innerText.includes('step {step} /')"
+            f" && Array.from(document.querySelectorAll('input')).some(e => e.value == '{label}')",
+            timeout=60_000,
+        )  # the dropdown names the move of the step shown
+        page.wait_for_timeout(1_500)
+        shot = page.screenshot()
+        _keep("scene_inserting.png", shot)
+        with_forces = _scene_region(shot)[160:]  # below the browser's software-rendering notice
+        preview.timeline.forces.value = False
+        error_nodes = [
+            preview.scene.node(f"/hole_error/hole1/{n}") for n in ("declared", "axis", "declared_axis")
+        ]
+        for node in error_nodes:
+            node.visible = False
+        page.wait_for_timeout(2_500)
+        shot = page.screenshot()
+        _keep("scene_without_forces_and_hole_error.png", shot)
+        without = _scene_region(shot)[160:]
+        preview.timeline.forces.value = True
+        for node in error_nodes:
+            node.visible = True
+        changed = np.abs(with_forces - without).max(axis=-1) > 40
+        # what they cover at the default camera: the arrows near the contacts, the outline lower down
+        assert changed.sum() > 3_000, (
+            f"the force arrows and the hole's outline cover only {changed.sum()} pixels"
+        )
+
+        natural = preview.fig8.image(step).shape[1]
+        widths = page.evaluate("() => Array.from(document.querySelectorAll('img')).map(e => e.naturalWidth)")
+        assert natural in widths, f"no Fig. 8 image among the page's images {widths}"
+        image = page.locator("img").nth(widths.index(natural))
+        image.scroll_into_view_if_needed()
+        box = image.bounding_box()
+        assert box is not None
+        # the panel's text, 14 pt at 140 dpi, is 27 px in the image: 12 CSS px or more as shown
+        assert 27.2 * box["width"] / natural >= 12.0, f"the Fig. 8 panel is shown {box['width']} px wide"
+        shot = image.screenshot()
+        _keep("fig8_panel.png", shot)
+        panel = _pixels(shot)
+        for x in (0.25, 0.5, 0.75, 1.0):  # the colour bar: which colour is which friction margin
+            assert _colour_pixels(panel, colors.margin_color(x), 12) > 10, f"the colour bar at {x}"
+        for i, cell in enumerate(preview.fig8.cells):
+            assert _colour_pixels(panel, colors.finger_color(i), 25) > 200, f"finger {i} framed in its colour"
+            cone = colors.margin_color(cell.track.margin(step))  # the cone at f_n in its margin's colour
+            assert _colour_pixels(panel, cone, 12) > 100, f"{cell.track.finger}'s cone at f_n"
+
+        page.get_by_text("Plots", exact=True).first.click()
+        for title in ("insertion reaction", "guards"):
+            page.wait_for_function(f"() => document.body.innerText.includes('{title}')", timeout=30_000)
+        page.evaluate(
+            "() => Array.from(document.querySelectorAll('div')).filter(e => e.children.length == 0"
+            " && e.textContent.startsWith('insertion reaction')).forEach(e => e.scrollIntoView())"
+        )
+        page.wait_for_timeout(1_500)
+        _keep("charts.png", page.screenshot())
     finally:
         page.close()
 

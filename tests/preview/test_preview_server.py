@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import copy
+import dataclasses
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -12,12 +12,13 @@ import numpy as np
 import pytest
 
 from dexlang.errors import DexError
-from dexlang.preview.fig8 import Fig8Renderer
-from dexlang.preview.plan_view import PlanView, tangent_frames
+from dexlang.plan import PlanFormatError, read_plan
+from dexlang.preview.plan_view import PlanView
 from dexlang.preview.plots import plot_specs
 from dexlang.preview.server import PreviewServer, start_preview
+from dexlang.runtime.fig8 import Fig8
 
-Plan = tuple[dict[str, Any], Any, Any]
+Plan = tuple[Any, Any, Any]
 
 
 @pytest.fixture(scope="module")
@@ -28,15 +29,15 @@ def preview(peg_plan: Plan) -> Iterator[PreviewServer]:
     running.stop()
 
 
-def test_plan_view_reads_the_real_plan(peg_plan: Plan) -> None:
+def test_plan_view_reads_the_real_plan(peg_plan: Plan, peg_json: dict[str, Any]) -> None:
     plan, _program, hand = peg_plan
-    view = PlanView.from_json(plan)
-    n = len(plan["steps"])
+    view = PlanView.from_plan(plan)
+    n = len(peg_json["steps"])
     assert view.step_count == n > 10
     assert view.finger_names == tuple(hand.finger_names)
     assert view.object_positions.shape == (n, 3)
     assert np.all(np.diff(view.times) >= 0.0)
-    assert set(view.contacts) == {c["finger"] for s in plan["steps"] for c in s["contacts"]}
+    assert set(view.contacts) == {c["finger"] for s in peg_json["steps"] for c in s["contacts"]}
     for track in view.contacts.values():
         rows = track.present
         assert np.allclose(np.linalg.norm(track.normal[rows], axis=1), 1.0)
@@ -44,34 +45,35 @@ def test_plan_view_reads_the_real_plan(peg_plan: Plan) -> None:
         assert np.allclose(np.einsum("ij,ij->i", track.tangent_x[rows], track.normal[rows]), 0.0, atol=1e-9)
         split = track.force_manipulation[rows] + track.force_grasp[rows]
         assert np.allclose(split, track.force[rows], atol=1e-6)
+    # one reader: the view of the plan read back from its file is the same, array for array
+    again = PlanView.from_plan(read_plan(peg_json))
+    for name in ("times", "object_positions", "tip_positions", "external", "margins", "lambdas"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(view, name), err_msg=name)
+    np.testing.assert_array_equal(again.contacts["f2"].force, view.contacts["f2"].force)
 
 
-def test_plan_view_refuses_other_major_versions(peg_plan: Plan) -> None:
-    other = copy.copy(peg_plan[0])
-    other["format"] = "dexlang.plan/2"
-    with pytest.raises(DexError, match=r"dexlang\.plan/2"):
-        PlanView.from_json(other)
-    empty = dict(peg_plan[0], steps=[], error={"message": "pose out of reach"})
-    with pytest.raises(DexError, match="pose out of reach"):
-        PlanView.from_json(empty)
+def test_plan_files_of_other_major_versions_and_empty_plans_are_refused(peg_plan: Plan, peg_json) -> None:
+    with pytest.raises(PlanFormatError, match=r"found 'dexlang\.plan/2'"):
+        read_plan(dict(peg_json, format="dexlang.plan/2"))
+    empty = dict(peg_json, steps=[], error={"message": "pose out of reach"})
+    with pytest.raises(DexError, match=r"nothing to preview: the plan has no steps \(pose out of reach\)"):
+        PlanView.from_plan(read_plan(empty))
 
 
-def test_status_text_names_the_move_kind_and_its_events(peg_plan: Plan) -> None:
-    view = PlanView.from_json(peg_plan[0])
-    kinds = {m["kind"] for m in view.moves}
+def test_status_text_names_the_move_kind_and_its_events_in_move_time(peg_plan: Plan) -> None:
+    view = PlanView.from_plan(peg_plan[0])
+    kinds = {m.kind for m in view.moves}
     assert {"FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE"} <= kinds
     for move in view.moves:
-        assert move["kind"] in view.status_text(int(move["first_step"]))
-        for event in move["events"]:
-            assert event["kind"] in view.status_text(int(move["last_step"]))
-
-
-def test_tangent_frames_never_flip() -> None:
-    angles = np.linspace(0.0, np.pi, 200)
-    normals = np.column_stack([np.cos(angles), np.zeros_like(angles), np.sin(angles)])
-    t = tangent_frames(normals)
-    assert np.all(np.einsum("ij,ij->i", t[1:], t[:-1]) > 0.99)
-    assert np.allclose(np.einsum("ij,ij->i", t, normals), 0.0)
+        assert move.kind in view.status_text(move.first_step)
+        for event in move.events:
+            assert f"- {event.kind} {event.t - move.t_start:.3f} s into the move" in view.status_text(
+                move.last_step
+            )
+    guard = view.moves[1]
+    assert "- guard_fired 1.306 s into the move: guard 'object.fz > 200 mN' fired" in view.status_text(
+        guard.last_step
+    )
 
 
 def test_scene_has_hand_links_contacts_object_and_environment(preview: PreviewServer, peg_plan: Plan) -> None:
@@ -86,12 +88,14 @@ def test_scene_has_hand_links_contacts_object_and_environment(preview: PreviewSe
         assert {f"/contacts/{finger}/cone_true", f"/contacts/{finger}/cone_linear"} <= names
         assert {f"/forces/{finger}/manipulation", f"/forces/{finger}/grasp"} <= names
     assert {"/hand/palm", "/object", "/object/shape", "/path/object", "/wrench/force"} <= names
-    for part in peg_plan[0]["environment"]:
+    for part in peg_plan[0].environment:
         assert f"/environment/{part['name']}" in names
 
 
-def test_set_step_moves_fingers_and_object_as_planned(preview: PreviewServer, peg_plan: Plan) -> None:
-    plan = peg_plan[0]
+def test_set_step_moves_fingers_and_object_as_planned(
+    preview: PreviewServer, peg_json: dict[str, Any]
+) -> None:
+    plan = peg_json
     last = preview.step_count - 1
     finger = preview.view.finger_names[0]
     preview.set_step(0)
@@ -106,9 +110,9 @@ def test_set_step_moves_fingers_and_object_as_planned(preview: PreviewServer, pe
     assert np.allclose(preview.node_pose("/object")[1], plan["steps"][last]["object_pose"]["position"])
 
 
-def test_links_end_at_the_planned_fingertips(preview: PreviewServer, peg_plan: Plan) -> None:
+def test_links_end_at_the_planned_fingertips(preview: PreviewServer, peg_json: dict[str, Any]) -> None:
     """The last link, drawn from Pinocchio FK of the plan's joints, ends at the plan's C_f."""
-    plan = peg_plan[0]
+    plan = peg_json
     step = preview.step_count // 2
     preview.set_step(step)
     for link in preview.scene.skeleton.links:
@@ -125,7 +129,7 @@ def test_links_end_at_the_planned_fingertips(preview: PreviewServer, peg_plan: P
 def test_jump_to_move_and_play(preview: PreviewServer) -> None:
     moves = preview.view.moves
     preview.timeline.jump.value = preview.view.move_label(len(moves) - 1)
-    assert preview.step == int(moves[-1]["first_step"])
+    assert preview.step == moves[-1].first_step
     preview.set_step(0)
     preview.timeline.speed.value = 5.0
     preview.play()
@@ -152,15 +156,23 @@ def test_display_options(preview: PreviewServer) -> None:
     preview.timeline.forces.value = True
 
 
-def test_fig8_and_plots_follow_the_plan(peg_plan: Plan) -> None:
-    view = PlanView.from_json(peg_plan[0])
-    fig8 = Fig8Renderer(view)
-    a, b = fig8.render(0), fig8.render(view.step_count - 1)
+def test_fig8_and_plots_follow_the_plan(preview: PreviewServer, peg_plan: Plan) -> None:
+    view = PlanView.from_plan(peg_plan[0])
+    assert isinstance(preview.fig8, Fig8) and preview.fig8.columns == 2  # the one Fig. 8 drawing
+    a, b = preview.fig8.image(0), preview.fig8.image(view.step_count - 1)
     assert a.ndim == 3 and a.shape[2] == 3 and a.std() > 5.0
     assert not np.array_equal(a, b)
-    titles = [s.title for s in plot_specs(view)]
-    assert titles == ["normal forces", "margin d(lambda)", "lambda", "joint torques"]
-    torque = plot_specs(view)[3]
+    specs = plot_specs(view)
+    titles = [s.title for s in specs]
+    assert titles == [
+        "normal forces",
+        "margin d(lambda)",
+        "lambda",
+        "joint torques",
+        "insertion reaction",
+        "guards",
+    ]
+    torque = specs[3]
     assert len(torque.labels) == sum(peg_plan[2].jno)
 
 
@@ -173,13 +185,29 @@ def test_record_writes_a_viser_recording(preview: PreviewServer, tmp_path: Path)
 
 def test_update_swaps_the_plan(preview: PreviewServer, peg_plan: Plan) -> None:
     plan, program, hand = peg_plan
-    shorter = dict(plan, steps=plan["steps"][:5], moves=plan["moves"][:1])
-    shorter["moves"] = [dict(shorter["moves"][0], last_step=4, events=[])]
+    first = plan.moves[0]
+    block = plan.blocks[0]
+    shorter = dataclasses.replace(
+        plan,
+        moves=[dataclasses.replace(first, last_step=4, events=[])],
+        blocks=[
+            dataclasses.replace(block, **{f.name: getattr(block, f.name)[:5] for f in _row_fields(block)})
+        ],
+    )
     preview.update(shorter, program, hand)
     assert preview.step_count == 5 and preview.step == 4
     assert "/hand/palm" in preview.node_names()
     preview.update(plan, program, hand)
-    assert preview.step_count == len(plan["steps"])
+    assert preview.step_count == plan.step_count
+
+
+def _row_fields(block: Any) -> list[Any]:
+    """The fields of a block that hold one row per step."""
+    return [
+        f
+        for f in dataclasses.fields(block)
+        if isinstance(getattr(block, f.name), np.ndarray) and len(getattr(block, f.name)) == len(block)
+    ]
 
 
 def test_a_step_update_is_cheap(preview: PreviewServer) -> None:
@@ -195,14 +223,14 @@ def test_a_step_update_is_cheap(preview: PreviewServer) -> None:
 def test_caption_names_the_move_phase_and_event(preview: PreviewServer) -> None:
     view = preview.view
     for move in view.moves:
-        last = int(move["last_step"])
-        if last < int(move["first_step"]):
+        last = move.last_step
+        if last < move.first_step:
             continue
         preview.set_step(last)
         caption = preview.scene.node("/labels/move").text
-        assert caption.startswith(move["kind"])
-        events = [e for e in move["events"] if int(e["step"]) <= last]
+        assert caption.startswith(move.kind)
+        events = [e for e in move.events if e.step <= last]
         if events:
-            assert caption.endswith(str(events[-1]["kind"]).replace("_", " "))
+            assert caption.endswith(events[-1].kind.replace("_", " "))
         if view.phases[last]:
             assert f" · {view.phases[last]}" in caption

@@ -41,7 +41,7 @@ def test_urdf_visuals_are_drawn_and_follow_the_joints(tmp_path: Path) -> None:
     source = tmp_path / "urdf_ball.dex"
     source.write_text(PROGRAM)
     plan, program, hand = plan_for_preview(source, "lp")
-    assert plan["status"] == "ok"
+    assert plan.status == "ok"
     visuals, problems = load_urdf_visuals(hand.model, program.hand.urdf)
     assert problems == []
     assert {v.name for v in visuals} >= {"palm_0", "index_distal_0", "thumb_proximal_0"}
@@ -52,7 +52,7 @@ def test_urdf_visuals_are_drawn_and_follow_the_joints(tmp_path: Path) -> None:
         last = preview.step_count - 1
         preview.set_step(last)
         distal = next(v for v in visuals if v.name == "index_distal_0")
-        q = preview.scene.skeleton.configuration([np.asarray(j) for j in plan["steps"][last]["joints"]])
+        q = preview.scene.skeleton.configuration(plan.step(last).joints)
         data = hand.model.createData()
         pin.forwardKinematics(hand.model, data, q)
         expected = data.oMi[distal.joint_id].homogeneous @ distal.placement
