@@ -52,7 +52,7 @@ LEGEND = (
     "Magenta / purple: the external force / moment on the object at its origin."
 )
 HOLE_LEGEND = (
-    "**Hole error**: the solid block is where the hole really is (red axis), the blue wireframe "
+    "**Hole error**: the solid block is where the hole really is (red axis), the blue outline "
     "where the program believes it is (blue axis)."
 )
 

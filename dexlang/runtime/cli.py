@@ -1,9 +1,11 @@
 """``dex run FILE``: plan a program and report it.
 
-Prints the per-move table (kind, duration, steps, least margin, largest |tau|, largest contact
-gap, events, closest joint limit), writes the plan (``--json OUT``, format ``dexlang.plan/1``),
-figures (``--plot DIR``) and an MCAP file for Foxglove (``--mcap OUT``).  A progress bar is
-shown on long runs when standard error is a terminal.  Exit status 0 when the plan is complete,
+Prints the per-move table (:mod:`dexlang.runtime.report`: kind, duration, steps, least margin,
+largest |tau|, largest contact gap, result, and under each move its events and closest joint
+limit, with a legend), writes the plan (``--json OUT``, format ``dexlang.plan/1``), figures
+(``--plot DIR``) and an MCAP file for Foxglove (``--mcap OUT``).  A progress bar
+(:mod:`dexlang.runtime.progress`) is shown on standard error when it is a terminal and the plan
+takes more than a second, whatever the method.  Exit status 0 when the plan is complete,
 1 when a physics error stopped it (the plan up to that point is still written), the plan is infeasible or the program
 has errors, 2 for usage errors (output paths are checked before anything is planned).
 """
@@ -19,8 +21,6 @@ from dexlang.errors import UsageError
 from dexlang.forces.methods import method_names, method_summary
 
 __all__ = ["add_parser", "run_run"]
-
-PROGRESS_MIN_STEPS = 1000
 
 #: The internal-force methods (:mod:`dexlang.forces.methods`, listed without importing them);
 #: ``dex repl`` and ``dex preview`` take the same list.
@@ -54,15 +54,6 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     return parser
 
 
-def _progress(total: int):
-    if total < PROGRESS_MIN_STEPS or not sys.stderr.isatty():
-        return None, None
-    from tqdm import tqdm
-
-    bar = tqdm(total=total, unit="step", file=sys.stderr, leave=False)
-    return bar, bar.update
-
-
 def write_plan_file(plan, target: str, log) -> None:
     """Write the plan as JSON to ``target`` (``-``: standard output), saying so on ``log``."""
     from dexlang.plan import write_plan
@@ -85,7 +76,8 @@ def run_run(args: argparse.Namespace) -> int:
     from dexlang.kinematics import HandModel
     from dexlang.paths import input_file, output_file, output_folder
     from dexlang.runtime import plan_program
-    from dexlang.runtime.report import headline, summary_table, verdict_text
+    from dexlang.runtime.progress import PlanProgress
+    from dexlang.runtime.report import headline, print_summary, verdict_text
 
     path = input_file(args.file)
     if args.json is not None:
@@ -96,15 +88,11 @@ def run_run(args: argparse.Namespace) -> int:
         output_file(args.mcap, "--mcap", stdout=False)
     program = compile_file(path)
     hand = HandModel.from_def(program.hand, Path(program.file).parent)
-    bar, on_step = _progress(sum(len(m.trajectory.times) for m in program.moves))
-    try:
+    with PlanProgress(sum(len(m.trajectory.times) for m in program.moves), args.method) as on_step:
         plan = plan_program(program, args.method, on_step, hand_model=hand)
-    finally:
-        if bar is not None:
-            bar.close()
     text_out = sys.stderr if args.json == "-" else sys.stdout
     print(headline(plan, program), file=text_out)
-    print(summary_table(plan), file=text_out)
+    print_summary(plan, text_out)
     verdict = verdict_text(plan, program)
     if verdict is not None:
         print(verdict, file=sys.stderr)

@@ -168,7 +168,7 @@ class Fig8:
         self.figure: Figure = Figure(
             figsize=(
                 cell * self.columns,
-                (cell + 0.5) * rows + (legend_height + 0.3 * title_lines) * font / 10.0,
+                (cell + 0.3) * rows + (legend_height + 0.3 * title_lines) * font / 10.0,
             ),
             dpi=dpi,
             layout="constrained",

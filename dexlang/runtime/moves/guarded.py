@@ -156,7 +156,7 @@ class GuardedRunner(MoveRunner):
                     "guard_fired",
                     self.fired_at,
                     step,
-                    f"guard '{text}' fired at t = {self.fired_at:.4f} s",
+                    f"guard '{text}' fired",  # readers say when: the event's t (plan time)
                     {"condition": text},
                 )
             ]
