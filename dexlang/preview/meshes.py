@@ -59,12 +59,13 @@ def friction_cone(mu: float, height: float, sections: int = 32) -> trimesh.Trime
     return _fan(np.zeros(3), ring)
 
 
-def friction_pyramid(mu: float, height: float) -> trimesh.Trimesh:
-    """The linearised cone (report Fig. 7): ``|f_x|, |f_y| <= mu/sqrt(2) f_n``, inscribed in the cone."""
-    half = mu / math.sqrt(2.0) * height
-    ring = np.array(
-        [[half, half, height], [-half, half, height], [-half, -half, height], [half, -half, height]]
-    )
+def friction_pyramid(section: np.ndarray, height: float) -> trimesh.Trimesh:
+    """The linearised cone (report Fig. 7): apex at the origin, axis ``+z``, through the polygon
+    ``section`` (K, 2) - the contact model's pyramid at a unit normal force
+    (:meth:`dexlang.contacts.ContactModel.pyramid_section`; PF's square ``|f_x|, |f_y| <=
+    mu/sqrt(2)``) - scaled to ``height``."""
+    corners = np.asarray(section, dtype=float).reshape(-1, 2) * height
+    ring = np.column_stack([corners, np.full(len(corners), height)])
     return _fan(np.zeros(3), ring)
 
 

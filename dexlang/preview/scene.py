@@ -32,6 +32,7 @@ import trimesh
 import viser
 import viser.transforms as vtf
 
+from dexlang.contacts import ContactSpec
 from dexlang.preview import colors, meshes
 from dexlang.preview.plan_view import PlanView
 from dexlang.preview.skeleton import HandSkeleton, load_urdf_visuals
@@ -350,7 +351,7 @@ class PreviewScene:
             )
             pyramid = self._mesh(
                 f"/contacts/{finger}/cone_linear",
-                meshes.friction_pyramid(track.mu, sc.cone_height),
+                meshes.friction_pyramid(self._pyramid_section(finger), sc.cone_height),
                 (40, 180, 40),
                 opacity=0.3,
                 side="double",
@@ -388,6 +389,16 @@ class PreviewScene:
             self.contacts[finger] = _ContactNodes(
                 frame, cone, pyramid, point, arrows["manipulation"], arrows["grasp"], arrows["total"], axes
             )
+
+    def _pyramid_section(self, finger: str) -> np.ndarray:
+        """The finger's linearised cone at a unit normal force, as its contact model has it (the
+        first contact it makes; an empty polygon for a model without a cone)."""
+        track = self.view.contacts[finger]
+        info = self.view.plan.contact_info(finger, int(np.argmax(track.present)))
+        assert info is not None
+        spec = ContactSpec(info.model, info.mu, info.mu_n, info.fmax, finger)
+        section = spec.kind.pyramid_section(spec, 1.0)
+        return section if len(section) >= 3 else np.zeros((3, 2))  # no cone: a degenerate (hidden) mesh
 
     def _build_wrench(self) -> None:
         """The external force and moment arrows."""

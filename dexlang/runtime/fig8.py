@@ -164,7 +164,7 @@ class Fig8:
         count = max(len(self.tracks), 1)
         self.columns = min(columns or count, count)
         rows = math.ceil(count / self.columns)
-        legend_height = 0.9 if count % self.columns else 2.0  # in a spare cell, else below
+        legend_height = 0.9 if count % self.columns else 1.5  # in a spare cell, else below
         self.figure: Figure = Figure(
             figsize=(
                 cell * self.columns,

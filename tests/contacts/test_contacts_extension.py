@@ -75,3 +75,22 @@ def test_a_program_with_the_new_model_checks_plans_and_records_it():
     assert data["steps"][-1]["binding"]["row_name"] in PF8.row_names() + tuple(
         f"tau_{s} j{j}" for s in ("min", "max") for j in (1, 2, 3)
     )
+
+
+def test_the_figures_and_the_preview_draw_the_octagon_from_its_rows():
+    """Fig. 8 and the preview's pyramid come from the model's own rows: an octagon for PF8."""
+    from dexlang.preview import meshes
+    from dexlang.runtime.fig8 import Fig8
+
+    spec = ContactSpec("PF8", 0.4, 0.0, 10.0)
+    corners = PF8.pyramid_section(spec, 5.0)
+    assert corners.shape == (8, 2)
+    np.testing.assert_allclose(np.hypot(*corners.T), 0.4 * 5.0)  # inscribed: corners on the cone
+    assert len(meshes.friction_pyramid(PF8.pyramid_section(spec, 1.0), 0.02).vertices) == 9
+    text = (ROOT / "programs" / "peg_in_hole.dex").read_text().replace("model PF", "model PF8")
+    program = compile_source(text, str(ROOT / "programs" / "peg_pf8.dex"), ROOT / "programs")
+    view = Fig8(plan_program(program, max_steps=5), dpi=50)
+    view.show(4)
+    for cell in view.cells:
+        x, y = cell.pyramid.get_data()
+        assert len(x) == 9 and np.hypot(x, y) == pytest.approx(0.4 * cell.track.normal_force[4])

@@ -20,9 +20,13 @@ def test_friction_cone_apex_axis_and_opening() -> None:
 
 
 def test_linearised_pyramid_is_inscribed_with_mu_over_sqrt2() -> None:
+    from dexlang.contacts import ContactSpec
+
     mu, h = 0.4, 0.03
-    ring = np.asarray(meshes.friction_pyramid(mu, h).vertices)[1:]
+    spec = ContactSpec("PF", mu, 0.0, 10.0)
+    ring = np.asarray(meshes.friction_pyramid(spec.kind.pyramid_section(spec, 1.0), h).vertices)[1:]
     assert len(ring) == 4
+    assert np.allclose(ring[:, 2], h)
     assert np.allclose(np.abs(ring[:, :2]), mu / math.sqrt(2.0) * h)
     assert np.allclose(np.hypot(ring[:, 0], ring[:, 1]), mu * h)  # corners on the true cone
 
