@@ -225,7 +225,7 @@ class PreviewScene:
             self._mesh(
                 f"/hand/{finger}/tip", meshes.hemisphere(info.tip_radius), colors.TIP, opacity=_FINGER_OPACITY
             )
-        self.visuals = []
+        self.visuals: list[Any] = []
         if urdf:
             self.visuals, self.state.problems = load_urdf_visuals(sk.model, urdf)
             for visual in self.visuals:

@@ -83,7 +83,7 @@ class _Timeline:
         self._following = False
         self.play.on_click(lambda _: preview.toggle_play())
         self.slider.on_update(lambda _: preview._on_slider(int(self.slider.value)))
-        self.jump.on_update(lambda _: self._following or preview._jump(self.labels.index(self.jump.value)))
+        self.jump.on_update(lambda _: self._on_jump(preview))
         self.frames.on_update(lambda _: preview.scene.set_frames_visible(bool(self.frames.value)))
         self.cones.on_update(lambda _: preview.scene.set_cone_mode(self._cone_mode()))
         self.forces.on_update(lambda _: preview.scene.set_forces_visible(bool(self.forces.value)))
@@ -92,6 +92,11 @@ class _Timeline:
         """The Display folder's key to the scene (the hole part only for a hole with an error)."""
         holes = any(part.get("declared_pose") is not None for part in self.view.environment)
         return LEGEND + ("  \n" + HOLE_LEGEND if holes else "")
+
+    def _on_jump(self, preview: PreviewServer) -> None:
+        """A move chosen in the dropdown: jump to its start (not when the dropdown follows)."""
+        if not self._following:
+            preview._jump(self.labels.index(self.jump.value))
 
     def follow(self, step: int) -> None:
         """Show the move of ``step`` in the dropdown, without jumping to the move's start."""

@@ -56,12 +56,18 @@ _CIRCLE = np.linspace(0.0, 2.0 * np.pi, 181)
 _HEADROOM = 1.15
 
 
+def _unit(rgb: tuple[int, int, int]) -> tuple[float, float, float]:
+    """An 8-bit colour as matplotlib's 0-1 triple."""
+    return (rgb[0] / 255.0, rgb[1] / 255.0, rgb[2] / 255.0)
+
+
 def _rgb(index: int) -> tuple[float, float, float]:
-    r, g, b = finger_color(index)
-    return (r / 255.0, g / 255.0, b / 255.0)
+    return _unit(finger_color(index))
 
 
-def friction_margin(normal_force: np.ndarray, tangential: np.ndarray, mu: np.ndarray) -> np.ndarray:
+def friction_margin(
+    normal_force: np.ndarray | float, tangential: np.ndarray, mu: np.ndarray | float
+) -> np.ndarray:
     """``1 - |f_t| / (mu f_n)``: 1 for a pure push, 0 on the cone, negative when slipping (a
     push without friction capacity, ``mu f_n = 0``, counts as on the cone)."""
     capacity = mu * np.maximum(normal_force, 0.0)
@@ -251,10 +257,10 @@ class Fig8:
         from matplotlib.colors import ListedColormap, Normalize
         from matplotlib.lines import Line2D
 
-        ramp = ListedColormap([tuple(c / 255.0 for c in margin_color(x)) for x in np.linspace(0, 1, 64)])
+        ramp = ListedColormap([_unit(margin_color(x)) for x in np.linspace(0, 1, 64)])
         handles = [
             Line2D([], [], color=_RIM, lw=1.4, label="cone at f_max"),
-            Line2D([], [], color=tuple(c / 255 for c in margin_color(1.0)), lw=3.0, label="cone at f_n"),
+            Line2D([], [], color=_unit(margin_color(1.0)), lw=3.0, label="cone at f_n"),
             Line2D([], [], color=_PYRAMID, lw=1.2, ls="--", label="pyramid at f_n"),
             Line2D([], [], color="0.2", lw=2.5, marker=">", label="tangential force"),
         ]
@@ -316,7 +322,7 @@ class Fig8:
         cell.rim.set_data(rim * np.cos(_CIRCLE), rim * np.sin(_CIRCLE))
         cell.cone.set_data(radius * np.cos(_CIRCLE), radius * np.sin(_CIRCLE))
         margin = track.margin(step)
-        cell.cone.set_color(tuple(c / 255.0 for c in margin_color(margin)))
+        cell.cone.set_color(_unit(margin_color(margin)))
         spec = ContactSpec(info.model, info.mu, info.mu_n, info.fmax, info.finger)
         section = spec.kind.pyramid_section(spec, f_n)
         closed = np.vstack([section, section[:1]])

@@ -19,7 +19,7 @@ from __future__ import annotations
 import io
 import os
 import textwrap
-from typing import IO, TYPE_CHECKING
+from typing import IO, TYPE_CHECKING, Literal
 
 from dexlang.compiled.ir import Program
 from dexlang.errors import caret_width, render_caret
@@ -124,14 +124,14 @@ def _render(plan: Plan, file: IO[str], width: int | None, terminal: bool) -> Non
         for c, (header, _) in enumerate(_COLUMNS)
     ]
     natural = sum(widths) + 3 * (len(widths) - 1)
-    options = {"highlight": False, "soft_wrap": False}
-    if terminal:
-        options["force_terminal"] = True
-    else:
-        options["color_system"] = None
-    console = Console(file=file, width=width, **options)  # type: ignore[arg-type]
+
+    def console_of(columns: int | None) -> Console:
+        colours: Literal["auto"] | None = "auto" if terminal else None
+        return Console(file=file, width=columns, color_system=colours, highlight=False, soft_wrap=False)
+
+    console = console_of(width)
     if console.width < natural:
-        console = Console(file=file, width=natural, **options)  # type: ignore[arg-type]
+        console = console_of(natural)
     if rows:
         console.print(_columns(widths, header=True, terminal=terminal))
     indent = " " * (widths[0] + 3)  # under the move's kind
