@@ -93,3 +93,11 @@ def test_dex_run_prints_the_table_under_its_headline():
     assert (
         "planning (lp)" not in result.stderr and "\x1b" not in result.stdout
     )  # no bar, no colour off a terminal
+
+
+def test_the_readme_shows_the_table_as_dex_run_prints_it():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    headline = (
+        "programs/peg_in_hole.dex: 513 steps, 3 of 3 moves, method lp, lambda basis pairwise-squeeze: ok\n"
+    )
+    assert headline + (GOLDEN / "peg_in_hole.txt").read_text(encoding="utf-8") in readme
