@@ -25,10 +25,11 @@ def repl() -> ReplCore:
 
 
 def _rows(table: str) -> list[str]:
-    """The move rows of a result table (header and rule dropped)."""
+    """The move rows of a result table (its header, rule, notes and legend dropped)."""
     lines = table.splitlines()
-    assert lines[0].split()[:3] == ["#", "kind", "line"]
-    return [line for line in lines[2:] if line[:2].strip().isdigit()]
+    head = next(k for k, line in enumerate(lines) if line.startswith("#"))
+    assert lines[head].split()[:3] == ["#", "move", "line"] and set(lines[head + 1]) == {"-"}
+    return [line for line in lines[head + 2 :] if line[:2].strip().isdigit()]
 
 
 def test_a_typed_move_runs_at_once_and_prints_its_row(repl: ReplCore) -> None:
@@ -73,7 +74,7 @@ def test_a_physics_error_prints_its_caret_and_keeps_the_session(repl: ReplCore) 
     before = repl.plan
     out = repl.feed_line("FREE_MOVE translate (0, 0, -300) mm in hand over 1 s force weight")
     lines = out.splitlines()
-    assert lines[2].split()[:2] == ["1", "FREE_MOVE"]
+    assert _rows(out)[0].split()[:2] == ["1", "FREE_MOVE"]
     head = next(k for k, line in enumerate(lines) if line.startswith("<repl>:1:1: error: "))
     assert "hits 'hole1'" in lines[head]
     assert lines[head + 1] == "    FREE_MOVE translate (0, 0, -300) mm in hand over 1 s force weight"

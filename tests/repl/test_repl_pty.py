@@ -113,11 +113,11 @@ def test_dex_repl_in_a_terminal(tmp_path: Path) -> None:
         again.send("grasp tripod\r")
         again.expect("no moves")
         again.send("approach(5 mm)\r")
-        again.expect(r"0 FREE_MOVE")
+        again.expect(r"0\s+FREE_MOVE")
         again.send("FREE_MOVE translate (0, 0, -2) mm in hand over 0.5 s step 50 ms\r")
         again.expect(r"\.\.\.")  # the move needs its force spec: the entry continues
         again.send("  force weight\r")
-        again.expect(r"1 FREE_MOVE")
+        again.expect(r"1\s+FREE_MOVE")
         _quit(again)
     finally:
         again.close(force=True)
