@@ -4,7 +4,9 @@ torques, and - where the plan has them - the insertion reaction and the guards.
 Each chart has a *cursor* series on its own ``[0, 1]`` scale that is 1 at the current step and
 0 elsewhere: uPlot draws it as a thin spike, the step cursor, and moving the cursor only means
 sending that chart's data again (the server throttles this while the plan plays).  A chart
-whose series carry two units (N and N·m, say) gets an axis for each, left and right.  The
+whose series carry two units (N and N·m, say) gets an axis for each, left and right, and each
+axis its range from the finite values (a series is NaN where it does not apply: outside its
+move, without a contact).  The
 insertion and guard charts read the plan as the PNG figures do (:mod:`dexlang.runtime.readings`).
 """
 
@@ -54,6 +56,16 @@ class PlotSpec:
 
     def is_dashed(self, k: int) -> bool:
         return bool(self.dashed) and self.dashed[k]
+
+    def range_of(self, unit: str) -> tuple[float, float]:
+        """The y range of the series in ``unit``: their finite values, 5 % to spare (uPlot
+        cannot find it itself in series that are NaN where they do not apply)."""
+        values = np.concatenate(
+            [v[np.isfinite(v)] for v, u in zip(self.values, self.units, strict=True) if u == unit]
+        )
+        lo, hi = (float(values.min()), float(values.max())) if values.size else (0.0, 1.0)
+        spare = 0.05 * (hi - lo) or 0.05 * max(abs(hi), 1e-9)
+        return lo - spare, hi + spare
 
 
 def _css(rgb: tuple[int, int, int]) -> str:
@@ -215,7 +227,11 @@ class PlanPlots:
             data=self._data(spec, self.step),
             series=tuple(series),
             title=spec.title + single,
-            scales={"x": uplot.Scale(time=False), _CURSOR_SCALE: uplot.Scale(range=(0.0, 1.0))},
+            scales={
+                "x": uplot.Scale(time=False),
+                _CURSOR_SCALE: uplot.Scale(range=(0.0, 1.0)),
+                **{u or "y": uplot.Scale(range=spec.range_of(u)) for u in scales},
+            },
             axes=tuple(axes),
             legend=uplot.Legend(show=True),
             aspect=1.6,

@@ -106,6 +106,22 @@ def _keep(name: str, png: bytes) -> None:
         (Path(folder) / name).write_bytes(png)
 
 
+def _settled_screenshot(page: Any, element: Any, attempts: int = 10) -> bytes:
+    """A screenshot of ``element`` scrolled into view; the client redraws the panel's charts now
+    and then (a chart can be replaced while it is being scrolled to), so try a few times."""
+    from playwright.sync_api import Error
+
+    for _ in range(attempts - 1):
+        try:
+            element.scroll_into_view_if_needed(timeout=5_000)
+            page.wait_for_timeout(800)
+            return element.screenshot(timeout=10_000)
+        except Error:
+            page.wait_for_timeout(1_000)
+    element.scroll_into_view_if_needed()
+    return element.screenshot()
+
+
 def _colour_pixels(pixels: np.ndarray, rgb: tuple[int, int, int], tol: float) -> int:
     """How many pixels are within ``tol`` (RGB distance) of ``rgb``."""
     return int((np.linalg.norm(pixels - np.asarray(rgb, dtype=float), axis=-1) < tol).sum())
@@ -181,14 +197,12 @@ def test_browser_shows_forces_the_hole_error_fig8_and_the_charts(
             assert _colour_pixels(panel, cone, 12) > 100, f"{cell.track.finger}'s cone at f_n"
 
         page.get_by_text("Plots", exact=True).first.click()
-        for title in ("insertion reaction", "guards"):
-            page.wait_for_function(f"() => document.body.innerText.includes('{title}')", timeout=30_000)
-        page.evaluate(
-            "() => Array.from(document.querySelectorAll('div')).filter(e => e.children.length == 0"
-            " && e.textContent.startsWith('insertion reaction')).forEach(e => e.scrollIntoView())"
-        )
-        page.wait_for_timeout(1_500)
-        _keep("charts.png", page.screenshot())
+        for title, colour in (("insertion reaction", (214, 39, 40)), ("guards", (0, 0, 0))):
+            chart = page.locator(".uplot", has_text=title).first
+            shot = _settled_screenshot(page, chart)
+            _keep(f"chart_{title.replace(' ', '_')}.png", shot)
+            drawn = _pixels(shot)
+            assert _colour_pixels(drawn, colour, 30) > 100, f"the {title} chart draws its series"
     finally:
         page.close()
 
