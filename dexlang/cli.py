@@ -115,7 +115,7 @@ def _preflight(analysis: Any, path: Path, *, kinematics: bool) -> list[str]:
             pose = checked.object.pose
             check_object_start(World(checked.environment, checked.object), pose.position, pose.rotation)
             return []
-        from dexlang.compiled import compile_file
+        from dexlang.compiler import compile_file
         from dexlang.kinematics import HandModel
         from dexlang.runtime.preflight import initial_grasp_report
 
@@ -150,7 +150,7 @@ def add_compile(subparsers: Any) -> argparse.ArgumentParser:
 
 def run_compile(args: argparse.Namespace) -> int:
     """Handler of ``dex compile``."""
-    from dexlang.compiled.compiler import compile_file
+    from dexlang.compiler import compile_file
     from dexlang.paths import output_file
 
     (path,) = _existing([args.file])

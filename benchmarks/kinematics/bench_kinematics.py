@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from dexlang.compiled import compile_file
 from dexlang.compiled.ir import MotionSpec, Program, Transform
+from dexlang.compiler import compile_file
 from dexlang.kinematics import HandModel, RollingIntegrator, initial_state, object_surface
 from dexlang.kinematics.spatial import skew
 from dexlang.kinematics.surfaces import Surface, fingertip_surface

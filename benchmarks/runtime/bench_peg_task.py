@@ -16,7 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.runtime import plan_program
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -9,13 +9,14 @@ Adding one: ``docs/extending.md``.
 """
 
 from dexlang.contacts import point, point_friction, soft_finger  # noqa: F401 - they register themselves
-from dexlang.contacts.model import Cone, ContactModel, ContactSpec, omega_max
+from dexlang.contacts.model import Cone, ContactModel
 from dexlang.contacts.registry import (
     contact_model,
     contact_model_names,
     register_contact_model,
     unregister_contact_model,
 )
+from dexlang.contacts.spec import ContactSpec, omega_max
 
 __all__ = [
     "Cone",

@@ -1,4 +1,5 @@
-"""What a contact model is (report sec. 4.1, 6.1) and one contact's parameters.
+"""What a contact model is (report sec. 4.1, 6.1); one contact's parameters are
+:class:`~dexlang.contacts.spec.ContactSpec`.
 
 A :class:`ContactModel` declares everything the rest of dexlang needs to know about a kind of
 finger contact, so that adding a model is one module (see ``docs/extending.md``):
@@ -25,15 +26,15 @@ and ``|f_z| = -f_z`` is the normal force.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 if TYPE_CHECKING:
-    from collections.abc import Sequence
+    from dexlang.contacts.spec import ContactSpec
 
-__all__ = ["Cone", "ContactModel", "ContactSpec", "omega_max"]
+__all__ = ["Cone", "ContactModel"]
 
 
 @dataclass(frozen=True)
@@ -178,44 +179,3 @@ class ContactModel(ABC):
         (the cone's rim at ``f_max``): one term of ``Omega_max`` (sec. 5)."""
         mu = spec.mu if self.cones(spec) else 0.0
         return float(np.hypot(mu * spec.f_max, spec.f_max))
-
-
-@dataclass(frozen=True)
-class ContactSpec:
-    """One finger contact (report sec. 4.1): its model's name and parameters (SI).
-
-    ``mu`` the tangential Coulomb coefficient ``mu_t`` (true cone); ``mu_n`` (m) the torsion
-    coefficient, ``|m_z| <= mu_n |f_z|`` (models with a torsion only); ``f_max`` (N) the largest
-    normal force the finger may apply; ``finger`` the finger's name, for messages.
-    """
-
-    model: str
-    mu: float
-    mu_n: float
-    f_max: float
-    finger: str = ""
-
-    def __post_init__(self) -> None:
-        self.kind.validate(self)
-
-    @property
-    def kind(self) -> ContactModel:
-        """The registered :class:`ContactModel` named ``model``."""
-        from dexlang.contacts.registry import contact_model
-
-        return contact_model(self.model)
-
-    @property
-    def cmod(self) -> int:
-        """``cmod_i``: the number of transmitted components."""
-        return self.kind.cmod
-
-    def scaled(self, *, friction: float = 1.0, force: float = 1.0) -> ContactSpec:
-        """The same contact with every friction coefficient times ``friction`` and ``f_max``
-        times ``force`` (the advice "more friction" / "more force" is verified with these)."""
-        return replace(self, mu=self.mu * friction, mu_n=self.mu_n * friction, f_max=self.f_max * force)
-
-
-def omega_max(specs: Sequence[ContactSpec]) -> float:
-    """``Omega_max = sum_i sqrt((mu_i f_max,i)^2 + f_max,i^2)`` of sec. 5 (N)."""
-    return float(sum(s.kind.longest_force(s) for s in specs))

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from dexlang.contacts.model import ContactModel, ContactSpec
+from dexlang.contacts.model import ContactModel
 from dexlang.contacts.registry import register_contact_model
+from dexlang.contacts.spec import ContactSpec
 
 __all__ = ["PointContact", "POINT"]
 

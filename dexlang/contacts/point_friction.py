@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from dexlang.contacts.model import Cone, ContactModel, ContactSpec
+from dexlang.contacts.model import Cone, ContactModel
 from dexlang.contacts.registry import register_contact_model
+from dexlang.contacts.spec import ContactSpec
 
 __all__ = ["PointFrictionContact", "POINT_FRICTION", "linearised_mu", "pyramid_cone_rows"]
 

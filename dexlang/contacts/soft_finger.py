@@ -17,9 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from dexlang.contacts.model import Cone, ContactModel, ContactSpec
+from dexlang.contacts.model import Cone, ContactModel
 from dexlang.contacts.point_friction import linearised_mu, pyramid_cone_rows
 from dexlang.contacts.registry import register_contact_model
+from dexlang.contacts.spec import ContactSpec
 
 __all__ = ["SoftFingerContact", "SOFT_FINGER"]
 

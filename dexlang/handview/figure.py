@@ -2,7 +2,7 @@
 
 ``hand_<name>.png`` has two panels, the projections on the hand frame's x-y plane (seen from
 ``+z``, above the palm) and x-z plane (seen from ``-y``), in metres, equal scales.  Per finger,
-in its colour (:func:`dexlang.preview.colors.finger_color`, the preview's and the plan
+in its colour (:func:`dexlang.colors.finger_color`, the preview's and the plan
 figures' colours): the sampled fingertip-centre workspace as a light point cloud
 (:mod:`dexlang.handview.workspace`), and on top, opaque, the finger at the zero pose - its
 joint origins joined by straight segments, the base marked by a square, the fingertip sphere as
@@ -16,9 +16,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from dexlang.colors import finger_color
 from dexlang.handview.layout import HandLayout
 from dexlang.handview.workspace import FingerWorkspace
-from dexlang.preview.colors import finger_color
 
 __all__ = ["figure_name", "draw_hand"]
 

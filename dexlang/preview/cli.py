@@ -50,7 +50,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def plan_for_preview(path: str | Path, method: str) -> tuple[dict[str, Any], Any, Any]:
     """Compile and plan ``path``: ``(plan JSON, Program, HandModel)``."""
-    from dexlang.compiled import compile_file
+    from dexlang.compiler import compile_file
     from dexlang.kinematics import HandModel
     from dexlang.plan import plan_to_json
     from dexlang.runtime import plan_program

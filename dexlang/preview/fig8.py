@@ -17,7 +17,7 @@ import math
 import numpy as np
 from PIL import Image, ImageDraw
 
-from dexlang.preview.colors import margin_color
+from dexlang.colors import margin_color
 from dexlang.preview.plan_view import ContactTrack, PlanView
 
 __all__ = ["Fig8Renderer"]

@@ -13,7 +13,7 @@ import numpy as np
 import viser
 from viser import uplot
 
-from dexlang.preview.colors import finger_color
+from dexlang.colors import finger_color
 from dexlang.preview.plan_view import PlanView
 
 __all__ = ["PlotSpec", "plot_specs", "PlanPlots"]

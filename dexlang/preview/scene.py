@@ -29,7 +29,8 @@ import trimesh
 import viser
 import viser.transforms as vtf
 
-from dexlang.preview import colors, meshes
+from dexlang import colors
+from dexlang.preview import meshes
 from dexlang.preview.plan_view import PlanView
 from dexlang.preview.skeleton import HandSkeleton, load_urdf_visuals
 

@@ -26,6 +26,7 @@ import re
 from pathlib import Path
 from typing import Any
 
+from dexlang.compiler import compile_checked
 from dexlang.errors import (
     DexError,
     PhysicsError,
@@ -214,7 +215,7 @@ class ReplCore:
         offset = len(before.split("\n")) if before else 0
         joined = f"{before}\n{text}" if before else text
         try:
-            program = self.session.compile_statements(joined, REPL_FILE)
+            program = compile_checked(*self.session.check_statements(joined, REPL_FILE))
         except SourceErrors as errors:
             raise SourceErrors([_relocate(e, offset) for e in errors.errors]) from None
         first_new = self._moves_run
@@ -246,7 +247,7 @@ class ReplCore:
 
     def _plan_call(self, call: str) -> str:
         """Compile and plan a task call; it becomes the current plan."""
-        program = self.session.compile(call)
+        program = compile_checked(*self.session.check_run(call))
         plan = self._planned(program)
         self._adopt(plan, program)
         from dexlang.runtime.report import summary_table

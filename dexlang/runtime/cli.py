@@ -81,7 +81,7 @@ def write_plan_file(plan, target: str, log) -> None:
 def run_run(args: argparse.Namespace) -> int:
     """Handler of ``dex run``: the outputs are checked before anything is planned, and the
     verdict is printed before they are written (a failure to write them cannot hide it)."""
-    from dexlang.compiled import compile_file
+    from dexlang.compiler import compile_file
     from dexlang.kinematics import HandModel
     from dexlang.paths import input_file, output_file, output_folder
     from dexlang.runtime import plan_program

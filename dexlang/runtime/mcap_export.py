@@ -41,9 +41,9 @@ import numpy as np
 import pinocchio as pin
 from mcap.writer import Writer
 
+from dexlang.colors import finger_color
 from dexlang.errors import DexError
 from dexlang.kinematics import HandModel
-from dexlang.preview.colors import finger_color
 from dexlang.runtime.foxglove_schemas import SCHEMAS
 
 __all__ = ["FORCE_SCALE", "HAND_FRAME", "OBJECT_FRAME", "TOPICS", "frame_names", "write_mcap"]

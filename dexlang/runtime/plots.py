@@ -2,7 +2,7 @@
 
 Every figure is titled with the program's file and what it shows; every time axis marks the
 move boundaries with the move's index, kind and source line; a finger has the same colour in
-every figure and in the preview (:func:`dexlang.preview.colors.finger_color`, by the finger's
+every figure and in the preview (:func:`dexlang.colors.finger_color`, by the finger's
 index in the plan's hand); quantities are SI (N, N·m, m, s).  A figure that would be empty is
 not written:
 
@@ -36,8 +36,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from dexlang.colors import finger_color
 from dexlang.compiled.ir import condition_text
-from dexlang.preview.colors import finger_color
 from dexlang.runtime.readings import GuardSeries, environment_wrench, guard_series
 from dexlang.sensors import SENSOR_KINDS
 

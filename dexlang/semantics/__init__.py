@@ -12,7 +12,17 @@
 * :mod:`~dexlang.semantics.session` - the REPL's incremental session.
 """
 
-from dexlang.semantics.checker import Analysis, analyse, check_path
-from dexlang.semantics.session import Defined, Session
+from dexlang.semantics.checker import Analysis, analyse, check_file, check_path, check_source, check_text
+from dexlang.semantics.session import CheckedRun, Defined, Session
 
-__all__ = ["Session", "Defined", "Analysis", "analyse", "check_path"]
+__all__ = [
+    "Session",
+    "Defined",
+    "CheckedRun",
+    "Analysis",
+    "analyse",
+    "check_path",
+    "check_text",
+    "check_file",
+    "check_source",
+]

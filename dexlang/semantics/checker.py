@@ -24,12 +24,21 @@ from dexlang.errors import SourceError, SourceErrors, UsageError
 from dexlang.semantics.definitions import DefinitionReader
 from dexlang.semantics.evaluate import FUNCTIONS, UNKNOWN
 from dexlang.semantics.model import CheckedProgram, Definitions, Diagnostics, MovePlan
-from dexlang.semantics.modules import LoadedProgram, load_program
+from dexlang.semantics.modules import LoadedProgram, load_program, load_source
 from dexlang.semantics.tasks import Count, TaskWalker
 from dexlang.semantics.values import Values
 from dexlang.syntax import ast
 
-__all__ = ["Analysis", "Checker", "analyse", "check_path", "KIND_WORDS"]
+__all__ = [
+    "Analysis",
+    "Checker",
+    "analyse",
+    "check_path",
+    "check_text",
+    "check_file",
+    "check_source",
+    "KIND_WORDS",
+]
 
 #: The word for each kind of definition, as used in messages and by the REPL.
 KIND_WORDS: dict[type, str] = {
@@ -332,3 +341,19 @@ def check_path(path: Path, *, compile_mode: bool) -> Analysis:
         raise UsageError(f"no such file: {path}")
     loaded: LoadedProgram = load_program(path)
     return analyse(loaded.modules, loaded.errors, main=loaded.main, compile_mode=compile_mode)
+
+
+def check_text(text: str, filename: str, base_dir: str | Path, *, compile_mode: bool) -> Analysis:
+    """Check source text (not from a file); imports by path resolve against ``base_dir``."""
+    loaded, _ = load_source(text, filename, Path(base_dir).resolve())
+    return analyse(loaded.modules, loaded.errors, main=loaded.main, compile_mode=compile_mode)
+
+
+def check_file(path: str | Path) -> None:
+    """Check a program or library file; raises SourceErrors listing every error found."""
+    check_path(Path(path), compile_mode=False).raise_errors()
+
+
+def check_source(text: str, filename: str = "<input>", base_dir: str | Path = ".") -> None:
+    """Check program or library text; raises SourceErrors listing every error found."""
+    check_text(text, filename, base_dir, compile_mode=False).raise_errors()

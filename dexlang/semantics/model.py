@@ -1,6 +1,6 @@
 """What the checker produces: resolved definitions and expanded, checked moves.
 
-The compiler (:mod:`dexlang.compiled.compiler`) turns a :class:`CheckedProgram` into the IR's
+The compiler (:mod:`dexlang.compiler`) turns a :class:`CheckedProgram` into the IR's
 :class:`~dexlang.compiled.ir.Program` by sampling trajectories and building force areas.
 """
 

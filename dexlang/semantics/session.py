@@ -17,18 +17,18 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
-from dexlang.compiled.ir import Program
 from dexlang.errors import SourceErrors, SourceSpan, UsageError
 from dexlang.semantics.checker import Checker
 from dexlang.semantics.evaluate import FUNCTIONS, did_you_mean
+from dexlang.semantics.model import CheckedProgram
 from dexlang.semantics.modules import load_source
 from dexlang.source import split_lines
 from dexlang.syntax import ast, parse, parse_statements
 from dexlang.syntax.lexicon import unclosed_bracket
 
-__all__ = ["Session", "Defined"]
+__all__ = ["Session", "Defined", "CheckedRun"]
 
 #: (name, kind) of one definition, kind among constant, hand, object, table, hole, grasp,
 #: task and run.
@@ -75,6 +75,14 @@ def _span_text(text: str, span: SourceSpan) -> str:
         lines[-1] = lines[-1][: span.end_column - 1]
         lines[0] = lines[0][span.column - 1 :]
     return "\n".join(lines)
+
+
+class CheckedRun(NamedTuple):
+    """A run checked against the session: the program and the text of every source it uses
+    (for error carets), what :func:`dexlang.compiler.compile_checked` takes."""
+
+    program: CheckedProgram
+    sources: dict[str, str]
 
 
 class Session:
@@ -156,24 +164,24 @@ class Session:
         text = self._run_text.get(self._run.span.file, "")
         return _span_text(text, self._run.span).removeprefix("run").strip()
 
-    # ------------------------------------------------------------------ compiling
-    def compile(self, run_call: str | None = None) -> Program:
-        """The program for ``run TASK(args)`` (``run_call`` like ``insert(2 mm)``; default: the
-        last ``run`` fed)."""
+    # ------------------------------------------------------------------ runs
+    def check_run(self, run_call: str | None = None) -> CheckedRun:
+        """The checked program for ``run TASK(args)`` (``run_call`` like ``insert(2 mm)``;
+        default: the last ``run`` fed), for :func:`dexlang.compiler.compile_checked`."""
         if run_call is None:
             if self._run is None:
                 raise UsageError("nothing to run: give a task call, e.g. main()")
-            return self._compile(self._run, self._run_text, [])
+            return self._check_run(self._run, self._run_text, [])
         text = run_call.strip()
         text = text if text.startswith("run ") else f"run {text}"
         module = parse(text, "<run>")
         runs = [i for i in module.items if isinstance(i, ast.RunAst)]
         if len(runs) != 1 or len(module.items) != 1:
             raise UsageError(f"not a task call: {run_call}")
-        return self._compile(runs[0], {"<run>": text}, [])
+        return self._check_run(runs[0], {"<run>": text}, [])
 
-    def compile_statements(self, text: str, filename: str = "<repl>") -> Program:
-        """The program of task-body statements typed on their own (moves, calls, ``grasp``)."""
+    def check_statements(self, text: str, filename: str = "<repl>") -> CheckedRun:
+        """The checked program of task-body statements typed on their own (moves, calls, ``grasp``)."""
         body = parse_statements(text, filename)
         span = body[0].span if body else None
         if span is None:
@@ -181,13 +189,11 @@ class Session:
         task = ast.TaskAst(ast.Ident(_REPL_TASK, span), (), body, span)
         run = ast.RunAst(ast.Ident(_REPL_TASK, span), (), span)
         extra = ast.Module(f"{filename}\0task", "", (task,))
-        return self._compile(run, {filename: text}, [extra])
+        return self._check_run(run, {filename: text}, [extra])
 
-    def _compile(self, run: ast.RunAst, sources: dict[str, str], extra: list[ast.Module]) -> Program:
+    def _check_run(self, run: ast.RunAst, sources: dict[str, str], extra: list[ast.Module]) -> CheckedRun:
         """Check ``extra`` (statements typed on their own) and walk ``run`` against the session,
-        expand it and compile the moves; the session is left as it was."""
-        from dexlang.compiled.compiler import compile_checked
-
+        expanding its moves; the session is left as it was."""
         checker = self._checker
         mark = checker.mark()
         diag = checker.diagnostics(sources)
@@ -200,4 +206,4 @@ class Session:
             program = checker.program(run.span.file, moves)
         finally:
             checker.rollback(mark)
-        return compile_checked(program, diag.sources)
+        return CheckedRun(program, dict(diag.sources))

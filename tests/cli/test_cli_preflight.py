@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.kinematics import HandModel, initial_state
 
 ROOT = Path(__file__).resolve().parents[2]

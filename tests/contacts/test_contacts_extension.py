@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dexlang.compiled import compile_source
+from dexlang.compiler import compile_source
 from dexlang.contacts import (
     ContactSpec,
     contact_model_names,

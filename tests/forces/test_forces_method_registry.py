@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.forces import solve_step
 from dexlang.forces.examples import peg_force_area, peg_grasp, random_grasp
 from dexlang.forces.force_area import box_vertices

@@ -31,9 +31,10 @@ from typing import Any
 
 from hypothesis import strategies as st
 
-from dexlang.compiled import check_source, compile_source
+from dexlang.compiler import compile_checked, compile_source
 from dexlang.errors import DexError, SourceError, SourceErrors
 from dexlang.limits import MAX_NESTING
+from dexlang.semantics import check_source
 from dexlang.source import line_text
 
 __all__ = ["SOURCES", "Case", "cases", "run_case", "run_feed", "Outcome"]
@@ -314,7 +315,7 @@ def run_feed(case: Case, budget: float = 60.0) -> Outcome:
             session = Session(case.path.parent)
             session.feed(case.text)
             if session.run_call is not None:
-                bad = _not_finite(session.compile().to_json(), "program")
+                bad = _not_finite(compile_checked(*session.check_run()).to_json(), "program")
                 return Outcome("feed", None if bad is None else f"not finite in the compiled program: {bad}")
             return Outcome("feed")
     except DexError as exc:

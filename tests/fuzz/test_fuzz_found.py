@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 
-from dexlang.compiled import compile_source
+from dexlang.compiler import compile_source
 
 NO_CHAMFER = """use hands.karlsruhe
 object peg { cylinder radius 10 mm length 120 mm mass 50 g at (0, 0, -145) mm }

@@ -15,11 +15,11 @@ import pinocchio as pin
 import pytest
 from matplotlib.image import imread
 
+from dexlang.colors import finger_color
 from dexlang.handview.layout import hand_layout
 from dexlang.handview.load import load_hands
 from dexlang.handview.workspace import finger_workspace, grid_size
 from dexlang.kinematics import HandModel
-from dexlang.preview.colors import finger_color
 from dexlang.resources import stdlib_dir
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -14,7 +14,7 @@ from dexlang.errors import PhysicsError
 from dexlang.kinematics import HandModel, KinematicRun, RollingIntegrator, initial_state
 
 try:
-    from dexlang.compiled import compile_file
+    from dexlang.compiler import compile_file
     from dexlang.motion import ScrewPath
 
     compile_file.__name__  # noqa: B018 - the lazy attribute imports the compiler now

@@ -9,9 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dexlang.compiled import check_file, compile_file
 from dexlang.compiled.ir import FingerDef, Transform
+from dexlang.compiler import compile_file
 from dexlang.resources import stdlib_dir
+from dexlang.semantics import check_file
 from dexlang.syntax import ast, parse
 
 ROOT = Path(__file__).resolve().parents[2]

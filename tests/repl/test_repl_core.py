@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.repl.core import CONTINUATION_PROMPT, PROMPT, ReplCore, help_text
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -266,6 +266,6 @@ def test_load_resolves_the_files_own_imports_and_save_keeps_them_valid(tmp_path)
     saved = tmp_path / "elsewhere" / "s.dex"
     saved.parent.mkdir()
     core.feed_line(f":save {saved}")
-    from dexlang.compiled import check_file
+    from dexlang.semantics import check_file
 
     check_file(saved)  # raises on any error

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.plan import plan_to_json
 from dexlang.runtime import plan_program
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.kinematics import HandModel
 from dexlang.plan import plan_to_json
 from dexlang.runtime import plan_program

@@ -14,7 +14,7 @@ import pytest
 from mcap.reader import make_reader
 from scipy.spatial.transform import Rotation
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.errors import DexError
 from dexlang.kinematics import HandModel
 from dexlang.runtime.foxglove_schemas import SCHEMAS

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from dexlang.preview.colors import finger_color
+from dexlang.colors import finger_color
 from dexlang.runtime.plots import figures, move_label, write_plots
 
 ROOT = Path(__file__).resolve().parents[2]

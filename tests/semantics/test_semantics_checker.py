@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dexlang.compiled import check_file, check_source, compile_source
 from dexlang.compiled.ir import BoolOp, Comparison, HoleBlock, TablePlane
+from dexlang.compiler import compile_source
 from dexlang.errors import SourceErrors
+from dexlang.semantics import check_file, check_source
 
 BASE = """use hands.karlsruhe
 object peg { cylinder radius 9 mm length 120 mm mass 50 g at (0, 0, -160) mm }

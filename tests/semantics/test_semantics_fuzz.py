@@ -9,7 +9,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from dexlang.compiled import compile_source
+from dexlang.compiler import compile_source
 from dexlang.errors import DexError
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from dexlang.compiled import check_source
 from dexlang.errors import SourceErrors
+from dexlang.semantics import check_source
 
 BASE = "use hands.karlsruhe\nobject peg { cylinder radius 9 mm length 120 mm mass 50 g at (0, 0, -160) mm }\ngrasp g {\n  contact f1 on side(90 deg, 0 mm) model PF mu 0.4 fmax 5 N\n  contact f2 on side(210 deg, 0 mm) model PF mu 0.4 fmax 5 N\n}\n"
 

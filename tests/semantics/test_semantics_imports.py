@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from dexlang.compiled import check_file
 from dexlang.errors import SourceErrors
 from dexlang.limits import MAX_SOURCE_SIZE
+from dexlang.semantics import check_file
 
 
 def check(tmp_path: Path, text: str) -> list[str]:

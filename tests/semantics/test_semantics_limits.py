@@ -9,9 +9,10 @@ from pathlib import Path
 import pytest
 
 from dexlang import limits
-from dexlang.compiled import check_source, compile_source
+from dexlang.compiler import compile_source
 from dexlang.errors import SourceErrors
 from dexlang.limits import MAX_CALL_DEPTH, MAX_ITERATIONS, MAX_MOVES, MAX_SPECTRUM_RUNS
+from dexlang.semantics import check_source
 
 ROOT = Path(__file__).resolve().parents[2]
 BASE = (

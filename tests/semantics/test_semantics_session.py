@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from dexlang.compiled.ir import GraspDef, HandDef
+from dexlang.compiler import compile_checked
 from dexlang.errors import SourceErrors, UsageError
 from dexlang.semantics import Session
 
@@ -51,31 +52,33 @@ def test_errors_leave_the_session_unchanged(session: Session) -> None:
 
 def test_compile_a_call(session: Session) -> None:
     session.feed(TASK)
-    program = session.compile("down(10 mm)")
+    program = compile_checked(*session.check_run("down(10 mm)"))
     (move,) = program.moves
     np.testing.assert_allclose(move.trajectory.positions[-1], [0, 0, -0.17])
-    assert session.compile("run down(2 mm)").moves[0].call_stack == ("down",)
+    assert compile_checked(*session.check_run("run down(2 mm)")).moves[0].call_stack == ("down",)
     with pytest.raises(SourceErrors, match="takes 1 argument"):
-        session.compile("down()")
+        compile_checked(*session.check_run("down()"))
     with pytest.raises(UsageError):
-        session.compile(None)
+        session.check_run(None)
 
 
 def test_run_statement_is_remembered(session: Session) -> None:
     defined = session.feed(TASK + "\nrun down(4 mm)")
     assert ("down", "run") in defined
     assert session.run_call == "down(4 mm)"
-    assert len(session.compile().moves) == 1
+    assert len(compile_checked(*session.check_run()).moves) == 1
 
 
 def test_compile_statements(session: Session) -> None:
     session.feed(TASK)
-    program = session.compile_statements(
-        "grasp g\nFREE_MOVE rotate 10 deg about (0, 0, 1) over 1 s force weight\ndown(3 mm)"
+    program = compile_checked(
+        *session.check_statements(
+            "grasp g\nFREE_MOVE rotate 10 deg about (0, 0, 1) over 1 s force weight\ndown(3 mm)"
+        )
     )
     assert [m.motion.kind for m in program.moves] == ["rotate", "translate"]
     with pytest.raises(SourceErrors) as info:
-        session.compile_statements("FREE_MOVE translate (0, 0, 1) mm over 1 s force weight")
+        session.check_statements("FREE_MOVE translate (0, 0, 1) mm over 1 s force weight")
     assert info.value.errors[0].hint == "add 'grasp NAME' before the first move"
     assert "__repl__" not in session.names()
 
@@ -122,7 +125,7 @@ def test_an_error_inside_an_earlier_input_shows_that_input_s_line(session: Sessi
     session.feed("task down2(d) {\n  grasp g\n  FREE_MOVE translate (0, 0, -d) over 1 s force weight\n}")
     session.feed("const unrelated = 1 mm")
     with pytest.raises(SourceErrors) as info:
-        session.compile_statements("down2(3 N)")
+        session.check_statements("down2(3 N)")
     (err,) = info.value.errors
     assert (err.span.line, err.source_line) == (3, "  FREE_MOVE translate (0, 0, -d) over 1 s force weight")
     assert err.notes == ("in down2(3 N) called at <repl>:1:1",)
@@ -156,4 +159,4 @@ def test_feeding_costs_the_same_however_long_the_session(tmp_path: Path) -> None
         costs.append(time.perf_counter() - start)
     early, late = statistics.median(costs[20:220]), statistics.median(costs[-200:])
     assert late < 2.5 * early, (early, late)
-    assert len(s.compile("t1998(1 mm)").moves) == 1  # a chain of 50 calls
+    assert len(s.check_run("t1998(1 mm)").program.moves) == 1  # a chain of 50 calls

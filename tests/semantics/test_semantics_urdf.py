@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from dexlang.compiled import check_file
 from dexlang.errors import SourceErrors
 from dexlang.limits import MAX_URDF_JOINTS, MAX_URDF_LINKS, MAX_URDF_SIZE
+from dexlang.semantics import check_file
 
 LIMIT = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
 

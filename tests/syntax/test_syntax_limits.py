@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import pytest
 
-from dexlang.compiled import check_source, compile_source
+from dexlang.compiler import compile_source
 from dexlang.errors import SourceErrors
 from dexlang.limits import MAX_NESTING, MAX_SOURCE_SIZE
+from dexlang.semantics import check_source
 from dexlang.semantics.evaluate import evaluate
 from dexlang.syntax import parse, parse_expression, parse_statements
 

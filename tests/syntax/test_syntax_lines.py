@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from dexlang.compiled import check_source
 from dexlang.errors import SourceErrors
+from dexlang.semantics import check_source
 from dexlang.source import SHOWN_COLUMNS, line_text, printable, render_caret, split_lines
 from dexlang.syntax import parse
 

@@ -1,4 +1,5 @@
-"""The compiler: a checked program to the IR :class:`~dexlang.compiled.ir.Program`.
+"""The compiler, the pipeline's stage after the checker: a checked program
+(:class:`~dexlang.semantics.model.CheckedProgram`) to the IR :class:`~dexlang.compiled.ir.Program`.
 
 Per move it resolves the time law (duration from a speed, ``dt`` from a resolution), samples
 the object trajectory with :func:`dexlang.motion.sample_motion` starting at the nominal end
@@ -14,7 +15,6 @@ from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import ConvexHull
 
 from dexlang.compiled.ir import (
     ForceArea,
@@ -29,15 +29,12 @@ from dexlang.compiled.ir import (
 from dexlang.errors import SourceError, SourceErrors, SourceSpan
 from dexlang.limits import MAX_SAMPLES, MAX_SAMPLES_PER_MOVE
 from dexlang.motion import dt_for_resolution, duration_for_speed, sample_motion
-from dexlang.semantics.checker import analyse, check_path
+from dexlang.semantics.checker import check_path, check_text
 from dexlang.semantics.model import CheckedProgram, Diagnostics, ForcePlan, MotionPlan, MovePlan
-from dexlang.semantics.modules import load_source
 
 __all__ = [
     "compile_file",
     "compile_source",
-    "check_file",
-    "check_source",
     "compile_checked",
     "force_area",
     "time_law",
@@ -61,6 +58,8 @@ def force_area(lo: np.ndarray, hi: np.ndarray) -> ForceArea:
         vertices[:, axis] = lo[axis] + corners[:, column] * (hi[axis] - lo[axis])
     equations = None
     if len(axes) >= 2:
+        from scipy.spatial import ConvexHull  # qhull: only programs with a force box pay its import
+
         equations = ConvexHull(vertices[:, list(axes)]).equations
     return ForceArea(lo.copy(), hi.copy(), vertices, equations, axes)
 
@@ -196,20 +195,8 @@ def compile_file(path: str | Path) -> Program:
 
 def compile_source(text: str, filename: str = "<input>", base_dir: str | Path = ".") -> Program:
     """Check and compile program text; imports by path resolve against ``base_dir``."""
-    loaded, _ = load_source(text, filename, Path(base_dir).resolve())
-    analysis = analyse(loaded.modules, loaded.errors, main=loaded.main, compile_mode=True)
+    analysis = check_text(text, filename, base_dir, compile_mode=True)
     analysis.raise_errors()
     if analysis.program is None:
         raise _no_run(filename)
     return compile_checked(analysis.program, analysis.sources)
-
-
-def check_file(path: str | Path) -> None:
-    """Check a program or library file; raises SourceErrors listing every error found."""
-    check_path(Path(path), compile_mode=False).raise_errors()
-
-
-def check_source(text: str, filename: str = "<input>", base_dir: str | Path = ".") -> None:
-    """Check program or library text; raises SourceErrors listing every error found."""
-    loaded, _ = load_source(text, filename, Path(base_dir).resolve())
-    analyse(loaded.modules, loaded.errors, main=loaded.main, compile_mode=False).raise_errors()

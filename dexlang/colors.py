@@ -1,4 +1,5 @@
-"""Colours of the preview: fixed ones per role and a green-to-red ramp for shrinking margins."""
+"""Colours shared by every picture of a plan (the preview, the figures, the MCAP export, the hand
+view): fixed ones per role, one per finger, and a green-to-red ramp for shrinking margins."""
 
 from __future__ import annotations
 

@@ -11,9 +11,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from dexlang.compiled import compile_file, compile_source
-from dexlang.compiled.compiler import force_area
 from dexlang.compiled.ir import CompliantSpec, MoveKind, Program
+from dexlang.compiler import compile_file, compile_source, force_area
 
 ROOT = Path(__file__).resolve().parents[2]
 
