@@ -166,14 +166,16 @@ def summary(program: Any) -> str:
 
 
 # ---------------------------------------------------------------------- front ends
-# ``dex run`` (runtime), ``dex repl`` and ``dex preview``: their registrars import nothing
+# ``dex run`` (runtime), ``dex sweep``, ``dex repl`` and ``dex preview``: their registrars import nothing
 # heavy, so ``dex check`` starts without numpy-heavy stages or Viser.
 
 from dexlang.preview.cli import add_parser as _add_preview  # noqa: E402
 from dexlang.repl.cli import add_parser as _add_repl  # noqa: E402
 from dexlang.runtime.cli import add_parser as _add_run  # noqa: E402
+from dexlang.sweep.cli import add_parser as _add_sweep  # noqa: E402
 
 register(_add_run)
+register(_add_sweep)
 register(_add_repl)
 register(_add_preview)
 

@@ -1,0 +1,197 @@
+"""The sweep engine on Dask distributed: an embedded ``LocalCluster`` or an existing cluster.
+
+:class:`Engine` starts, by default, a ``LocalCluster`` of ``workers`` processes with one
+thread each (the planner holds the GIL in numpy and Pinocchio, so processes, not threads),
+its scheduler and its dashboard bound to 127.0.0.1; with ``scheduler`` it connects to an
+existing one (``tcp://HOST:PORT``, started with ``dask scheduler`` and ``dask worker``).
+
+:meth:`Engine.run` sends the points out in chunks, each chunk one Dask task
+(:func:`dexlang.sweep.point.evaluate_chunk`) that carries the program bundle.  Chunk sizes
+follow guided self-scheduling: the first chunks hold one point each, then as many points as
+take about :data:`CHUNK_SECONDS` at the mean time per point measured so far, but never more
+than the remaining points spread over twice the cluster's threads (so the last chunks are
+small and the workers finish together).  At most two chunks per worker thread are submitted
+at a time (one running, one queued), so neither the driver nor the scheduler holds more than
+that however many points a sweep has, and a new worker is used as soon as it joins.
+
+A worker that dies (killed, out of memory) loses its running chunk; the scheduler gives it to
+another worker.  A chunk whose workers keep dying (``KilledWorker``, Dask's
+``distributed.scheduler.allowed-failures``) is split into single points, and a single point
+that kills its workers becomes a row with status ``error`` saying so: the sweep goes on.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+import os
+import sys
+import uuid
+from collections import deque
+from collections.abc import Callable
+from typing import Any, TextIO
+
+import numpy as np
+
+from dexlang.errors import UsageError
+from dexlang.sweep.point import RESULT_COLUMNS, PointResult, SweepJob, evaluate_chunk
+
+__all__ = ["Engine", "ChunkSizer", "CHUNK_SECONDS", "MAX_CHUNK", "CONNECT_TIMEOUT"]
+
+#: A point as sent to a worker: its number and its swept values (SI).
+Point = tuple[int, tuple[float, ...]]
+
+#: The planning time a chunk aims at (s): Dask's per-task cost (a few ms) stays below 1 %.
+CHUNK_SECONDS = 1.0
+#: The most points in one chunk.
+MAX_CHUNK = 1000
+#: How long to try to reach an existing scheduler (s).
+CONNECT_TIMEOUT = 10.0
+
+
+class ChunkSizer:
+    """Chunk sizes from the measured time per point (see the module's doc)."""
+
+    def __init__(self, seconds: float = CHUNK_SECONDS) -> None:
+        self.seconds = seconds
+        self.mean: float | None = None  # exponentially weighted mean time per point, s
+        self._weight = 0.0
+
+    def observe(self, results: list[PointResult]) -> None:
+        """Learn from finished points (their ``wall_time``)."""
+        for result in results:
+            t = float(result.row["wall_time"] or 0.0)
+            self._weight = min(self._weight + 1.0, 50.0)
+            self.mean = t if self.mean is None else self.mean + (t - self.mean) / self._weight
+
+    def size(self, remaining: int, threads: int) -> int:
+        """How many of ``remaining`` points the next chunk takes on ``threads`` threads."""
+        want = 1 if self.mean is None else math.ceil(self.seconds / max(self.mean, 1e-6))
+        guided = math.ceil(remaining / (2 * max(threads, 1)))
+        return max(1, min(want, guided, MAX_CHUNK))
+
+
+def _died_row(job: SweepJob, index: int, point: tuple[float, ...], exc: BaseException) -> PointResult:
+    row: dict[str, Any] = {"point": index, **job.parameter_columns(point), **dict.fromkeys(RESULT_COLUMNS)}
+    row.update(
+        status="error",
+        wall_time=0.0,
+        error=f"the worker process died while planning this point, each time it was tried ({exc})",
+    )
+    return PointResult(row)
+
+
+class Engine:
+    """A Dask client on an embedded LocalCluster or on an existing scheduler (a context
+    manager: the cluster it started is closed on leaving)."""
+
+    def __init__(
+        self,
+        *,
+        scheduler: str | None = None,
+        workers: int | None = None,
+        dashboard: str = "127.0.0.1:8787",
+        log: TextIO = sys.stdout,
+    ) -> None:
+        self.scheduler = scheduler
+        self.workers = workers or os.cpu_count() or 1
+        self.dashboard = dashboard
+        self.log = log
+        self.cluster: Any = None
+        self.client: Any = None
+
+    def __enter__(self) -> Engine:
+        from distributed import Client, LocalCluster
+
+        if self.scheduler is None:
+            self.cluster = LocalCluster(
+                n_workers=self.workers,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                scheduler_port=0,
+                dashboard_address=self.dashboard,
+                silence_logs=logging.ERROR,
+            )
+            self.client = Client(self.cluster)
+        else:
+            try:
+                self.client = Client(self.scheduler, timeout=CONNECT_TIMEOUT)
+            except (OSError, ValueError, TypeError) as exc:
+                raise UsageError(
+                    f"--scheduler {self.scheduler}: cannot reach the scheduler ({exc})"
+                ) from None
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+    @property
+    def dashboard_link(self) -> str | None:
+        """The dashboard's address, if the scheduler serves one."""
+        try:
+            return str(self.client.dashboard_link)
+        except (AttributeError, KeyError):
+            return None
+
+    def threads(self) -> int:
+        """The worker threads the cluster has now."""
+        return int(sum(self.client.nthreads().values()))
+
+    def run(
+        self,
+        job: SweepJob,
+        points: np.ndarray,
+        indices: np.ndarray,
+        on_results: Callable[[list[PointResult]], None],
+        sizer: ChunkSizer | None = None,
+    ) -> None:
+        """Plan ``points`` (n x k, SI; ``indices`` their point numbers), calling
+        ``on_results`` with each finished chunk's results, in the order they finish."""
+        from distributed import as_completed
+
+        sizer = sizer or ChunkSizer()
+        pending: deque[Point] = deque(
+            (int(i), tuple(float(v) for v in p)) for i, p in zip(indices, points, strict=True)
+        )
+        alone: deque[Point] = deque()  # points of chunks whose workers died: one per task
+        running: dict[Any, list[Point]] = {}
+        finished = as_completed()
+        tag = uuid.uuid4().hex[:8]
+        serial = itertools.count()
+
+        def submit() -> None:
+            threads = max(self.threads(), 1)
+            while (pending or alone) and len(running) < 2 * threads:
+                if alone:
+                    chunk = [alone.popleft()]
+                else:
+                    size = sizer.size(len(pending), threads)
+                    chunk = [pending.popleft() for _ in range(min(size, len(pending)))]
+                key = f"dex-sweep-{tag}-{next(serial)}"
+                future = self.client.submit(evaluate_chunk, job, chunk, key=key, pure=False)
+                running[future] = chunk
+                finished.add(future)
+
+        submit()
+        try:
+            for future in finished:
+                chunk = running.pop(future)
+                try:
+                    results = future.result()
+                except Exception as exc:  # KilledWorker: its workers kept dying
+                    if len(chunk) > 1:
+                        alone.extend(chunk)
+                        submit()
+                        continue
+                    results = [_died_row(job, *chunk[0], exc)]
+                sizer.observe(results)
+                on_results(results)
+                submit()
+        finally:
+            if running:
+                self.client.cancel(list(running))
