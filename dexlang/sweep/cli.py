@@ -156,8 +156,9 @@ def _check_corners(program: Any, job: Any, ranges: list[Any]) -> None:
             program.compile(job.values(corner))
         except SourceErrors as exc:
             where = ", ".join(f"{r.name} = {r.shown(v)}" for r, v in zip(ranges, corner, strict=True))
+            options = ", ".join(f"--param {r.text}" for r in ranges)
             raise UsageError(
-                f"--param: the program does not check at {where}:\n{exc.render()}"
+                f"{options}: the program does not check at {where}:\n{exc.render()}"
                 "\nhint: narrow the range to values the program accepts"
             ) from None
 

@@ -26,11 +26,10 @@ import itertools
 import logging
 import math
 import os
-import sys
 import uuid
 from collections import deque
 from collections.abc import Callable
-from typing import Any, TextIO
+from typing import Any
 
 import numpy as np
 
@@ -92,16 +91,22 @@ class Engine:
         scheduler: str | None = None,
         workers: int | None = None,
         dashboard: str = "127.0.0.1:8787",
-        log: TextIO = sys.stdout,
     ) -> None:
         self.scheduler = scheduler
         self.workers = workers or os.cpu_count() or 1
         self.dashboard = dashboard
-        self.log = log
         self.cluster: Any = None
         self.client: Any = None
 
     def __enter__(self) -> Engine:
+        try:
+            self._start()
+        except BaseException:  # Ctrl-C while the cluster starts: stop what did start
+            self.__exit__()
+            raise
+        return self
+
+    def _start(self) -> None:
         from distributed import Client, LocalCluster
 
         if self.scheduler is None:
@@ -115,20 +120,19 @@ class Engine:
                 silence_logs=logging.ERROR,
             )
             self.client = Client(self.cluster)
-        else:
-            try:
-                self.client = Client(self.scheduler, timeout=CONNECT_TIMEOUT)
-            except (OSError, ValueError, TypeError) as exc:
-                raise UsageError(
-                    f"--scheduler {self.scheduler}: cannot reach the scheduler ({exc})"
-                ) from None
-        return self
+            return
+        try:
+            self.client = Client(self.scheduler, timeout=CONNECT_TIMEOUT)
+        except (OSError, ValueError, TypeError) as exc:
+            raise UsageError(f"--scheduler {self.scheduler}: cannot reach the scheduler ({exc})") from None
 
     def __exit__(self, *exc: object) -> None:
         if self.client is not None:
             self.client.close()
+            self.client = None
         if self.cluster is not None:
             self.cluster.close()
+            self.cluster = None
 
     @property
     def dashboard_link(self) -> str | None:

@@ -103,8 +103,15 @@ def _one(table: Any, r: ParamRange, plt: Any, out: Path) -> Path:
         mine = (kinds == kind) & np.isfinite(margin)
         ax.scatter(x[mine], margin[mine], color=OUTCOME_COLOURS[kind], s=28, zorder=2)
         lost = (kinds == kind) & ~np.isfinite(margin)
-        ax.scatter(x[lost], np.full(lost.sum(), 0.03), transform=ax.get_xaxis_transform(), marker="x",
-                   color=OUTCOME_COLOURS[kind], s=40, zorder=2)  # fmt: skip
+        ax.scatter(
+            x[lost],
+            np.full(lost.sum(), 0.03),
+            transform=ax.get_xaxis_transform(),
+            marker="x",
+            color=OUTCOME_COLOURS[kind],
+            s=40,
+            zorder=2,
+        )
     ax.axhline(0.0, color="k", lw=0.8, ls="--")
     ax.set_xlabel(_label(r))
     ax.set_ylabel("least margin [N]")

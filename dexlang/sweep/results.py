@@ -87,7 +87,8 @@ class ResultFile:
         return self.path.exists() or self.journal.exists()
 
     def open(self, *, resume: bool) -> Any:
-        """Open for appending; returns the rows already there (a :class:`pyarrow.Table`)."""
+        """Check the file and return the rows already there (a :class:`pyarrow.Table`); the
+        journal is created with the first rows appended."""
         if self.exists() and not resume:
             raise UsageError(
                 f"--out {self.path}: the file exists\nhint: --resume completes that sweep; "
@@ -100,7 +101,6 @@ class ResultFile:
             if self.journal.exists():
                 _cut_torn_line(self.journal)
             rows = self.read()
-            self._out = self.journal.open("a", encoding="utf-8")
         except OSError as exc:
             raise UsageError(f"--out {self.path}: {exc.strerror}") from None
         return rows
@@ -143,6 +143,8 @@ class ResultFile:
 
     def append(self, rows: list[dict[str, Any]]) -> None:
         """Append rows (one line each) and flush them to the operating system."""
+        if self._out is None:
+            self._out = self.journal.open("a", encoding="utf-8")
         self._out.write("".join(json.dumps(row) + "\n" for row in rows))
         self._out.flush()
 
@@ -152,7 +154,7 @@ class ResultFile:
         if self._out is not None:
             self._out.close()
             self._out = None
-        if not self.parquet:
+        if not self.parquet or not self.journal.exists():
             return
         import pyarrow.parquet as pq
 

@@ -1,0 +1,282 @@
+"""``dex sweep`` on real Dask clusters (loopback only): an embedded LocalCluster, a scheduler
+and workers started as separate processes, a worker killed mid-sweep, Ctrl-C and --resume.
+
+Every row is checked against the same point planned in this process through the public
+planning API (``compile_source`` + ``plan_program``), reduced here from the plan JSON."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from sweep_testlib import QUICK, dex, dex_popen, expected_plan, journal_rows, wait_for_rows
+
+pytestmark = pytest.mark.slow
+
+
+def _expected_row(plan: dict[str, Any]) -> dict[str, Any]:
+    """The row of a plan, read from its JSON here (independently of dexlang.sweep.point)."""
+    steps = plan["steps"]
+    out: dict[str, Any] = {"status": plan["status"], "error": (plan["error"] or {}).get("message")}
+    if steps:
+        k = int(np.argmin([s["margin"] for s in steps]))
+        out.update(
+            least_margin=steps[k]["margin"],
+            binding_step=k,
+            binding_move=plan["moves"][steps[k]["move"]]["index"],
+            binding_finger=steps[k]["binding"]["finger"],
+            binding_constraint=steps[k]["binding"]["row_name"],
+        )
+        limits = np.array(plan["hand"]["torque_limits"])  # finger, joint, (lo, hi)
+        taus = np.array(
+            [[t if t is not None else [0.0] * limits.shape[1] for t in s["joint_torques"]] for s in steps]
+        )
+        bound = np.where(taus >= 0, limits[None, :, :, 1], -limits[None, :, :, 0])
+        out["torque_ratio"] = float(np.max(np.abs(taus) / bound))
+    else:
+        out.update(
+            dict.fromkeys(
+                [
+                    "least_margin",
+                    "binding_step",
+                    "binding_move",
+                    "binding_finger",
+                    "binding_constraint",
+                    "torque_ratio",
+                ]
+            )
+        )
+    events = [e for m in plan["moves"] for e in m["events"] if e["kind"] in ("jam", "wedge", "inserted")]
+    stuck = [e for e in events if e["kind"] != "inserted"]
+    event = stuck[0] if stuck else events[-1] if events else {}
+    out.update(
+        insertion=event.get("kind"), insertion_phase=event.get("phase"), insertion_depth=event.get("depth")
+    )
+    return out
+
+
+def _check_rows(rows: list[dict[str, Any]], **consts: str) -> None:
+    for row in rows:
+        want = _expected_row(expected_plan(row["err_x"], row["err_phi"], **consts))
+        got = {k: row[k] for k in want}
+        assert got == want, (row["err_x"], row["err_phi"])
+        assert row["wall_time"] > 0
+
+
+def _grid(n_x: int, n_phi: int) -> set[tuple[float, float]]:
+    xs = np.linspace(-0.005, 0.005, n_x)
+    phis = np.linspace(-np.deg2rad(7), np.deg2rad(7), n_phi)
+    return {(round(x, 12), round(p, 12)) for x in xs for p in phis}
+
+
+def _points(rows: list[dict[str, Any]]) -> set[tuple[float, float]]:
+    return {(round(r["err_x"], 12), round(r["err_phi"], 12)) for r in rows}
+
+
+def test_embedded_cluster_rows_match_in_process_plans(tmp_path: Path) -> None:
+    out = tmp_path / "s.jsonl"
+    result = dex(
+        "sweep",
+        str(QUICK),
+        "--param",
+        "err_x=-8mm..5mm:14",
+        "--param",
+        "err_phi=-7deg..7deg:15",
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--dashboard",
+        "127.0.0.1:0",
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == ""  # no progress bar when standard error is not a terminal
+    first = result.stdout.splitlines()[0]
+    assert first.startswith(
+        f"dex sweep: 210 of 210 points of {QUICK} on 2 worker thread(s), dashboard http://127.0.0.1:"
+    )
+    rows = journal_rows(out)
+    assert sorted(r["point"] for r in rows) == list(range(210))
+    xs = np.linspace(-0.008, 0.005, 14)
+    phis = np.linspace(-np.deg2rad(7), np.deg2rad(7), 15)
+    by_point = {r["point"]: r for r in rows}
+    for k, (x, p) in enumerate((x, p) for x in xs for p in phis):  # the grid, err_x slowest
+        assert by_point[k]["err_x"] == pytest.approx(x, abs=1e-15)
+        assert by_point[k]["err_phi"] == pytest.approx(p, abs=1e-15)
+    assert {r["status"] for r in rows} == {"ok", "failed"}
+    assert {r["insertion"] for r in rows} == {"inserted", "wedge", None}
+    _check_rows(rows)
+    failed = [r for r in rows if r["status"] == "failed"]
+    assert {r["error"] for r in failed} == {"the peg misses the chamfer and lands on the block's top face"}
+    assert "failed: 41 x the peg misses the chamfer and lands on the block's top face" in result.stdout
+
+
+def test_scheduler_and_worker_processes_with_samples(tmp_path: Path, dask_cluster: str) -> None:
+    from scipy.stats import qmc
+
+    out, plans = tmp_path / "s.parquet", tmp_path / "plans"
+    result = dex(
+        "sweep",
+        str(QUICK),
+        "--param",
+        "err_x=-5mm..5mm",
+        "--param",
+        "err_phi=-7deg..7deg",
+        "--samples",
+        "16",
+        "--seed",
+        "3",
+        "--set",
+        "hole_mu=0.6",
+        "--scheduler",
+        dask_cluster,
+        "--out",
+        str(out),
+        "--keep-plans",
+        str(plans),
+        "--plot",
+        str(tmp_path / "figs"),
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith(f"dex sweep: 16 of 16 points of {QUICK} on 2 worker thread(s)")
+    assert not out.with_name("s.parquet.journal.jsonl").exists()
+    rows = pq.read_table(out).to_pylist()
+    assert [r["point"] for r in rows] == list(range(16))
+    unit = qmc.Sobol(d=2, scramble=True, rng=3).random(16)
+    want = qmc.scale(unit, [-0.005, -np.deg2rad(7)], [0.005, np.deg2rad(7)])
+    assert np.array([[r["err_x"], r["err_phi"]] for r in rows]) == pytest.approx(want, abs=1e-15)
+    assert {r["hole_mu"] for r in rows} == {0.6}
+    _check_rows(rows, hole_mu="0.6")
+    for row in rows:
+        plan = json.loads((plans / f"point-{row['point']:06d}.json").read_text())
+        assert plan["format"] == "dexlang.plan/1"
+        assert plan["program"] == str(QUICK)
+        assert _expected_row(plan)["least_margin"] == row["least_margin"]
+    assert (tmp_path / "figs" / "margin_map.png").stat().st_size > 10_000
+
+
+def test_killed_worker_loses_and_duplicates_no_point(tmp_path: Path, dask_cluster: str) -> None:
+    from distributed import Client
+
+    out = tmp_path / "s.jsonl"
+    sweep = dex_popen(
+        "sweep",
+        str(QUICK),
+        "--param",
+        "err_x=-5mm..5mm:20",
+        "--param",
+        "err_phi=-7deg..7deg:12",
+        "--set",
+        "hole_mu=0.15",  # no wedges: every point takes a few steps
+        "--scheduler",
+        dask_cluster,
+        "--out",
+        str(out),
+    )
+    with Client(dask_cluster, timeout=30) as client:
+        wait_for_rows(out, 20, sweep)
+        deadline = time.monotonic() + 30
+        busy: list[str] = []
+        while not busy and time.monotonic() < deadline:  # a worker in the middle of a chunk
+            busy = [w for w, keys in client.processing().items() if any("dex-sweep" in str(k) for k in keys)]
+        assert busy, "no worker was planning a chunk"
+        pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
+        before = len(journal_rows(out))
+        os.kill(pid, signal.SIGKILL)
+        stdout, stderr = sweep.communicate(timeout=120)
+        assert sweep.returncode == 0, stderr
+        client.wait_for_workers(2, timeout=60)  # the nanny started a new worker process
+        assert pid not in client.run(os.getpid).values()
+    rows = journal_rows(out)
+    assert before < 240, "the sweep was over before the worker was killed"
+    assert sorted(r["point"] for r in rows) == list(range(240))  # every point exactly once
+    assert _points(rows) == _grid(20, 12)
+    assert {r["status"] for r in rows} <= {"ok", "failed"}
+    _check_rows(rows[::12], hole_mu="0.15")
+    assert "240 points in" in stdout
+
+
+def test_ctrl_c_leaves_a_readable_file_and_resume_completes_it(tmp_path: Path) -> None:
+    out = tmp_path / "s.parquet"
+    journal = tmp_path / "s.parquet.journal.jsonl"
+    args = (
+        "sweep",
+        str(QUICK),
+        "--param",
+        "err_x=-5mm..5mm:20",
+        "--param",
+        "err_phi=-7deg..7deg:15",
+        "--set",
+        "hole_mu=0.15",
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--dashboard",
+        "127.0.0.1:0",
+    )
+    sweep = dex_popen(*args)
+    wait_for_rows(journal, 40, sweep)
+    sweep.send_signal(signal.SIGINT)
+    _, stderr = sweep.communicate(timeout=60)
+    assert sweep.returncode == 130
+    part = pq.read_table(out).to_pylist()
+    done = len(part)
+    assert 40 <= done < 300
+    assert stderr.splitlines()[-1] == (
+        f"interrupted: {done} of 300 points planned; {out} holds every finished point, --resume completes it"
+    )
+    assert len({r["point"] for r in part}) == done
+    assert journal.exists()
+    again = dex(*args, "--resume")
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.startswith(f"dex sweep: {300 - done} of 300 points")
+    rows = pq.read_table(out).to_pylist()
+    assert [r["point"] for r in rows] == list(range(300))
+    assert _points(rows) == _grid(20, 15)
+    by_point = {r["point"]: r for r in rows}
+    assert all(by_point[r["point"]] == r for r in part)  # the rows before Ctrl-C are kept as they were
+    assert not journal.exists()
+    _check_rows(rows[::20], hole_mu="0.15")
+    done_again = dex(*args, "--resume")
+    assert done_again.returncode == 0
+    assert done_again.stdout.startswith(f"dex sweep: all 300 points are in {out} already")
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="pseudo-terminal")
+def test_progress_bar_on_a_terminal(tmp_path: Path) -> None:
+    import pexpect
+
+    child = pexpect.spawn(
+        sys.executable,
+        [
+            "-m",
+            "dexlang",
+            "sweep",
+            str(QUICK),
+            "--param",
+            "mu=0.3..0.6:24",
+            "--out",
+            str(tmp_path / "s.jsonl"),
+            "--workers",
+            "1",
+            "--dashboard",
+            "127.0.0.1:0",
+        ],
+        encoding="utf-8",
+        timeout=90,
+        dimensions=(24, 120),
+    )
+    child.expect(r"100%\|[^\r\n]*\| 24/24 \[")
+    child.expect(pexpect.EOF)
+    child.close()
+    assert child.exitstatus == 0
+    assert len(journal_rows(tmp_path / "s.jsonl")) == 24
