@@ -26,6 +26,7 @@ import itertools
 import logging
 import math
 import os
+import socket
 import uuid
 from collections import deque
 from collections.abc import Callable
@@ -69,6 +70,23 @@ class ChunkSizer:
         want = 1 if self.mean is None else math.ceil(self.seconds / max(self.mean, 1e-6))
         guided = math.ceil(remaining / (2 * max(threads, 1)))
         return max(1, min(want, guided, MAX_CHUNK))
+
+
+def _probe(address: str) -> None:
+    """Fail at once, with the reason, when a ``tcp://HOST:PORT`` scheduler cannot be reached
+    (Dask itself retries until its timeout); other protocols are left to Dask."""
+    scheme, sep, rest = address.partition("://")
+    if sep and scheme != "tcp":
+        return
+    host, _, port = (rest if sep else address).rpartition(":")
+    if not host or not port.isdigit():
+        raise UsageError(f"--scheduler {address}: expected tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT).close()
+    except OSError as exc:
+        raise UsageError(
+            f"--scheduler {address}: cannot reach the scheduler ({exc.strerror or exc})"
+        ) from None
 
 
 def _died_row(job: SweepJob, index: int, point: tuple[float, ...], exc: BaseException) -> PointResult:
@@ -121,6 +139,7 @@ class Engine:
             )
             self.client = Client(self.cluster)
             return
+        _probe(self.scheduler)
         try:
             self.client = Client(self.scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, ValueError, TypeError) as exc:

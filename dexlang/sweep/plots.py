@@ -127,8 +127,7 @@ def _two(table: Any, ranges: list[ParamRange], plt: Any, out: Path) -> Path:
     grid = sweep_grid(table, ranges)
     kinds = outcomes(table)
     fig, (left, right) = plt.subplots(1, 2, figsize=(13, 5.2), sharex=True, sharey=True)
-    cmap = plt.get_cmap("RdYlGn").copy()
-    cmap.set_bad("0.75")
+    cmap = plt.get_cmap("RdYlGn").with_extremes(bad="0.75")
     colours = ListedColormap([OUTCOME_COLOURS[k] for k in OUTCOMES])
     steps = BoundaryNorm(np.arange(len(OUTCOMES) + 1) - 0.5, len(OUTCOMES))
     if grid is not None:

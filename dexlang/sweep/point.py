@@ -147,7 +147,9 @@ def torque_ratio(plan: dict[str, Any]) -> float | None:
     worst: float | None = None
     for step in plan["steps"]:
         for finger, taus in enumerate(step["joint_torques"]):
-            for tau, (lo, hi) in zip(taus or (), limits[finger], strict=True):
+            if taus is None:  # a finger without contact
+                continue
+            for tau, (lo, hi) in zip(taus, limits[finger], strict=True):
                 bound = abs(hi if tau >= 0 else lo)
                 ratio = abs(tau) / bound if bound > 0 else (math.inf if tau else 0.0)
                 worst = ratio if worst is None else max(worst, ratio)

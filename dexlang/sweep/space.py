@@ -64,10 +64,15 @@ class ParamRange:
         return f"{value / self.scale:.6g}{' ' + self.unit if self.unit else ''}"
 
     def values(self) -> list[float]:
-        """The ``n`` evenly spaced values (SI), both bounds included."""
+        """The ``n`` evenly spaced values (SI), both bounds included.
+
+        They are spaced in the display unit and rounded there to 15 significant digits, so
+        that each is the value the language gives the literal: the fourth of
+        ``-5mm..5mm:21`` is exactly what ``-3.5 mm`` is in a program."""
         assert self.n is not None, "a range parsed for a grid has a count"
-        step = (self.hi - self.lo) / (self.n - 1)
-        return [self.hi if k == self.n - 1 else self.lo + k * step for k in range(self.n)]
+        lo, hi = self.lo / self.scale, self.hi / self.scale
+        step = (hi - lo) / (self.n - 1)
+        return [float(f"{lo + k * step:.15g}") * self.scale for k in range(self.n)]
 
 
 @dataclass(frozen=True)
