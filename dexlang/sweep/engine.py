@@ -8,9 +8,10 @@ existing one (``tcp://HOST:PORT``, started with ``dask scheduler`` and ``dask wo
 :meth:`Engine.run` sends the points out in chunks, each chunk one Dask task
 (:func:`dexlang.sweep.point.evaluate_chunk`) that carries the program bundle.  Chunk sizes
 follow guided self-scheduling: the first chunks hold one point each, then as many points as
-take about :data:`CHUNK_SECONDS` at the mean time per point measured so far, but never more
-than the remaining points spread over twice the cluster's threads (so the last chunks are
-small and the workers finish together).  At most two chunks per worker thread are submitted
+take about :data:`CHUNK_SECONDS` at the mean time per point measured so far (longer on a
+cluster so large that the scheduler would otherwise be busy: :data:`SCHEDULER_SHARE`), but
+never more than the remaining points spread over twice the cluster's threads (so the last
+chunks are small and the workers finish together).  At most two chunks per worker thread are submitted
 at a time (one running, one queued), so neither the driver nor the scheduler holds more than
 that however many points a sweep has, and a new worker is used as soon as it joins.
 
@@ -37,13 +38,27 @@ import numpy as np
 from dexlang.errors import UsageError
 from dexlang.sweep.point import RESULT_COLUMNS, PointResult, SweepJob, evaluate_chunk
 
-__all__ = ["Engine", "ChunkSizer", "CHUNK_SECONDS", "MAX_CHUNK", "CONNECT_TIMEOUT"]
+__all__ = [
+    "Engine",
+    "ChunkSizer",
+    "CHUNK_SECONDS",
+    "TASK_COST",
+    "SCHEDULER_SHARE",
+    "MAX_CHUNK",
+    "CONNECT_TIMEOUT",
+]
 
 #: A point as sent to a worker: its number and its swept values (SI).
 Point = tuple[int, tuple[float, ...]]
 
-#: The planning time a chunk aims at (s): Dask's per-task cost (a few ms) stays below 1 %.
+#: The planning time a chunk aims at (s) on a small cluster: Dask's cost per task (about
+#: 1 ms, measured by benchmarks/sweep) stays below 1 %.
 CHUNK_SECONDS = 1.0
+#: The scheduler's time per task (s, Dask's documented order of magnitude) and the share of
+#: one scheduler core the sweep may take: on a large cluster chunks grow to keep the
+#: scheduler's load at that share (1,000 worker threads: 5 s chunks, 200 tasks a second).
+TASK_COST = 1e-3
+SCHEDULER_SHARE = 0.2
 #: The most points in one chunk.
 MAX_CHUNK = 1000
 #: How long to try to reach an existing scheduler (s).
@@ -67,7 +82,8 @@ class ChunkSizer:
 
     def size(self, remaining: int, threads: int) -> int:
         """How many of ``remaining`` points the next chunk takes on ``threads`` threads."""
-        want = 1 if self.mean is None else math.ceil(self.seconds / max(self.mean, 1e-6))
+        seconds = max(self.seconds, threads * TASK_COST / SCHEDULER_SHARE)
+        want = 1 if self.mean is None else math.ceil(seconds / max(self.mean, 1e-6))
         guided = math.ceil(remaining / (2 * max(threads, 1)))
         return max(1, min(want, guided, MAX_CHUNK))
 

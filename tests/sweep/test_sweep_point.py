@@ -129,6 +129,11 @@ def test_chunks_grow_to_about_a_second_of_planning_and_shrink_at_the_end() -> No
     sizer.observe(_done(0.3, 500))  # slower points: smaller chunks (the mean follows the last 50 or so)
     assert sizer.mean == pytest.approx(0.3, rel=1e-3)
     assert sizer.size(10_000, threads=2) == 4
+    large = ChunkSizer(seconds=1.0)
+    large.observe(_done(0.01, 10))
+    assert large.size(10**7, threads=2) == 100  # 1 s of 10 ms points
+    assert large.size(10**7, threads=200) == 100
+    assert large.size(10**7, threads=1000) == 500  # 5 s: 200 tasks a second, the scheduler 20 % busy
     fast = ChunkSizer(seconds=1.0)
     fast.observe(_done(1e-7, 5))
     assert fast.size(10**7, threads=1) == MAX_CHUNK
