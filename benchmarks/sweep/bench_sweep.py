@@ -22,6 +22,7 @@ plans a copy whose ``main`` passes them on to its ``insert`` task (and says so).
 from __future__ import annotations
 
 import argparse
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -156,6 +157,8 @@ def main() -> None:
         print(
             f"{len(points)} points of {path.name}; bundle {job.bundle.size} bytes, hash {job.bundle.digest[:12]}"
         )
+        load = os.getloadavg()[0]
+        print(f"load average at the start: {load:.2f} on {os.cpu_count()} cores (others' work skews timings)")
         loop = plain_loop(program, job, points)
         print(f"plain in-process loop     : {loop:7.1f} s ({1e3 * loop / len(points):.0f} ms a point)")
         one, one_all = engine_sweep(job, points, 1, tmp / "one.jsonl")
@@ -184,6 +187,7 @@ def main() -> None:
             f"{chunked:.2f} s in chunks ({100 * (single / chunked - 1):+.0f} %); "
             f"Dask's own cost {per_task:.2f} ms a task"
         )
+        print(f"load average at the end: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":
