@@ -91,10 +91,12 @@ def engine_sweep(
     results = ResultFile(out, schema([(n, False) for n in job.names]))
     results.open(resume=False)
     done: list[int] = []
+    planning = [0.0]
 
     def sink(chunk: list[PointResult]) -> None:
         results.append([r.row for r in chunk])
         done.extend(r.row["point"] for r in chunk)
+        planning[0] += sum(r.row["wall_time"] for r in chunk)
 
     t0 = time.perf_counter()
     with Engine(workers=workers, dashboard="127.0.0.1:0") as engine:
@@ -103,6 +105,7 @@ def engine_sweep(
         t2 = time.perf_counter()
     results.close(complete=True)
     assert sorted(done) == list(range(len(points))), "every point exactly once"
+    print(f"  ({workers} worker(s): the points' own planning took {planning[0]:.1f} s of worker time)")
     return t2 - t1, time.perf_counter() - t0
 
 

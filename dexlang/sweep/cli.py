@@ -205,6 +205,18 @@ class _Sink:
             self.bar.close()
 
 
+def _folder(option: str, name: str | None) -> Path | None:
+    """The folder ``name`` of ``option``, made now (before any cluster starts)."""
+    if not name:
+        return None
+    path = Path(name)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"{option} {name}: cannot make the folder ({exc.strerror})") from None
+    return path
+
+
 def _interrupt(signum: int, frame: Any) -> None:
     """SIGTERM: stop as Ctrl-C does."""
     raise KeyboardInterrupt
@@ -249,9 +261,8 @@ def run_sweep(args: argparse.Namespace) -> int:
     existing = results.open(resume=args.resume)
     fixed_values = {f.name: fixed_columns[f.name] for f in fixed}
     todo = ~done_mask(points, existing, list(job.names), fixed_values)
-    keep = Path(args.keep_plans) if args.keep_plans else None
-    if keep is not None:
-        keep.mkdir(parents=True, exist_ok=True)
+    keep = _folder("--keep-plans", args.keep_plans)
+    _folder("--plot", args.plot)
     return _sweep(args, job, ranges, points, np.flatnonzero(todo), results, keep, fixed_values)
 
 

@@ -79,6 +79,10 @@ def _run(*args: str) -> tuple[int, str]:
         ),
         (("missing.dex", "--param", "mu=0.2..0.6:3"), "error: no such file: missing.dex"),
         (
+            (Q, "--param", "mu=0.2..0.6:3", "--plot", "README.md/figs"),
+            "error: --plot README.md/figs: cannot make the folder (Not a directory)",
+        ),
+        (
             (Q, "--param", "mu=0.2..0.6:3", "--out", "r.csv"),
             "error: --out r.csv: the results file must end in .parquet or .jsonl",
         ),

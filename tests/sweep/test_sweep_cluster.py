@@ -187,6 +187,7 @@ def test_killed_worker_loses_and_duplicates_no_point(tmp_path: Path, dask_cluste
         busy: list[str] = []
         while not busy and time.monotonic() < deadline:  # a worker in the middle of a chunk
             busy = [w for w, keys in client.processing().items() if any("dex-sweep" in str(k) for k in keys)]
+            time.sleep(0.01)
         assert busy, "no worker was planning a chunk"
         pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
         before = len(journal_rows(out))
