@@ -164,15 +164,16 @@ class Prepared:
 def prepared(bundle: Bundle) -> Prepared:
     """This process's :class:`Prepared` program of ``bundle`` (written out and parsed on
     first use, then reused for every point of every chunk of the bundle)."""
+    key = f"{bundle.digest}:{bundle.origin_dir}"  # messages name the driver's folder
     with _LOCK:
-        hit = _CACHE.get(bundle.digest)
+        hit = _CACHE.get(key)
         if hit is not None:
-            _CACHE.move_to_end(bundle.digest)
+            _CACHE.move_to_end(key)
             _STATS["reused"] += 1
             return hit
         root = _materialise(bundle)
         program = Prepared(root / bundle.main, copy_root=root, origin_dir=bundle.origin_dir)
-        _CACHE[bundle.digest] = program
+        _CACHE[key] = program
         _STATS["prepared"] += 1
         while len(_CACHE) > CACHE_SIZE:
             _CACHE.popitem(last=False)

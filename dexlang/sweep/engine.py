@@ -11,9 +11,9 @@ follow guided self-scheduling: the first chunks hold one point each, then as man
 take about :data:`CHUNK_SECONDS` at the mean time per point measured so far (longer on a
 cluster so large that the scheduler would otherwise be busy: :data:`SCHEDULER_SHARE`), but
 never more than the remaining points spread over twice the cluster's threads (so the last
-chunks are small and the workers finish together).  At most two chunks per worker thread are submitted
-at a time (one running, one queued), so neither the driver nor the scheduler holds more than
-that however many points a sweep has, and a new worker is used as soon as it joins.
+chunks are small and the workers finish together).  At most two chunks per worker thread are
+submitted at a time (one running, one queued), so neither the driver nor the scheduler holds
+more than that however many points a sweep has, and a new worker is used as soon as it joins.
 
 A worker that dies (killed, out of memory) loses its running chunk; the scheduler gives it to
 another worker.  A chunk whose workers keep dying (``KilledWorker``, Dask's
@@ -105,13 +105,13 @@ def _probe(address: str) -> None:
         ) from None
 
 
-def _died_row(job: SweepJob, index: int, point: tuple[float, ...], exc: BaseException) -> PointResult:
+_DIED = "the worker process died while planning this point, each time it was tried ({})"
+
+
+def _lost_row(job: SweepJob, index: int, point: tuple[float, ...], message: str) -> PointResult:
+    """The row of a point whose chunk came back with no result: status ``error``."""
     row: dict[str, Any] = {"point": index, **job.parameter_columns(point), **dict.fromkeys(RESULT_COLUMNS)}
-    row.update(
-        status="error",
-        wall_time=0.0,
-        error=f"the worker process died while planning this point, each time it was tried ({exc})",
-    )
+    row.update(status="error", wall_time=0.0, error=message)
     return PointResult(row)
 
 
@@ -191,12 +191,10 @@ class Engine:
     ) -> None:
         """Plan ``points`` (n x k, SI; ``indices`` their point numbers), calling
         ``on_results`` with each finished chunk's results, in the order they finish."""
-        from distributed import as_completed
+        from distributed import KilledWorker, as_completed
 
         sizer = sizer or ChunkSizer()
-        pending: deque[Point] = deque(
-            (int(i), tuple(float(v) for v in p)) for i, p in zip(indices, points, strict=True)
-        )
+        cursor = 0  # points[cursor:] are still to be sent; only chunks in flight are tuples
         alone: deque[Point] = deque()  # points of chunks whose workers died: one per task
         running: dict[Any, list[Point]] = {}
         finished = as_completed()
@@ -204,13 +202,18 @@ class Engine:
         serial = itertools.count()
 
         def submit() -> None:
+            nonlocal cursor
             threads = max(self.threads(), 1)
-            while (pending or alone) and len(running) < 2 * threads:
+            while (cursor < len(points) or alone) and len(running) < 2 * threads:
                 if alone:
                     chunk = [alone.popleft()]
                 else:
-                    size = sizer.size(len(pending), threads)
-                    chunk = [pending.popleft() for _ in range(min(size, len(pending)))]
+                    end = cursor + sizer.size(len(points) - cursor, threads)
+                    chunk = [
+                        (int(i), tuple(map(float, p)))
+                        for i, p in zip(indices[cursor:end], points[cursor:end])
+                    ]
+                    cursor = min(end, len(points))
                 key = f"dex-sweep-{tag}-{next(serial)}"
                 future = self.client.submit(evaluate_chunk, job, chunk, key=key, pure=False)
                 running[future] = chunk
@@ -222,12 +225,14 @@ class Engine:
                 chunk = running.pop(future)
                 try:
                     results = future.result()
-                except Exception as exc:  # KilledWorker: its workers kept dying
+                except KilledWorker as exc:  # the workers running it kept dying
                     if len(chunk) > 1:
                         alone.extend(chunk)
                         submit()
                         continue
-                    results = [_died_row(job, *chunk[0], exc)]
+                    results = [_lost_row(job, *chunk[0], _DIED.format(exc))]
+                except Exception as exc:  # a chunk that could not be sent or returned: a bug
+                    results = [_lost_row(job, *p, f"{type(exc).__name__}: {exc}") for p in chunk]
                 sizer.observe(results)
                 on_results(results)
                 submit()

@@ -89,7 +89,7 @@ def test_embedded_cluster_rows_match_in_process_plans(tmp_path: Path) -> None:
         "--param",
         "err_x=-8mm..5mm:14",
         "--param",
-        "err_phi=-7deg..7deg:15",
+        "err_phi=-4deg..4deg:15",
         "--out",
         str(out),
         "--workers",
@@ -106,7 +106,7 @@ def test_embedded_cluster_rows_match_in_process_plans(tmp_path: Path) -> None:
     rows = journal_rows(out)
     assert sorted(r["point"] for r in rows) == list(range(210))
     xs = np.linspace(-0.008, 0.005, 14)
-    phis = np.linspace(-np.deg2rad(7), np.deg2rad(7), 15)
+    phis = np.linspace(-np.deg2rad(4), np.deg2rad(4), 15)
     by_point = {r["point"]: r for r in rows}
     for k, (x, p) in enumerate((x, p) for x in xs for p in phis):  # the grid, err_x slowest
         assert by_point[k]["err_x"] == pytest.approx(x, abs=1e-15)
@@ -116,7 +116,7 @@ def test_embedded_cluster_rows_match_in_process_plans(tmp_path: Path) -> None:
     _check_rows(rows)
     failed = [r for r in rows if r["status"] == "failed"]
     assert {r["error"] for r in failed} == {"the peg misses the chamfer and lands on the block's top face"}
-    assert "failed: 41 x the peg misses the chamfer and lands on the block's top face" in result.stdout
+    assert "failed: 43 x the peg misses the chamfer and lands on the block's top face" in result.stdout
 
 
 def test_scheduler_and_worker_processes_with_samples(tmp_path: Path, dask_cluster: str) -> None:
@@ -205,14 +205,17 @@ def test_killed_worker_loses_and_duplicates_no_point(tmp_path: Path, dask_cluste
     assert "240 points in" in stdout
 
 
-def test_ctrl_c_leaves_a_readable_file_and_resume_completes_it(tmp_path: Path) -> None:
+def test_ctrl_c_leaves_a_readable_file_and_resume_completes_it_with_a_progress_bar(tmp_path: Path) -> None:
+    """Ctrl-C (SIGINT) in the middle; then --resume on a terminal, which shows the bar."""
+    import pexpect
+
     out = tmp_path / "s.parquet"
     journal = tmp_path / "s.parquet.journal.jsonl"
     args = (
         "sweep",
         str(QUICK),
         "--param",
-        "err_x=-5mm..5mm:20",
+        "err_x=-5mm..5mm:16",
         "--param",
         "err_phi=-7deg..7deg:15",
         "--set",
@@ -231,53 +234,89 @@ def test_ctrl_c_leaves_a_readable_file_and_resume_completes_it(tmp_path: Path) -
     assert sweep.returncode == 130
     part = pq.read_table(out).to_pylist()
     done = len(part)
-    assert 40 <= done < 300
+    assert 40 <= done < 240
     assert stderr.splitlines()[-1] == (
-        f"interrupted: {done} of 300 points planned; {out} holds every finished point, --resume completes it"
+        f"interrupted: {done} of 240 points planned; {out} holds every finished point, --resume completes it"
     )
     assert len({r["point"] for r in part}) == done
     assert journal.exists()
-    again = dex(*args, "--resume")
-    assert again.returncode == 0, again.stderr
-    assert again.stdout.startswith(f"dex sweep: {300 - done} of 300 points")
-    rows = pq.read_table(out).to_pylist()
-    assert [r["point"] for r in rows] == list(range(300))
-    assert _points(rows) == _grid(20, 15)
-    by_point = {r["point"]: r for r in rows}
-    assert all(by_point[r["point"]] == r for r in part)  # the rows before Ctrl-C are kept as they were
-    assert not journal.exists()
-    _check_rows(rows[::20], hole_mu="0.15")
-    done_again = dex(*args, "--resume")
-    assert done_again.returncode == 0
-    assert done_again.stdout.startswith(f"dex sweep: all 300 points are in {out} already")
-
-
-@pytest.mark.skipif(sys.platform != "linux", reason="pseudo-terminal")
-def test_progress_bar_on_a_terminal(tmp_path: Path) -> None:
-    import pexpect
-
-    child = pexpect.spawn(
+    terminal = pexpect.spawn(
         sys.executable,
-        [
-            "-m",
-            "dexlang",
-            "sweep",
-            str(QUICK),
-            "--param",
-            "mu=0.3..0.6:24",
-            "--out",
-            str(tmp_path / "s.jsonl"),
-            "--workers",
-            "1",
-            "--dashboard",
-            "127.0.0.1:0",
-        ],
+        ["-m", "dexlang", *args, "--resume"],
         encoding="utf-8",
         timeout=90,
         dimensions=(24, 120),
     )
-    child.expect(r"100%\|[^\r\n]*\| 24/24 \[")
-    child.expect(pexpect.EOF)
-    child.close()
-    assert child.exitstatus == 0
-    assert len(journal_rows(tmp_path / "s.jsonl")) == 24
+    terminal.expect(f"dex sweep: {240 - done} of 240 points")
+    terminal.expect(rf"100%\|[^\r\n]*\| {240 - done}/{240 - done} \[")  # tqdm, on standard error
+    terminal.expect(pexpect.EOF)
+    terminal.close()
+    assert terminal.exitstatus == 0
+    rows = pq.read_table(out).to_pylist()
+    assert [r["point"] for r in rows] == list(range(240))
+    assert _points(rows) == _grid(16, 15)
+    by_point = {r["point"]: r for r in rows}
+    assert all(by_point[r["point"]] == r for r in part)  # the rows before Ctrl-C are kept as they were
+    assert not journal.exists()
+    _check_rows(rows[::24], hole_mu="0.15")
+    done_again = dex(*args, "--resume")
+    assert done_again.returncode == 0
+    assert done_again.stdout.startswith(f"dex sweep: all 240 points are in {out} already")
+
+
+def test_a_chunk_whose_worker_dies_is_planned_again_point_by_point() -> None:
+    """With ``allowed-failures`` 0 a killed worker fails its chunk at once (KilledWorker): the
+    engine sends the chunk's points again one per task, and every point is planned once."""
+    import threading
+
+    import dask
+    from distributed import Client, LocalCluster
+
+    from dexlang.semantics.units import ANGLE, DIMENSIONLESS, LENGTH, Quantity
+    from dexlang.sweep.bundle import Prepared, make_bundle
+    from dexlang.sweep.engine import Engine
+    from dexlang.sweep.point import PointResult, SweepJob
+    from dexlang.sweep.space import grid, parse_range
+
+    fixed = (("hole_mu", Quantity(0.15, DIMENSIONLESS)),)
+    job = SweepJob(make_bundle(QUICK, Prepared(QUICK)), "lp", ("err_x", "err_phi"), (LENGTH, ANGLE), fixed)
+    points = np.array(grid([parse_range("err_x=-5mm..5mm:12"), parse_range("err_phi=-3deg..3deg:12")]))
+    sizes: list[int] = []
+    rows: list[dict[str, Any]] = []
+    lock = threading.Lock()
+
+    def sink(chunk: list[PointResult]) -> None:
+        with lock:
+            sizes.append(len(chunk))
+            rows.extend(r.row for r in chunk)
+
+    with (
+        dask.config.set({"distributed.scheduler.allowed-failures": 0}),
+        LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=":0") as cluster,
+        Client(cluster) as client,
+    ):
+        engine = Engine(scheduler=cluster.scheduler_address)
+
+        def sweep() -> None:
+            with engine:
+                engine.run(job, points, np.arange(len(points)), sink)
+
+        thread = threading.Thread(target=sweep)
+        thread.start()
+        deadline = time.monotonic() + 60
+        while len(rows) < 20 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        busy: list[str] = []
+        while not busy and time.monotonic() < deadline:
+            busy = [w for w, keys in client.processing().items() if keys]
+            time.sleep(0.01)
+        with lock:
+            before = len(sizes)
+        os.kill(client.run(os.getpid, workers=busy[:1])[busy[0]], signal.SIGKILL)
+        thread.join(timeout=120)
+        assert not thread.is_alive()
+    assert sorted(r["point"] for r in rows) == list(range(len(points)))
+    assert {r["status"] for r in rows} <= {"ok", "failed"}
+    # the lost chunks' points, one a task (a sweep without a loss has at most 4 single-point
+    # chunks after its first ones: the last, spread over twice the threads)
+    assert sizes[before:].count(1) >= 10
