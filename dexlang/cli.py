@@ -134,17 +134,20 @@ def _move_line(move: Any) -> str:
     if move.force.spectrum is not None:
         forces.append(f"spectrum({move.force.spectrum.hole}, {move.force.spectrum.runs} runs)")
     extra = ""
-    if move.sensor is not None:
-        from dexlang.compiled.ir import condition_text
+    from dexlang.compiled.ir import CompliantSpec, GuardedSpec, condition_text
 
-        extra = f"  until {condition_text(move.sensor.condition)}"
-        if move.sensor.timeout is not None:
-            extra += f" timeout {move.sensor.timeout:g} s"
-    if move.stiffness is not None:
-        k = move.stiffness
+    if isinstance(move.spec, GuardedSpec):
+        sensor = move.spec.sensor
+        extra = f"  until {condition_text(sensor.condition)}"
+        if sensor.timeout is not None:
+            extra += f" timeout {sensor.timeout:g} s"
+        if sensor.accept_miss:
+            extra += " else continue"
+    if isinstance(move.spec, CompliantSpec):
+        k = move.spec.stiffness
         extra = f"  stiffness {k.lateral / 1000:g} N/mm, {k.angular * 1000:g} N*mm/rad"
-        if move.hole:
-            extra += f" into {move.hole}"
+        if move.spec.hole:
+            extra += f" into {move.spec.hole}"
     return (
         f"  {move.index:3d} {move.kind.value:<14} {move.motion.kind:<9} in "
         f"{move.motion.frame:<6} {law.duration:8.3f} s {steps:6d} steps  "
@@ -166,9 +169,12 @@ def summary(program: Any) -> str:
 
 
 # ---------------------------------------------------------------------- front ends
-# ``dex run`` (runtime), ``dex sweep``, ``dex repl`` and ``dex preview``: their registrars import nothing
-# heavy, so ``dex check`` starts without numpy-heavy stages or Viser.
+# ``dex run`` (runtime), ``dex sweep``, ``dex repl``, ``dex preview``, ``dex show`` and ``dex lsp``:
+# their registrars import nothing heavy, so ``dex check`` starts without numpy-heavy stages, Dask,
+# Viser or pygls.
 
+from dexlang.handview.cli import add_parser as _add_show  # noqa: E402
+from dexlang.lsp.cli import add_parser as _add_lsp  # noqa: E402
 from dexlang.preview.cli import add_parser as _add_preview  # noqa: E402
 from dexlang.repl.cli import add_parser as _add_repl  # noqa: E402
 from dexlang.runtime.cli import add_parser as _add_run  # noqa: E402
@@ -178,6 +184,8 @@ register(_add_run)
 register(_add_sweep)
 register(_add_repl)
 register(_add_preview)
+register(_add_show)
+register(_add_lsp)
 
 
 # ---------------------------------------------------------------------- main

@@ -1,10 +1,11 @@
 """``dex run FILE``: plan a program and report it.
 
 Prints the per-move table (kind, duration, steps, least margin, largest |tau|, largest contact
-gap, events, closest joint limit), writes the plan (``--json OUT``, format ``dexlang.plan/1``)
-and figures (``--plot DIR``).  A progress bar is shown on long runs when standard error is a
-terminal.  Exit status 0 when the plan is complete, 1 when a physics error stopped it (the
-plan up to that point is still written) or the program has errors, 2 for usage errors.
+gap, events, closest joint limit), writes the plan (``--json OUT``, format ``dexlang.plan/1``),
+figures (``--plot DIR``) and an MCAP file for Foxglove (``--mcap OUT``).  A progress bar is
+shown on long runs when standard error is a terminal.  Exit status 0 when the plan is complete,
+1 when a physics error stopped it (the plan up to that point is still written) or the program
+has errors, 2 for usage errors.
 """
 
 from __future__ import annotations
@@ -15,17 +16,15 @@ from pathlib import Path
 from typing import Any
 
 from dexlang.errors import UsageError
-from dexlang.output import write_json
+from dexlang.forces.methods import method_names, method_summary
 
 __all__ = ["add_parser", "run_run"]
 
 PROGRESS_MIN_STEPS = 1000
 
-#: The internal-force methods of ``dexlang.forces.ALL_METHODS`` (the exact LP, the report's
-#: Hooke-Jeeves search and grasp force planning, the true-cone SOCP), named here so that
-#: building a parser imports no numerics (a test keeps the two equal).  ``dex repl`` and
-#: ``dex preview`` take the same list.
-METHODS = ("lp", "hooke-jeeves", "planning", "socp")
+#: The internal-force methods (:mod:`dexlang.forces.methods`, listed without importing them);
+#: ``dex repl`` and ``dex preview`` take the same list.
+METHODS = method_names()
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -42,11 +41,15 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--method",
         choices=METHODS,
         default="lp",
-        help="internal-force method: the exact LP (default), the report's "
-        "Hooke-Jeeves search (sec. 6.3) or its grasp force planning (sec. 5), "
-        "or the true friction cones as a second-order cone programme",
+        help="internal-force method: " + "; ".join(f"{m}: {method_summary(m)}" for m in METHODS),
     )
     parser.add_argument("--plot", metavar="DIR", help="write PNG figures into DIR")
+    parser.add_argument(
+        "--mcap",
+        metavar="OUT",
+        help="write the plan as MCAP for Foxglove (joint states, link frames, fingertip and object "
+        "poses, contact forces over time)",
+    )
     parser.set_defaults(handler=run_run)
     return parser
 
@@ -60,36 +63,64 @@ def _progress(total: int):
     return bar, bar.update
 
 
+def write_plan_file(plan, target: str, log) -> None:
+    """Write the plan as JSON to ``target`` (``-``: standard output), saying so on ``log``."""
+    from dexlang.plan import write_plan
+
+    if target == "-":
+        write_plan(plan, sys.stdout)
+        return
+    try:
+        with open(target, "w", encoding="utf-8") as out:
+            write_plan(plan, out)
+    except OSError as exc:
+        raise UsageError(f"cannot write {target}: {exc.strerror}") from None
+    print(f"wrote {target}", file=log)
+
+
 def run_run(args: argparse.Namespace) -> int:
     from dexlang.compiled import compile_file
     from dexlang.runtime import plan_program
+    from dexlang.runtime.report import headline, summary_table, verdict_text
 
     path = Path(args.file)
     if not path.is_file():
         raise UsageError(f"no such file: {args.file}")
+    if args.mcap and Path(args.mcap).is_dir():
+        raise UsageError(f"--mcap {args.mcap}: is a folder (give a file name, e.g. plan.mcap)")
+    if args.mcap and not Path(args.mcap).resolve().parent.is_dir():
+        raise UsageError(f"--mcap {args.mcap}: no folder {Path(args.mcap).parent}")
     program = compile_file(path)
+    from dexlang.kinematics import HandModel
+
+    hand = HandModel.from_def(program.hand, Path(program.file).parent)
     bar, on_step = _progress(sum(len(m.trajectory.times) for m in program.moves))
     try:
-        plan = plan_program(program, args.method, on_step)
+        plan = plan_program(program, args.method, on_step, hand_model=hand)
     finally:
         if bar is not None:
             bar.close()
     text_out = sys.stderr if args.json == "-" else sys.stdout
-    print(
-        f"{program.file}: {len(plan.steps)} steps, {len(plan.moves)} of {len(program.moves)} moves, "
-        f"method {plan.method}, lambda basis {plan.lambda_basis or '-'}",
-        file=text_out,
-    )
-    print(plan.summary_table(), file=text_out)
-    data = plan.to_json() if (args.json or args.plot) else None
+    print(headline(plan, program), file=text_out)
+    print(summary_table(plan), file=text_out)
     if args.json:
-        write_json(data, args.json, text_out, indent=None)
+        write_plan_file(plan, args.json, text_out)
+    data = None
+    if args.plot or args.mcap:
+        from dexlang.plan import plan_to_json
+
+        data = plan_to_json(plan)
     if args.plot:
         from dexlang.runtime.plots import write_plots
 
         for figure in write_plots(data, Path(args.plot)):
             print(f"wrote {figure}", file=text_out)
-    if plan.error is not None:
-        print(plan.error.render(), file=sys.stderr)
+    if args.mcap:
+        from dexlang.runtime.mcap_export import write_mcap
+
+        print(f"wrote {write_mcap(data, Path(args.mcap), hand)}", file=text_out)
+    verdict = verdict_text(plan, program)
+    if verdict is not None:
+        print(verdict, file=sys.stderr)
         return 1
     return 0
