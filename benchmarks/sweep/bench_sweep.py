@@ -13,9 +13,6 @@
    workers with one point per Dask task against the engine's chunks, and Dask's own cost per
    task (a task that does nothing).
 
-While ``programs/peg_in_hole.dex``'s ``main`` takes no ``err_x``/``err_phi`` the benchmark
-plans a copy whose ``main`` passes them on to its ``insert`` task (and says so).
-
     .venv/bin/python benchmarks/sweep/bench_sweep.py [--points-x 20] [--points-phi 10]
 """
 
@@ -31,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from dexlang.kinematics import HandModel
+from dexlang.plan import plan_to_json
 from dexlang.runtime import plan_program
 from dexlang.semantics.units import ANGLE, LENGTH
 from dexlang.sweep.bundle import Prepared, make_bundle
@@ -42,30 +40,6 @@ from dexlang.sweep.space import grid, parse_range
 ROOT = Path(__file__).resolve().parents[2]
 PEG = ROOT / "programs" / "peg_in_hole.dex"
 QUICK = ROOT / "tests" / "sweep" / "programs" / "quick_insert.dex"
-#: peg_in_hole.dex as of issue 12, and what its main becomes with the errors as parameters.
-_EDITS = (
-    ("task main() {", "task main(err_x: mm, err_phi: deg) {"),
-    ("  insert(-2 mm, -1 deg)", "  insert(err_x, err_phi)"),
-    ("run main()", "run main(-2 mm, -1 deg)"),
-)
-
-
-def peg_program(tmp: Path) -> Path:
-    """peg_in_hole.dex, or the copy with err_x and err_phi as main's parameters."""
-    table = Prepared(PEG).table
-    if "err_x" in table and "err_phi" in table:
-        return PEG
-    text = PEG.read_text()
-    for old, new in _EDITS:
-        if text.count(old) != 1:
-            raise SystemExit(f"{PEG} has no err_x/err_phi and no single {old!r} to make them parameters")
-        text = text.replace(old, new)
-    copy = tmp / "peg_in_hole.dex"
-    copy.write_text(text)
-    print(
-        f"note: {PEG.name}'s main takes no err_x/err_phi yet: planning a copy whose main passes them to insert()"
-    )
-    return copy
 
 
 def make_job(path: Path, names: tuple[str, ...], dims: tuple[Any, ...]) -> tuple[Prepared, SweepJob]:
@@ -80,7 +54,7 @@ def plain_loop(program: Prepared, job: SweepJob, points: np.ndarray) -> float:
     for point in points:
         compiled = program.compile(job.values(tuple(point)))
         hand = hand or HandModel.from_def(compiled.hand, Path(compiled.file).parent)
-        plan_program(compiled, "lp", hand_model=hand).to_json()
+        plan_to_json(plan_program(compiled, "lp", hand_model=hand))
     return time.perf_counter() - start
 
 
@@ -155,7 +129,7 @@ def main() -> None:
     points = np.array(grid(ranges))
     with tempfile.TemporaryDirectory() as tmp_dir:
         tmp = Path(tmp_dir)
-        path = peg_program(tmp)
+        path = PEG
         program, job = make_job(path, ("err_x", "err_phi"), (LENGTH, ANGLE))
         print(
             f"{len(points)} points of {path.name}; bundle {job.bundle.size} bytes, hash {job.bundle.digest[:12]}"

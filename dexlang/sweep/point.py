@@ -176,6 +176,7 @@ def _failed(status: str, message: str) -> dict[str, Any]:
 
 def evaluate_point(program: Prepared, job: SweepJob, index: int, point: tuple[float, ...]) -> PointResult:
     """Plan one point; never raises (but for KeyboardInterrupt and the like)."""
+    from dexlang.plan import plan_to_json
     from dexlang.runtime import plan_program
 
     start = time.perf_counter()
@@ -183,7 +184,7 @@ def evaluate_point(program: Prepared, job: SweepJob, index: int, point: tuple[fl
     try:
         compiled = program.compile(job.values(point))
         result = plan_program(compiled, job.method, hand_model=program.hand_model(compiled))
-        plan = result.to_json()
+        plan = plan_to_json(result)
         plan["program"] = job.bundle.origin
         columns = row_from_plan(plan)
     except DexError as exc:

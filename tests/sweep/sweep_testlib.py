@@ -15,8 +15,6 @@ from typing import Any
 
 HERE = Path(__file__).resolve().parent
 QUICK = HERE / "programs" / "quick_insert.dex"
-#: The run call of quick_insert.dex, replaced to plan a point through the public API.
-QUICK_RUN = "run main(-2 mm, -1 deg)"
 
 
 def dex(*args: str, cwd: Path | None = None, timeout: float = 120) -> subprocess.CompletedProcess[str]:
@@ -58,17 +56,19 @@ def wait_for_rows(path: Path, count: int, process: subprocess.Popen[str], timeou
 
 def expected_plan(err_x: float, err_phi: float, **consts: str) -> dict[str, Any]:
     """The plan of quick_insert.dex at one point, from the public API: the values written
-    into the source text (SI, exact; ``consts`` as source text, e.g. ``hole_mu="0.6"``),
-    compiled and planned in this process."""
+    into the source text (``err_x`` m and ``err_phi`` rad exactly; ``consts`` as source text,
+    e.g. ``hole_mu="0.6"``), compiled and planned in this process."""
     from dexlang.compiled import compile_source
+    from dexlang.plan import plan_to_json
     from dexlang.runtime import plan_program
 
     text = QUICK.read_text()
-    assert QUICK_RUN in text
-    text = text.replace(QUICK_RUN, f"run main({err_x!r} m, {err_phi!r} rad)")
-    for name, value in consts.items():
-        head = f"const {name} = "
+    values = {"err_x": f"{err_x!r} m", "err_phi": f"{err_phi!r} rad", **consts}
+    for name, value in values.items():
+        head = f"\nconst {name} = "
         start = text.index(head) + len(head)
-        end = text.index("//", start)
+        line_end = text.index("\n", start)
+        comment = text.find("//", start, line_end)
+        end = comment if comment >= 0 else line_end
         text = text[:start] + f"{value} " + text[end:]
-    return plan_program(compile_source(text, str(QUICK), QUICK.parent)).to_json()
+    return plan_to_json(plan_program(compile_source(text, str(QUICK), QUICK.parent)))

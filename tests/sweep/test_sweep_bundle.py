@@ -9,6 +9,7 @@ import pytest
 from sweep_testlib import QUICK
 
 from dexlang.compiled import compile_file
+from dexlang.plan import plan_to_json
 from dexlang.resources import stdlib_dir
 from dexlang.runtime import plan_program
 from dexlang.semantics.units import DIMENSIONLESS, LENGTH, Quantity
@@ -95,7 +96,7 @@ def test_the_hash_follows_the_content(urdf_program: Path) -> None:
 
 
 def test_a_worker_plans_from_the_bundle_alone(urdf_program: Path, tmp_path: Path) -> None:
-    original = plan_program(compile_file(urdf_program)).to_json()
+    original = plan_to_json(plan_program(compile_file(urdf_program)))
     program = Prepared(urdf_program)
     bundle = make_bundle(urdf_program, program)
     shutil.rmtree(tmp_path / "user")  # no shared file system: the files are gone
@@ -104,7 +105,7 @@ def test_a_worker_plans_from_the_bundle_alone(urdf_program: Path, tmp_path: Path
     assert result.row["status"] == "ok"
     assert result.row["least_margin"] == min(s["margin"] for s in original["steps"])
     copy = prepared(bundle)
-    replanned = plan_program(copy.compile({}), hand_model=copy.hand_model(copy.compile({}))).to_json()
+    replanned = plan_to_json(plan_program(copy.compile({}), hand_model=copy.hand_model(copy.compile({}))))
     assert [s["joints"] for s in replanned["steps"]] == [s["joints"] for s in original["steps"]]
 
 
@@ -129,6 +130,6 @@ def test_messages_name_the_users_files_not_the_workers_copy() -> None:
     first = row["error"].splitlines()[0]
     assert (
         first
-        == f"{bundle.origin_dir}/quick_insert.dex:22:49: error: the friction coefficient mu must be positive, got -0.5"
+        == f"{bundle.origin_dir}/quick_insert.dex:24:49: error: the friction coefficient mu must be positive, got -0.5"
     )
     assert "dexlang-sweep" not in row["error"]

@@ -15,7 +15,7 @@ from dexlang.cli import main
 
 Q = str(QUICK)
 NAMES = (
-    "constant 'depth' (a length (mm)), parameter 'err_phi' (an angle (deg)), parameter 'err_x' (a length (mm)), "
+    "parameter 'depth' (a length (mm)), constant 'err_phi' (an angle (deg)), constant 'err_x' (a length (mm)), "
     "constant 'hole_mu' (a plain number), constant 'mu' (a plain number)"
 )
 
@@ -37,11 +37,11 @@ def _run(*args: str) -> tuple[int, str]:
         ),
         (
             (Q, "--param", "err_x=-1deg..1deg:3"),
-            "error: --param err_x=-1deg..1deg:3: parameter 'err_x' (a length (mm)) cannot take an angle (deg)",
+            "error: --param err_x=-1deg..1deg:3: constant 'err_x' (a length (mm)) cannot take an angle (deg)",
         ),
         (
             (Q, "--param", "mu=0.2..0.6:3", "--set", "depth=3"),
-            "error: --set depth=3: constant 'depth' (a length (mm)) cannot take a plain number\n"
+            "error: --set depth=3: parameter 'depth' (a length (mm)) cannot take a plain number\n"
             "hint: add a unit, e.g. 5 mm",
         ),
         (
@@ -89,7 +89,7 @@ def _run(*args: str) -> tuple[int, str]:
         (
             (Q, "--param", "mu=-0.5..0.6:2", "--param", "depth=10mm..20mm:2"),
             "error: --param mu=-0.5..0.6:2, --param depth=10mm..20mm:2: the program does not check at "
-            f"mu = -0.5, depth = 10 mm:\n{QUICK.relative_to(Path.cwd())}:22:49: error: the friction coefficient "
+            f"mu = -0.5, depth = 10 mm:\n{QUICK.relative_to(Path.cwd())}:24:49: error: the friction coefficient "
             "mu must be positive, got -0.5\n"
             "      contact f1 on side(90 deg, 5 mm)  model PF mu mu fmax 10 N\n"
             "                                                    ^^\n",

@@ -111,7 +111,7 @@ def test_embedded_cluster_rows_match_in_process_plans(tmp_path: Path) -> None:
     for k, (x, p) in enumerate((x, p) for x in xs for p in phis):  # the grid, err_x slowest
         assert by_point[k]["err_x"] == pytest.approx(x, abs=1e-15)
         assert by_point[k]["err_phi"] == pytest.approx(p, abs=1e-15)
-    assert {r["status"] for r in rows} == {"ok", "failed"}
+    assert {r["status"] for r in rows} == {"ok", "infeasible", "failed"}
     assert {r["insertion"] for r in rows} == {"inserted", "wedge", None}
     _check_rows(rows)
     failed = [r for r in rows if r["status"] == "failed"]
@@ -200,7 +200,7 @@ def test_killed_worker_loses_and_duplicates_no_point(tmp_path: Path, dask_cluste
     assert before < 240, "the sweep was over before the worker was killed"
     assert sorted(r["point"] for r in rows) == list(range(240))  # every point exactly once
     assert _points(rows) == _grid(20, 12)
-    assert {r["status"] for r in rows} <= {"ok", "failed"}
+    assert {r["status"] for r in rows} <= {"ok", "infeasible", "failed"}
     _check_rows(rows[::12], hole_mu="0.15")
     assert "240 points in" in stdout
 
@@ -215,9 +215,9 @@ def test_ctrl_c_leaves_a_readable_file_and_resume_completes_it_with_a_progress_b
         "sweep",
         str(QUICK),
         "--param",
-        "err_x=-5mm..5mm:16",
+        "err_x=-5mm..5mm:12",
         "--param",
-        "err_phi=-7deg..7deg:15",
+        "err_phi=-7deg..7deg:12",
         "--set",
         "hole_mu=0.15",
         "--out",
@@ -228,15 +228,15 @@ def test_ctrl_c_leaves_a_readable_file_and_resume_completes_it_with_a_progress_b
         "127.0.0.1:0",
     )
     sweep = dex_popen(*args)
-    wait_for_rows(journal, 40, sweep)
+    wait_for_rows(journal, 30, sweep)
     sweep.send_signal(signal.SIGINT)
     _, stderr = sweep.communicate(timeout=60)
     assert sweep.returncode == 130
     part = pq.read_table(out).to_pylist()
     done = len(part)
-    assert 40 <= done < 240
+    assert 30 <= done < 144
     assert stderr.splitlines()[-1] == (
-        f"interrupted: {done} of 240 points planned; {out} holds every finished point, --resume completes it"
+        f"interrupted: {done} of 144 points planned; {out} holds every finished point, --resume completes it"
     )
     assert len({r["point"] for r in part}) == done
     assert journal.exists()
@@ -247,21 +247,21 @@ def test_ctrl_c_leaves_a_readable_file_and_resume_completes_it_with_a_progress_b
         timeout=90,
         dimensions=(24, 120),
     )
-    terminal.expect(f"dex sweep: {240 - done} of 240 points")
-    terminal.expect(rf"100%\|[^\r\n]*\| {240 - done}/{240 - done} \[")  # tqdm, on standard error
+    terminal.expect(f"dex sweep: {144 - done} of 144 points")
+    terminal.expect(rf"100%\|[^\r\n]*\| {144 - done}/{144 - done} \[")  # tqdm, on standard error
     terminal.expect(pexpect.EOF)
     terminal.close()
     assert terminal.exitstatus == 0
     rows = pq.read_table(out).to_pylist()
-    assert [r["point"] for r in rows] == list(range(240))
-    assert _points(rows) == _grid(16, 15)
+    assert [r["point"] for r in rows] == list(range(144))
+    assert _points(rows) == _grid(12, 12)
     by_point = {r["point"]: r for r in rows}
     assert all(by_point[r["point"]] == r for r in part)  # the rows before Ctrl-C are kept as they were
     assert not journal.exists()
-    _check_rows(rows[::24], hole_mu="0.15")
+    _check_rows(rows[::16], hole_mu="0.15")
     done_again = dex(*args, "--resume")
     assert done_again.returncode == 0
-    assert done_again.stdout.startswith(f"dex sweep: all 240 points are in {out} already")
+    assert done_again.stdout.startswith(f"dex sweep: all 144 points are in {out} already")
 
 
 def test_a_chunk_whose_worker_dies_is_planned_again_point_by_point() -> None:
@@ -316,7 +316,7 @@ def test_a_chunk_whose_worker_dies_is_planned_again_point_by_point() -> None:
         thread.join(timeout=120)
         assert not thread.is_alive()
     assert sorted(r["point"] for r in rows) == list(range(len(points)))
-    assert {r["status"] for r in rows} <= {"ok", "failed"}
+    assert {r["status"] for r in rows} <= {"ok", "infeasible", "failed"}
     # the lost chunks' points, one a task (a sweep without a loss has at most 4 single-point
     # chunks after its first ones: the last, spread over twice the threads)
     assert sizes[before:].count(1) >= 10

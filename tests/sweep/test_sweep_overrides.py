@@ -39,13 +39,14 @@ def test_the_names_a_sweep_may_set(quick: Prepared) -> None:
     table = quick.table
     assert {n: (s.kind, s.dim, s.index) for n, s in table.items()} == {
         "mu": ("constant", DIMENSIONLESS, -1),
-        "depth": ("constant", LENGTH, -1),
         "hole_mu": ("constant", DIMENSIONLESS, -1),
-        "err_x": ("parameter", LENGTH, 0),
-        "err_phi": ("parameter", ANGLE, 1),
+        "err_x": ("constant", LENGTH, -1),
+        "err_phi": ("constant", ANGLE, -1),
+        "depth": ("parameter", LENGTH, 0),
     }
     assert table["err_x"].value.value == pytest.approx(-0.002)
-    assert (Path(table["depth"].span.file).resolve(), table["depth"].span.line) == (QUICK, 6)
+    assert table["depth"].value.value == pytest.approx(0.03)  # the run call's argument
+    assert (Path(table["err_x"].span.file).resolve(), table["err_x"].span.line) == (QUICK, 7)
 
 
 @given(
@@ -74,31 +75,28 @@ def test_literals_of_vectors_intervals_and_matrices() -> None:
 
 def test_a_set_constant_reaches_everything_that_uses_it(quick: Prepared) -> None:
     base = compile_file(QUICK)
-    same = quick.compile({})
-    assert same.moves[0].motion.distance == base.moves[0].motion.distance == pytest.approx(0.03)
     program = quick.compile(
         {
-            "depth": Quantity(0.021, LENGTH),
+            "err_x": Quantity(0.0031, LENGTH),
+            "err_phi": Quantity(-0.05, ANGLE),
             "mu": Quantity(0.55, DIMENSIONLESS),
             "hole_mu": Quantity(0.2, DIMENSIONLESS),
         }
     )
-    (move,) = program.moves
-    assert move.motion.distance == 0.021
-    assert np.allclose(move.trajectory.positions[-1] - move.trajectory.positions[0], [0.0, 0.0, -0.021])
     assert {c.mu for c in program.grasps["tripod"].contacts} == {0.55}
     (hole,) = program.environment
-    assert hole.mu == 0.2
-    assert base.environment[0].mu == 0.3  # the program's own value is untouched
+    assert (hole.mu, hole.error) == (0.2, {"x": 0.0031, "phi_y": -0.05})
+    (own,) = base.environment  # the program's own values are untouched
+    assert (own.mu, own.error) == (0.3, {"x": -0.002, "phi_y": pytest.approx(-math.radians(1))})
+    assert {c.mu for c in base.grasps["tripod"].contacts} == {0.4}
 
 
 def test_a_set_run_parameter_is_the_runs_argument(quick: Prepared) -> None:
-    program = quick.compile({"err_x": Quantity(0.0031, LENGTH), "err_phi": Quantity(-0.05, ANGLE)})
-    assert program.moves[0].insertion_error == {"x": 0.0031, "phi_y": -0.05}
-    assert compile_file(QUICK).moves[0].insertion_error == {
-        "x": -0.002,
-        "phi_y": pytest.approx(-math.radians(1)),
-    }
+    base = compile_file(QUICK)
+    assert quick.compile({}).moves[0].motion.distance == base.moves[0].motion.distance == pytest.approx(0.03)
+    (move,) = quick.compile({"depth": Quantity(0.021, LENGTH)}).moves
+    assert move.motion.distance == 0.021
+    assert np.allclose(move.trajectory.positions[-1] - move.trajectory.positions[0], [0.0, 0.0, -0.021])
 
 
 def test_a_value_the_language_rejects_is_reported_where_the_name_is_used(quick: Prepared) -> None:
@@ -106,7 +104,13 @@ def test_a_value_the_language_rejects_is_reported_where_the_name_is_used(quick: 
         quick.compile({"mu": Quantity(-0.5, DIMENSIONLESS)})
     first = err.value.errors[0]
     assert first.message == "the friction coefficient mu must be positive, got -0.5"
-    assert (first.span.line, first.span.column) == (22, 49)
+    assert (first.span.line, first.span.column) == (24, 49)
+
+
+NAMES = (
+    "parameter 'depth' (a length (mm)), constant 'err_phi' (an angle (deg)), constant 'err_x' (a length (mm)), "
+    "constant 'hole_mu' (a plain number), constant 'mu' (a plain number)"
+)
 
 
 @pytest.mark.parametrize(
@@ -116,27 +120,26 @@ def test_a_value_the_language_rejects_is_reported_where_the_name_is_used(quick: 
             "err_y",
             Quantity(0.001, LENGTH),
             True,
-            "--opt: the program has no constant or run-task parameter 'err_y'\nhint: did you mean 'err_x'? it has: "
-            "constant 'depth' (a length (mm)), parameter 'err_phi' (an angle (deg)), parameter 'err_x' "
-            "(a length (mm)), constant 'hole_mu' (a plain number), constant 'mu' (a plain number)",
+            "--opt: the program has no constant or run-task parameter 'err_y'\n"
+            f"hint: did you mean 'err_x'? it has: {NAMES}",
         ),
         (
             "err_x",
             Quantity(0.1, ANGLE),
             True,
-            "--opt: parameter 'err_x' (a length (mm)) cannot take an angle (deg)",
+            "--opt: constant 'err_x' (a length (mm)) cannot take an angle (deg)",
         ),
         (
             "depth",
             Quantity(3.0, DIMENSIONLESS),
             False,
-            "--opt: constant 'depth' (a length (mm)) cannot take a plain number\nhint: add a unit, e.g. 5 mm",
+            "--opt: parameter 'depth' (a length (mm)) cannot take a plain number\nhint: add a unit, e.g. 5 mm",
         ),
         (
             "depth",
             Quantity(np.array([1.0, 2.0, 3.0]), LENGTH, "vector"),
             False,
-            "--opt: constant 'depth' (a length (mm)) is a single value, not a vector of lengths (mm)",
+            "--opt: parameter 'depth' (a length (mm)) is a single value, not a vector of lengths (mm)",
         ),
     ],
 )
@@ -173,15 +176,14 @@ def test_vector_constants_take_vectors_of_their_shape(tmp_path: Path) -> None:
 
 
 def test_a_parameter_without_unit_takes_the_dimension_of_the_runs_argument(tmp_path: Path) -> None:
-    text = QUICK.read_text().replace("task main(err_x: mm, err_phi: deg)", "task main(err_x, err_phi)")
+    text = QUICK.read_text().replace("task main(depth: mm)", "task main(depth)")
     (tmp_path / "p.dex").write_text(text)
     table = Prepared(tmp_path / "p.dex").table
-    assert (table["err_x"].dim, table["err_phi"].dim) == (LENGTH, ANGLE)
+    assert table["depth"].dim == LENGTH
 
 
 def test_a_parameter_named_like_a_constant_is_ambiguous(tmp_path: Path) -> None:
-    text = QUICK.read_text().replace("task main(err_x: mm, err_phi: deg)", "task main(mu: mm, err_phi: deg)")
-    text = text.replace("error x err_x", "error x mu")
+    text = QUICK.read_text().replace("task main(depth: mm)", "task main(mu: mm)").replace("-depth", "-mu")
     (tmp_path / "a.dex").write_text(text)
     with pytest.raises(UsageError) as err:
         Prepared(tmp_path / "a.dex")

@@ -8,6 +8,8 @@ from typing import Any
 import pytest
 from sweep_testlib import QUICK, expected_plan
 
+from dexlang.compiled import compile_file
+from dexlang.runtime import plan_program
 from dexlang.semantics.units import ANGLE, LENGTH
 from dexlang.sweep.bundle import Prepared, make_bundle
 from dexlang.sweep.engine import MAX_CHUNK, ChunkSizer
@@ -37,7 +39,7 @@ def test_torque_ratio_against_the_limit_on_the_torques_side() -> None:
 
 
 def test_the_row_of_a_real_plan() -> None:
-    plan = expected_plan(-0.001, -math.radians(7))
+    plan = expected_plan(-0.003, math.radians(4))
     row = row_from_plan(plan)
     margins = [s["margin"] for s in plan["steps"]]
     k = margins.index(min(margins))
@@ -54,6 +56,9 @@ def test_the_row_of_a_real_plan() -> None:
     )
     assert 0.0 < row["torque_ratio"] < 1.0
     assert row["error"] is None
+    infeasible = expected_plan(-0.005, -math.radians(4))
+    assert row_from_plan(infeasible)["status"] == infeasible["status"] == "infeasible"
+    assert row_from_plan(infeasible)["least_margin"] < 0
 
 
 def test_the_row_of_a_plan_that_failed_before_its_first_step() -> None:
@@ -75,14 +80,14 @@ def test_the_row_of_a_plan_that_failed_before_its_first_step() -> None:
 
 def test_an_exception_in_a_point_is_an_error_row_and_the_chunk_goes_on() -> None:
     job = SweepJob(make_bundle(QUICK, Prepared(QUICK)), "bogus", ("err_x", "err_phi"), (LENGTH, ANGLE))
+    with pytest.raises(ValueError) as raised:  # not a DexError: a bug, as far as a sweep can tell
+        plan_program(compile_file(QUICK), "bogus")
     results = evaluate_chunk(job, [(0, (0.0, 0.0)), (1, (0.001, 0.0))])
     assert [r.row["point"] for r in results] == [0, 1]
     for r in results:
         assert list(r.row) == ["point", "err_x", "err_phi", *RESULT_COLUMNS]
         assert r.row["status"] == "error"
-        assert r.row["error"] == (
-            "ValueError: unknown method 'bogus'; expected one of ('lp', 'hooke-jeeves', 'planning', 'socp')"
-        )
+        assert r.row["error"] == f"ValueError: {raised.value}"
         assert r.row["wall_time"] > 0
         assert r.plan is None
 
