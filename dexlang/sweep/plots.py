@@ -1,10 +1,11 @@
 """The figures of a sweep (``dex sweep --plot DIR``), drawn from its rows.
 
 * One swept parameter: ``margin.png``, the least margin (N) over the parameter as a line,
-  each point coloured by its outcome (ok, jam, infeasible, failed); a point without a margin
-  (a plan that failed before its first step) is a cross at the bottom of the axes.
+  each point coloured by its outcome (ok, jam, infeasible, failed); a failed point is a red
+  cross at the bottom of the axes (its margin, if any, covers only the steps before the
+  failure, so it is not drawn as a margin of the task).
 * Two: ``margin_map.png``, two panels over the same axes -- the least margin as a heat map
-  (a diverging scale centred on 0 N, the 0 N contour drawn; no margin is grey) and the
+  (a diverging scale centred on 0 N, the 0 N contour drawn; failed points are grey) and the
   outcome regions, coloured and labelled with their counts.  A grid is drawn as cells; a
   Sobol' sample as dots.
 
@@ -45,6 +46,10 @@ def _axis(table: Any, r: ParamRange) -> np.ndarray:
     return np.array(table.column(r.name).to_pylist(), dtype=float) / r.scale
 
 
+def _margins(table: Any) -> np.ndarray:
+    return np.array(table.column("least_margin").to_pylist(), dtype=float)
+
+
 def _label(r: ParamRange) -> str:
     return f"{r.name} [{r.unit}]" if r.unit else r.name
 
@@ -59,7 +64,7 @@ def sweep_grid(table: Any, ranges: list[ParamRange]) -> SweepGrid | None:
     i, j = np.searchsorted(ux, xs), np.searchsorted(uy, ys)
     margin = np.full((len(uy), len(ux)), np.nan)
     code = np.full((len(uy), len(ux)), -1)
-    margin[j, i] = np.array(table.column("least_margin").to_pylist(), dtype=float)
+    margin[j, i] = _margins(table)
     code[j, i] = [OUTCOMES.index(o) for o in outcomes(table)]
     if (code < 0).any():
         return None
@@ -95,8 +100,8 @@ def _one(table: Any, r: ParamRange, plt: Any, out: Path) -> Path:
     x = _axis(table, r)
     order = np.argsort(x)
     x = x[order]
-    margin = np.array(table.column("least_margin").to_pylist(), dtype=float)[order]
     kinds = outcomes(table)[order]
+    margin = np.where(kinds == "failed", np.nan, _margins(table)[order])
     fig, ax = plt.subplots(figsize=(8, 4.5))
     ax.plot(x, margin, color="0.3", lw=1.2, zorder=1)
     for kind in OUTCOMES:
@@ -130,21 +135,23 @@ def _two(table: Any, ranges: list[ParamRange], plt: Any, out: Path) -> Path:
     cmap = plt.get_cmap("RdYlGn").with_extremes(bad="0.75")
     colours = ListedColormap([OUTCOME_COLOURS[k] for k in OUTCOMES])
     steps = BoundaryNorm(np.arange(len(OUTCOMES) + 1) - 0.5, len(OUTCOMES))
+    failed = OUTCOMES.index("failed")
     if grid is not None:
         xe, ye = _edges(grid.x), _edges(grid.y)
-        mesh = left.pcolormesh(xe, ye, np.ma.masked_invalid(grid.margin), cmap=cmap, norm=_norm(grid.margin))
-        if np.nanmin(grid.margin) < 0 < np.nanmax(grid.margin):
-            left.contour(grid.x, grid.y, grid.margin, levels=[0.0], colors="k", linewidths=1.0)
+        margin = np.where(grid.outcome == failed, np.nan, grid.margin)
+        mesh = left.pcolormesh(xe, ye, np.ma.masked_invalid(margin), cmap=cmap, norm=_norm(margin))
+        if np.nanmin(margin) < 0 < np.nanmax(margin):
+            left.contour(grid.x, grid.y, margin, levels=[0.0], colors="k", linewidths=1.0)
         right.pcolormesh(xe, ye, grid.outcome, cmap=colours, norm=steps)
     else:
         x, y = _axis(table, ranges[0]), _axis(table, ranges[1])
-        margin = np.array(table.column("least_margin").to_pylist(), dtype=float)
         codes = np.array([OUTCOMES.index(k) for k in kinds])
+        margin = np.where(codes == failed, np.nan, _margins(table))
         left.scatter(x[~np.isfinite(margin)], y[~np.isfinite(margin)], color="0.75", s=18)
         mesh = left.scatter(x, y, c=margin, cmap=cmap, norm=_norm(margin), s=18)
         right.scatter(x, y, c=codes, cmap=colours, norm=steps, s=18)
     fig.colorbar(mesh, ax=left, label="least margin [N]")
-    left.set_title("least grasp margin (grey: none, the plan failed first)")
+    left.set_title("least grasp margin (grey: the plan failed)")
     right.set_title("outcome")
     _legend(right, kinds)
     for ax in (left, right):
