@@ -14,7 +14,8 @@ import numpy as np
 
 from dexlang.compiled.ir import Comparison, SensorExpr
 from dexlang.errors import PhysicsError
-from dexlang.sensors import SensorReadings, read_field
+from dexlang.quantities import Physical
+from dexlang.sensors import SENSOR_KINDS, SensorReadings, read_field
 
 __all__ = ["read_values", "condition_margins", "condition_holds", "closest_comparison"]
 
@@ -57,10 +58,12 @@ def condition_holds(expr: SensorExpr, readings: SensorReadings) -> np.ndarray:
 
 def closest_comparison(expr: SensorExpr, readings: SensorReadings, k: int) -> tuple[Comparison, float]:
     """The comparison that decides how near the condition is to holding at step ``k``, and the
-    value its sensor read (for messages): ``or`` holds as soon as its nearest operand does,
+    value its sensor read (for messages: a :class:`~dexlang.quantities.Physical`): ``or`` holds as
+    soon as its nearest operand does,
     ``and`` waits for its farthest one."""
     if isinstance(expr, Comparison):
-        return expr, float(read_values(expr, readings)[k])
+        quantity = SENSOR_KINDS[expr.sensor.kind].fields[expr.sensor.field].quantity
+        return expr, Physical(float(read_values(expr, readings)[k]), quantity)
     scored = [closest_comparison(e, readings, k) for e in expr.operands]
     pick = max if expr.op == "or" else min
     return pick(scored, key=lambda cv: float(condition_margins(cv[0], readings)[k]))

@@ -79,14 +79,19 @@ def test_every_figure_is_titled_with_the_program(plan_json):
     assert "insertion" in figures(plan_json(PEG))["insertion_force.png"].get_suptitle()
 
 
+KINDS = ("FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE")  # the peg's main(): approach, touch, insert
+
+
 def test_contact_forces_name_the_moves_at_their_boundaries_and_draw_f_max(plan_json):
     plan = plan_json(PEG)
     fig = figures(plan)["contact_forces.png"]
     labels = texts(fig)
+    source = PEG.read_text(encoding="utf-8").split("\n")
+    line_of = {
+        kind: next(i + 1 for i, text in enumerate(source) if text.lstrip().startswith(kind)) for kind in KINDS
+    }
     assert [move_label(m) for m in plan["moves"]] == [
-        "0 FREE_MOVE (line 66)",
-        "1 GUARDED_MOVE (line 73)",
-        "2 COMPLIANT_MOVE (line 83)",
+        f"{k} {kind} (line {line_of[kind]})" for k, kind in enumerate(KINDS)
     ]
     for move in plan["moves"]:
         assert move_label(move) in labels

@@ -94,7 +94,7 @@ class GuardedRunner(MoveRunner):
         )
         return Stop(k, done=True, error=self._error(
             message, chunk, k, first, comparison, value,
-            f"the closest was '{closest_text}' with the sensor at {closest_value:.6g} (SI); extend the motion, "
+            f"the closest was '{closest_text}' with the sensor at {closest_value}; extend the motion, "
             "change the threshold, or accept it with 'else continue'",
         ))  # fmt: skip
 
@@ -171,7 +171,7 @@ class GuardedRunner(MoveRunner):
                 t_plan,
                 step,
                 f"guard '{text}' {what} (accepted: else continue); closest: '{closest}' with the sensor "
-                f"at {value:.6g} (SI)",
-                {"condition": text, "closest": closest, "closest_value": value},
+                f"at {value}",
+                {"condition": text, "closest": closest, "closest_value": float(value)},
             )
         ]
