@@ -6,7 +6,14 @@ from lark import Lark
 
 from dexlang.source import split_lines
 
-__all__ = ["UNIT_NAMES", "KEYWORD_TERMINALS", "describe_terminal", "unclosed_bracket", "bracket_balance"]
+__all__ = [
+    "UNIT_NAMES",
+    "KEYWORD_TERMINALS",
+    "describe_terminal",
+    "unclosed_bracket",
+    "bracket_balance",
+    "without_comment",
+]
 
 #: The unit names the lexer knows (compound units join them with ``*``, ``·`` or ``/``).
 UNIT_NAMES: tuple[str, ...] = (
@@ -57,19 +64,28 @@ _PAIRS = {"(": ")", "[": "]", "{": "}"}
 _CLOSERS = {v: k for k, v in _PAIRS.items()}
 
 
-def _code(line: str) -> str:
-    """A line without its comment and without the text of its strings."""
+def _code(line: str, *, strings: bool = False) -> str:
+    """A line without its comment, and without the text of its strings unless ``strings``."""
     out, in_string = [], False
     for col, ch in enumerate(line):
         if in_string:
             in_string = ch != '"'
+            if strings:
+                out.append(ch)
         elif ch == '"':
             in_string = True
+            if strings:
+                out.append(ch)
         elif ch == "#" or line.startswith("//", col):
             break
         else:
             out.append(ch)
     return "".join(out)
+
+
+def without_comment(line: str) -> str:
+    """A line without its trailing comment (``//`` or ``#`` outside a string)."""
+    return _code(line, strings=True)
 
 
 def bracket_balance(line: str) -> int:

@@ -31,7 +31,13 @@ from dexlang.limits import MAX_NESTING, MAX_SOURCE_SIZE
 from dexlang.resources import grammar_dir
 from dexlang.source import SourceName, line_text, printable, split_lines
 from dexlang.syntax import ast
-from dexlang.syntax.lexicon import UNIT_NAMES, bracket_balance, describe_terminal, unclosed_bracket
+from dexlang.syntax.lexicon import (
+    UNIT_NAMES,
+    bracket_balance,
+    describe_terminal,
+    unclosed_bracket,
+    without_comment,
+)
 
 __all__ = ["parse", "parse_statements", "parse_expression", "describe_token", "grammar_parser", "too_large"]
 
@@ -586,11 +592,12 @@ def _syntax_error(parser: Lark, exc: UnexpectedInput, text: str, filename: str) 
 
 
 def _eof_error(parser: Lark, exc: UnexpectedInput, text: str, filename: str) -> SourceError:
+    # the caret goes where the text stops: after the last code, not after trailing comments
     lines = split_lines(text)
     line = len(lines)
-    while line > 1 and not lines[line - 1].strip():
+    while line > 1 and not without_comment(lines[line - 1]).strip():
         line -= 1
-    column = len(lines[line - 1].rstrip()) + 1
+    column = len(without_comment(lines[line - 1]).rstrip()) + 1
     expected = getattr(exc, "expected", None) or set()
     message = "unexpected end of file"
     if expected:
