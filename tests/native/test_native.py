@@ -26,7 +26,7 @@ def test_annotations_are_read_with_their_targets_hints_and_notes() -> None:
 
 @pytest.mark.parametrize("text", ["x //~ eror: typo", "//~ hint: no error before it"])
 def test_a_malformed_annotation_is_refused(text: str) -> None:
-    with pytest.raises(ValueError, match="t.dex:1"):
+    with pytest.raises(ValueError, match=r"t\.dex:1"):
         read_annotations(text, Path("t.dex"), "t.dex")
 
 
