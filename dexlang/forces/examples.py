@@ -184,7 +184,7 @@ def random_grasp(
         pos.append(radius * n)
         rots.append(frame_from_normal(n, rng.normal(size=3)))
         th = rng.uniform([-0.5, 0.2, -1.6], [0.5, 0.9, -0.4])
-        jacs.append(finger_at_contact(i, aoh @ pos[-1], th)[0])
+        jacs.append(finger_at_contact(i, aoh @ pos[-1], th.tolist())[0])
     tl = [np.tile([-torque_limit, torque_limit], (3, 1)) for _ in jacs]
     specs = [ContactSpec(m, mu, 0.002 if m == "SF" else 0.0, f_max) for m in models]
     return StepGeometry(np.array(pos), np.array(rots), jacs, aoh, tl), specs

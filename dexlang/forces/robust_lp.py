@@ -204,12 +204,13 @@ def solve_maxmin(
             return _solve_highs(a[0], b[0], big)
         # out of iterations (cycling on a degenerate problem): not an optimum, ask HiGHS
         return solution if solution.converged[0] else _solve_highs(a[0], b[0], big)
+    batched: LPSolution | None
     try:
-        solution = _solve_batch(a, b, tol, big, max_iter, c)
+        batched = _solve_batch(a, b, tol, big, max_iter, c)
     except np.linalg.LinAlgError:
-        solution = None
-    if solution is not None and solution.converged.all():
-        return solution
+        batched = None
+    if batched is not None and batched.converged.all():
+        return batched
     # a singular basis or a step out of iterations: solve the steps one by one (each falls
     # back to HiGHS where it must)
     parts = [

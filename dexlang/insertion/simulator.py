@@ -417,7 +417,7 @@ def simulate_batch(
     # a jam window narrower than the grid spacing, met by a requested sample: the event is there
     badr = valid & ~sr.ok.reshape(shape)
     if badr.any():
-        for k in np.nonzero(badr.any(axis=1))[0]:
+        for k in np.nonzero(badr.any(axis=1))[0].tolist():
             i = int(np.argmax(badr[k]))
             if i == 0:
                 raise PhysicsError(
@@ -438,7 +438,7 @@ def simulate_batch(
 
     phase = sr.phase.reshape(shape).copy()
     codes = {"jam": Phase.JAMMED, "wedge": Phase.WEDGED, "bottom": Phase.INSERTED}
-    for k in ev_idx:
+    for k in ev_idx.tolist():
         phase[k, ~valid[k]] = codes[kind[k]]
     res = BatchResult(
         command=np.broadcast_to(s_req, shape).copy(),

@@ -93,7 +93,7 @@ class SweepResult:
         free = np.nonzero(hi - lo > tol)[0]
         out = np.tile(0.5 * (lo + hi), (2**free.size, 1))
         for row, bits in enumerate(itertools.product((0, 1), repeat=free.size)):
-            for j, bit in zip(free, bits):
+            for j, bit in zip(free.tolist(), bits, strict=True):
                 out[row, j] = hi[j] if bit else lo[j]
         return out
 
@@ -127,7 +127,7 @@ def _run_points(box: dict[str, tuple[float, float]], runs: int | dict[str, int],
     n = int(runs)
     corners = np.tile(lo, (2**free.size, 1))
     for row, bits in enumerate(itertools.product((0, 1), repeat=free.size)):
-        for j, bit in zip(free, bits):
+        for j, bit in zip(free.tolist(), bits, strict=True):
             corners[row, j] = hi[j] if bit else lo[j]
     if n < corners.shape[0]:
         raise PhysicsError("a sweep needs at least the box's corners", runs=n, corners=corners.shape[0])

@@ -131,6 +131,9 @@ def _visual_mesh(obj: Any, problems: list[str]) -> trimesh.Trimesh | None:
         except (ValueError, OSError) as exc:
             problems.append(f"{obj.name}: {mesh_path.name} not read ({exc})")
             return None
+        if not isinstance(loaded, trimesh.Trimesh):  # force="mesh" makes one; anything else is not a mesh
+            problems.append(f"{obj.name}: {mesh_path.name} holds no triangle mesh")
+            return None
         loaded.apply_scale(np.asarray(obj.meshScale, dtype=float))
         return loaded
     primitive = _primitive(obj.geometry)
@@ -162,5 +165,5 @@ def load_urdf_visuals(model: pin.Model, urdf: str) -> tuple[list[VisualMesh], li
         color = tuple(round(255 * c) for c in rgba[:3])
         visuals.append(
             VisualMesh(str(obj.name), int(obj.parentJoint), obj.placement.homogeneous.copy(), mesh, color)
-        )  # type: ignore[arg-type]
+        )
     return visuals, problems

@@ -51,9 +51,9 @@ def condition_holds(expr: SensorExpr, readings: SensorReadings) -> np.ndarray:
     """(S,) whether the condition holds (strict comparisons need a positive margin)."""
     if isinstance(expr, Comparison):
         m = _comparison_margins(expr, readings)
-        return m > 0 if expr.op in (">", "<") else m >= 0
+        return np.asarray(m > 0 if expr.op in (">", "<") else m >= 0)
     parts = np.stack([condition_holds(e, readings) for e in expr.operands])
-    return parts.all(axis=0) if expr.op == "and" else parts.any(axis=0)
+    return np.asarray(parts.all(axis=0) if expr.op == "and" else parts.any(axis=0))
 
 
 def closest_comparison(expr: SensorExpr, readings: SensorReadings, k: int) -> tuple[Comparison, float]:

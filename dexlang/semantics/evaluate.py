@@ -74,7 +74,7 @@ def _sqrt(args: list[Quantity], span: SourceSpan) -> Quantity:
     (q,) = args
     if not q.known:
         return UNKNOWN
-    d = q.dim
+    d = q.dimension
     if any(e % 2 for e in (d.length, d.mass, d.time, d.angle)):
         raise _fail(f"sqrt() of {q.describe()} has no dimension", span)
     if q.kind != "scalar" or q.value < 0:
@@ -88,7 +88,7 @@ def _abs(args: list[Quantity], span: SourceSpan) -> Quantity:
     (q,) = args
     if not q.known:
         return q
-    return Quantity(np.abs(q.value) if q.kind != "scalar" else abs(q.value), q.dim, q.kind)
+    return Quantity(np.abs(q.array) if q.kind != "scalar" else abs(float(q.value)), q.dim, q.kind)
 
 
 def _norm(args: list[Quantity], span: SourceSpan) -> Quantity:
@@ -243,7 +243,7 @@ def _list(e: ast.ListLit, scope: Mapping[str, Quantity]) -> Quantity:
         dim = None
     if kinds <= {"scalar", "any"}:
         q = Quantity(np.array([_as_float(q) for q in items]), dim, "list")
-    elif kinds <= {"vector", "list"} and len({len(q.value) for q in items}) == 1:
+    elif kinds <= {"vector", "list"} and len({len(q.array) for q in items}) == 1:
         q = Quantity(np.array([q.value for q in items], dtype=float), dim, "matrix")
     elif "any" in kinds:
         return UNKNOWN
@@ -293,7 +293,7 @@ def _add(op: str, a: Quantity, b: Quantity, span: SourceSpan) -> Quantity:
 
 
 def _mul(op: str, a: Quantity, b: Quantity, span: SourceSpan, right: SourceSpan) -> Quantity:
-    dim = a.dim * b.dim if op == "*" else a.dim / b.dim
+    dim = a.dimension * b.dimension if op == "*" else a.dimension / b.dimension
     if op == "/":
         if b.kind != "scalar":
             raise _fail(f"cannot divide by {b.describe()}", right)
@@ -303,8 +303,8 @@ def _mul(op: str, a: Quantity, b: Quantity, span: SourceSpan, right: SourceSpan)
     if a.kind == "scalar" or b.kind == "scalar":
         kind = b.kind if a.kind == "scalar" else a.kind
         return Quantity(a.value * b.value, dim, kind)
-    if a.kind == "matrix" and b.kind in ("matrix", "vector") and a.value.shape[1] == b.value.shape[0]:
-        return Quantity(a.value @ b.value, dim, b.kind)
+    if a.kind == "matrix" and b.kind in ("matrix", "vector") and a.array.shape[1] == b.array.shape[0]:
+        return Quantity(a.array @ b.array, dim, b.kind)
     raise _fail(f"cannot multiply {a.describe()} by {b.describe()}", span)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Literal, cast
 
 import numpy as np
 
@@ -45,6 +46,9 @@ from dexlang.sensors import fields_of, heads, sensor_field
 from dexlang.syntax import ast
 
 __all__ = ["MoveReader", "WRENCH_AXES", "POSE_AXES", "SENSOR_FIELDS", "DEFAULT_DT", "DEFAULT_PROFILE"]
+
+ComparisonOp = Literal["<", "<=", ">", ">="]  # the grammar's comparison operators
+BoolOpName = Literal["and", "or"]
 
 #: Names of the 6 wrench components (force area boxes, object sensor).
 WRENCH_AXES = ("fx", "fy", "fz", "mx", "my", "mz")
@@ -158,22 +162,24 @@ class MoveReader:
         return MotionPlan(node.kind, frame, point, direction, angle, distance, **law)
 
     def _geometry(self, node: ast.MotionAst, scope: Mapping[str, Quantity]) -> tuple | None:
-        point = np.zeros(3)
+        point: np.ndarray | None = np.zeros(3)
         if node.through is not None:
             point = self.v.vector(node.through, scope, LENGTH, "the point the axis passes through")
             if point is None:
                 return None
         if node.kind == "translate":
+            assert node.vector is not None  # the grammar's translate has one
             vec = self.v.vector(node.vector, scope, LENGTH, "the translation", nonzero=True)
             if vec is None:
                 return None
             norm = float(np.linalg.norm(vec))
-            direction = vec / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
-            return point, direction, 0.0, norm
+            return point, vec / norm if norm > 0 else np.array([0.0, 0.0, 1.0]), 0.0, norm
+        assert node.axis is not None and node.angle is not None  # rotate and screw have both
         direction = self.v.vector(node.axis, scope, DIMENSIONLESS, "the axis", unit=True)
         angle = self.v.scalar(node.angle, scope, ANGLE, "the angle")
-        distance = 0.0
+        distance: float | None = 0.0
         if node.kind == "screw":
+            assert node.distance is not None
             distance = self.v.scalar(node.distance, scope, LENGTH, "the screw distance")
         if direction is None or angle is None or distance is None:
             return None
@@ -252,12 +258,12 @@ class MoveReader:
                 continue
             if not q.known:
                 continue
-            slot = slots[q.dim]
+            slot = slots[q.dimension]
             if out[slot] is not None:
                 self.diag.error(f"{dim_name(q.dim)} is given twice for the {what}", expr.span)
                 ok = False
                 continue
-            value = self.v.scalar(expr, scope, q.dim, f"the {what}", positive=True)
+            value = self.v.scalar(expr, scope, q.dimension, f"the {what}", positive=True)
             ok = ok and value is not None
             out[slot] = value
         return ok
@@ -350,6 +356,7 @@ class MoveReader:
 
     def spectrum(self, term: ast.ForceTerm, scope: Mapping[str, Quantity]) -> SpectrumRef | None:
         """A ``spectrum(HOLE, ...)`` term."""
+        assert term.hole is not None  # the grammar's spectrum names its hole
         hole_ok = self._hole(term.hole)
         runs_entries = [e for e in term.entries if e.name.name == "runs"]
         tol_entries = tuple(e for e in term.entries if e.name.name != "runs")
@@ -401,7 +408,7 @@ class MoveReader:
     def wrench(self, term: ast.ForceTerm, scope: Mapping[str, Quantity]) -> np.ndarray | None:
         """A ``wrench(F[, M])`` term as a 6-vector."""
         force = self.v.vector(term.values[0], scope, FORCE, "the wrench's force")
-        moment = np.zeros(3)
+        moment: np.ndarray | None = np.zeros(3)
         if len(term.values) > 1:
             moment = self.v.vector(term.values[1], scope, MOMENT, "the wrench's moment")
         if force is None or moment is None:
@@ -436,9 +443,10 @@ class MoveReader:
         """A condition tree with typed comparisons."""
         if isinstance(node, ast.CondAst):
             parts = [self.condition(c, scope, grasp) for c in node.operands]
-            if any(p is None for p in parts):
+            checked = [p for p in parts if p is not None]
+            if len(checked) != len(parts):
                 return None
-            return BoolOp(node.op, tuple(parts))
+            return BoolOp(cast(BoolOpName, node.op), tuple(checked))
         ref, dim = self.sensor_ref(node.sensor, scope)
         threshold = (
             self.v.scalar(node.threshold, scope, dim, f"the threshold of {node.sensor.field.name}")
@@ -449,7 +457,9 @@ class MoveReader:
             return None
         if not self._can_hold(ref, node, threshold, grasp):
             return None
-        return Comparison(ref, node.op, threshold, self.diag.text(node.span), span=node.span)
+        return Comparison(
+            ref, cast(ComparisonOp, node.op), threshold, self.diag.text(node.span), span=node.span
+        )
 
     def _can_hold(self, ref: SensorRef, node: ast.CompareAst, threshold: float, grasp: str) -> bool:
         """A comparison that the sensor can never satisfy with this grasp is an error: a contact
@@ -472,11 +482,12 @@ class MoveReader:
         never |= (node.op == "<" and threshold <= lo) or (node.op == "<=" and threshold < lo)
         if never:
             dim = _QUANTITY_DIMS[field.quantity]
-            source = (
-                f"joint {ref.joint + 1} of finger '{ref.finger}'"
-                if ref.joint is not None or contact is None
-                else f"contact '{ref.finger}' ({contact.model}, fmax {fmt(contact.f_max, FORCE)})"
-            )
+            if ref.joint is not None:
+                source = f"joint {ref.joint + 1} of finger '{ref.finger}'"
+            elif contact is not None:
+                source = f"contact '{ref.finger}' ({contact.model}, fmax {fmt(contact.f_max, FORCE)})"
+            else:
+                source = f"finger '{ref.finger}'"
             self.diag.error(
                 f"this guard can never hold: {node.sensor.kind}.{ref.field} of {source} stays within "
                 f"[{fmt(lo, dim)}, {fmt(hi, dim)}]",
@@ -513,6 +524,7 @@ class MoveReader:
             names = [f.name for f in hand.fingers]
             if finger not in names:
                 hint = did_you_mean(finger, names) or f"fingers: {', '.join(names)}"
+                assert node.finger is not None
                 self.diag.error(f"hand '{hand.name}' has no finger '{finger}'", node.finger.span, hint)
                 ok = False
         joint = None
@@ -525,6 +537,7 @@ class MoveReader:
     def _joint_index(
         self, node: ast.SensorAst, scope: Mapping[str, Quantity], finger: str | None
     ) -> int | None:
+        assert node.joint is not None  # called for joint(F, N) only
         number = self.v.integer(node.joint, scope, "the joint number (1 = nearest the base)")
         if number is None:
             return None
@@ -553,7 +566,7 @@ class MoveReader:
             items[item.key.name] = item
         lateral = self._stiff_scalar(items.get("lateral"), scope, LINEAR_STIFFNESS)
         angular = self._stiff_scalar(items.get("angular"), scope, ANGULAR_STIFFNESS)
-        center = np.zeros(3)
+        center: np.ndarray | None = np.zeros(3)
         if "center" in items:
             center = self._one_vector(items["center"], scope, LENGTH, "the compliance center")
         diagonal = self._diagonal(items.get("diagonal"), scope)
@@ -567,7 +580,7 @@ class MoveReader:
                 ("diagonal", diagonal),
             )
         )
-        if failed or (node.into is not None and hole is None):
+        if failed or center is None or (node.into is not None and hole is None):
             return None, None
         return self._stiffness_spec(node, lateral, angular, center, diagonal), hole
 

@@ -178,6 +178,18 @@ class Quantity:
         """Whether the dimension is known."""
         return self.dim is not None
 
+    @property
+    def dimension(self) -> Dim:
+        """The dimension, where it is known (checked with :attr:`known` before)."""
+        assert self.dim is not None, "the dimension of an unknown value"
+        return self.dim
+
+    @property
+    def array(self) -> np.ndarray:
+        """The value of a vector, list or matrix."""
+        assert isinstance(self.value, np.ndarray), f"a {self.kind} has no array"
+        return self.value
+
     def key(self) -> tuple:
         """A hashable identity (for memoising checks per argument values)."""
         raw = self.value.tobytes() if isinstance(self.value, np.ndarray) else self.value

@@ -163,7 +163,7 @@ class Values:
             return None
         if q.kind == "any":
             return np.full(3, math.nan)
-        if q.kind != "vector" or len(q.value) != 3:
+        if q.kind != "vector" or len(q.array) != 3:
             example = "(0, 0, 1)" if dim == DIMENSIONLESS else f"(0, 0, 1) {display_unit(dim)}"
             self.diag.error(
                 f"{what} must be a vector (x, y, z), not {q.describe()}", expr.span, f"write it as {example}"
@@ -199,12 +199,12 @@ class Values:
             if not self._dim_ok(q, dim, what, expr.span, ""):
                 return None
             return (float(q.value), float(q.value))
-        if q.kind != "list" or len(q.value) != 2:
+        if q.kind != "list" or len(q.array) != 2:
             self.diag.error(f"{what} must be an interval [lo, hi], not {q.describe()}", expr.span)
             return None
         if not self._dim_ok(q, dim, what, expr.span, "an interval of "):
             return None
-        lo, hi = (float(v) for v in q.value)
+        lo, hi = (float(v) for v in q.array)
         if _known(q.value) and lo > hi:
             self.diag.error(
                 f"{what}: the interval [{fmt(lo, dim)}, {fmt(hi, dim)}] is not ordered",
@@ -227,7 +227,7 @@ class Values:
             return None
         if q.kind == "any":
             return np.eye(3)
-        if q.kind != "matrix" or q.value.shape != (3, 3):
+        if q.kind != "matrix" or q.array.shape != (3, 3):
             self.diag.error(
                 f"{what} must be a 3x3 matrix [[..], [..], [..]] or 'ANGLE about AXIS', not {q.describe()}",
                 rot.value.span,
@@ -235,7 +235,7 @@ class Values:
             return None
         if not self._dim_ok(q, DIMENSIONLESS, what, rot.value.span, "a matrix of "):
             return None
-        return self._orthonormal(q.value, what, rot.value.span)
+        return self._orthonormal(q.array, what, rot.value.span)
 
     def _orthonormal(self, m: np.ndarray, what: str, span: SourceSpan) -> np.ndarray | None:
         if not _known(m):

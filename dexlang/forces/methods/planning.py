@@ -324,10 +324,11 @@ def plan_grasp_force(
 
     # most stable grasp force w.r.t. MA with minimum security 0
     fh_best, all_found = mean_of(stability_search(tb, 0.0)) if c_count else (None, False)
+    fh_opt: np.ndarray | None
     most_stable_ok = fh_best is not None and all_found and range_stability(fh_best) > 0.0
-    if most_stable_ok:
+    if fh_best is not None and most_stable_ok:
         psi_max = range_stability(fh_best)
-        fh_opt: np.ndarray | None = fh_best
+        fh_opt = fh_best
     else:
         psi_max = float(tb.psi.max(axis=0).min()) if c_count else 0.0
         fh_opt = None

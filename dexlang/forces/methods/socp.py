@@ -92,15 +92,15 @@ def solve_true_cones(batch: StepBatch, torques: bool = True, verbose: bool = Fal
                         lin_b.append((hi[j] - tau0[j]) / nrm)
     a_rows = [np.array(lin_a).reshape(-1, nv)] + soc_a
     b_rows = [np.array(lin_b)] + soc_b
-    a = sparse.csc_matrix(np.vstack(a_rows))
-    b = np.concatenate(b_rows)
+    a_matrix = sparse.csc_matrix(np.vstack(a_rows))
+    b_vector = np.concatenate(b_rows)
     cones = [clarabel.NonnegativeConeT(len(lin_b))] + [clarabel.SecondOrderConeT(3)] * len(soc_a)
     q = np.zeros(nv)
     q[-1] = -1.0
     p = sparse.csc_matrix((nv, nv))
     settings = clarabel.DefaultSettings()
     settings.verbose = verbose
-    solver = clarabel.DefaultSolver(p, q, a, b, cones, settings)
+    solver = clarabel.DefaultSolver(p, q, a_matrix, b_vector, cones, settings)
     sol = solver.solve()
     x = np.array(sol.x)
     return SOCPResult(x[:nd], float(x[nd]), str(sol.status))
