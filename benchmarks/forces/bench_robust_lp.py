@@ -62,6 +62,16 @@ def ours_lp(batch):
     return solve_maxmin(sys.a, np.where(sys.finite, sys.b, -np.inf))
 
 
+def solve_steps_ms_per_step(steps: int = 1000, vertices: int = 64, repeats: int = 5) -> float:
+    """Median time per step (ms) of the public pipeline ``solve_steps`` over a ``steps``-step
+    batch with the sec. 7 force area of ``vertices`` (8 or 64) vertices and the actual wrench."""
+    verts = peg_force_area(vertices, extra=vertices == 64)
+    geoms, specs = plan(steps)
+    actual = np.tile(verts.mean(axis=0), (steps, 1))
+    seconds, _ = timed(lambda: solve_steps(geoms, specs, verts, actual), repeats)
+    return seconds / steps * 1e3
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=1000)
@@ -73,7 +83,7 @@ def main() -> None:
     print(f"robust LP benchmark: {args.steps} steps x {len(verts)} vertices, fno=3, PF, ndim=3")
 
     # ---- one step
-    b1 = prepare(geoms[:1], specs, verts)
+    b1 = prepare(geoms[:1], specs, verts, actual[:1])
     t_lin1, (_, t_ref) = timed(lambda: linprog_stacked(b1.system.a[0], b1.system.b_all[0]), 21)
     t_our1, sol1 = timed(lambda: ours_lp(b1), 201)
     t_full1, _ = timed(lambda: solve_step(geoms[0], specs, verts, actual[0]), 51)
@@ -84,12 +94,12 @@ def main() -> None:
     print(f"  optimum: ours {sol1.t[0]:.12f}  linprog {t_ref:.12f}  |diff| {abs(sol1.t[0] - t_ref):.2e}")
 
     # ---- the whole plan
-    batch = prepare(geoms, specs, verts)
+    batch = prepare(geoms, specs, verts, actual)
     t0 = time.perf_counter()
     ref = np.array([linprog_stacked(batch.system.a[k], batch.system.b_all[k])[1] for k in range(args.steps)])
     t_lin = time.perf_counter() - t0
     t_our, sol = timed(lambda: ours_lp(batch), args.repeats)
-    t_prep, _ = timed(lambda: prepare(geoms, specs, verts), args.repeats)
+    t_prep, _ = timed(lambda: prepare(geoms, specs, verts, actual), args.repeats)
     t_full, results = timed(lambda: solve_steps(geoms, specs, verts, actual), args.repeats)
     err = np.abs(sol.t - ref).max()
     print(f"\n{args.steps}-step plan x {len(verts)} vertices:")

@@ -182,24 +182,42 @@ def time_motions(
     return n_steps, statistics.median(samples), worst
 
 
+class OneStep:
+    """One RK4 step of the program's first move (its grasp, mid-way along its path)."""
+
+    def __init__(self, program_file: Path = PROGRAM) -> None:
+        self.program = program = compile_file(program_file)
+        self.hand = hand = HandModel.from_def(program.hand, program_file.parent)
+        move = program.moves[0]
+        grasp = program.grasp_of(move)
+        traj = move.trajectory
+        self.path = path = ScrewPath(move.motion, Transform(traj.positions[0], traj.rotations[0]))
+        s0 = initial_state(hand, program.object, (traj.positions[0], traj.rotations[0]), grasp)
+        self.integ = RollingIntegrator(hand, program.object, grasp)
+        self.t, self.dt = t, dt = 0.5, 0.01
+        self.state = self.integ.settle(s0.q, s0.eta, s0.xi, *path(t), t)
+        self.half, self.end = path(t + 0.5 * dt), path(t + dt)
+
+    def batched(self) -> object:
+        """The kernel: the batched integrator's step with the poses sampled beforehand."""
+        return self.integ._advance(self.state, self.t, self.dt, self.half, self.end, 1, None)
+
+
+def batched_step_us(program_file: Path = PROGRAM, repeat: int = 7) -> float:
+    """Median time (us) of one batched RK4 step with pre-sampled poses (the kernel's figure)."""
+    return median_us(OneStep(program_file).batched, 500, repeat)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--repeat", type=int, default=7)
     args = parser.parse_args()
-    program = compile_file(PROGRAM)
-    hand = HandModel.from_def(program.hand)
-    move = program.moves[0]
-    grasp = program.grasp_of(move)
-    traj = move.trajectory
-    path = ScrewPath(move.motion, Transform(traj.positions[0], traj.rotations[0]))
-    s0 = initial_state(hand, program.object, (traj.positions[0], traj.rotations[0]), grasp)
-    integ = RollingIntegrator(hand, program.object, grasp)
-    t, dt = 0.5, 0.01
-    state = integ.settle(s0.q, s0.eta, s0.xi, *path(t), t)
-    half, end = path(t + 0.5 * dt), path(t + dt)
+    one = OneStep()
+    program, hand, path, integ, state = one.program, one.hand, one.path, one.integ, one.state
+    t, dt, half, end = one.t, one.dt, one.half, one.end
     base = LoopBaseline(hand, program)
 
-    batched = median_us(lambda: integ._advance(state, t, dt, half, end, 1, None), 500, args.repeat)
+    batched = median_us(one.batched, 500, args.repeat)
     with_path = median_us(lambda: integ.step(state, path, t, dt), 200, args.repeat)
     y0 = (state.q, state.eta, state.xi)
     pose0 = (state.object_position, state.object_rotation, state.twist)

@@ -1,0 +1,232 @@
+"""The whole plan against its kernels: the report's sec. 7 task from 500 to 100,000 steps (issue 15).
+
+    .venv/bin/python benchmarks/runtime/bench_plan_scaling.py [--factors 1 10 100 200] [--no-dex-run]
+
+``programs/peg_in_hole.dex`` with every move's step divided by a factor (approach 20 ms,
+touch 5 ms, insert 20 ms at factor 1: 513 steps; factor 10: about 5,000; 100: about 50,000;
+200: about 100,000).  Each size is planned in a fresh process (so that its peak memory is its
+own): compile, hand model, plan, JSON written to a file.  Printed per size: steps, the
+whole-plan time (compile to written JSON, in the process), the breakdown by stage
+(:mod:`stages`: exclusive wall time of compile, hand model, path, kinematics, world, insertion
+simulator, forces, record, serialise, and the executor's own work), the process's peak resident
+memory and the JSON's size per step; then the marginal cost per step between consecutive sizes
+(goals: <= 0.3 ms, and flat within 20 % from the smallest to the largest size).
+
+Beside them, in the same run, the kernels' own per-step figures on this task's grasp
+(``benchmarks/kinematics``: one batched RK4 step with pre-sampled poses; ``benchmarks/forces``:
+``solve_steps`` per step over a 1,000-step batch, with this task's force-area vertex count and
+with 64), and the ratio of the marginal cost to their sum (goal <= 1.3x).  Last, the
+whole-process time of ``dex run FILE --json OUT`` on the issue's three variants (factors 1, 4
+and 20: steps of 20 / 5 ms, 5 / 1.25 ms, 1 / 0.25 ms; goal for the last: under 3 s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import itertools
+import json
+import re
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from types import ModuleType
+
+ROOT = Path(__file__).resolve().parents[2]
+PROGRAM = ROOT / "programs" / "peg_in_hole.dex"
+#: The program's step sizes (ms) at factor 1, by the text that sets them.
+STEPS_MS = {"over 2 s quintic step 20 ms": 20.0, "linear step 5 ms": 5.0, "over 3 s linear step 20 ms": 20.0}
+STAGE_ORDER = (
+    "compile", "hand model", "path", "kinematics", "world", "simulator", "forces", "record", "serialise",
+)  # fmt: skip
+
+__all__ = ["variant_text", "main"]
+
+
+def variant_text(factor: float) -> str:
+    """``peg_in_hole.dex`` with every step size divided by ``factor``."""
+    text = PROGRAM.read_text()
+    for phrase, ms in STEPS_MS.items():
+        if phrase not in text:
+            raise SystemExit(f"{PROGRAM} no longer says '{phrase}': update STEPS_MS")
+        text = text.replace(phrase, re.sub(r"step [0-9.]+ ms", f"step {ms / factor:g} ms", phrase))
+    return text
+
+
+def _load(path: Path) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.path.insert(0, str(path.parent))
+    spec.loader.exec_module(module)
+    return module
+
+
+# ----------------------------------------------------------------------------- one size (child)
+def child(program_file: Path, out_file: Path) -> None:
+    """Plan one variant in this process and print its figures as one JSON line."""
+    sys.path.insert(0, str(Path(__file__).parent))
+    from stages import StageClock
+
+    import dexlang.compiled
+    import dexlang.kinematics.hand_model
+    import dexlang.plan.writer
+    import dexlang.runtime.executor
+
+    clock = StageClock()
+    with clock.installed():
+        t0 = time.perf_counter()
+        program = dexlang.compiled.compile_file(program_file)
+        hand = dexlang.kinematics.hand_model.HandModel.from_def(program.hand, program_file.parent)
+        plan = dexlang.runtime.executor.plan_program(program, hand_model=hand)
+        with out_file.open("w", encoding="utf-8") as out:
+            dexlang.plan.writer.write_plan(plan, out)
+        whole = time.perf_counter() - t0
+    steps = plan.step_count
+    vertices = 0
+    if plan.blocks:
+        # the compliant move's force area: its box corners plus the step's own wrench
+        from dexlang.runtime.evaluation import box_corners
+
+        move = plan.moves[-1]
+        if move.force_area is not None:
+            import numpy as np
+
+            lo, hi = (np.array(move.force_area[k])[None] for k in ("lo", "hi"))
+            vertices = box_corners(lo, hi).shape[1]
+    print(
+        json.dumps(
+            {
+                "steps": steps,
+                "status": plan.status,
+                "whole": whole,
+                "stages": clock.seconds,
+                "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                "json_bytes": out_file.stat().st_size,
+                "vertices": vertices,
+            }
+        )
+    )
+
+
+def run_size(factor: float, tmp: Path) -> dict:
+    program = tmp / f"peg_x{factor:g}.dex"
+    program.write_text(variant_text(factor))
+    t0 = time.perf_counter()
+    done = subprocess.run(
+        [sys.executable, __file__, "--child", str(program), str(tmp / f"plan_x{factor:g}.json")],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    process = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise SystemExit(f"factor {factor:g} failed:\n{done.stderr}")
+    result = json.loads(done.stdout.strip().splitlines()[-1])
+    result["process"] = process
+    result["factor"] = factor
+    (tmp / f"plan_x{factor:g}.json").unlink()
+    return result
+
+
+# ----------------------------------------------------------------------------- kernels
+def kernels(vertex_count: int) -> dict[str, float]:
+    """The kernels' per-step figures (ms) on this task's grasp, from their own benchmarks."""
+    kin = _load(ROOT / "benchmarks" / "kinematics" / "bench_kinematics.py")
+    lp = _load(ROOT / "benchmarks" / "forces" / "bench_robust_lp.py")
+    out = {"rk4": kin.batched_step_us(PROGRAM, repeat=7) * 1e-3}
+    out["lp_task"] = lp.solve_steps_ms_per_step(1000, 8 if vertex_count <= 8 else 64, repeats=5)
+    out["lp_64"] = lp.solve_steps_ms_per_step(1000, 64, repeats=5)
+    return out
+
+
+def dex_run_seconds(factor: float, tmp: Path) -> tuple[int, float]:
+    """Whole-process wall time of ``dex run`` (``python -m dexlang run FILE --json OUT``)."""
+    program = tmp / f"peg_run_x{factor:g}.dex"
+    program.write_text(variant_text(factor))
+    out = tmp / "run.json"
+    t0 = time.perf_counter()
+    done = subprocess.run(
+        [sys.executable, "-m", "dexlang", "run", str(program), "--json", str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    seconds = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise SystemExit(f"dex run failed on factor {factor:g}:\n{done.stderr}")
+    steps = len(json.loads(out.read_text())["steps"])
+    return steps, seconds
+
+
+# ----------------------------------------------------------------------------- report
+def print_sizes(results: list[dict]) -> None:
+    print("sec. 7 task (programs/peg_in_hole.dex) with its steps refined, one process per size")
+    head = f"{'steps':>8} {'whole':>8} {'process':>8} " + " ".join(f"{s[:9]:>9}" for s in STAGE_ORDER)
+    print(head + f" {'executor':>9} {'peak MB':>8} {'JSON B/step':>11}")
+    for r in results:
+        st = r["stages"]
+        rest = r["whole"] - sum(st.get(s, 0.0) for s in STAGE_ORDER)
+        print(
+            f"{r['steps']:>8} {r['whole']:>7.2f}s {r['process']:>7.2f}s "
+            + " ".join(f"{st.get(s, 0.0):>8.3f}s" for s in STAGE_ORDER)
+            + f" {rest:>8.3f}s {r['peak_rss_mb']:>8.0f} {r['json_bytes'] / r['steps']:>11.0f}"
+        )
+
+
+def print_marginals(results: list[dict], kernel: dict[str, float]) -> list[float]:
+    print("\nmarginal cost per step between consecutive sizes (ms; whole plan, then by stage)")
+    print(f"{'steps':>17} {'whole':>7} " + " ".join(f"{s[:9]:>9}" for s in STAGE_ORDER) + f" {'executor':>9}")
+    marginals = []
+    for a, b in itertools.pairwise(results):
+        dn = b["steps"] - a["steps"]
+        whole = (b["whole"] - a["whole"]) / dn * 1e3
+        marginals.append(whole)
+        per = [(b["stages"].get(s, 0.0) - a["stages"].get(s, 0.0)) / dn * 1e3 for s in STAGE_ORDER]
+        rest = whole - sum(per)
+        print(
+            f"{a['steps']:>7} -> {b['steps']:>6} {whole:>7.3f} "
+            + " ".join(f"{p:>9.4f}" for p in per)
+            + f" {rest:>9.4f}"
+        )
+    kern = kernel["rk4"] + kernel["lp_task"]
+    print(
+        f"\nkernels per step: RK4 step {kernel['rk4']:.3f} ms + robust LP solve_steps "
+        f"{kernel['lp_task']:.3f} ms ({results[-1]['vertices']} vertices + the actual wrench; "
+        f"{kernel['lp_64']:.3f} ms with 64) = {kern:.3f} ms"
+    )
+    flat = max(marginals) / min(marginals) - 1.0 if marginals and min(marginals) > 0 else float("nan")
+    print(
+        f"marginal per step: {min(marginals):.3f} .. {max(marginals):.3f} ms (goal <= 0.3 ms), "
+        f"spread {100 * flat:.0f} % (goal <= 20 %), whole/kernels {max(marginals) / kern:.2f}x (goal <= 1.3x)"
+    )
+    return marginals
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--factors", type=float, nargs="+", default=[1, 10, 100, 200])
+    ap.add_argument("--no-dex-run", action="store_true", help="skip the dex run whole-process timings")
+    ap.add_argument("--child", nargs=2, metavar=("PROGRAM", "OUT"), help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        child(Path(args.child[0]), Path(args.child[1]))
+        return
+    with tempfile.TemporaryDirectory() as tmp_name:
+        tmp = Path(tmp_name)
+        results = [run_size(f, tmp) for f in args.factors]
+        print_sizes(results)
+        print_marginals(results, kernels(max(results[-1]["vertices"], 1)))
+        if not args.no_dex_run:
+            print("\nwhole process: python -m dexlang run FILE --json OUT")
+            for factor in (1, 4, 20):
+                steps, seconds = dex_run_seconds(factor, tmp)
+                goal = "  (goal < 3 s)" if factor == 20 else ""
+                print(f"  steps / {factor:<3g} {steps:>7} steps {seconds:>7.2f} s{goal}")
+
+
+if __name__ == "__main__":
+    main()
