@@ -9,7 +9,8 @@ the angular velocity, as the report's motion computation (sec. 3.2, 3.3) consume
   commanded motions are never interpolated.
 * :class:`SampledPath` interpolates a sampled :class:`~dexlang.compiled.ir.Trajectory` (e.g.
   an executed compliant motion): positions by cubic Hermite splines using the sampled
-  velocities, rotations by scipy's ``RotationSpline``.
+  velocities, rotations by scipy's ``RotationSpline``, many times at once (``sample``: the
+  integrator asks for a chunk's step times and midpoints in one call).
 """
 
 from __future__ import annotations
@@ -96,15 +97,20 @@ class SampledPath:
         self._position = CubicHermiteSpline(times, trajectory.positions, trajectory.twists[:, :3])
         self._rotation = RotationSpline(times, Rotation.from_matrix(trajectory.rotations))
 
-    def __call__(self, t: float) -> PathSample:
-        t = float(np.clip(t + self._t0, self._t0, self._t0 + self.duration))
-        position = self._position(t)
-        rotation = self._rotation(t)
+    def sample(self, times: np.ndarray) -> Trajectory:
+        """Poses and twists at many times at once (both splines evaluated vectorised; times
+        outside the samples are clamped to them)."""
+        times = np.asarray(times, dtype=float)
+        t = np.clip(times + self._t0, self._t0, self._t0 + self.duration)
+        rotations = self._rotation(t).as_matrix()
         # RotationSpline's rates are in the body frame; the twist wants the hand frame.
-        w_body = self._rotation(t, 1)
-        rot = rotation.as_matrix()
-        twist = np.concatenate([self._position(t, 1), rot @ w_body])
-        return position, rot, twist
+        w_hand = np.einsum("sij,sj->si", rotations, self._rotation(t, 1))
+        twists = np.concatenate([self._position(t, 1), w_hand], axis=1)
+        return Trajectory(times, self._position(t), rotations, twists)
+
+    def __call__(self, t: float) -> PathSample:
+        traj = self.sample(np.array([t]))
+        return traj.positions[0], traj.rotations[0], traj.twists[0]
 
 
 def sample_motion(motion: MotionSpec, start: Transform) -> Trajectory:

@@ -47,6 +47,7 @@ __all__ = [
     "object_surface_samples",
     "hole_block_signed_distance",
     "part_contacts",
+    "NEAR_BOX",
     "weight_wrenches_object",
 ]
 
@@ -158,6 +159,11 @@ def _polygon_signed_distance(points: np.ndarray, polygon: np.ndarray) -> tuple[n
     return np.where(inside, -d, d), nearest[idx, k]
 
 
+def _box_centre(block: HoleBlock) -> np.ndarray:
+    """The centre of the block's outer box (hole frame; half extents ``size``, top face at z = 0)."""
+    return np.array([0.0, 0.0, -block.size[2]])
+
+
 def hole_block_signed_distance(block: HoleBlock, points_hole: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Signed distance (m, negative inside the solid) of points given in the hole frame, and
     the solid's outward unit normal at the nearest boundary point (hole frame)."""
@@ -165,7 +171,7 @@ def hole_block_signed_distance(block: HoleBlock, points_hole: np.ndarray) -> tup
     d_prof, nearest = _polygon_signed_distance(
         np.stack([rho, points_hole[:, 2]], axis=1), _hole_profile(block)
     )
-    centre = np.array([0.0, 0.0, -block.size[2]])
+    centre = _box_centre(block)
     q = np.abs(points_hole - centre) - block.size
     d_box = np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
     e_rho = np.zeros((len(points_hole), 2))
@@ -213,15 +219,43 @@ def _deepest(points: np.ndarray, depths: np.ndarray, normals: np.ndarray) -> Con
     return Contacts(point, normal, deepest)
 
 
+#: How far (m) outside a hole block's outer box a sample of the object may lie and still be
+#: probed against the bore when only contacts matter (``contact_only``): far more than the
+#: 1e-9 m within which the deepest samples tie.
+NEAR_BOX = 1e-6
+
+
 def part_contacts(
-    part: EnvironmentPart, obj: ObjectDef, positions: np.ndarray, rotations: np.ndarray, samples: np.ndarray
+    part: EnvironmentPart,
+    obj: ObjectDef,
+    positions: np.ndarray,
+    rotations: np.ndarray,
+    samples: np.ndarray,
+    *,
+    contact_only: bool = False,
 ) -> Contacts:
     """The contact of one environment part with the object at the poses (S, 3), (S, 3, 3);
-    ``samples``: the object's :func:`object_surface_samples` (object frame)."""
+    ``samples``: the object's :func:`object_surface_samples` (object frame).
+
+    ``contact_only`` (what the world's reaction needs): a hole block's signed distance is
+    evaluated only at the samples within :data:`NEAR_BOX` of its outer box - the solid lies
+    inside that box, so a sample farther out is neither in contact nor within the tie band of
+    the deepest one.  Poses in contact are then exactly as without it; a pose without contact
+    only has a negative ``depth`` (not the exact clearance: a culled sample counts with its
+    distance to the box, which is at most its true distance)."""
     if isinstance(part, TablePlane):
         p = support_points(obj, positions, rotations, -part.normal)
         depth = (part.point - p) @ part.normal
         return Contacts(p, np.broadcast_to(part.normal, p.shape).copy(), depth)
+    if contact_only:
+        return _hole_contacts_near(part, positions, rotations, samples)
+    return _hole_contacts(part, positions, rotations, samples)
+
+
+def _hole_contacts(
+    part: HoleBlock, positions: np.ndarray, rotations: np.ndarray, samples: np.ndarray
+) -> Contacts:
+    """:func:`part_contacts` of a hole block, every sample probed."""
     s_count = len(positions)
     points = positions[:, None, :] + np.einsum("sij,mj->smi", rotations, samples)  # (S, M, 3)
     hole_rot, hole_pos = part.pose.rotation, part.pose.position
@@ -229,6 +263,46 @@ def part_contacts(
     sdf, normals_local = hole_block_signed_distance(part, local.reshape(-1, 3))
     normals = (normals_local @ hole_rot.T).reshape(s_count, -1, 3)
     return _deepest(points, -sdf.reshape(s_count, -1), normals)
+
+
+def _hole_contacts_near(
+    part: HoleBlock, positions: np.ndarray, rotations: np.ndarray, samples: np.ndarray
+) -> Contacts:
+    """:func:`part_contacts` of a hole block with ``contact_only``: first how far the box
+    around the samples lies outside the block's box, per pose; for the poses where it comes
+    near, each sample's distance outside the block's box (one batched product); for the poses
+    with a sample near the box, as :func:`_hole_contacts` does, probing only those samples."""
+    hole_rot, hole_pos = part.pose.rotation, part.pose.position
+    # samples in the hole frame about the block's box centre: A_hole^T (p + A s - p_hole) - c
+    to_hole = np.swapaxes(hole_rot.T @ rotations, 1, 2)  # (S, 3, 3), row vectors times it
+    origin = (positions - hole_pos) @ hole_rot - _box_centre(part)
+    lo, hi = samples.min(axis=0), samples.max(axis=0)
+    middle = 0.5 * (lo + hi) @ to_hole + origin  # the samples' box: its centre and half extents
+    spread = 0.5 * (hi - lo) @ np.abs(to_hole)
+    depth = -(np.abs(middle) - spread - part.size).max(axis=1)  # no sample is deeper than this
+    point = positions.copy()
+    normal = np.tile([0.0, 0.0, 1.0], (len(positions), 1))
+    maybe = np.flatnonzero(depth >= -NEAR_BOX)
+    if not maybe.size:
+        return Contacts(point, normal, depth)
+    excess = np.abs(samples @ to_hole[maybe] + origin[maybe, None, :]) - part.size  # (S', M, 3)
+    outside = np.maximum(np.maximum(excess[..., 0], excess[..., 1]), excess[..., 2])  # <= d_box
+    near = outside <= NEAR_BOX
+    depth[maybe] = -outside.min(axis=1)
+    touch = near.any(axis=1)
+    rows, outside, near = maybe[touch], outside[touch], near[touch]
+    if rows.size:
+        points = positions[rows, None, :] + np.einsum("sij,mj->smi", rotations[rows], samples)
+        probe = near
+        depths = -outside
+        normals = np.zeros_like(points)
+        normals[..., 2] = 1.0
+        sdf, normals_local = hole_block_signed_distance(part, (points[probe] - hole_pos) @ hole_rot)
+        depths[probe] = -sdf
+        normals[probe] = normals_local @ hole_rot.T
+        found = _deepest(points, depths, normals)
+        depth[rows], point[rows], normal[rows] = found.depth, found.point, found.normal
+    return Contacts(point, normal, depth)
 
 
 def weight_wrenches_object(obj: ObjectDef, rotations: np.ndarray) -> np.ndarray:
@@ -257,8 +331,12 @@ class World:
         self.anchors = [None if a is None else a.copy() for a in snapshot]
 
     def contacts(self, positions: np.ndarray, rotations: np.ndarray) -> list[Contacts]:
-        """Every part's contact at the poses (S, 3), (S, 3, 3)."""
-        return [part_contacts(p, self.object, positions, rotations, self.samples) for p in self.parts]
+        """Every part's contact at the poses (S, 3), (S, 3, 3) (``contact_only``: exact where the
+        object touches, a negative depth elsewhere; see :func:`part_contacts`)."""
+        return [
+            part_contacts(p, self.object, positions, rotations, self.samples, contact_only=True)
+            for p in self.parts
+        ]
 
     def deepest_part(self, position: np.ndarray, rotation: np.ndarray) -> str:
         """The name of the part the object at this pose reaches deepest into."""

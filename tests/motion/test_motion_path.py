@@ -62,3 +62,19 @@ def test_sampled_path_reproduces_screw_path_between_samples():
         np.testing.assert_allclose(p, pe, atol=1e-8)
         np.testing.assert_allclose(r, re, atol=1e-6)
         np.testing.assert_allclose(tw, twe, atol=1e-4)
+
+
+def test_sampled_path_sample_is_its_calls_at_once():
+    """The integrator samples a chunk's times in one call: the same poses and twists as one
+    call per time, clamped outside the samples."""
+    sampled = SampledPath(sample_motion(motion("object"), START))
+    times = np.array([-0.1, 0.0, 0.123, 0.5, 1.004, 1.5551, sampled.duration, sampled.duration + 1.0])
+    traj = sampled.sample(times)
+    np.testing.assert_array_equal(traj.times, times)
+    for k, t in enumerate(times):
+        p, r, tw = sampled(float(t))
+        np.testing.assert_allclose(traj.positions[k], p, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(traj.rotations[k], r, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(traj.twists[k], tw, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(traj.positions[0], traj.positions[1], atol=0)
+    np.testing.assert_allclose(traj.positions[-1], traj.positions[-2], atol=0)

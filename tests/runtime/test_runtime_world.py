@@ -203,3 +203,45 @@ def test_hole_block_outer_faces_push_outwards():
     np.testing.assert_allclose(n[1], [0, 0, -1], atol=1e-12)
     assert d[2] == pytest.approx(0.005)
     np.testing.assert_allclose(n[2], [1, 0, 0], atol=1e-12)
+
+
+@settings(max_examples=60)
+@given(
+    st.floats(-0.03, 0.03),
+    st.floats(-0.03, 0.03),
+    st.floats(-0.01, 0.04),
+    st.floats(-0.3, 0.3),
+    st.sampled_from([HOLE, HOLE30]),
+)
+def test_contact_only_is_exact_where_the_peg_touches(x, y, dz, tilt, hole):
+    """The world's culled evaluation (samples far outside the block's box not probed) gives the
+    exact contact where the object touches, and a negative depth where it does not."""
+    rot = Rotation.from_rotvec([0.0, tilt, 0.0]).as_matrix()
+    top = hole.pose.position[2]
+    positions = np.array([[x, y, top + PEG.length / 2 + dz], [x, y, top + PEG.length / 2 + dz - 0.004]])
+    rotations = np.repeat(rot[None], 2, axis=0)
+    samples = object_surface_samples(PEG)
+    exact = part_contacts(hole, PEG, positions, rotations, samples)
+    culled = part_contacts(hole, PEG, positions, rotations, samples, contact_only=True)
+    touching = exact.depth > 0
+    assert np.array_equal(culled.depth > 0, touching)
+    np.testing.assert_array_equal(culled.depth[touching], exact.depth[touching])
+    np.testing.assert_allclose(culled.point[touching], exact.point[touching], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(culled.normal[touching], exact.normal[touching], rtol=0, atol=1e-15)
+    assert np.all(culled.depth[~touching] <= 0.0)
+    assert np.all(culled.depth[~touching] >= exact.depth[~touching] - 1e-15)  # a bound on the clearance
+
+
+def test_contact_only_probes_no_sample_far_from_the_block():
+    """A peg 5 mm above the block: every sample is culled, and the depth is minus the gap."""
+    samples = object_surface_samples(PEG)
+    top = HOLE.pose.position[2]
+    c = part_contacts(
+        HOLE,
+        PEG,
+        np.array([[0.03, 0.0, top + PEG.length / 2 + 0.005]]),
+        np.eye(3)[None],
+        samples,
+        contact_only=True,
+    )
+    assert c.depth[0] == pytest.approx(-0.005)
