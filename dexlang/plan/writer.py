@@ -1,9 +1,15 @@
 """The one writer of ``dexlang.plan/1``: a :class:`~dexlang.plan.records.Plan` as JSON.
 
-:func:`plan_to_json` gives the whole plan as plain JSON data; :func:`write_plan` streams it to a
-file step by step (a 100,000-step plan is never one list of dicts in memory).  Both refuse to
-write a NaN or an infinity: every number of a plan must be finite (a move without steps has a
-``least_margin`` of ``null``).  The format is documented in ``docs/plan-format.md``.
+:func:`write_plan` streams a plan to a file; :func:`plan_to_json` gives it as plain JSON data
+(the same text parsed back).  The steps are written from the blocks' arrays, never as one dict
+per step: per block one template holds the keys and the contacts' constants, and each column
+of numbers (a field of a contact, a row of a rotation) is formatted for a chunk of
+:data:`CHUNK_ROWS` steps by one ``orjson`` call (shortest round-trip floats, ten times faster
+than ``json``'s) and split at the rows; a chunk's steps are then one ``%`` formatting each.
+A 100,000-step plan is thus never in memory as text or dicts, only as its arrays and one
+chunk.  Both refuse to write a NaN or an infinity: every number of a plan must be finite (a
+move without steps has a ``least_margin`` of ``null``).  The format is documented in
+``docs/plan-format.md``.
 """
 
 from __future__ import annotations
@@ -14,10 +20,11 @@ from dataclasses import asdict
 from typing import IO, Any
 
 import numpy as np
+import orjson
 
 from dexlang.plan.records import PLAN_FORMAT, Event, MoveRecord, Plan, StepBlock
 
-__all__ = ["plan_to_json", "write_plan", "step_dicts", "move_json", "NonFiniteError"]
+__all__ = ["plan_to_json", "write_plan", "move_json", "NonFiniteError", "CHUNK_ROWS"]
 
 
 class NonFiniteError(RuntimeError):
@@ -96,86 +103,180 @@ def _plain(value: Any) -> Any:
         return [_plain(v) for v in value]
     if isinstance(value, np.generic):
         return _plain(value.item())
-    if isinstance(value, float):
-        return _finite(value)
+    if isinstance(value, float):  # plain floats (a Physical is one with a unit to show)
+        return _finite(float(value))
     return value
 
 
-def step_dicts(plan: Plan, block: StepBlock, first: int) -> Iterator[dict[str, Any]]:
-    """The steps of ``block`` (plan steps ``first``...) as plan JSON, one dict each."""
-    _check_block(block, first)
-    slices = plan.hand.joint_slices
-    has = block.has_contact(len(slices)).tolist()
-    t, move = block.t.tolist(), block.move.tolist()
-    position, rotation = block.object_position.tolist(), block.object_rotation.tolist()
-    joints = [block.joints[:, s].tolist() for s in slices]
-    tips_p, tips_r = block.fingertip_position.tolist(), block.fingertip_rotation.tolist()
-    point, normal, center = block.point.tolist(), block.normal.tolist(), block.tip_center.tolist()
-    eta, xi, gamma, gap = block.eta.tolist(), block.xi.tolist(), block.gamma.tolist(), block.gap.tolist()
-    frame, force, manip = block.frame.tolist(), block.force.tolist(), block.force_manipulation.tolist()
-    grasp_force = (block.force - block.force_manipulation).tolist()
-    torsion = block.torque_normal.tolist()
-    wrench, lam, lam_size = block.external_wrench.tolist(), block.lam.tolist(), block.lam_size.tolist()
-    margin, feasible = block.margin.tolist(), block.feasible.tolist()
-    b_contact, b_row, b_vertex = (
-        block.binding_contact.tolist(),
-        block.binding_row.tolist(),
-        block.binding_vertex.tolist(),
-    )
-    b_name = block.binding_name.tolist()
-    torques = [block.joint_torques[:, s].tolist() for s in slices]
-    phase, insertion, has_insertion = (
-        block.phase.tolist(),
-        block.insertion.tolist(),
-        block.has_insertion.tolist(),
-    )
-    contacts = block.contacts
-    for k in range(len(block)):
-        yield {
-            "t": t[k],
-            "move": move[k],
-            "object_pose": {"position": position[k], "rotation": rotation[k]},
-            "joints": [j[k] for j in joints],
-            "fingertips": [{"position": p, "rotation": r} for p, r in zip(tips_p[k], tips_r[k], strict=True)],
-            "contacts": [
-                {
-                    "finger": c.finger,
-                    "point": point[k][i],
-                    "normal": normal[k][i],
-                    "tip_center": center[k][i],
-                    "eta": eta[k][i],
-                    "xi": xi[k][i],
-                    "gamma": gamma[k][i],
-                    "gap": gap[k][i],
-                    "frame": frame[k][i],
-                    "force": force[k][i],
-                    "force_manipulation": manip[k][i],
-                    "force_grasp": grasp_force[k][i],
-                    "model": c.model,
-                    "mu": c.mu,
-                    "mu_n": c.mu_n,
-                    "fmax": c.fmax,
-                    "torque_normal": torsion[k][i],
-                }
-                for i, c in enumerate(contacts)
-            ],
-            "external_wrench": wrench[k],
-            "lambda": lam[k][: lam_size[k]],
-            "margin": margin[k],
-            "feasible": feasible[k],
-            "binding": {
-                "finger": contacts[b_contact[k]].finger if contacts else None,
-                "row": b_row[k],
-                "row_name": b_name[k],
-                "vertex": b_vertex[k],
-            },
-            "violations": [asdict(v) for v in block.violations.get(k, ())],
-            "joint_torques": [tq[k] if h else None for tq, h in zip(torques, has, strict=True)],
-            "phase": phase[k],
-            "insertion": dict(zip(("depth", "fx", "fz", "my", "tilt", "lateral"), insertion[k], strict=True))
-            if has_insertion[k]
-            else None,
-        }
+#: Steps formatted at once: the text of a chunk is one bytes object, so that memory stays
+#: bounded for any plan length.
+CHUNK_ROWS = 2048
+
+_INSERTION_KEYS = ("depth", "fx", "fz", "my", "tilt", "lateral")
+
+
+def _json(value: Any) -> bytes:
+    return orjson.dumps(value, option=orjson.OPT_SERIALIZE_NUMPY)
+
+
+def _pieces(array: np.ndarray) -> list[list[bytes]]:
+    """The JSON texts of ``array`` (S, L, d) as L columns of S texts ``x,y,z`` (no brackets):
+    one ``orjson`` call for the whole array, split at the rows."""
+    s_count, lead, width = array.shape
+    flat = np.ascontiguousarray(array).reshape(s_count * lead, width)
+    if not flat.size and width:
+        return [[] for _ in range(lead)]
+    texts = _json(flat)[2:-2].split(b"],[")
+    return [texts[j::lead] for j in range(lead)]
+
+
+def _scalars(array: np.ndarray) -> list[list[bytes]]:
+    """The JSON texts of ``array`` (S, L) as L columns of S numbers."""
+    lead = array.shape[1]
+    texts = _json(np.ascontiguousarray(array).reshape(-1))[1:-1].split(b",")
+    return [texts[j::lead] for j in range(lead)]
+
+
+def _mapped(values: list[Any]) -> list[bytes]:
+    """The JSON texts of a column of a few distinct values (strings, None)."""
+    texts = {v: _json(v) for v in set(values)}
+    return [texts[v] for v in values]
+
+
+class _StepText:
+    """The JSON text of a block's steps: one template per block (keys, contact constants) with
+    ``%b`` slots, filled for a chunk of rows at a time from columns made of the block's arrays."""
+
+    def __init__(self, plan: Plan, block: StepBlock) -> None:
+        self.block = block
+        self.slices = plan.hand.joint_slices
+        self.has = block.has_contact(len(self.slices)).tolist()
+        self.parts: list[bytes] = []
+        self.slots: list[tuple[str, int]] = []
+        self._layout()
+        self.template = b"".join(self.parts)
+
+    def _text(self, text: str) -> None:
+        self.parts.append(text.replace("%", "%%").encode())
+
+    def _slot(self, name: str, j: int = 0, before: str = "", after: str = "") -> None:
+        self._text(before)
+        self.parts.append(b"%b")
+        self.slots.append((name, j))
+        self._text(after)
+
+    def _rotation(self, name: str, k: int) -> None:
+        self._slot(name, 3 * k, "[[", "],")
+        self._slot(name, 3 * k + 1, "[", "],")
+        self._slot(name, 3 * k + 2, "[", "]]")
+
+    def _layout(self) -> None:
+        """The template: ``docs/plan-format.md``'s step, key by key."""
+        block = self.block
+        self._slot("t", 0, '{"t":')
+        self._slot("move", 0, ',"move":')
+        self._slot("object_position", 0, ',"object_pose":{"position":[', '],"rotation":')
+        self._rotation("object_rotation", 0)
+        self._text('},"joints":[')
+        for f in range(len(self.slices)):
+            self._slot(f"joints{f}", 0, "," * (f > 0) + "[", "]")
+        self._text('],"fingertips":[')
+        for f in range(block.fingertip_position.shape[1]):
+            self._slot("fingertip_position", f, "," * (f > 0) + '{"position":[', '],"rotation":')
+            self._rotation("fingertip_rotation", f)
+            self._text("}")
+        self._text('],"contacts":[')
+        for i, c in enumerate(block.contacts):
+            self._text("," * (i > 0) + '{"finger":' + orjson.dumps(c.finger).decode())
+            for name in ("point", "normal", "tip_center", "eta", "xi"):
+                self._slot(name, i, f',"{name}":[', "]")
+            self._slot("gamma", i, ',"gamma":')
+            self._slot("gap", i, ',"gap":')
+            self._text(',"frame":')
+            self._rotation("frame", i)
+            for name in ("force", "force_manipulation", "force_grasp"):
+                self._slot(name, i, f',"{name}":[', "]")
+            constants = {"model": c.model, "mu": c.mu, "mu_n": c.mu_n, "fmax": c.fmax}
+            self._text("," + orjson.dumps(constants).decode()[1:-1])
+            self._slot("torque_normal", i, ',"torque_normal":', "}")
+        self._slot("external_wrench", 0, '],"external_wrench":[', "]")
+        self._slot("lambda", 0, ',"lambda":[', "]")
+        self._slot("margin", 0, ',"margin":')
+        self._slot("feasible", 0, ',"feasible":')
+        self._slot("binding_finger", 0, ',"binding":{"finger":')
+        self._slot("binding_row", 0, ',"row":')
+        self._slot("binding_name", 0, ',"row_name":')
+        self._slot("binding_vertex", 0, ',"vertex":', "}")
+        self._slot("violations", 0, ',"violations":')
+        self._text(',"joint_torques":[')
+        for f, has in enumerate(self.has):
+            if has:
+                self._slot(f"joint_torques{f}", 0, "," * (f > 0) + "[", "]")
+            else:
+                self._text("," * (f > 0) + "null")
+        self._slot("phase", 0, '],"phase":')
+        self._slot("insertion", 0, ',"insertion":', "}")
+
+    def _columns(self, rows: slice) -> dict[str, list[list[bytes]]]:
+        b = self.block
+        cols: dict[str, list[list[bytes]]] = {}
+        for name in ("t", "move", "margin", "feasible", "binding_row", "binding_vertex"):
+            cols[name] = _scalars(getattr(b, name)[rows, None])
+        for name in ("gamma", "gap", "torque_normal"):
+            cols[name] = _scalars(getattr(b, name)[rows])
+        for name in ("object_position", "external_wrench"):
+            cols[name] = _pieces(getattr(b, name)[rows, None])
+        for name in ("object_rotation", "fingertip_rotation", "frame"):
+            value = getattr(b, name)[rows]
+            cols[name] = _pieces(value.reshape(len(value), -1, 3))
+        for name in ("fingertip_position", "point", "normal", "tip_center", "eta", "xi", "force"):
+            cols[name] = _pieces(getattr(b, name)[rows])
+        cols["force_manipulation"] = _pieces(b.force_manipulation[rows])
+        cols["force_grasp"] = _pieces(b.force[rows] - b.force_manipulation[rows])
+        for f, s in enumerate(self.slices):
+            cols[f"joints{f}"] = _pieces(b.joints[rows, None, s])
+            if self.has[f]:
+                cols[f"joint_torques{f}"] = _pieces(b.joint_torques[rows, None, s])
+        cols["lambda"] = [self._lambda(rows)]
+        names = [c.finger for c in b.contacts]
+        cols["binding_finger"] = [
+            _mapped([names[i] if names else None for i in b.binding_contact[rows].tolist()])
+        ]
+        cols["binding_name"] = [_mapped(b.binding_name[rows].tolist())]
+        cols["phase"] = [_mapped(b.phase[rows].tolist())]
+        cols["violations"] = [self._violations(rows)]
+        cols["insertion"] = [self._insertion(rows)]
+        return cols
+
+    def _lambda(self, rows: slice) -> list[bytes]:
+        lam, size = self.block.lam[rows], self.block.lam_size[rows]
+        texts = _pieces(lam[:, None])[0]
+        for k in np.flatnonzero(size < lam.shape[1]):
+            texts[k] = _json(lam[k, : size[k]])[1:-1]
+        return texts
+
+    def _violations(self, rows: slice) -> list[bytes]:
+        start = rows.start or 0
+        texts = [b"[]"] * (rows.stop - start)
+        for k, found in self.block.violations.items():
+            if start <= k < rows.stop:
+                texts[k - start] = _json([asdict(v) for v in found])
+        return texts
+
+    def _insertion(self, rows: slice) -> list[bytes]:
+        values = _scalars(self.block.insertion[rows])
+        shape = ("{" + ",".join(f'"{key}":%b' for key in _INSERTION_KEYS) + "}").encode()
+        return [
+            shape % tuple(parts) if has else b"null"
+            for has, *parts in zip(self.block.has_insertion[rows].tolist(), *values, strict=True)
+        ]
+
+    def chunks(self) -> Iterator[bytes]:
+        """The steps' texts, ``,``-separated, a chunk of rows at a time."""
+        for lo in range(0, len(self.block), CHUNK_ROWS):
+            cols = self._columns(slice(lo, min(lo + CHUNK_ROWS, len(self.block))))
+            ordered = [cols[name][j] for name, j in self.slots]
+            yield b",".join(self.template % parts for parts in zip(*ordered, strict=True))
 
 
 def _head(plan: Plan) -> dict[str, Any]:
@@ -211,26 +312,30 @@ def _head(plan: Plan) -> dict[str, Any]:
     }
 
 
-def _all_steps(plan: Plan) -> Iterator[dict[str, Any]]:
+def _step_chunks(plan: Plan) -> Iterator[bytes]:
+    """Every step's JSON text, chunk by chunk (each a ``,``-separated run of step objects)."""
     first = 0
     for block in plan.blocks:
-        yield from step_dicts(plan, block, first)
+        _check_block(block, first)
+        yield from _StepText(plan, block).chunks()
         first += len(block)
 
 
 def plan_to_json(plan: Plan) -> dict[str, Any]:
-    """The whole plan as plain JSON data."""
+    """The whole plan as plain JSON data (the written text parsed back, chunk by chunk)."""
     data = _head(plan)
-    data["steps"] = list(_all_steps(plan))
+    data["steps"] = [step for chunk in _step_chunks(plan) for step in orjson.loads(b"[" + chunk + b"]")]
     return data
 
 
 def write_plan(plan: Plan, out: IO[str], *, indent: int | None = None) -> None:
-    """Write the plan as JSON to ``out``, streaming the steps (compact unless ``indent``)."""
-    head = _head(plan)
-    separators = (",", ":") if indent is None else (",", ": ")
-    text = json.dumps(head, indent=indent, separators=separators, allow_nan=False)
-    out.write(text[:-1] + (',"steps":[' if indent is None else ',\n "steps": ['))
-    for k, step in enumerate(_all_steps(plan)):
-        out.write(("," if k else "") + json.dumps(step, separators=separators, allow_nan=False))
+    """Write the plan as JSON to ``out``: compact, the steps streamed a chunk at a time (or,
+    with ``indent``, indented as by ``json.dump``)."""
+    if indent is not None:
+        json.dump(plan_to_json(plan), out, indent=indent, allow_nan=False)
+        out.write("\n")
+        return
+    out.write(_json(_head(plan))[:-1].decode() + ',"steps":[')
+    for k, chunk in enumerate(_step_chunks(plan)):
+        out.write(("," if k else "") + chunk.decode())
     out.write("]}\n")
