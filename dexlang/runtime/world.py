@@ -139,24 +139,25 @@ def _hole_profile(block: HoleBlock) -> np.ndarray:
 
 def _polygon_signed_distance(points: np.ndarray, polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Signed distance (negative inside) of 2-D points to a closed polygon and the nearest
-    boundary points; vectorised over points and edges."""
-    a = polygon
+    boundary points; vectorised over points and edges (coordinates as separate (M, K) arrays)."""
+    ax, ay = polygon[:, 0], polygon[:, 1]
     b = np.roll(polygon, -1, axis=0)
-    ab = b - a
-    ap = points[:, None, :] - a[None, :, :]
-    t = np.clip(np.einsum("mkj,kj->mk", ap, ab) / np.einsum("kj,kj->k", ab, ab), 0.0, 1.0)
-    nearest = a[None] + t[..., None] * ab[None]
-    dist = np.linalg.norm(points[:, None, :] - nearest, axis=2)
-    k = np.argmin(dist, axis=1)
-    # even-odd rule for inside
-    y = points[:, 1:2]
-    crosses = (a[None, :, 1] > y) != (b[None, :, 1] > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x_at = a[None, :, 0] + (y - a[None, :, 1]) * ab[None, :, 0] / ab[None, :, 1]
-    inside = np.sum(crosses & (points[:, 0:1] < x_at), axis=1) % 2 == 1
+    abx, aby = b[:, 0] - ax, b[:, 1] - ay
+    px, py = points[:, 0:1], points[:, 1:2]
+    t = ((px - ax) * abx + (py - ay) * aby) / (abx * abx + aby * aby)
+    np.clip(t, 0.0, 1.0, out=t)
+    nx, ny = ax + t * abx, ay + t * aby
+    dx, dy = px - nx, py - ny
+    dist2 = dx * dx + dy * dy
     idx = np.arange(len(points))
-    d = dist[idx, k]
-    return np.where(inside, -d, d), nearest[idx, k]
+    k = np.argmin(dist2, axis=1)
+    d = np.sqrt(dist2[idx, k])
+    # even-odd rule for inside
+    crosses = (ay > py) != (b[:, 1] > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_at = ax + (py - ay) * abx / aby
+    inside = np.count_nonzero(crosses & (px < x_at), axis=1) % 2 == 1
+    return np.where(inside, -d, d), np.stack([nx[idx, k], ny[idx, k]], axis=1)
 
 
 def _box_centre(block: HoleBlock) -> np.ndarray:
@@ -238,11 +239,12 @@ def part_contacts(
     ``samples``: the object's :func:`object_surface_samples` (object frame).
 
     ``contact_only`` (what the world's reaction needs): a hole block's signed distance is
-    evaluated only at the samples within :data:`NEAR_BOX` of its outer box - the solid lies
-    inside that box, so a sample farther out is neither in contact nor within the tie band of
-    the deepest one.  Poses in contact are then exactly as without it; a pose without contact
-    only has a negative ``depth`` (not the exact clearance: a culled sample counts with its
-    distance to the box, which is at most its true distance)."""
+    evaluated only at the samples within :data:`NEAR_BOX` of its outer box and not inside the
+    bore's void by more than that - the solid lies inside the box and outside the bore, so a
+    sample elsewhere is neither in contact nor within the tie band of the deepest one.  Poses
+    in contact are then exactly as without it; a pose without contact only has a negative
+    ``depth`` (not the exact clearance: a culled sample counts with a lower bound of its
+    distance, its distance outside the box or its clearance in the bore)."""
     if isinstance(part, TablePlane):
         p = support_points(obj, positions, rotations, -part.normal)
         depth = (part.point - p) @ part.normal
@@ -270,8 +272,9 @@ def _hole_contacts_near(
 ) -> Contacts:
     """:func:`part_contacts` of a hole block with ``contact_only``: first how far the box
     around the samples lies outside the block's box, per pose; for the poses where it comes
-    near, each sample's distance outside the block's box (one batched product); for the poses
-    with a sample near the box, as :func:`_hole_contacts` does, probing only those samples."""
+    near, each sample's distance outside the block's box and whether it lies in the bore's void
+    (one batched product); for the poses with a sample near the solid, as
+    :func:`_hole_contacts` does, probing only those samples."""
     hole_rot, hole_pos = part.pose.rotation, part.pose.position
     # samples in the hole frame about the block's box centre: A_hole^T (p + A s - p_hole) - c
     to_hole = np.swapaxes(hole_rot.T @ rotations, 1, 2)  # (S, 3, 3), row vectors times it
@@ -285,16 +288,24 @@ def _hole_contacts_near(
     maybe = np.flatnonzero(depth >= -NEAR_BOX)
     if not maybe.size:
         return Contacts(point, normal, depth)
-    excess = np.abs(samples @ to_hole[maybe] + origin[maybe, None, :]) - part.size  # (S', M, 3)
-    outside = np.maximum(np.maximum(excess[..., 0], excess[..., 1]), excess[..., 2])  # <= d_box
-    near = outside <= NEAR_BOX
-    depth[maybe] = -outside.min(axis=1)
+    local = samples @ to_hole[maybe] + origin[maybe, None, :]  # (S', M, 3)
+    excess = np.abs(local) - part.size
+    bound = np.maximum(np.maximum(excess[..., 0], excess[..., 1]), excess[..., 2])  # <= d_box
+    # in the bore's void (closer to the axis than its wall, above its floor) a sample is at
+    # least the smaller of those two clearances away from the solid
+    floor = min(part.depth, 2.0 * part.size[2]) - part.size[2]  # the floor below the box centre
+    clearance = np.minimum(
+        0.5 * part.diameter - np.hypot(local[..., 0], local[..., 1]), local[..., 2] + floor
+    )
+    np.maximum(bound, clearance, out=bound)  # <= the signed distance
+    near = bound <= NEAR_BOX
+    depth[maybe] = -bound.min(axis=1)
     touch = near.any(axis=1)
-    rows, outside, near = maybe[touch], outside[touch], near[touch]
+    rows, bound, near = maybe[touch], bound[touch], near[touch]
     if rows.size:
         points = positions[rows, None, :] + np.einsum("sij,mj->smi", rotations[rows], samples)
         probe = near
-        depths = -outside
+        depths = -bound
         normals = np.zeros_like(points)
         normals[..., 2] = 1.0
         sdf, normals_local = hole_block_signed_distance(part, (points[probe] - hole_pos) @ hole_rot)
