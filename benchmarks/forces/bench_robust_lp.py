@@ -46,12 +46,12 @@ def plan(steps: int):
     return geoms, specs
 
 
-def timed(fn, repeats: int) -> tuple[float, object]:
+def timed(fn, repeats: int, timer=time.perf_counter) -> tuple[float, object]:
     ts, out = [], None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = timer()
         out = fn()
-        ts.append(time.perf_counter() - t0)
+        ts.append(timer() - t0)
     return statistics.median(ts), out
 
 
@@ -62,13 +62,15 @@ def ours_lp(batch):
     return solve_maxmin(sys.a, np.where(sys.finite, sys.b, -np.inf))
 
 
-def solve_steps_ms_per_step(steps: int = 1000, vertices: int = 64, repeats: int = 5) -> float:
+def solve_steps_ms_per_step(
+    steps: int = 1000, vertices: int = 64, repeats: int = 5, timer=time.perf_counter
+) -> float:
     """Median time per step (ms) of the public pipeline ``solve_steps`` over a ``steps``-step
     batch with the sec. 7 force area of ``vertices`` (8 or 64) vertices and the actual wrench."""
     verts = peg_force_area(vertices, extra=vertices == 64)
     geoms, specs = plan(steps)
     actual = np.tile(verts.mean(axis=0), (steps, 1))
-    seconds, _ = timed(lambda: solve_steps(geoms, specs, verts, actual), repeats)
+    seconds, _ = timed(lambda: solve_steps(geoms, specs, verts, actual), repeats, timer)
     return seconds / steps * 1e3
 
 

@@ -123,13 +123,15 @@ class LoopBaseline:
         return new
 
 
-def median_us(fn: Callable[[], object], number: int, repeat: int) -> float:
+def median_us(
+    fn: Callable[[], object], number: int, repeat: int, timer: Callable[[], float] = time.perf_counter
+) -> float:
     samples = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = timer()
         for _ in range(number):
             fn()
-        samples.append((time.perf_counter() - t0) / number)
+        samples.append((timer() - t0) / number)
     return statistics.median(samples) * 1e6
 
 
@@ -203,9 +205,11 @@ class OneStep:
         return self.integ._advance(self.state, self.t, self.dt, self.half, self.end, 1, None)
 
 
-def batched_step_us(program_file: Path = PROGRAM, repeat: int = 7) -> float:
+def batched_step_us(
+    program_file: Path = PROGRAM, repeat: int = 7, timer: Callable[[], float] = time.perf_counter
+) -> float:
     """Median time (us) of one batched RK4 step with pre-sampled poses (the kernel's figure)."""
-    return median_us(OneStep(program_file).batched, 500, repeat)
+    return median_us(OneStep(program_file).batched, 500, repeat, timer)
 
 
 def main() -> None:

@@ -78,13 +78,13 @@ def child(program_file: Path, out_file: Path) -> None:
 
     clock = StageClock()
     with clock.installed():
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         program = dexlang.compiled.compile_file(program_file)
         hand = dexlang.kinematics.hand_model.HandModel.from_def(program.hand, program_file.parent)
         plan = dexlang.runtime.executor.plan_program(program, hand_model=hand)
         with out_file.open("w", encoding="utf-8") as out:
             dexlang.plan.writer.write_plan(plan, out)
-        whole = time.perf_counter() - t0
+        whole, whole_cpu = time.perf_counter() - t0, time.process_time() - c0
     steps = plan.step_count
     vertices = 0
     if plan.blocks:
@@ -103,7 +103,9 @@ def child(program_file: Path, out_file: Path) -> None:
                 "steps": steps,
                 "status": plan.status,
                 "whole": whole,
+                "whole_cpu": whole_cpu,
                 "stages": clock.seconds,
+                "stages_cpu": clock.cpu_seconds,
                 "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                 "json_bytes": out_file.stat().st_size,
                 "vertices": vertices,
@@ -133,13 +135,20 @@ def run_size(factor: float, tmp: Path) -> dict:
 
 
 # ----------------------------------------------------------------------------- kernels
-def kernels(vertex_count: int) -> dict[str, float]:
-    """The kernels' per-step figures (ms) on this task's grasp, from their own benchmarks."""
+def kernels(vertex_count: int) -> dict[str, dict[str, float]]:
+    """The kernels' per-step figures (ms, per clock) on this task's grasp, from their own
+    benchmarks: medians of repeated runs."""
     kin = _load(ROOT / "benchmarks" / "kinematics" / "bench_kinematics.py")
     lp = _load(ROOT / "benchmarks" / "forces" / "bench_robust_lp.py")
-    out = {"rk4": kin.batched_step_us(PROGRAM, repeat=7) * 1e-3}
-    out["lp_task"] = lp.solve_steps_ms_per_step(1000, 8 if vertex_count <= 8 else 64, repeats=5)
-    out["lp_64"] = lp.solve_steps_ms_per_step(1000, 64, repeats=5)
+    out = {}
+    for clock, timer in (("wall", time.perf_counter), ("cpu", time.process_time)):
+        out[clock] = {
+            "rk4": kin.batched_step_us(PROGRAM, repeat=7, timer=timer) * 1e-3,
+            "lp_task": lp.solve_steps_ms_per_step(
+                1000, 8 if vertex_count <= 8 else 64, repeats=5, timer=timer
+            ),
+            "lp_64": lp.solve_steps_ms_per_step(1000, 64, repeats=5, timer=timer),
+        }
     return out
 
 
@@ -163,47 +172,68 @@ def dex_run_seconds(factor: float, tmp: Path) -> tuple[int, float]:
 
 
 # ----------------------------------------------------------------------------- report
-def print_sizes(results: list[dict]) -> None:
-    print("sec. 7 task (programs/peg_in_hole.dex) with its steps refined, one process per size")
-    head = f"{'steps':>8} {'whole':>8} {'process':>8} " + " ".join(f"{s[:9]:>9}" for s in STAGE_ORDER)
-    print(head + f" {'executor':>9} {'peak MB':>8} {'JSON B/step':>11}")
+#: The two clocks: wall time (what a user waits) and the process's CPU time (what the work
+#: costs, robust against the other processes of a shared machine).
+CLOCKS = {"wall": ("whole", "stages"), "cpu": ("whole_cpu", "stages_cpu")}
+
+
+def print_sizes(results: list[dict], clock: str) -> None:
+    whole_key, stages_key = CLOCKS[clock]
+    head = f"{'steps':>8} {'whole':>8} " + " ".join(f"{s[:9]:>9}" for s in STAGE_ORDER) + f" {'executor':>9}"
+    if clock == "wall":
+        head += f" {'process':>8} {'peak MB':>8} {'JSON B/step':>11}"
+    print(f"\n{clock} time (s): compile to written JSON, in the process, by stage")
+    print(head)
     for r in results:
-        st = r["stages"]
-        rest = r["whole"] - sum(st.get(s, 0.0) for s in STAGE_ORDER)
-        print(
-            f"{r['steps']:>8} {r['whole']:>7.2f}s {r['process']:>7.2f}s "
-            + " ".join(f"{st.get(s, 0.0):>8.3f}s" for s in STAGE_ORDER)
-            + f" {rest:>8.3f}s {r['peak_rss_mb']:>8.0f} {r['json_bytes'] / r['steps']:>11.0f}"
+        st = r[stages_key]
+        rest = r[whole_key] - sum(st.get(s, 0.0) for s in STAGE_ORDER)
+        line = (
+            f"{r['steps']:>8} {r[whole_key]:>8.2f} "
+            + " ".join(f"{st.get(s, 0.0):>9.3f}" for s in STAGE_ORDER)
+            + f" {rest:>9.3f}"
         )
+        if clock == "wall":
+            line += f" {r['process']:>8.2f} {r['peak_rss_mb']:>8.0f} {r['json_bytes'] / r['steps']:>11.0f}"
+        print(line)
 
 
-def print_marginals(results: list[dict], kernel: dict[str, float]) -> list[float]:
-    print("\nmarginal cost per step between consecutive sizes (ms; whole plan, then by stage)")
+def print_marginals(results: list[dict], clock: str) -> list[float]:
+    whole_key, stages_key = CLOCKS[clock]
+    print(f"\nmarginal cost per step between consecutive sizes ({clock} ms; whole plan, then by stage)")
     print(f"{'steps':>17} {'whole':>7} " + " ".join(f"{s[:9]:>9}" for s in STAGE_ORDER) + f" {'executor':>9}")
     marginals = []
     for a, b in itertools.pairwise(results):
         dn = b["steps"] - a["steps"]
-        whole = (b["whole"] - a["whole"]) / dn * 1e3
+        whole = (b[whole_key] - a[whole_key]) / dn * 1e3
         marginals.append(whole)
-        per = [(b["stages"].get(s, 0.0) - a["stages"].get(s, 0.0)) / dn * 1e3 for s in STAGE_ORDER]
-        rest = whole - sum(per)
+        per = [(b[stages_key].get(s, 0.0) - a[stages_key].get(s, 0.0)) / dn * 1e3 for s in STAGE_ORDER]
         print(
             f"{a['steps']:>7} -> {b['steps']:>6} {whole:>7.3f} "
             + " ".join(f"{p:>9.4f}" for p in per)
-            + f" {rest:>9.4f}"
+            + f" {whole - sum(per):>9.4f}"
         )
-    kern = kernel["rk4"] + kernel["lp_task"]
-    print(
-        f"\nkernels per step: RK4 step {kernel['rk4']:.3f} ms + robust LP solve_steps "
-        f"{kernel['lp_task']:.3f} ms ({results[-1]['vertices']} vertices + the actual wrench; "
-        f"{kernel['lp_64']:.3f} ms with 64) = {kern:.3f} ms"
-    )
-    flat = max(marginals) / min(marginals) - 1.0 if marginals and min(marginals) > 0 else float("nan")
-    print(
-        f"marginal per step: {min(marginals):.3f} .. {max(marginals):.3f} ms (goal <= 0.3 ms), "
-        f"spread {100 * flat:.0f} % (goal <= 20 %), whole/kernels {max(marginals) / kern:.2f}x (goal <= 1.3x)"
-    )
     return marginals
+
+
+def print_verdict(
+    results: list[dict], marginals: dict[str, list[float]], kernel: dict[str, dict[str, float]]
+) -> None:
+    print()
+    for clock, values in marginals.items():
+        k = kernel[clock]
+        kern = k["rk4"] + k["lp_task"]
+        print(
+            f"kernels per step ({clock}): RK4 step {k['rk4']:.3f} ms + robust LP solve_steps "
+            f"{k['lp_task']:.3f} ms ({results[-1]['vertices']} vertices + the actual wrench; "
+            f"{k['lp_64']:.3f} ms with 64) = {kern:.3f} ms"
+        )
+        if not values:
+            continue
+        spread = max(values) / min(values) - 1.0 if min(values) > 0 else float("nan")
+        print(
+            f"  marginal per step: {min(values):.3f} .. {max(values):.3f} ms (goal <= 0.3 ms), "
+            f"spread {100 * spread:.0f} % (goal <= 20 %), whole/kernels {max(values) / kern:.2f}x (goal <= 1.3x)"
+        )
 
 
 def main() -> None:
@@ -218,8 +248,12 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
         results = [run_size(f, tmp) for f in args.factors]
-        print_sizes(results)
-        print_marginals(results, kernels(max(results[-1]["vertices"], 1)))
+        print("sec. 7 task (programs/peg_in_hole.dex) with its steps refined, one process per size")
+        marginals = {}
+        for clock in CLOCKS:
+            print_sizes(results, clock)
+            marginals[clock] = print_marginals(results, clock)
+        print_verdict(results, marginals, kernels(max(results[-1]["vertices"], 1)))
         if not args.no_dex_run:
             print("\nwhole process: python -m dexlang run FILE --json OUT")
             for factor in (1, 4, 20):

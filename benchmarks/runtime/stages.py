@@ -64,30 +64,35 @@ STAGES: dict[str, tuple[str, ...]] = {
 
 
 class StageClock:
-    """Exclusive wall time per stage while installed (:meth:`installed`)."""
+    """Exclusive wall time and CPU time (of the process: robust against other processes on a
+    shared machine) per stage while installed (:meth:`installed`)."""
 
     def __init__(self, stages: dict[str, tuple[str, ...]] = STAGES) -> None:
         self.stages = stages
         self.seconds: dict[str, float] = dict.fromkeys(stages, 0.0)
+        self.cpu_seconds: dict[str, float] = dict.fromkeys(stages, 0.0)
         self.calls: dict[str, int] = dict.fromkeys(stages, 0)
         self._stack: list[str] = []
-        self._since = 0.0
+        self._since = (0.0, 0.0)
 
-    def _switch(self, now: float) -> None:
+    def _switch(self) -> None:
+        now = (time.perf_counter(), time.process_time())
         if self._stack:
-            self.seconds[self._stack[-1]] += now - self._since
+            stage = self._stack[-1]
+            self.seconds[stage] += now[0] - self._since[0]
+            self.cpu_seconds[stage] += now[1] - self._since[1]
         self._since = now
 
     def _wrap(self, stage: str, fn: Callable[..., Any]) -> Callable[..., Any]:
         @functools.wraps(fn)
         def timed(*args: Any, **kwargs: Any) -> Any:
-            self._switch(time.perf_counter())
+            self._switch()
             self._stack.append(stage)
             self.calls[stage] += 1
             try:
                 return fn(*args, **kwargs)
             finally:
-                self._switch(time.perf_counter())
+                self._switch()
                 self._stack.pop()
 
         return timed

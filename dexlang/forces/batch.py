@@ -21,7 +21,7 @@ import numpy as np
 
 from dexlang.contacts import ContactSpec
 from dexlang.forces.force_area import RobustSystem, robust_system
-from dexlang.forces.geometry import StepGeometry, stack_geometries
+from dexlang.forces.geometry import StepGeometries, StepGeometry, as_stacked
 from dexlang.forces.grip import (
     ContactLayout,
     constraint_system,
@@ -140,10 +140,12 @@ def _assemble(
     gvec: np.ndarray,
     verts: np.ndarray,
     area_count: int,
+    inverse: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> StepBatch:
-    """``base`` with the contact-dependent parts rebuilt for ``layout``, ``H``, ``g`` and vertices."""
+    """``base`` with the contact-dependent parts rebuilt for ``layout``, ``H``, ``g`` and vertices
+    (``inverse``: ``(G*, rank)`` for this layout when known already)."""
     pos, rot = base.positions, base.rotations
-    g_star, rank = right_inverse(base.g, column_scale=layout.column_scale, length=base.length)
+    g_star, rank = inverse or right_inverse(base.g, column_scale=layout.column_scale, length=base.length)
     n, basis_name, ndim = internal_basis(base.g, pos, rot, layout, prefer=base.basis_preference)
     n_star = basis_pseudo_inverse(n, layout.metric) if ndim else np.zeros((base.steps, 0, layout.ncomp))
     system = robust_system(h, gvec, n, g_star, verts, metric=layout.metric)
@@ -165,28 +167,33 @@ def _assemble(
 
 
 def prepare(
-    geoms: Sequence[StepGeometry],
+    geoms: Sequence[StepGeometry] | StepGeometries,
     contacts: Sequence[ContactSpec],
     area_vertices: Any,
     actual: np.ndarray,
     basis: str = "pairwise-squeeze",
+    *,
+    grip: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> StepBatch:
-    """Build the batched grip, null space, constraint and robust row systems for ``geoms``.
+    """Build the batched grip, null space, constraint and robust row systems for ``geoms``
+    (steps, or steps already stacked).
 
     ``area_vertices``: the force area (see :func:`vertices_array`), object frame;
-    ``actual`` (S, 6): each step's actual external wrench (appended as the last vertex)."""
-    st = stack_geometries(geoms)
+    ``actual`` (S, 6): each step's actual external wrench (appended as the last vertex);
+    ``grip``: ``(G, G*, rank)`` of these steps and contacts when known already
+    (:func:`~dexlang.forces.solve.solve_steps` has them from grouping the steps by rank)."""
+    st = as_stacked(geoms)
     specs = tuple(contacts)
-    if len(specs) != geoms[0].fno:
-        raise ValueError(f"{len(specs)} contact specs for {geoms[0].fno} contacts")
-    layout = ContactLayout.build(specs, st["jno"])
-    pos, rot, aoh = st["positions"], st["rotations"], st["object_rotation"]
-    s_count = len(geoms)
+    if len(specs) != st.fno:
+        raise ValueError(f"{len(specs)} contact specs for {st.fno} contacts")
+    layout = ContactLayout.build(specs, st.jno)
+    pos, rot, aoh = st.positions, st.rotations, st.object_rotation
+    s_count = st.steps
     area = vertices_array(area_vertices, s_count)
     verts = np.concatenate([area, np.asarray(actual, dtype=float).reshape(s_count, 1, 6)], axis=1)
-    d_maps = torque_maps(rot, aoh, st["jacobians"], specs)
-    h, gvec = constraint_system(layout, d_maps, st["torque_limits"])
-    g = grip_matrix(pos, rot, specs)
+    d_maps = torque_maps(rot, aoh, st.jacobians, specs)
+    h, gvec = constraint_system(layout, d_maps, st.torque_limits)
+    g = grip_matrix(pos, rot, specs) if grip is None else grip[0]
     empty = np.zeros((s_count, 0, 0))
     shell = StepBatch(
         layout,
@@ -210,4 +217,5 @@ def prepare(
         grip_length(pos),
         RobustSystem(empty, empty, empty, empty, empty, empty),
     )
-    return _assemble(shell, layout, h, gvec, verts, area.shape[1])
+    inverse = None if grip is None else (grip[1], grip[2])
+    return _assemble(shell, layout, h, gvec, verts, area.shape[1], inverse)

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["StepGeometry", "stack_geometries"]
+__all__ = ["StepGeometry", "StepGeometries", "as_stacked"]
 
 
 @dataclass
@@ -68,17 +68,68 @@ class StepGeometry:
         return tuple(j.shape[1] for j in self.jacobians)
 
 
-def stack_geometries(geoms: Sequence[StepGeometry]) -> dict[str, object]:
-    """Stack steps with the same finger layout into batched arrays (leading axis S)."""
-    jno = geoms[0].jno
-    for k, g in enumerate(geoms):
-        if g.jno != jno:
-            raise ValueError(f"step {k}: joints per finger {g.jno} differ from step 0 {jno}")
-    return {
-        "positions": np.stack([g.contact_positions for g in geoms]),
-        "rotations": np.stack([g.contact_rotations for g in geoms]),
-        "object_rotation": np.stack([g.object_rotation for g in geoms]),
-        "jacobians": [np.stack([g.jacobians[i] for g in geoms]) for i in range(len(jno))],
-        "torque_limits": [np.stack([g.torque_limits[i] for g in geoms]) for i in range(len(jno))],
-        "jno": jno,
-    }
+@dataclass
+class StepGeometries:
+    """Steps with one finger layout, stacked (leading axis ``S``): what the force core computes
+    on.  The fields of :class:`StepGeometry`, each with the steps first: ``positions`` (S, n, 3),
+    ``rotations`` (S, n, 3, 3), ``jacobians`` per contact (S, 6, jno_i), ``object_rotation``
+    (S, 3, 3), ``torque_limits`` per contact (S, jno_i, 2) (broadcast views are fine)."""
+
+    positions: np.ndarray
+    rotations: np.ndarray
+    jacobians: list[np.ndarray]
+    object_rotation: np.ndarray
+    torque_limits: list[np.ndarray]
+
+    @classmethod
+    def of(cls, geoms: Sequence[StepGeometry]) -> StepGeometries:
+        """Stack steps with the same finger layout (``ValueError`` when they differ)."""
+        jno = geoms[0].jno
+        for k, g in enumerate(geoms):
+            if g.jno != jno:
+                raise ValueError(f"step {k}: joints per finger {g.jno} differ from step 0 {jno}")
+        return cls(
+            np.stack([g.contact_positions for g in geoms]),
+            np.stack([g.contact_rotations for g in geoms]),
+            [np.stack([g.jacobians[i] for g in geoms]) for i in range(len(jno))],
+            np.stack([g.object_rotation for g in geoms]),
+            [np.stack([g.torque_limits[i] for g in geoms]) for i in range(len(jno))],
+        )
+
+    @property
+    def steps(self) -> int:
+        return self.positions.shape[0]
+
+    @property
+    def fno(self) -> int:
+        return self.positions.shape[1]
+
+    @property
+    def jno(self) -> tuple[int, ...]:
+        return tuple(j.shape[2] for j in self.jacobians)
+
+    @classmethod
+    def join(cls, parts: Sequence[StepGeometries]) -> StepGeometries:
+        """The steps of ``parts`` one after the other."""
+        return cls(
+            np.concatenate([p.positions for p in parts]),
+            np.concatenate([p.rotations for p in parts]),
+            [np.concatenate(js) for js in zip(*(p.jacobians for p in parts), strict=True)],
+            np.concatenate([p.object_rotation for p in parts]),
+            [np.concatenate(ts) for ts in zip(*(p.torque_limits for p in parts), strict=True)],
+        )
+
+    def subset(self, idx: np.ndarray) -> StepGeometries:
+        """The steps ``idx``."""
+        return StepGeometries(
+            self.positions[idx],
+            self.rotations[idx],
+            [j[idx] for j in self.jacobians],
+            self.object_rotation[idx],
+            [t[idx] for t in self.torque_limits],
+        )
+
+
+def as_stacked(geoms: Sequence[StepGeometry] | StepGeometries) -> StepGeometries:
+    """``geoms`` stacked (as they are when they already are)."""
+    return geoms if isinstance(geoms, StepGeometries) else StepGeometries.of(geoms)

@@ -16,20 +16,30 @@ would fix a whole move is :mod:`dexlang.forces.advice`'s business.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
 
 from dexlang.contacts import ContactSpec
 from dexlang.forces.batch import StepBatch, prepare, vertices_array
-from dexlang.forces.geometry import StepGeometry, stack_geometries
-from dexlang.forces.grip import grip_length, grip_matrix, right_inverse
+from dexlang.forces.geometry import StepGeometries, StepGeometry, as_stacked
+from dexlang.forces.grip import ContactLayout, grip_length, grip_matrix, right_inverse
 from dexlang.forces.methods import get_method
 from dexlang.forces.methods.base import ForceMethod
 from dexlang.forces.result import ForceResult, Violation
 from dexlang.forces.transforms import rotate_wrench
 
-__all__ = ["RESIDUAL_TOL", "solve_step", "solve_steps", "solve_batch", "equilibrium_residual"]
+__all__ = [
+    "RESIDUAL_TOL",
+    "StepForces",
+    "solve_step",
+    "solve_steps",
+    "solve_forces",
+    "solve_batch",
+    "solve_prepared",
+    "equilibrium_residual",
+]
 
 #: Relative equilibrium residual ``|G G* w - w| / |w|`` above which a wrench cannot be held.
 RESIDUAL_TOL = 1e-9
@@ -103,8 +113,141 @@ def _true_violations(batch: StepBatch, k: int, f_vertices: np.ndarray, tol: floa
     return out
 
 
+@dataclass
+class StepForces:
+    """The force core's results for ``S`` steps as arrays (what :class:`ForceResult` holds per
+    step, with the steps first), and :meth:`result` for one step as a :class:`ForceResult`.
+
+    ``lam`` (S, L) with ``lam_size`` (S,): a step's internal forces are the first ``lam_size``
+    entries of its row (steps solved in groups of different grip rank have different sizes);
+    ``basis`` (S,) the basis of each step's ``lambda``; ``binding_finger``, ``binding_row``,
+    ``binding_vertex`` (S,) and ``binding_name`` (S,) the constraint attaining the margin;
+    ``contact`` (S, m) the contact-frame forces for the actual wrench (``layout.col[i]`` the
+    columns of contact ``i``) and ``manipulation`` (S, m) the part ``-G* w``; ``joint_torques``
+    per contact (S, jno_i); ``vertices`` (S, K + 1, 6) the force area's vertices and the actual
+    wrench (for the messages); ``violations``: step -> what it breaks (infeasible steps only)."""
+
+    method: str
+    layout: ContactLayout
+    lam: np.ndarray
+    lam_size: np.ndarray
+    basis: np.ndarray
+    margin: np.ndarray
+    feasible: np.ndarray
+    binding_finger: np.ndarray
+    binding_row: np.ndarray
+    binding_vertex: np.ndarray
+    binding_name: np.ndarray
+    forces_hand: np.ndarray
+    manipulation_hand: np.ndarray
+    torque_normal: np.ndarray
+    joint_torques: list[np.ndarray]
+    external_wrench_hand: np.ndarray
+    contact: np.ndarray
+    manipulation: np.ndarray
+    actual_margin: np.ndarray
+    equilibrium_residual: np.ndarray
+    vertices: np.ndarray
+    violations: dict[int, tuple[Violation, ...]]
+    details: list[dict[str, Any]]
+
+    def __len__(self) -> int:
+        return len(self.margin)
+
+    def binding(self, k: int) -> dict[str, Any]:
+        """Step ``k``'s binding constraint ``{finger, row, row_name, vertex}``."""
+        return {
+            "finger": int(self.binding_finger[k]),
+            "row": int(self.binding_row[k]),
+            "row_name": str(self.binding_name[k]),
+            "vertex": int(self.binding_vertex[k]),
+        }
+
+    def message(self, k: int) -> str:
+        """Step ``k``'s verdict in words (:func:`_message`)."""
+        binding = self.binding(k)
+        where = _where(binding, self.vertices[k, binding["vertex"]], self.layout.specs)
+        return _message(
+            bool(self.feasible[k]),
+            float(self.margin[k]),
+            where,
+            float(self.equilibrium_residual[k]),
+            self.method,
+        )
+
+    def result(self, k: int) -> ForceResult:
+        """Step ``k`` as a :class:`ForceResult`."""
+        cols = self.layout.col
+        return ForceResult(
+            method=self.method,
+            feasible=bool(self.feasible[k]),
+            lambda_=self.lam[k, : self.lam_size[k]].copy(),
+            lambda_basis=str(self.basis[k]),
+            margin=float(self.margin[k]),
+            binding=self.binding(k),
+            forces_hand=self.forces_hand[k],
+            torque_normal=self.torque_normal[k],
+            joint_torques=[t[k] for t in self.joint_torques],
+            external_wrench_hand=self.external_wrench_hand[k],
+            message=self.message(k),
+            contact_forces=[self.contact[k, c] for c in cols],
+            manipulation_forces=[self.manipulation[k, c] for c in cols],
+            manipulation_hand=self.manipulation_hand[k],
+            actual_margin=float(self.actual_margin[k]),
+            equilibrium_residual=float(self.equilibrium_residual[k]),
+            violations=self.violations.get(k, ()),
+            details=dict(self.details[k]),
+        )
+
+    def results(self) -> list[ForceResult]:
+        return [self.result(k) for k in range(len(self))]
+
+    @staticmethod
+    def join(parts: Sequence[tuple[np.ndarray, StepForces]], s_count: int) -> StepForces:
+        """The results of groups of steps (``(rows, results)``, rows into ``S`` steps) as one."""
+        if len(parts) == 1 and np.array_equal(parts[0][0], np.arange(s_count)):
+            return parts[0][1]
+        first = parts[0][1]
+        width = max(p.lam.shape[1] for _, p in parts)
+        out: dict[str, Any] = {}
+        for f in fields(StepForces):
+            value = getattr(first, f.name)
+            if f.name == "lam":
+                out[f.name] = np.zeros((s_count, width))
+            elif f.name == "vertices":
+                out[f.name] = np.zeros((s_count, *value.shape[1:]))
+            elif isinstance(value, np.ndarray):
+                out[f.name] = np.empty((s_count, *value.shape[1:]), dtype=value.dtype)
+            elif f.name == "joint_torques":
+                out[f.name] = [np.empty((s_count, *t.shape[1:])) for t in value]
+            else:
+                out[f.name] = value
+        details: list[dict[str, Any]] = [{}] * s_count
+        out["violations"] = {}
+        for rows, p in parts:
+            for f in fields(StepForces):
+                value = getattr(p, f.name)
+                if f.name == "lam":
+                    out["lam"][rows, : value.shape[1]] = value
+                elif isinstance(value, np.ndarray):
+                    out[f.name][rows] = value
+                elif f.name == "joint_torques":
+                    for target, t in zip(out[f.name], value, strict=True):
+                        target[rows] = t
+            out["violations"].update({int(rows[k]): v for k, v in p.violations.items()})
+            for k, d in zip(rows, p.details, strict=True):
+                details[int(k)] = d
+        out["details"] = details
+        return StepForces(**out)
+
+
 def solve_batch(batch: StepBatch, method: str | ForceMethod = "lp", **options: Any) -> list[ForceResult]:
     """Solve every step of a prepared batch with ``method`` (a name or a method)."""
+    return solve_prepared(batch, method, **options).results()
+
+
+def solve_prepared(batch: StepBatch, method: str | ForceMethod = "lp", **options: Any) -> StepForces:
+    """Solve every step of a prepared batch with ``method``, the results as arrays."""
     solver = get_method(method) if isinstance(method, str) else method
     lay = batch.layout
     s_count = batch.steps
@@ -139,53 +282,47 @@ def solve_batch(batch: StepBatch, method: str | ForceMethod = "lp", **options: A
         if spec.kind.torsion is not None:
             torque_n[:, i] = fi[:, spec.kind.torsion]
         taus.append(np.einsum("sjc,sc->sj", batch.d_maps[i], fi))
-    ext_hand = rotate_wrench(batch.object_rotation, actual)
-    out = []
-    for k in range(s_count):
-        finite = np.where(batch.system.finite[k], margins[k], np.inf)
-        r = int(np.argmin(finite))
-        binding = {
-            "finger": int(lay.row_finger[r]),
-            "row": int(lay.row_local[r]),
-            "row_name": lay.row_names[r],
-            "vertex": int(worst[k, r]),
-        }
-        violations: list[Violation] = []
-        if not feasible[k]:
-            if solver.cones == "true":
-                f_vertices = -np.einsum("mj,kj->km", batch.g_star[k], allw[k]) + lam_v[k] @ batch.n[k].T
-                violations = _true_violations(batch, k, f_vertices, tol)
-                violations += [
-                    v
-                    for v in _row_violations(batch, k, margins[k], worst[k], tol)
-                    if v.constraint.startswith("tau")
-                ]
-            else:
-                violations = _row_violations(batch, k, margins[k], worst[k], tol)
-        where = _where(binding, batch.vertices[k, binding["vertex"]], lay.specs)
-        out.append(
-            ForceResult(
-                method=solver.name,
-                feasible=bool(feasible[k]),
-                lambda_=lam[k].copy(),
-                lambda_basis=batch.basis,
-                margin=float(margin[k]),
-                binding=binding,
-                forces_hand=forces_hand[k],
-                torque_normal=torque_n[k],
-                joint_torques=[t[k] for t in taus],
-                external_wrench_hand=ext_hand[k],
-                message=_message(bool(feasible[k]), float(margin[k]), where, float(residual[k]), solver.name),
-                contact_forces=[f[k, lay.col[i]] for i in range(len(lay.specs))],
-                manipulation_forces=[f_p[k, lay.col[i]] for i in range(len(lay.specs))],
-                manipulation_hand=manipulation_hand[k],
-                actual_margin=float(act_m[k]),
-                equilibrium_residual=float(residual[k]),
-                violations=tuple(violations),
-                details=dict(sol.details[k]),
-            )
-        )
-    return out
+    finite = np.where(batch.system.finite, margins, np.inf)
+    rows = np.argmin(finite, axis=1) if finite.shape[1] else np.zeros(s_count, int)
+    violations: dict[int, tuple[Violation, ...]] = {}
+    for k in map(int, np.flatnonzero(~feasible)):
+        found: list[Violation]
+        if solver.cones == "true":
+            f_vertices = -np.einsum("mj,kj->km", batch.g_star[k], allw[k]) + lam_v[k] @ batch.n[k].T
+            found = _true_violations(batch, k, f_vertices, tol)
+            found += [
+                v
+                for v in _row_violations(batch, k, margins[k], worst[k], tol)
+                if v.constraint.startswith("tau")
+            ]
+        else:
+            found = _row_violations(batch, k, margins[k], worst[k], tol)
+        violations[k] = tuple(found)
+    return StepForces(
+        method=solver.name,
+        layout=lay,
+        lam=lam,
+        lam_size=np.full(s_count, lam.shape[1]),
+        basis=np.full(s_count, batch.basis, dtype=object),
+        margin=margin,
+        feasible=feasible,
+        binding_finger=lay.row_finger[rows].astype(int),
+        binding_row=lay.row_local[rows].astype(int),
+        binding_name=np.array(lay.row_names, dtype=object)[rows],
+        binding_vertex=np.take_along_axis(worst, rows[:, None], axis=1)[:, 0] if worst.shape[1] else rows,
+        forces_hand=forces_hand,
+        manipulation_hand=manipulation_hand,
+        torque_normal=torque_n,
+        joint_torques=taus,
+        external_wrench_hand=rotate_wrench(batch.object_rotation, actual),
+        contact=f,
+        manipulation=f_p,
+        actual_margin=act_m,
+        equilibrium_residual=residual,
+        vertices=batch.vertices,
+        violations=violations,
+        details=list(sol.details),
+    )
 
 
 def equilibrium_residual(batch: StepBatch) -> np.ndarray:
@@ -208,7 +345,7 @@ def margins_at_actual(batch: StepBatch, lam: np.ndarray) -> np.ndarray:
 
 
 def solve_steps(
-    geoms: Sequence[StepGeometry],
+    geoms: Sequence[StepGeometry] | StepGeometries,
     contacts: Sequence[ContactSpec],
     area_vertices: np.ndarray | Sequence[np.ndarray],
     actual_wrenches: np.ndarray,
@@ -219,29 +356,53 @@ def solve_steps(
 ) -> list[ForceResult]:
     """Solve every step; vectorised across steps (and vertices).
 
-    ``area_vertices``: the force area, (K, 6) shared by all steps or one (K_s, 6) array per step
-    (object frame, external wrenches); ``actual_wrenches`` (S, 6), always held as well.  Steps
-    whose grip rank differs are solved in groups.  ``options`` go to the method (see each
-    method's module)."""
+    ``geoms``: the steps (or the steps stacked); ``area_vertices``: the force area, (K, 6)
+    shared by all steps or one (K_s, 6) array per step (object frame, external wrenches);
+    ``actual_wrenches`` (S, 6), always held as well.  Steps whose grip rank differs are solved
+    in groups.  ``options`` go to the method (see each method's module)."""
+    return solve_forces(
+        geoms, contacts, area_vertices, actual_wrenches, method, basis=basis, **options
+    ).results()
+
+
+def solve_forces(
+    geoms: Sequence[StepGeometry] | StepGeometries,
+    contacts: Sequence[ContactSpec],
+    area_vertices: np.ndarray | Sequence[np.ndarray],
+    actual_wrenches: np.ndarray,
+    method: str = "lp",
+    *,
+    basis: str = "pairwise-squeeze",
+    **options: Any,
+) -> StepForces:
+    """:func:`solve_steps` with the results as arrays (:class:`StepForces`), for many steps
+    (the runtime's chunks).  The grip matrix and its right inverse, needed to group the steps
+    by rank, are computed once and handed to :func:`~dexlang.forces.batch.prepare`."""
     solver = get_method(method)
-    geoms = list(geoms)
-    s_count = len(geoms)
+    st = as_stacked(geoms)
+    s_count = st.steps
     if s_count == 0:
-        return []
+        raise ValueError("no steps to solve")
     actual = np.asarray(actual_wrenches, dtype=float).reshape(s_count, 6)
     verts = vertices_array(area_vertices, s_count)
     specs = tuple(contacts)
-    st = stack_geometries(geoms)
-    g = grip_matrix(st["positions"], st["rotations"], specs)
+    g = grip_matrix(st.positions, st.rotations, specs)
     column_scale = np.concatenate([s.kind.column_scale(s) for s in specs])
-    _, rank = right_inverse(g, column_scale=column_scale, length=grip_length(st["positions"]))
-    results: list[ForceResult | None] = [None] * s_count
+    g_star, rank = right_inverse(g, column_scale=column_scale, length=grip_length(st.positions))
+    parts = []
     for r in np.unique(rank):
         idx = np.nonzero(rank == r)[0]
-        batch = prepare([geoms[i] for i in idx], specs, verts[idx], actual[idx], basis=basis)
-        for i, res in zip(idx, solve_batch(batch, solver, **options), strict=True):
-            results[i] = res
-    return [r for r in results if r is not None]
+        whole = len(idx) == s_count
+        batch = prepare(
+            st if whole else st.subset(idx),
+            specs,
+            verts if whole else verts[idx],
+            actual if whole else actual[idx],
+            basis=basis,
+            grip=(g, g_star, rank) if whole else (g[idx], g_star[idx], rank[idx]),
+        )
+        parts.append((idx, solve_prepared(batch, solver, **options)))
+    return StepForces.join(parts, s_count)
 
 
 def solve_step(

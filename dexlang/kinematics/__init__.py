@@ -39,7 +39,7 @@ from dexlang.kinematics.hand_model import HandModel
 from dexlang.kinematics.initial import initial_state, tip_parameters
 from dexlang.kinematics.rolling import DEFAULT_SINGULAR_THRESHOLD, ObjectPath, RollingIntegrator
 from dexlang.kinematics.run import JointLimitMargin, KinematicRun
-from dexlang.kinematics.state import KinematicState
+from dexlang.kinematics.state import KinematicState, StateStack
 from dexlang.kinematics.surfaces import (
     CylinderSide,
     EllipsoidSurface,
@@ -66,6 +66,7 @@ __all__ = [
     "fingertip_surface",
     "surface_names",
     "KinematicState",
+    "StateStack",
     "initial_state",
     "tip_parameters",
     "GraspGeometry",

@@ -676,9 +676,12 @@ class GraspGeometry:
         """The :class:`KinematicState` of ``ev`` (derived contact data computed on first use)."""
         return KinematicState(t, twist, self.sigma_min(ev) if sigma is None else sigma, self, ev)
 
-    def derive(self, states: Sequence[KinematicState]) -> list[dict[str, Any]]:
+    def derive(self, states: Sequence[KinematicState]) -> dict[str, Any]:
         """Contact frames ``A_o_i,o``, ``A_t_i,f`` (sec. 3.3), ``gamma_i``, ``A_o,t`` (sec. 3.4),
-        gaps, fingertip poses and contact Jacobians of many states at once (vectorised)."""
+        gaps, fingertip poses and contact Jacobians of many states at once (vectorised), as
+        arrays with the states on the leading axis (``jacobians``: per contact (S, 6, jno_i)),
+        together with the states' own evaluated data stacked the same way (:class:`StateStack`
+        fields)."""
         hand = self.hand
         evs = [st.cache for st in states]
         big, n = len(evs), self.n
@@ -700,15 +703,13 @@ class GraspGeometry:
         gap = ((tip_pos - obj_point) * obj_normal).sum(axis=2) - self.radius
         d = tip_point - obj_point
         mismatch = np.sqrt((d * d).sum(axis=2))
-        jac_rows: list[list[np.ndarray]] = [[np.empty(0)] * n for _ in range(big)]
+        jacobians: list[np.ndarray] = [np.empty(0)] * n
         for gi, g in enumerate(self.groups):
             lin = np.array([e.lin[gi] for e in evs])
             ang = np.array([e.ang[gi] for e in evs])
             jac = np.concatenate([lin, ang], axis=2)  # (big, n_g, 6, jno)
-            rows = np.arange(n)[g.rows]
-            for k in range(big):
-                for r, jj in zip(rows, jac[k], strict=True):
-                    jac_rows[k][int(r)] = jj
+            for j, r in enumerate(np.arange(n)[g.rows]):
+                jacobians[int(r)] = jac[:, j]
         if self._all_fingers:
             fps, frs = tip_pos[:, self._finger_rows], tip_rot[:, self._finger_rows]
         else:
@@ -717,20 +718,27 @@ class GraspGeometry:
             for k, e in enumerate(evs):
                 pin.forwardKinematics(hand.model, hand.data, e.q)
                 fps[k], frs[k] = hand.tip_poses_from_data(range(hand.fno))
-        return [
-            {
-                "gamma": gamma[k],
-                "A_ot": a_ot[k],
-                "contact_rotations": a_oi[k],
-                "tip_contact_rotations": a_ti[k],
-                "gap": gap[k],
-                "mismatch": mismatch[k],
-                "fingertip_positions": fps[k],
-                "fingertip_rotations": frs[k],
-                "jacobians": tuple(jac_rows[k]),
-            }
-            for k in range(big)
-        ]
+        return {
+            "gamma": gamma,
+            "A_ot": a_ot,
+            "contact_rotations": a_oi,
+            "tip_contact_rotations": a_ti,
+            "gap": gap,
+            "mismatch": mismatch,
+            "fingertip_positions": fps,
+            "fingertip_rotations": frs,
+            "jacobians": tuple(jacobians),
+            "t": np.array([st.t for st in states]),
+            "q": np.array([e.q for e in evs]),
+            "eta": np.array([e.eta for e in evs]),
+            "xi": np.array([e.xi for e in evs]),
+            "object_position": np.array([e.position for e in evs]),
+            "object_rotation": rot,
+            "contact_points": obj_point,
+            "normals": obj_normal,
+            "tip_centers": tip_pos,
+            "contact_points_object": np.array([e.obj_pack[:, :, 0] for e in evs]),
+        }
 
 
 ROLLING_RANK = 7

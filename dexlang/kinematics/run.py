@@ -39,8 +39,9 @@ class KinematicRun:
         # Derived contact data (frames, gamma, A_o,t, gaps, Jacobians) for all steps at once.
         todo = [s for s in self.states if not s.derived_ready]
         if todo:
-            for s, values in zip(todo, todo[0].geometry.derive(todo), strict=True):
-                s.set_derived(values)
+            arrays = todo[0].geometry.derive(todo)
+            for k, s in enumerate(todo):
+                s.set_derived(arrays, k)
 
     def __len__(self) -> int:
         return len(self.states)

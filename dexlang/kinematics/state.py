@@ -8,7 +8,10 @@ and the contact-point Jacobians the force core needs (sec. 4.2: ``tau_i = J_i^T 
 
 Points, normals and Jacobians are views of the evaluation the integrator made anyway; the
 contact frames, angles and gaps are computed on first access, for a whole
-:class:`~dexlang.kinematics.run.KinematicRun` at once (vectorised over steps and contacts).
+:class:`~dexlang.kinematics.run.KinematicRun` at once (vectorised over steps and contacts), and
+a state's derived data is its row of those arrays.  :class:`StateStack` gives consecutive
+states as those arrays (views when they come from one derivation), for the force core and the
+plan's recorder.
 
 Per-contact arrays have one row per contact of the grasp, in the grasp's order
 (``contact_fingers`` gives each row's finger index); everything is in the hand frame ``C_h``
@@ -17,6 +20,8 @@ and SI units unless the name says otherwise.  Treat states as immutable: arrays 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -24,7 +29,7 @@ import numpy as np
 if TYPE_CHECKING:
     from dexlang.kinematics.grasp_geometry import Evaluation, GraspGeometry
 
-__all__ = ["KinematicState", "DERIVED_FIELDS"]
+__all__ = ["KinematicState", "StateStack", "DERIVED_FIELDS"]
 
 DERIVED_FIELDS = (
     "gamma",
@@ -99,7 +104,7 @@ class KinematicState:
         self.sigma_min = sigma_min
         self.geometry = geometry
         self.cache = cache
-        self._derived: dict[str, Any] | None = None
+        self._derived: tuple[dict[str, Any], int] | None = None  # (derivation's arrays, row)
 
     # ------------------------------------------------------------------ bookkeeping
     @property
@@ -155,17 +160,20 @@ class KinematicState:
     # ------------------------------------------------------------------ derived on first access
     def _get(self, name: str) -> Any:
         if self._derived is None:
-            self._derived = self.geometry.derive([self])[0]
-        return self._derived[name]
+            self._derived = (self.geometry.derive([self]), 0)
+        arrays, k = self._derived
+        if name == "jacobians":
+            return tuple(j[k] for j in arrays[name])
+        return arrays[name][k]
 
     @property
     def derived_ready(self) -> bool:
         """Whether the derived contact data has been computed."""
         return self._derived is not None
 
-    def set_derived(self, values: dict[str, Any]) -> None:
-        """Fill the derived fields (used by batched derivation over a run)."""
-        self._derived = values
+    def set_derived(self, arrays: dict[str, Any], row: int) -> None:
+        """This state is row ``row`` of a batched derivation (:meth:`GraspGeometry.derive`)."""
+        self._derived = (arrays, row)
 
     @property
     def gamma(self) -> np.ndarray:
@@ -238,3 +246,49 @@ class KinematicState:
                 for k in range(self.n_contacts)
             ],
         }
+
+
+@dataclass(frozen=True)
+class StateStack:
+    """Consecutive :class:`KinematicState` s as arrays, one row per state (``S`` rows, the
+    states' fields of the same names): ``t`` (S,), ``q`` (S, nq), ``eta``, ``xi`` (S, n, 2),
+    ``object_position`` (S, 3), ``object_rotation`` (S, 3, 3), ``contact_points``, ``normals``,
+    ``tip_centers``, ``contact_points_object`` (S, n, 3), ``contact_rotations`` (S, n, 3, 3),
+    ``gamma``, ``gap`` (S, n), ``fingertip_positions`` (S, F, 3), ``fingertip_rotations``
+    (S, F, 3, 3) and ``jacobians``, per contact (S, 6, jno_i)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    eta: np.ndarray
+    xi: np.ndarray
+    object_position: np.ndarray
+    object_rotation: np.ndarray
+    contact_points: np.ndarray
+    normals: np.ndarray
+    tip_centers: np.ndarray
+    contact_points_object: np.ndarray
+    contact_rotations: np.ndarray
+    gamma: np.ndarray
+    gap: np.ndarray
+    fingertip_positions: np.ndarray
+    fingertip_rotations: np.ndarray
+    jacobians: tuple[np.ndarray, ...]
+
+    @classmethod
+    def of(cls, states: Sequence[KinematicState]) -> StateStack:
+        """The states as arrays: slices of their derivation's arrays when they are its
+        consecutive rows (a run's states), else derived and stacked anew."""
+        first = states[0]._derived if states else None
+        if first is not None and all(
+            s._derived is not None and s._derived[0] is first[0] and s._derived[1] == first[1] + k
+            for k, s in enumerate(states)
+        ):
+            arrays, rows = first[0], slice(first[1], first[1] + len(states))
+        else:
+            arrays, rows = states[0].geometry.derive(list(states)), slice(None)
+        values = {f.name: arrays[f.name] for f in fields(cls)}
+        values["jacobians"] = tuple(j[rows] for j in values["jacobians"])
+        return cls(**{k: v if k == "jacobians" else v[rows] for k, v in values.items()})
+
+    def __len__(self) -> int:
+        return len(self.t)

@@ -11,15 +11,16 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from dexlang.compiled.ir import ForceSpec, ObjectDef
 from dexlang.contacts import ContactSpec
-from dexlang.forces import ForceResult, StepGeometry, solve_steps
-from dexlang.kinematics import KinematicState
+from dexlang.forces.geometry import StepGeometries
+from dexlang.forces.solve import StepForces, solve_forces
+from dexlang.kinematics import KinematicState, StateStack
 from dexlang.runtime.world import weight_wrenches_object
 from dexlang.sensors import SensorReadings
 
@@ -35,42 +36,83 @@ DEGENERATE_BOX = 1e-12
 
 @dataclass
 class Chunk:
-    """The evaluated states of a chunk (``S`` rows; ``times`` on the move's clock)."""
+    """The evaluated states of a chunk (``S`` rows; ``times`` on the move's clock), as arrays:
+    the states stacked (``stack``), the force core's input (``geometry``) and results
+    (``forces``), one row per state."""
 
     states: list[KinematicState]
     times: np.ndarray
-    positions: np.ndarray  # (S, 3)
-    rotations: np.ndarray  # (S, 3, 3)
+    stack: StateStack
     environment: np.ndarray  # (S, 6) environment on the object, object frame (the F/T sensor)
     external: np.ndarray  # (S, 6) weight + environment, object frame
     penetration: np.ndarray  # (S,)
-    geometry: list[StepGeometry]
+    geometry: StepGeometries
     area: np.ndarray  # (S, K, 6) the force area's vertices, object frame
-    forces: list[ForceResult]
+    forces: StepForces
 
     def __len__(self) -> int:
         return len(self.states)
 
+    @property
+    def positions(self) -> np.ndarray:
+        """(S, 3) the object's positions."""
+        return self.stack.object_position
+
+    @property
+    def rotations(self) -> np.ndarray:
+        """(S, 3, 3) the object's rotations ``A_o,h``."""
+        return self.stack.object_rotation
+
     def readings(self, finger_names: tuple[str, ...]) -> SensorReadings:
         """What the simulated sensors read at the chunk's rows (:mod:`dexlang.sensors`)."""
-        n = len(finger_names)
         return SensorReadings(
             object_wrench=self.environment,
-            contact_forces=np.stack([f.forces_hand for f in self.forces]).reshape(len(self), n, 3),
-            contact_normals=np.stack([s.normals for s in self.states]).reshape(len(self), n, 3),
-            joint_torques=[np.stack([f.joint_torques[i] for f in self.forces]) for i in range(n)],
+            contact_forces=self.forces.forces_hand,
+            contact_normals=self.stack.normals,
+            joint_torques=self.forces.joint_torques,
             object_position=self.positions,
             finger_names=finger_names,
         )
 
     def replace_row(self, k: int, other: Chunk, j: int = 0) -> None:
-        """Row ``k`` becomes row ``j`` of ``other`` (a refined state inside the step)."""
+        """Row ``k`` becomes row ``j`` of ``other`` (a refined state inside the step); the
+        arrays are copied first (the stack's are views of the run's derivation)."""
         self.states[k] = other.states[j]
         self.times[k] = other.times[j]
-        for name in ("positions", "rotations", "environment", "external", "penetration", "area"):
+        for name in ("environment", "external", "penetration", "area"):
             getattr(self, name)[k] = getattr(other, name)[j]
-        self.geometry[k] = other.geometry[j]
-        self.forces[k] = other.forces[j]
+        self.stack = _with_row(self.stack, k, other.stack, j)
+        self.geometry = _with_row(self.geometry, k, other.geometry, j)
+        self.forces = _with_row(self.forces, k, other.forces, j)
+
+
+def _with_row(target: Any, k: int, source: Any, j: int) -> Any:
+    """A copy of ``target`` (a dataclass of arrays with the rows first: a :class:`StateStack`,
+    :class:`StepGeometries` or :class:`StepForces`) whose row ``k`` is row ``j`` of ``source``."""
+    values: dict[str, Any] = {}
+    for f in fields(target):
+        a, b = getattr(target, f.name), getattr(source, f.name)
+        if isinstance(a, np.ndarray) and a.ndim:
+            width = tuple(max(x, y) for x, y in zip(a.shape[1:], b.shape[1:], strict=True))  # lambda
+            out = np.zeros((a.shape[0], *width), dtype=a.dtype)
+            head: tuple[Any, ...] = (slice(None), *[slice(0, w) for w in a.shape[1:]])
+            row: tuple[Any, ...] = (k, *[slice(0, w) for w in b.shape[1:]])
+            out[head] = a
+            out[k] = 0
+            out[row] = b[j]
+            values[f.name] = out
+        elif isinstance(a, (list, tuple)) and a and isinstance(a[0], np.ndarray):
+            rows = [x.copy() for x in a]
+            for x, y in zip(rows, b, strict=True):
+                x[k] = y[j]
+            values[f.name] = type(a)(rows)
+        elif isinstance(a, dict):  # violations: step -> ...
+            values[f.name] = {**{r: v for r, v in a.items() if r != k}, **({k: b[j]} if j in b else {})}
+        elif isinstance(a, list):  # details
+            values[f.name] = [*a[:k], b[j], *a[k + 1 :]]
+        else:
+            values[f.name] = a
+    return replace(target, **values)
 
 
 def box_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -96,7 +138,7 @@ class Evaluator:
     ) -> None:
         self.object = obj
         self.specs = tuple(specs)
-        self.torque_limits = list(torque_limits)
+        self.torque_limits = [np.asarray(t, dtype=float).reshape(-1, 2) for t in torque_limits]
         self.method = method
         self.options = dict(options or {})
 
@@ -125,8 +167,8 @@ class Evaluator:
     ) -> Chunk:
         """The chunk of ``states`` at move times ``times``; ``trial = (chunk, k)`` evaluates a
         state refined inside step ``k`` of ``chunk`` (friction as after row ``k - 1``)."""
-        positions = np.stack([s.object_position for s in states])
-        rotations = np.stack([s.object_rotation for s in states])
+        stack = StateStack.of(states)
+        positions, rotations = stack.object_position, stack.object_rotation
         weight = weight_wrenches_object(self.object, rotations)
         if trial is None:
             env, depth = runner.environment(positions, rotations, times)
@@ -136,20 +178,23 @@ class Evaluator:
             depth = np.zeros(1)
         external = weight + env
         area = self.area(runner.move.force, runner, rotations, weight)
-        geometry = [
-            StepGeometry.from_kinematic_state(s, [self.torque_limits[i] for i in s.contact_fingers])
-            for s in states
-        ]
-        forces = solve_steps(geometry, self.specs, area, external, method=self.method, **self.options)
+        geometry = self.geometry(stack, states[0].contact_fingers)
+        forces = solve_forces(geometry, self.specs, area, external, method=self.method, **self.options)
         return Chunk(
-            states,
-            np.array(times, dtype=float),
-            positions,
-            rotations,
-            env,
-            external,
-            depth,
-            geometry,
-            area,
-            forces,
+            states, np.array(times, dtype=float), stack, env, external, depth, geometry, area, forces
+        )
+
+    def geometry(self, stack: StateStack, contact_fingers: Sequence[int]) -> StepGeometries:
+        """The force core's input for the stacked states (contact points and frames in the
+        object frame, the contact Jacobians, each contact finger's torque limits)."""
+        s_count = len(stack)
+        return StepGeometries(
+            stack.contact_points_object,
+            stack.contact_rotations,
+            list(stack.jacobians),
+            stack.object_rotation,
+            [
+                np.broadcast_to(self.torque_limits[i], (s_count, *self.torque_limits[i].shape))
+                for i in contact_fingers
+            ],
         )

@@ -40,7 +40,8 @@ from dexlang.compiled.ir import (
 )
 from dexlang.contacts import ContactSpec
 from dexlang.errors import PhysicsError
-from dexlang.forces import StepGeometry, advise, prepare
+from dexlang.forces import advise, prepare
+from dexlang.forces.geometry import StepGeometries
 from dexlang.kinematics import HandModel, KinematicState, RollingIntegrator, initial_state
 from dexlang.plan import Event, FingerInfo, HandInfo, MoveRecord, Plan, Verdict
 from dexlang.runtime.evaluation import Chunk, Evaluator
@@ -110,7 +111,8 @@ class Executor:
             _object_json(program),
             [_part_json(p) for p in self.world.parts],
         )
-        self._infeasible: list[tuple[StepGeometry, np.ndarray, np.ndarray]] = []
+        # the infeasible steps of the current move: geometry, force area, actual wrench
+        self._infeasible: list[tuple[StepGeometries, list[np.ndarray], np.ndarray]] = []
 
     @property
     def contact_names(self) -> tuple[str, ...]:
@@ -238,60 +240,65 @@ class Executor:
 
     def _record(self, record: MoveRecord, runner: MoveRunner, chunk: Chunk, first: int, end: int) -> None:
         """Record rows ``first..end`` of ``chunk`` (none when ``end < first``)."""
-        rows = range(first, end + 1)
-        if rows:
+        rows = slice(first, end + 1)
+        count = end + 1 - first
+        if count > 0:
             assert self.block is not None
-            times = chunk.times[first : end + 1]
+            times = chunk.times[rows]
             phase, insertion, has = runner.extras(times)
-            forces = chunk.forces[first : end + 1]
             self.block.add(
                 record.index,
-                ChunkRows(chunk.states[first : end + 1], forces, self.t + times, phase, insertion, has),
+                ChunkRows(chunk.stack, chunk.forces, rows, self.t + times, phase, insertion, has),
             )
-            self._update_record(record, chunk, first, end)
-            for k in rows:
-                if not chunk.forces[k].feasible:
-                    self._infeasible.append((chunk.geometry[k], chunk.area[k], chunk.external[k]))
-            self.recorded += len(rows)
+            self._update_record(record, chunk, rows)
+            bad = first + np.flatnonzero(~chunk.forces.feasible[rows])
+            if bad.size:
+                self._infeasible.append(
+                    (chunk.geometry.subset(bad), list(chunk.area[bad]), chunk.external[bad])
+                )
+            self.recorded += count
             self.last_t = float(self.t + times[-1])
             record.last_step = self.recorded - 1
-            record.lambda_basis = forces[-1].lambda_basis
+            record.lambda_basis = str(chunk.forces.basis[end])
             if self.on_step:
-                self.on_step(len(rows))
+                self.on_step(count)
         self.state = chunk.states[end]
         self.pose = Transform(self.state.object_position.copy(), self.state.object_rotation.copy())
 
-    def _update_record(self, record: MoveRecord, chunk: Chunk, first: int, end: int) -> None:
-        forces = chunk.forces[first : end + 1]
-        margins = np.array([f.margin for f in forces])
+    def _update_record(self, record: MoveRecord, chunk: Chunk, rows: slice) -> None:
+        """The move record's aggregates over the chunk's recorded rows (vectorised over them)."""
+        forces, stack = chunk.forces, chunk.stack
+        margins = forces.margin[rows]
         k = int(np.argmin(margins))
         if margins[k] < record.least_margin:
             record.least_margin = float(margins[k])
             record.worst_step = self.recorded + k
-        bad = [j for j, f in enumerate(forces) if not f.feasible]
-        if bad and record.infeasible_steps == 0:
-            f = forces[bad[0]]
+        bad = np.flatnonzero(~forces.feasible[rows])
+        if bad.size and record.infeasible_steps == 0:
+            j = rows.start + int(bad[0])
             record.events.append(
                 Event(
                     "infeasible",
-                    self.t + float(chunk.times[first + bad[0]]),
-                    self.recorded + bad[0],
-                    f.message,
-                    {"margin": f.margin, **_named_binding(f.binding, self.specs)},
+                    self.t + float(chunk.times[j]),
+                    self.recorded + int(bad[0]),
+                    forces.message(j),
+                    {"margin": float(forces.margin[j]), **_named_binding(forces.binding(j), self.specs)},
                 )
             )
-        record.infeasible_steps += len(bad)
-        torques = [float(np.abs(t).max(initial=0.0)) for f in forces for t in f.joint_torques]
+        record.infeasible_steps += int(bad.size)
+        torques = [float(np.abs(t[rows]).max(initial=0.0)) for t in forces.joint_torques]
         record.max_abs_torque = max([record.max_abs_torque, *torques])
-        record.max_gap = max(
-            record.max_gap, float(max(np.abs(s.gap).max() for s in chunk.states[first : end + 1]))
-        )
-        for s in chunk.states[first : end + 1]:
-            for i, (q, lim) in enumerate(zip(s.joints, self.hand.limits, strict=True)):
-                margins_q = np.minimum(q - lim[:, 0], lim[:, 1] - q)
-                j = int(np.argmin(margins_q))
-                if record.closest_joint_limit is None or margins_q[j] < record.closest_joint_limit[2]:
-                    record.closest_joint_limit = (self.hand.finger_names[i], j, float(margins_q[j]))
+        record.max_gap = max(record.max_gap, float(np.abs(stack.gap[rows]).max()))
+        # the joint closest to a limit: the first (step, finger, joint) with the least margin
+        q = stack.q[rows]
+        widest = max(lim.shape[0] for lim in self.hand.limits)
+        margin_q = np.full((q.shape[0], len(self.hand.limits), widest), np.inf)
+        for i, (sl, lim) in enumerate(zip(self.hand.joint_slices, self.hand.limits, strict=True)):
+            margin_q[:, i, : lim.shape[0]] = np.minimum(q[:, sl] - lim[:, 0], lim[:, 1] - q[:, sl])
+        step, i, j = map(int, np.unravel_index(int(np.argmin(margin_q)), margin_q.shape))
+        least = float(margin_q[step, i, j])
+        if record.closest_joint_limit is None or least < record.closest_joint_limit[2]:
+            record.closest_joint_limit = (self.hand.finger_names[i], j, least)
 
     def _finish_move(self, record: MoveRecord, runner: MoveRunner) -> None:
         record.t_end = self.last_t
@@ -304,7 +311,12 @@ class Executor:
     def _advise(self, record: MoveRecord) -> None:
         """Verified advice for the move's infeasible steps (:mod:`dexlang.forces.advice`)."""
         geoms, areas, actual = zip(*self._infeasible, strict=True)
-        batch = prepare(list(geoms), self.specs, list(areas), np.stack(actual))
+        batch = prepare(
+            StepGeometries.join(geoms),
+            self.specs,
+            [a for part in areas for a in part],
+            np.concatenate(actual),
+        )
         record.advice = tuple(advise(batch, self.method, **self.options).phrases())
         event = next(e for e in record.events if e.kind == "infeasible")
         steps = record.last_step - record.first_step + 1

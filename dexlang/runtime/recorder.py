@@ -8,14 +8,13 @@ per step.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from dexlang.contacts import ContactSpec
-from dexlang.forces import ForceResult
-from dexlang.kinematics import KinematicState
+from dexlang.forces.solve import StepForces
+from dexlang.kinematics import StateStack
 from dexlang.plan import ContactInfo, StepBlock, Violation
 
 __all__ = ["BlockRecorder", "ChunkRows"]
@@ -23,11 +22,13 @@ __all__ = ["BlockRecorder", "ChunkRows"]
 
 @dataclass
 class ChunkRows:
-    """The rows of one chunk to record: states and force results (one each per row), plan
-    times, and the move's extras (``phase`` per row, ``insertion`` (S, 6) with ``has_insertion``)."""
+    """The rows ``rows`` of one chunk to record: its stacked states and force results, the
+    rows' plan times, and the move's extras (``phase`` per row, ``insertion`` (S, 6) with
+    ``has_insertion``)."""
 
-    states: Sequence[KinematicState]
-    forces: Sequence[ForceResult]
+    stack: StateStack
+    forces: StepForces
+    rows: slice
     t: np.ndarray
     phase: list[str | None]
     insertion: np.ndarray
@@ -55,74 +56,72 @@ class BlockRecorder:
     violations: dict[int, tuple[Violation, ...]] = field(default_factory=dict)
     count: int = 0
 
-    def add(self, move: int, rows: ChunkRows) -> None:
-        """Stack one chunk's rows into the block."""
-        states, forces = rows.states, rows.forces
-        s_count = len(states)
+    def add(self, move: int, chunk: ChunkRows) -> None:
+        """Append one chunk's rows to the block (slices of its arrays)."""
+        rows, st, fo = chunk.rows, chunk.stack, chunk.forces
+        s_count = len(st.t[rows])
         if s_count == 0:
             return
         names = tuple(spec.finger for spec in self.specs)
-        rot = np.stack([s.object_rotation for s in states])
+        rot = st.object_rotation[rows]
         torques = np.zeros((s_count, sum(sl.stop - sl.start for sl in self.joint_slices)))
         for i, finger in enumerate(self.contact_fingers):
-            torques[:, self.joint_slices[finger]] = np.stack([f.joint_torques[i] for f in forces])
-        lam_size = np.array([f.lambda_.size for f in forces], dtype=int)
-        lam = np.zeros((s_count, int(lam_size.max(initial=0))))
-        for k, f in enumerate(forces):
-            lam[k, : f.lambda_.size] = f.lambda_
+            torques[:, self.joint_slices[finger]] = fo.joint_torques[i][rows]
         values: dict[str, np.ndarray] = {
-            "t": np.asarray(rows.t, dtype=float),
+            "t": np.asarray(chunk.t, dtype=float),
             "move": np.full(s_count, move, dtype=int),
-            "object_position": np.stack([s.object_position for s in states]),
+            "object_position": st.object_position[rows],
             "object_rotation": rot,
-            "joints": np.stack([s.q for s in states]),
-            "fingertip_position": np.stack([s.fingertip_positions for s in states]),
-            "fingertip_rotation": np.stack([s.fingertip_rotations for s in states]),
-            "point": np.stack([s.contact_points for s in states]),
-            "normal": np.stack([s.normals for s in states]),
-            "tip_center": np.stack([s.tip_centers for s in states]),
-            "eta": np.stack([s.eta for s in states]),
-            "xi": np.stack([s.xi for s in states]),
-            "gamma": np.stack([s.gamma for s in states]),
-            "gap": np.stack([s.gap for s in states]),
-            "frame": np.einsum("sab,snbc->snac", rot, np.stack([s.contact_rotations for s in states])),
-            "force": np.stack([f.forces_hand for f in forces]),
-            "force_manipulation": np.stack([f.manipulation_hand for f in forces]),
-            "torque_normal": np.stack([f.torque_normal for f in forces]),
-            "external_wrench": np.stack([f.external_wrench_hand for f in forces]),
-            "lam": lam,
-            "lam_size": lam_size,
-            "margin": np.array([f.margin for f in forces]),
-            "feasible": np.array([f.feasible for f in forces], dtype=bool),
-            "binding_contact": np.array([f.binding["finger"] for f in forces], dtype=int),
-            "binding_row": np.array([f.binding["row"] for f in forces], dtype=int),
-            "binding_vertex": np.array([f.binding["vertex"] for f in forces], dtype=int),
-            "binding_name": np.array([f.binding["row_name"] for f in forces], dtype=object),
+            "joints": st.q[rows],
+            "fingertip_position": st.fingertip_positions[rows],
+            "fingertip_rotation": st.fingertip_rotations[rows],
+            "point": st.contact_points[rows],
+            "normal": st.normals[rows],
+            "tip_center": st.tip_centers[rows],
+            "eta": st.eta[rows],
+            "xi": st.xi[rows],
+            "gamma": st.gamma[rows],
+            "gap": st.gap[rows],
+            "frame": np.einsum("sab,snbc->snac", rot, st.contact_rotations[rows]),
+            "force": fo.forces_hand[rows],
+            "force_manipulation": fo.manipulation_hand[rows],
+            "torque_normal": fo.torque_normal[rows],
+            "external_wrench": fo.external_wrench_hand[rows],
+            "lam": fo.lam[rows],
+            "lam_size": fo.lam_size[rows],
+            "margin": fo.margin[rows],
+            "feasible": fo.feasible[rows],
+            "binding_contact": fo.binding_finger[rows],
+            "binding_row": fo.binding_row[rows],
+            "binding_vertex": fo.binding_vertex[rows],
+            "binding_name": fo.binding_name[rows],
             "joint_torques": torques,
-            "phase": np.array(rows.phase, dtype=object),
-            "insertion": np.asarray(rows.insertion, dtype=float).reshape(s_count, 6),
-            "has_insertion": np.asarray(rows.has_insertion, dtype=bool),
+            "phase": np.array(chunk.phase, dtype=object),
+            "insertion": np.asarray(chunk.insertion, dtype=float).reshape(s_count, 6),
+            "has_insertion": np.asarray(chunk.has_insertion, dtype=bool),
         }
         for name, value in values.items():
             self.parts[name].append(value)
-        for k, f in enumerate(forces):
-            if f.violations:
-                self.violations[self.count + k] = tuple(
-                    Violation(names[v.contact], v.constraint, v.excess, v.unit, v.vertex)
-                    for v in f.violations
+        start = rows.start or 0
+        for k, found in fo.violations.items():
+            if start <= k < start + s_count and found:
+                self.violations[self.count + k - start] = tuple(
+                    Violation(names[v.contact], v.constraint, v.excess, v.unit, v.vertex) for v in found
                 )
-        self.lambda_basis = forces[-1].lambda_basis
+        self.lambda_basis = str(fo.basis[start + s_count - 1])
         self.count += s_count
 
     def block(self) -> StepBlock:
-        """The recorded steps as one :class:`StepBlock`."""
+        """The recorded steps as one :class:`StepBlock` (each field's chunks joined and then
+        let go, so that the block is never held twice)."""
         joined: dict[str, np.ndarray] = {}
-        for name, parts in self.parts.items():
+        for name in _FIELDS:
+            parts = self.parts.pop(name)
             if name == "lam":
                 width = max((p.shape[1] for p in parts), default=0)
-                joined[name] = np.concatenate([np.pad(p, ((0, 0), (0, width - p.shape[1]))) for p in parts])
-            else:
-                joined[name] = np.concatenate(parts)
+                parts = [np.pad(p, ((0, 0), (0, width - p.shape[1]))) for p in parts]
+            joined[name] = np.concatenate(parts)
+            del parts
         contacts = tuple(
             ContactInfo(s.finger, s.model, *s.kind.plan_friction(s), s.f_max) for s in self.specs
         )
