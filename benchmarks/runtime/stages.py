@@ -48,7 +48,7 @@ STAGES: dict[str, tuple[str, ...]] = {
         "dexlang.runtime.compliance:plan_compliant_contact",
     ),
     "forces": (
-        "dexlang.runtime.evaluation:solve_steps",
+        "dexlang.runtime.evaluation:solve_forces",
         "dexlang.runtime.evaluation:Evaluator.area",
         "dexlang.runtime.evaluation:Evaluator.geometry",
         "dexlang.runtime.executor:Executor._advise",

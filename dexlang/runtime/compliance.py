@@ -81,9 +81,9 @@ __all__ = [
 _Y = np.array([0.0, 1.0, 0.0])
 
 
-def _sample_index(times: np.ndarray, t: float) -> int:
-    """The index of the sample at time ``t`` (the path's own samples)."""
-    return int(np.clip(np.searchsorted(times, t - 1e-12), 0, len(times) - 1))
+def _sample_index(times: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The indices of the samples at times ``t`` (the path's own samples), vectorised."""
+    return np.clip(np.searchsorted(times, np.asarray(t, dtype=float) - 1e-12), 0, len(times) - 1)
 
 
 def _hole(environment: tuple[EnvironmentPart, ...], name: str) -> HoleBlock:
@@ -108,43 +108,40 @@ class CompliantExecution:
     def __post_init__(self) -> None:
         self._wrenches = wrench_about(self.result, 0.5 * self.peg_length)  # about the object centre
 
-    def _index(self, t: float) -> int:
-        return _sample_index(self.times, t)
+    def reactions_object(self, times: np.ndarray, rotations: np.ndarray) -> np.ndarray:
+        """The hole's wrenches on the peg (S, 6) at ``times`` in the object frames
+        ``rotations`` (S, 3, 3), moment about the object's origin."""
+        w = self._wrenches[_sample_index(self.times, times)]
+        to_object = np.swapaxes(rotations, 1, 2) @ self.hole.pose.rotation
+        return np.concatenate(
+            [np.einsum("sij,sj->si", to_object, w[:, :3]), np.einsum("sij,sj->si", to_object, w[:, 3:])],
+            axis=1,
+        )
 
-    def reaction_object(self, t: float, rotation: np.ndarray) -> np.ndarray:
-        """The hole's wrench on the peg at ``t`` in the object frame, moment about its origin."""
-        w = self._wrenches[self._index(t)]
-        to_object = rotation.T @ self.hole.pose.rotation
-        return np.concatenate([to_object @ w[:3], to_object @ w[3:]])
-
-    def spectrum_box_object(self, rotation: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The spectrum's box (object frame), or zeros when the move has no spectrum."""
+    def spectrum_boxes_object(self, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The spectrum's box (S, 6) lo and hi in the object frames ``rotations`` (the bounding
+        box of its rotated corners), or zeros when the move has no spectrum."""
         if self.spectrum_lo is None:
-            return np.zeros(6), np.zeros(6)
+            return np.zeros((len(rotations), 6)), np.zeros((len(rotations), 6))
         corners = box_vertices(self.spectrum_lo, self.spectrum_hi)
-        to_object = rotation.T @ self.hole.pose.rotation
-        rotated = np.concatenate([corners[:, :3] @ to_object.T, corners[:, 3:] @ to_object.T], axis=1)
-        return rotated.min(axis=0), rotated.max(axis=0)
+        to_object_t = self.hole.pose.rotation.T @ rotations  # (S, 3, 3): to_object transposed
+        rotated = np.concatenate([corners[:, :3] @ to_object_t, corners[:, 3:] @ to_object_t], axis=2)
+        return rotated.min(axis=1), rotated.max(axis=1)
 
     def stop_index(self, times: np.ndarray) -> int | None:
         """Where in ``times`` the insertion ended (jam, wedge or bottom), if it did: the first
         sample past the end, which holds the final (event) state, so the move ends in it."""
-        valid = self.result.valid[[self._index(t) for t in times]]
+        valid = self.result.valid[_sample_index(self.times, times)]
         ended = np.nonzero(~valid)[0]
         return int(ended[0]) if ended.size else None
 
-    def sample_json(self, t: float) -> tuple[str, dict[str, float]]:
-        """The phase and the simulator's values at ``t`` for the plan."""
-        r, k = self.result, self._index(t)
-        data = {
-            "depth": float(r.depth[k]),
-            "fx": float(r.fx[k]),
-            "fz": float(r.fz[k]),
-            "my": float(r.my[k]),
-            "tilt": float(r.tilt[k]),
-            "lateral": float(r.lateral_deflection[k]),
-        }
-        return Phase(int(r.phase[k])).name.lower(), data
+    def samples(self, times: np.ndarray) -> tuple[list[str | None], np.ndarray, np.ndarray]:
+        """The phase, the simulator's values (S, 6) (the plan's ``depth, fx, fz, my, tilt,
+        lateral``) and whether there are any, at ``times``, for the plan."""
+        r, k = self.result, _sample_index(self.times, times)
+        values = np.column_stack([r.depth[k], r.fx[k], r.fz[k], r.my[k], r.tilt[k], r.lateral_deflection[k]])
+        phases: list[str | None] = [Phase(p).name.lower() for p in r.phase[k].tolist()]
+        return phases, values, np.ones(len(k), bool)
 
     def events(self, step: int, t_plan: float, t_move: float) -> list[Event]:
         """How the insertion ended at plan step ``step`` (plan time ``t_plan``, move time
@@ -152,8 +149,8 @@ class CompliantExecution:
         (``inserted`` event: depth below the mouth and the contact phase there)."""
         ev = self.result.event
         if ev is None:
-            phase, data = self.sample_json(t_move)
-            depth = data["depth"]
+            phases, values, _ = self.samples(np.array([t_move]))
+            phase, depth = str(phases[0]), float(values[0, 0])
             return [
                 Event(
                     "inserted",
@@ -323,20 +320,19 @@ class CompliantContact:
     reactions: np.ndarray  # (N, 6) environment on object, object frame, about its origin
     touching: np.ndarray  # (N,) bool
 
-    def _index(self, t: float) -> int:
-        return _sample_index(self.times, t)
+    def reactions_object(self, times: np.ndarray, rotations: np.ndarray) -> np.ndarray:
+        return self.reactions[_sample_index(self.times, times)]
 
-    def reaction_object(self, t: float, rotation: np.ndarray) -> np.ndarray:
-        return self.reactions[self._index(t)]
-
-    def spectrum_box_object(self, rotation: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return np.zeros(6), np.zeros(6)
+    def spectrum_boxes_object(self, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return np.zeros((len(rotations), 6)), np.zeros((len(rotations), 6))
 
     def stop_index(self, times: np.ndarray) -> int | None:
         return None
 
-    def sample_json(self, t: float) -> tuple[str, None]:
-        return ("contact" if self.touching[self._index(t)] else "free"), None
+    def samples(self, times: np.ndarray) -> tuple[list[str | None], np.ndarray, np.ndarray]:
+        touching = self.touching[_sample_index(self.times, times)].tolist()
+        phases: list[str | None] = ["contact" if t else "free" for t in touching]
+        return phases, np.zeros((len(touching), 6)), np.zeros(len(touching), bool)
 
     def events(self, step: int, t_plan: float, t_move: float) -> list[Event]:
         return []

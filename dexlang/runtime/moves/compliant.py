@@ -42,29 +42,16 @@ class CompliantRunner(MoveRunner):
     def environment(
         self, positions: np.ndarray, rotations: np.ndarray, times: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        wrench = np.stack(
-            [self.compliant.reaction_object(float(t), r) for t, r in zip(times, rotations, strict=True)]
-        )
-        return wrench, np.zeros(len(times))
+        return self.compliant.reactions_object(times, rotations), np.zeros(len(times))
 
     def keep(self, chunk: Chunk, end: int) -> None:
         """The compliance law advanced the world itself (friction anchors): nothing to redo."""
 
     def spectrum_box(self, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-        boxes = [self.compliant.spectrum_box_object(r) for r in rotations]
-        return np.stack([b[0] for b in boxes]), np.stack([b[1] for b in boxes])
+        return self.compliant.spectrum_boxes_object(rotations)
 
     def extras(self, times: np.ndarray) -> tuple[list[str | None], np.ndarray, np.ndarray]:
-        phases: list[str | None] = []
-        values = np.zeros((len(times), 6))
-        has = np.zeros(len(times), bool)
-        for k, t in enumerate(times):
-            phase, insertion = self.compliant.sample_json(float(t))
-            phases.append(phase)
-            if insertion is not None:
-                values[k] = [insertion[key] for key in ("depth", "fx", "fz", "my", "tilt", "lateral")]
-                has[k] = True
-        return phases, values, has
+        return self.compliant.samples(times)
 
     def stop(self, chunk: Chunk, first: int, last_chunk: bool) -> Stop:
         ended = self.compliant.stop_index(chunk.times[first:])
