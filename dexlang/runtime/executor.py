@@ -7,8 +7,10 @@ For each move the executor
 2. lets the move's runner (:mod:`dexlang.runtime.moves`, one per kind) say where the object
    goes - the commanded screw motion, or for a COMPLIANT_MOVE the motion that its stiffness law
    executes against the environment;
-3. follows it with the kinematic core (report sec. 3: rolling fingertips, RK4), in chunks, so
-   that a guarded move can stop where its condition starts to hold;
+3. follows it with the kinematic core (report sec. 3: rolling fingertips, RK4), in chunks of
+   the runner's ``chunk`` steps (64 for a guarded move, so that it can stop where its
+   condition starts to hold with little integrated past it; 512 otherwise), every stage
+   vectorised over a chunk's steps;
 4. evaluates each chunk (:mod:`.evaluation`): the external wrench (weight + environment), the
    force area, and the contact forces, internal forces and joint torques of the force core
    (report sec. 4-6), robust over the area and the step's actual wrench;
@@ -50,9 +52,7 @@ from dexlang.runtime.preflight import check_grasp_against_environment
 from dexlang.runtime.recorder import BlockRecorder, ChunkRows
 from dexlang.runtime.world import World
 
-__all__ = ["plan_program", "Executor", "CHUNK"]
-
-CHUNK = 64  # steps integrated before a guard is looked at
+__all__ = ["plan_program", "Executor"]
 
 
 def plan_program(
@@ -167,7 +167,7 @@ class Executor:
         assert state is not None
         k = 0
         while True:
-            stop_at = min(k + CHUNK, len(times) - 1)
+            stop_at = min(k + runner.chunk, len(times) - 1)
             chunk_times = times[k : stop_at + 1].copy()
             # a chunk's first state was recorded already (the previous chunk's or move's last),
             # except at the very start of the plan

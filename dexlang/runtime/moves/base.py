@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from dexlang.runtime.evaluation import Chunk
     from dexlang.runtime.executor import Executor
 
-__all__ = ["Stop", "MoveRunner"]
+__all__ = ["Stop", "MoveRunner", "LONG_CHUNK"]
 
 
 @dataclass(frozen=True)
@@ -36,9 +36,20 @@ class Stop:
     error: PhysicsError | None = None
 
 
+#: Steps integrated and evaluated together where no guard is looked at between them: a
+#: chunk's per-call costs (the force core's batch, the world's queries) shared by more steps.
+LONG_CHUNK = 512
+
+
 class MoveRunner:
     """The execution of one move.  The default is a commanded (precomputed) screw motion whose
-    environment reaction comes from the world (penalty contact with friction)."""
+    environment reaction comes from the world (penalty contact with friction).
+
+    ``chunk``: how many steps are integrated before :meth:`stop` is asked; a guard
+    (:class:`~dexlang.runtime.moves.guarded.GuardedRunner`) wants short ones, so that little
+    is integrated past the instant it fires."""
+
+    chunk = LONG_CHUNK
 
     def __init__(self, ex: Executor, move: Move, start: Transform) -> None:
         self.ex = ex

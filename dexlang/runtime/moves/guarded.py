@@ -29,14 +29,17 @@ from dexlang.runtime.sensors import closest_comparison, condition_holds, conditi
 if TYPE_CHECKING:
     from dexlang.runtime.evaluation import Chunk
 
-__all__ = ["GuardedRunner", "GUARD_TIME_TOL", "GUARD_MAX_ITERATIONS"]
+__all__ = ["GuardedRunner", "GUARD_TIME_TOL", "GUARD_MAX_ITERATIONS", "GUARD_CHUNK"]
 
 GUARD_TIME_TOL = 1e-9  # s, how closely a guard's firing instant is located
+GUARD_CHUNK = 64  # steps integrated before the guard is looked at
 GUARD_MAX_ITERATIONS = 60
 
 
 class GuardedRunner(MoveRunner):
     """A commanded screw motion that ends where its sensor condition starts to hold."""
+
+    chunk = GUARD_CHUNK
 
     started = False
     fired_at: float | None = None
