@@ -98,7 +98,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -649,6 +649,12 @@ def penetration(
     return bad
 
 
+#: Samples evaluated at once: every mode's candidate holds some thirty arrays per sample, so
+#: dense grids (a sweep of many runs over a finely stepped insertion) go in batches of this
+#: many, which bounds the memory and keeps the arrays in cache.
+EVALUATE_BATCH = 4096
+
+
 def evaluate(
     geom: PegHoleGeometry,
     comp: Compliance,
@@ -658,10 +664,25 @@ def evaluate(
 ) -> State:
     """Equilibrium at tip depths ``l`` [m] for initial errors ``e0`` [m], ``th0`` [rad]
     (flat arrays of equal length), without history: the first accepted mode in the order
-    FREE, CH, E, W, K, TP (both sides)."""
+    FREE, CH, E, W, K, TP (both sides).  Evaluated :data:`EVALUATE_BATCH` samples at a time."""
     e0 = np.asarray(e0, dtype=float).ravel()
     th0 = np.asarray(th0, dtype=float).ravel()
     l = np.asarray(l, dtype=float).ravel()
+    if l.shape[0] <= EVALUATE_BATCH:
+        return _evaluate(geom, comp, e0, th0, l)
+    parts = [
+        _evaluate(
+            geom, comp, e0[k : k + EVALUATE_BATCH], th0[k : k + EVALUATE_BATCH], l[k : k + EVALUATE_BATCH]
+        )
+        for k in range(0, l.shape[0], EVALUATE_BATCH)
+    ]
+    return State(**{f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(State)})
+
+
+def _evaluate(
+    geom: PegHoleGeometry, comp: Compliance, e0: np.ndarray, th0: np.ndarray, l: np.ndarray
+) -> State:
+    """:func:`evaluate` of one batch."""
     n = l.shape[0]
     right = _Ctx(geom, comp, e0, th0, l)
     left = _Ctx(geom, comp, -e0, -th0, l)

@@ -163,3 +163,22 @@ def test_wrench_about_moves_the_moment_along_the_axis():
     np.testing.assert_allclose(w[:, 2], res.fz)
     np.testing.assert_allclose(wrench_about(res, 0.0)[:, 4], res.my)
     np.testing.assert_allclose(res.wrench(h), w)
+
+
+def test_dense_grids_evaluate_in_batches_with_the_same_equilibria(monkeypatch):
+    """A grid larger than the batch is the same equilibria as evaluated at once (modes, tilts,
+    forces), so the batching that bounds a dense sweep's memory changes no result."""
+    from dexlang.insertion import statics
+
+    rng = np.random.default_rng(7)
+    n = 3000
+    e0 = rng.uniform(-4e-3, 4e-3, n)
+    th0 = rng.uniform(-0.06, 0.06, n)
+    depth = rng.uniform(-2e-3, 0.03, n)
+    whole = statics.evaluate(GEOM, COMP, e0, th0, depth)
+    monkeypatch.setattr(statics, "EVALUATE_BATCH", 257)
+    batched = statics.evaluate(GEOM, COMP, e0, th0, depth)
+    assert len(set(whole.mode.tolist())) > 3  # several contact modes on the grid
+    np.testing.assert_array_equal(batched.mode, whole.mode)
+    for name in ("x_t", "theta", "fx", "fz", "my", "u", "phi"):
+        np.testing.assert_allclose(getattr(batched, name), getattr(whole, name), rtol=1e-10, atol=1e-13)
