@@ -48,6 +48,7 @@ __all__ = [
     "hole_block_signed_distance",
     "part_contacts",
     "NEAR_BOX",
+    "SampleGroups",
     "weight_wrenches_object",
 ]
 
@@ -208,13 +209,15 @@ class Contacts:
     depth: np.ndarray
 
 
-def _deepest(points: np.ndarray, depths: np.ndarray, normals: np.ndarray) -> Contacts:
-    """Per pose the deepest sample (S, M) and its normal; ties act at their centroid."""
-    deepest = depths.max(axis=1)
-    tie = depths >= deepest[:, None] - 1e-9
-    weight = tie / tie.sum(axis=1, keepdims=True)
-    point = np.einsum("sm,smj->sj", weight, points)
-    normal = np.einsum("sm,smj->sj", weight, normals)
+def _deepest(points: np.ndarray, depths: np.ndarray, normals: np.ndarray, starts: np.ndarray) -> Contacts:
+    """Per pose the deepest of its samples and the normal there; ties act at their centroid.
+    The samples are flat, (N, 3), (N,), (N, 3), pose ``r``'s from ``starts[r]`` to the next."""
+    deepest = np.maximum.reduceat(depths, starts)
+    pose = np.repeat(np.arange(len(starts)), np.diff(np.append(starts, len(depths))))
+    tie = depths >= deepest[pose] - 1e-9
+    weight = tie / np.add.reduceat(tie.astype(float), starts)[pose]
+    point = np.add.reduceat(weight[:, None] * points, starts)
+    normal = np.add.reduceat(weight[:, None] * normals, starts)
     norm = np.linalg.norm(normal, axis=1, keepdims=True)
     normal = np.divide(normal, norm, out=np.tile([0.0, 0.0, 1.0], (len(normal), 1)), where=norm > 0)
     return Contacts(point, normal, deepest)
@@ -234,6 +237,7 @@ def part_contacts(
     samples: np.ndarray,
     *,
     contact_only: bool = False,
+    groups: SampleGroups | None = None,
 ) -> Contacts:
     """The contact of one environment part with the object at the poses (S, 3), (S, 3, 3);
     ``samples``: the object's :func:`object_surface_samples` (object frame).
@@ -244,13 +248,14 @@ def part_contacts(
     sample elsewhere is neither in contact nor within the tie band of the deepest one.  Poses
     in contact are then exactly as without it; a pose without contact only has a negative
     ``depth`` (not the exact clearance: a culled sample counts with a lower bound of its
-    distance, its distance outside the box or its clearance in the bore)."""
+    distance, its distance outside the box or its clearance in the bore).  ``groups``: the
+    samples' :class:`SampleGroups` (made from them when not given)."""
     if isinstance(part, TablePlane):
         p = support_points(obj, positions, rotations, -part.normal)
         depth = (part.point - p) @ part.normal
         return Contacts(p, np.broadcast_to(part.normal, p.shape).copy(), depth)
     if contact_only:
-        return _hole_contacts_near(part, positions, rotations, samples)
+        return _hole_contacts_near(part, positions, rotations, samples, groups)
     return _hole_contacts(part, positions, rotations, samples)
 
 
@@ -259,60 +264,98 @@ def _hole_contacts(
 ) -> Contacts:
     """:func:`part_contacts` of a hole block, every sample probed."""
     s_count = len(positions)
-    points = positions[:, None, :] + np.einsum("sij,mj->smi", rotations, samples)  # (S, M, 3)
+    points = (positions[:, None, :] + samples @ np.swapaxes(rotations, 1, 2)).reshape(-1, 3)  # (S M, 3)
     hole_rot, hole_pos = part.pose.rotation, part.pose.position
-    local = (points - hole_pos) @ hole_rot
-    sdf, normals_local = hole_block_signed_distance(part, local.reshape(-1, 3))
-    normals = (normals_local @ hole_rot.T).reshape(s_count, -1, 3)
-    return _deepest(points, -sdf.reshape(s_count, -1), normals)
+    sdf, normals_local = hole_block_signed_distance(part, (points - hole_pos) @ hole_rot)
+    return _deepest(points, -sdf, normals_local @ hole_rot.T, np.arange(s_count) * len(samples))
+
+
+@dataclass(frozen=True)
+class SampleGroups:
+    """The object's surface samples in small groups of neighbours (object frame): each group's
+    sample indices ``index`` (G, B) (short groups repeat their last sample) and the box around
+    it (``centre``, ``half`` extents, (G, 3)), so that a whole group can be ruled out at once."""
+
+    index: np.ndarray
+    valid: np.ndarray  # (G, B): False where a short group repeats its last sample
+    centre: np.ndarray
+    half: np.ndarray
+
+    @classmethod
+    def of(cls, samples: np.ndarray, size: int = 32) -> SampleGroups:
+        """Split the samples at the median of their widest axis until at most ``size`` remain."""
+        todo, groups = [np.arange(len(samples))], []
+        while todo:
+            group = todo.pop()
+            if len(group) <= size:
+                groups.append(group)
+                continue
+            pts = samples[group]
+            order = group[np.argsort(pts[:, int(np.argmax(np.ptp(pts, axis=0)))], kind="stable")]
+            todo += [order[: len(order) // 2], order[len(order) // 2 :]]
+        index = np.array([np.pad(g, (0, size - len(g)), mode="edge") for g in groups])
+        valid = np.arange(size)[None, :] < np.array([len(g) for g in groups])[:, None]
+        lo, hi = samples[index].min(axis=1), samples[index].max(axis=1)
+        return cls(index, valid, 0.5 * (lo + hi), 0.5 * (hi - lo))
+
+
+def _lower_bounds(part: HoleBlock, middle: np.ndarray, spread: np.ndarray) -> np.ndarray:
+    """Lower bounds of the signed distance to a hole block of every point in the boxes
+    ``middle +- spread`` (..., 3), hole frame about the block's box centre: the distance
+    outside the block's box, and in the bore's void (closer to the axis than its wall, above
+    its floor) the smaller of the two clearances."""
+    excess = np.abs(middle) - spread - part.size
+    bound = np.maximum(np.maximum(excess[..., 0], excess[..., 1]), excess[..., 2])  # <= d_box
+    floor = min(part.depth, 2.0 * part.size[2]) - part.size[2]  # the floor below the box centre
+    rho = np.hypot(np.abs(middle[..., 0]) + spread[..., 0], np.abs(middle[..., 1]) + spread[..., 1])
+    clearance = np.minimum(0.5 * part.diameter - rho, middle[..., 2] - spread[..., 2] + floor)
+    return np.maximum(bound, clearance)
 
 
 def _hole_contacts_near(
-    part: HoleBlock, positions: np.ndarray, rotations: np.ndarray, samples: np.ndarray
+    part: HoleBlock,
+    positions: np.ndarray,
+    rotations: np.ndarray,
+    samples: np.ndarray,
+    groups: SampleGroups | None = None,
 ) -> Contacts:
-    """:func:`part_contacts` of a hole block with ``contact_only``: first how far the box
-    around the samples lies outside the block's box, per pose; for the poses where it comes
-    near, each sample's distance outside the block's box and whether it lies in the bore's void
-    (one batched product); for the poses with a sample near the solid, as
-    :func:`_hole_contacts` does, probing only those samples."""
+    """:func:`part_contacts` of a hole block with ``contact_only``: first a lower bound of the
+    signed distance of each group of samples (:class:`SampleGroups`, the box around it) per
+    pose; then of each sample of the groups that come near; then the signed distance of the
+    samples near the solid, and per pose the deepest of them as :func:`_hole_contacts` finds
+    it (the others are farther than :data:`NEAR_BOX`: neither deepest nor tied)."""
+    groups = groups or SampleGroups.of(samples)
     hole_rot, hole_pos = part.pose.rotation, part.pose.position
-    # samples in the hole frame about the block's box centre: A_hole^T (p + A s - p_hole) - c
+    # points in the hole frame about the block's box centre: A_hole^T (p + A s - p_hole) - c
     to_hole = np.swapaxes(hole_rot.T @ rotations, 1, 2)  # (S, 3, 3), row vectors times it
     origin = (positions - hole_pos) @ hole_rot - _box_centre(part)
-    lo, hi = samples.min(axis=0), samples.max(axis=0)
-    middle = 0.5 * (lo + hi) @ to_hole + origin  # the samples' box: its centre and half extents
-    spread = 0.5 * (hi - lo) @ np.abs(to_hole)
-    depth = -(np.abs(middle) - spread - part.size).max(axis=1)  # no sample is deeper than this
+    group_bound = _lower_bounds(
+        part, groups.centre @ to_hole + origin[:, None, :], groups.half @ np.abs(to_hole)
+    )
+    depth = -group_bound.min(axis=1)  # no sample is deeper than this
     point = positions.copy()
     normal = np.tile([0.0, 0.0, 1.0], (len(positions), 1))
-    maybe = np.flatnonzero(depth >= -NEAR_BOX)
-    if not maybe.size:
+    pose, group = np.nonzero(group_bound <= NEAR_BOX)
+    if not pose.size:
         return Contacts(point, normal, depth)
-    local = samples @ to_hole[maybe] + origin[maybe, None, :]  # (S', M, 3)
-    excess = np.abs(local) - part.size
-    bound = np.maximum(np.maximum(excess[..., 0], excess[..., 1]), excess[..., 2])  # <= d_box
-    # in the bore's void (closer to the axis than its wall, above its floor) a sample is at
-    # least the smaller of those two clearances away from the solid
-    floor = min(part.depth, 2.0 * part.size[2]) - part.size[2]  # the floor below the box centre
-    clearance = np.minimum(
-        0.5 * part.diameter - np.hypot(local[..., 0], local[..., 1]), local[..., 2] + floor
-    )
-    np.maximum(bound, clearance, out=bound)  # <= the signed distance
-    near = bound <= NEAR_BOX
-    depth[maybe] = -bound.min(axis=1)
-    touch = near.any(axis=1)
-    rows, bound, near = maybe[touch], bound[touch], near[touch]
-    if rows.size:
-        points = positions[rows, None, :] + np.einsum("sij,mj->smi", rotations[rows], samples)
-        probe = near
-        depths = -bound
-        normals = np.zeros_like(points)
-        normals[..., 2] = 1.0
-        sdf, normals_local = hole_block_signed_distance(part, (points[probe] - hole_pos) @ hole_rot)
-        depths[probe] = -sdf
-        normals[probe] = normals_local @ hole_rot.T
-        found = _deepest(points, depths, normals)
-        depth[rows], point[rows], normal[rows] = found.depth, found.point, found.normal
+    idx = groups.index[group]  # (P, B): the samples of the near (pose, group) pairs
+    local = samples[idx] @ to_hole[pose] + origin[pose, None, :]
+    near = (_lower_bounds(part, local, np.zeros_like(local)) <= NEAR_BOX) & groups.valid[group]
+    if not near.any():
+        depth[np.unique(pose)] = -NEAR_BOX  # near, but not touching
+        return Contacts(point, normal, depth)
+    # the near samples, flat, pose by pose
+    at = np.repeat(pose, idx.shape[1])[near.ravel()]
+    rot = rotations[at]
+    points = positions[at] + (rot @ samples[idx[near]][:, :, None])[:, :, 0]
+    sdf, normals_local = hole_block_signed_distance(part, (points - hole_pos) @ hole_rot)
+    starts = np.flatnonzero(np.diff(at, prepend=-1))
+    found = _deepest(points, -sdf, normals_local @ hole_rot.T, starts)
+    rows = at[starts]
+    # near poses: no deeper than -NEAR_BOX but where a probed sample is, the deepest found
+    depth[np.unique(pose)] = -NEAR_BOX
+    depth[rows] = np.where(found.depth > 0, found.depth, np.maximum(found.depth, -NEAR_BOX))
+    point[rows], normal[rows] = found.point, found.normal
     return Contacts(point, normal, depth)
 
 
@@ -331,6 +374,7 @@ class World:
         self.parts = actual_environment(environment)
         self.object = obj
         self.samples = object_surface_samples(obj)
+        self.groups = SampleGroups.of(self.samples)
         self.anchors: list[np.ndarray | None] = [None] * len(self.parts)
 
     def snapshot(self) -> list[np.ndarray | None]:
@@ -345,7 +389,9 @@ class World:
         """Every part's contact at the poses (S, 3), (S, 3, 3) (``contact_only``: exact where the
         object touches, a negative depth elsewhere; see :func:`part_contacts`)."""
         return [
-            part_contacts(p, self.object, positions, rotations, self.samples, contact_only=True)
+            part_contacts(
+                p, self.object, positions, rotations, self.samples, contact_only=True, groups=self.groups
+            )
             for p in self.parts
         ]
 
