@@ -18,8 +18,6 @@ from __future__ import annotations
 from typing import Protocol, runtime_checkable
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
-from scipy.spatial.transform import Rotation, RotationSpline
 
 from dexlang.compiled.ir import MotionSpec, Trajectory, Transform
 from dexlang.motion.screw import screw_pose, screw_rotation
@@ -94,6 +92,11 @@ class SampledPath:
         times = trajectory.times
         self.duration = float(times[-1] - times[0])
         self._t0 = float(times[0])
+        # scipy's splines are imported here, by the paths that need them: scipy.interpolate
+        # brings scipy.optimize along (0.3 s), which commanded motions never use
+        from scipy.interpolate import CubicHermiteSpline
+        from scipy.spatial.transform import Rotation, RotationSpline
+
         self._position = CubicHermiteSpline(times, trajectory.positions, trajectory.twists[:, :3])
         self._rotation = RotationSpline(times, Rotation.from_matrix(trajectory.rotations))
 
