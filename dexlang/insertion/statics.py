@@ -649,6 +649,23 @@ def penetration(
     return bad
 
 
+#: The contact modes in the order they are tried (each: right side, left side, solver).
+_MODES = (
+    (Mode.CH_R, Mode.CH_L, _chamfer),
+    (Mode.E_R, Mode.E_L, _edge),
+    (Mode.W_R, Mode.W_L, _wall),
+    (Mode.FL_R, Mode.FL_L, _flush),
+    (Mode.K_R, Mode.K_L, _pinned),
+    (Mode.TP_R, Mode.TP_L, _two_point),
+)
+#: What a taken candidate gives the state: (state field, candidate field).
+_TAKEN = (
+    ("x_t", "x_t"), ("theta", "theta"), ("fx", "fx"), ("fz", "fz"), ("my", "my"),
+    ("contact_point", "cp"), ("contact_normal", "cn"), ("contact_tangent", "ct"),
+    ("normal_force", "fn"), ("tangential_force", "ftan"), ("sliding", "sliding"), ("wedge", "wedge"),
+    ("det", "det"), ("tp_limit", "tp_limit"),
+)  # fmt: skip
+
 #: Samples evaluated at once: every mode's candidate holds some thirty arrays per sample, so
 #: dense grids (a sweep of many runs over a finely stepped insertion) go in batches of this
 #: many, which bounds the memory and keeps the arrays in cache.
@@ -682,22 +699,9 @@ def evaluate(
 def _evaluate(
     geom: PegHoleGeometry, comp: Compliance, e0: np.ndarray, th0: np.ndarray, l: np.ndarray
 ) -> State:
-    """:func:`evaluate` of one batch."""
+    """:func:`evaluate` of one batch: each mode's candidate is solved only at the samples that
+    no earlier mode (in the order of :data:`_MODES`, right side before left) has taken."""
     n = l.shape[0]
-    right = _Ctx(geom, comp, e0, th0, l)
-    left = _Ctx(geom, comp, -e0, -th0, l)
-    cands: list[tuple[int, _Cand]] = []
-    for code_r, code_l, fn in (
-        (Mode.CH_R, Mode.CH_L, _chamfer),
-        (Mode.E_R, Mode.E_L, _edge),
-        (Mode.W_R, Mode.W_L, _wall),
-        (Mode.FL_R, Mode.FL_L, _flush),
-        (Mode.K_R, Mode.K_L, _pinned),
-        (Mode.TP_R, Mode.TP_L, _two_point),
-    ):
-        cands.append((code_r, fn(right)))
-        cands.append((code_l, _mirror(fn(left))))
-
     mode = np.full(n, Mode.NONE, dtype=np.int64)
     zero = np.zeros(n)
     st = State(
@@ -723,26 +727,18 @@ def _evaluate(
     )
     free = ~penetration(geom, e0, l, th0)
     mode[free] = Mode.FREE
-    for code, cand in cands:
-        take = (mode == Mode.NONE) & cand.own
-        if not take.any():
-            continue
-        take &= ~penetration(geom, cand.x_t, l, cand.theta)
-        mode[take] = code
-        st.x_t[take] = cand.x_t[take]
-        st.theta[take] = cand.theta[take]
-        st.fx[take] = cand.fx[take]
-        st.fz[take] = cand.fz[take]
-        st.my[take] = cand.my[take]
-        st.contact_point[take] = cand.cp[take]
-        st.contact_normal[take] = cand.cn[take]
-        st.contact_tangent[take] = cand.ct[take]
-        st.normal_force[take] = cand.fn[take]
-        st.tangential_force[take] = cand.ftan[take]
-        st.sliding[take] = cand.sliding[take]
-        st.wedge[take] = cand.wedge[take]
-        st.det[take] = cand.det[take]
-        st.tp_limit[take] = cand.tp_limit[take]
+    for code_r, code_l, solve in _MODES:
+        for code, side in ((code_r, 1.0), (code_l, -1.0)):
+            idx = np.flatnonzero(mode == Mode.NONE)
+            if not idx.size:
+                break
+            cand = solve(_Ctx(geom, comp, side * e0[idx], side * th0[idx], l[idx]))
+            cand = cand if side > 0 else _mirror(cand)
+            take = cand.own & ~penetration(geom, cand.x_t, l[idx], cand.theta)
+            rows = idx[take]
+            mode[rows] = code
+            for name, value in _TAKEN:
+                getattr(st, name)[rows] = getattr(cand, value)[take]
     # unused second contact slots of one-contact modes
     one = (mode >= Mode.CH_R) & (mode <= Mode.W_L)
     st.contact_point[one, 1] = np.nan
