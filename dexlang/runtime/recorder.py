@@ -101,7 +101,9 @@ class BlockRecorder:
             "has_insertion": np.asarray(chunk.has_insertion, dtype=bool),
         }
         for name, value in values.items():
-            self.parts[name].append(value)
+            # slices are copied: a view would keep the chunk's whole arrays (and the states'
+            # derivation they are views of) alive until the block is closed
+            self.parts[name].append(value if value.base is None else value.copy())
         start = rows.start or 0
         for k, found in fo.violations.items():
             if start <= k < start + s_count and found:
