@@ -5,8 +5,10 @@
 ``programs/peg_in_hole.dex`` with every move's step divided by a factor (approach 20 ms,
 touch 5 ms, insert 20 ms at factor 1: 513 steps; factor 10: about 5,000; 100: about 50,000;
 200: about 100,000).  Each size is planned in a fresh process (so that its peak memory is its
-own): compile, hand model, plan, JSON written to a file.  Printed per size: steps, the
-whole-plan time (compile to written JSON, in the process), the breakdown by stage
+own): compile, hand model, plan, JSON written to a file.  Printed per size, in wall time and
+in the process's CPU time (on a machine shared with other work the CPU time is the steadier
+measure of what the plan costs): steps, the whole-plan time (compile to written JSON, in the
+process), the breakdown by stage
 (:mod:`stages`: exclusive wall time of compile, hand model, path, kinematics, world, insertion
 simulator, forces, record, serialise, and the executor's own work), the process's peak resident
 memory and the JSON's size per step; then the marginal cost per step between consecutive sizes

@@ -17,7 +17,8 @@ the status and the error: the same keys, lists and strings, and every number wit
 ``1e-9 * max(1, |x|)``.
 
 The reference is the commit this work started from; ``DEXLANG_REFERENCE_COMMIT`` names another
-(a change that is meant to change plans moves it).  Outside a git checkout the test is skipped.
+(a change that is meant to change plans moves it).  Outside a git checkout, or in a clone
+without that commit, the test is skipped (and says why).
 """
 
 from __future__ import annotations
@@ -65,8 +66,10 @@ def _reference_tree(dest: Path) -> Path:
     """The reference commit's ``dexlang``, ``grammar`` and ``stdlib`` under ``dest``."""
     if shutil.which("git") is None or _git("rev-parse", "--git-dir").returncode != 0:
         pytest.skip("not a git checkout: no reference code to compare with")
+    if _git("cat-file", "-e", f"{REFERENCE}^{{commit}}").returncode != 0:
+        pytest.skip(f"the reference commit {REFERENCE} is not in this clone (a shallow one?)")
     archive = _git("archive", "--format=tar", REFERENCE, "dexlang", "grammar", "stdlib")
-    assert archive.returncode == 0, f"reference commit {REFERENCE} not found: {archive.stderr.decode()}"
+    assert archive.returncode == 0, f"git archive of {REFERENCE} failed: {archive.stderr.decode()}"
     with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as tar:
         tar.extractall(dest, filter="data")
     return dest
