@@ -107,10 +107,11 @@ def test_numbers_replaced(text: str, index: int, replacement: str) -> None:
 @SETTINGS
 @given(st.lists(mutated(), min_size=1, max_size=3))
 def test_session_feeds_and_compiles(texts: list[str]) -> None:
+    from dexlang.compiler import compile_checked
     from dexlang.semantics import Session
 
     session = Session(ROOT / "programs")
     for text in texts:
         with contextlib.suppress(DexError):  # only DexError is an accepted outcome
             session.feed(text)
-            session.compile()
+            compile_checked(*session.check_run())
