@@ -39,6 +39,7 @@ __all__ = [
     "check_file",
     "check_source",
     "compile_checked",
+    "sample_count",
     "force_area",
     "time_law",
     "DEGENERATE_WIDTH",
@@ -142,15 +143,31 @@ def _too_many_samples(plan: MovePlan, law: TimeLaw | None, total: int) -> Source
     return None
 
 
-def compile_checked(checked: CheckedProgram, sources: Mapping[str, str] | None = None) -> Program:
+def sample_count(law: TimeLaw) -> int:
+    """How many trajectory samples a move of time law ``law`` has (counted against MAX_SAMPLES)."""
+    return int(law.duration / law.dt) + 1
+
+
+def compile_checked(
+    checked: CheckedProgram,
+    sources: Mapping[str, str] | None = None,
+    *,
+    start: Transform | None = None,
+    first_index: int = 0,
+    samples_before: int = 0,
+) -> Program:
     """Sample every move's trajectory (chained) and build its force area.
 
-    ``sources`` (file -> text) fills in the source line of a sample-count error.
+    ``sources`` (file -> text) fills in the source line of a sample-count error.  Moves that
+    continue earlier ones (the REPL's, typed one entry after the other) give where those ended:
+    ``start`` the nominal pose (default: the object's declared pose), ``first_index`` the
+    index of the first move, ``samples_before`` the samples of the moves before (for
+    MAX_SAMPLES), so that they compile as they would after those moves in one program.
     """
     moves: list[Move] = []
-    pose = checked.object.pose
-    total = 0
-    for index, plan in enumerate(checked.moves):
+    pose = checked.object.pose if start is None else start
+    total = samples_before
+    for index, plan in enumerate(checked.moves, start=first_index):
         error = _too_many_samples(plan, None, total)
         law = time_law(plan.motion) if error is None else None
         error = error or _too_many_samples(plan, law, total)
@@ -158,7 +175,7 @@ def compile_checked(checked: CheckedProgram, sources: Mapping[str, str] | None =
             error.source_line = Diagnostics(sources or {}).line(plan.span)
             raise SourceErrors([error])
         assert law is not None
-        total += int(law.duration / law.dt) + 1
+        total += sample_count(law)
         move = _move(index, plan, pose, law)
         pose = _end_pose(move.trajectory)
         moves.append(move)

@@ -34,7 +34,7 @@ from typing import Any, Literal
 import numpy as np
 
 from dexlang.errors import SourceSpan
-from dexlang.source import line_text
+from dexlang.source import line_text, text_of
 
 __all__ = [
     "Transform",
@@ -463,8 +463,12 @@ class Program:
 
     def source_line(self, file: str, line: int) -> str | None:
         """The text of line ``line`` (from 1) of a source file, None when it is not at hand
-        (lines as :func:`dexlang.source.line_text` counts them)."""
-        text = self.sources.get(file)
+        (lines as :func:`dexlang.source.line_text` counts them).  A span's file that is a
+        :class:`~dexlang.source.SourceName` holds its own text, which is used first: several
+        texts share one name (every REPL entry is ``<repl>``), ``sources`` keeps one per name."""
+        text = text_of(file)
+        if text is None:
+            text = self.sources.get(file)
         return None if text is None else line_text(text, line)
 
     def to_json(self) -> dict[str, Any]:

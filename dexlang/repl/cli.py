@@ -39,6 +39,6 @@ def run_repl(args: argparse.Namespace) -> int:
     from dexlang.repl.frontend import run
 
     core = ReplCore(Path.cwd(), method=args.method)
-    for path in args.files:
-        print(core.feed_line(f":load {path}"), flush=True)
+    for path in args.files:  # not lines of the session: typed lines count from 1
+        print(core.command(f":load {path}"), flush=True)
     return run(core)

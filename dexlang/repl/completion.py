@@ -28,15 +28,17 @@ COMMANDS: dict[str, str] = {
     ":help": "show this help",
     ":load": "FILE  read a .dex file into the session",
     ":list": "list the definitions in the session",
-    ":show": "NAME  show a definition, or 'plan' for the plan summary",
-    ":plan": "TASK  plan a task call, e.g. :plan insert(2 mm)",
-    ":method": "[lp|hooke-jeeves|planning]  show or set the internal-force method",
-    ":save": "FILE  write the session's definitions to a .dex file",
-    ":preview": "start the browser preview (kept in step with the session)",
-    ":quit": "leave the REPL",
+    ":show": "NAME  show a definition, or 'plan' for the plan summary and verdict",
+    ":plan": "[TASK]  plan a task call, e.g. :plan insert(2 mm) (default: the session's run)",
+    ":method": "[NAME]  show or set the internal-force method (listed below)",
+    ":reset": "[all]  forget the moves run (all: the definitions too)",
+    ":save": "FILE  write the session's definitions and moves to a .dex file",
+    ":preview": "[PORT]  start the browser preview (kept in step with the session)",
+    ":quit": "leave the REPL (Ctrl-D too)",
 }
 
-_FILE_COMMAND = re.compile(r"^\s*:(load|save)\s+(\S*)$")
+_FILE_COMMAND = re.compile(r"^\s*:(load|save)\s+(.*)$")
+_ARGUMENT = re.compile(r"^\s*(:method|:show|:plan|:reset)\s+(\S*)$")
 
 
 class _HasSession(Protocol):
@@ -51,8 +53,12 @@ def session_scope(session: Session, base_dir: Path) -> Scope:
     return Scope.of(session.kinds(), session.resolved, base_dir)
 
 
-def commands(line: str, base_dir: Path) -> tuple[str, list[Candidate]] | None:
-    """Completion of a REPL command line (``:sh``, ``:load progr``), or None for other lines."""
+def commands(line: str, base_dir: Path, scope: Scope | None = None) -> tuple[str, list[Candidate]] | None:
+    """Completion of a REPL command line, or None for other lines: the command names
+    (``:sh``), ``.dex`` files and folders after ``:load``/``:save`` (relative to ``base_dir``,
+    or to the home folder after ``~/``; names may hold spaces), the force methods after
+    ``:method``, the definitions and ``plan`` after ``:show``, the tasks after ``:plan`` and
+    ``all`` after ``:reset`` (names from ``scope``)."""
     stripped = line.lstrip()
     if stripped.startswith(":") and " " not in stripped:
         return stripped, [
@@ -60,10 +66,35 @@ def commands(line: str, base_dir: Path) -> tuple[str, list[Candidate]] | None:
         ]
     match = _FILE_COMMAND.match(line)
     if match is not None:
-        return path_candidates(base_dir, match.group(2), ".dex")
+        partial = match.group(2)
+        if partial.startswith("~/"):
+            return path_candidates(Path.home(), partial[2:], ".dex")
+        return path_candidates(base_dir, partial, ".dex")
+    match = _ARGUMENT.match(line)
+    if match is not None:
+        word = match.group(2)
+        return word, [
+            c for c in _arguments(match.group(1), scope) if c.label.startswith(word) and c.label != word
+        ]
     if stripped.startswith(":"):
         return "", []
     return None
+
+
+def _arguments(command: str, scope: Scope | None) -> list[Candidate]:
+    """What may follow ``command``."""
+    if command == ":method":
+        from dexlang.forces.methods import method_names, method_summary
+
+        return [Candidate(name, "method", method_summary(name)) for name in method_names()]
+    if command == ":reset":
+        return [Candidate("all", "keyword", "the definitions too")]
+    kinds = {} if scope is None else scope.kinds
+    if command == ":plan":
+        return [Candidate(name, "task") for name, kind in sorted(kinds.items()) if kind == "task"]
+    return [Candidate("plan", "keyword", "the plan summary")] + [
+        Candidate(name, kind) for name, kind in sorted(kinds.items())
+    ]
 
 
 class DexCompleter(Completer):
@@ -75,11 +106,11 @@ class DexCompleter(Completer):
 
     def get_completions(self, document: Document, complete_event: CompleteEvent) -> Iterator[Completion]:
         """Completions of the word before the cursor."""
-        command = commands(document.current_line_before_cursor, self.repl.base_dir)
+        scope = session_scope(self.repl.session, self.repl.base_dir)
+        command = commands(document.current_line_before_cursor, self.repl.base_dir, scope)
         if command is not None:
             prefix, found = command
         else:
-            scope = session_scope(self.repl.session, self.repl.base_dir)
             result = complete(document.text, document.cursor_position, scope, starts=("statements", "start"))
             prefix, found = result.prefix, list(result.candidates)
         for candidate in found:

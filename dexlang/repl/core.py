@@ -4,48 +4,49 @@
 an *entry* while a block or bracket is open or the parser expects more (the prompt is then
 ``...``; a blank line ends an entry that has no open bracket); a complete entry is
 
-* a **command** (``:help``, ``:load FILE``, ``:list``, ``:show NAME``, ``:plan [TASK]``,
-  ``:method [NAME]``, ``:save FILE``, ``:preview [PORT]``, ``:quit``),
-* **statements** (moves, task calls, ``grasp NAME``, ``repeat``): they run at once.  The
-  session's statements so far plus the new ones are compiled together (so every move starts
-  where the previous one ended) and planned by the runtime; the result table of the new moves is
-  printed.  A physics error prints its place and caret and the statements are not kept;
+* a **command** (:data:`~dexlang.repl.completion.COMMANDS`: ``:help``, ``:load FILE``,
+  ``:list``, ``:show NAME``, ``:plan [TASK]``, ``:method [NAME]``, ``:reset [all]``,
+  ``:save FILE``, ``:preview [PORT]``, ``:quit``),
+* **statements** (moves, task calls, ``grasp NAME``, ``repeat``): they run at once, going on
+  from where the session's earlier statements ended, and only the new moves are compiled and
+  planned (:mod:`dexlang.repl.moves`: the plan is step for step the plan of the same
+  statements in a file).  The table of the new moves is printed, with ``dex run``'s verdict
+  when the plan is not ok (:mod:`dexlang.runtime.report`).  Statements whose plan fails are
+  not kept: their table and located error are printed and the session goes on as before;
 * **definitions** (``use``, ``const``, ``hand``, ``object``, ``environment``, ``grasp {...}``,
   ``task``, ``run``): added to the :class:`dexlang.semantics.Session`.  ``run TASK(...)`` also
   plans that call.
 
-Every error is printed as the compiler renders it (place, source line, caret, hint) and leaves
-the session as it was.  The last plan can be shown in the browser (``:preview``), which is then
-kept in step with every later plan.
+Places in typed entries read ``<repl>:LINE:COLUMN``, LINE counting every line entered in the
+session (commands and blank lines too; piped input thus reads as its own line numbers), so
+that a place names one line however many entries were typed.  Every error is printed as the
+compiler renders it (place, source line, caret, hint) and leaves the session as it was.
+Ctrl-C (``KeyboardInterrupt``) while an entry runs stops only that entry: nothing of it is
+kept, and the definitions and moves before it stay.  The last plan can be shown in the browser
+(``:preview``), which is then kept in step with every later plan.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import re
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from dexlang.errors import (
-    DexError,
-    PhysicsError,
-    SourceError,
-    SourceErrors,
-    SourceSpan,
-    UsageError,
-)
+from dexlang.errors import DexError, SourceErrors, UsageError
+from dexlang.forces.methods import method_names, method_summary
 from dexlang.paths import path_problem
+from dexlang.repl.moves import Interrupted, Outcome, SessionMoves, Typed, stopped_at
+from dexlang.repl.progress import Progress, no_progress
 from dexlang.semantics.modules import read_source
 from dexlang.semantics.session import Session
-from dexlang.source import line_text
 from dexlang.syntax import parse, parse_statements
 
-__all__ = ["PROMPT", "CONTINUATION_PROMPT", "METHODS", "REPL_FILE", "ReplCore", "help_text"]
+__all__ = ["PROMPT", "CONTINUATION_PROMPT", "REPL_FILE", "ReplCore", "help_text"]
 
 PROMPT = "dex> "
 CONTINUATION_PROMPT = "... "
-from dexlang.runtime.cli import METHODS  # noqa: E402  (one list for every front end)
-
 REPL_FILE = "<repl>"
 
 _STATEMENT_START = re.compile(
@@ -54,26 +55,36 @@ _STATEMENT_START = re.compile(
 _RUN_LINE = re.compile(r"^\s*run\s+[A-Za-z_]\w*\s*\(.*\)\s*;?\s*$")
 
 
-def help_text() -> str:
-    """The text of ``:help``."""
+def help_text(method: str | None = None) -> str:
+    """The text of ``:help``: every command and every force method (``method``: the one in use)."""
     from dexlang.repl.completion import COMMANDS
 
     lines = [
-        "Type definitions (hand, object, environment, grasp, task, const, use) and they are",
-        "kept; type statements (moves, task calls, grasp NAME) and they run at once.",
-        "Lines continue while a { ( [ is open.  Commands:",
+        "Type definitions (hand, object, environment, grasp, task, const, use) and they are kept;",
+        "type statements (moves, task calls, grasp NAME) and they run at once, each entry going on",
+        "from where the last one ended.  Lines continue while a { ( [ is open.",
+        "Commands:",
     ]
     lines += [f"  {name:<9} {hint}" for name, hint in COMMANDS.items()]
+    names = method_names()
+    width = max(len(n) for n in names)
+    lines.append("Force methods (:method NAME" + (f"; in use: {method}" if method else "") + "):")
+    lines += [f"  {name:<{width}}  {method_summary(name)}" for name in names]
+    lines += [
+        "Keys: Tab completes; Ctrl-C stops the entry that runs (or drops the one being typed),",
+        "keeping the session; Ctrl-D leaves.",
+        "Errors in typed entries read <repl>:LINE:COLUMN, LINE counting the lines entered so far.",
+    ]
     return "\n".join(lines)
 
 
 @dataclasses.dataclass
 class _Entry:
-    """One accepted input: its text and whether it was statements or definitions."""
+    """One accepted definitions input: its text, where it came from and its first line."""
 
     text: str
-    kind: str  # "definitions" or "statements"
     origin: str = REPL_FILE
+    line: int = 1
 
 
 _USE_FILE = re.compile(r'^(\s*use\s+)"([^"]+)"', re.MULTILINE)
@@ -97,23 +108,32 @@ class ReplCore:
 
     ``base_dir`` anchors ``use "file.dex"`` and relative paths of ``:load``/``:save``;
     ``method`` is the internal-force method used for planning; ``preview_port`` the port
-    ``:preview`` asks for by default.
+    ``:preview`` asks for by default; ``progress`` the indicator shown while a plan runs
+    (the terminal front end gives one; default none).
     """
 
-    def __init__(self, base_dir: str | Path = ".", method: str = "lp", preview_port: int = 8080) -> None:
-        if method not in METHODS:
-            raise UsageError(f"unknown method '{method}' (choose {', '.join(METHODS)})")
+    def __init__(
+        self,
+        base_dir: str | Path = ".",
+        method: str = "lp",
+        preview_port: int = 8080,
+        progress: Progress | None = None,
+    ) -> None:
+        _check_method(method)
         self.base_dir = Path(base_dir).resolve()
         self.session = Session(self.base_dir)
+        self.moves = SessionMoves(self.session)
         self.method = method
         self.preview_port = preview_port
+        self.progress: Progress = progress or no_progress
         self.finished = False
-        self.entries: list[_Entry] = []
-        self.plan: Any = None  # dexlang.runtime Plan of the last planning
-        self.program: Any = None
+        self.entries: list[_Entry] = []  # the definitions, in order
+        self.plan: Any = None  # dexlang.plan.Plan shown last (the session's moves, or a :plan)
+        self.program: Any = None  # the program of the moves planned last
         self.preview: Any = None  # dexlang.preview.PreviewServer once started
+        self.line = 0  # lines entered so far
         self._lines: list[str] = []
-        self._moves_run = 0
+        self._entry_line = 1
 
     # ------------------------------------------------------------------ state
     @property
@@ -144,44 +164,51 @@ class ReplCore:
         return text.endswith("\n") or not _awaits_more(text)
 
     def reset_entry(self) -> None:
-        """Drop the lines of an incomplete entry (Ctrl-C)."""
+        """Drop the lines of an incomplete entry (Ctrl-C while typing)."""
         self._lines.clear()
 
     def statements_text(self) -> str:
-        """The statements run so far, one entry after the other."""
-        return "\n".join(e.text for e in self.entries if e.kind == "statements")
+        """The statements kept so far, one entry after the other."""
+        return self.moves.text()
 
     # ------------------------------------------------------------------ input
     def feed_line(self, line: str) -> str:
-        """Take one line; returns what to print (empty while an entry continues)."""
+        """Take one line (the session's next); returns what to print (empty while an entry
+        continues)."""
+        self.line += 1
         if line.strip().startswith(":"):
             # a command is never part of an entry: it drops an unfinished one (e.g. :quit)
             self._lines.clear()
-            return self.command(line.strip())
+            return self.command(line.strip(), line)
         if not self._lines and not line.strip():
             return ""
+        if not self._lines:
+            self._entry_line = self.line
         self._lines.append(line)
         text = "\n".join(self._lines)
         two_blank = len(self._lines) >= 2 and not self._lines[-1].strip() and not self._lines[-2].strip()
         if not two_blank and not self.entry_is_complete(text):
             return ""
         self._lines.clear()
-        return self.enter(text.rstrip("\n"))
+        return self.enter(text.rstrip("\n"), self._entry_line)
 
     def flush_entry(self) -> str:
         """Enter an incomplete entry as it is (at end of input): it reports what is unclosed."""
         text = "\n".join(self._lines)
         self._lines.clear()
-        return self.enter(text) if text.strip() else ""
+        return self.enter(text, self._entry_line) if text.strip() else ""
 
-    def enter(self, text: str) -> str:
-        """Run one complete entry of statements or definitions."""
+    def enter(self, text: str, line: int = 1) -> str:
+        """Run one complete entry of statements or definitions typed from session line ``line``."""
+        typed = Typed(text, line)
         try:
             if self._is_statements(text):
-                return self._run_statements(text)
-            return self._define(text, REPL_FILE)
+                return self._run_statements(typed)
+            return self._define(typed.source, REPL_FILE, line)
         except DexError as err:
             return err.render()
+        except KeyboardInterrupt as stop:
+            return _interrupted(stop, "the entry", "and the session is as it was before it")
 
     @staticmethod
     def _is_statements(text: str) -> bool:
@@ -194,47 +221,34 @@ class ReplCore:
             return False
 
     # ------------------------------------------------------------------ definitions
-    def _define(self, text: str, origin: str) -> str:
+    def _define(self, text: str, origin: str, line: int = 1) -> str:
         """Feed definitions to the session; a typed ``run`` is planned at once."""
         defined = self.session.feed(text, filename=origin)
-        self.entries.append(_Entry(text, "definitions", origin))
+        self.entries.append(_Entry(text.lstrip("\n") if origin == REPL_FILE else text, origin, line))
         runs = [name for name, kind in defined if kind == "run"]
         described = ", ".join(f"{kind} {name}" for name, kind in defined if kind != "run")
         out = [f"defined {described}"] if described else []
-        if runs and origin == REPL_FILE and self.session.run_call:
-            out.append(self._plan_call(self.session.run_call))
+        if runs and origin == REPL_FILE:
+            out.append(self._plan_program(self.session.compile(), f"run {self.session.run_call}"))
         elif runs:
             out.append(f"(has run {self.session.run_call}: :plan plans it)")
         return "\n".join(out)
 
     # ------------------------------------------------------------------ statements
-    def _run_statements(self, text: str) -> str:
-        """Compile the session's statements plus ``text`` and plan them; keep ``text`` if it worked."""
-        before = self.statements_text()
-        offset = len(before.split("\n")) if before else 0
-        joined = f"{before}\n{text}" if before else text
-        try:
-            program = self.session.compile_statements(joined, REPL_FILE)
-        except SourceErrors as errors:
-            raise SourceErrors([_relocate(e, offset) for e in errors.errors]) from None
-        first_new = self._moves_run
-        if len(program.moves) == first_new:
-            self.entries.append(_Entry(text, "statements"))
+    def _run_statements(self, typed: Typed) -> str:
+        """Plan the statements of ``typed`` after the session's; print the new moves' table."""
+        from dexlang.runtime.report import summary_table
+
+        outcome = self.moves.run(typed, self.method, self.progress)
+        plan = outcome.plan
+        if plan is None:
             return "ok (no moves)"
-        plan = self._planned(program)
-        table = _table(plan, first_new)
-        if plan.error is not None:
-            return "\n".join([table, _physics(plan.error, joined, offset)])
-        self.entries.append(_Entry(text, "statements"))
-        self._moves_run = len(program.moves)
-        self._adopt(plan, program)
-        return _with_verdict(table, plan, program)
-
-    def _planned(self, program: Any) -> Any:
-        """Plan ``program`` with the current method."""
-        from dexlang.runtime import plan_program
-
-        return plan_program(program, self.method)
+        table = summary_table(
+            dataclasses.replace(plan, moves=[m for m in plan.moves if m.index >= outcome.first])
+        )
+        if outcome.kept:
+            self._adopt(plan, self.moves.program)
+        return "\n".join([*_replanned(outcome), _with_verdict(table, plan, self.moves.program)])
 
     def _adopt(self, plan: Any, program: Any) -> None:
         """Make ``plan`` the session's current plan and show it in a running preview."""
@@ -242,29 +256,38 @@ class ReplCore:
         if self.preview is not None:
             from dexlang.plan import plan_to_json
 
-            self.preview.update(plan_to_json(plan), program, _hand_model(program))
+            self.preview.update(plan_to_json(plan), program, self.moves.hand_model(program))
 
-    def _plan_call(self, call: str) -> str:
-        """Compile and plan a task call; it becomes the current plan."""
-        program = self.session.compile(call)
-        plan = self._planned(program)
-        self._adopt(plan, program)
+    def _plan_program(self, program: Any, what: str) -> str:
+        """Plan a whole program (a task call); it becomes the current plan.  Ctrl-C stops it
+        and the current plan stays."""
+        from dexlang.runtime.executor import Executor
         from dexlang.runtime.report import summary_table
 
+        executor = Executor(program, self.method, hand_model=self.moves.hand_model(program))
+        total = sum(len(m.trajectory.times) for m in program.moves)
+        with self.progress(total, f"planning {what}") as on_step:
+            executor.on_step = on_step
+            try:
+                plan = executor.run()
+            except KeyboardInterrupt:
+                raise Interrupted(stopped_at(executor)) from None
+        self._adopt(plan, program)
         return _with_verdict(summary_table(plan), plan, program)
 
     # ------------------------------------------------------------------ commands
-    def command(self, line: str) -> str:
-        """Run a ``:command`` line."""
+    def command(self, line: str, typed: str | None = None) -> str:
+        """Run a ``:command`` line (``typed``: the line as entered, for the places of errors)."""
         name, _, argument = line.partition(" ")
         argument = argument.strip()
-        handlers = {
+        handlers: dict[str, Callable[[str], str]] = {
             ":help": self._help,
             ":load": self._load,
             ":list": self._list,
             ":show": self._show,
-            ":plan": self._plan,
+            ":plan": lambda arg: self._plan(arg, typed if typed is not None else line),
             ":method": self._method,
+            ":reset": self._reset,
             ":save": self._save,
             ":preview": self._preview,
             ":quit": self._quit,
@@ -278,10 +301,12 @@ class ReplCore:
             return err.render()
         except OSError as err:
             return f"error: {err.strerror or err}: {err.filename}" if err.filename else f"error: {err}"
+        except KeyboardInterrupt as stop:
+            return _interrupted(stop, name, "and the session is as it was before it")
 
     def _help(self, argument: str) -> str:
         """:help"""
-        return help_text()
+        return help_text(self.method)
 
     def _path(self, argument: str, command: str) -> Path:
         """A command's file argument, relative to ``base_dir``."""
@@ -305,15 +330,15 @@ class ReplCore:
     def _list(self, argument: str) -> str:
         """:list"""
         kinds = self.session.kinds()
-        if not kinds and not self._moves_run:
+        if not kinds and not self.moves.count:
             return "(nothing defined yet)"
         lines = [f"  {kind:<9} {name}" for name, kind in sorted(kinds.items(), key=lambda kv: (kv[1], kv[0]))]
-        if self._moves_run:
-            lines.append(f"  {self._moves_run} move(s) run in this session")
+        if self.moves.count:
+            lines.append(f"  {self.moves.count} move(s) run in this session")
         return "\n".join(lines)
 
     def _show(self, argument: str) -> str:
-        """:show NAME (a definition) or :show plan (the plan summary)"""
+        """:show NAME (a definition) or :show plan (the plan summary and its verdict)"""
         if not argument:
             raise UsageError(":show needs a name, or 'plan' for the plan summary")
         if argument == "plan" and argument not in self.session.kinds():
@@ -321,26 +346,48 @@ class ReplCore:
                 return "nothing planned yet: type a move or :plan TASK"
             from dexlang.runtime.report import summary_table
 
-            return summary_table(self.plan)
+            return _with_verdict(summary_table(self.plan), self.plan, self.program)
         return self.session.definition(argument)
 
-    def _plan(self, argument: str) -> str:
-        """:plan [TASK] (default: the session's run)"""
-        call = argument or self.session.run_call
-        if not call:
-            raise UsageError(":plan needs a task call, e.g. :plan main()")
-        if "(" not in call:
-            call = f"{call}()"
-        return self._plan_call(call)
+    def _plan(self, argument: str, typed: str) -> str:
+        """:plan [TASK] (default: the session's run); a call's places are on the command's line"""
+        if not argument:
+            if not self.session.run_call:
+                raise UsageError(":plan needs a task call, e.g. :plan main()")
+            return self._plan_program(self.session.compile(), f"run {self.session.run_call}")
+        call = argument if "(" in argument else f"{argument}()"
+        # the call where it was typed: 'run' ends where ':plan' did, so columns are the line's
+        column = typed.index(argument, typed.index(":plan") + len(":plan"))
+        source = "\n" * (self.line - 1) + f"{'run':<{column}}{call}"
+        try:
+            program = self.session.compile(source, REPL_FILE)
+        except SourceErrors as errors:
+            for error in errors.errors:
+                if error.span is not None and error.span.file == REPL_FILE and error.span.line == self.line:
+                    error.source_line = typed
+            raise
+        return self._plan_program(program, f":plan {call}")
 
     def _method(self, argument: str) -> str:
         """:method [NAME]"""
         if not argument:
-            return f"method {self.method} (choose {', '.join(METHODS)})"
-        if argument not in METHODS:
-            raise UsageError(f"unknown method '{argument}' (choose {', '.join(METHODS)})")
+            return f"method {self.method} (choose {', '.join(method_names())})"
+        _check_method(argument)
         self.method = argument
         return f"method {self.method}"
+
+    def _reset(self, argument: str) -> str:
+        """:reset (the moves run) or :reset all (the whole session)"""
+        if argument not in ("", "all"):
+            raise UsageError(f":reset takes nothing or 'all', not '{argument}'")
+        forgot = self.moves.reset()
+        self.plan = self.program = None
+        if argument == "all":
+            self.session = Session(self.base_dir)
+            self.moves = SessionMoves(self.session)
+            self.entries.clear()
+            return f"reset: the session is empty ({forgot} move(s) and every definition forgotten)"
+        return f"reset: {forgot} move(s) forgotten; the next move starts from the object's declared pose"
 
     def _save(self, argument: str) -> str:
         """:save FILE"""
@@ -352,16 +399,13 @@ class ReplCore:
     def source(self) -> str:
         """The session as one program: definitions as typed (their ``run`` lines dropped), the
         statements run so far in a task ``repl_session``, and one ``run`` at the end."""
-        statements = [e.text for e in self.entries if e.kind == "statements"]
         parts: list[str] = []
         for entry in self.entries:
-            if entry.kind != "definitions":
-                continue
             text = "\n".join(line for line in entry.text.split("\n") if not _RUN_LINE.match(line))
             header = f"// from {entry.origin}\n" if entry.origin != REPL_FILE else ""
             parts.append(header + text.strip("\n"))
-        if statements:
-            body = "\n".join("    " + line for text in statements for line in text.split("\n"))
+        if self.moves.typed:
+            body = "\n".join("    " + line for typed in self.moves.typed for line in typed.text.split("\n"))
             parts.append(f"task repl_session() {{\n{body}\n}}\n\nrun repl_session()")
         elif self.session.run_call:
             parts.append(f"run {self.session.run_call}")
@@ -382,7 +426,7 @@ class ReplCore:
             from dexlang.preview import start_preview
 
             self.preview = start_preview(
-                plan_to_json(self.plan), self.program, _hand_model(self.program), port=port
+                plan_to_json(self.plan), self.program, self.moves.hand_model(self.program), port=port
             )
             self.preview.set_step(self.preview.step_count - 1)
             notices = self.preview.notices()
@@ -400,6 +444,12 @@ class ReplCore:
             self.preview = None
 
 
+def _check_method(name: str) -> None:
+    """A UsageError unless ``name`` is a force method (:func:`dexlang.forces.methods.method_names`)."""
+    if name not in method_names():
+        raise UsageError(f"unknown method '{name}' (choose {', '.join(method_names())})")
+
+
 def _awaits_more(text: str) -> bool:
     """Whether ``text`` stops short: it parses neither as statements nor as definitions, and at
     least one of the two parsers failed only because the text ended."""
@@ -413,28 +463,23 @@ def _awaits_more(text: str) -> bool:
     return at_end
 
 
-def _hand_model(program: Any) -> Any:
-    """The program's Pinocchio hand model."""
-    from dexlang.kinematics import HandModel
-
-    return HandModel.from_def(program.hand, Path(program.file).parent)
-
-
-def _relocate(error: SourceError, offset: int) -> SourceError:
-    """An error in the joined statements text, placed in the entry that was just typed."""
-    span = error.span
-    if span is None or span.file != REPL_FILE or span.line <= offset:
-        return error
-    end_line = span.end_line - offset if span.end_line is not None else None
-    error.span = SourceSpan(span.file, span.line - offset, span.column, end_line, span.end_column)
-    return error
+def _interrupted(stop: KeyboardInterrupt, what: str, rest: str) -> str:
+    """The message for Ctrl-C during ``what``."""
+    where = f" {stop.where}" if isinstance(stop, Interrupted) else ""
+    return f"interrupted: {what} was stopped{where}; nothing of it is kept, {rest}"
 
 
-def _table(plan: Any, first_move: int) -> str:
-    """The result table of the moves from ``first_move`` on (without the stop line)."""
-    from dexlang.runtime.report import summary_table
-
-    return summary_table(dataclasses.replace(plan, moves=[m for m in plan.moves if m.index >= first_move]))
+def _replanned(outcome: Outcome) -> list[str]:
+    """The note that the earlier moves were planned again (the method or the world changed)."""
+    if not outcome.replanned:
+        return []
+    note = (
+        f"note: the force method or the environment changed: the session's {outcome.replanned} "
+        "earlier move(s) were planned again"
+    )
+    if outcome.earlier_failed:
+        return [note + ", and they fail now (this entry did not run; :reset forgets them)"]
+    return [note]
 
 
 def _with_verdict(table: str, plan: Any, program: Any) -> str:
@@ -443,14 +488,3 @@ def _with_verdict(table: str, plan: Any, program: Any) -> str:
 
     verdict = verdict_text(plan, program)
     return table if verdict is None else f"{table}\n{verdict}"
-
-
-def _physics(error: PhysicsError, joined: str, offset: int) -> str:
-    """A physics error with its place in the typed entry and a caret under the move."""
-    span = error.span
-    if span is None or span.file != REPL_FILE or span.line <= offset:
-        return error.render()
-    error.source_line = line_text(joined, span.line)
-    end_line = span.end_line - offset if span.end_line is not None else None
-    error.span = SourceSpan(span.file, span.line - offset, span.column, end_line, span.end_column)
-    return error.render()

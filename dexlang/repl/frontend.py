@@ -2,10 +2,13 @@
 
 On a terminal (stdin and stdout both TTYs) the prompt has line editing, a history kept across
 runs in ``~/.dexlang_history`` (``DEXLANG_HISTORY`` overrides the path), tab completion
-(:mod:`dexlang.repl.completion`) and multi-line input: Enter inserts a new line while a block
-or bracket is still open (``... `` continuation prompt) and submits the whole entry once it is
-complete.  Without a terminal (pipes, files) lines are read one by one and fed to the same
-:class:`~dexlang.repl.core.ReplCore`, so scripts behave like typed input.
+(:mod:`dexlang.repl.completion`), multi-line input (Enter inserts a new line while a block or
+bracket is still open, ``... `` continuation prompt, and submits the whole entry once it is
+complete) and a progress bar while a plan runs (:mod:`dexlang.repl.progress`).  Ctrl-C drops
+the entry being typed, or stops the entry that runs (the core keeps the session as it was
+before it); Ctrl-D on an empty line leaves at once, asking nothing.  Without a terminal
+(pipes, files) lines are read one by one and fed to the same
+:class:`~dexlang.repl.core.ReplCore`, so scripts behave like typed input (no progress bar).
 """
 
 from __future__ import annotations
@@ -21,11 +24,14 @@ from prompt_toolkit.key_binding import KeyBindings, KeyPressEvent
 
 from dexlang.repl.completion import DexCompleter
 from dexlang.repl.core import CONTINUATION_PROMPT, PROMPT, ReplCore
+from dexlang.repl.progress import terminal_progress
 
 __all__ = ["HISTORY_ENV", "history_path", "run_terminal", "run_plain", "run"]
 
 HISTORY_ENV = "DEXLANG_HISTORY"
-BANNER = "dexlang REPL - :help for commands, :quit or Ctrl-D to leave"
+BANNER = "dexlang REPL - :help for commands, Ctrl-C stops a plan, :quit or Ctrl-D to leave"
+#: What is printed when Ctrl-C arrives between entries (while output is written).
+INTERRUPTED = "interrupted"
 
 
 def history_path() -> Path:
@@ -69,19 +75,30 @@ def run_terminal(core: ReplCore) -> int:
         key_bindings=_key_bindings(core),
         prompt_continuation=lambda width, line_number, soft_wrap: CONTINUATION_PROMPT,
     )
+    core.progress = terminal_progress(sys.stdout)
     print(BANNER, flush=True)
     while not core.finished:
         try:
             text = session.prompt(PROMPT)
-        except KeyboardInterrupt:
+        except KeyboardInterrupt:  # while typing: the entry is dropped
             core.reset_entry()
             continue
-        except EOFError:
+        except EOFError:  # Ctrl-D
             break
-        for line in text.split("\n"):
-            _write(sys.stdout, core.feed_line(line))
+        _feed_lines(core, text.split("\n"), sys.stdout)
     core.close()
     return 0
+
+
+def _feed_lines(core: ReplCore, lines: list[str], out: TextIO) -> None:
+    """Feed lines and write what they print.  The core turns Ctrl-C inside an entry into its
+    message; one that arrives between lines (while output is written) drops the rest."""
+    try:
+        for line in lines:
+            _write(out, core.feed_line(line))
+    except KeyboardInterrupt:
+        core.reset_entry()
+        _write(out, INTERRUPTED)
 
 
 def run_plain(core: ReplCore, stdin: TextIO, stdout: TextIO, prompts: bool) -> int:
@@ -90,10 +107,15 @@ def run_plain(core: ReplCore, stdin: TextIO, stdout: TextIO, prompts: bool) -> i
         if prompts:
             stdout.write(core.prompt)
             stdout.flush()
-        line = stdin.readline()
+        try:
+            line = stdin.readline()
+        except KeyboardInterrupt:
+            core.reset_entry()
+            _write(stdout, INTERRUPTED)
+            continue
         if not line:
             break
-        _write(stdout, core.feed_line(line.rstrip("\n")))
+        _feed_lines(core, [line.rstrip("\n")], stdout)
     if core.pending:
         _write(stdout, core.flush_entry())
     core.close()

@@ -18,11 +18,16 @@ The plan's verdict (:class:`dexlang.plan.Plan` ``status``): ``failed`` when a ph
 stopped it (the plan up to there is kept, the error located at its move with a caret),
 ``infeasible`` when it ran to its end but some step breaks a limit (every such move carries the
 advice that would make it feasible, verified), ``ok`` otherwise.
+
+A plan can go on with more moves (:meth:`Executor.extend`: the REPL's moves, typed one by one,
+are each planned once), and an extension that failed or was interrupted can be undone
+(:meth:`Executor.checkpoint`, :meth:`Executor.restore`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -42,14 +47,14 @@ from dexlang.contacts import ContactSpec
 from dexlang.errors import PhysicsError
 from dexlang.forces import StepGeometry, advise, prepare
 from dexlang.kinematics import HandModel, KinematicState, RollingIntegrator, initial_state
-from dexlang.plan import Event, FingerInfo, HandInfo, MoveRecord, Plan, Verdict
+from dexlang.plan import Event, FingerInfo, HandInfo, MoveRecord, Plan, StepBlock, Verdict
 from dexlang.runtime.evaluation import Chunk, Evaluator
 from dexlang.runtime.moves import RUNNERS, MoveRunner
 from dexlang.runtime.preflight import check_grasp_against_environment
 from dexlang.runtime.recorder import BlockRecorder, ChunkRows
 from dexlang.runtime.world import World
 
-__all__ = ["plan_program", "Executor", "CHUNK"]
+__all__ = ["plan_program", "Executor", "Checkpoint", "CHUNK"]
 
 CHUNK = 64  # steps integrated before a guard is looked at
 
@@ -70,6 +75,19 @@ def plan_program(
     reuse one across plans); ``max_steps``: stop after that many steps (a quick look; the plan
     then says ``complete: false``); ``options`` go to the force method."""
     return Executor(program, method, on_step, hand_model=hand_model, max_steps=max_steps, **options).run()
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """An executor as it was (:meth:`Executor.checkpoint`): its attributes, and copies of what
+    it changes in place (the plan's lists and verdict, the open block, the world's friction)."""
+
+    attributes: dict[str, Any]
+    moves: list[MoveRecord]
+    blocks: list[StepBlock]
+    outcome: tuple[Any, Verdict | None, bool]  # the plan's error, verdict and complete flag
+    block: BlockRecorder | None
+    anchors: list[np.ndarray | None]
 
 
 class Executor:
@@ -111,6 +129,7 @@ class Executor:
             [_part_json(p) for p in self.world.parts],
         )
         self._infeasible: list[tuple[StepGeometry, np.ndarray, np.ndarray]] = []
+        self._block_shown = False  # the open block's steps so far are the plan's last block
 
     @property
     def contact_names(self) -> tuple[str, ...]:
@@ -122,6 +141,10 @@ class Executor:
 
     # -- driving -----------------------------------------------------------------------
     def run(self) -> Plan:
+        """Execute the program's moves (after :meth:`extend`: the moves it was given)."""
+        if self._block_shown:  # the open block goes on
+            self.plan.blocks.pop()
+            self._block_shown = False
         for move in self.program.moves:
             if self.max_steps is not None and self.recorded >= self.max_steps:
                 self.plan.complete = False
@@ -133,9 +156,68 @@ class Executor:
                 self.plan.error = self._located(err, move, t_start)
                 self._stop_move(self.plan.error)
                 break
-        self._close_block()
+        if self.block is not None and self.block.count:  # shown, and kept open for extend()
+            self.plan.blocks.append(self.block.block())
+            self._block_shown = True
         self.plan.verdict = _verdict(self.plan)
         return self.plan
+
+    def same_world(self, program: Program) -> bool:
+        """Whether ``program`` has this plan's hand, object and environment (the same objects),
+        so that :meth:`extend` can go on with its moves."""
+        mine = self.program
+        return (
+            program.hand is mine.hand
+            and program.object is mine.object
+            and len(program.environment) == len(mine.environment)
+            and all(a is b for a, b in zip(program.environment, mine.environment))
+        )
+
+    def extend(self, program: Program) -> Plan:
+        """Go on with the moves of ``program`` after those planned so far, and return the plan.
+
+        ``program`` is the same world (:meth:`same_world`) with moves that continue this plan's,
+        numbered from ``len(plan.moves)`` on
+        (:meth:`dexlang.semantics.Session.continue_statements` compiles them so).  They start
+        where the plan ended - the object's pose, the kinematic state and grasp, the world's
+        friction, the clock and the open block of steps - so that the plan is, step for step,
+        the plan of all the moves at once.  A plan that failed or was cut by ``max_steps``
+        cannot go on (ValueError)."""
+        if self.plan.error is not None or not self.plan.complete:
+            raise ValueError("a plan that failed or was cut short cannot go on")
+        if not self.same_world(program):
+            raise ValueError("the program's hand, object or environment is not the plan's")
+        if program.moves and program.moves[0].index != len(self.plan.moves):
+            raise ValueError(
+                f"the moves go on from move {len(self.plan.moves)}, not {program.moves[0].index}"
+            )
+        self.program = program
+        return self.run()
+
+    def checkpoint(self) -> Checkpoint:
+        """The executor as it is now, for :meth:`restore` (cheap: copies of lists, not of steps)."""
+        plan = self.plan
+        return Checkpoint(
+            dict(vars(self)),
+            list(plan.moves),
+            list(plan.blocks),
+            (plan.error, plan.verdict, plan.complete),
+            None if self.block is None else self.block.copy(),
+            self.world.snapshot(),
+        )
+
+    def restore(self, checkpoint: Checkpoint) -> None:
+        """Undo everything since ``checkpoint``: an :meth:`extend` that failed, or that an
+        exception (e.g. ``KeyboardInterrupt``) stopped anywhere, leaves the plan, the open block,
+        the world and the state as they were, ready to go on with other moves.  (The hand
+        model, integrator and evaluator keep no state between chunks.)"""
+        vars(self).update(checkpoint.attributes)
+        plan = self.plan
+        plan.moves[:] = checkpoint.moves
+        plan.blocks[:] = checkpoint.blocks
+        plan.error, plan.verdict, plan.complete = checkpoint.outcome
+        self.block = None if checkpoint.block is None else checkpoint.block.copy()
+        self.world.restore(checkpoint.anchors)
 
     def run_move(self, move: Move) -> MoveRecord:
         """Execute one move, appending its steps and record to the plan."""

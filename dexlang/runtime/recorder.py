@@ -9,7 +9,7 @@ per step.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -113,6 +113,11 @@ class BlockRecorder:
                 )
         self.lambda_basis = forces[-1].lambda_basis
         self.count += s_count
+
+    def copy(self) -> BlockRecorder:
+        """A recorder with the steps recorded so far, recording on independently of this one."""
+        parts = {name: list(chunks) for name, chunks in self.parts.items()}
+        return replace(self, parts=parts, violations=dict(self.violations))
 
     def block(self) -> StepBlock:
         """The recorded steps as one :class:`StepBlock`."""

@@ -25,7 +25,7 @@ from dexlang.semantics.definitions import DefinitionReader
 from dexlang.semantics.evaluate import FUNCTIONS, UNKNOWN
 from dexlang.semantics.model import CheckedProgram, Definitions, Diagnostics, MovePlan
 from dexlang.semantics.modules import LoadedProgram, load_program
-from dexlang.semantics.tasks import Count, TaskWalker
+from dexlang.semantics.tasks import NO_GRASP, Count, TaskWalker
 from dexlang.semantics.values import Values
 from dexlang.syntax import ast
 
@@ -259,16 +259,23 @@ class Checker:
         return walker
 
     def moves(
-        self, run: ast.RunAst, diag: Diagnostics, walker: TaskWalker, *, compile_mode: bool
+        self,
+        run: ast.RunAst,
+        diag: Diagnostics,
+        walker: TaskWalker,
+        *,
+        compile_mode: bool,
+        grasp: str = NO_GRASP,
     ) -> list[MovePlan] | None:
-        """Walk ``run`` with ``walker`` (check mode); when compiling and nothing is wrong so far,
-        expand it.  None when the program cannot run (reported)."""
+        """Walk ``run`` with ``walker`` (check mode) from ``grasp`` (``walker.grasp`` is then
+        the grasp it ends with); when compiling and nothing is wrong so far, expand it.  None
+        when the program cannot run (reported)."""
         if not _one(self.defs, diag, run):
             return None
-        checked = walker.run(run)
+        checked = walker.run(run, grasp)
         if checked is None or not compile_mode or diag.errors:
             return checked
-        return self.walker(diag, compile_mode=True).run(run)
+        return self.walker(diag, compile_mode=True).run(run, grasp)
 
     def check_alone(self, tasks: list[ast.TaskAst], diag: Diagnostics, walked: Collection[str] = ()) -> None:
         """Check each of ``tasks`` not in ``walked`` on its own (unknown parameter values)."""

@@ -16,25 +16,54 @@ walks only the call being compiled.
 from __future__ import annotations
 
 from collections.abc import Iterator
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from dexlang.compiled.ir import Program
+from dexlang.compiled.ir import Program, Transform
 from dexlang.errors import SourceErrors, SourceSpan, UsageError
 from dexlang.semantics.checker import Checker
 from dexlang.semantics.evaluate import FUNCTIONS, did_you_mean
 from dexlang.semantics.modules import load_source
+from dexlang.semantics.tasks import NO_GRASP
 from dexlang.source import split_lines
 from dexlang.syntax import ast, parse, parse_statements
 from dexlang.syntax.lexicon import unclosed_bracket
 
-__all__ = ["Session", "Defined"]
+__all__ = ["Session", "Defined", "Continuation"]
 
 #: (name, kind) of one definition, kind among constant, hand, object, table, hole, grasp,
 #: task and run.
 Defined = tuple[str, str]
 
 _REPL_TASK = "__repl__"
+
+
+@dataclass(frozen=True)
+class Continuation:
+    """Where statements typed after earlier ones go on (:meth:`Session.continue_statements`):
+    the grasp the earlier ones ended with (``""``: none yet), the nominal object pose their
+    last move ends in (None: the object's declared pose), and how many moves and trajectory
+    samples they made."""
+
+    grasp: str = NO_GRASP
+    pose: Transform | None = None
+    moves: int = 0
+    samples: int = 0
+
+    def after(self, program: Program, grasp: str) -> Continuation:
+        """Where statements go on after ``program`` (compiled from here), which ended in ``grasp``."""
+        if not program.moves:
+            return replace(self, grasp=grasp)
+        from dexlang.compiled.compiler import sample_count
+
+        end = program.moves[-1].trajectory
+        return Continuation(
+            grasp,
+            Transform(end.positions[-1].copy(), end.rotations[-1].copy()),
+            self.moves + len(program.moves),
+            self.samples + sum(sample_count(m.motion.time_law) for m in program.moves),
+        )
 
 
 def _strip_runs(module: ast.Module) -> tuple[ast.Module, list[ast.RunAst]]:
@@ -90,7 +119,10 @@ class Session:
 
     # ------------------------------------------------------------------ feeding
     def feed(self, text: str, filename: str = "<repl>") -> list[Defined]:
-        """Add the definitions in ``text``; returns what it defined (imports included)."""
+        """Add the definitions in ``text``; returns what it defined (imports included).
+
+        Whatever stops it - an error in ``text``, or an exception such as ``KeyboardInterrupt``
+        (Ctrl-C at the REPL) anywhere on the way - leaves the session as it was."""
         loaded, done = load_source(text, filename, self.base_dir, self._loaded)
         if loaded.errors:
             raise SourceErrors(loaded.errors)
@@ -98,21 +130,27 @@ class Session:
         new_modules = loaded.modules[:-1] + [main]
         checker = self._checker
         mark = checker.mark()
-        diag = checker.diagnostics()
-        hand, obj = checker.defs.hand, checker.defs.object
-        tasks = checker.define(new_modules, diag, main=None)
-        if checker.defs.hand is not hand or checker.defs.object is not obj:
-            checker.recheck(self._modules, diag)
-        checker.check_alone(tasks, diag)
-        if diag.errors:
+        before = len(self._modules), self._loaded, self._run, self._run_text
+        try:
+            diag = checker.diagnostics()
+            hand, obj = checker.defs.hand, checker.defs.object
+            tasks = checker.define(new_modules, diag, main=None)
+            if checker.defs.hand is not hand or checker.defs.object is not obj:
+                checker.recheck(self._modules, diag)
+            checker.check_alone(tasks, diag)
+            if diag.errors:
+                raise SourceErrors(diag.errors)
+            self._modules.extend(new_modules)
+            self._loaded = done
+            if runs:
+                self._run, self._run_text = runs[-1], {filename: text}
+        except BaseException:
             checker.rollback(mark)
-            raise SourceErrors(diag.errors)
-        self._modules.extend(new_modules)
-        self._loaded = done
+            del self._modules[before[0] :]
+            self._loaded, self._run, self._run_text = before[1:]
+            raise
         defined = [d for m in new_modules for d in _defined(m)]
         if runs:
-            self._run = runs[-1]
-            self._run_text = {filename: text}
             defined.append((runs[-1].task.name, "run"))
         return defined
 
@@ -157,23 +195,34 @@ class Session:
         return _span_text(text, self._run.span).removeprefix("run").strip()
 
     # ------------------------------------------------------------------ compiling
-    def compile(self, run_call: str | None = None) -> Program:
-        """The program for ``run TASK(args)`` (``run_call`` like ``insert(2 mm)``; default: the
-        last ``run`` fed)."""
+    def compile(self, run_call: str | None = None, filename: str = "<run>") -> Program:
+        """The program for ``run TASK(args)`` (``run_call`` like ``insert(2 mm)``, or a whole
+        ``run`` line, which may stand at a later line of ``filename`` after empty ones; default:
+        the last ``run`` fed)."""
         if run_call is None:
             if self._run is None:
                 raise UsageError("nothing to run: give a task call, e.g. main()")
-            return self._compile(self._run, self._run_text, [])
-        text = run_call.strip()
-        text = text if text.startswith("run ") else f"run {text}"
-        module = parse(text, "<run>")
+            return self._compile(self._run, self._run_text, [])[0]
+        stripped = run_call.strip()
+        text = run_call if stripped.startswith("run ") else f"run {stripped}"
+        module = parse(text, filename)
         runs = [i for i in module.items if isinstance(i, ast.RunAst)]
         if len(runs) != 1 or len(module.items) != 1:
-            raise UsageError(f"not a task call: {run_call}")
-        return self._compile(runs[0], {"<run>": text}, [])
+            raise UsageError(f"not a task call: {stripped}")
+        return self._compile(runs[0], {filename: text}, [])[0]
 
     def compile_statements(self, text: str, filename: str = "<repl>") -> Program:
         """The program of task-body statements typed on their own (moves, calls, ``grasp``)."""
+        return self.continue_statements(text, Continuation(), filename)[0]
+
+    def continue_statements(
+        self, text: str, after: Continuation, filename: str = "<repl>"
+    ) -> tuple[Program, Continuation]:
+        """The program of statements typed after those that ended at ``after`` (the grasp they
+        hold, the pose they reach, their moves' numbering go on), and where the next ones go on.
+
+        The moves compile as they would after the earlier ones in one task, at a cost of the
+        new statements alone: a session's moves typed one by one are each compiled once."""
         body = parse_statements(text, filename)
         span = body[0].span if body else None
         if span is None:
@@ -181,23 +230,36 @@ class Session:
         task = ast.TaskAst(ast.Ident(_REPL_TASK, span), (), body, span)
         run = ast.RunAst(ast.Ident(_REPL_TASK, span), (), span)
         extra = ast.Module(f"{filename}\0task", "", (task,))
-        return self._compile(run, {filename: text}, [extra])
+        program, grasp = self._compile(run, {filename: text}, [extra], after)
+        return program, after.after(program, grasp)
 
-    def _compile(self, run: ast.RunAst, sources: dict[str, str], extra: list[ast.Module]) -> Program:
-        """Check ``extra`` (statements typed on their own) and walk ``run`` against the session,
-        expand it and compile the moves; the session is left as it was."""
+    def _compile(
+        self,
+        run: ast.RunAst,
+        sources: dict[str, str],
+        extra: list[ast.Module],
+        after: Continuation | None = None,
+    ) -> tuple[Program, str]:
+        """Check ``extra`` (statements typed on their own) and walk ``run`` against the session
+        from ``after`` (default: a program's start), expand it and compile the moves; the
+        program and the grasp it ends with.  The session is left as it was."""
         from dexlang.compiled.compiler import compile_checked
 
+        start = after or Continuation()
         checker = self._checker
         mark = checker.mark()
         diag = checker.diagnostics(sources)
         try:
             checker.define(extra, diag, main=None)
-            moves = checker.moves(run, diag, checker.walker(diag), compile_mode=True)
+            walker = checker.walker(diag)
+            moves = checker.moves(run, diag, walker, compile_mode=True, grasp=start.grasp)
             if diag.errors:
                 raise SourceErrors(diag.errors)
             assert moves is not None  # None only with an error reported
             program = checker.program(run.span.file, moves)
         finally:
             checker.rollback(mark)
-        return compile_checked(program, diag.sources)
+        compiled = compile_checked(
+            program, diag.sources, start=start.pose, first_index=start.moves, samples_before=start.samples
+        )
+        return compiled, walker.grasp

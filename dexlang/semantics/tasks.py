@@ -118,6 +118,8 @@ class TaskWalker:
         self.reader = MoveReader(diag, defs)
         self.compile_mode = compile_mode
         self.moves: list[MovePlan] = []
+        #: the grasp held where the last :meth:`run` ended (NO_GRASP: none)
+        self.grasp = NO_GRASP
         self.recursive: set[str] = set()
         self.walked: set[str] = set()
         self._memo: dict[tuple, tuple[str, Count]] = {} if memo is None else memo
@@ -166,10 +168,12 @@ class TaskWalker:
             todo.append(iter(_calls(self.defs.tasks[callee].body)))
 
     # ------------------------------------------------------------------ entry points
-    def run(self, node: ast.RunAst) -> list[MovePlan] | None:
-        """Walk ``run TASK(args)`` from no grasp: the expanded moves (none in check mode), or
-        None when the program goes beyond a limit (reported)."""
-        _, count = _drive(self._call(node.task, node.args, node.span, self.defs.consts, NO_GRASP, ()))
+    def run(self, node: ast.RunAst, grasp: str = NO_GRASP) -> list[MovePlan] | None:
+        """Walk ``run TASK(args)`` from ``grasp`` (a program starts with none; statements typed
+        at the REPL go on with the grasp the session's earlier statements ended with): the
+        expanded moves (none in check mode), or None when the program goes beyond a limit
+        (reported).  :attr:`grasp` is then the grasp the walk ends with."""
+        self.grasp, count = _drive(self._call(node.task, node.args, node.span, self.defs.consts, grasp, ()))
         self._within(count, node.span, "this program")
         return None if self._over_limit else self.moves
 

@@ -61,7 +61,7 @@ def test_an_entry_continues_while_the_parser_expects_more(core: ReplCore) -> Non
     assert core.feed_line("  2 mm") == "defined constant a"
     assert core.feed_line("const b = 1 *") == ""
     assert core.feed_line("") == (
-        "<repl>:1:14: error: unexpected end of file; expected '(', '+', '-', '[', a name or a number\n"
+        "<repl>:3:14: error: unexpected end of file; expected '(', '+', '-', '[', a name or a number\n"
         "    const b = 1 *\n"
         "                 ^"
     )
@@ -150,31 +150,31 @@ def test_golden_error_outputs(core: ReplCore, lines: list[str], expected: str) -
 
 def test_golden_errors_in_a_loaded_session(loaded: ReplCore) -> None:
     assert loaded.feed_line("grasp nowhere") == (
-        "<repl>:1:7: error: unknown grasp 'nowhere'\n    grasp nowhere\n          ^^^^^^^\n"
+        "<repl>:2:7: error: unknown grasp 'nowhere'\n    grasp nowhere\n          ^^^^^^^\n"
         "hint: grasps: tripod"
     )
     assert loaded.feed_line("approach(3 s)") == (
-        "<repl>:1:10: error: argument 'height' of 'approach' must be a length (mm), not a time (s)\n"
+        "<repl>:3:10: error: argument 'height' of 'approach' must be a length (mm), not a time (s)\n"
         "    approach(3 s)\n"
         "             ^^^"
     )
     assert (
         loaded.feed_line("nothing(1)")
-        == "<repl>:1:1: error: unknown task 'nothing'\n    nothing(1)\n    ^^^^^^^"
+        == "<repl>:4:1: error: unknown task 'nothing'\n    nothing(1)\n    ^^^^^^^"
     )
     assert loaded.feed_line("object peg { sphere radius 1 mm mass 1 g at (0, 0, 0) mm }") == (
-        "<repl>:1:8: error: 'peg' is already defined\n"
+        "<repl>:5:8: error: 'peg' is already defined\n"
         "    object peg { sphere radius 1 mm mass 1 g at (0, 0, 0) mm }\n"
         "           ^^^\n"
         "hint: the object 'peg' is defined at programs/peg_in_hole.dex:27:1"
     )
 
 
-def test_multi_line_error_reports_the_line_inside_the_entry(core: ReplCore) -> None:
+def test_multi_line_error_reports_the_session_line_inside_the_entry(core: ReplCore) -> None:
     feed(core, "use hands.karlsruhe", "object peg {", "  cylinder radius 9 mm length 120 mm", "  mass 50 s")
     out = feed(core, "  at (0, 0, -160) mm", "}")
     assert out == (
-        "<repl>:3:8: error: the mass must be a mass (g), not a time (s)\n      mass 50 s\n           ^^^^"
+        "<repl>:4:8: error: the mass must be a mass (g), not a time (s)\n      mass 50 s\n           ^^^^"
     )
 
 
@@ -218,7 +218,7 @@ def test_method_command(core: ReplCore) -> None:
 
 def test_help_lists_every_command(core: ReplCore) -> None:
     out = core.feed_line(":help")
-    assert out == help_text()
+    assert out == help_text("lp")
     for name in (":help", ":load", ":list", ":show", ":plan", ":method", ":save", ":preview", ":quit"):
         assert f"  {name}" in out
 

@@ -45,8 +45,8 @@ def test_plain_loop_with_prompts_and_an_unclosed_entry_at_eof() -> None:
     out = io.StringIO()
     run_plain(ReplCore(ROOT), io.StringIO("const a = 1\ntask t() {\n"), out, prompts=True)
     text = out.getvalue()
-    assert text.startswith("dex> defined constant a\ndex> ... <repl>:1:11: error: unexpected end of file")
-    assert text.endswith("hint: the '{' opened at line 1, column 10 is never closed\n")
+    assert text.startswith("dex> defined constant a\ndex> ... <repl>:2:11: error: unexpected end of file")
+    assert text.endswith("hint: the '{' opened at line 2, column 10 is never closed\n")
 
 
 def test_enter_submits_only_complete_entries() -> None:
@@ -57,7 +57,7 @@ def test_enter_submits_only_complete_entries() -> None:
     assert core.entry_is_complete(":show peg")
 
 
-def test_dex_repl_reads_a_pipe(tmp_path: Path) -> None:
+def test_dex_repl_reads_a_pipe_and_places_errors_at_its_lines(tmp_path: Path) -> None:
     env = dict(os.environ, **{HISTORY_ENV: str(tmp_path / "hist")})
     done = subprocess.run(
         [sys.executable, "-m", "dexlang", "repl"],
@@ -71,7 +71,7 @@ def test_dex_repl_reads_a_pipe(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     assert done.stdout == (
         "defined constant a\n"
-        "<repl>:1:11: error: cannot add a length (mm) and a time (s)\n"
+        "<repl>:2:11: error: cannot add a length (mm) and a time (s)\n"
         "    const b = a + 1 s\n"
         "              ^^^^^^^\n"
     )

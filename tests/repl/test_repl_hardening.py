@@ -32,7 +32,7 @@ def test_a_deep_expression_is_a_diagnostic_and_the_session_goes_on(tmp_path: Pat
     assert core.feed_line("const y = " + "-" * 600 + "2 mm") == "defined constant y"
     statements = core.feed_line("repeat 1 { " * 100 + "}" * 100)
     assert (
-        statements.splitlines()[0] == "<repl>:1:714: error: brackets and blocks nest more than 64 deep here"
+        statements.splitlines()[0] == "<repl>:3:714: error: brackets and blocks nest more than 64 deep here"
     )
 
 

@@ -74,7 +74,7 @@ def test_a_physics_error_prints_its_caret_and_keeps_the_session(repl: ReplCore) 
     out = repl.feed_line("FREE_MOVE translate (0, 0, -300) mm in hand over 1 s force weight")
     lines = out.splitlines()
     assert lines[2].split()[:2] == ["1", "FREE_MOVE"]
-    head = next(k for k, line in enumerate(lines) if line.startswith("<repl>:1:1: error: "))
+    head = next(k for k, line in enumerate(lines) if line.startswith("<repl>:4:1: error: "))
     assert "hits 'hole1'" in lines[head]
     assert lines[head + 1] == "    FREE_MOVE translate (0, 0, -300) mm in hand over 1 s force weight"
     assert lines[head + 2] == "    " + "^" * len(lines[head + 1].strip())
