@@ -236,19 +236,27 @@ class ReplCore:
 
     # ------------------------------------------------------------------ statements
     def _run_statements(self, typed: Typed) -> str:
-        """Plan the statements of ``typed`` after the session's; print the new moves' table."""
-        from dexlang.runtime.report import summary_table
+        """Plan the statements of ``typed`` after the session's; print the new moves' table,
+        and ``dex run``'s verdict when they fail or break a limit."""
+        from dexlang.runtime.report import summary_table, verdict_text
 
         outcome = self.moves.run(typed, self.method, self.progress)
-        plan = outcome.plan
+        plan, program = outcome.plan, self.moves.program
         if plan is None:
             return "ok (no moves)"
-        table = summary_table(
-            dataclasses.replace(plan, moves=[m for m in plan.moves if m.index >= outcome.first])
-        )
+        new = [m for m in plan.moves if m.index >= outcome.first]
+        lines = [*_replanned(outcome), summary_table(dataclasses.replace(plan, moves=new))]
         if outcome.kept:
-            self._adopt(plan, self.moves.program)
-        return "\n".join([*_replanned(outcome), _with_verdict(table, plan, self.moves.program)])
+            self._adopt(plan, program)
+        if plan.status == "failed" or any(m.infeasible_steps for m in new):
+            lines.append(verdict_text(plan, program) or "")
+        elif plan.verdict is not None:  # infeasible since an earlier entry: said then
+            first = plan.moves[plan.verdict.first_move]
+            lines.append(
+                f"note: the session's plan is infeasible since move {first.index} (line {first.line}); "
+                ":show plan gives its verdict"
+            )
+        return "\n".join(lines)
 
     def _adopt(self, plan: Any, program: Any) -> None:
         """Make ``plan`` the session's current plan and show it in a running preview."""
@@ -474,8 +482,7 @@ def _replanned(outcome: Outcome) -> list[str]:
     if not outcome.replanned:
         return []
     note = (
-        f"note: the force method or the environment changed: the session's {outcome.replanned} "
-        "earlier move(s) were planned again"
+        f"note: {outcome.why} changed: the session's {outcome.replanned} earlier move(s) were planned again"
     )
     if outcome.earlier_failed:
         return [note + ", and they fail now (this entry did not run; :reset forgets them)"]

@@ -59,14 +59,16 @@ class Outcome:
     ``plan``: the session's plan with the entry's moves (when they failed: the plan as it
     failed, the session's own plan being back as before), None when the entry has no moves;
     ``first``: the index of the entry's first move; ``kept``: whether the entry is now part of
-    the session; ``replanned``: how many earlier moves were planned again first (the method or
-    the world changed), and ``earlier_failed``: whether those failed (the entry was not run).
+    the session; ``replanned``: how many earlier moves were planned again first, ``why``
+    (``"the force method"`` or ``"the environment"`` changed), and ``earlier_failed``: whether
+    those failed (then the entry was not run).
     """
 
     plan: Plan | None
     first: int
     kept: bool
     replanned: int = 0
+    why: str = ""
     earlier_failed: bool = False
 
 
@@ -78,11 +80,15 @@ class Interrupted(KeyboardInterrupt):
         self.where = where
 
 
+#: Where a plan stopped before it began.
+BEFORE = "before its first move"
+
+
 def stopped_at(executor: Executor) -> str:
-    """Where a running plan is: ``move 2 (GUARDED_MOVE, line 9), step 130, t = 1.3 s``."""
+    """Where a running plan is: ``at move 2 (GUARDED_MOVE, line 9), step 130, t = 1.3 s``."""
     moves = executor.plan.moves
     if not moves:
-        return "before its first move"
+        return BEFORE
     move = moves[-1]
     return (
         f"at move {move.index} ({move.kind}, line {move.line}), step {executor.recorded}, "
@@ -149,41 +155,52 @@ class SessionMoves:
             self._keep(typed, after)
             return Outcome(None, after.moves, True)
         self.program = program
-        earlier = self._earlier(program, method)
+        why, earlier = self._earlier(program, method)
         first, last = program.moves[0].index, program.moves[-1].index
         what = f"planning move {first}" if first == last else f"planning moves {first}-{last}"
         if earlier is not None and self.count:
             what += f" (and the {self.count} before, again)"
         total = sum(_steps(p) for p in [*(earlier or ()), program])
+        again = self.count if earlier is not None else 0
         with progress(total, what) as on_step:
-            if earlier is not None:
-                failed = self._plan_again(program, method, earlier, on_step)
-                if failed is not None:
-                    return Outcome(failed, 0, False, self.count, earlier_failed=True)
-            executor = self._executor
-            assert executor is not None
-            plan = _planned(executor, program, on_step, undo=True)
-        replanned = self.count if earlier is not None else 0
-        if plan.error is not None:
-            return Outcome(plan, first, False, replanned)
-        self._keep(typed, after)
-        return Outcome(plan, first, True, replanned)
+            try:
+                if earlier is not None:
+                    failed = self._plan_again(program, method, earlier, on_step)
+                    if failed is not None:
+                        return Outcome(failed, 0, False, again, why, earlier_failed=True)
+                executor = self._executor
+                assert executor is not None
+                plan = _planned(executor, program, on_step, undo=True)
+            except KeyboardInterrupt as stop:  # e.g. while the hand model is built
+                raise stop if isinstance(stop, Interrupted) else Interrupted(BEFORE) from None
+        kept = plan.error is None
+        if kept:
+            self._keep(typed, after)
+        return Outcome(plan, first, kept, again, why)
 
     def _keep(self, typed: Typed, after: Continuation) -> None:
         self.typed.append(typed)
         self.after = after
 
-    def _earlier(self, program: Program, method: str) -> list[Program] | None:
-        """None when the session's plan can go on with ``program`` (same method, same world),
-        else the kept statements compiled again, to be planned again first."""
+    def _earlier(self, program: Program, method: str) -> tuple[str, list[Program] | None]:
+        """``(why, None)`` when the session's plan can go on with ``program`` (same method, same
+        world), else what changed and the kept statements compiled again, to be planned again."""
         current = self._executor
-        if current is not None and current.method == method and current.same_world(program):
-            return None
+        if current is None and not self.count:
+            return "", []  # a first move: nothing to plan again
+        if current is None:  # stopped while planning them again: again
+            why = ""
+        elif current.method != method:
+            why = "the force method"
+        elif not current.same_world(program):
+            why = "the environment"
+        else:
+            return "", None
         programs, after = [], Continuation()
         for typed in self.typed:
             earlier, after = self.session.continue_statements(typed.source, after)
             programs.append(earlier)
-        return programs
+        return why, programs
 
     def _plan_again(
         self, program: Program, method: str, earlier: list[Program], on_step: Callable[[int], None] | None

@@ -10,7 +10,10 @@ feed is checked against what the session holds, at a cost that does not grow wit
 (the 4,000th definition costs what the 1st did), and undone on error.  The result is what
 checking all the feeds at once would give: a feed that changes the hand or the object also
 checks the session's grasps and tasks again against it.  Compiling (a ``run``, typed statements)
-walks only the call being compiled.
+walks only the call being compiled.  Statements typed one entry after the other compile each
+on its own, after the earlier ones (:meth:`Session.continue_statements` with a
+:class:`Continuation`: the grasp held, the nominal pose reached, the moves' numbering and the
+samples so far), as they would in one task.
 """
 
 from __future__ import annotations

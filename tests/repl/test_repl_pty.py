@@ -121,3 +121,68 @@ def test_dex_repl_in_a_terminal(tmp_path: Path) -> None:
         _quit(again)
     finally:
         again.close(force=True)
+
+
+#: A long move (10,001 steps, tens of seconds to plan): time to see its progress and stop it.
+LONG_MOVE = "FREE_MOVE translate (0, 0, -5) mm in hand over 100 s step 10 ms force weight"
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_the_plan_and_keeps_the_session_and_ctrl_d_leaves(tmp_path: Path) -> None:
+    history, log = tmp_path / "history", tmp_path / "pty.log"
+    child = _spawn(history, log)
+    try:
+        _complete(child, ":load programs/peg_in")  # line 1: a path completed by Tab
+        child.send("\r")
+        child.expect("loaded programs/peg_in_hole.dex")
+        child.send("grasp tripod\r")  # line 2
+        child.expect("no moves")
+        child.send(LONG_MOVE + "\r")  # line 3
+        child.expect(
+            r"planning move 0.* [1-9]\d*/10001\S* steps\S* \S*0:00:\d\d\S* \(Ctrl-C stops it\)"
+        )  # the bar
+        started = time.monotonic()
+        child.send("\x03")
+        child.expect(r"interrupted: the entry was stopped at move 0 \(FREE_MOVE, line 3\), step \d+")
+        child.expect("nothing of it is kept, and the session is as it was before it")
+        assert time.monotonic() - started < 10
+        child.expect("dex>")
+        child.send("approach(5 mm)\r")  # the definitions and the grasp are still there
+        child.expect(r" 0 FREE_MOVE +66 ")  # move 0 again: nothing of the stopped entry was kept
+        child.expect("dex>")
+        child.send("task t() {\r")
+        child.expect(r"\.\.\.")
+        child.send("\x03")  # while typing: the entry is dropped
+        child.expect("dex>")
+        child.send(":list\r")
+        child.expect(r"task +main")
+        child.expect("1 move\\(s\\) run in this session")
+        child.expect("dex>")
+        child.send("\x04")  # Ctrl-D: leaves at once
+        child.expect(pexpect.EOF)
+        child.close()
+        assert child.exitstatus == 0
+    finally:
+        child.close(force=True)
+    transcript = _plain(log.read_text(encoding="utf-8"))
+    after_ctrl_d = transcript.rsplit("1 move(s) run in this session", 1)[1]
+    assert "?" not in after_ctrl_d and "Traceback" not in transcript
+    assert "task t" not in history.read_text(encoding="utf-8").split(":list")[-1]
+
+
+def test_piped_input_shows_no_progress(tmp_path: Path) -> None:
+    """Nothing but the results on a pipe, however long the plan (touch() plans for over a second)."""
+    import subprocess
+
+    done = subprocess.run(
+        [sys.executable, "-m", "dexlang", "repl"],
+        input=":load programs/peg_in_hole.dex\ngrasp tripod\napproach(10 mm)\ntouch()\n",
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env=dict(os.environ, DEXLANG_HISTORY=str(tmp_path / "history")),
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == "" and "\x1b" not in done.stdout and "Ctrl-C" not in done.stdout
+    assert "guard 'object.fz > 200 mN' fired at t = 3.3058 s" in done.stdout
