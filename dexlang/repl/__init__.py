@@ -1,6 +1,7 @@
 """The interactive REPL (``dex repl``): :class:`~dexlang.repl.core.ReplCore` (lines in, text
-out), :mod:`~dexlang.repl.completion`, the terminal :mod:`~dexlang.repl.frontend` and the
-``repl`` subcommand in :mod:`~dexlang.repl.cli`.
+out), the session's moves planned as they are typed (:mod:`~dexlang.repl.moves`),
+:mod:`~dexlang.repl.completion`, the progress bar (:mod:`~dexlang.repl.progress`), the terminal
+:mod:`~dexlang.repl.frontend` and the ``repl`` subcommand in :mod:`~dexlang.repl.cli`.
 
 Importing this package or its ``cli`` module loads neither prompt_toolkit nor the runtime.
 """

@@ -80,11 +80,10 @@ def help_text(method: str | None = None) -> str:
 
 @dataclasses.dataclass
 class _Entry:
-    """One accepted definitions input: its text, where it came from and its first line."""
+    """One accepted definitions input: its text as typed or read, and where it came from."""
 
     text: str
     origin: str = REPL_FILE
-    line: int = 1
 
 
 _USE_FILE = re.compile(r'^(\s*use\s+)"([^"]+)"', re.MULTILINE)
@@ -204,7 +203,7 @@ class ReplCore:
         try:
             if self._is_statements(text):
                 return self._run_statements(typed)
-            return self._define(typed.source, REPL_FILE, line)
+            return self._define(typed.source, REPL_FILE)
         except DexError as err:
             return err.render()
         except KeyboardInterrupt as stop:
@@ -221,15 +220,21 @@ class ReplCore:
             return False
 
     # ------------------------------------------------------------------ definitions
-    def _define(self, text: str, origin: str, line: int = 1) -> str:
-        """Feed definitions to the session; a typed ``run`` is planned at once."""
+    def _define(self, text: str, origin: str) -> str:
+        """Feed definitions to the session; a typed ``run`` is planned at once (Ctrl-C stops
+        that plan; the definitions and the run stay)."""
         defined = self.session.feed(text, filename=origin)
-        self.entries.append(_Entry(text.lstrip("\n") if origin == REPL_FILE else text, origin, line))
+        self.entries.append(_Entry(text.lstrip("\n") if origin == REPL_FILE else text, origin))
         runs = [name for name, kind in defined if kind == "run"]
         described = ", ".join(f"{kind} {name}" for name, kind in defined if kind != "run")
         out = [f"defined {described}"] if described else []
         if runs and origin == REPL_FILE:
-            out.append(self._plan_program(self.session.compile(), f"run {self.session.run_call}"))
+            call = f"run {self.session.run_call}"
+            try:
+                out.append(self._plan_program(self.session.compile(), call))
+            except KeyboardInterrupt as stop:
+                kept = "the definitions and the run stay (:plan plans it again)"
+                out.append(_interrupted(stop, f"the plan of {call}", kept))
         elif runs:
             out.append(f"(has run {self.session.run_call}: :plan plans it)")
         return "\n".join(out)
@@ -244,6 +249,7 @@ class ReplCore:
         plan, program = outcome.plan, self.moves.program
         if plan is None:
             return "ok (no moves)"
+        assert program is not None  # the entry's, compiled before it was planned
         new = [m for m in plan.moves if m.index >= outcome.first]
         lines = [*_replanned(outcome), summary_table(dataclasses.replace(plan, moves=new))]
         if outcome.kept:

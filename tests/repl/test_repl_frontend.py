@@ -86,3 +86,55 @@ def test_importing_the_cli_modules_loads_no_heavy_front_end() -> None:
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]"
+
+
+def test_files_on_the_command_line_are_not_lines_of_the_session(tmp_path: Path) -> None:
+    done = subprocess.run(
+        [sys.executable, "-m", "dexlang", "repl", "programs/peg_in_hole.dex"],
+        input="const b = peg_radius + 1 s\n",
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env=dict(os.environ, **{HISTORY_ENV: str(tmp_path / "hist")}),
+        timeout=60,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[0] == "loaded programs/peg_in_hole.dex"
+    assert done.stdout.splitlines()[-3:] == [
+        "<repl>:1:11: error: cannot add a length (mm) and a time (s)",
+        "    const b = peg_radius + 1 s",
+        "              ^^^^^^^^^^^^^^^^",
+    ]
+
+
+@pytest.mark.slow
+def test_ctrl_c_on_a_piped_session_stops_the_plan_and_the_script_goes_on(tmp_path: Path) -> None:
+    """SIGINT (Ctrl-C at the terminal the pipe was started from) during a long plan."""
+    import signal
+    import time
+
+    child = subprocess.Popen(
+        [sys.executable, "-m", "dexlang", "repl"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=ROOT,
+        env=dict(os.environ, **{HISTORY_ENV: str(tmp_path / "hist")}),
+    )
+    assert child.stdin is not None and child.stdout is not None
+    child.stdin.write(":load programs/peg_in_hole.dex\ngrasp tripod\n")
+    child.stdin.write("FREE_MOVE translate (0, 0, -5) mm in hand over 100 s step 10 ms force weight\n")
+    child.stdin.flush()
+    for _ in range(4):  # loaded, defined, has run, ok (no moves): the long move is planning now
+        child.stdout.readline()
+    time.sleep(3)
+    child.send_signal(signal.SIGINT)
+    child.stdin.write("approach(5 mm)\n:quit\n")
+    child.stdin.close()
+    assert child.wait(timeout=120) == 0
+    out, err = child.stdout.read(), child.stderr.read() if child.stderr else ""
+    assert "Traceback" not in err, err
+    lines = out.splitlines()
+    assert lines[0].startswith("interrupted: the entry was stopped at move 0 (FREE_MOVE, line 3), step ")
+    assert lines[3].split()[:3] == ["0", "FREE_MOVE", "66"]  # move 0: nothing of the stopped entry kept

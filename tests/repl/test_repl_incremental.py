@@ -232,3 +232,20 @@ def test_another_method_plans_the_session_again_with_it() -> None:
         PEG.read_text().replace("  touch()\n  insert()\n", "  approach(2 mm)\n"), str(PEG), ROOT
     )
     assert_same_plan(core.plan, plan_program(program, "socp"))
+
+
+def test_ctrl_c_during_a_typed_runs_plan_keeps_the_run() -> None:
+    @contextmanager
+    def interrupting(total: int, what: str) -> Iterator[Callable[[int], None]]:
+        def on_step(n: int) -> None:
+            raise KeyboardInterrupt
+
+        yield on_step
+
+    core = ReplCore(ROOT, progress=interrupting)
+    core.feed_line(":load programs/peg_in_hole.dex")
+    assert core.feed_line("run main()") == (
+        "interrupted: the plan of run main() was stopped at move 0 (FREE_MOVE, line 66), step 65, "
+        "t = 1.28 s; nothing of it is kept, the definitions and the run stay (:plan plans it again)"
+    )
+    assert core.session.run_call == "main()" and core.plan is None
