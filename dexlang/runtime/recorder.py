@@ -8,7 +8,7 @@ per step.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -113,16 +113,24 @@ class BlockRecorder:
         self.lambda_basis = str(fo.basis[start + s_count - 1])
         self.count += s_count
 
+    def copy(self) -> BlockRecorder:
+        """A recorder with the steps recorded so far, recording on independently of this one."""
+        parts = {name: list(chunks) for name, chunks in self.parts.items()}
+        return replace(self, parts=parts, violations=dict(self.violations))
+
     def block(self) -> StepBlock:
-        """The recorded steps as one :class:`StepBlock` (each field's chunks joined and then
-        let go, so that the block is never held twice)."""
+        """The recorded steps as one :class:`StepBlock`.  Each field's chunks are joined and
+        the recorder keeps the joined array as its one chunk (shared with the block, so that
+        the steps are never held twice), so that it can record on after the block is shown
+        (a plan that goes on: :meth:`dexlang.runtime.Executor.extend`)."""
         joined: dict[str, np.ndarray] = {}
         for name in _FIELDS:
-            parts = self.parts.pop(name)
+            parts = self.parts[name]
             if name == "lam":
                 width = max((p.shape[1] for p in parts), default=0)
                 parts = [np.pad(p, ((0, 0), (0, width - p.shape[1]))) for p in parts]
             joined[name] = np.concatenate(parts)
+            self.parts[name] = [joined[name]]
             del parts
         contacts = tuple(
             ContactInfo(s.finger, s.model, *s.kind.plan_friction(s), s.f_max) for s in self.specs

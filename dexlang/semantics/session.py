@@ -9,8 +9,11 @@ Checking is incremental (a :class:`~dexlang.semantics.checker.Checker` kept acro
 feed is checked against what the session holds, at a cost that does not grow with the session
 (the 4,000th definition costs what the 1st did), and undone on error.  The result is what
 checking all the feeds at once would give: a feed that changes the hand or the object also
-checks the session's grasps and tasks again against it.  Compiling (a ``run``, typed statements)
-walks only the call being compiled.
+checks the session's grasps and tasks again against it.  Checking a run (a ``run``, typed
+statements) walks only the call being checked and gives a :class:`CheckedRun`, which the
+compiler (:func:`dexlang.compiler.compile_checked`, a later stage) compiles.  Statements typed
+one entry after the other are each checked on their own, after the grasp the earlier ones
+ended with (the REPL carries the pose, numbering and samples on: :mod:`dexlang.repl.moves`).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from dexlang.semantics.checker import Checker
 from dexlang.semantics.evaluate import FUNCTIONS, did_you_mean
 from dexlang.semantics.model import CheckedProgram
 from dexlang.semantics.modules import load_source
+from dexlang.semantics.tasks import NO_GRASP
 from dexlang.source import split_lines
 from dexlang.syntax import ast, parse, parse_statements
 from dexlang.syntax.lexicon import unclosed_bracket
@@ -35,6 +39,16 @@ __all__ = ["Session", "Defined", "CheckedRun"]
 Defined = tuple[str, str]
 
 _REPL_TASK = "__repl__"
+
+
+class CheckedRun(NamedTuple):
+    """A run checked against the session: the program, the text of every source it uses (for
+    error carets) and the grasp its moves end with (``""``: none), what
+    :func:`dexlang.compiler.compile_checked` takes (``compile_checked(run.program, run.sources)``)."""
+
+    program: CheckedProgram
+    sources: dict[str, str]
+    grasp: str = NO_GRASP
 
 
 def _strip_runs(module: ast.Module) -> tuple[ast.Module, list[ast.RunAst]]:
@@ -77,14 +91,6 @@ def _span_text(text: str, span: SourceSpan) -> str:
     return "\n".join(lines)
 
 
-class CheckedRun(NamedTuple):
-    """A run checked against the session: the program and the text of every source it uses
-    (for error carets), what :func:`dexlang.compiler.compile_checked` takes."""
-
-    program: CheckedProgram
-    sources: dict[str, str]
-
-
 class Session:
     """Definitions accumulated over several inputs; ``base_dir`` anchors ``use "file.dex"``."""
 
@@ -98,7 +104,10 @@ class Session:
 
     # ------------------------------------------------------------------ feeding
     def feed(self, text: str, filename: str = "<repl>") -> list[Defined]:
-        """Add the definitions in ``text``; returns what it defined (imports included)."""
+        """Add the definitions in ``text``; returns what it defined (imports included).
+
+        Whatever stops it - an error in ``text``, or an exception such as ``KeyboardInterrupt``
+        (Ctrl-C at the REPL) anywhere on the way - leaves the session as it was."""
         loaded, done = load_source(text, filename, self.base_dir, self._loaded)
         if loaded.errors:
             raise SourceErrors(loaded.errors)
@@ -106,21 +115,27 @@ class Session:
         new_modules = loaded.modules[:-1] + [main]
         checker = self._checker
         mark = checker.mark()
-        diag = checker.diagnostics()
-        hand, obj = checker.defs.hand, checker.defs.object
-        tasks = checker.define(new_modules, diag, main=None)
-        if checker.defs.hand is not hand or checker.defs.object is not obj:
-            checker.recheck(self._modules, diag)
-        checker.check_alone(tasks, diag)
-        if diag.errors:
+        before = len(self._modules), self._loaded, self._run, self._run_text
+        try:
+            diag = checker.diagnostics()
+            hand, obj = checker.defs.hand, checker.defs.object
+            tasks = checker.define(new_modules, diag, main=None)
+            if checker.defs.hand is not hand or checker.defs.object is not obj:
+                checker.recheck(self._modules, diag)
+            checker.check_alone(tasks, diag)
+            if diag.errors:
+                raise SourceErrors(diag.errors)
+            self._modules.extend(new_modules)
+            self._loaded = done
+            if runs:
+                self._run, self._run_text = runs[-1], {filename: text}
+        except BaseException:
             checker.rollback(mark)
-            raise SourceErrors(diag.errors)
-        self._modules.extend(new_modules)
-        self._loaded = done
+            del self._modules[before[0] :]
+            self._loaded, self._run, self._run_text = before[1:]
+            raise
         defined = [d for m in new_modules for d in _defined(m)]
         if runs:
-            self._run = runs[-1]
-            self._run_text = {filename: text}
             defined.append((runs[-1].task.name, "run"))
         return defined
 
@@ -165,23 +180,26 @@ class Session:
         return _span_text(text, self._run.span).removeprefix("run").strip()
 
     # ------------------------------------------------------------------ runs
-    def check_run(self, run_call: str | None = None) -> CheckedRun:
-        """The checked program for ``run TASK(args)`` (``run_call`` like ``insert(2 mm)``;
-        default: the last ``run`` fed), for :func:`dexlang.compiler.compile_checked`."""
+    def check_run(self, run_call: str | None = None, filename: str = "<run>") -> CheckedRun:
+        """The checked program for ``run TASK(args)`` (``run_call`` like ``insert(2 mm)``, or a
+        whole ``run`` line, which may stand at a later line of ``filename`` after empty ones;
+        default: the last ``run`` fed)."""
         if run_call is None:
             if self._run is None:
                 raise UsageError("nothing to run: give a task call, e.g. main()")
             return self._check_run(self._run, self._run_text, [])
-        text = run_call.strip()
-        text = text if text.startswith("run ") else f"run {text}"
-        module = parse(text, "<run>")
+        stripped = run_call.strip()
+        text = run_call if stripped.startswith("run ") else f"run {stripped}"
+        module = parse(text, filename)
         runs = [i for i in module.items if isinstance(i, ast.RunAst)]
         if len(runs) != 1 or len(module.items) != 1:
-            raise UsageError(f"not a task call: {run_call}")
-        return self._check_run(runs[0], {"<run>": text}, [])
+            raise UsageError(f"not a task call: {stripped}")
+        return self._check_run(runs[0], {filename: text}, [])
 
-    def check_statements(self, text: str, filename: str = "<repl>") -> CheckedRun:
-        """The checked program of task-body statements typed on their own (moves, calls, ``grasp``)."""
+    def check_statements(self, text: str, filename: str = "<repl>", grasp: str = NO_GRASP) -> CheckedRun:
+        """The checked program of task-body statements typed on their own (moves, calls,
+        ``grasp``), after earlier ones that ended holding ``grasp``; checking costs the new
+        statements alone, so a session's moves typed one by one are each checked once."""
         body = parse_statements(text, filename)
         span = body[0].span if body else None
         if span is None:
@@ -189,21 +207,24 @@ class Session:
         task = ast.TaskAst(ast.Ident(_REPL_TASK, span), (), body, span)
         run = ast.RunAst(ast.Ident(_REPL_TASK, span), (), span)
         extra = ast.Module(f"{filename}\0task", "", (task,))
-        return self._check_run(run, {filename: text}, [extra])
+        return self._check_run(run, {filename: text}, [extra], grasp)
 
-    def _check_run(self, run: ast.RunAst, sources: dict[str, str], extra: list[ast.Module]) -> CheckedRun:
-        """Check ``extra`` (statements typed on their own) and walk ``run`` against the session,
-        expanding its moves; the session is left as it was."""
+    def _check_run(
+        self, run: ast.RunAst, sources: dict[str, str], extra: list[ast.Module], grasp: str = NO_GRASP
+    ) -> CheckedRun:
+        """Check ``extra`` (statements typed on their own) and walk ``run`` against the session
+        from ``grasp``, expanding its moves; the session is left as it was."""
         checker = self._checker
         mark = checker.mark()
         diag = checker.diagnostics(sources)
         try:
             checker.define(extra, diag, main=None)
-            moves = checker.moves(run, diag, checker.walker(diag), compile_mode=True)
+            walker = checker.walker(diag)
+            moves = checker.moves(run, diag, walker, compile_mode=True, grasp=grasp)
             if diag.errors:
                 raise SourceErrors(diag.errors)
             assert moves is not None  # None only with an error reported
             program = checker.program(run.span.file, moves)
         finally:
             checker.rollback(mark)
-        return CheckedRun(program, dict(diag.sources))
+        return CheckedRun(program, dict(diag.sources), walker.grasp)
