@@ -108,7 +108,13 @@ class JointDef:
 
 @dataclass(frozen=True)
 class FingerDef:
-    """One finger: base transform ``A_b,h``/``h r_b,h`` (report sec. 3.2), joints, tip."""
+    """One finger: base transform ``A_b,h``/``h r_b,h`` (report sec. 3.2), joints, tip.
+
+    In a URDF hand (:class:`HandDef` ``urdf``) ``base`` is the identity and ``joints`` is empty
+    (both come from the URDF), and ``tip_origin`` is ``C_f`` in the frame of the finger's URDF
+    tip link: the fingertip centre at ``tip_origin.position`` (m, link frame), the axes of
+    ``C_f`` the columns of ``tip_origin.rotation`` (the identity: the link frame is ``C_f``).
+    """
 
     name: str
     base: Transform
@@ -123,9 +129,14 @@ class HandDef:
     """A hand: fingers as branches from ``C_h``.
 
     ``urdf``: when the hand comes from a URDF file (absolute path), ``fingers`` still lists
-    each finger with its ``tip_radius``; ``urdf_tip_frames`` names each finger's fingertip
-    frame in that URDF, in finger order, and ``joints`` may be empty (the kinematic core reads
-    them from the URDF).
+    each finger with its ``tip_radius`` and its fingertip frame's place in the tip link
+    (``tip_origin``); ``urdf_tip_frames`` names each finger's tip link in that URDF, in finger
+    order, and ``joints`` may be empty (the kinematic core reads them from the URDF).
+    ``urdf_root`` is the URDF's root link frame in ``C_h`` (the identity: the root link is the
+    hand frame); ``urdf_torque`` maps URDF joint names to the torque limits ``[lo, hi]`` N·m
+    that replace the URDF's ``effort`` (``[-effort, effort]``) for those joints.
+    ``sources`` says where each part of a URDF hand came from, as the plan's ``hand.sources``
+    (:mod:`dexlang.semantics.definitions`, ``docs/plan-format.md``); empty for other hands.
     """
 
     name: str
@@ -134,6 +145,9 @@ class HandDef:
     urdf_tip_frames: tuple[str, ...] = ()
     sensors: tuple[str, ...] = ("object_wrench", "contact_force", "joint_torque", "object_position")
     span: SourceSpan | None = None
+    urdf_root: Transform = field(default_factory=Transform.identity)
+    urdf_torque: dict[str, tuple[float, float]] = field(default_factory=dict)
+    sources: dict[str, str] = field(default_factory=dict)
 
     def finger_index(self, name: str) -> int:
         return [f.name for f in self.fingers].index(name)

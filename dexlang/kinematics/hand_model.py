@@ -6,8 +6,12 @@ products are Pinocchio's forward kinematics of a model whose universe frame is `
 finger's first joint is placed at ``base * joints[0].origin``, each further joint at its own
 ``origin`` after the previous one, and the fingertip frame ``C_f`` is an operational frame at
 ``tip_origin`` after the last joint (IR conventions in :mod:`dexlang.compiled.ir`).  URDF hands
-are loaded with ``pinocchio.buildModelFromUrdf``; the URDF's root link is ``C_h`` and each
-finger is the chain of joints from the universe to the named fingertip frame.
+are loaded with ``pinocchio.buildModelFromUrdf`` and placed as the program says: the URDF's
+root link sits at ``urdf_root`` in ``C_h`` (every joint and frame hanging from the universe is
+moved by it, so forward kinematics, Jacobians and the URDF's visuals all follow), each finger is
+the chain of joints from the universe to its tip link, ``C_f`` is an operational frame at the
+finger's ``tip_origin`` in that link, and a joint's torque limits are the URDF's
+``[-effort, effort]`` unless ``urdf_torque`` replaces them.
 
 Only revolute one-degree-of-freedom joints are supported (the report's hands); a hand whose
 fingers share a joint (a wrist) is rejected.
@@ -15,7 +19,7 @@ fingers share a joint (a wrist) is rejected.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -48,6 +52,28 @@ def _joint_model(joint: JointDef) -> pin.JointModel:
     return pin.JointModelRevoluteUnaligned(axis)
 
 
+def _place_root(model: pin.Model, root: pin.SE3) -> None:
+    """Put the URDF's root link at ``root`` in ``C_h`` (the universe): every joint and frame
+    attached to the universe is moved by it (the universe frame itself stays ``C_h``)."""
+    for j in range(1, model.njoints):
+        if model.parents[j] == 0:
+            model.jointPlacements[j] = root * model.jointPlacements[j]
+    for f in range(1, len(model.frames)):
+        if model.frames[f].parentJoint == 0:
+            model.frames[f].placement = root * model.frames[f].placement
+
+
+def _chain(model: pin.Model, frame_id: int) -> list[int]:
+    """The joints from the universe down to the joint carrying frame ``frame_id``, base first."""
+    chain: list[int] = []
+    j = int(model.frames[frame_id].parentJoint)
+    while j != 0:
+        chain.append(j)
+        j = int(model.parents[j])
+    chain.reverse()
+    return chain
+
+
 class HandModel:
     """The Pinocchio model of a hand and per-finger bookkeeping.
 
@@ -62,7 +88,8 @@ class HandModel:
     * ``tip_radius`` (fno,) m; ``tip_frame_ids``; ``tip_joint_ids`` (the joint carrying ``C_f``);
     * ``tip_placements`` (fno, 4, 4) - ``C_f`` in its parent joint frame;
     * ``jno`` - joints per finger; ``reach`` (fno,) - sum of link offsets plus tip radius, m,
-      the characteristic length used to make the rolling equations dimensionless.
+      the characteristic length used to make the rolling equations dimensionless;
+    * ``sources`` - where each part of a URDF hand came from (the plan's ``hand.sources``).
     """
 
     def __init__(
@@ -74,10 +101,12 @@ class HandModel:
         tip_radius: Sequence[float],
         torque_limits: Sequence[np.ndarray],
         joint_names: Sequence[Sequence[str]] | None = None,
+        sources: Mapping[str, str] | None = None,
     ) -> None:
         self.model = model
         self.data = model.createData()
         self.name = name
+        self.sources: dict[str, str] = dict(sources or {})
         self.finger_names: tuple[str, ...] = tuple(finger_names)
         self.nq: int = int(model.nq)
         if model.nq != model.nv:
@@ -94,17 +123,10 @@ class HandModel:
             int(model.frames[f].parentJoint) for f in self.tip_frame_ids
         )
         self.tip_placements = np.stack([model.frames[f].placement.homogeneous for f in self.tip_frame_ids])
-        chains: list[list[int]] = []
-        for i, jid in enumerate(self.tip_joint_ids):
-            chain: list[int] = []
-            j = jid
-            while j != 0:
-                chain.append(j)
-                j = int(model.parents[j])
-            chain.reverse()
+        chains = [_chain(model, f) for f in self.tip_frame_ids]
+        for i, chain in enumerate(chains):
             if not chain:
                 raise DexError(f"hand '{name}': finger '{self.finger_names[i]}' has no joints")
-            chains.append(chain)
         used: dict[int, str] = {}
         for i, chain in enumerate(chains):
             for j in chain:
@@ -220,25 +242,33 @@ class HandModel:
         if len(hand.urdf_tip_frames) != len(hand.fingers):
             raise DexError(f"hand '{hand.name}': name one fingertip frame per finger")
         model = pin.buildModelFromUrdf(str(path))
+        _place_root(model, _se3(hand.urdf_root))
         tip_ids: list[int] = []
         for finger, frame in zip(hand.fingers, hand.urdf_tip_frames, strict=True):
-            if not model.existFrame(frame):
-                names = sorted({f.name for f in model.frames})
+            if not model.existFrame(frame, pin.FrameType.BODY):  # a link (a joint may share its name)
+                names = sorted({f.name for f in model.frames if f.type == pin.FrameType.BODY})
                 raise DexError(
-                    f"hand '{hand.name}': finger '{finger.name}': no frame '{frame}' in {path.name} "
-                    f"(frames: {', '.join(names)})"
+                    f"hand '{hand.name}': finger '{finger.name}': no link '{frame}' in {path.name} "
+                    f"(links: {', '.join(names)})"
                 )
-            tip_ids.append(int(model.getFrameId(frame)))
-        effort = np.asarray(model.effortLimit, dtype=float)
-        torque: list[np.ndarray] = []
-        for fid in tip_ids:
-            j = int(model.frames[fid].parentJoint)
-            chain = []
-            while j != 0:
-                chain.append(j)
-                j = int(model.parents[j])
-            chain.reverse()
-            torque.append(np.array([[-effort[model.idx_vs[j]], effort[model.idx_vs[j]]] for j in chain]))
+            link_id = int(model.getFrameId(frame, pin.FrameType.BODY))
+            link = model.frames[link_id]
+            tip = pin.Frame(
+                f"{finger.name}_tip",
+                link.parentJoint,
+                link_id,
+                link.placement * _se3(finger.tip_origin),
+                pin.FrameType.OP_FRAME,
+            )
+            tip_ids.append(int(model.addFrame(tip)))
+        chains = [_chain(model, fid) for fid in tip_ids]
+        finger_joints = {str(model.names[j]) for chain in chains for j in chain}
+        stray = sorted(set(hand.urdf_torque) - finger_joints)
+        if stray:
+            raise DexError(
+                f"hand '{hand.name}': torque limits for '{stray[0]}', which is not a joint of any finger"
+            )
+        torque = [cls._urdf_torque(model, hand, chain) for chain in chains]
         return cls(
             model,
             hand.name,
@@ -246,7 +276,22 @@ class HandModel:
             tip_ids,
             [f.tip_radius for f in hand.fingers],
             torque,
+            sources=hand.sources,
         )
+
+    @staticmethod
+    def _urdf_torque(model: pin.Model, hand: HandDef, chain: list[int]) -> np.ndarray:
+        """(jno, 2) torque limits of a URDF finger's ``chain``: ``[-effort, effort]`` from the
+        URDF, or the program's ``urdf_torque``; ``model.effortLimit`` is kept in step."""
+        effort = np.array(model.effortLimit, dtype=float)
+        rows = []
+        for j in chain:
+            k = int(model.idx_vs[j])
+            lo, hi = hand.urdf_torque.get(str(model.names[j]), (-effort[k], effort[k]))
+            effort[k] = max(abs(lo), abs(hi))
+            rows.append((float(lo), float(hi)))
+        model.effortLimit = effort
+        return np.array(rows, dtype=float).reshape(len(chain), 2)
 
     # ------------------------------------------------------------------ queries
     @property

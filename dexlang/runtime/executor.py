@@ -344,6 +344,7 @@ def hand_info(hand: HandModel) -> HandInfo:
                 strict=True,
             )
         ),
+        dict(hand.sources),
     )
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
@@ -44,7 +45,7 @@ from dexlang.semantics.urdf import FINGER_JOINT_TYPES, UrdfJoint, UrdfProblem, U
 from dexlang.semantics.values import Values, fmt, rotation_between
 from dexlang.syntax import ast
 
-__all__ = ["SENSOR_KINDS", "SURFACES", "DefinitionReader"]
+__all__ = ["SENSOR_KINDS", "SURFACES", "DefinitionReader", "urdf_sources"]
 
 #: What a hand can measure (``sensors`` in a hand; all four when not declared).
 SENSOR_KINDS = ("object_wrench", "contact_force", "joint_torque", "object_position")
@@ -70,6 +71,10 @@ _HOLE_PROPS = ("at", "axis", "diameter", "depth", "chamfer", "stiffness", "mu", 
 _CONTACT_PROPS = ("model", "mu", "mu_n", "fmax")
 #: The components of a hole's ``error`` (hole frame): the insertion simulator's plane.
 HOLE_ERROR_AXES = ("x", "z", "phi_y")
+
+
+#: A finger of either kind of hand (:meth:`DefinitionReader._unique`).
+_F = TypeVar("_F", ast.FingerAst, ast.UrdfFingerAst)
 
 
 def _compose(a: Transform, b: Transform) -> Transform:
@@ -139,21 +144,13 @@ class DefinitionReader:
     def hand(self, node: ast.HandAst) -> HandDef | None:
         """A hand with explicit finger chains."""
         fingers: list[FingerDef] = []
-        names: dict[str, ast.Ident] = {}
         ok = True
         if not node.fingers:
             self.diag.error(f"hand '{node.name.name}' has no fingers", node.name.span)
             ok = False
-        for finger in node.fingers:
-            if finger.name.name in names:
-                self.diag.error(
-                    f"finger '{finger.name.name}' is defined twice",
-                    finger.name.span,
-                    f"first defined at line {names[finger.name.name].span.line}",
-                )
-                ok = False
-                continue
-            names[finger.name.name] = finger.name
+        unique = self._unique(node.fingers)
+        ok = ok and len(unique) == len(node.fingers)
+        for finger in unique:
             built = self.finger(finger)
             ok = ok and built is not None
             if built is not None:
@@ -302,29 +299,29 @@ class DefinitionReader:
     def urdf_hand(self, node: ast.UrdfHandAst) -> HandDef | None:
         """A hand from a URDF file, checked (:mod:`dexlang.semantics.urdf`) before Pinocchio
         reads it; the fingertip frames must be links of it, each at the end of a chain of
-        bounded joints of its own."""
+        bounded joints of its own.  The program places it: ``root`` (the root link in ``C_h``),
+        each finger's ``offset`` and ``rotation`` (``C_f`` in its tip link) and ``joint NAME {
+        torque .. }`` (limits that replace the URDF's effort); :func:`urdf_sources` records
+        where each value came from."""
         tree = self._urdf_tree(node)
         if tree is None:
             return None
         fingers, frames, ok = [], [], True
         owners: dict[str, str] = {}
-        for finger in node.fingers:
+        for finger in self._unique(node.fingers):
             if finger.tip_frame not in tree.links:
                 hint = did_you_mean(finger.tip_frame, tree.links)
                 self.diag.error(f"the URDF has no link '{finger.tip_frame}'", finger.tip_frame_span, hint)
                 ok = False
             elif not self._urdf_chain(tree, finger, owners):
                 ok = False
-            radius = self.v.scalar(finger.radius, self.scope, LENGTH, "the fingertip radius", positive=True)
-            if radius is None:
+            built = self.urdf_finger(finger)
+            if built is None:
                 ok = False
                 continue
-            fingers.append(
-                FingerDef(
-                    finger.name.name, Transform.identity(), (), Transform.identity(), radius, span=finger.span
-                )
-            )
+            fingers.append(built)
             frames.append(finger.tip_frame)
+        ok = ok and len(fingers) == len(node.fingers)
         if not node.fingers:
             self.diag.error(
                 f"hand '{node.name.name}' names no fingertip frames",
@@ -332,8 +329,10 @@ class DefinitionReader:
                 'add e.g. finger ff tip_frame "fftip" radius 8 mm',
             )
             ok = False
+        root = self.urdf_root(node)
+        torque = self.urdf_torque(node, tree, owners if ok else None)
         sensors = self.sensors(node.sensors)
-        if not ok or sensors is None:
+        if not ok or root is None or torque is None or sensors is None:
             return None
         return HandDef(
             node.name.name,
@@ -342,7 +341,148 @@ class DefinitionReader:
             urdf_tip_frames=tuple(frames),
             sensors=sensors,
             span=node.span,
+            urdf_root=root,
+            urdf_torque={name: limits for name, (limits, _) in torque.items()},
+            sources=urdf_sources(node, tree, self._urdf_path(node), {n: s for n, (_, s) in torque.items()}),
         )
+
+    def _unique(self, fingers: tuple[_F, ...]) -> list[_F]:
+        """The fingers whose names are not taken by an earlier one (each repeat is an error)."""
+        first: dict[str, ast.Ident] = {}
+        out = []
+        for finger in fingers:
+            name = finger.name.name
+            if name in first:
+                self.diag.error(
+                    f"finger '{name}' is defined twice",
+                    finger.name.span,
+                    f"first defined at line {first[name].span.line}",
+                )
+                continue
+            first[name] = finger.name
+            out.append(finger)
+        return out
+
+    def urdf_finger(self, node: ast.UrdfFingerAst) -> FingerDef | None:
+        """A URDF hand's finger: its tip radius and ``C_f`` in its tip link (``offset`` and
+        ``rotation``, both optional: the link frame is ``C_f``)."""
+        name = node.name.name
+        found = self.props(node.props, ("radius", "offset"), "a URDF finger")
+        radius = self._scalar(
+            self._need(found, "radius", f"finger '{name}'", node.name.span, "8 mm"),
+            LENGTH,
+            "the fingertip radius",
+            positive=True,
+        )
+        offset = self._vector(found.get("offset"), LENGTH, f"the tip offset of '{name}'")
+        rotation = self._single_rotation(node.rotations, f"the tip rotation of '{name}'")
+        if radius is None or ("offset" in found and offset is None) or rotation is None:
+            return None
+        tip = Transform(np.zeros(3) if offset is None else offset, rotation)
+        return FingerDef(name, Transform.identity(), (), tip, radius, span=node.span)
+
+    def _single_rotation(self, rotations: tuple[ast.Rotation, ...], what: str) -> np.ndarray | None:
+        """The one ``rotation`` of a clause list (the identity when there is none)."""
+        if len(rotations) > 1:
+            self.diag.error(
+                f"{what} is given twice", rotations[1].span, f"first given at line {rotations[0].span.line}"
+            )
+            return None
+        return self.v.rotation(rotations[0], self.scope, what) if rotations else np.eye(3)
+
+    def urdf_root(self, node: ast.UrdfHandAst) -> Transform | None:
+        """Where the URDF's root link sits in ``C_h`` (``root at P [rotation R]``; without a
+        ``root`` clause the root link is the hand frame)."""
+        if len(node.roots) > 1:
+            self.diag.error(
+                "the root is placed twice",
+                node.roots[1].span,
+                f"first placed at line {node.roots[0].span.line}; give 'at' and 'rotation' in one 'root'",
+            )
+            return None
+        if not node.roots:
+            return Transform.identity()
+        root = node.roots[0]
+        position = (
+            np.zeros(3)
+            if root.position is None
+            else self.v.vector(root.position, self.scope, LENGTH, "the root position")
+        )
+        rotation = self._single_rotation((root.rotation,) if root.rotation else (), "the root rotation")
+        if position is None or rotation is None:
+            return None
+        return Transform(position, rotation)
+
+    def urdf_torque(
+        self, node: ast.UrdfHandAst, tree: UrdfTree, owners: dict[str, str] | None
+    ) -> dict[str, tuple[tuple[float, float], SourceSpan]] | None:
+        """The ``joint NAME { torque [lo, hi] N*m }`` overrides: URDF joint -> (limits N·m, where
+        given).  Each names a joint of one of the fingers (``owners``: joint -> finger, None when
+        the fingers have errors and the joints are not checked against them) once, and gives
+        nothing but ``torque``: a URDF joint's axis and limits are the URDF's."""
+        out: dict[str, tuple[tuple[float, float], SourceSpan]] = {}
+        ok = True
+        for joint in node.joints:
+            name = joint.name.name
+            limits = self._urdf_joint_torque(joint, tree, owners)
+            if name in out:
+                self.diag.error(
+                    f"joint '{name}' is given twice",
+                    joint.name.span,
+                    f"first given at line {out[name][1].line}",
+                )
+                ok = False
+            elif limits is None:
+                ok = False
+            else:
+                out[name] = (limits, joint.span)
+        return out if ok else None
+
+    def _urdf_joint_torque(
+        self, node: ast.JointAst, tree: UrdfTree, owners: dict[str, str] | None
+    ) -> tuple[float, float] | None:
+        """The torque limits one ``joint`` override gives, or None (errors reported)."""
+        name = node.name.name
+        ok = self._urdf_joint_known(node.name, tree, owners)
+        for prop in node.props:
+            if prop.key.name in ("axis", "limits"):
+                self.diag.error(
+                    f"the {prop.key.name} of joint '{name}' comes from the URDF",
+                    prop.key.span,
+                    "a URDF hand's joint takes only its torque limits, e.g. 'torque [-0.5, 0.5] N*m'",
+                )
+                ok = False
+        rest = tuple(p for p in node.props if p.key.name not in ("axis", "limits"))
+        found = self.props(rest, ("torque",), "a URDF hand's joint")
+        torque = self._interval(
+            self._need(found, "torque", f"joint '{name}'", node.name.span, "[-0.5, 0.5] N*m"),
+            MOMENT,
+            f"the torque limits of joint '{name}'",
+        )
+        return torque if ok and len(found) == len(rest) else None
+
+    def _urdf_joint_known(self, ident: ast.Ident, tree: UrdfTree, owners: dict[str, str] | None) -> bool:
+        """The joint an override names is a joint of one of the hand's fingers."""
+        name = ident.name
+        joint = tree.joints.get(name)
+        if joint is None:
+            movable = [j.name for j in tree.joints.values() if j.type != "fixed"]
+            hint = did_you_mean(name, owners or movable)
+            if hint is None and owners:
+                hint = f"the fingers' joints are {', '.join(owners)}"
+            self.diag.error(f"the URDF has no joint '{name}'", ident.span, hint)
+            return False
+        if owners is None or name in owners:
+            return True
+        message = (
+            f"joint '{name}' is fixed (URDF line {joint.line}); it has no torque to limit"
+            if joint.type == "fixed"
+            else f"joint '{name}' (URDF line {joint.line}) is not a joint of any finger of this hand"
+        )
+        self.diag.error(
+            message, ident.span, "torque limits apply to the joints from the root to a finger's tip_frame"
+        )
+        return False
 
     @staticmethod
     def _urdf_path(node: ast.UrdfHandAst) -> Path:
@@ -739,6 +879,53 @@ class DefinitionReader:
             self.diag.error(message, node.span)
             return False
         return True
+
+
+def _program(span: SourceSpan) -> str:
+    return f"program {Path(span.file).name}:{span.line}"
+
+
+def urdf_sources(
+    node: ast.UrdfHandAst, tree: UrdfTree, path: Path, torque: Mapping[str, SourceSpan]
+) -> dict[str, str]:
+    """Where each part of a checked URDF hand came from: the plan's ``hand.sources`` (key ->
+    text, ``docs/plan-format.md``).  ``torque``: the joints whose torque limits the program
+    gives, with where.  The text's first word says who gave the value (``urdf``, ``program``,
+    ``default``), the rest where:
+
+    * ``urdf``: the URDF file (absolute path);
+    * ``root``: ``program FILE:LINE`` (a ``root`` clause) or ``default (...)`` (the root link
+      is the hand frame);
+    * ``F.tip`` (``C_f`` of finger ``F``): ``urdf line N (link 'L')`` (the tip link as it is),
+      or ``program FILE:LINE (in link 'L', urdf line N)`` (moved by ``offset``/``rotation``);
+    * ``F.tip_radius``: ``program FILE:LINE``;
+    * ``F.J.limits`` and ``F.J.torque`` for each joint ``J`` of finger ``F`` (base first):
+      ``urdf line N`` (the joint's ``<limit>``; for torque its ``effort``, ``(effort)``
+      added), or for torque ``program FILE:LINE`` (a ``joint J { torque .. }``).
+    """
+    out = {"urdf": str(path)}
+    out["root"] = (
+        _program(node.roots[0].span)
+        if node.roots
+        else f"default (the URDF's root link '{tree.root}' is the hand frame)"
+    )
+    for finger in node.fingers:
+        name, link = finger.name.name, finger.tip_frame
+        moved = [p.span for p in finger.props if p.key.name == "offset"] + [r.span for r in finger.rotations]
+        out[f"{name}.tip"] = (
+            f"{_program(min(moved, key=lambda m: (m.line, m.column)))} (in link '{link}', urdf line {tree.links[link]})"
+            if moved
+            else f"urdf line {tree.links[link]} (link '{link}')"
+        )
+        radius = next(p for p in finger.props if p.key.name == "radius")
+        out[f"{name}.tip_radius"] = _program(radius.span)
+        for joint in (j for j in tree.chain(link) if j.type != "fixed"):
+            out[f"{name}.{joint.name}.limits"] = f"urdf line {joint.line}"
+            given = torque.get(joint.name)
+            out[f"{name}.{joint.name}.torque"] = (
+                _program(given) if given is not None else f"urdf line {joint.line} (effort)"
+            )
+    return out
 
 
 def _joint_problem(joint: UrdfJoint, finger: str, owners: dict[str, str]) -> str | None:

@@ -65,7 +65,8 @@ class UrdfProblem(DexError):
 
 @dataclass
 class UrdfJoint:
-    """A ``<joint>``: its name, type, parent and child links, limits (rad or m) and line."""
+    """A ``<joint>``: its name, type, parent and child links, limits (rad or m), effort
+    (N·m or N) and line."""
 
     name: str
     type: str
@@ -73,6 +74,7 @@ class UrdfJoint:
     child: str = ""
     lower: float = 0.0
     upper: float = 0.0
+    effort: float = 0.0
     has_limit: bool = False
     line: int = 0
 
@@ -83,6 +85,12 @@ class UrdfTree:
 
     links: dict[str, int] = field(default_factory=dict)
     joints: dict[str, UrdfJoint] = field(default_factory=dict)
+
+    @property
+    def root(self) -> str:
+        """The root link (the tree is checked: exactly one link is no joint's child)."""
+        children = {joint.child for joint in self.joints.values()}
+        return next(name for name in self.links if name not in children)
 
     def chain(self, link: str) -> list[UrdfJoint]:
         """The joints from the root down to ``link`` (fixed ones included; the tree is checked,
@@ -198,6 +206,7 @@ class _Reader:
             joint.has_limit = True
             joint.lower = float(attrs.get("lower", "0"))
             joint.upper = float(attrs.get("upper", "0"))
+            joint.effort = float(attrs.get("effort", "0"))
             if "effort" not in attrs or "velocity" not in attrs:
                 raise UrdfProblem(
                     f"line {self.line}: the <limit> of joint '{joint.name}' needs effort and velocity"

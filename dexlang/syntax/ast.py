@@ -35,6 +35,7 @@ __all__ = [
     "FingerAst",
     "HandAst",
     "UrdfFingerAst",
+    "UrdfRootAst",
     "UrdfHandAst",
     "ObjectAst",
     "HoleErrorAst",
@@ -264,18 +265,31 @@ class HandAst:
 
 @dataclass(frozen=True, slots=True)
 class UrdfFingerAst:
-    """``finger NAME tip_frame "LINK" radius R`` of a URDF hand."""
+    """``finger NAME tip_frame "LINK" radius R [offset V] [rotation ..]`` of a URDF hand:
+    ``props`` holds ``radius`` and ``offset`` (as :class:`Prop` s, in source order),
+    ``rotations`` every ``rotation`` given."""
 
     name: Ident
     tip_frame: str
     tip_frame_span: SourceSpan
-    radius: Expr
+    props: tuple[Prop, ...]
+    rotations: tuple[Rotation, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True, slots=True)
+class UrdfRootAst:
+    """``root at P [rotation R]`` or ``root rotation R``: the URDF's root link in the hand frame."""
+
+    position: Expr | None
+    rotation: Rotation | None
     span: SourceSpan
 
 
 @dataclass(frozen=True, slots=True)
 class UrdfHandAst:
-    """``hand NAME from urdf "FILE" { fingers }``."""
+    """``hand NAME from urdf "FILE" { fingers, root, joints, sensors }``; ``roots`` every
+    ``root`` clause given, ``joints`` the ``joint NAME { torque .. }`` overrides."""
 
     name: Ident
     path: str
@@ -283,6 +297,8 @@ class UrdfHandAst:
     fingers: tuple[UrdfFingerAst, ...]
     sensors: tuple[Ident, ...] | None
     span: SourceSpan
+    roots: tuple[UrdfRootAst, ...] = ()
+    joints: tuple[JointAst, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)

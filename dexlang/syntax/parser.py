@@ -191,19 +191,49 @@ class _Builder:
         return ast.JointAst(self._i(c[0]), tuple(c[1:]), self._s(meta))
 
     def urdf_hand_def(self, meta: Any, c: list) -> ast.UrdfHandAst:
-        path = c[1]
-        fingers = tuple(x for x in c[2:] if isinstance(x, ast.UrdfFingerAst))
-        sensor_decls = [x for x in c[2:] if isinstance(x, tuple)]
+        path, items = c[1], c[2:]
+        fingers = tuple(x for x in items if isinstance(x, ast.UrdfFingerAst))
+        sensor_decls = [x for x in items if isinstance(x, tuple)]
         sensors = tuple(s for decl in sensor_decls for s in decl) if sensor_decls else None
         return ast.UrdfHandAst(
-            self._i(c[0]), str(path)[1:-1], _span(self.file, path), fingers, sensors, self._s(meta)
+            self._i(c[0]),
+            str(path)[1:-1],
+            _span(self.file, path),
+            fingers,
+            sensors,
+            self._s(meta),
+            roots=tuple(x for x in items if isinstance(x, ast.UrdfRootAst)),
+            joints=tuple(x for x in items if isinstance(x, ast.JointAst)),
         )
 
+    def urdf_root(self, meta: Any, c: list) -> ast.UrdfRootAst:
+        if len(c) == 1:  # `root rotation R`
+            return ast.UrdfRootAst(None, c[0], self._s(meta))
+        return ast.UrdfRootAst(c[0], c[1], self._s(meta))
+
     def urdf_finger(self, meta: Any, c: list) -> ast.UrdfFingerAst:
-        frame = c[1]
+        frame, items = c[1], c[2:]
         return ast.UrdfFingerAst(
-            self._i(c[0]), str(frame)[1:-1], _span(self.file, frame), c[2], self._s(meta)
+            self._i(c[0]),
+            str(frame)[1:-1],
+            _span(self.file, frame),
+            tuple(x for x in items if isinstance(x, ast.Prop)),
+            tuple(x for x in items if isinstance(x, ast.Rotation)),
+            self._s(meta),
         )
+
+    def tip_radius(self, meta: Any, c: list) -> ast.Prop:
+        return self._tip_prop("radius", meta, c)
+
+    def tip_offset(self, meta: Any, c: list) -> ast.Prop:
+        return self._tip_prop("offset", meta, c)
+
+    def _tip_prop(self, key: str, meta: Any, c: list) -> ast.Prop:
+        """``radius R`` / ``offset V`` of a URDF finger, as a :class:`~dexlang.syntax.ast.Prop`
+        whose key spans the keyword (the first word of the clause)."""
+        span = self._s(meta)
+        key_span = SourceSpan(span.file, span.line, span.column, span.line, span.column + len(key))
+        return ast.Prop(ast.Ident(key, key_span), c[0], span)
 
     # ---------------------------------------------------------------- objects, environment
     def object_def(self, meta: Any, c: list) -> ast.ObjectAst:
@@ -646,6 +676,8 @@ def _token_hint(value: str, kind: str, expected: set[str], text: str, tok: Token
         return f"'{value}' is not a unit; units are: {' '.join(UNIT_NAMES)}"
     if before.strip() in _TOP_WORDS and before == before.strip() and tok.line > 1:
         return f"'{before}' was read as a name continuing the line above; is that line incomplete?"
+    if value in ("at", "rotation") and "ROOT" in expected:
+        return "place a URDF hand's root link with 'root at (x, y, z) mm rotation ANGLE about AXIS'"
     if "OVER" in expected and "AT" in expected:
         return "a motion needs a duration ('over 2 s') or a speed ('at 10 mm/s')"
     if kind in ("STAR", "SLASH") and "UNIT" in expected:

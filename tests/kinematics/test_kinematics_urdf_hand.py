@@ -78,7 +78,7 @@ def test_urdf_jacobian_matches_finite_differences(hand: HandModel) -> None:
 
 
 def test_unknown_tip_frame_is_reported() -> None:
-    with pytest.raises(DexError, match="no frame 'index_tipp'"):
+    with pytest.raises(DexError, match="no link 'index_tipp'"):
         HandModel.from_def(four_finger_def(str(URDF), ("index_tipp",) + FOUR_FINGER_TIP_FRAMES[1:]))
 
 

@@ -1,5 +1,7 @@
 """URDF hands are checked before Pinocchio reads them: size, XML, numbers, tree, finger chains,
-each problem at the ``from urdf`` clause with the URDF line (issue 10)."""
+each problem at the ``from urdf`` clause with the URDF line (issue 10); the program's placement
+of a URDF hand (``root``, a finger's ``offset`` and ``rotation``, ``joint NAME { torque .. }``)
+is read with units and golden errors, and says where each value came from (issue 14)."""
 
 from __future__ import annotations
 
@@ -7,11 +9,13 @@ import os
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from dexlang.compiled import check_file
 from dexlang.errors import SourceErrors
 from dexlang.limits import MAX_URDF_JOINTS, MAX_URDF_LINKS, MAX_URDF_SIZE
+from dexlang.semantics import check_path
 
 LIMIT = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
 
@@ -188,3 +192,207 @@ def test_fingers_may_not_share_joints(tmp_path: Path) -> None:
         3,
         "fingers 'a' and 'b' share joint 'j0' (URDF line 6); each finger must be a branch of its own from the palm",
     )
+
+
+# ---------------------------------------------------------------------- placing a URDF hand
+
+
+def placed_errors(tmp_path: Path, body: str) -> list[str]:
+    """The rendered errors of a hand over a 3-link chain (joints j0, j1, j2 on URDF lines
+    7-9) whose block is ``body``."""
+    (tmp_path / "h.urdf").write_text(chain_urdf(3))
+    (tmp_path / "hand.dex").write_text('hand h from urdf "h.urdf" {\n' + body + "}\n")
+    try:
+        check_file(tmp_path / "hand.dex")
+    except SourceErrors as exc:
+        return [e.render().replace(str(tmp_path) + os.sep, "") for e in exc.errors]
+    return []
+
+
+def test_a_placed_hand_holds_its_root_tips_torques_and_sources(tmp_path: Path) -> None:
+    body = (
+        "  root at (0, 0, 10) mm rotation 90 deg about (0, 0, 1)\n"
+        '  finger f tip_frame "l1" radius 5 mm offset (0, 0, 5) mm rotation 90 deg about (0, 1, 0)\n'
+        "  joint j1 { torque [-0.2, 0.3] N*m }\n"
+    )
+    assert placed_errors(tmp_path, body) == []
+    analysis = check_path(tmp_path / "hand.dex", compile_mode=False)
+    hand = analysis.defs.hands["h"]
+    np.testing.assert_allclose(hand.urdf_root.position, [0.0, 0.0, 0.010])
+    np.testing.assert_allclose(hand.urdf_root.rotation, [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-15)
+    (finger,) = hand.fingers
+    np.testing.assert_allclose(finger.tip_origin.position, [0.0, 0.0, 0.005])
+    np.testing.assert_allclose(finger.tip_origin.rotation, [[0, 0, 1], [0, 1, 0], [-1, 0, 0]], atol=1e-15)
+    assert finger.tip_radius == pytest.approx(0.005)
+    assert hand.urdf_torque == {"j1": (-0.2, 0.3)}
+    assert hand.sources == {
+        "urdf": str(tmp_path.resolve() / "h.urdf"),
+        "root": "program hand.dex:2",
+        "f.tip": "program hand.dex:3 (in link 'l1', urdf line 5)",
+        "f.tip_radius": "program hand.dex:3",
+        "f.j0.limits": "urdf line 7",
+        "f.j0.torque": "urdf line 7 (effort)",
+        "f.j1.limits": "urdf line 8",
+        "f.j1.torque": "program hand.dex:4",
+    }
+    (tmp_path / "plain.dex").write_text('hand p from urdf "h.urdf" { finger f tip_frame "l0" radius 5 mm }\n')
+    plain = check_path(tmp_path / "plain.dex", compile_mode=False).defs.hands["p"]
+    assert plain.sources["root"] == "default (the URDF's root link 'palm' is the hand frame)"
+    assert plain.sources["f.tip"] == "urdf line 4 (link 'l0')"
+    np.testing.assert_array_equal(plain.urdf_root.as_matrix(), np.eye(4))
+    assert plain.urdf_torque == {}
+
+
+PLACEMENT_ERRORS: dict[str, tuple[str, str]] = {
+    "root_dimension": (
+        '  root at (0, 0, 10) deg\n  finger f tip_frame "l1" radius 5 mm\n',
+        "hand.dex:2:11: error: the root position must be a vector of lengths (mm), not a vector of angles (deg)\n"
+        "      root at (0, 0, 10) deg\n"
+        "              ^^^^^^^^^^^^^^",
+    ),
+    "at_without_root": (
+        '  at (0, 0, 10) mm\n  finger f tip_frame "l1" radius 5 mm\n',
+        "hand.dex:2:3: error: unexpected 'at'; expected 'finger', 'joint', 'root', 'sensors' or '}'\n"
+        "      at (0, 0, 10) mm\n"
+        "      ^^\n"
+        "hint: place a URDF hand's root link with 'root at (x, y, z) mm rotation ANGLE about AXIS'",
+    ),
+    "root_twice": (
+        '  root at (0, 0, 10) mm\n  finger f tip_frame "l1" radius 5 mm\n  root rotation 90 deg about (0, 0, 1)\n',
+        "hand.dex:4:3: error: the root is placed twice\n"
+        "      root rotation 90 deg about (0, 0, 1)\n"
+        "      ^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^\n"
+        "hint: first placed at line 2; give 'at' and 'rotation' in one 'root'",
+    ),
+    "root_not_a_rotation": (
+        '  root rotation [[1, 0, 0], [0, 2, 0], [0, 0, 1]]\n  finger f tip_frame "l1" radius 5 mm\n',
+        "hand.dex:2:17: error: the root rotation is not a rotation matrix\n"
+        "      root rotation [[1, 0, 0], [0, 2, 0], [0, 0, 1]]\n"
+        "                    ^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^\n"
+        "hint: the rows must be unit length, mutually orthogonal, with determinant +1",
+    ),
+    "no_radius": (
+        '  finger f tip_frame "l1" offset (0, 0, 5) mm\n',
+        "hand.dex:2:10: error: finger 'f' needs 'radius'\n"
+        '      finger f tip_frame "l1" offset (0, 0, 5) mm\n'
+        "             ^\n"
+        "hint: add e.g. 'radius 8 mm'",
+    ),
+    "radius_twice": (
+        '  finger f tip_frame "l1" radius 5 mm radius 6 mm\n',
+        "hand.dex:2:39: error: 'radius' is given twice\n"
+        '      finger f tip_frame "l1" radius 5 mm radius 6 mm\n'
+        "                                          ^^^^^^\n"
+        "hint: first given at line 2",
+    ),
+    "offset_dimension": (
+        '  finger f tip_frame "l1" radius 5 mm offset (0, 0, 5) N\n',
+        "hand.dex:2:46: error: the tip offset of 'f' must be a vector of lengths (mm), not a vector of forces (N)\n"
+        '      finger f tip_frame "l1" radius 5 mm offset (0, 0, 5) N\n'
+        "                                                 ^^^^^^^^^^^",
+    ),
+    "offset_scalar": (
+        '  finger f tip_frame "l1" radius 5 mm offset 5 mm\n',
+        "hand.dex:2:46: error: the tip offset of 'f' must be a vector (x, y, z), not a length (mm)\n"
+        '      finger f tip_frame "l1" radius 5 mm offset 5 mm\n'
+        "                                                 ^^^^\n"
+        "hint: write it as (0, 0, 1) mm",
+    ),
+    "tip_rotation_twice": (
+        '  finger f tip_frame "l1" radius 5 mm rotation 90 deg about (0, 1, 0) rotation 10 deg about (1, 0, 0)\n',
+        "hand.dex:2:71: error: the tip rotation of 'f' is given twice\n"
+        '      finger f tip_frame "l1" radius 5 mm rotation 90 deg about (0, 1, 0) rotation 10 deg about (1, 0, 0)\n'
+        "                                                                          ^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^\n"
+        "hint: first given at line 2",
+    ),
+    "finger_twice": (
+        '  finger f tip_frame "l1" radius 5 mm\n  finger f tip_frame "l2" radius 5 mm\n',
+        "hand.dex:3:10: error: finger 'f' is defined twice\n"
+        '      finger f tip_frame "l2" radius 5 mm\n'
+        "             ^\n"
+        "hint: first defined at line 2",
+    ),
+    "joint_unknown": (
+        '  finger f tip_frame "l1" radius 5 mm\n  joint j9 { torque [-1, 1] N*m }\n',
+        "hand.dex:3:9: error: the URDF has no joint 'j9'\n"
+        "      joint j9 { torque [-1, 1] N*m }\n"
+        "            ^^\n"
+        "hint: the fingers' joints are j0, j1",
+    ),
+    "joint_typo": (
+        '  finger f tip_frame "l2" radius 5 mm\n  joint jj1 { torque [-1, 1] N*m }\n',
+        "hand.dex:3:9: error: the URDF has no joint 'jj1'\n"
+        "      joint jj1 { torque [-1, 1] N*m }\n"
+        "            ^^^\n"
+        "hint: did you mean 'j1'?",
+    ),
+    "joint_of_no_finger": (
+        '  finger f tip_frame "l1" radius 5 mm\n  joint j2 { torque [-1, 1] N*m }\n',
+        "hand.dex:3:9: error: joint 'j2' (URDF line 9) is not a joint of any finger of this hand\n"
+        "      joint j2 { torque [-1, 1] N*m }\n"
+        "            ^^\n"
+        "hint: torque limits apply to the joints from the root to a finger's tip_frame",
+    ),
+    "joint_axis": (
+        '  finger f tip_frame "l1" radius 5 mm\n  joint j1 { axis (0, 0, 1) torque [-1, 1] N*m }\n',
+        "hand.dex:3:14: error: the axis of joint 'j1' comes from the URDF\n"
+        "      joint j1 { axis (0, 0, 1) torque [-1, 1] N*m }\n"
+        "                 ^^^^\n"
+        "hint: a URDF hand's joint takes only its torque limits, e.g. 'torque [-0.5, 0.5] N*m'",
+    ),
+    "joint_without_torque": (
+        '  finger f tip_frame "l1" radius 5 mm\n  joint j1 { }\n',
+        "hand.dex:3:9: error: joint 'j1' needs 'torque'\n"
+        "      joint j1 { }\n"
+        "            ^^\n"
+        "hint: add e.g. 'torque [-0.5, 0.5] N*m'",
+    ),
+    "torque_dimension": (
+        '  finger f tip_frame "l1" radius 5 mm\n  joint j1 { torque [-1, 1] N }\n',
+        "hand.dex:3:21: error: the torque limits of joint 'j1' must be an interval of moments (N*mm), "
+        "not a list of forces (N)\n"
+        "      joint j1 { torque [-1, 1] N }\n"
+        "                        ^^^^^^^^^",
+    ),
+    "torque_order": (
+        '  finger f tip_frame "l1" radius 5 mm\n  joint j1 { torque [1, -1] N*m }\n',
+        "hand.dex:3:21: error: the torque limits of joint 'j1': the interval [1000 N*mm, -1000 N*mm] is not ordered\n"
+        "      joint j1 { torque [1, -1] N*m }\n"
+        "                        ^^^^^^^^^^^\n"
+        "hint: write [-1000 N*mm, 1000 N*mm]",
+    ),
+    "joint_twice": (
+        '  finger f tip_frame "l1" radius 5 mm\n  joint j1 { torque [-1, 1] N*m }\n  joint j1 { torque [-2, 2] N*m }\n',
+        "hand.dex:4:9: error: joint 'j1' is given twice\n"
+        "      joint j1 { torque [-2, 2] N*m }\n"
+        "            ^^\n"
+        "hint: first given at line 3",
+    ),
+    "joint_property": (
+        '  finger f tip_frame "l1" radius 5 mm\n  joint j1 { torque [-1, 1] N*m mass 5 g }\n',
+        "hand.dex:3:33: error: a URDF hand's joint has no property 'mass'\n"
+        "      joint j1 { torque [-1, 1] N*m mass 5 g }\n"
+        "                                    ^^^^\n"
+        "hint: a URDF hand's joint takes: torque",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", PLACEMENT_ERRORS)
+def test_placing_a_urdf_hand_has_golden_errors(tmp_path: Path, case: str) -> None:
+    body, expected = PLACEMENT_ERRORS[case]
+    assert placed_errors(tmp_path, body) == [expected]
+
+
+def test_independent_placement_errors_are_all_reported(tmp_path: Path) -> None:
+    body = (
+        "  root at (0, 0, 10) deg\n"
+        '  finger f tip_frame "l1" offset (0, 0, 5) mm\n'
+        "  joint j9 { torque [-1, 1] N*m }\n"
+    )
+    heads = [e.splitlines()[0] for e in placed_errors(tmp_path, body)]
+    assert heads == [
+        "hand.dex:2:11: error: the root position must be a vector of lengths (mm), not a vector of angles (deg)",
+        "hand.dex:3:10: error: finger 'f' needs 'radius'",
+        "hand.dex:4:9: error: the URDF has no joint 'j9'",
+    ]

@@ -139,6 +139,45 @@ def test_urdf_hand(module: ast.Module) -> None:
     (finger,) = hand.fingers
     assert (finger.name.name, finger.tip_frame) == ("ff", "fftip")
     assert cut(SOURCE, finger.span) == 'finger ff tip_frame "fftip" radius 8 mm'
+    assert [p.key.name for p in finger.props] == ["radius"] and finger.rotations == ()
+    assert hand.roots == () and hand.joints == ()
+
+
+PLACED = """hand p from urdf "p.urdf" {
+  root at (0, 0, -20) mm rotation 180 deg about (1, 0, 0)
+  finger ff tip_frame "ffdistal" offset (0, 0, 40) mm rotation -90 deg about (0, 1, 0) radius 8 mm;
+  root rotation [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+  joint ff_j2 { torque [-0.2, 0.2] N*m }
+  sensors contact_force
+}
+"""
+
+
+def test_a_placed_urdf_hand() -> None:
+    (hand,) = parse(PLACED, "p.dex").items
+    assert isinstance(hand, ast.UrdfHandAst)
+    first, second = hand.roots
+    assert cut(PLACED, first.span) == "root at (0, 0, -20) mm rotation 180 deg about (1, 0, 0)"
+    assert cut(PLACED, first.position.span) == "(0, 0, -20) mm"
+    assert cut(PLACED, first.rotation.span) == "rotation 180 deg about (1, 0, 0)"
+    assert second.position is None and cut(PLACED, second.rotation.value.span).startswith("[[1, 0, 0]")
+    (finger,) = hand.fingers
+    offset, radius = finger.props
+    assert (offset.key.name, cut(PLACED, offset.key.span), cut(PLACED, offset.span)) == (
+        "offset",
+        "offset",
+        "offset (0, 0, 40) mm",
+    )
+    assert (radius.key.name, cut(PLACED, radius.key.span), cut(PLACED, radius.value.span)) == (
+        "radius",
+        "radius",
+        "8 mm",
+    )
+    (rotation,) = finger.rotations
+    assert cut(PLACED, rotation.span) == "rotation -90 deg about (0, 1, 0)"
+    (joint,) = hand.joints
+    assert joint.name.name == "ff_j2" and [p.key.name for p in joint.props] == ["torque"]
+    assert [s.name for s in hand.sensors] == ["contact_force"]
 
 
 def test_object(module: ast.Module) -> None:
