@@ -392,6 +392,7 @@ _KEYWORD_DIMS: dict[str, Dims] = {
         "chamfer": LENGTH,
         "fmax": FORCE,
         "link": LENGTH,
+        "offset": LENGTH,
         "about": DIMENSIONLESS,
         "through": LENGTH,
         "translate": LENGTH,

@@ -20,7 +20,7 @@ says which joints it leaves (:attr:`FingerLayout.zero_outside`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -70,10 +70,12 @@ class FingerLayout:
 
 @dataclass(frozen=True)
 class HandLayout:
-    """A hand's fingers at the zero pose."""
+    """A hand's fingers at the zero pose; ``sources`` where the values of a URDF hand came from
+    (:attr:`HandModel.sources <dexlang.kinematics.HandModel>`, empty for other hands)."""
 
     name: str
     fingers: tuple[FingerLayout, ...]
+    sources: dict[str, str] = field(default_factory=dict)
 
     @property
     def joint_count(self) -> int:
@@ -105,4 +107,4 @@ def _finger(hand: HandModel, i: int, q0: np.ndarray) -> FingerLayout:
 def hand_layout(hand: HandModel) -> HandLayout:
     """The layout of ``hand`` at the zero pose (see the module's conventions)."""
     q0 = np.zeros(hand.nq)
-    return HandLayout(hand.name, tuple(_finger(hand, i, q0) for i in range(hand.fno)))
+    return HandLayout(hand.name, tuple(_finger(hand, i, q0) for i in range(hand.fno)), dict(hand.sources))

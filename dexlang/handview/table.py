@@ -1,4 +1,5 @@
-"""The tables ``dex show hand`` prints (rich): the finger layout and the joints.
+"""The tables ``dex show hand`` prints (rich): the finger layout, the joints and, for a URDF
+hand, which values the program sets rather than the URDF.
 
 Numbers and units are apart: units stand in the column headers, spelled as in the language
 (``N*m``, ASCII, so that any terminal prints them).  Lengths are printed in mm and angles in
@@ -9,6 +10,7 @@ zero pose (every joint angle 0, see :mod:`dexlang.handview.layout`).
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TextIO
 
 import numpy as np
@@ -18,8 +20,9 @@ from rich.markup import escape
 from rich.table import Table
 
 from dexlang.handview.layout import HandLayout
+from dexlang.semantics.modules import display_name
 
-__all__ = ["finger_table", "joint_table", "notes", "print_layout"]
+__all__ = ["finger_table", "joint_table", "sources_table", "notes", "print_layout"]
 
 #: The width of a table written to a file or a pipe (a terminal's own width is used there).
 PIPE_WIDTH = 160
@@ -77,6 +80,23 @@ def joint_table(layout: HandLayout) -> Table:
     return table
 
 
+def sources_table(layout: HandLayout) -> Table | None:
+    """For a URDF hand: the values the program sets or that take a default (keys as in the
+    plan's ``hand.sources``; the tip radii, always the program's, left out); the rest is the
+    URDF file's, named in the title.  None for other hands."""
+    urdf = layout.sources.get("urdf")
+    if urdf is None:
+        return None
+    table = _new(
+        f"sources (all other values from the URDF file {display_name(Path(urdf))})",
+        [("value", "left"), ("from", "left")],
+    )
+    for key, source in layout.sources.items():
+        if key != "urdf" and not key.endswith(".tip_radius") and not source.startswith("urdf"):
+            table.add_row(escape(key), escape(source))
+    return table
+
+
 def notes(layout: HandLayout) -> list[str]:
     """Remarks a reader needs: joints whose range leaves out the zero pose."""
     return [
@@ -96,5 +116,8 @@ def print_layout(layout: HandLayout, source: str, file: TextIO) -> None:
     )
     console.print(finger_table(layout))
     console.print(joint_table(layout))
+    sources = sources_table(layout)
+    if sources is not None:
+        console.print(sources)
     for line in notes(layout):
         console.print(line, markup=False)

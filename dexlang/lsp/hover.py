@@ -3,7 +3,9 @@
 * a **name** shows its definition's source (its first lines), what kind of definition it is,
   where it is defined (``file:line:col``, across ``use`` imports) and, for a constant, its
   value in its units with its dimension (``10 mm``, a length; ``0.01 m`` in SI); for a task
-  parameter its dimension; for a finger its hand, joints and fingertip radius;
+  parameter its dimension; for a finger its hand, joints and fingertip radius (and, in a URDF
+  hand, where its fingertip frame sits in its tip link); for a URDF hand where its root link
+  sits and which torque limits the program gives, for such a joint its limits;
 * a **finger in a grasp's contact** also shows the contact: the surface and its parameters on
   the object, the contact model (report sec. 4.1: P, PF, SF), mu, mu_n and fmax;
 * a **unit** shows its dimension and its factor to SI (``N*mm``: a moment, 1 N*mm = 0.001 N·m);
@@ -19,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dexlang.compiled.ir import HandDef, Transform
 from dexlang.completion import describe_component, describe_unit, si_unit
 from dexlang.contacts import contact_model, contact_model_names
 from dexlang.lsp.documents import Checked
@@ -26,7 +29,7 @@ from dexlang.lsp.index import Occurrence, Symbol
 from dexlang.semantics.definitions import SURFACES
 from dexlang.semantics.modules import display_name
 from dexlang.semantics.moves import SENSOR_FIELDS
-from dexlang.semantics.units import LENGTH, Quantity, dim_name, display_unit, unit_value
+from dexlang.semantics.units import ANGLE, LENGTH, Quantity, dim_name, display_unit, unit_value
 from dexlang.semantics.values import fmt
 from dexlang.syntax import ast
 
@@ -116,10 +119,42 @@ def _symbol_facts(checked: Checked, symbol: Symbol) -> list[str]:
     if symbol.kind == "hand" and defs is not None and symbol.name in defs.hands:
         hand = defs.hands[symbol.name]
         source = f", from `{display_name(Path(hand.urdf))}`" if hand.urdf else ""
-        return [
+        facts = [
             f"fingers {', '.join(f.name for f in hand.fingers)}{source}; sensors {', '.join(hand.sensors)}"
         ]
+        if hand.urdf:
+            facts.append(f"root link at {_placement(hand.urdf_root)} in the hand frame")
+        if hand.urdf_torque:
+            facts.append(f"torque limits from the program for {', '.join(hand.urdf_torque)}")
+        return facts
+    if symbol.kind == "joint" and defs is not None:
+        return _urdf_joint_facts(defs.hands.get(symbol.container or ""), symbol.name)
     return []
+
+
+def _placement(t: Transform) -> str:
+    """``(0, 0, -20) mm, turned 180 deg about (1, 0, 0)``: a transform in the program's units."""
+    from scipy.spatial.transform import Rotation  # lazily: only a URDF hand's hover needs it
+
+    text = f"({_numbers(t.position, 'mm')}) mm"
+    rotvec = Rotation.from_matrix(t.rotation).as_rotvec()
+    angle = float(np.linalg.norm(rotvec))
+    if angle > 1e-9:
+        axis = ", ".join(f"{v:.4g}" for v in rotvec / angle + 0.0)
+        text += f", turned {fmt(angle, ANGLE)} about ({axis})"
+    return text
+
+
+def _urdf_joint_facts(hand: HandDef | None, name: str) -> list[str]:
+    """A URDF hand's ``joint NAME { torque .. }``: the limits and the finger it moves."""
+    if hand is None or name not in hand.urdf_torque:
+        return []
+    lo, hi = hand.urdf_torque[name]
+    finger = next((k.split(".")[0] for k in hand.sources if k.endswith(f".{name}.torque")), "")
+    return [
+        f"joint of finger `{finger}` of URDF hand `{hand.name}`: torque limits "
+        f"[{lo:g}, {hi:g}] N·m, given here in place of the URDF's effort"
+    ]
 
 
 def _finger_facts(hand: object, name: str) -> list[str]:
@@ -132,6 +167,9 @@ def _finger_facts(hand: object, name: str) -> list[str]:
     if joints:
         base = _numbers(finger.base.position, "mm")
         facts.append(f"{len(finger.joints)} joints ({joints}), base at ({base}) mm")
+    if isinstance(hand, HandDef) and hand.urdf:
+        link = hand.urdf_tip_frames[hand.finger_index(name)]
+        facts.append(f"fingertip frame at {_placement(finger.tip_origin)} in URDF link `{link}`")
     return facts
 
 

@@ -117,6 +117,9 @@ class _Walker:
                 for joint in getattr(finger, "items", ()):
                     if isinstance(joint, ast.JointAst):
                         self._define(joint.name, "joint", joint, finger.name.name)
+        if isinstance(item, ast.UrdfHandAst):  # a URDF joint's torque override: in the hand
+            for joint in item.joints:
+                self._define(joint.name, "joint", joint, item.name.name)
         if isinstance(item, ast.TaskAst):
             self.task = item.name.name
             for param in item.params:

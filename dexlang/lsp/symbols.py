@@ -1,9 +1,10 @@
 """The document's outline (LSP document symbols), from its parsed module.
 
-Top level, in source order: constants, hands (their fingers, each finger's joints), objects,
-the environment (its tables and holes), grasps (their contacts), tasks (each move inside,
-named by its kind and motion, e.g. ``GUARDED_MOVE translate``, and ``repeat N`` blocks holding
-their moves) and the ``run``.  ``use`` lines are not listed.
+Top level, in source order: constants, hands (their fingers, each finger's joints; a URDF
+hand's joint overrides), objects, the environment (its tables and holes), grasps (their
+contacts), tasks (each move inside, named by its kind and motion, e.g. ``GUARDED_MOVE
+translate``, and ``repeat N`` blocks holding their moves) and the ``run``.  ``use`` lines are
+not listed.
 """
 
 from __future__ import annotations
@@ -81,6 +82,11 @@ def _hand(lines: LineIndex, hand: ast.HandAst | ast.UrdfHandAst) -> list[types.D
                 joints,
             )
         )
+    if isinstance(hand, ast.UrdfHandAst):  # its joints' torque overrides
+        fingers += [
+            _symbol(lines, j.name.name, types.SymbolKind.Field, j.span, j.name.span, "torque")
+            for j in hand.joints
+        ]
     return fingers
 
 

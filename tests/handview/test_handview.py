@@ -43,6 +43,8 @@ def parse_tables(text: str) -> tuple[dict[str, list[float]], dict[str, list[tupl
             section = "fingers"
         elif line.startswith("joints ("):
             section = "joints"
+        elif line.startswith("sources ("):
+            section = "sources"
         elif section == "fingers" and len(words) == 9 and words[0] != "finger":
             fingers[words[0]] = [float(w) for w in words[1:]]
         elif section == "joints" and len(words) in (8, 9) and words[0] != "finger":
@@ -135,6 +137,30 @@ def test_the_urdf_hand_table_has_the_urdf_files_numbers():
             np.testing.assert_allclose(numbers[3:5], np.rad2deg([lo, hi]), atol=0.05)
             np.testing.assert_allclose(numbers[5:7], [-effort, effort], atol=5e-4)
         assert [j for j, _ in joints[name]] == [f"{name}_{k}" for k in ("abduction", "proximal", "distal")]
+
+
+def test_a_placed_urdf_hand_shows_where_it_sits_and_what_the_program_sets():
+    result = dex("show", "hand", "programs/urdf_upright_hand.dex")
+    assert result.returncode == 0, result.stderr
+    fingers, joints = parse_tables(result.stdout)
+    for name, azimuth in (("index", 270), ("middle", 150), ("thumb", 30)):  # the URDF's, turned over
+        a = np.radians(azimuth)
+        np.testing.assert_allclose(fingers[name][0:3], [35 * np.cos(a), 35 * np.sin(a), -45.0], atol=0.05)
+        np.testing.assert_allclose(fingers[name][3:6], [0.0, 0.0, -1.0], atol=5e-4)  # +z fingers hang down
+        assert fingers[name][6] == pytest.approx(100.0)
+    assert [numbers[5:7] for _, numbers in joints["thumb"]] == [[-1.5, 1.5], [-0.2, 0.2], [-1.0, 1.0]]
+    table = [line.rstrip() for line in result.stdout[result.stdout.index("sources (") :].splitlines()]
+    assert table[0] == "sources (all other values from the URDF file programs/hands/upright_hand.urdf)"
+    rows = [line.split(None, 1) for line in table[4:] if line.strip()]  # after the title, header, rule
+    assert rows == [
+        ["root", "program urdf_upright_hand.dex:10"],
+        ["index.tip", "program urdf_upright_hand.dex:12 (in link 'index_distal_link', urdf line 85)"],
+        ["middle.tip", "program urdf_upright_hand.dex:13 (in link 'middle_distal_link', urdf line 163)"],
+        ["thumb.tip", "program urdf_upright_hand.dex:14 (in link 'thumb_distal_link', urdf line 241)"],
+        ["thumb.thumb_proximal.torque", "program urdf_upright_hand.dex:15"],
+    ]
+    shipped = dex("show", "hand", "urdf.four_finger").stdout
+    assert "root    default (the URDF's root link 'palm' is the hand frame)" in shipped
 
 
 def test_a_program_shows_the_hand_it_imports():

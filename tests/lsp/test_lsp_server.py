@@ -212,6 +212,39 @@ def test_document_symbols_list_definitions_and_moves(client: LspClient, workspac
     ]
 
 
+def test_a_placed_urdf_hand_hovers_and_outlines(client: LspClient, workspace: Path) -> None:
+    program = workspace / "programs/urdf_upright_hand.dex"
+    text = program.read_text()
+    document = client.open(program, text)
+    assert client.diagnostics(document, 1) == []
+    line, column = line_of(text, "upright", after="from urdf")
+    value = client.at("textDocument/hover", document, line, column)["contents"]["value"]
+    assert "fingers index, middle, thumb, from `programs/hands/upright_hand.urdf`" in value
+    assert "root link at (0, 0, -20) mm, turned 180 deg about (1, 0, 0) in the hand frame" in value
+    assert "torque limits from the program for thumb_proximal" in value
+    line, column = line_of(text, "index", after="tip_frame")
+    value = client.at("textDocument/hover", document, line, column)["contents"]["value"]
+    assert "finger of hand `upright`, tip radius 8 mm" in value
+    assert (
+        "fingertip frame at (0, 0, 40) mm, turned 90 deg about (0, -1, 0) in URDF link `index_distal_link`"
+        in value
+    )
+    line, column = line_of(text, "thumb_proximal", after="joint")
+    value = client.at("textDocument/hover", document, line, column)["contents"]["value"]
+    assert "**joint** `thumb_proximal`" in value
+    assert (
+        "joint of finger `thumb` of URDF hand `upright`: torque limits [-0.2, 0.2] N·m, "
+        "given here in place of the URDF's effort"
+    ) in value
+    (hand, *_) = client.request("textDocument/documentSymbol", {"textDocument": {"uri": document}})
+    assert [(c["name"], c.get("detail")) for c in hand["children"]] == [
+        ("index", None),
+        ("middle", None),
+        ("thumb", None),
+        ("thumb_proximal", "torque"),
+    ]
+
+
 def test_unsaved_imports_are_read_from_the_editor(client: LspClient, workspace: Path) -> None:
     moves = (workspace / MOVES).read_text()
     library = client.open(workspace / MOVES, moves.replace("task lift(", "task raise(", 1), version=1)

@@ -140,6 +140,20 @@ def test_units_of_the_dimension_expected_after_a_number(scope: Scope) -> None:
     assert moment[0] == "N*mm" and "N*m" in moment and "mm" not in moment
 
 
+def test_a_urdf_hands_placement_completes(scope: Scope) -> None:
+    hand = 'hand h from urdf "h.urdf" {\n  '
+    assert labels(hand, scope) == ["finger", "joint", "root", "sensors"]
+    assert labels(hand + "root ", scope) == ["at", "rotation"]
+    assert labels(hand + "root at (0, 0, -20", scope) == ["mm", "um", "cm", "m"]
+    assert labels(hand + "root at (0, 0, -20) mm rotation 180 ", scope) == ["deg", "rad"]
+    finger = hand + 'finger f tip_frame "f_tip" radius 8 mm '
+    assert {"offset", "rotation", "finger", "joint"} <= set(labels(finger, scope))
+    assert labels(finger + "of", scope) == ["offset"]
+    assert labels(finger + "offset (0, 0, 40", scope) == ["mm", "um", "cm", "m"]
+    moment = labels(hand + "joint f_j1 { torque [-0.2, 0.2", scope)
+    assert moment[0] == "N*mm" and "N*m" in moment and "mm" not in moment
+
+
 def test_a_plain_number_takes_no_unit_and_lets_the_next_keyword_come(scope: Scope) -> None:
     contact = "grasp g { contact f1 on side(90 deg, 5 mm) model PF mu 0.4 "
     assert "fmax" in labels(contact, scope) and "mm" not in labels(contact, scope)
