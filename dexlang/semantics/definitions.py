@@ -334,16 +334,17 @@ class DefinitionReader:
         sensors = self.sensors(node.sensors)
         if not ok or root is None or torque is None or sensors is None:
             return None
+        path = self._urdf_path(node)
         return HandDef(
             node.name.name,
             tuple(fingers),
-            urdf=str(self._urdf_path(node)),
+            urdf=str(path),
             urdf_tip_frames=tuple(frames),
             sensors=sensors,
             span=node.span,
             urdf_root=root,
             urdf_torque={name: limits for name, (limits, _) in torque.items()},
-            sources=urdf_sources(node, tree, self._urdf_path(node), {n: s for n, (_, s) in torque.items()}),
+            sources=urdf_sources(node, tree, path, {name: span for name, (_, span) in torque.items()}),
         )
 
     def _unique(self, fingers: tuple[_F, ...]) -> list[_F]:
@@ -421,18 +422,19 @@ class DefinitionReader:
         the fingers have errors and the joints are not checked against them) once, and gives
         nothing but ``torque``: a URDF joint's axis and limits are the URDF's."""
         out: dict[str, tuple[tuple[float, float], SourceSpan]] = {}
+        first: dict[str, int] = {}
         ok = True
         for joint in node.joints:
             name = joint.name.name
-            limits = self._urdf_joint_torque(joint, tree, owners)
-            if name in out:
+            if name in first:
                 self.diag.error(
-                    f"joint '{name}' is given twice",
-                    joint.name.span,
-                    f"first given at line {out[name][1].line}",
+                    f"joint '{name}' is given twice", joint.name.span, f"first given at line {first[name]}"
                 )
                 ok = False
-            elif limits is None:
+                continue
+            first[name] = joint.span.line
+            limits = self._urdf_joint_torque(joint, tree, owners)
+            if limits is None:
                 ok = False
             else:
                 out[name] = (limits, joint.span)
