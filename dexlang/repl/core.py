@@ -76,12 +76,14 @@ class _Entry:
     origin: str = REPL_FILE
 
 
-_USE_FILE = re.compile(r'^(\s*use\s+)"([^"]+)"', re.MULTILINE)
+#: A path a file names relative to itself: ``use "FILE"``, ``hand NAME from urdf "FILE"``.
+_USE_FILE = re.compile(r'^(\s*(?:use|hand\s+[A-Za-z_]\w*\s+from\s+urdf)\s+)"([^"]+)"', re.MULTILINE)
 
 
 def _absolute_imports(text: str, directory: Path) -> str:
-    """A loaded file's own ``use "relative.dex"`` imports made absolute: they resolve against
-    the file's folder, not the REPL's, and stay valid in a ``:save`` d program anywhere."""
+    """A loaded file's own relative paths (``use "relative.dex"`` imports, a hand's ``from urdf
+    "hand.urdf"``) made absolute: they resolve against the file's folder, not the REPL's, and
+    stay valid in a ``:save`` d program anywhere."""
 
     def absolute(match: re.Match[str]) -> str:
         target = Path(match.group(2))

@@ -269,3 +269,19 @@ def test_load_resolves_the_files_own_imports_and_save_keeps_them_valid(tmp_path)
     from dexlang.compiled import check_file
 
     check_file(saved)  # raises on any error
+
+
+def test_load_resolves_a_urdf_hands_file_and_save_keeps_it_valid(tmp_path) -> None:
+    core = ReplCore(ROOT / "programs")  # the file named relative to the REPL's folder
+    out = core.feed_line(":load urdf_upright_hand.dex")
+    assert out.splitlines()[:2] == [
+        "loaded urdf_upright_hand.dex",
+        "defined hand upright, object ball, grasp tripod, task main",
+    ]
+    assert "0 FREE_MOVE" in core.feed_line("main()")  # the hand's URDF is found, and planned
+    saved = tmp_path / "s.dex"
+    core.feed_line(f":save {saved}")
+    assert (
+        f'hand upright from urdf "{ROOT / "programs" / "hands" / "upright_hand.urdf"}"' in saved.read_text()
+    )
+    compile_file(saved)  # raises on any error
