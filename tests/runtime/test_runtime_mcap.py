@@ -184,8 +184,15 @@ def test_contact_arrows_end_on_the_contact_and_scale_with_the_force(peg_export):
     )
 
 
-def test_a_urdf_hand_exports_its_link_tree(plan_json, tmp_path):
-    path = ROOT / "programs" / "urdf_hand_ball.dex"
+@pytest.mark.parametrize(
+    ("name", "fingers"),
+    [
+        ("urdf_hand_ball.dex", ["index", "middle", "ring", "thumb"]),
+        ("urdf_upright_hand.dex", ["index", "middle", "thumb"]),  # placed: root, tip offsets
+    ],
+)
+def test_a_urdf_hand_exports_its_link_tree(plan_json, tmp_path, name, fingers):
+    path = ROOT / "programs" / name
     plan = plan_json(path)
     program = compile_file(path)
     hand = HandModel.from_def(program.hand, path.parent)
@@ -194,13 +201,15 @@ def test_a_urdf_hand_exports_its_link_tree(plan_json, tmp_path):
     assert facts["counts"] == dict.fromkeys(TOPICS, len(plan["steps"]))
     step, transforms = plan["steps"][-1], messages["/tf"][-1][2]["transforms"]
     assert transforms[0]["child_frame_id"] == "index/index_abduction"
-    for finger, expected in zip(["index", "middle", "ring", "thumb"], step["fingertips"], strict=True):
+    for finger, expected in zip(fingers, step["fingertips"], strict=True):
         position, rotation = compose(transforms, f"{finger}/tip")
         np.testing.assert_allclose(position, expected["position"], atol=1e-12)
         np.testing.assert_allclose(rotation, expected["rotation"], atol=1e-12)
     # a hand model that is not the plan's is refused
     other = HandModel.from_def(compile_file(ROOT / "programs" / "peg_in_hole.dex").hand)
-    with pytest.raises(DexError, match="the hand model 'karlsruhe' is not the plan's hand 'four_finger'"):
+    with pytest.raises(
+        DexError, match=f"the hand model 'karlsruhe' is not the plan's hand '{plan['hand']['name']}'"
+    ):
         write_mcap(plan, tmp_path / "v.mcap", other)
 
 
