@@ -394,8 +394,8 @@ class GraspGeometry:
             idx = []
             for b, (_, gj, _) in enumerate(blocks):
                 if gj == gi:
-                    rr = colmap[b]
-                    idx.append(rr[:, None] * nt + rr[None, :])
+                    cols = colmap[b]
+                    idx.append(cols[:, None] * nt + cols[None, :])
             self._gram_blocks.append(np.array(idx))
         self._ws = self._workspace()
         self._ws_system = self._ws[2][: 9 * n * nt].reshape(9 * n, nt)
@@ -556,6 +556,7 @@ class GraspGeometry:
         """The Gram matrix of the dimensionless stacked system (cached on ``ev``)."""
         a = ev.gram
         if a is None:
+            assert ev.system is not None  # every evaluation builds its system
             cs = ev.system * self._wmat
             a = ev.gram = cs.T @ cs
         return a

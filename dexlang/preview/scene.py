@@ -32,7 +32,7 @@ import viser.transforms as vtf
 from dexlang import colors
 from dexlang.preview import meshes
 from dexlang.preview.plan_view import PlanView
-from dexlang.preview.skeleton import HandSkeleton, load_urdf_visuals
+from dexlang.preview.skeleton import HandSkeleton, VisualMesh, load_urdf_visuals
 
 __all__ = ["ConeMode", "SceneScales", "PreviewScene"]
 
@@ -211,7 +211,7 @@ class PreviewScene:
         radii = [float(f.get("tip_radius", sc.link_radius * 2)) for f in self.view.hand["fingers"]]
         for i, finger in enumerate(sk.finger_names):
             self._mesh(f"/hand/{finger}/tip", meshes.hemisphere(radii[i]), colors.TIP)
-        self.visuals = []
+        self.visuals: list[VisualMesh] = []
         if urdf:
             self.visuals, self.state.problems = load_urdf_visuals(sk.model, urdf)
             for visual in self.visuals:

@@ -121,7 +121,7 @@ class CompliantExecution:
     def spectrum_boxes_object(self, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The spectrum's box (S, 6) lo and hi in the object frames ``rotations`` (the bounding
         box of its rotated corners), or zeros when the move has no spectrum."""
-        if self.spectrum_lo is None:
+        if self.spectrum_lo is None or self.spectrum_hi is None:
             return np.zeros((len(rotations), 6)), np.zeros((len(rotations), 6))
         corners = box_vertices(self.spectrum_lo, self.spectrum_hi)
         to_object_t = self.hole.pose.rotation.T @ rotations  # (S, 3, 3): to_object transposed

@@ -81,8 +81,10 @@ def support_points(
     Ties (a face perpendicular to ``direction``) resolve to the face's centre."""
     d = np.einsum("sji,j->si", rotations, direction)  # the direction in each object frame
     if obj.shape is ShapeKind.SPHERE:
+        assert obj.radius is not None  # each shape has its dimensions (the checker made sure)
         local = obj.radius * d / np.linalg.norm(d, axis=1, keepdims=True)
     elif obj.shape is ShapeKind.CYLINDER:
+        assert obj.radius is not None and obj.length is not None
         radial = d.copy()
         radial[:, 2] = 0.0
         norm = np.linalg.norm(radial, axis=1, keepdims=True)
@@ -90,9 +92,11 @@ def support_points(
         local = rim
         local[:, 2] = 0.5 * obj.length * np.sign(d[:, 2])
     elif obj.shape is ShapeKind.BOX:
+        assert obj.half_extents is not None
         local = obj.half_extents * np.where(np.abs(d) > 1e-12, np.sign(d), 0.0)
     else:  # ellipsoid: argmax of d.x on x^T H^-2 x = 1 is H^2 d / |H d|
         h = obj.half_extents
+        assert h is not None
         local = h**2 * d / np.linalg.norm(h * d, axis=1, keepdims=True)
     return positions + np.einsum("sij,sj->si", rotations, local)
 
@@ -102,6 +106,7 @@ def object_surface_samples(obj: ObjectDef, count: int = 96) -> np.ndarray:
     angles = np.linspace(0.0, 2 * np.pi, count, endpoint=False)
     ring = np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=1)
     if obj.shape is ShapeKind.CYLINDER:
+        assert obj.radius is not None and obj.length is not None
         half = 0.5 * obj.length
         heights = np.linspace(-half, half, 9)
         side = (obj.radius * ring[None, :, :] + heights[:, None, None] * np.array([0, 0, 1.0])).reshape(-1, 3)
@@ -113,6 +118,7 @@ def object_surface_samples(obj: ObjectDef, count: int = 96) -> np.ndarray:
         g = np.linspace(-1.0, 1.0, 9)
         grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
         on_surface = np.any(np.abs(grid) == 1.0, axis=1)
+        assert obj.half_extents is not None
         return grid[on_surface] * obj.half_extents
     lat = np.linspace(-np.pi / 2, np.pi / 2, count // 2)
     lon, la = np.meshgrid(angles, lat, indexing="ij")

@@ -85,8 +85,9 @@ def _items_named(module: ast.Module, name: str) -> Iterator[Any]:
 
 def _span_text(text: str, span: SourceSpan) -> str:
     lines = split_lines(text)[span.line - 1 : span.end_line]
-    if lines:
+    if lines and span.end_column is not None:
         lines[-1] = lines[-1][: span.end_column - 1]
+    if lines:
         lines[0] = lines[0][span.column - 1 :]
     return "\n".join(lines)
 
