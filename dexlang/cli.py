@@ -115,7 +115,7 @@ def _preflight(analysis: Any, path: Path, *, kinematics: bool) -> list[str]:
             pose = checked.object.pose
             check_object_start(World(checked.environment, checked.object), pose.position, pose.rotation)
             return []
-        from dexlang.compiled import compile_file
+        from dexlang.compiler import compile_file
         from dexlang.kinematics import HandModel
         from dexlang.runtime.preflight import initial_grasp_report
 
@@ -150,7 +150,7 @@ def add_compile(subparsers: Any) -> argparse.ArgumentParser:
 
 def run_compile(args: argparse.Namespace) -> int:
     """Handler of ``dex compile``."""
-    from dexlang.compiled.compiler import compile_file
+    from dexlang.compiler import compile_file
     from dexlang.paths import output_file
 
     (path,) = _existing([args.file])
@@ -213,16 +213,19 @@ def summary(program: Any) -> str:
 
 
 # ---------------------------------------------------------------------- front ends
-# ``dex run`` (runtime), ``dex repl``, ``dex preview``, ``dex show`` and ``dex lsp``: their
-# registrars import nothing heavy, so ``dex check`` starts without numpy-heavy stages, Viser or pygls.
+# ``dex run`` (runtime), ``dex sweep``, ``dex repl``, ``dex preview``, ``dex show`` and ``dex lsp``:
+# their registrars import nothing heavy, so ``dex check`` starts without numpy-heavy stages, Dask,
+# Viser or pygls.
 
 from dexlang.handview.cli import add_parser as _add_show  # noqa: E402
 from dexlang.lsp.cli import add_parser as _add_lsp  # noqa: E402
 from dexlang.preview.cli import add_parser as _add_preview  # noqa: E402
 from dexlang.repl.cli import add_parser as _add_repl  # noqa: E402
 from dexlang.runtime.cli import add_parser as _add_run  # noqa: E402
+from dexlang.sweep.cli import add_parser as _add_sweep  # noqa: E402
 
 register(_add_run)
+register(_add_sweep)
 register(_add_repl)
 register(_add_preview)
 register(_add_show)

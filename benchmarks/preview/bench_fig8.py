@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.runtime import plan_program
 from dexlang.runtime.fig8 import Fig8
 

@@ -32,10 +32,11 @@ import trimesh
 import viser
 import viser.transforms as vtf
 
+from dexlang import colors
 from dexlang.contacts import ContactSpec
-from dexlang.preview import colors, meshes
+from dexlang.preview import meshes
 from dexlang.preview.plan_view import PlanView
-from dexlang.preview.skeleton import HandSkeleton, load_urdf_visuals
+from dexlang.preview.skeleton import HandSkeleton, VisualMesh, load_urdf_visuals
 
 __all__ = ["ConeMode", "SceneScales", "PreviewScene"]
 
@@ -225,7 +226,7 @@ class PreviewScene:
             self._mesh(
                 f"/hand/{finger}/tip", meshes.hemisphere(info.tip_radius), colors.TIP, opacity=_FINGER_OPACITY
             )
-        self.visuals: list[Any] = []
+        self.visuals: list[VisualMesh] = []
         if urdf:
             self.visuals, self.state.problems = load_urdf_visuals(sk.model, urdf)
             for visual in self.visuals:

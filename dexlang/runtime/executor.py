@@ -7,8 +7,10 @@ For each move the executor
 2. lets the move's runner (:mod:`dexlang.runtime.moves`, one per kind) say where the object
    goes - the commanded screw motion, or for a COMPLIANT_MOVE the motion that its stiffness law
    executes against the environment;
-3. follows it with the kinematic core (report sec. 3: rolling fingertips, RK4), in chunks, so
-   that a guarded move can stop where its condition starts to hold;
+3. follows it with the kinematic core (report sec. 3: rolling fingertips, RK4), in chunks of
+   the runner's ``chunk`` steps (64 for a guarded move, so that it can stop where its
+   condition starts to hold with little integrated past it; 512 otherwise), every stage
+   vectorised over a chunk's steps;
 4. evaluates each chunk (:mod:`.evaluation`): the external wrench (weight + environment), the
    force area, and the contact forces, internal forces and joint torques of the force core
    (report sec. 4-6), robust over the area and the step's actual wrench;
@@ -18,11 +20,16 @@ The plan's verdict (:class:`dexlang.plan.Plan` ``status``): ``failed`` when a ph
 stopped it (the plan up to there is kept, the error located at its move with a caret),
 ``infeasible`` when it ran to its end but some step breaks a limit (every such move carries the
 advice that would make it feasible, verified), ``ok`` otherwise.
+
+A plan can go on with more moves (:meth:`Executor.extend`: the REPL's moves, typed one by one,
+are each planned once), and an extension that failed or was interrupted can be undone
+(:meth:`Executor.checkpoint`, :meth:`Executor.restore`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -40,18 +47,17 @@ from dexlang.compiled.ir import (
 )
 from dexlang.contacts import ContactSpec
 from dexlang.errors import PhysicsError
-from dexlang.forces import StepGeometry, advise, prepare
+from dexlang.forces import advise, prepare
+from dexlang.forces.geometry import StepGeometries
 from dexlang.kinematics import HandModel, KinematicState, RollingIntegrator, initial_state
-from dexlang.plan import Event, FingerInfo, HandInfo, MoveRecord, Plan, Verdict
+from dexlang.plan import Event, FingerInfo, HandInfo, MoveRecord, Plan, StepBlock, Verdict
 from dexlang.runtime.evaluation import Chunk, Evaluator
 from dexlang.runtime.moves import RUNNERS, MoveRunner
 from dexlang.runtime.preflight import check_grasp_against_environment
 from dexlang.runtime.recorder import BlockRecorder, ChunkRows
 from dexlang.runtime.world import World
 
-__all__ = ["plan_program", "Executor", "CHUNK"]
-
-CHUNK = 64  # steps integrated before a guard is looked at
+__all__ = ["plan_program", "Executor", "Checkpoint"]
 
 
 def plan_program(
@@ -70,6 +76,19 @@ def plan_program(
     reuse one across plans); ``max_steps``: stop after that many steps (a quick look; the plan
     then says ``complete: false``); ``options`` go to the force method."""
     return Executor(program, method, on_step, hand_model=hand_model, max_steps=max_steps, **options).run()
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """An executor as it was (:meth:`Executor.checkpoint`): its attributes, and copies of what
+    it changes in place (the plan's lists and verdict, the open block, the world's friction)."""
+
+    attributes: dict[str, Any]
+    moves: list[MoveRecord]
+    blocks: list[StepBlock]
+    outcome: tuple[Any, Verdict | None, bool]  # the plan's error, verdict and complete flag
+    block: BlockRecorder | None
+    anchors: list[np.ndarray | None]
 
 
 class Executor:
@@ -110,7 +129,9 @@ class Executor:
             _object_json(program),
             [_part_json(p, d) for p, d in zip(self.world.parts, program.environment, strict=True)],
         )
-        self._infeasible: list[tuple[StepGeometry, np.ndarray, np.ndarray]] = []
+        # the infeasible steps of the current move: geometry, force area, actual wrench
+        self._infeasible: list[tuple[StepGeometries, list[np.ndarray], np.ndarray]] = []
+        self._block_shown = False  # the open block's steps so far are the plan's last block
 
     @property
     def contact_names(self) -> tuple[str, ...]:
@@ -122,6 +143,10 @@ class Executor:
 
     # -- driving -----------------------------------------------------------------------
     def run(self) -> Plan:
+        """Execute the program's moves (after :meth:`extend`: the moves it was given)."""
+        if self._block_shown:  # the open block goes on
+            self.plan.blocks.pop()
+            self._block_shown = False
         for move in self.program.moves:
             if self.max_steps is not None and self.recorded >= self.max_steps:
                 self.plan.complete = False
@@ -133,9 +158,68 @@ class Executor:
                 self.plan.error = self._located(err, move, t_start)
                 self._stop_move(self.plan.error)
                 break
-        self._close_block()
+        if self.block is not None and self.block.count:  # shown, and kept open for extend()
+            self.plan.blocks.append(self.block.block())
+            self._block_shown = True
         self.plan.verdict = _verdict(self.plan)
         return self.plan
+
+    def same_world(self, program: Program) -> bool:
+        """Whether ``program`` has this plan's hand, object and environment (the same objects),
+        so that :meth:`extend` can go on with its moves."""
+        mine = self.program
+        return (
+            program.hand is mine.hand
+            and program.object is mine.object
+            and len(program.environment) == len(mine.environment)
+            and all(a is b for a, b in zip(program.environment, mine.environment))
+        )
+
+    def extend(self, program: Program) -> Plan:
+        """Go on with the moves of ``program`` after those planned so far, and return the plan.
+
+        ``program`` is the same world (:meth:`same_world`) with moves that continue this plan's,
+        numbered from ``len(plan.moves)`` on
+        (:func:`dexlang.repl.moves.continue_statements` compiles them so).  They start
+        where the plan ended - the object's pose, the kinematic state and grasp, the world's
+        friction, the clock and the open block of steps - so that the plan is, step for step,
+        the plan of all the moves at once.  A plan that failed or was cut by ``max_steps``
+        cannot go on (ValueError)."""
+        if self.plan.error is not None or not self.plan.complete:
+            raise ValueError("a plan that failed or was cut short cannot go on")
+        if not self.same_world(program):
+            raise ValueError("the program's hand, object or environment is not the plan's")
+        if program.moves and program.moves[0].index != len(self.plan.moves):
+            raise ValueError(
+                f"the moves go on from move {len(self.plan.moves)}, not {program.moves[0].index}"
+            )
+        self.program = program
+        return self.run()
+
+    def checkpoint(self) -> Checkpoint:
+        """The executor as it is now, for :meth:`restore` (cheap: copies of lists, not of steps)."""
+        plan = self.plan
+        return Checkpoint(
+            dict(vars(self)),
+            list(plan.moves),
+            list(plan.blocks),
+            (plan.error, plan.verdict, plan.complete),
+            None if self.block is None else self.block.copy(),
+            self.world.snapshot(),
+        )
+
+    def restore(self, checkpoint: Checkpoint) -> None:
+        """Undo everything since ``checkpoint``: an :meth:`extend` that failed, or that an
+        exception (e.g. ``KeyboardInterrupt``) stopped anywhere, leaves the plan, the open block,
+        the world and the state as they were, ready to go on with other moves.  (The hand
+        model, integrator and evaluator keep no state between chunks.)"""
+        vars(self).update(checkpoint.attributes)
+        plan = self.plan
+        plan.moves[:] = checkpoint.moves
+        plan.blocks[:] = checkpoint.blocks
+        plan.error, plan.verdict, plan.complete = checkpoint.outcome
+        self.block = None if checkpoint.block is None else checkpoint.block.copy()
+        self.world.restore(checkpoint.anchors)
 
     def run_move(self, move: Move) -> MoveRecord:
         """Execute one move, appending its steps and record to the plan."""
@@ -165,7 +249,7 @@ class Executor:
         assert state is not None
         k = 0
         while True:
-            stop_at = min(k + CHUNK, len(times) - 1)
+            stop_at = min(k + runner.chunk, len(times) - 1)
             chunk_times = times[k : stop_at + 1].copy()
             # a chunk's first state was recorded already (the previous chunk's or move's last),
             # except at the very start of the plan
@@ -238,60 +322,65 @@ class Executor:
 
     def _record(self, record: MoveRecord, runner: MoveRunner, chunk: Chunk, first: int, end: int) -> None:
         """Record rows ``first..end`` of ``chunk`` (none when ``end < first``)."""
-        rows = range(first, end + 1)
-        if rows:
+        rows = slice(first, end + 1)
+        count = end + 1 - first
+        if count > 0:
             assert self.block is not None
-            times = chunk.times[first : end + 1]
+            times = chunk.times[rows]
             phase, insertion, has = runner.extras(times)
-            forces = chunk.forces[first : end + 1]
             self.block.add(
                 record.index,
-                ChunkRows(chunk.states[first : end + 1], forces, self.t + times, phase, insertion, has),
+                ChunkRows(chunk.stack, chunk.forces, rows, self.t + times, phase, insertion, has),
             )
-            self._update_record(record, chunk, first, end)
-            for k in rows:
-                if not chunk.forces[k].feasible:
-                    self._infeasible.append((chunk.geometry[k], chunk.area[k], chunk.external[k]))
-            self.recorded += len(rows)
+            self._update_record(record, chunk, rows)
+            bad = first + np.flatnonzero(~chunk.forces.feasible[rows])
+            if bad.size:
+                self._infeasible.append(
+                    (chunk.geometry.subset(bad), list(chunk.area[bad]), chunk.external[bad])
+                )
+            self.recorded += count
             self.last_t = float(self.t + times[-1])
             record.last_step = self.recorded - 1
-            record.lambda_basis = forces[-1].lambda_basis
+            record.lambda_basis = str(chunk.forces.basis[end])
             if self.on_step:
-                self.on_step(len(rows))
+                self.on_step(count)
         self.state = chunk.states[end]
         self.pose = Transform(self.state.object_position.copy(), self.state.object_rotation.copy())
 
-    def _update_record(self, record: MoveRecord, chunk: Chunk, first: int, end: int) -> None:
-        forces = chunk.forces[first : end + 1]
-        margins = np.array([f.margin for f in forces])
+    def _update_record(self, record: MoveRecord, chunk: Chunk, rows: slice) -> None:
+        """The move record's aggregates over the chunk's recorded rows (vectorised over them)."""
+        forces, stack = chunk.forces, chunk.stack
+        margins = forces.margin[rows]
         k = int(np.argmin(margins))
         if margins[k] < record.least_margin:
             record.least_margin = float(margins[k])
             record.worst_step = self.recorded + k
-        bad = [j for j, f in enumerate(forces) if not f.feasible]
-        if bad and record.infeasible_steps == 0:
-            f = forces[bad[0]]
+        bad = np.flatnonzero(~forces.feasible[rows])
+        if bad.size and record.infeasible_steps == 0:
+            j = rows.start + int(bad[0])
             record.events.append(
                 Event(
                     "infeasible",
-                    self.t + float(chunk.times[first + bad[0]]),
-                    self.recorded + bad[0],
-                    f.message,
-                    {"margin": f.margin, **_named_binding(f.binding, self.specs)},
+                    self.t + float(chunk.times[j]),
+                    self.recorded + int(bad[0]),
+                    forces.message(j),
+                    {"margin": float(forces.margin[j]), **_named_binding(forces.binding(j), self.specs)},
                 )
             )
-        record.infeasible_steps += len(bad)
-        torques = [float(np.abs(t).max(initial=0.0)) for f in forces for t in f.joint_torques]
+        record.infeasible_steps += int(bad.size)
+        torques = [float(np.abs(t[rows]).max(initial=0.0)) for t in forces.joint_torques]
         record.max_abs_torque = max([record.max_abs_torque, *torques])
-        record.max_gap = max(
-            record.max_gap, float(max(np.abs(s.gap).max() for s in chunk.states[first : end + 1]))
-        )
-        for s in chunk.states[first : end + 1]:
-            for i, (q, lim) in enumerate(zip(s.joints, self.hand.limits, strict=True)):
-                margins_q = np.minimum(q - lim[:, 0], lim[:, 1] - q)
-                j = int(np.argmin(margins_q))
-                if record.closest_joint_limit is None or margins_q[j] < record.closest_joint_limit[2]:
-                    record.closest_joint_limit = (self.hand.finger_names[i], j, float(margins_q[j]))
+        record.max_gap = max(record.max_gap, float(np.abs(stack.gap[rows]).max()))
+        # the joint closest to a limit: the first (step, finger, joint) with the least margin
+        q = stack.q[rows]
+        widest = max(lim.shape[0] for lim in self.hand.limits)
+        margin_q = np.full((q.shape[0], len(self.hand.limits), widest), np.inf)
+        for i, (sl, lim) in enumerate(zip(self.hand.joint_slices, self.hand.limits, strict=True)):
+            margin_q[:, i, : lim.shape[0]] = np.minimum(q[:, sl] - lim[:, 0], lim[:, 1] - q[:, sl])
+        step, i, j = map(int, np.unravel_index(int(np.argmin(margin_q)), margin_q.shape))
+        least = float(margin_q[step, i, j])
+        if record.closest_joint_limit is None or least < record.closest_joint_limit[2]:
+            record.closest_joint_limit = (self.hand.finger_names[i], j, least)
 
     def _finish_move(self, record: MoveRecord, runner: MoveRunner) -> None:
         record.t_end = self.last_t
@@ -304,7 +393,12 @@ class Executor:
     def _advise(self, record: MoveRecord) -> None:
         """Verified advice for the move's infeasible steps (:mod:`dexlang.forces.advice`)."""
         geoms, areas, actual = zip(*self._infeasible, strict=True)
-        batch = prepare(list(geoms), self.specs, list(areas), np.stack(actual))
+        batch = prepare(
+            StepGeometries.join(geoms),
+            self.specs,
+            [a for part in areas for a in part],
+            np.concatenate(actual),
+        )
         record.advice = tuple(advise(batch, self.method, **self.options).phrases())
         event = next(e for e in record.events if e.kind == "infeasible")
         steps = record.last_step - record.first_step + 1
@@ -344,6 +438,7 @@ def hand_info(hand: HandModel) -> HandInfo:
                 strict=True,
             )
         ),
+        dict(hand.sources),
     )
 
 

@@ -10,7 +10,7 @@ of the pyramid rows, report sec. 6.1), in newtons:
 * the cone at the current normal force, a circle of radius ``mu f_n``, coloured by the
   contact's *friction margin* ``1 - |f_t| / (mu f_n)`` - green at 1 (a pure push), yellow at
   0.5, red at 0 and below (on the cone: slipping); the colour bar says which colour is which
-  margin (:func:`dexlang.preview.colors.margin_color`, the ramp the preview's cones use);
+  margin (:func:`dexlang.colors.margin_color`, the ramp the preview's cones use);
 * the linearised pyramid at ``f_n`` (dashed): the section the contact model's pyramid rows
   admit (:meth:`dexlang.contacts.ContactModel.pyramid_section`; PF's square of half-side
   ``mu / sqrt(2) f_n``), what the LP planner holds the force in;
@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from dexlang.contacts import ContactSpec, contact_model, split_force
-from dexlang.preview.colors import finger_color, margin_color
+from dexlang.colors import finger_color, margin_color
 
 if TYPE_CHECKING:
     from matplotlib.artist import Artist

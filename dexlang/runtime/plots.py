@@ -6,7 +6,7 @@ drawn while planning.
 
 Every figure is titled with the program's file and what it shows; every time axis marks the
 move boundaries with the move's index, kind and source line; a finger has the same colour in
-every figure and in the preview (:func:`dexlang.preview.colors.finger_color`, by the finger's
+every figure and in the preview (:func:`dexlang.colors.finger_color`, by the finger's
 index in the plan's hand); quantities are SI (N, N·m, m, s).  A figure that would be empty is
 not written:
 
@@ -40,10 +40,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from dexlang.colors import finger_color
 from dexlang.compiled.ir import condition_text
 from dexlang.contacts import split_force
 from dexlang.plan import MoveRecord, Plan
-from dexlang.preview.colors import finger_color
 from dexlang.runtime.fig8 import Fig8
 from dexlang.runtime.readings import GuardSeries, environment_wrenches, guard_series
 from dexlang.sensors import SENSOR_KINDS

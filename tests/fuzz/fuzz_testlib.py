@@ -31,9 +31,12 @@ from typing import Any
 
 from hypothesis import strategies as st
 
-from dexlang.compiled import check_source, compile_source
+from dexlang.compiled.ir import Program
+from dexlang.compiler import compile_checked, compile_source
 from dexlang.errors import DexError, SourceError, SourceErrors
 from dexlang.limits import MAX_NESTING
+from dexlang.semantics import check_source
+from dexlang.semantics.session import CheckedRun
 from dexlang.source import line_text
 
 __all__ = ["SOURCES", "Case", "cases", "run_case", "run_feed", "Outcome"]
@@ -59,6 +62,11 @@ _CONTROLS = ("\x00", "\x0b", "\x0c", "\x1c", "\x1d", "\x1e", "\x7f", "\x85", "\u
              "\r", "\t", "\x1b[31m", "\u202e", "\u200b", "中")  # fmt: skip
 _LINE_ENDS = ("\r\n", "\r", "\u2028", "\u2029", "\x85", "\x0c\n", "\x0b")
 _DEPTHS = (MAX_NESTING - 2, MAX_NESTING, MAX_NESTING + 1, 300, 1000)
+
+
+def compiled(run: CheckedRun) -> Program:
+    """The program of a run the session checked."""
+    return compile_checked(run.program, run.sources)
 
 
 @dataclass(frozen=True)
@@ -314,7 +322,7 @@ def run_feed(case: Case, budget: float = 60.0) -> Outcome:
             session = Session(case.path.parent)
             session.feed(case.text)
             if session.run_call is not None:
-                bad = _not_finite(session.compile().to_json(), "program")
+                bad = _not_finite(compiled(session.check_run()).to_json(), "program")
                 return Outcome("feed", None if bad is None else f"not finite in the compiled program: {bad}")
             return Outcome("feed")
     except DexError as exc:

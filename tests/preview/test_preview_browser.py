@@ -138,7 +138,7 @@ def test_browser_shows_forces_the_hole_error_fig8_and_the_charts(
     show (toggling them changes many pixels), the hole's declared outline and its label, the
     move dropdown following the step, a Fig. 8 panel drawn at twice its displayed size with its
     legend, and the insertion and guard charts."""
-    from dexlang.preview import colors
+    from dexlang import colors
 
     page = browser.new_page(viewport={"width": 1280, "height": 900})
     try:

@@ -111,7 +111,7 @@ def test_the_guard_chart_is_each_sensor_against_its_threshold(peg_plan: Plan, pe
 
 
 def test_a_plan_without_an_insertion_or_a_guard_has_no_such_chart(peg_plan: Plan) -> None:
-    from dexlang.compiled import compile_file
+    from dexlang.compiler import compile_file
     from dexlang.runtime import plan_program
 
     from .conftest import ROOT

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.repl.core import CONTINUATION_PROMPT, PROMPT, ReplCore, help_text
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -61,7 +61,7 @@ def test_an_entry_continues_while_the_parser_expects_more(core: ReplCore) -> Non
     assert core.feed_line("  2 mm") == "defined constant a"
     assert core.feed_line("const b = 1 *") == ""
     assert core.feed_line("") == (
-        "<repl>:1:14: error: unexpected end of file; expected '(', '+', '-', '[', a name or a number\n"
+        "<repl>:3:14: error: unexpected end of file; expected '(', '+', '-', '[', a name or a number\n"
         "    const b = 1 *\n"
         "                 ^"
     )
@@ -150,31 +150,31 @@ def test_golden_error_outputs(core: ReplCore, lines: list[str], expected: str) -
 
 def test_golden_errors_in_a_loaded_session(loaded: ReplCore) -> None:
     assert loaded.feed_line("grasp nowhere") == (
-        "<repl>:1:7: error: unknown grasp 'nowhere'\n    grasp nowhere\n          ^^^^^^^\n"
+        "<repl>:2:7: error: unknown grasp 'nowhere'\n    grasp nowhere\n          ^^^^^^^\n"
         "hint: grasps: tripod"
     )
     assert loaded.feed_line("approach(3 s)") == (
-        "<repl>:1:10: error: argument 'height' of 'approach' must be a length (mm), not a time (s)\n"
+        "<repl>:3:10: error: argument 'height' of 'approach' must be a length (mm), not a time (s)\n"
         "    approach(3 s)\n"
         "             ^^^"
     )
     assert (
         loaded.feed_line("nothing(1)")
-        == "<repl>:1:1: error: unknown task 'nothing'\n    nothing(1)\n    ^^^^^^^"
+        == "<repl>:4:1: error: unknown task 'nothing'\n    nothing(1)\n    ^^^^^^^"
     )
     assert loaded.feed_line("object peg { sphere radius 1 mm mass 1 g at (0, 0, 0) mm }") == (
-        "<repl>:1:8: error: 'peg' is already defined\n"
+        "<repl>:5:8: error: 'peg' is already defined\n"
         "    object peg { sphere radius 1 mm mass 1 g at (0, 0, 0) mm }\n"
         "           ^^^\n"
         "hint: the object 'peg' is defined at programs/peg_in_hole.dex:27:1"
     )
 
 
-def test_multi_line_error_reports_the_line_inside_the_entry(core: ReplCore) -> None:
+def test_multi_line_error_reports_the_session_line_inside_the_entry(core: ReplCore) -> None:
     feed(core, "use hands.karlsruhe", "object peg {", "  cylinder radius 9 mm length 120 mm", "  mass 50 s")
     out = feed(core, "  at (0, 0, -160) mm", "}")
     assert out == (
-        "<repl>:3:8: error: the mass must be a mass (g), not a time (s)\n      mass 50 s\n           ^^^^"
+        "<repl>:4:8: error: the mass must be a mass (g), not a time (s)\n      mass 50 s\n           ^^^^"
     )
 
 
@@ -205,7 +205,7 @@ def test_show_a_task_definition(loaded: ReplCore) -> None:
         "task touch() {\n"
         "  GUARDED_MOVE translate (0, 0, -20) mm in hand at 10 mm/s linear step 5 ms\n"
         "               force weight\n"
-        "               until object.fz > 200 mN timeout 2 s\n"
+        "               until object.fz > 200 mN timeout 2 s else continue\n"
         "}"
     )
 
@@ -218,7 +218,7 @@ def test_method_command(core: ReplCore) -> None:
 
 def test_help_lists_every_command(core: ReplCore) -> None:
     out = core.feed_line(":help")
-    assert out == help_text()
+    assert out == help_text("lp")
     for name in (":help", ":load", ":list", ":show", ":plan", ":method", ":save", ":preview", ":quit"):
         assert f"  {name}" in out
 
@@ -266,6 +266,22 @@ def test_load_resolves_the_files_own_imports_and_save_keeps_them_valid(tmp_path)
     saved = tmp_path / "elsewhere" / "s.dex"
     saved.parent.mkdir()
     core.feed_line(f":save {saved}")
-    from dexlang.compiled import check_file
+    from dexlang.semantics import check_file
 
     check_file(saved)  # raises on any error
+
+
+def test_load_resolves_a_urdf_hands_file_and_save_keeps_it_valid(tmp_path) -> None:
+    core = ReplCore(ROOT / "programs")  # the file named relative to the REPL's folder
+    out = core.feed_line(":load urdf_upright_hand.dex")
+    assert out.splitlines()[:2] == [
+        "loaded urdf_upright_hand.dex",
+        "defined hand upright, object ball, grasp tripod, task main",
+    ]
+    assert "0 FREE_MOVE" in core.feed_line("main()")  # the hand's URDF is found, and planned
+    saved = tmp_path / "s.dex"
+    core.feed_line(f":save {saved}")
+    assert (
+        f'hand upright from urdf "{ROOT / "programs" / "hands" / "upright_hand.urdf"}"' in saved.read_text()
+    )
+    compile_file(saved)  # raises on any error

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.plan import plan_to_json
 from dexlang.repl.core import ReplCore
 from dexlang.runtime import plan_program
@@ -75,7 +75,7 @@ def test_a_physics_error_prints_its_caret_and_keeps_the_session(repl: ReplCore) 
     out = repl.feed_line("FREE_MOVE translate (0, 0, -300) mm in hand over 1 s force weight")
     lines = out.splitlines()
     assert _rows(out)[0].split()[:2] == ["1", "FREE_MOVE"]
-    head = next(k for k, line in enumerate(lines) if line.startswith("<repl>:1:1: error: "))
+    head = next(k for k, line in enumerate(lines) if line.startswith("<repl>:4:1: error: "))
     assert "hits 'hole1'" in lines[head]
     assert lines[head + 1] == "    FREE_MOVE translate (0, 0, -300) mm in hand over 1 s force weight"
     assert lines[head + 2] == "    " + "^" * len(lines[head + 1].strip())

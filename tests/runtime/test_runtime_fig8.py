@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dexlang.compiled import compile_source
+from dexlang.compiler import compile_source
 from dexlang.contacts import ContactSpec
 from dexlang.plan import read_plan
-from dexlang.preview.colors import finger_color, margin_color
+from dexlang.colors import finger_color, margin_color
 from dexlang.runtime import plan_program
 from dexlang.runtime.fig8 import Fig8
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
+from dexlang.colors import finger_color
 from dexlang.plan import read_plan
-from dexlang.preview.colors import finger_color
 from dexlang.runtime.plots import figures, move_label, write_plots
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -81,14 +81,19 @@ def test_every_figure_is_titled_with_the_program(planned):
     assert "insertion" in figures(planned(PEG))["insertion_force.png"].get_suptitle()
 
 
+KINDS = ("FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE")  # the peg's main(): approach, touch, insert
+
+
 def test_contact_forces_name_the_moves_at_their_boundaries_and_draw_f_max(planned, plan_json):
     fig = figures(planned(PEG))["contact_forces.png"]
     plan = plan_json(PEG)
     labels = texts(fig)
+    source = PEG.read_text(encoding="utf-8").split("\n")
+    line_of = {
+        kind: next(i + 1 for i, text in enumerate(source) if text.lstrip().startswith(kind)) for kind in KINDS
+    }
     assert [move_label(m) for m in planned(PEG).moves] == [
-        "0 FREE_MOVE (line 66)",
-        "1 GUARDED_MOVE (line 73)",
-        "2 COMPLIANT_MOVE (line 83)",
+        f"{k} {kind} (line {line_of[kind]})" for k, kind in enumerate(KINDS)
     ]
     for move in planned(PEG).moves:
         assert move_label(move) in labels

@@ -12,7 +12,7 @@ from pathlib import Path
 import pexpect
 import pytest
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.forces.methods import method_names
 from dexlang.runtime import plan_program
 from dexlang.runtime.progress import DELAY, PlanProgress

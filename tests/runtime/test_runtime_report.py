@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.runtime import plan_program
 from dexlang.runtime.report import legend, summary_table
 

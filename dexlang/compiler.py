@@ -1,4 +1,5 @@
-"""The compiler: a checked program to the IR :class:`~dexlang.compiled.ir.Program`.
+"""The compiler, the pipeline's stage after the checker: a checked program
+(:class:`~dexlang.semantics.model.CheckedProgram`) to the IR :class:`~dexlang.compiled.ir.Program`.
 
 Per move it resolves the time law (duration from a speed, ``dt`` from a resolution), samples
 the object trajectory with :func:`dexlang.motion.sample_motion` starting at the nominal end
@@ -14,7 +15,6 @@ from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import ConvexHull
 
 from dexlang.compiled.ir import (
     ForceArea,
@@ -29,16 +29,14 @@ from dexlang.compiled.ir import (
 from dexlang.errors import SourceError, SourceErrors, SourceSpan
 from dexlang.limits import MAX_SAMPLES, MAX_SAMPLES_PER_MOVE
 from dexlang.motion import dt_for_resolution, duration_for_speed, sample_motion
-from dexlang.semantics.checker import analyse, check_path
+from dexlang.semantics.checker import check_path, check_text
 from dexlang.semantics.model import CheckedProgram, Diagnostics, ForcePlan, MotionPlan, MovePlan
-from dexlang.semantics.modules import load_source
 
 __all__ = [
     "compile_file",
     "compile_source",
-    "check_file",
-    "check_source",
     "compile_checked",
+    "sample_count",
     "force_area",
     "time_law",
     "DEGENERATE_WIDTH",
@@ -61,6 +59,8 @@ def force_area(lo: np.ndarray, hi: np.ndarray) -> ForceArea:
         vertices[:, axis] = lo[axis] + corners[:, column] * (hi[axis] - lo[axis])
     equations = None
     if len(axes) >= 2:
+        from scipy.spatial import ConvexHull  # qhull: only programs with a force box pay its import
+
         equations = ConvexHull(vertices[:, list(axes)]).equations
     return ForceArea(lo.copy(), hi.copy(), vertices, equations, axes)
 
@@ -142,15 +142,31 @@ def _too_many_samples(plan: MovePlan, law: TimeLaw | None, total: int) -> Source
     return None
 
 
-def compile_checked(checked: CheckedProgram, sources: Mapping[str, str] | None = None) -> Program:
+def sample_count(law: TimeLaw) -> int:
+    """How many trajectory samples a move of time law ``law`` has (counted against MAX_SAMPLES)."""
+    return int(law.duration / law.dt) + 1
+
+
+def compile_checked(
+    checked: CheckedProgram,
+    sources: Mapping[str, str] | None = None,
+    *,
+    start: Transform | None = None,
+    first_index: int = 0,
+    samples_before: int = 0,
+) -> Program:
     """Sample every move's trajectory (chained) and build its force area.
 
-    ``sources`` (file -> text) fills in the source line of a sample-count error.
+    ``sources`` (file -> text) fills in the source line of a sample-count error.  Moves that
+    continue earlier ones (the REPL's, typed one entry after the other) give where those ended:
+    ``start`` the nominal pose (default: the object's declared pose), ``first_index`` the
+    index of the first move, ``samples_before`` the samples of the moves before (for
+    MAX_SAMPLES), so that they compile as they would after those moves in one program.
     """
     moves: list[Move] = []
-    pose = checked.object.pose
-    total = 0
-    for index, plan in enumerate(checked.moves):
+    pose = checked.object.pose if start is None else start
+    total = samples_before
+    for index, plan in enumerate(checked.moves, start=first_index):
         error = _too_many_samples(plan, None, total)
         law = time_law(plan.motion) if error is None else None
         error = error or _too_many_samples(plan, law, total)
@@ -158,7 +174,7 @@ def compile_checked(checked: CheckedProgram, sources: Mapping[str, str] | None =
             error.source_line = Diagnostics(sources or {}).line(plan.span)
             raise SourceErrors([error])
         assert law is not None
-        total += int(law.duration / law.dt) + 1
+        total += sample_count(law)
         move = _move(index, plan, pose, law)
         pose = _end_pose(move.trajectory)
         moves.append(move)
@@ -196,20 +212,8 @@ def compile_file(path: str | Path) -> Program:
 
 def compile_source(text: str, filename: str = "<input>", base_dir: str | Path = ".") -> Program:
     """Check and compile program text; imports by path resolve against ``base_dir``."""
-    loaded, _ = load_source(text, filename, Path(base_dir).resolve())
-    analysis = analyse(loaded.modules, loaded.errors, main=loaded.main, compile_mode=True)
+    analysis = check_text(text, filename, base_dir, compile_mode=True)
     analysis.raise_errors()
     if analysis.program is None:
         raise _no_run(filename)
     return compile_checked(analysis.program, analysis.sources)
-
-
-def check_file(path: str | Path) -> None:
-    """Check a program or library file; raises SourceErrors listing every error found."""
-    check_path(Path(path), compile_mode=False).raise_errors()
-
-
-def check_source(text: str, filename: str = "<input>", base_dir: str | Path = ".") -> None:
-    """Check program or library text; raises SourceErrors listing every error found."""
-    loaded, _ = load_source(text, filename, Path(base_dir).resolve())
-    analyse(loaded.modules, loaded.errors, main=loaded.main, compile_mode=False).raise_errors()
