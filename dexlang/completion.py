@@ -171,6 +171,14 @@ def _keyword_terminals() -> dict[str, str]:
     }
 
 
+def _in_grasp_choice(tokens: list[Any]) -> bool:
+    """Whether the tokens end inside the list of ``grasp best of A, B, ...``."""
+    k = len(tokens) - 1
+    while k >= 0 and tokens[k].type in ("NAME", "COMMA"):
+        k -= 1
+    return k >= 0 and tokens[k].type == "OF"
+
+
 def keywords() -> tuple[str, ...]:
     """Every keyword of the language (the grammar's word-like strings), sorted."""
     return tuple(sorted(set(_keyword_terminals().values())))
@@ -746,6 +754,8 @@ def _role_names(parsed: _Parsed, scope: Scope) -> list[Candidate]:
         return _names(scope, "hole")
     if last == "GRASP":
         return _names(scope, "grasp") if in_block else []
+    if last == "OF" or (last == "COMMA" and _in_grasp_choice(tokens)):
+        return _names(scope, "grasp")  # `grasp best of A, B`
     if last == "RUN":
         return _names(scope, "task", _task_detail(scope))
     if last == "SENSORS" or (last == "COMMA" and any(t.type == "SENSORS" for t in tokens[-20:])):

@@ -110,6 +110,7 @@ def _move(index: int, plan: MovePlan, start: Transform, law: TimeLaw) -> Move:
         spec=plan.spec,
         call_stack=plan.call_stack,
         span=plan.span,
+        grasp_choice=plan.grasp_choice,
     )
 
 

@@ -216,6 +216,12 @@ class ContactDef:
     faces), ``"ellipsoid"``.  ``params``: the surface's own parameters ``xi`` as the user wrote
     them, converted to SI (sphere and ellipsoid: longitude, latitude rad; cylinder side: angle
     rad, height m; caps and box faces: two in-plane coordinates m).
+
+    ``ranges``: when the program gives a parameter as a range (``side([60, 120] deg, 5 mm)``),
+    ``[lo, hi]`` per parameter (a fixed one as ``[v, v]``), SI; the grasp planner
+    (:mod:`dexlang.grasps`) chooses the contact inside them, and until it has, ``params`` is
+    the ranges' middle (the *nominal* contact, which a plan of the program as compiled uses).
+    ``None`` for a contact given exactly.
     """
 
     finger: str
@@ -226,6 +232,7 @@ class ContactDef:
     mu_n: float
     f_max: float
     span: SourceSpan | None = None
+    ranges: tuple[tuple[float, float], tuple[float, float]] | None = None
 
 
 @dataclass(frozen=True)
@@ -233,6 +240,11 @@ class GraspDef:
     name: str
     contacts: tuple[ContactDef, ...]
     span: SourceSpan | None = None
+
+    @property
+    def ranged(self) -> bool:
+        """Whether some contact of the grasp is given by ranges (the planner chooses it)."""
+        return any(c.ranges is not None for c in self.contacts)
 
 
 @dataclass(frozen=True)
@@ -431,6 +443,9 @@ class Move:
     ``trajectory``: the nominal sampled trajectory, anchored at the nominal pose that the
     previous moves end in (the runtime re-anchors it when a guarded move stops early).
     ``call_stack``: the task calls that led here, outermost first, e.g. ``("main", "insert")``.
+    ``grasp_choice``: after ``grasp best of A, B`` the grasps the planner chooses from, as
+    written (``grasp`` is the first of them until :mod:`dexlang.grasps` has chosen); empty
+    after a plain ``grasp NAME``.
     """
 
     index: int
@@ -442,6 +457,7 @@ class Move:
     spec: MoveSpec
     call_stack: tuple[str, ...] = ()
     span: SourceSpan | None = None
+    grasp_choice: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -459,6 +475,16 @@ class Program:
 
     def grasp_of(self, move: Move) -> GraspDef:
         return self.grasps[move.grasp]
+
+    @property
+    def grasp_open(self) -> bool:
+        """Whether the grasp planner has something to choose: a ``grasp best of`` or a used
+        grasp with contact ranges.  Planned as compiled, such a program takes its nominal
+        grasp (the first of each choice, the middle of each range)."""
+        return any(
+            len(m.grasp_choice) > 1 or any(self.grasps[g].ranged for g in (m.grasp_choice or (m.grasp,)))
+            for m in self.moves
+        )
 
     def source_line(self, file: str, line: int) -> str | None:
         """The text of line ``line`` (from 1) of a source file, None when it is not at hand; a

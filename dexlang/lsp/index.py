@@ -31,6 +31,7 @@ _ROLES: dict[tuple[type, str], str] = {
     (ast.ContactAst, "finger"): "finger",
     (ast.SensorAst, "finger"): "finger",
     (ast.GraspStmt, "grasp"): "grasp",
+    (ast.GraspStmt, "choice"): "grasp",  # `grasp best of A, B` (its first option is `grasp` too)
     (ast.CallStmt, "task"): "task",
     (ast.RunAst, "task"): "task",
     (ast.IntoAst, "hole"): "hole",
@@ -147,6 +148,11 @@ class _Walker:
             role = _ROLES.get((type(node), f.name))
             if role is not None and isinstance(value, ast.Ident):
                 self.occurrences.append(Occurrence(value.name, role, value.span, self.task, node))
+            elif role is not None and isinstance(value, tuple):
+                known = {o.span for o in self.occurrences[-len(value) :]}
+                for ident in value:
+                    if ident.span not in known:
+                        self.occurrences.append(Occurrence(ident.name, role, ident.span, self.task, node))
             elif not isinstance(value, ast.Ident):
                 self._walk(value)
 

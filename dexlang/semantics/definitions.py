@@ -580,6 +580,13 @@ class DefinitionReader:
         contacts: list[ContactDef] = []
         used: dict[str, ast.Ident] = {}
         ok = bool(node.contacts)
+        if node.name.name == "best":
+            self.diag.error(
+                "'best' cannot name a grasp",
+                node.name.span,
+                "in a task, 'grasp best of A, B' lets the grasp planner choose; call this grasp otherwise",
+            )
+            ok = False
         if not node.contacts:
             self.diag.error(f"grasp '{node.name.name}' has no contacts", node.name.span)
         for contact in node.contacts:
@@ -608,7 +615,7 @@ class DefinitionReader:
     def contact(self, node: ast.ContactAst, obj: ObjectDef | None) -> ContactDef | None:
         """A contact: surface point, model and friction."""
         found = self.props(node.props, _CONTACT_PROPS, "a contact")
-        params = self.surface(node.surface, obj)
+        ranges = self.surface(node.surface, obj)
         model = "PF"
         if "model" in found:
             value = found["model"].value
@@ -625,21 +632,23 @@ class DefinitionReader:
             model, found, node.finger.span, found["model"].value.span if "model" in found else None
         )
         if (
-            params is None
+            ranges is None
             or fmax is None
             or not ok
             or any(k in found and v is None for k, v in (("mu", mu), ("mu_n", mu_n)))
         ):
             return None
+        (u_lo, u_hi), (w_lo, w_hi) = ranges
         return ContactDef(
             node.finger.name,
             node.surface.name.name,
-            params,
+            (0.5 * (u_lo + u_hi), 0.5 * (w_lo + w_hi)),
             model,
             mu or 0.0,
             mu_n or 0.0,
             fmax,
             span=node.span,
+            ranges=ranges if u_lo < u_hi or w_lo < w_hi else None,
         )
 
     def _model_props(
@@ -672,8 +681,11 @@ class DefinitionReader:
                 ok = False
         return ok
 
-    def surface(self, node: ast.SurfaceAst, obj: ObjectDef | None) -> tuple[float, float] | None:
-        """The surface parameters of a contact point, checked against the object."""
+    def surface(
+        self, node: ast.SurfaceAst, obj: ObjectDef | None
+    ) -> tuple[tuple[float, float], tuple[float, float]] | None:
+        """The surface parameters of a contact point, checked against the object: each a value
+        ``v`` (returned as ``[v, v]``) or a range ``[lo, hi]`` the grasp planner chooses in."""
         name = node.name.name
         all_surfaces = {s: d for table in SURFACES.values() for s, d in table.items()}
         table = SURFACES[obj.shape] if obj is not None else all_surfaces
@@ -683,13 +695,69 @@ class DefinitionReader:
             self.diag.error(f"{shape} has no surface '{name}'", node.name.span, hint)
             return None
         du, dv = table[name]
-        u = self.v.scalar(node.u, self.scope, du, f"the first parameter of {name}()")
-        w = self.v.scalar(node.v, self.scope, dv, f"the second parameter of {name}()")
+        u = self._surface_value(node.u, du, f"the first parameter of {name}()")
+        w = self._surface_value(node.v, dv, f"the second parameter of {name}()")
         if u is None or w is None:
             return None
-        if obj is not None and not self._on_surface(name, u, w, obj, node):
+        if u[0] == u[1] and w[0] == w[1]:
+            ok = obj is None or self._on_surface(name, u[0], w[0], obj, node)
+        else:
+            ok = obj is None or self._ranges_on_surface(name, u, w, obj, node)
+        return (u, w) if ok else None
+
+    def _surface_value(self, expr: ast.Expr, dim: Dim, what: str) -> tuple[float, float] | None:
+        """A surface parameter: a value ``v`` as ``(v, v)``, or a range ``[lo, hi]``."""
+        q = self.v.eval(expr, self.scope)
+        if q is None:
             return None
-        return (u, w)
+        if q.kind == "list":
+            return self.v.interval(expr, self.scope, dim, f"the range of {what}")
+        value = self.v.scalar(expr, self.scope, dim, what)
+        return None if value is None else (value, value)
+
+    def _ranges_on_surface(
+        self,
+        name: str,
+        u: tuple[float, float],
+        w: tuple[float, float],
+        obj: ObjectDef,
+        node: ast.SurfaceAst,
+    ) -> bool:
+        """Range checks of ranged surface parameters: every point they span lies on the object
+        (each domain is convex, so its corners suffice), an angle range spans at most a turn."""
+        message, span = None, node.span
+        if name in ("sphere", "ellipsoid", "side") and u[1] - u[0] > 2 * math.pi + 1e-12:
+            message = f"an angle range spans at most 360 deg, this one {fmt(u[1] - u[0], ANGLE)}"
+            span = node.u.span
+        elif name in ("sphere", "ellipsoid") and max(abs(w[0]), abs(w[1])) > math.pi / 2 + 1e-12:
+            message = f"the latitude range [{fmt(w[0], ANGLE)}, {fmt(w[1], ANGLE)}] leaves [-90, 90] deg"
+            span = node.v.span
+        elif name == "side" and max(abs(w[0]), abs(w[1])) > obj.length / 2 + 1e-12:
+            message = (
+                f"the height range [{fmt(w[0], LENGTH)}, {fmt(w[1], LENGTH)}] goes off the cylinder, "
+                f"whose side spans [{fmt(-obj.length / 2, LENGTH)}, {fmt(obj.length / 2, LENGTH)}]"
+            )
+            span = node.v.span
+        elif name in ("top", "bottom") and max(math.hypot(a, b) for a in u for b in w) > obj.radius + 1e-12:
+            message = (
+                f"the ranges span points outside the cap of radius {fmt(obj.radius, LENGTH)}: "
+                "every corner of the ranges must lie on it"
+            )
+        elif obj.shape == ShapeKind.BOX:
+            axis = "xyz".index(name[1])
+            half = [h for i, h in enumerate(obj.half_extents) if i != axis]
+            for values, h, expr in ((u, half[0], node.u), (w, half[1], node.v)):
+                if max(abs(values[0]), abs(values[1])) > h + 1e-12:
+                    message = (
+                        f"the range [{fmt(values[0], LENGTH)}, {fmt(values[1], LENGTH)}] goes off face "
+                        f"{name}, which spans ±{fmt(half[0], LENGTH)} by ±{fmt(half[1], LENGTH)}"
+                    )
+                    span = expr.span
+                    break
+        if message is not None:
+            self.diag.error(message, span)
+            return False
+        return True
 
     def _on_surface(self, name: str, u: float, w: float, obj: ObjectDef, node: ast.SurfaceAst) -> bool:
         """Range checks of surface parameters: a point that lies on the object."""

@@ -121,6 +121,7 @@ class MovePlan:
     spec: MoveSpec
     call_stack: tuple[str, ...]
     span: SourceSpan
+    grasp_choice: tuple[str, ...] = ()  # `grasp best of ...`: the alternatives (grasp: the first)
 
 
 @dataclass

@@ -9,6 +9,7 @@ everything is expanded, up to :data:`MAX_MOVES` moves.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 
 from dexlang.errors import SourceSpan
@@ -19,7 +20,7 @@ from dexlang.semantics.units import Dim, Quantity, dim_name, unit_value
 from dexlang.semantics.values import Values
 from dexlang.syntax import ast
 
-__all__ = ["MAX_MOVES", "TaskWalker", "NO_GRASP", "ANY_GRASP"]
+__all__ = ["MAX_MOVES", "TaskWalker", "NO_GRASP", "ANY_GRASP", "CHOICE_SEP"]
 
 #: The most moves one program may expand to.
 MAX_MOVES = 200_000
@@ -27,6 +28,8 @@ MAX_MOVES = 200_000
 #: Grasp states while walking: no grasp yet, or unknown (a task checked on its own).
 NO_GRASP = ""
 ANY_GRASP = "*"
+#: After ``grasp best of A, B`` the grasp state is ``"A|B"`` (grasp names are identifiers).
+CHOICE_SEP = "|"
 
 
 class _TooManyMoves(Exception):
@@ -125,21 +128,34 @@ class TaskWalker:
         return grasp
 
     def _grasp(self, stmt: ast.GraspStmt, grasp: str) -> str:
-        name = stmt.grasp.name
-        if name in self.defs.grasps:
-            return name
+        if stmt.choice:
+            return self._grasp_choice(stmt.choice, grasp)
+        return stmt.grasp.name if self._known_grasp(stmt.grasp) else grasp
+
+    def _known_grasp(self, ident: ast.Ident) -> bool:
+        name = ident.name
         kind = self.defs.where.get(name, ("",))[0]
-        if kind == "grasp":
-            return name
+        if name in self.defs.grasps or kind == "grasp":
+            return True
         if kind:
-            self.diag.error(f"'{name}' is a {kind}, not a grasp", stmt.grasp.span)
+            self.diag.error(f"'{name}' is a {kind}, not a grasp", ident.span)
         else:
             names = [n for n, (k, _) in self.defs.where.items() if k == "grasp"]
             hint = did_you_mean(name, names) or (
                 f"grasps: {', '.join(names)}" if names else "define one with 'grasp NAME { contact ... }'"
             )
-            self.diag.error(f"unknown grasp '{name}'", stmt.grasp.span, hint)
-        return grasp
+            self.diag.error(f"unknown grasp '{name}'", ident.span, hint)
+        return False
+
+    def _grasp_choice(self, options: tuple[ast.Ident, ...], grasp: str) -> str:
+        """``grasp best of A, B``: each option a grasp, each once; the state ``"A|B"``."""
+        names: list[str] = []
+        for ident in options:
+            if ident.name in names:
+                self.diag.error(f"grasp '{ident.name}' is offered twice", ident.span, "list each grasp once")
+            elif self._known_grasp(ident):
+                names.append(ident.name)
+        return CHOICE_SEP.join(names) if names else grasp
 
     def _repeat(
         self, stmt: ast.RepeatStmt, scope: Mapping[str, Quantity], grasp: str, stack: tuple[str, ...]
@@ -165,6 +181,9 @@ class TaskWalker:
                 else "add 'grasp NAME' before the first move",
             )
         plan = self.reader.move(stmt, scope, grasp if grasp != ANY_GRASP else "", stack)
+        if plan is not None and CHOICE_SEP in grasp:
+            choice = tuple(grasp.split(CHOICE_SEP))
+            plan = dataclasses.replace(plan, grasp=choice[0], grasp_choice=choice)
         if plan is not None and self.compile_mode:
             self.moves.append(plan)
             if len(self.moves) > MAX_MOVES:

@@ -490,10 +490,14 @@ class MoveAst:
 
 @dataclass(frozen=True, slots=True)
 class GraspStmt:
-    """``grasp NAME`` in a task: the grasp of the moves that follow."""
+    """``grasp NAME`` in a task: the grasp of the moves that follow.
+
+    ``grasp best of A, B``: ``choice`` lists the grasps the planner chooses from (``grasp`` is
+    the first of them); empty for a plain ``grasp NAME``."""
 
     grasp: Ident
     span: SourceSpan
+    choice: tuple[Ident, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)

@@ -178,6 +178,10 @@ class _Builder:
     def grasp_stmt(self, meta: Any, c: list) -> ast.GraspStmt:
         return ast.GraspStmt(self._i(c[0]), self._s(meta))
 
+    def grasp_choice(self, meta: Any, c: list) -> ast.GraspStmt:
+        options = tuple(self._i(tok) for tok in c)
+        return ast.GraspStmt(options[0], self._s(meta), options)
+
     def call_stmt(self, meta: Any, c: list) -> ast.CallStmt:
         return ast.CallStmt(self._i(c[0]), tuple(x for x in c[1:] if x is not None), self._s(meta))
 

@@ -114,7 +114,9 @@ def test_pose_components_in_spectra_and_insertion_errors(scope: Scope) -> None:
 
 
 def test_names_fit_their_place(scope: Scope) -> None:
-    assert labels("task t() { grasp ", scope) == ["tripod"]
+    assert labels("task t() { grasp ", scope) == ["tripod", "best"]  # `grasp best of A, B` (dex grasps)
+    assert labels("task t() { grasp best of ", scope) == ["tripod"]
+    assert labels("task t() { grasp best of tripod, ", scope) == ["tripod"]
     assert labels("grasp ", scope) == []  # a new grasp's name
     assert labels("task t() { ins", scope) == ["insert", "insert_box"]
     assert labels("run ma", scope) == ["main"]
