@@ -169,9 +169,10 @@ def summary(program: Any) -> str:
 
 
 # ---------------------------------------------------------------------- front ends
-# ``dex run`` (runtime), ``dex repl``, ``dex preview``, ``dex show`` and ``dex lsp``: their
+# ``dex run`` (runtime), ``dex grasps``, ``dex repl``, ``dex preview``, ``dex show`` and ``dex lsp``: their
 # registrars import nothing heavy, so ``dex check`` starts without numpy-heavy stages, Viser or pygls.
 
+from dexlang.grasps.cli import add_parser as _add_grasps  # noqa: E402
 from dexlang.handview.cli import add_parser as _add_show  # noqa: E402
 from dexlang.lsp.cli import add_parser as _add_lsp  # noqa: E402
 from dexlang.preview.cli import add_parser as _add_preview  # noqa: E402
@@ -179,6 +180,7 @@ from dexlang.repl.cli import add_parser as _add_repl  # noqa: E402
 from dexlang.runtime.cli import add_parser as _add_run  # noqa: E402
 
 register(_add_run)
+register(_add_grasps)
 register(_add_repl)
 register(_add_preview)
 register(_add_show)
