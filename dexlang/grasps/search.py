@@ -10,8 +10,9 @@ grasp configurations, made over the whole task):
 2. **sample**: ``candidates`` points of a seeded scrambled Sobol' sequence over the choices and
    ranges (:mod:`~dexlang.grasps.space`);
 3. **reach** and **screen** (every sampled candidate, :func:`dexlang.grasps.screen.screen`);
-4. **rolling** (the best by the screen: :func:`promoted` of them,
-   :func:`dexlang.grasps.screen.rolling`);
+4. **rolling** (the best by the screen: :func:`promoted` of them, :func:`dexlang.grasps.screen.rolling`;
+   when fewer survive the screen, those it turned down that got furthest fill the room: the
+   screen's fixed contacts are an approximation, the rolling screen is the kinematic core);
 5. **refine**: from the best :data:`REFINE_SEEDS` by the rolling screen (the best of each
    grasp choice first), Hooke-Jeeves on the rolling screen's margin
    (:mod:`~dexlang.grasps.refine`);
@@ -252,6 +253,21 @@ class _Search:
             refine(self.job.space, seed.candidate, objective, max_evals=evaluations)
 
 
+def _promotion_order(sampled: list[CandidateResult]) -> list[CandidateResult]:
+    """Who goes on to the rolling screen first: the screen's survivors by their margin, then -
+    when the rolling screen has room for more - those the screen turned down (its fixed contacts
+    are an approximation) that got furthest through the task; never those the reach stage
+    rejected (that is exact)."""
+    survivors = sorted(
+        (r for r in sampled if r.score("screen") > -math.inf), key=lambda r: -r.score("screen")
+    )
+    turned_down = sorted(
+        (r for r in sampled if r.screen is not None and r.screen.stage == "screen" and r.screen.rejected),
+        key=lambda r: -(r.screen.step or 0),  # type: ignore[union-attr]
+    )
+    return survivors + turned_down
+
+
 def _complete(result: CandidateResult) -> bool:
     return result.planned is not None and result.planned.plan.error is None and result.planned.plan.complete
 
@@ -285,10 +301,7 @@ def search(
     s.progress(f"screening {len(sampled)} candidates")
     with s.timed("screen"):
         s.stage("screen", sampled)
-    survivors = sorted(
-        (r for r in sampled if r.score("screen") > -math.inf), key=lambda r: -r.score("screen")
-    )
-    rolled = survivors[: promoted(len(sampled), top)]
+    rolled = _promotion_order(sampled)[: promoted(len(sampled), top)]
     s.progress(f"rolling screen of the best {len(rolled)}")
     with s.timed("rolling"):
         s.stage("rolling", rolled)

@@ -204,6 +204,7 @@ def read_plan(source: str | Path | dict[str, Any]) -> Plan:
         complete=bool(data.get("complete", True)),
         manipulation_inverse=data.get("manipulation_inverse", "weighted"),
         verdict=None if verdict is None else Verdict(**verdict),
+        grasp_choice=data.get("grasp_choice"),
     )
 
 

@@ -292,6 +292,9 @@ class Plan:
     complete: bool = True
     manipulation_inverse: str = "weighted"
     verdict: Verdict | None = None
+    #: the grasp planner's choice for a program with contact ranges or ``grasp best of``
+    #: (``dexlang.grasps``): the chosen contacts and how they were chosen; None otherwise
+    grasp_choice: dict[str, Any] | None = None
 
     @property
     def status(self) -> Status:

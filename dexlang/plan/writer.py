@@ -208,6 +208,7 @@ def _head(plan: Plan) -> dict[str, Any]:
         "complete": plan.complete,
         "verdict": _plain(verdict),
         "error": _plain(error),
+        "grasp_choice": _plain(plan.grasp_choice),
     }
 
 

@@ -2,7 +2,8 @@
 
 :func:`add_parser` registers the subcommand on the ``dex`` argument parser; it imports
 nothing heavy, so ``dex`` starts without Viser.  The handler :func:`run_preview` compiles and
-plans the program, starts the preview server on ``--host`` (127.0.0.1 unless told otherwise)
+plans the program (a program with contact ranges or ``grasp best of`` with the grasp planner's
+top grasps, switchable in the preview), starts the preview server on ``--host`` (127.0.0.1 unless told otherwise)
 and ``--port`` (8080; the next free port when taken), prints the URL and serves until
 interrupted.  With ``--record OUT.viser`` it writes a recording that Viser's client replays
 offline and exits.
@@ -17,7 +18,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_parser", "run_preview", "plan_for_preview", "METHODS"]
+__all__ = ["add_parser", "run_preview", "plan_for_preview", "preview_plans", "METHODS"]
 
 from dexlang.runtime.cli import METHODS
 
@@ -43,12 +44,41 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--record", metavar="OUT.viser", help="write a .viser recording of the whole plan and exit"
     )
     parser.add_argument("--method", choices=METHODS, default="lp", help="internal-force method (default lp)")
+    from dexlang.grasps.cli import positive_int
+    from dexlang.grasps.defaults import DEFAULT_CANDIDATES, DEFAULT_TOP
+
+    parser.add_argument(
+        "--candidates",
+        type=positive_int,
+        default=DEFAULT_CANDIDATES,
+        metavar="N",
+        help="a program with contact ranges or 'grasp best of': candidate grasps sampled "
+        f"(default {DEFAULT_CANDIDATES}); the top ones are switchable in the preview",
+    )
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="the candidates' seed (default 0)")
+    parser.add_argument(
+        "--top",
+        type=positive_int,
+        default=DEFAULT_TOP,
+        metavar="K",
+        help=f"grasps to switch between (default {DEFAULT_TOP})",
+    )
     parser.set_defaults(handler=run_preview)
     return parser
 
 
 def plan_for_preview(path: str | Path, method: str) -> tuple[dict[str, Any], Any, Any]:
-    """Compile and plan ``path``: ``(plan JSON, Program, HandModel)``."""
+    """Compile and plan ``path``: ``(plan JSON, Program, HandModel)`` (see :func:`preview_plans`)."""
+    plan, program, hand_model, _ = preview_plans(path, method)
+    return plan, program, hand_model
+
+
+def preview_plans(
+    path: str | Path, method: str, *, candidates: int | None = None, seed: int = 0, top: int | None = None
+) -> tuple[dict[str, Any], Any, Any, list[Any]]:
+    """Compile and plan ``path``: ``(plan JSON, Program, HandModel, grasps)``; for a program with
+    an open grasp, the best grasp's plan and the top ones as
+    :class:`~dexlang.preview.server.GraspOption` s (else ``grasps`` is empty)."""
     from dexlang.compiled import compile_file
     from dexlang.kinematics import HandModel
     from dexlang.plan import plan_to_json
@@ -56,8 +86,13 @@ def plan_for_preview(path: str | Path, method: str) -> tuple[dict[str, Any], Any
 
     program = compile_file(str(path))
     hand_model = HandModel.from_def(program.hand, Path(program.file).parent)
-    plan = plan_program(program, method, hand_model=hand_model)
-    return plan_to_json(plan), program, hand_model
+    if not program.grasp_open:
+        plan = plan_program(program, method, hand_model=hand_model)
+        return plan_to_json(plan), program, hand_model, []
+    from dexlang.grasps.choose import grasp_options
+
+    options = grasp_options(program, method, hand_model=hand_model, candidates=candidates, seed=seed, top=top)
+    return options[0].plan, options[0].program, hand_model, options
 
 
 def _interrupt(signum: int, frame: Any) -> None:
@@ -71,10 +106,14 @@ def run_preview(args: argparse.Namespace) -> int:
 
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _interrupt)
-    plan, program, hand_model = plan_for_preview(args.file, args.method)
+    plan, program, hand_model, grasps = preview_plans(
+        args.file, args.method, candidates=args.candidates, seed=args.seed, top=args.top
+    )
+    if grasps:
+        print(f"grasp chosen: {grasps[0].summary} ({len(grasps)} to switch between)", flush=True)
     if plan.get("status") == "failed" and plan.get("error"):
         print(f"warning: the plan stopped early: {plan['error'].get('message', '')}", file=sys.stderr)
-    preview = start_preview(plan, program, hand_model, host=args.host, port=args.port)
+    preview = start_preview(plan, program, hand_model, host=args.host, port=args.port, grasps=grasps)
     try:
         if args.record:
             out = preview.record(args.record)

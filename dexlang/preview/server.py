@@ -6,6 +6,11 @@ returns a :class:`PreviewServer`.  The timeline (play/pause, step slider, speed,
 and the option checkboxes live in the GUI panel; a background thread advances the step while
 playing.  :meth:`PreviewServer.update` swaps in a new plan (the REPL keeps the preview in step
 with its session that way) and :meth:`PreviewServer.record` writes a ``.viser`` recording.
+
+A program whose grasp the planner chose (contact ranges, ``grasp best of``) is previewed with
+its top grasps (:class:`GraspOption`, best first): a *Grasp* dropdown at the top of the panel
+switches between their plans at the same step, so that a person compares them as the report's
+Fig. 9 compares grasp configurations.
 """
 
 from __future__ import annotations
@@ -15,6 +20,8 @@ import io
 import socket
 import threading
 import time
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -29,12 +36,23 @@ from dexlang.preview.plots import PlanPlots
 from dexlang.preview.scene import ConeMode, PreviewScene
 from dexlang.preview.skeleton import HandSkeleton
 
-__all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "PreviewServer", "start_preview"]
+__all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "GraspOption", "PreviewServer", "start_preview"]
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
 _FRAME_PERIOD = 1.0 / 30.0
 _PANEL_PERIOD = 0.25  # s between plot-cursor and Fig. 8 refreshes while playing
+
+
+@dataclass(frozen=True)
+class GraspOption:
+    """One of the top grasps: its dropdown ``label`` (unique), a ``summary`` for a person, its
+    plan (``dexlang.plan/1`` JSON) and the program resolved to it."""
+
+    label: str
+    summary: str
+    plan: dict[str, Any]
+    program: Program | None
 
 
 class _Timeline:
@@ -81,7 +99,12 @@ class PreviewServer:
     """A running preview.  ``port``/``host``/``url`` say where; ``set_step`` moves the scene."""
 
     def __init__(
-        self, server: viser.ViserServer, plan: dict[str, Any], program: Program | None, hand_model: Any
+        self,
+        server: viser.ViserServer,
+        plan: dict[str, Any],
+        program: Program | None,
+        hand_model: Any,
+        grasps: Sequence[GraspOption] = (),
     ) -> None:
         self.server = server
         self.host = server.get_host()
@@ -90,13 +113,24 @@ class PreviewServer:
         self._playing = threading.Event()
         self._stopping = threading.Event()
         self._panel_time = 0.0
+        self.grasps = tuple(grasps)
+        self.grasp = 0  # the grasp shown, an index into ``grasps``
+        self.hand_model = hand_model
         self._load(plan, program, hand_model)
         self._thread = threading.Thread(target=self._play_loop, name="dexlang-preview-play", daemon=True)
         self._thread.start()
 
     # ------------------------------------------------------------------ set-up
     def _load(self, plan: dict[str, Any], program: Program | None, hand_model: Any) -> None:
-        """Build scene, timeline and panels for ``plan``."""
+        """Build scene, timeline and panels for ``plan`` (the grasp dropdown first, if any)."""
+        if self.grasps:
+            labels = tuple(g.label for g in self.grasps)
+            with self.server.gui.add_folder("Grasp"):
+                self.grasp_menu = self.server.gui.add_dropdown(
+                    "grasp", labels, initial_value=labels[self.grasp]
+                )
+                self.grasp_text = self.server.gui.add_markdown(self.grasps[self.grasp].summary)
+            self.grasp_menu.on_update(lambda _: self.choose_grasp(labels.index(str(self.grasp_menu.value))))
         view = PlanView.from_json(plan)
         skeleton = HandSkeleton(hand_model)
         if tuple(view.finger_names) != skeleton.finger_names:
@@ -207,10 +241,26 @@ class PreviewServer:
             time.sleep(_FRAME_PERIOD)
 
     # ------------------------------------------------------------------ plans
+    def choose_grasp(self, index: int) -> None:
+        """Show the plan of grasp ``index`` (of :attr:`grasps`) at the step shown now (clamped)."""
+        if not 0 <= index < len(self.grasps) or index == self.grasp:
+            return
+        with self._lock:
+            step = self.step
+            self._playing.clear()
+            self.grasp = index
+            option = self.grasps[index]
+            self.server.gui.reset()
+            self.server.scene.reset()
+            self._load(option.plan, option.program, self.hand_model)
+            self.set_step(step)
+
     def update(self, plan: dict[str, Any], program: Program | None, hand_model: Any) -> None:
-        """Replace the shown plan (scene and GUI are rebuilt) and go to its last step."""
+        """Replace the shown plan (scene and GUI are rebuilt) and go to its last step; a new
+        plan replaces the grasps to choose from, too."""
         with self._lock:
             self._playing.clear()
+            self.grasps, self.grasp, self.hand_model = (), 0, hand_model
             self.server.gui.reset()
             self.server.scene.reset()
             self._load(plan, program, hand_model)
@@ -275,19 +325,21 @@ def start_preview(
     *,
     host: str = DEFAULT_HOST,
     port: int = DEFAULT_PORT,
+    grasps: Sequence[GraspOption] = (),
 ) -> PreviewServer:
     """Start a Viser server on ``host:port`` (the next free port if taken) showing ``plan``.
 
     ``plan`` is a ``dexlang.plan/1`` dict (``dexlang.plan.plan_to_json``), ``program`` the compiled program
     (for the URDF of a URDF hand; may be None), ``hand_model`` its
-    :class:`dexlang.kinematics.HandModel`.
+    :class:`dexlang.kinematics.HandModel`; ``grasps``: the top grasps to switch between (the
+    first is ``plan``'s), none for a program whose grasp was not chosen.
     """
     _check_listen(host, port)
     with contextlib.redirect_stdout(io.StringIO()):  # viser prints a banner; callers print the URL
         server = viser.ViserServer(host=host, port=port, verbose=False)
     try:
         server.gui.configure_theme(control_width="large", show_logo=False, show_share_button=False)
-        return PreviewServer(server, plan, program, hand_model)
+        return PreviewServer(server, plan, program, hand_model, grasps)
     except BaseException:
         server.stop()
         raise

@@ -6,6 +6,9 @@ figures (``--plot DIR``) and an MCAP file for Foxglove (``--mcap OUT``).  A prog
 shown on long runs when standard error is a terminal.  Exit status 0 when the plan is complete,
 1 when a physics error stopped it (the plan up to that point is still written) or the program
 has errors, 2 for usage errors.
+
+A program with contact ranges or ``grasp best of`` is planned with the grasp the grasp planner
+chooses (:mod:`dexlang.grasps`: ``--candidates``, ``--seed``); the plan records the choice.
 """
 
 from __future__ import annotations
@@ -50,6 +53,18 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="write the plan as MCAP for Foxglove (joint states, link frames, fingertip and object "
         "poses, contact forces over time)",
     )
+    from dexlang.grasps.cli import positive_int
+    from dexlang.grasps.defaults import DEFAULT_CANDIDATES
+
+    parser.add_argument(
+        "--candidates",
+        type=positive_int,
+        default=DEFAULT_CANDIDATES,
+        metavar="N",
+        help="a program with contact ranges or 'grasp best of' is planned with the best of N candidate "
+        f"grasps (dex grasps; default {DEFAULT_CANDIDATES})",
+    )
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="the candidates' seed (default 0)")
     parser.set_defaults(handler=run_run)
     return parser
 
@@ -94,13 +109,22 @@ def run_run(args: argparse.Namespace) -> int:
     from dexlang.kinematics import HandModel
 
     hand = HandModel.from_def(program.hand, Path(program.file).parent)
-    bar, on_step = _progress(sum(len(m.trajectory.times) for m in program.moves))
-    try:
-        plan = plan_program(program, args.method, on_step, hand_model=hand)
-    finally:
-        if bar is not None:
-            bar.close()
     text_out = sys.stderr if args.json == "-" else sys.stdout
+    if program.grasp_open:  # contact ranges or `grasp best of`: plan with the best grasp
+        from dexlang.grasps.choose import choose_grasp
+
+        chosen = choose_grasp(
+            program, args.method, candidates=args.candidates, seed=args.seed, hand_model=hand
+        )
+        plan, program = chosen.plan, chosen.program
+        print(chosen.text, file=text_out)
+    else:
+        bar, on_step = _progress(sum(len(m.trajectory.times) for m in program.moves))
+        try:
+            plan = plan_program(program, args.method, on_step, hand_model=hand)
+        finally:
+            if bar is not None:
+                bar.close()
     print(headline(plan, program), file=text_out)
     print(summary_table(plan), file=text_out)
     if args.json:
