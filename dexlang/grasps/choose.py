@@ -18,7 +18,7 @@ from dexlang.grasps.search import CandidateResult, SearchResult, search
 from dexlang.kinematics import HandModel
 from dexlang.plan import Plan
 
-__all__ = ["Chosen", "choose_grasp", "choice_record", "choice_text", "grasp_options"]
+__all__ = ["Chosen", "choose_grasp", "choice_record", "choice_text", "grasp_options", "options_of"]
 
 
 @dataclass
@@ -36,6 +36,7 @@ def choice_record(result: SearchResult, chosen: CandidateResult) -> dict[str, An
     assert chosen.planned is not None
     return {
         **result.job.space.describe(chosen.candidate),
+        "rank": result.ranking.index(chosen) + 1,
         "task_margin": chosen.planned.margin,
         "binding": chosen.planned.binding,
         "candidates": result.settings["candidates"],
@@ -101,9 +102,6 @@ def grasp_options(
 ) -> list[Any]:
     """The top grasps of ``program`` as the preview's :class:`~dexlang.preview.server.GraspOption`
     s, best first, each plan recording its choice (``grasp_choice``)."""
-    from dexlang.plan import plan_to_json
-    from dexlang.preview.server import GraspOption
-
     k = top or DEFAULT_TOP
     result = search(
         program,
@@ -113,6 +111,14 @@ def grasp_options(
         method=method,
         hand_model=hand_model,
     )
+    return options_of(result, k)
+
+
+def options_of(result: SearchResult, k: int) -> list[Any]:
+    """The top ``k`` of a search as the preview's grasp options (see :func:`grasp_options`)."""
+    from dexlang.plan import plan_to_json
+    from dexlang.preview.server import GraspOption
+
     options = []
     for rank, r in enumerate(result.top(k), start=1):
         assert r.planned is not None

@@ -86,8 +86,8 @@ def _rejection_line(result: SearchResult) -> str:
             _reason_kind(r.rejected) for r in result.candidates if r.rejected and r.stage == stage
         )
         reason, _ = reasons.most_common(1)[0]
-        kind = {"reach": "exact", "screen": "approximate, not pursued", "rolling": "coarse"}.get(stage)
-        parts.append(f"{stage} {count} ({kind + ', ' if kind else ''}most: {reason})")
+        pursued = "not pursued; " if stage == "screen" else ""  # the screen approximates: see its doc
+        parts.append(f"{stage} {count} ({pursued}most: {reason})")
     return "rejected: " + ("; ".join(parts) if parts else "none")
 
 

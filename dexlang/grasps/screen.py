@@ -269,7 +269,7 @@ def _solve(job: GraspJob, stage: str, walks: list[list[_Sample] | Screened]) -> 
             **job.options,
         )
         for (c, s), r in zip(items, results, strict=True):
-            if r.equilibrium_residual > 0.0 and c not in unbalanced:
+            if r.equilibrium_residual > 0.0 and (c not in unbalanced or s.step < unbalanced[c].step):
                 unbalanced[c] = s
             if c not in best or r.margin < best[c][0]:
                 binding = {
