@@ -110,8 +110,8 @@ def _screened(found: Screened | None) -> dict[str, Any] | None:
 
 
 def _candidate(result: SearchResult, r: CandidateResult) -> dict[str, Any]:
-    planned = r.planned
-    data: dict[str, Any] = {
+    planned, last = r.planned, r.deepest
+    return {
         "index": r.index,
         "origin": r.candidate.origin,
         "status": r.status,
@@ -119,16 +119,15 @@ def _candidate(result: SearchResult, r: CandidateResult) -> dict[str, Any]:
         "text": r.text,
         "contacts": result.job.space.describe(r.candidate),
         "margin": r.margin,
-        "binding": planned.binding if planned else (r.rolling or r.screen or Screened("")).binding,
+        "binding": last.binding if last is not None else None,
         "joint_limit": planned.joint_limit if planned else None,
         "torque_limit": planned.torque_limit if planned else None,
         "rejected": r.rejected,
-        "move": planned.move if planned else (r.rolling or r.screen or Screened("")).move,
-        "step": planned.step if planned else (r.rolling or r.screen or Screened("")).step,
+        "move": last.move if last is not None else None,
+        "step": last.step if last is not None else None,
         "screen": _screened(r.screen),
         "rolling": _screened(r.rolling),
     }
-    return data
 
 
 def search_to_json(result: SearchResult) -> dict[str, Any]:

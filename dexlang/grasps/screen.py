@@ -183,7 +183,8 @@ def _fixed_samples(
                         int(m.steps[k]),
                     )  # fmt: skip
                 sl = hand.joint_slices[i]
-                q[sl] = min(solutions, key=lambda s, sl=sl: float(np.abs(s - q[sl]).sum()))
+                previous = q[sl].copy()
+                q[sl] = min(solutions, key=lambda s: float(np.abs(s - previous).sum()))
             pin.computeJointJacobians(hand.model, hand.data, q)
             _, tip_rot = hand.tip_poses_from_data(fingers)
             facing = np.einsum("kji,kj->ki", tip_rot, -(normals @ rotation.T))

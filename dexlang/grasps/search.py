@@ -80,27 +80,28 @@ class CandidateResult:
     planned: Planned | None = None
 
     @property
+    def deepest(self) -> Planned | Screened | None:
+        """What the deepest stage the candidate went through found."""
+        return self.planned or self.rolling or self.screen
+
+    @property
     def stage(self) -> str:
         """The deepest stage the candidate reached (``reach`` when it was rejected there)."""
-        if self.planned is not None:
+        last = self.deepest
+        if isinstance(last, Planned):
             return "plan"
-        last = self.rolling or self.screen
         return last.stage if last is not None else "reach"
 
     @property
     def margin(self) -> float | None:
         """The margin of the deepest stage (N): the task margin of the full plan when planned."""
-        if self.planned is not None:
-            return self.planned.margin
-        last = self.rolling or self.screen
+        last = self.deepest
         return last.margin if last is not None else None
 
     @property
     def rejected(self) -> str | None:
         """Why the candidate cannot carry the task, from the deepest stage that says so."""
-        if self.planned is not None:
-            return self.planned.rejected
-        last = self.rolling or self.screen
+        last = self.deepest
         return last.rejected if last is not None else None
 
     @property

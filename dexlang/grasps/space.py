@@ -225,6 +225,9 @@ def _placed(grasp: GraspDef, values: dict[tuple[str, str, int], float]) -> Grasp
         return grasp
     contacts = []
     for c in grasp.contacts:
-        params = tuple(values.get((grasp.name, c.finger, i), c.params[i]) for i in (0, 1))
+        params = (
+            values.get((grasp.name, c.finger, 0), c.params[0]),
+            values.get((grasp.name, c.finger, 1), c.params[1]),
+        )
         contacts.append(dataclasses.replace(c, params=params, ranges=None))
     return dataclasses.replace(grasp, contacts=tuple(contacts))

@@ -7,6 +7,7 @@ small tolerance.  Each check compares with a real full plan of the same candidat
 
 from __future__ import annotations
 
+import pickle
 import time
 from pathlib import Path
 from typing import Any
@@ -102,3 +103,15 @@ def test_a_grip_that_cannot_balance_the_task_is_rejected(choice_search: Any) -> 
     assert full.move == 0
     block = full.plan.blocks[0]
     assert not block.feasible[full.step] and np.all(block.margin > 0)  # margins there mean nothing
+
+
+def test_the_job_pickles_for_workers(choice_search: Any) -> None:
+    """The job is the program bundle of the evaluations: a worker that unpickles it (rebuilding
+    the hand model) screens the same candidates to the same margins."""
+    job = choice_search.job
+    candidates = [c for c in job.space.sample(6, 11) if c.picks == ("tripod",)][:2]
+    copy = pickle.loads(pickle.dumps(job))
+    assert "hand" not in copy.__dict__  # rebuilt where it is used
+    here, there = screens.rolling(job, candidates), screens.rolling(copy, candidates)
+    assert [h.margin for h in here] == [t.margin for t in there]
+    assert [h.rejected for h in here] == [t.rejected for t in there]
