@@ -7,6 +7,7 @@ hand-picked tripod's plan of programs/peg_in_hole.dex, and the preview tests' br
 from __future__ import annotations
 
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -14,12 +15,16 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from grasps_testlib import CHOICE, PEG, browser_fixture
+from grasps_testlib import CHOICE, PEG, open_browser
 
 from dexlang.compiled import compile_file
 from dexlang.runtime import plan_program
 
-browser = browser_fixture()  # the preview tests' headless Chromium
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    """The preview tests' headless Chromium, for one module at a time (see ``open_browser``)."""
+    yield from open_browser()
 
 
 @pytest.fixture(scope="session")

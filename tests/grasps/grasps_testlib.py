@@ -4,7 +4,7 @@
 (balance, cones and ``f_max``, ``tau = J^T f`` against a finite-difference Jacobian, torque
 limits, fingertips on the object, the force split, contact frames), loaded from that file so that
 a chosen grasp's plan is held to exactly the same checks as every shipped program's (and
-:func:`browser_fixture` is the preview tests' browser);
+:func:`open_browser` opens the preview tests' browser);
 :func:`check_joint_limits` and :func:`check_pure_rolling` add the joint limits and the rolling
 of the fingertips, computed from the plan's JSON.
 """
@@ -13,11 +13,13 @@ from __future__ import annotations
 
 import importlib.util
 import itertools
-from collections.abc import Callable
+import os
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PEG = ROOT / "programs" / "peg_in_hole.dex"
@@ -50,9 +52,23 @@ def runtime_invariants() -> dict[str, Callable[[tuple[Any, Any, dict[str, Any]]]
     return {name: getattr(module, name) for name in _INVARIANTS}
 
 
-def browser_fixture() -> Any:
-    """The preview tests' real-browser fixture (Debian's Chromium through Playwright)."""
-    return _load(ROOT / "tests" / "preview" / "conftest.py", "preview_fixtures").browser
+def open_browser() -> Iterator[Any]:
+    """Debian's headless Chromium through Playwright, with the preview tests' binary and flags
+    (skipped when absent, unless CI requires it).  One Playwright runs at a time in a process:
+    the caller closes it (a module-scoped fixture) before the preview tests open theirs."""
+    preview = _load(ROOT / "tests" / "preview" / "conftest.py", "preview_fixtures")
+    if not preview.CHROMIUM.exists():
+        if os.environ.get("DEXLANG_REQUIRE_BROWSER") == "1":
+            pytest.fail(f"{preview.CHROMIUM} is required (DEXLANG_REQUIRE_BROWSER=1)")
+        pytest.skip("Debian's chromium is not installed")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        chromium = pw.chromium.launch(executable_path=str(preview.CHROMIUM), args=preview.CHROMIUM_FLAGS)
+        try:
+            yield chromium
+        finally:
+            chromium.close()
 
 
 def check_joint_limits(data: dict[str, Any]) -> None:
