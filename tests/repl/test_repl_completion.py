@@ -209,7 +209,7 @@ def test_commands_complete_at_the_line_start() -> None:
 
 def test_load_completes_dex_file_names(core: ReplCore) -> None:
     prefix, found = commands(":load peg", PROGRAMS)
-    assert prefix == "peg" and [c.label for c in found] == ["peg_in_hole.dex"]
+    assert prefix == "peg" and [c.label for c in found] == ["peg_grasp_choice.dex", "peg_in_hole.dex"]
     assert [c.label for c in commands(":load lib/", PROGRAMS)[1]] == ["moves.dex"]
 
 
