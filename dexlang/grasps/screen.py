@@ -31,7 +31,7 @@ reference plan); the screens' rejections are approximate too, and say so (``stag
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -235,12 +235,18 @@ def _rolling_samples(
     return out
 
 
-def _walk(job: GraspJob, candidate: Candidate, samples_of) -> list[_Sample] | Screened:
+_SamplesOf = Callable[[GraspJob, GraspDef, KinematicState, list[MoveTrace]], list[_Sample]]
+
+
+def _walk(job: GraspJob, candidate: Candidate, samples_of: _SamplesOf) -> list[_Sample] | Screened:
     """A candidate's samples through every grasp segment of the trace (or its rejection)."""
     program = job.space.resolve(candidate)
     out: list[_Sample] = []
     try:
-        for n, (grasp, moves) in enumerate(_segments(job, program)):
+        segments = _segments(job, program)
+        if not segments:  # the reference has no step: the reach stage where the task starts only
+            _start(job, program.grasp_of(program.moves[0]), program.object.pose, True, 0, 0)
+        for n, (grasp, moves) in enumerate(segments):
             state = _start(job, grasp, moves[0].start, n == 0, moves[0].index, int(moves[0].steps[0]))
             out.extend(samples_of(job, grasp, state, moves))
     except _Rejected as rejected:

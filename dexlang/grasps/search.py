@@ -41,7 +41,7 @@ from dexlang.compiled.ir import Program
 from dexlang.grasps.defaults import DEFAULT_CANDIDATES, DEFAULT_TOP
 from dexlang.grasps.evaluate import Planned, evaluate
 from dexlang.grasps.job import GraspJob
-from dexlang.grasps.refine import refine
+from dexlang.grasps.refine import REFINE_EVALUATIONS, refine
 from dexlang.grasps.screen import Screened, reaches, rolling, screen
 from dexlang.grasps.space import Candidate
 from dexlang.grasps.trace import task_trace
@@ -154,9 +154,10 @@ def _rank_key(r: CandidateResult) -> tuple[int, float]:
 
 
 class _Search:
-    def __init__(self, job: GraspJob, top: int, progress: Callable[[str], None] | None) -> None:
+    """The pipeline's state: every candidate met so far (one result per distinct candidate)."""
+
+    def __init__(self, job: GraspJob, progress: Callable[[str], None] | None) -> None:
         self.job = job
-        self.top = top
         self.progress = progress or (lambda _: None)
         self.results: list[CandidateResult] = []
         self.by_key: dict[tuple, CandidateResult] = {}
@@ -292,10 +293,8 @@ def search(
 ) -> SearchResult:
     """Choose the grasp of ``program`` (see the module's doc); ``candidates`` sampled with
     ``seed``, the best ``top`` planned in full and ranked."""
-    from dexlang.grasps.refine import REFINE_EVALUATIONS
-
     job = GraspJob(program, method, options, hand_model=hand_model)
-    s = _Search(job, top, progress)
+    s = _Search(job, progress)
     sampled = list(dict.fromkeys(s.add(c) for c in job.space.sample(candidates, seed)))
     with s.timed("reference"):
         s.reference(sampled)

@@ -133,3 +133,21 @@ def test_the_command_line_registers_grasps_without_numerics() -> None:
         "sys.exit(f'imported {heavy}' if heavy else 0)"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_when_no_candidate_can_reach_every_one_is_rejected_at_reach(tmp_path: Path, capsys: Any) -> None:
+    text = CHOICE.read_text().replace("side([70, 130] deg, [-2, 12] mm)", "side([70, 130] deg, [25, 35] mm)")
+    program = tmp_path / "unreachable.dex"
+    program.write_text(text.replace("grasp best of tripod, pinch", "grasp tripod"))
+    out = tmp_path / "grasps.json"
+    assert main(["grasps", str(program), "--candidates", "16", "--top", "2", "--json", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert f"{program}: no candidate carries the task within every limit" in captured.err
+    data = json.loads(out.read_text())
+    sampled = [c for c in data["candidates"] if c["origin"] == "sample"]
+    assert len(sampled) == 16
+    assert all(c["status"] == "rejected" and c["stage"] == "reach" for c in sampled)
+    assert data["rejections"]["reach"] == 16
+    (nominal,) = [c for c in data["candidates"] if c["origin"] == "nominal"]
+    assert nominal["status"] == "failed" and nominal["rejected"].startswith("f1: contact out of reach")
+    assert "rejected: reach 16 (most: f1 cannot reach its contact" in captured.out
