@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.grasps.evaluate import planned_result
 from dexlang.grasps.search import STAGES, search
 from dexlang.grasps.space import GraspSpace

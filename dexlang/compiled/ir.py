@@ -34,6 +34,7 @@ from typing import Any, Literal
 import numpy as np
 
 from dexlang.errors import SourceSpan
+from dexlang.source import line_text
 
 __all__ = [
     "Transform",
@@ -487,13 +488,10 @@ class Program:
         )
 
     def source_line(self, file: str, line: int) -> str | None:
-        """The text of line ``line`` (from 1) of a source file, None when it is not at hand; a
-        line ends at "\n" only (as the parser counts), a "\r" before it is not part of it."""
+        """The text of line ``line`` (from 1) of a source file, None when it is not at hand
+        (lines as :func:`dexlang.source.line_text` counts them)."""
         text = self.sources.get(file)
-        if text is None:
-            return None
-        lines = text.split("\n")
-        return lines[line - 1].removesuffix("\r") if 0 < line <= len(lines) else None
+        return None if text is None else line_text(text, line)
 
     def to_json(self) -> dict[str, Any]:
         """The compiled form as plain JSON data (format ``dexlang.compiled/1``)."""

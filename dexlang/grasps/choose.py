@@ -1,10 +1,11 @@
 """The best grasp of a program with an open grasp, for the front ends that plan one task.
 
-``dex run`` and ``dex preview`` on a program with contact ranges or ``grasp best of`` call
-:func:`choose_grasp`: the grasp search (:func:`dexlang.grasps.search.search`), then the best
-candidate's full plan - already made by the search - with the choice recorded in the plan
-(``Plan.grasp_choice``, ``docs/plan-format.md``), the program resolved to that grasp (for
-messages with carets) and a sentence that says which grasp was chosen and how.
+``dex run`` on a program with contact ranges or ``grasp best of`` calls :func:`choose_grasp`:
+the grasp search (:func:`dexlang.grasps.search.search`), then the best candidate's full plan -
+already made by the search - with the choice recorded in the plan (``Plan.grasp_choice``,
+``docs/plan-format.md``, :func:`choice_record`; ``dex preview`` records it in each of the top
+grasps' plans), the program resolved to that grasp (for messages with carets) and a sentence
+that says which grasp was chosen and how.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from dexlang.grasps.search import CandidateResult, SearchResult, search
 from dexlang.kinematics import HandModel
 from dexlang.plan import Plan
 
-__all__ = ["Chosen", "choose_grasp", "choice_record", "choice_text", "grasp_options", "options_of"]
+__all__ = ["Chosen", "choose_grasp", "choice_record", "choice_text"]
 
 
 @dataclass
@@ -89,47 +90,3 @@ def choose_grasp(
     plan = best.planned.plan
     plan.grasp_choice = choice_record(result, best)
     return Chosen(plan, result.job.space.resolve(best.candidate), result, choice_text(result, best))
-
-
-def grasp_options(
-    program: Program,
-    method: str = "lp",
-    *,
-    hand_model: HandModel | None = None,
-    candidates: int | None = None,
-    seed: int = 0,
-    top: int | None = None,
-) -> list[Any]:
-    """The top grasps of ``program`` as the preview's :class:`~dexlang.preview.server.GraspOption`
-    s, best first, each plan recording its choice (``grasp_choice``)."""
-    k = top or DEFAULT_TOP
-    result = search(
-        program,
-        candidates=candidates or DEFAULT_CANDIDATES,
-        seed=seed,
-        top=k,
-        method=method,
-        hand_model=hand_model,
-    )
-    return options_of(result, k)
-
-
-def options_of(result: SearchResult, k: int) -> list[Any]:
-    """The top ``k`` of a search as the preview's grasp options (see :func:`grasp_options`)."""
-    from dexlang.plan import plan_to_json
-    from dexlang.preview.server import GraspOption
-
-    options = []
-    for rank, r in enumerate(result.top(k), start=1):
-        assert r.planned is not None
-        r.planned.plan.grasp_choice = choice_record(result, r)
-        margin = f"{r.planned.margin:.4g} N" if r.planned.margin is not None else r.status
-        options.append(
-            GraspOption(
-                f"{rank}. {margin} ({r.planned.status})",
-                f"{r.text or 'as written'}: task margin {margin}",
-                plan_to_json(r.planned.plan),
-                result.job.space.resolve(r.candidate),
-            )
-        )
-    return options

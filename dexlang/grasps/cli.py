@@ -1,12 +1,14 @@
 """``dex grasps FILE``: choose a program's grasp - candidates over its ranges, ranked by the task.
 
-``dex grasps FILE [--candidates N] [--seed S] [--top K] [--json OUT] [--plot DIR] [--method M]``
-samples ``N`` candidates over the program's contact ranges and ``grasp best of`` choices,
-screens them, refines the best and plans the top ``K`` in full (:mod:`dexlang.grasps.search`);
-prints the ranking (:func:`dexlang.grasps.report.ranking_table`), writes every candidate as
-JSON (``dexlang.grasps/1``) and a figure comparing the top ``K`` over time.  Exit status 0 when
-the best grasp carries the task (its plan is ``ok``), 1 when none does or the program has
-errors, 2 for usage errors.
+``dex grasps FILE [--candidates N] [--seed S] [--top K] [--json OUT] [--plot DIR] [--method M]
+[--workers N | --scheduler tcp://HOST:PORT]`` samples ``N`` candidates over the program's
+contact ranges and ``grasp best of`` choices, screens them, refines the best and plans the top
+``K`` in full (:mod:`dexlang.grasps.search`); prints the ranking
+(:func:`dexlang.grasps.report.ranking_table`), writes every candidate as JSON
+(``dexlang.grasps/1``) and a figure comparing the top ``K`` over time.  The candidates are
+evaluated in this process, or with ``--workers`` / ``--scheduler`` on ``dex sweep``'s Dask
+engine (:mod:`dexlang.grasps.distribute`).  Exit status 0 when the best grasp carries the task
+(its plan is ``ok``), 1 when none does or the program has errors, 2 for usage errors.
 
 The registrar imports nothing heavy.
 """
@@ -72,6 +74,23 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         default="lp",
         help="internal-force method: " + "; ".join(f"{m}: {method_summary(m)}" for m in method_names()),
     )
+    parser.add_argument(
+        "--workers",
+        type=positive_int,
+        default=1,
+        metavar="N",
+        help="worker processes: 1 (default) evaluates the candidates in this process, more start an "
+        "embedded Dask cluster (dex sweep's engine)",
+    )
+    parser.add_argument(
+        "--scheduler", metavar="tcp://HOST:PORT", help="evaluate the candidates on an existing Dask cluster"
+    )
+    parser.add_argument(
+        "--dashboard",
+        default="127.0.0.1:8787",
+        metavar="HOST:PORT",
+        help="where an embedded cluster serves its dashboard (default 127.0.0.1:8787; :0 for any port)",
+    )
     parser.set_defaults(handler=run_grasps)
     return parser
 
@@ -87,9 +106,30 @@ def _check_outputs(args: argparse.Namespace) -> None:
         raise UsageError(f"--plot {args.plot}: is a file, not a folder")
 
 
+def _on_cluster(
+    args: argparse.Namespace, path: Path, program: Any, settings: dict[str, Any], out: Any
+) -> Any:
+    """The search with its stages on a Dask cluster (``--workers`` > 1 or ``--scheduler``)."""
+    from dexlang.grasps.distribute import Runner
+    from dexlang.grasps.search import search
+    from dexlang.sweep.bundle import Prepared, make_bundle
+    from dexlang.sweep.engine import Engine
+
+    bundle = make_bundle(path, Prepared(path))
+    with Engine(scheduler=args.scheduler, workers=args.workers, dashboard=args.dashboard) as engine:
+        link = engine.dashboard_link
+        print(
+            f"dex grasps: candidates of {path} on {engine.threads()} worker thread(s)"
+            + (f", dashboard {link}" if link else ""),
+            file=out,
+            flush=True,
+        )
+        return search(program, runner=Runner(engine), bundle=bundle, **settings)
+
+
 def run_grasps(args: argparse.Namespace) -> int:
     """Handler of ``dex grasps``."""
-    from dexlang.compiled import compile_file
+    from dexlang.compiler import compile_file
     from dexlang.grasps.report import ranking_table, search_to_json
     from dexlang.grasps.search import search
 
@@ -100,14 +140,17 @@ def run_grasps(args: argparse.Namespace) -> int:
     program = compile_file(path)
     text_out = sys.stderr if args.json == "-" else sys.stdout
     progress = (lambda text: print(f"... {text}", file=sys.stderr)) if sys.stderr.isatty() else None
-    result = search(
-        program,
-        candidates=args.candidates,
-        seed=args.seed,
-        top=args.top,
-        method=args.method,
-        progress=progress,
-    )
+    settings = {
+        "candidates": args.candidates,
+        "seed": args.seed,
+        "top": args.top,
+        "method": args.method,
+        "progress": progress,
+    }
+    if args.workers > 1 or args.scheduler:
+        result = _on_cluster(args, path, program, settings, text_out)
+    else:
+        result = search(program, **settings)
     if not program.grasp_open:
         print(
             f"{path}: nothing to choose (no contact range, no 'grasp best of'): the program's own grasp",

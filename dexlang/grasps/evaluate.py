@@ -1,6 +1,7 @@
 """One candidate's full plan, reduced to what the ranking needs: its task margin and where it binds.
 
-:func:`evaluate` is a function of the job and one candidate (what a sweep worker would run): it
+:func:`evaluate` is a function of the job and one candidate (:func:`plan_json` of a list of them
+is what a worker of a cluster runs, :mod:`dexlang.grasps.distribute`): it
 resolves the candidate into an ordinary program, plans the whole task with
 :func:`dexlang.runtime.plan_program` (the same planner ``dex run`` uses: rolling at every step,
 the force core at every step and force-area vertex, every limit), and reads the plan:
@@ -32,7 +33,7 @@ from dexlang.grasps.space import Candidate
 from dexlang.plan import Plan
 from dexlang.runtime import plan_program
 
-__all__ = ["Planned", "evaluate", "planned_result"]
+__all__ = ["Planned", "evaluate", "plan_json", "planned_result"]
 
 
 @dataclass
@@ -56,6 +57,28 @@ def evaluate(job: GraspJob, candidate: Candidate) -> Planned:
     program = job.space.resolve(candidate)
     plan = plan_program(program, job.method, hand_model=job.hand, **job.options)
     return planned_result(plan)
+
+
+def plan_json(job: GraspJob, candidates: list[Candidate]) -> list[dict[str, Any]]:
+    """Each candidate's full plan as ``dexlang.plan/1`` JSON data (what a worker sends back;
+    :func:`planned_result` of :func:`dexlang.plan.read_plan` of it is :func:`evaluate`'s)."""
+    import json
+
+    from dexlang.plan import plan_to_json
+
+    out = []
+    for candidate in candidates:
+        plan = plan_program(job.space.resolve(candidate), job.method, hand_model=job.hand, **job.options)
+        # plain JSON data: the plan's file names are the worker's source names, which do not travel
+        out.append(json.loads(json.dumps(plan_to_json(plan), allow_nan=False)))
+    return out
+
+
+def _error(err: Any) -> tuple[str, dict[str, Any]]:
+    """A plan's error as ``(message, data)``: a PhysicsError here, a dict in a plan read back."""
+    if isinstance(err, dict):
+        return str(err.get("message", "")), err
+    return err.message, err.data
 
 
 def _binding(plan: Plan) -> tuple[float | None, dict[str, Any] | None]:
@@ -125,11 +148,10 @@ def planned_result(plan: Plan) -> Planned:
         step, move = unbalanced, plan.step(unbalanced).move
         rejected, margin = f"{UNBALANCED} at step {step}", None
     elif plan.error is not None:
-        err = plan.error
-        move, step = err.data.get("move"), err.data.get("step")
-        finger = err.data.get("finger")
+        message, data = _error(plan.error)
+        move, step, finger = data.get("move"), data.get("step"), data.get("finger")
         where = f" at step {step}" if step is not None else ""
-        rejected = f"{finger}: {err.message}{where}" if finger else f"{err.message}{where}"
+        rejected = f"{finger}: {message}{where}" if finger else f"{message}{where}"
         margin = None
     elif plan.verdict is not None:
         v = plan.verdict

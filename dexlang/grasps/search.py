@@ -23,7 +23,8 @@ grasp configurations, made over the whole task):
    ranking.
 
 Every candidate evaluated (nominal, sampled, refined) is in the result with the deepest stage it
-reached, its margin there, where it binds, or why it was rejected.
+reached, its margin there, where it binds, or why it was rejected.  The screens and the full
+plans run on a :class:`~dexlang.grasps.distribute.Runner`: this process, or a Dask cluster.
 """
 
 from __future__ import annotations
@@ -38,14 +39,18 @@ from typing import Any
 import numpy as np
 
 from dexlang.compiled.ir import Program
+from dexlang.errors import DexError
 from dexlang.grasps.defaults import DEFAULT_CANDIDATES, DEFAULT_TOP
-from dexlang.grasps.evaluate import Planned, evaluate
+from dexlang.grasps.distribute import Runner
+from dexlang.grasps.evaluate import Planned, evaluate, plan_json, planned_result
 from dexlang.grasps.job import GraspJob
 from dexlang.grasps.refine import REFINE_EVALUATIONS, refine
 from dexlang.grasps.screen import Screened, reaches, rolling, screen
 from dexlang.grasps.space import Candidate
 from dexlang.grasps.trace import task_trace
 from dexlang.kinematics import HandModel
+from dexlang.plan import read_plan
+from dexlang.sweep.bundle import Bundle
 
 __all__ = [
     "STAGES",
@@ -156,8 +161,9 @@ def _rank_key(r: CandidateResult) -> tuple[int, float]:
 class _Search:
     """The pipeline's state: every candidate met so far (one result per distinct candidate)."""
 
-    def __init__(self, job: GraspJob, progress: Callable[[str], None] | None) -> None:
+    def __init__(self, job: GraspJob, runner: Runner, progress: Callable[[str], None] | None) -> None:
         self.job = job
+        self.runner = runner
         self.progress = progress or (lambda _: None)
         self.results: list[CandidateResult] = []
         self.by_key: dict[tuple, CandidateResult] = {}
@@ -185,6 +191,19 @@ class _Search:
             result.planned = evaluate(self.job, result.candidate)
         return result.planned
 
+    def plan_all(self, results: list[CandidateResult]) -> None:
+        """Full plans of ``results``, on the runner's workers (read back from their JSON)."""
+        todo = [r for r in results if r.planned is None]
+        if self.runner.engine is None:
+            for r in todo:
+                self.plan(r)
+            return
+        for r, data in zip(
+            todo, self.runner.map(plan_json, self.job, [r.candidate for r in todo]), strict=True
+        ):
+            data["program"] = self.job.program.file  # the worker planned its copy of the files
+            r.planned = planned_result(read_plan(data))
+
     # ------------------------------------------------------------------ stages
     def reference(self, sampled: list[CandidateResult]) -> None:
         """Plan the nominal candidate (and, if it stops early, reachable others) for the trace."""
@@ -211,7 +230,7 @@ class _Search:
     def stage(self, name: str, results: list[CandidateResult]) -> None:
         todo = [r for r in results if getattr(r, name) is None]
         run = screen if name == "screen" else rolling
-        for r, found in zip(todo, run(self.job, [r.candidate for r in todo]), strict=True):
+        for r, found in zip(todo, self.runner.map(run, self.job, [r.candidate for r in todo]), strict=True):
             setattr(r, name, found)
 
     def distinct(self, ordered: list[CandidateResult], count: int) -> list[CandidateResult]:
@@ -290,11 +309,17 @@ def search(
     refine_seeds: int = REFINE_SEEDS,
     refine_evaluations: int | None = None,
     progress: Callable[[str], None] | None = None,
+    runner: Runner | None = None,
+    bundle: Bundle | None = None,
 ) -> SearchResult:
     """Choose the grasp of ``program`` (see the module's doc); ``candidates`` sampled with
-    ``seed``, the best ``top`` planned in full and ranked."""
-    job = GraspJob(program, method, options, hand_model=hand_model)
-    s = _Search(job, progress)
+    ``seed``, the best ``top`` planned in full and ranked; ``runner``: where the stages run (this
+    process by default; a cluster needs the program's ``bundle``)."""
+    runner = runner or Runner()
+    if runner.engine is not None and bundle is None:
+        raise DexError("a grasp search on a cluster needs the program's bundle (dexlang.sweep.bundle)")
+    job = GraspJob(program, method, options, hand_model=hand_model, bundle=bundle)
+    s = _Search(job, runner, progress)
     sampled = list(dict.fromkeys(s.add(c) for c in job.space.sample(candidates, seed)))
     with s.timed("reference"):
         s.reference(sampled)
@@ -312,8 +337,7 @@ def search(
     finalists = s.distinct(pool, top)
     s.progress(f"planning the best {len(finalists)} in full")
     with s.timed("plan"):
-        for r in finalists:
-            s.plan(r)
+        s.plan_all(finalists)
     ranking = sorted((r for r in s.results if r.planned is not None), key=_rank_key)
     rejections = {stage: 0 for stage in STAGES}
     for r in s.results:

@@ -122,9 +122,9 @@ def check_document(uri: str, text: str, version: int | None, read: Reader) -> Ch
     files: set[Path] = set()
 
     def load(source: str) -> LoadedProgram:
-        def reading(target: Path) -> str:
+        def reading(target: Path, shown: str) -> str:
             files.add(target)
-            return source if target == path else read(target)
+            return source if target == path else read(target, shown)
 
         if path is not None:
             return load_program(path, read=reading)

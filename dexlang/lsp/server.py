@@ -39,7 +39,7 @@ from dexlang.lsp.hover import hover_text
 from dexlang.lsp.index import Occurrence, ProgramIndex, Symbol
 from dexlang.lsp.positions import LineIndex
 from dexlang.lsp.symbols import document_symbols
-from dexlang.semantics.modules import Reader, load_program
+from dexlang.semantics.modules import Reader, load_program, read_source
 from dexlang.syntax import ast
 
 __all__ = ["DEBOUNCE", "MAX_WORKSPACE_FILES", "DexLanguageServer", "create_server"]
@@ -97,9 +97,9 @@ class DexLanguageServer(LanguageServer):
         """Reads files as the editor has them: open documents' unsaved text, else the disk."""
         overlay = {document_path(uri): doc.source for uri, doc in self.workspace.text_documents.items()}
 
-        def read(path: Path) -> str:
+        def read(path: Path, name: str) -> str:
             text = overlay.get(path)
-            return text if text is not None else path.read_text(encoding="utf-8-sig")
+            return text if text is not None else read_source(path, name)
 
         return read
 

@@ -3,8 +3,10 @@
 :func:`add_parser` registers the subcommand on the ``dex`` argument parser; it imports
 nothing heavy, so ``dex`` starts without Viser.  The handler :func:`run_preview` compiles and
 plans the program (a program with contact ranges or ``grasp best of`` with the grasp planner's
-top grasps, switchable in the preview), starts the preview server on ``--host`` (127.0.0.1 unless told otherwise)
-and ``--port`` (8080; the next free port when taken), prints the URL and serves until
+top grasps, switchable in the preview), starts the preview server on ``--host`` (127.0.0.1
+unless told otherwise) and ``--port`` (8080; the next free port when taken, which it says),
+prints the URL it listens on (a warning on standard error when that is beyond this machine) and
+serves until
 interrupted.  With ``--record OUT.viser`` it writes a recording that Viser's client replays
 offline and exits.
 """
@@ -18,7 +20,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_parser", "run_preview", "plan_for_preview", "preview_plans", "METHODS"]
+__all__ = ["add_parser", "run_preview", "plan_for_preview", "preview_plans", "grasp_options", "METHODS"]
 
 from dexlang.runtime.cli import METHODS
 
@@ -79,7 +81,7 @@ def preview_plans(
     """Compile and plan ``path``: ``(plan JSON, Program, HandModel, grasps)``; for a program with
     an open grasp, the best grasp's plan and the top ones as
     :class:`~dexlang.preview.server.GraspOption` s (else ``grasps`` is empty)."""
-    from dexlang.compiled import compile_file
+    from dexlang.compiler import compile_file
     from dexlang.kinematics import HandModel
     from dexlang.plan import plan_to_json
     from dexlang.runtime import plan_program
@@ -89,10 +91,43 @@ def preview_plans(
     if not program.grasp_open:
         plan = plan_program(program, method, hand_model=hand_model)
         return plan_to_json(plan), program, hand_model, []
-    from dexlang.grasps.choose import grasp_options
+    from dexlang.grasps.defaults import DEFAULT_CANDIDATES, DEFAULT_TOP
+    from dexlang.grasps.search import search
 
-    options = grasp_options(program, method, hand_model=hand_model, candidates=candidates, seed=seed, top=top)
+    k = top or DEFAULT_TOP
+    result = search(
+        program,
+        candidates=candidates or DEFAULT_CANDIDATES,
+        seed=seed,
+        top=k,
+        method=method,
+        hand_model=hand_model,
+    )
+    options = grasp_options(result, k)
     return options[0].plan, options[0].program, hand_model, options
+
+
+def grasp_options(result: Any, k: int) -> list[Any]:
+    """The top ``k`` of a grasp search (:class:`dexlang.grasps.search.SearchResult`) as the
+    preview's :class:`~dexlang.preview.server.GraspOption` s, best first, each plan recording
+    its choice (``grasp_choice``)."""
+    from dexlang.grasps.choose import choice_record
+    from dexlang.plan import plan_to_json
+    from dexlang.preview.server import GraspOption
+
+    options = []
+    for rank, r in enumerate(result.top(k), start=1):
+        r.planned.plan.grasp_choice = choice_record(result, r)
+        margin = f"{r.planned.margin:.4g} N" if r.planned.margin is not None else r.status
+        options.append(
+            GraspOption(
+                f"{rank}. {margin} ({r.planned.status})",
+                f"{r.text or 'as written'}: task margin {margin}",
+                plan_to_json(r.planned.plan),
+                result.job.space.resolve(r.candidate),
+            )
+        )
+    return options
 
 
 def _interrupt(signum: int, frame: Any) -> None:
@@ -101,9 +136,15 @@ def _interrupt(signum: int, frame: Any) -> None:
 
 
 def run_preview(args: argparse.Namespace) -> int:
-    """Handler of ``dex preview``; returns the exit status."""
-    from dexlang.preview.server import start_preview
+    """Handler of ``dex preview``; returns the exit status.  The input, ``--record`` and the
+    address to listen on are checked before anything is planned."""
+    from dexlang.paths import input_file, output_file
+    from dexlang.preview.server import check_listen, start_preview
 
+    input_file(args.file)
+    if args.record is not None:
+        output_file(args.record, "--record", create_folders=True, stdout=False)
+    check_listen(args.host, args.port)
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _interrupt)
     plan, program, hand_model, grasps = preview_plans(
@@ -115,10 +156,12 @@ def run_preview(args: argparse.Namespace) -> int:
         print(f"warning: the plan stopped early: {plan['error'].get('message', '')}", file=sys.stderr)
     preview = start_preview(plan, program, hand_model, host=args.host, port=args.port, grasps=grasps)
     try:
-        if args.record:
+        if args.record is not None:
             out = preview.record(args.record)
             print(f"wrote {out} ({preview.step_count} steps)", flush=True)
             return 0
+        for notice in preview.notices():
+            print(notice, file=sys.stderr, flush=True)
         print(f"dexlang preview of {args.file}: {preview.url}", flush=True)
         print("press Ctrl-C to stop", flush=True)
         threading.Event().wait()

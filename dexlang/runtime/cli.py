@@ -4,8 +4,8 @@ Prints the per-move table (kind, duration, steps, least margin, largest |tau|, l
 gap, events, closest joint limit), writes the plan (``--json OUT``, format ``dexlang.plan/1``),
 figures (``--plot DIR``) and an MCAP file for Foxglove (``--mcap OUT``).  A progress bar is
 shown on long runs when standard error is a terminal.  Exit status 0 when the plan is complete,
-1 when a physics error stopped it (the plan up to that point is still written) or the program
-has errors, 2 for usage errors.
+1 when a physics error stopped it (the plan up to that point is still written), the plan is infeasible or the program
+has errors, 2 for usage errors (output paths are checked before anything is planned).
 
 A program with contact ranges or ``grasp best of`` is planned with the grasp the grasp planner
 chooses (:mod:`dexlang.grasps`: ``--candidates``, ``--seed``); the plan records the choice.
@@ -94,20 +94,22 @@ def write_plan_file(plan, target: str, log) -> None:
 
 
 def run_run(args: argparse.Namespace) -> int:
-    from dexlang.compiled import compile_file
+    """Handler of ``dex run``: the outputs are checked before anything is planned, and the
+    verdict is printed before they are written (a failure to write them cannot hide it)."""
+    from dexlang.compiler import compile_file
+    from dexlang.kinematics import HandModel
+    from dexlang.paths import input_file, output_file, output_folder
     from dexlang.runtime import plan_program
     from dexlang.runtime.report import headline, summary_table, verdict_text
 
-    path = Path(args.file)
-    if not path.is_file():
-        raise UsageError(f"no such file: {args.file}")
-    if args.mcap and Path(args.mcap).is_dir():
-        raise UsageError(f"--mcap {args.mcap}: is a folder (give a file name, e.g. plan.mcap)")
-    if args.mcap and not Path(args.mcap).resolve().parent.is_dir():
-        raise UsageError(f"--mcap {args.mcap}: no folder {Path(args.mcap).parent}")
+    path = input_file(args.file)
+    if args.json is not None:
+        output_file(args.json, "--json")
+    if args.plot is not None:
+        output_folder(args.plot, "--plot")
+    if args.mcap is not None:
+        output_file(args.mcap, "--mcap", stdout=False)
     program = compile_file(path)
-    from dexlang.kinematics import HandModel
-
     hand = HandModel.from_def(program.hand, Path(program.file).parent)
     text_out = sys.stderr if args.json == "-" else sys.stdout
     if program.grasp_open:  # contact ranges or `grasp best of`: plan with the best grasp
@@ -127,24 +129,37 @@ def run_run(args: argparse.Namespace) -> int:
                 bar.close()
     print(headline(plan, program), file=text_out)
     print(summary_table(plan), file=text_out)
-    if args.json:
-        write_plan_file(plan, args.json, text_out)
-    data = None
-    if args.plot or args.mcap:
-        from dexlang.plan import plan_to_json
-
-        data = plan_to_json(plan)
-    if args.plot:
-        from dexlang.runtime.plots import write_plots
-
-        for figure in write_plots(data, Path(args.plot)):
-            print(f"wrote {figure}", file=text_out)
-    if args.mcap:
-        from dexlang.runtime.mcap_export import write_mcap
-
-        print(f"wrote {write_mcap(data, Path(args.mcap), hand)}", file=text_out)
     verdict = verdict_text(plan, program)
     if verdict is not None:
         print(verdict, file=sys.stderr)
-        return 1
-    return 0
+    _write_outputs(plan, args, hand, text_out)
+    return 0 if verdict is None else 1
+
+
+def _write_outputs(plan: Any, args: argparse.Namespace, hand: Any, text_out: Any) -> None:
+    """Write ``--json``, ``--plot`` and ``--mcap`` (checked before planning; a failure now is a
+    usage error)."""
+    if args.json is not None:
+        write_plan_file(plan, args.json, text_out)
+    if args.plot is None and args.mcap is None:
+        return
+    from dexlang.plan import plan_to_json
+
+    data = plan_to_json(plan)
+    if args.plot is not None:
+        from dexlang.runtime.plots import write_plots
+
+        try:
+            figures = write_plots(data, Path(args.plot))
+        except OSError as exc:
+            raise UsageError(f"cannot write the figures into {args.plot}: {exc.strerror or exc}") from None
+        for figure in figures:
+            print(f"wrote {figure}", file=text_out)
+    if args.mcap is not None:
+        from dexlang.runtime.mcap_export import write_mcap
+
+        try:
+            written = write_mcap(data, Path(args.mcap), hand)
+        except OSError as exc:
+            raise UsageError(f"cannot write {args.mcap}: {exc.strerror or exc}") from None
+        print(f"wrote {written}", file=text_out)

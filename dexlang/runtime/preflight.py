@@ -1,5 +1,10 @@
 """Checks before a grasp is used: nothing of the hand or the object starts inside the world.
 
+Two levels: :func:`check_object_start` needs no hand model (``dex check`` runs it on every
+program); :func:`check_grasp_against_environment` and :func:`initial_grasp_report` load the hand
+(Pinocchio) and are run by ``dex run`` at every grasp and by ``dex check --kinematics`` for the
+program's first grasp.
+
 A grasp that puts the object, a fingertip or a finger link inside a table or a hole block is
 physically impossible; the penalty contact model would push back with an enormous force (a ball
 40 mm inside a table: 800 N) and the plan would go on as if nothing were wrong.  So it is an
@@ -15,17 +20,25 @@ centre (sampled every 2 mm) and its fingertip sphere; a penetration deeper than
 from __future__ import annotations
 
 import itertools
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
-from dexlang.compiled.ir import GraspDef, HoleBlock, TablePlane
-from dexlang.errors import PhysicsError
-from dexlang.kinematics import HandModel, KinematicState
+from dexlang.compiled.ir import GraspDef, HoleBlock, Program, TablePlane
+from dexlang.errors import PhysicsError, SourceSpan
 from dexlang.quantities import Physical
 from dexlang.runtime.world import World, hole_block_signed_distance
 
-__all__ = ["START_TOLERANCE", "check_grasp_against_environment", "finger_points"]
+if TYPE_CHECKING:
+    from dexlang.kinematics import HandModel, KinematicState
+
+__all__ = [
+    "START_TOLERANCE",
+    "check_object_start",
+    "check_grasp_against_environment",
+    "finger_points",
+    "initial_grasp_report",
+]
 
 #: How deep (m) something may start inside the environment (round-off, not a tolerance).
 START_TOLERANCE = 1e-6
@@ -35,6 +48,8 @@ _SAMPLE = 0.002
 def finger_points(hand: HandModel, q: np.ndarray, finger: int) -> np.ndarray:
     """Points (M, 3) along finger ``finger``'s links (hand frame): every joint origin and the
     fingertip centre, the segments between them sampled every 2 mm."""
+    import pinocchio as pin
+
     pin.forwardKinematics(hand.model, hand.data, q)
     chain = [hand.data.oMi[j].translation.copy() for j in hand.joint_ids[finger]]
     tip, _ = hand.tip_poses_from_data([finger])
@@ -54,22 +69,31 @@ def _depths(part: TablePlane | HoleBlock, points: np.ndarray) -> np.ndarray:
     return -hole_block_signed_distance(part, local)[0]
 
 
+def check_object_start(
+    world: World, position: np.ndarray, rotation: np.ndarray, fallback: SourceSpan | None = None
+) -> None:
+    """Raise :class:`PhysicsError` (at the object's definition, else ``fallback``) when the object
+    at this pose (hand frame) starts inside an environment part (the parts as they really are,
+    the hole's ``error`` applied)."""
+    depth = world.penetration(position[None], rotation[None])[0]
+    if depth > START_TOLERANCE:
+        part = world.deepest_part(position, rotation)
+        raise PhysicsError(
+            f"the object starts inside '{part}'",
+            span=world.object.span or fallback,
+            hint=f"place the object at least {Physical(depth, 'length')} higher (or away from '{part}')",
+            part=part,
+            penetration=Physical(depth, "length"),
+        )
+
+
 def check_grasp_against_environment(
     hand: HandModel, world: World, state: KinematicState, grasp: GraspDef, *, object_too: bool
 ) -> None:
     """Raise :class:`PhysicsError` (at the grasp) when the object (``object_too``), a fingertip or
     a finger link of the grasp starts inside an environment part."""
     if object_too:
-        depth = world.penetration(state.object_position[None], state.object_rotation[None])[0]
-        if depth > START_TOLERANCE:
-            part = world.deepest_part(state.object_position, state.object_rotation)
-            raise PhysicsError(
-                f"the object starts inside '{part}'",
-                span=world.object.span or grasp.span,
-                hint=f"place the object at least {Physical(depth, 'length')} higher (or away from '{part}')",
-                part=part,
-                penetration=Physical(depth, "length"),
-            )
+        check_object_start(world, state.object_position, state.object_rotation, grasp.span)
     for k, finger in enumerate(state.contact_fingers):
         points = finger_points(hand, state.q, finger)
         radius = float(hand.tip_radius[finger])
@@ -87,3 +111,32 @@ def check_grasp_against_environment(
                     part=part.name,
                     penetration=Physical(depth, "length"),
                 )
+
+
+def initial_grasp_report(hand: HandModel, program: Program) -> list[str]:
+    """The kinematic pre-flight of ``dex check --kinematics``: the program's first grasp at the
+    object's declared pose - every contact reached within the joint limits, nothing of the hand or
+    the object inside the environment - and, per finger in contact, the joint closest to a limit.
+
+    Raises the :class:`PhysicsError` the first ``dex run`` step would raise; returns one line per
+    finger otherwise (angles in deg, lengths in mm, as a person reads them)."""
+    from dexlang.kinematics import initial_state
+
+    if not program.moves:
+        return []
+    grasp = program.grasp_of(program.moves[0])
+    world, pose = World(program.environment, program.object), program.object.pose
+    check_object_start(world, pose.position, pose.rotation, grasp.span)  # before the hand: it needs none
+    state = initial_state(hand, program.object, pose, grasp)
+    check_grasp_against_environment(hand, world, state, grasp, object_too=False)
+    lines = [f"grasp '{grasp.name}' at the object's declared pose: every contact reached"]
+    for finger in state.contact_fingers:
+        q = state.q[hand.joint_slices[finger]]
+        lo, hi = hand.limits[finger][:, 0], hand.limits[finger][:, 1]
+        margins = np.minimum(q - lo, hi - q)
+        j = int(np.argmin(margins))
+        lines.append(
+            f"  {hand.finger_names[finger]}: closest joint limit {hand.joint_names[finger][j]} "
+            f"{Physical(float(margins[j]), 'angle')} away"
+        )
+    return lines

@@ -14,7 +14,8 @@ import numpy as np
 
 from dexlang.compiled.ir import Comparison, SensorExpr
 from dexlang.errors import PhysicsError
-from dexlang.sensors import SensorReadings, read_field
+from dexlang.quantities import Physical
+from dexlang.sensors import SENSOR_KINDS, SensorReadings, read_field
 
 __all__ = ["read_values", "condition_margins", "condition_holds", "closest_comparison"]
 
@@ -50,17 +51,19 @@ def condition_holds(expr: SensorExpr, readings: SensorReadings) -> np.ndarray:
     """(S,) whether the condition holds (strict comparisons need a positive margin)."""
     if isinstance(expr, Comparison):
         m = _comparison_margins(expr, readings)
-        return m > 0 if expr.op in (">", "<") else m >= 0
+        return np.asarray(m > 0 if expr.op in (">", "<") else m >= 0)
     parts = np.stack([condition_holds(e, readings) for e in expr.operands])
-    return parts.all(axis=0) if expr.op == "and" else parts.any(axis=0)
+    return np.asarray(parts.all(axis=0) if expr.op == "and" else parts.any(axis=0))
 
 
 def closest_comparison(expr: SensorExpr, readings: SensorReadings, k: int) -> tuple[Comparison, float]:
     """The comparison that decides how near the condition is to holding at step ``k``, and the
-    value its sensor read (for messages): ``or`` holds as soon as its nearest operand does,
+    value its sensor read (for messages: a :class:`~dexlang.quantities.Physical`): ``or`` holds as
+    soon as its nearest operand does,
     ``and`` waits for its farthest one."""
     if isinstance(expr, Comparison):
-        return expr, float(read_values(expr, readings)[k])
+        quantity = SENSOR_KINDS[expr.sensor.kind].fields[expr.sensor.field].quantity
+        return expr, Physical(float(read_values(expr, readings)[k]), quantity)
     scored = [closest_comparison(e, readings, k) for e in expr.operands]
     pick = max if expr.op == "or" else min
     return pick(scored, key=lambda cv: float(condition_margins(cv[0], readings)[k]))

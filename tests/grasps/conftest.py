@@ -17,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from grasps_testlib import CHOICE, PEG, open_browser
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.runtime import plan_program
 
 

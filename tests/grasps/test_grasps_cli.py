@@ -151,3 +151,18 @@ def test_when_no_candidate_can_reach_every_one_is_rejected_at_reach(tmp_path: Pa
     (nominal,) = [c for c in data["candidates"] if c["origin"] == "nominal"]
     assert nominal["status"] == "failed" and nominal["rejected"].startswith("f1: contact out of reach")
     assert "rejected: reach 16 (most: f1 cannot reach its contact" in captured.out
+
+
+def test_on_a_dask_cluster_the_search_finds_what_it_finds_here(tmp_path: Path, capsys: Any) -> None:
+    """--workers 2 (dex sweep's embedded cluster): the same candidates, margins and ranking."""
+    here, there = tmp_path / "here.json", tmp_path / "there.json"
+    common = ["grasps", str(CHOICE), "--candidates", "12", "--top", "2", "--seed", "3"]
+    assert main([*common, "--json", str(here)]) == 0
+    assert main([*common, "--json", str(there), "--workers", "2", "--dashboard", "127.0.0.1:0"]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"^dex grasps: candidates of .* on 2 worker thread\(s\)", out, re.M)
+    a, b = json.loads(here.read_text()), json.loads(there.read_text())
+    assert a["ranking"] == b["ranking"]
+    keys = ("text", "status", "stage", "rejected", "margin")
+    for x, y in zip(a["candidates"], b["candidates"], strict=True):
+        assert [x[k] for k in keys] == [y[k] for k in keys]

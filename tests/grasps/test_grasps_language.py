@@ -11,8 +11,9 @@ import math
 
 import pytest
 
-from dexlang.compiled import check_source, compile_source
+from dexlang.compiler import compile_source
 from dexlang.errors import SourceErrors
+from dexlang.semantics import check_source
 from dexlang.syntax.parser import parse_statements
 
 BASE = (

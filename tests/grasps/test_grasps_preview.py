@@ -12,14 +12,14 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from dexlang.grasps.choose import options_of
 from dexlang.kinematics import HandModel
+from dexlang.preview.cli import grasp_options
 from dexlang.preview.server import PreviewServer, start_preview
 
 
 @pytest.fixture(scope="module")
 def options(choice_search: Any) -> list[Any]:
-    return options_of(choice_search, 3)
+    return grasp_options(choice_search, 3)
 
 
 @pytest.fixture

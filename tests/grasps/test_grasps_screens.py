@@ -16,12 +16,14 @@ import numpy as np
 import pytest
 from grasps_testlib import CHOICE
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
+from dexlang.errors import DexError
 from dexlang.forces import solve_steps
 from dexlang.grasps import screen as screens
 from dexlang.grasps.evaluate import evaluate
 from dexlang.grasps.job import GraspJob
 from dexlang.grasps.space import Candidate
+from dexlang.sweep.bundle import Prepared, make_bundle
 
 
 def test_the_rolling_screen_gives_the_full_plans_task_margin(choice_search: Any) -> None:
@@ -105,13 +107,17 @@ def test_a_grip_that_cannot_balance_the_task_is_rejected(choice_search: Any) -> 
     assert not block.feasible[full.step] and np.all(block.margin > 0)  # margins there mean nothing
 
 
-def test_the_job_pickles_for_workers(choice_search: Any) -> None:
-    """The job is the program bundle of the evaluations: a worker that unpickles it (rebuilding
-    the hand model) screens the same candidates to the same margins."""
-    job = choice_search.job
+def test_the_job_travels_with_its_bundle(choice_search: Any) -> None:
+    """A worker that unpickles the job compiles the program from its bundle (the compiled form
+    is not sent), builds the hand model, and screens the same candidates to the same margins."""
+    job = GraspJob(choice_search.job.program, bundle=make_bundle(CHOICE, Prepared(CHOICE)))
+    job.trace = choice_search.job.trace
     candidates = [c for c in job.space.sample(6, 11) if c.picks == ("tripod",)][:2]
-    copy = pickle.loads(pickle.dumps(job))
-    assert "hand" not in copy.__dict__  # rebuilt where it is used
+    data = pickle.dumps(job)
+    copy = pickle.loads(data)
+    assert not {"program", "hand", "space"} & set(copy.__dict__)  # rebuilt where they are used
     here, there = screens.rolling(job, candidates), screens.rolling(copy, candidates)
     assert [h.margin for h in here] == [t.margin for t in there]
     assert [h.rejected for h in here] == [t.rejected for t in there]
+    with pytest.raises(DexError, match="with its program's bundle"):
+        pickle.dumps(choice_search.job)  # the search made here has none

@@ -9,7 +9,7 @@ from typing import Any
 import pytest
 from grasps_testlib import CHOICE, check_joint_limits, check_pure_rolling, runtime_invariants
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.grasps.search import STAGES, search
 from dexlang.plan import plan_to_json
 

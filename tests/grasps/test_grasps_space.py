@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from grasps_testlib import CHOICE, PEG
 
-from dexlang.compiled import compile_file
+from dexlang.compiler import compile_file
 from dexlang.grasps.space import Candidate, GraspSpace
 
 

@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dexlang.compiled import check_file, check_source, compile_source
 from dexlang.compiled.ir import BoolOp, Comparison, HoleBlock, TablePlane
+from dexlang.compiler import compile_source
 from dexlang.errors import SourceErrors
+from dexlang.semantics import check_file, check_source
 
 BASE = """use hands.karlsruhe
 object peg { cylinder radius 9 mm length 120 mm mass 50 g at (0, 0, -160) mm }
@@ -263,7 +264,11 @@ def test_hand_checks() -> None:
 
 
 def test_urdf_hand(tmp_path: Path) -> None:
-    (tmp_path / "h.urdf").write_text('<robot name="r"><link name="palm"/><link name="fftip"/></robot>')
+    (tmp_path / "h.urdf").write_text(
+        '<robot name="r"><link name="palm"/><link name="fftip"/><joint name="j" type="revolute">'
+        '<parent link="palm"/><child link="fftip"/><limit lower="-1" upper="1" effort="1" velocity="1"/>'
+        "</joint></robot>"
+    )
     ok = 'hand r from urdf "h.urdf" { finger ff tip_frame "fftip" radius 8 mm }\n'
     path = tmp_path / "ok.dex"
     path.write_text(ok)

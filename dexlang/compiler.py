@@ -1,4 +1,5 @@
-"""The compiler: a checked program to the IR :class:`~dexlang.compiled.ir.Program`.
+"""The compiler, the pipeline's stage after the checker: a checked program
+(:class:`~dexlang.semantics.model.CheckedProgram`) to the IR :class:`~dexlang.compiled.ir.Program`.
 
 Per move it resolves the time law (duration from a speed, ``dt`` from a resolution), samples
 the object trajectory with :func:`dexlang.motion.sample_motion` starting at the nominal end
@@ -10,10 +11,10 @@ hull's facets in that ``k``-dimensional subspace (scipy's qhull).
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import ConvexHull
 
 from dexlang.compiled.ir import (
     ForceArea,
@@ -26,16 +27,14 @@ from dexlang.compiled.ir import (
     Transform,
 )
 from dexlang.errors import SourceError, SourceErrors, SourceSpan
+from dexlang.limits import MAX_SAMPLES, MAX_SAMPLES_PER_MOVE
 from dexlang.motion import dt_for_resolution, duration_for_speed, sample_motion
-from dexlang.semantics.checker import analyse, check_path
-from dexlang.semantics.model import CheckedProgram, ForcePlan, MotionPlan, MovePlan
-from dexlang.semantics.modules import load_source
+from dexlang.semantics.checker import check_path, check_text
+from dexlang.semantics.model import CheckedProgram, Diagnostics, ForcePlan, MotionPlan, MovePlan
 
 __all__ = [
     "compile_file",
     "compile_source",
-    "check_file",
-    "check_source",
     "compile_checked",
     "force_area",
     "time_law",
@@ -45,9 +44,6 @@ __all__ = [
 #: Box axes narrower than this fraction of the box's size (at least 1 N or N·m) count as
 #: degenerate: the hull of the others would be numerically flat.
 DEGENERATE_WIDTH = 1e-9
-#: The most trajectory samples one move, and one program, may have.
-MAX_SAMPLES_PER_MOVE = 200_000
-MAX_SAMPLES = 2_000_000
 
 
 def force_area(lo: np.ndarray, hi: np.ndarray) -> ForceArea:
@@ -62,6 +58,8 @@ def force_area(lo: np.ndarray, hi: np.ndarray) -> ForceArea:
         vertices[:, axis] = lo[axis] + corners[:, column] * (hi[axis] - lo[axis])
     equations = None
     if len(axes) >= 2:
+        from scipy.spatial import ConvexHull  # qhull: only programs with a force box pay its import
+
         equations = ConvexHull(vertices[:, list(axes)]).equations
     return ForceArea(lo.copy(), hi.copy(), vertices, equations, axes)
 
@@ -125,23 +123,26 @@ def _resolution_steps(motion: MotionPlan) -> float:
 
 
 def _too_many_samples(plan: MovePlan, law: TimeLaw | None, total: int) -> SourceError | None:
+    """The error of a move beyond MAX_SAMPLES_PER_MOVE or a program beyond MAX_SAMPLES, before
+    sampling (values are within MAX_MAGNITUDE and positive ones at least MIN_POSITIVE, so the
+    count is finite; a NaN would be refused too)."""
     samples = _resolution_steps(plan.motion) if law is None else law.duration / law.dt
-    if samples > MAX_SAMPLES_PER_MOVE:
+    if not samples <= MAX_SAMPLES_PER_MOVE:
         return SourceError(
-            f"this move would have {samples:.3g} samples (most: {MAX_SAMPLES_PER_MOVE})",
+            f"this move would have {samples:.3g} samples (a move may have {MAX_SAMPLES_PER_MOVE:,})",
             plan.span,
-            hint="give a larger 'step' or a shorter move",
+            hint="give a larger 'step', a shorter move or a higher speed",
         )
     if total + samples > MAX_SAMPLES:
         return SourceError(
-            f"the program would have more than {MAX_SAMPLES} trajectory samples",
+            f"the program would have more than {MAX_SAMPLES:,} trajectory samples",
             plan.span,
             hint="use larger steps or fewer moves",
         )
     return None
 
 
-def compile_checked(checked: CheckedProgram, sources: dict[str, str] | None = None) -> Program:
+def compile_checked(checked: CheckedProgram, sources: Mapping[str, str] | None = None) -> Program:
     """Sample every move's trajectory (chained) and build its force area.
 
     ``sources`` (file -> text) fills in the source line of a sample-count error.
@@ -154,8 +155,7 @@ def compile_checked(checked: CheckedProgram, sources: dict[str, str] | None = No
         law = time_law(plan.motion) if error is None else None
         error = error or _too_many_samples(plan, law, total)
         if error is not None:
-            text = (sources or {}).get(plan.span.file, "").splitlines()
-            error.source_line = text[plan.span.line - 1] if len(text) >= plan.span.line else None
+            error.source_line = Diagnostics(sources or {}).line(plan.span)
             raise SourceErrors([error])
         assert law is not None
         total += int(law.duration / law.dt) + 1
@@ -196,20 +196,8 @@ def compile_file(path: str | Path) -> Program:
 
 def compile_source(text: str, filename: str = "<input>", base_dir: str | Path = ".") -> Program:
     """Check and compile program text; imports by path resolve against ``base_dir``."""
-    loaded, _ = load_source(text, filename, Path(base_dir).resolve())
-    analysis = analyse(loaded.modules, loaded.errors, main=loaded.main, compile_mode=True)
+    analysis = check_text(text, filename, base_dir, compile_mode=True)
     analysis.raise_errors()
     if analysis.program is None:
         raise _no_run(filename)
     return compile_checked(analysis.program, analysis.sources)
-
-
-def check_file(path: str | Path) -> None:
-    """Check a program or library file; raises SourceErrors listing every error found."""
-    check_path(Path(path), compile_mode=False).raise_errors()
-
-
-def check_source(text: str, filename: str = "<input>", base_dir: str | Path = ".") -> None:
-    """Check program or library text; raises SourceErrors listing every error found."""
-    loaded, _ = load_source(text, filename, Path(base_dir).resolve())
-    analyse(loaded.modules, loaded.errors, main=loaded.main, compile_mode=False).raise_errors()
