@@ -47,6 +47,8 @@ __all__ = [
     "object_surface_samples",
     "hole_block_signed_distance",
     "part_contacts",
+    "NEAR_BOX",
+    "SampleGroups",
     "weight_wrenches_object",
 ]
 
@@ -79,8 +81,10 @@ def support_points(
     Ties (a face perpendicular to ``direction``) resolve to the face's centre."""
     d = np.einsum("sji,j->si", rotations, direction)  # the direction in each object frame
     if obj.shape is ShapeKind.SPHERE:
+        assert obj.radius is not None  # each shape has its dimensions (the checker made sure)
         local = obj.radius * d / np.linalg.norm(d, axis=1, keepdims=True)
     elif obj.shape is ShapeKind.CYLINDER:
+        assert obj.radius is not None and obj.length is not None
         radial = d.copy()
         radial[:, 2] = 0.0
         norm = np.linalg.norm(radial, axis=1, keepdims=True)
@@ -88,9 +92,11 @@ def support_points(
         local = rim
         local[:, 2] = 0.5 * obj.length * np.sign(d[:, 2])
     elif obj.shape is ShapeKind.BOX:
+        assert obj.half_extents is not None
         local = obj.half_extents * np.where(np.abs(d) > 1e-12, np.sign(d), 0.0)
     else:  # ellipsoid: argmax of d.x on x^T H^-2 x = 1 is H^2 d / |H d|
         h = obj.half_extents
+        assert h is not None
         local = h**2 * d / np.linalg.norm(h * d, axis=1, keepdims=True)
     return positions + np.einsum("sij,sj->si", rotations, local)
 
@@ -100,6 +106,7 @@ def object_surface_samples(obj: ObjectDef, count: int = 96) -> np.ndarray:
     angles = np.linspace(0.0, 2 * np.pi, count, endpoint=False)
     ring = np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=1)
     if obj.shape is ShapeKind.CYLINDER:
+        assert obj.radius is not None and obj.length is not None
         half = 0.5 * obj.length
         heights = np.linspace(-half, half, 9)
         side = (obj.radius * ring[None, :, :] + heights[:, None, None] * np.array([0, 0, 1.0])).reshape(-1, 3)
@@ -111,6 +118,7 @@ def object_surface_samples(obj: ObjectDef, count: int = 96) -> np.ndarray:
         g = np.linspace(-1.0, 1.0, 9)
         grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
         on_surface = np.any(np.abs(grid) == 1.0, axis=1)
+        assert obj.half_extents is not None
         return grid[on_surface] * obj.half_extents
     lat = np.linspace(-np.pi / 2, np.pi / 2, count // 2)
     lon, la = np.meshgrid(angles, lat, indexing="ij")
@@ -141,27 +149,33 @@ def _hole_profile(block: HoleBlock) -> np.ndarray:
 
 def _polygon_signed_distance(points: np.ndarray, polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Signed distance (negative inside) of 2-D points to a closed polygon and the nearest
-    boundary points; vectorised over points and edges."""
-    a = polygon
+    boundary points; vectorised over points and edges (coordinates as separate (M, K) arrays)."""
+    ax, ay = polygon[:, 0], polygon[:, 1]
     b = np.roll(polygon, -1, axis=0)
-    ab = b - a
-    ap = points[:, None, :] - a[None, :, :]
-    length2 = np.einsum("kj,kj->k", ab, ab)
+    abx, aby = b[:, 0] - ax, b[:, 1] - ay
+    px, py = points[:, 0:1], points[:, 1:2]
+    length2 = abx * abx + aby * aby
     if np.any(length2 <= 0.0):
         raise ValueError("polygon has a zero-length edge")
-    t = np.clip(np.einsum("mkj,kj->mk", ap, ab) / length2, 0.0, 1.0)
-    nearest = a[None] + t[..., None] * ab[None]
-    dist = np.linalg.norm(points[:, None, :] - nearest, axis=2)
-    k = np.argmin(dist, axis=1)
-    # even-odd rule for inside
-    y = points[:, 1:2]
-    crosses = (a[None, :, 1] > y) != (b[None, :, 1] > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x_at = a[None, :, 0] + (y - a[None, :, 1]) * ab[None, :, 0] / ab[None, :, 1]
-    inside = np.sum(crosses & (points[:, 0:1] < x_at), axis=1) % 2 == 1
+    t = ((px - ax) * abx + (py - ay) * aby) / length2
+    np.clip(t, 0.0, 1.0, out=t)
+    nx, ny = ax + t * abx, ay + t * aby
+    dx, dy = px - nx, py - ny
+    dist2 = dx * dx + dy * dy
     idx = np.arange(len(points))
-    d = dist[idx, k]
-    return np.where(inside, -d, d), nearest[idx, k]
+    k = np.argmin(dist2, axis=1)
+    d = np.sqrt(dist2[idx, k])
+    # even-odd rule for inside
+    crosses = (ay > py) != (b[:, 1] > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_at = ax + (py - ay) * abx / aby
+    inside = np.count_nonzero(crosses & (px < x_at), axis=1) % 2 == 1
+    return np.where(inside, -d, d), np.stack([nx[idx, k], ny[idx, k]], axis=1)
+
+
+def _box_centre(block: HoleBlock) -> np.ndarray:
+    """The centre of the block's outer box (hole frame; half extents ``size``, top face at z = 0)."""
+    return np.array([0.0, 0.0, -block.size[2]])
 
 
 def hole_block_signed_distance(block: HoleBlock, points_hole: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -171,7 +185,7 @@ def hole_block_signed_distance(block: HoleBlock, points_hole: np.ndarray) -> tup
     d_prof, nearest = _polygon_signed_distance(
         np.stack([rho, points_hole[:, 2]], axis=1), _hole_profile(block)
     )
-    centre = np.array([0.0, 0.0, -block.size[2]])
+    centre = _box_centre(block)
     q = np.abs(points_hole - centre) - block.size
     d_box = np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
     e_rho = np.zeros((len(points_hole), 2))
@@ -207,34 +221,154 @@ class Contacts:
     depth: np.ndarray
 
 
-def _deepest(points: np.ndarray, depths: np.ndarray, normals: np.ndarray) -> Contacts:
-    """Per pose the deepest sample (S, M) and its normal; ties act at their centroid."""
-    deepest = depths.max(axis=1)
-    tie = depths >= deepest[:, None] - 1e-9
-    weight = tie / tie.sum(axis=1, keepdims=True)
-    point = np.einsum("sm,smj->sj", weight, points)
-    normal = np.einsum("sm,smj->sj", weight, normals)
+def _deepest(points: np.ndarray, depths: np.ndarray, normals: np.ndarray, starts: np.ndarray) -> Contacts:
+    """Per pose the deepest of its samples and the normal there; ties act at their centroid.
+    The samples are flat, (N, 3), (N,), (N, 3), pose ``r``'s from ``starts[r]`` to the next."""
+    deepest = np.maximum.reduceat(depths, starts)
+    pose = np.repeat(np.arange(len(starts)), np.diff(np.append(starts, len(depths))))
+    tie = depths >= deepest[pose] - 1e-9
+    weight = tie / np.add.reduceat(tie.astype(float), starts)[pose]
+    point = np.add.reduceat(weight[:, None] * points, starts)
+    normal = np.add.reduceat(weight[:, None] * normals, starts)
     norm = np.linalg.norm(normal, axis=1, keepdims=True)
     normal = np.divide(normal, norm, out=np.tile([0.0, 0.0, 1.0], (len(normal), 1)), where=norm > 0)
     return Contacts(point, normal, deepest)
 
 
+#: How far (m) outside a hole block's outer box a sample of the object may lie and still be
+#: probed against the bore when only contacts matter (``contact_only``): far more than the
+#: 1e-9 m within which the deepest samples tie.
+NEAR_BOX = 1e-6
+
+
 def part_contacts(
-    part: EnvironmentPart, obj: ObjectDef, positions: np.ndarray, rotations: np.ndarray, samples: np.ndarray
+    part: EnvironmentPart,
+    obj: ObjectDef,
+    positions: np.ndarray,
+    rotations: np.ndarray,
+    samples: np.ndarray,
+    *,
+    contact_only: bool = False,
+    groups: SampleGroups | None = None,
 ) -> Contacts:
     """The contact of one environment part with the object at the poses (S, 3), (S, 3, 3);
-    ``samples``: the object's :func:`object_surface_samples` (object frame)."""
+    ``samples``: the object's :func:`object_surface_samples` (object frame).
+
+    ``contact_only`` (what the world's reaction needs): a hole block's signed distance is
+    evaluated only at the samples within :data:`NEAR_BOX` of its outer box and not inside the
+    bore's void by more than that - the solid lies inside the box and outside the bore, so a
+    sample elsewhere is neither in contact nor within the tie band of the deepest one.  Poses
+    in contact are then exactly as without it; a pose without contact only has a negative
+    ``depth`` (not the exact clearance: a culled sample counts with a lower bound of its
+    distance, its distance outside the box or its clearance in the bore).  ``groups``: the
+    samples' :class:`SampleGroups` (made from them when not given)."""
     if isinstance(part, TablePlane):
         p = support_points(obj, positions, rotations, -part.normal)
         depth = (part.point - p) @ part.normal
         return Contacts(p, np.broadcast_to(part.normal, p.shape).copy(), depth)
+    if contact_only:
+        return _hole_contacts_near(part, positions, rotations, samples, groups)
+    return _hole_contacts(part, positions, rotations, samples)
+
+
+def _hole_contacts(
+    part: HoleBlock, positions: np.ndarray, rotations: np.ndarray, samples: np.ndarray
+) -> Contacts:
+    """:func:`part_contacts` of a hole block, every sample probed."""
     s_count = len(positions)
-    points = positions[:, None, :] + np.einsum("sij,mj->smi", rotations, samples)  # (S, M, 3)
+    points = (positions[:, None, :] + samples @ np.swapaxes(rotations, 1, 2)).reshape(-1, 3)  # (S M, 3)
     hole_rot, hole_pos = part.pose.rotation, part.pose.position
-    local = (points - hole_pos) @ hole_rot
-    sdf, normals_local = hole_block_signed_distance(part, local.reshape(-1, 3))
-    normals = (normals_local @ hole_rot.T).reshape(s_count, -1, 3)
-    return _deepest(points, -sdf.reshape(s_count, -1), normals)
+    sdf, normals_local = hole_block_signed_distance(part, (points - hole_pos) @ hole_rot)
+    return _deepest(points, -sdf, normals_local @ hole_rot.T, np.arange(s_count) * len(samples))
+
+
+@dataclass(frozen=True)
+class SampleGroups:
+    """The object's surface samples in small groups of neighbours (object frame): each group's
+    sample indices ``index`` (G, B) (short groups repeat their last sample) and the box around
+    it (``centre``, ``half`` extents, (G, 3)), so that a whole group can be ruled out at once."""
+
+    index: np.ndarray
+    valid: np.ndarray  # (G, B): False where a short group repeats its last sample
+    centre: np.ndarray
+    half: np.ndarray
+
+    @classmethod
+    def of(cls, samples: np.ndarray, size: int = 32) -> SampleGroups:
+        """Split the samples at the median of their widest axis until at most ``size`` remain."""
+        todo, groups = [np.arange(len(samples))], []
+        while todo:
+            group = todo.pop()
+            if len(group) <= size:
+                groups.append(group)
+                continue
+            pts = samples[group]
+            order = group[np.argsort(pts[:, int(np.argmax(np.ptp(pts, axis=0)))], kind="stable")]
+            todo += [order[: len(order) // 2], order[len(order) // 2 :]]
+        index = np.array([np.pad(g, (0, size - len(g)), mode="edge") for g in groups])
+        valid = np.arange(size)[None, :] < np.array([len(g) for g in groups])[:, None]
+        lo, hi = samples[index].min(axis=1), samples[index].max(axis=1)
+        return cls(index, valid, 0.5 * (lo + hi), 0.5 * (hi - lo))
+
+
+def _lower_bounds(part: HoleBlock, middle: np.ndarray, spread: np.ndarray) -> np.ndarray:
+    """Lower bounds of the signed distance to a hole block of every point in the boxes
+    ``middle +- spread`` (..., 3), hole frame about the block's box centre: the distance
+    outside the block's box, and in the bore's void (closer to the axis than its wall, above
+    its floor) the smaller of the two clearances."""
+    excess = np.abs(middle) - spread - part.size
+    bound = np.maximum(np.maximum(excess[..., 0], excess[..., 1]), excess[..., 2])  # <= d_box
+    floor = min(part.depth, 2.0 * part.size[2]) - part.size[2]  # the floor below the box centre
+    rho = np.hypot(np.abs(middle[..., 0]) + spread[..., 0], np.abs(middle[..., 1]) + spread[..., 1])
+    clearance = np.minimum(0.5 * part.diameter - rho, middle[..., 2] - spread[..., 2] + floor)
+    return np.maximum(bound, clearance)
+
+
+def _hole_contacts_near(
+    part: HoleBlock,
+    positions: np.ndarray,
+    rotations: np.ndarray,
+    samples: np.ndarray,
+    groups: SampleGroups | None = None,
+) -> Contacts:
+    """:func:`part_contacts` of a hole block with ``contact_only``: first a lower bound of the
+    signed distance of each group of samples (:class:`SampleGroups`, the box around it) per
+    pose; then of each sample of the groups that come near; then the signed distance of the
+    samples near the solid, and per pose the deepest of them as :func:`_hole_contacts` finds
+    it (the others are farther than :data:`NEAR_BOX`: neither deepest nor tied)."""
+    groups = groups or SampleGroups.of(samples)
+    hole_rot, hole_pos = part.pose.rotation, part.pose.position
+    # points in the hole frame about the block's box centre: A_hole^T (p + A s - p_hole) - c
+    to_hole = np.swapaxes(hole_rot.T @ rotations, 1, 2)  # (S, 3, 3), row vectors times it
+    origin = (positions - hole_pos) @ hole_rot - _box_centre(part)
+    group_bound = _lower_bounds(
+        part, groups.centre @ to_hole + origin[:, None, :], groups.half @ np.abs(to_hole)
+    )
+    depth = -group_bound.min(axis=1)  # no sample is deeper than this
+    point = positions.copy()
+    normal = np.tile([0.0, 0.0, 1.0], (len(positions), 1))
+    pose, group = np.nonzero(group_bound <= NEAR_BOX)
+    if not pose.size:
+        return Contacts(point, normal, depth)
+    idx = groups.index[group]  # (P, B): the samples of the near (pose, group) pairs
+    local = samples[idx] @ to_hole[pose] + origin[pose, None, :]
+    near = (_lower_bounds(part, local, np.zeros_like(local)) <= NEAR_BOX) & groups.valid[group]
+    if not near.any():
+        depth[np.unique(pose)] = -NEAR_BOX  # near, but not touching
+        return Contacts(point, normal, depth)
+    # the near samples, flat, pose by pose
+    at = np.repeat(pose, idx.shape[1])[near.ravel()]
+    rot = rotations[at]
+    points = positions[at] + (rot @ samples[idx[near]][:, :, None])[:, :, 0]
+    sdf, normals_local = hole_block_signed_distance(part, (points - hole_pos) @ hole_rot)
+    starts = np.flatnonzero(np.diff(at, prepend=-1))
+    found = _deepest(points, -sdf, normals_local @ hole_rot.T, starts)
+    rows = at[starts]
+    # near poses: no deeper than -NEAR_BOX but where a probed sample is, the deepest found
+    depth[np.unique(pose)] = -NEAR_BOX
+    depth[rows] = np.where(found.depth > 0, found.depth, np.maximum(found.depth, -NEAR_BOX))
+    point[rows], normal[rows] = found.point, found.normal
+    return Contacts(point, normal, depth)
 
 
 def weight_wrenches_object(obj: ObjectDef, rotations: np.ndarray) -> np.ndarray:
@@ -252,6 +386,7 @@ class World:
         self.parts = actual_environment(environment)
         self.object = obj
         self.samples = object_surface_samples(obj)
+        self.groups = SampleGroups.of(self.samples)
         self.anchors: list[np.ndarray | None] = [None] * len(self.parts)
 
     def snapshot(self) -> list[np.ndarray | None]:
@@ -263,8 +398,14 @@ class World:
         self.anchors = [None if a is None else a.copy() for a in snapshot]
 
     def contacts(self, positions: np.ndarray, rotations: np.ndarray) -> list[Contacts]:
-        """Every part's contact at the poses (S, 3), (S, 3, 3)."""
-        return [part_contacts(p, self.object, positions, rotations, self.samples) for p in self.parts]
+        """Every part's contact at the poses (S, 3), (S, 3, 3) (``contact_only``: exact where the
+        object touches, a negative depth elsewhere; see :func:`part_contacts`)."""
+        return [
+            part_contacts(
+                p, self.object, positions, rotations, self.samples, contact_only=True, groups=self.groups
+            )
+            for p in self.parts
+        ]
 
     def deepest_part(self, position: np.ndarray, rotation: np.ndarray) -> str:
         """The name of the part the object at this pose reaches deepest into."""

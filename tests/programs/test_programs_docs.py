@@ -24,7 +24,8 @@ def dex_blocks(path: Path) -> list[str]:
 def test_every_dex_block_checks_clean_as_written(doc: Path) -> None:
     blocks = dex_blocks(doc)
     for text in blocks:
-        check_source(text, f"{doc.name} block", ROOT / "programs")  # raises on any error
+        # as if the block were a file in programs/ (relative paths resolve there)
+        check_source(text, str(ROOT / "programs" / f"{doc.stem}_block.dex"), ROOT / "programs")
     if doc.name == "README.md" and doc.parent == ROOT:
         assert blocks, "the tour shows a real program"
 
@@ -40,7 +41,7 @@ def _without_places(data: Any) -> Any:
 
 def test_the_tours_program_is_the_shipped_one() -> None:
     """The tour writes the sec. 7 task more briefly; compiled, it is the shipped program."""
-    (tour,) = dex_blocks(ROOT / "README.md")
+    (tour,) = [block for block in dex_blocks(ROOT / "README.md") if "\nrun " in block]
     shown = compile_source(tour, "README.md", ROOT / "programs").to_json()
     shipped = compile_file(ROOT / "programs" / "peg_in_hole.dex").to_json()
     assert _without_places(shown) == _without_places(shipped)

@@ -9,8 +9,10 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from dexlang.compiler import compile_source
+from dexlang.compiled.ir import Program
+from dexlang.compiler import compile_checked, compile_source
 from dexlang.errors import DexError
+from dexlang.semantics.session import CheckedRun
 
 ROOT = Path(__file__).resolve().parents[2]
 PROGRAMS = sorted((ROOT / "programs").glob("*.dex"))
@@ -51,6 +53,11 @@ VOCABULARY = sorted(
 SETTINGS = settings(
     max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large]
 )
+
+
+def compiled(run: CheckedRun) -> Program:
+    """The program of a run the session checked."""
+    return compile_checked(run.program, run.sources)
 
 
 def attempt(text: str) -> None:
@@ -113,4 +120,4 @@ def test_session_feeds_and_compiles(texts: list[str]) -> None:
     for text in texts:
         with contextlib.suppress(DexError):  # only DexError is an accepted outcome
             session.feed(text)
-            session.compile()
+            compiled(session.check_run())

@@ -7,10 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dexlang.compiled.ir import GraspDef, HandDef
+from dexlang.compiled.ir import GraspDef, HandDef, Program
 from dexlang.compiler import compile_checked
 from dexlang.errors import SourceErrors, UsageError
 from dexlang.semantics import Session
+from dexlang.semantics.session import CheckedRun
 
 OBJECT = "object peg { cylinder radius 9 mm length 120 mm mass 50 g at (0, 0, -160) mm }"
 GRASP = """grasp g {
@@ -18,6 +19,11 @@ GRASP = """grasp g {
   contact f2 on side(210 deg, 0 mm) model PF mu 0.4 fmax 5 N
 }"""
 TASK = "task down(d: mm) { grasp g; FREE_MOVE translate (0, 0, -d) over 1 s force weight }"
+
+
+def compiled(run: CheckedRun) -> Program:
+    """The program of a run the session checked."""
+    return compile_checked(run.program, run.sources)
 
 
 @pytest.fixture()
@@ -52,12 +58,12 @@ def test_errors_leave_the_session_unchanged(session: Session) -> None:
 
 def test_compile_a_call(session: Session) -> None:
     session.feed(TASK)
-    program = compile_checked(*session.check_run("down(10 mm)"))
+    program = compiled(session.check_run("down(10 mm)"))
     (move,) = program.moves
     np.testing.assert_allclose(move.trajectory.positions[-1], [0, 0, -0.17])
-    assert compile_checked(*session.check_run("run down(2 mm)")).moves[0].call_stack == ("down",)
+    assert compiled(session.check_run("run down(2 mm)")).moves[0].call_stack == ("down",)
     with pytest.raises(SourceErrors, match="takes 1 argument"):
-        compile_checked(*session.check_run("down()"))
+        compiled(session.check_run("down()"))
     with pytest.raises(UsageError):
         session.check_run(None)
 
@@ -66,13 +72,13 @@ def test_run_statement_is_remembered(session: Session) -> None:
     defined = session.feed(TASK + "\nrun down(4 mm)")
     assert ("down", "run") in defined
     assert session.run_call == "down(4 mm)"
-    assert len(compile_checked(*session.check_run()).moves) == 1
+    assert len(compiled(session.check_run()).moves) == 1
 
 
 def test_compile_statements(session: Session) -> None:
     session.feed(TASK)
-    program = compile_checked(
-        *session.check_statements(
+    program = compiled(
+        session.check_statements(
             "grasp g\nFREE_MOVE rotate 10 deg about (0, 0, 1) over 1 s force weight\ndown(3 mm)"
         )
     )
