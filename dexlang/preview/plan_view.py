@@ -139,25 +139,49 @@ class PlanView:
         move = self.move_at(step)
         return [] if move is None else [e for e in move.events if e.step <= step]
 
+    def verdict_text(self) -> str:
+        """The plan's verdict as ``dex run`` gives it: ``ok``, ``infeasible`` (how many steps
+        break a limit, the worst) or ``failed`` (the plan stopped)."""
+        verdict = self.plan.verdict
+        error = self.plan.error_info()
+        if error is not None:
+            return f"plan **failed**, stopped after step {self.step_count - 1}: {error.get('message', '')}"
+        if verdict is None:
+            return "plan **ok**: every step within every limit"
+        return (
+            f"plan **infeasible**: {verdict.infeasible_steps} of {verdict.total_steps} steps break a "
+            f"limit, the worst step {verdict.worst_step} (margin {verdict.worst_margin:.4g} N)"
+        )
+
+    def step_verdict(self, step: int) -> str | None:
+        """What step ``step`` breaks (finger, constraint, by how much), or None if it holds."""
+        view = self.plan.step(step)
+        if view.feasible:
+            return None
+        broken = "; ".join(f"{v.finger} {v.constraint} by {v.excess:.4g} {v.unit}" for v in view.violations)
+        return f"**this step is infeasible**: {broken or 'a limit is broken'}"
+
     def status_text(self, step: int) -> str:
-        """Markdown describing step ``step``: time, move kind, phase, margin and events so far
-        (event times counted from the move's start, as ``dex run`` shows them)."""
+        """Markdown describing step ``step``: the plan's verdict, time, move kind, phase, margin,
+        what the step breaks if it is infeasible, and the events so far (event times counted
+        from the move's start, as ``dex run`` shows them)."""
         move = self.move_at(step)
         kind = move.kind if move else "?"
         lines = [
+            self.verdict_text(),
             f"**step {step} / {self.step_count - 1}**, t = {self.times[step]:.3f} s",
             f"move {self.move_label(int(self.move_of_step[step])) if move else '?'}",
             f"margin {self.margins[step]:.4f} N",
         ]
+        broken = self.step_verdict(step)
+        if broken is not None:
+            lines.append(broken)
         if self.phases[step]:
             lines.append(f"insertion phase: {self.phases[step]}")
         start = move.t_start if move else 0.0
         lines.extend(
             f"- {e.kind} {e.t - start:.3f} s into the move: {e.message}" for e in self.events_until(step)
         )
-        error = self.plan.error_info()
-        if error and step == self.step_count - 1:
-            lines.append(f"**plan stopped**: {error.get('message', '')}")
         return f"`{kind}`  \n" + "  \n".join(lines)
 
     def caption(self, step: int) -> str:

@@ -18,8 +18,8 @@ import numpy as np
 import viser
 from viser import uplot
 
-from dexlang.plan import Plan
 from dexlang.colors import finger_color
+from dexlang.plan import Plan
 from dexlang.preview.plan_view import PlanView
 from dexlang.runtime.readings import guard_series, plan_environment_wrenches
 from dexlang.sensors import SENSOR_KINDS

@@ -9,6 +9,11 @@ move jumps to its first step; a background thread advances the step while playin
 :meth:`PreviewServer.update` swaps in a new plan (the REPL keeps the preview in step with its
 session that way) and :meth:`PreviewServer.record` writes a ``.viser`` recording.
 
+A program whose grasp the planner chose (contact ranges, ``grasp best of``) is previewed with
+its top grasps (:class:`GraspOption`, best first): a *Grasp* dropdown at the top of the panel
+switches between their plans at the same step, so that a person compares them as the report's
+Fig. 9 compares grasp configurations.
+
 :attr:`PreviewServer.url` is the address listened on (``http://[::1]:8080/`` for IPv6);
 :meth:`PreviewServer.notices` says when the asked port was busy and another was taken (Viser
 moves to the next free one), and warns when the server listens beyond this machine.
@@ -22,6 +27,8 @@ import ipaddress
 import socket
 import threading
 import time
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -37,7 +44,15 @@ from dexlang.preview.scene import ConeMode, PreviewScene
 from dexlang.preview.skeleton import HandSkeleton
 from dexlang.runtime.fig8 import Fig8
 
-__all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "PreviewServer", "start_preview", "check_listen", "is_loopback"]
+__all__ = [
+    "DEFAULT_HOST",
+    "DEFAULT_PORT",
+    "GraspOption",
+    "PreviewServer",
+    "start_preview",
+    "check_listen",
+    "is_loopback",
+]
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
@@ -55,6 +70,17 @@ HOLE_LEGEND = (
     "**Hole error**: the solid block is where the hole really is (red axis), the blue outline "
     "where the program believes it is (blue axis)."
 )
+
+
+@dataclass(frozen=True)
+class GraspOption:
+    """One of the top grasps: its dropdown ``label`` (unique), a ``summary`` for a person, its
+    plan (:class:`dexlang.plan.Plan`) and the program resolved to it."""
+
+    label: str
+    summary: str
+    plan: Plan
+    program: Program | None
 
 
 class _Timeline:
@@ -129,6 +155,7 @@ class PreviewServer:
         program: Program | None,
         hand_model: Any,
         requested_port: int | None = None,
+        grasps: Sequence[GraspOption] = (),
     ) -> None:
         self.server = server
         self.host = server.get_host()
@@ -138,13 +165,24 @@ class PreviewServer:
         self._playing = threading.Event()
         self._stopping = threading.Event()
         self._panel_time = 0.0
+        self.grasps = tuple(grasps)
+        self.grasp = 0  # the grasp shown, an index into ``grasps``
+        self.hand_model = hand_model
         self._load(plan, program, hand_model)
         self._thread = threading.Thread(target=self._play_loop, name="dexlang-preview-play", daemon=True)
         self._thread.start()
 
     # ------------------------------------------------------------------ set-up
     def _load(self, plan: Plan, program: Program | None, hand_model: Any) -> None:
-        """Build scene, timeline and panels for ``plan``."""
+        """Build scene, timeline and panels for ``plan`` (the grasp dropdown first, if any)."""
+        if self.grasps:
+            labels = tuple(g.label for g in self.grasps)
+            with self.server.gui.add_folder("Grasp"):
+                self.grasp_menu = self.server.gui.add_dropdown(
+                    "grasp", labels, initial_value=labels[self.grasp]
+                )
+                self.grasp_text = self.server.gui.add_markdown(self.grasps[self.grasp].summary)
+            self.grasp_menu.on_update(lambda _: self.choose_grasp(labels.index(str(self.grasp_menu.value))))
         view = PlanView.from_plan(plan)
         skeleton = HandSkeleton(hand_model)
         if tuple(view.finger_names) != skeleton.finger_names:
@@ -275,10 +313,26 @@ class PreviewServer:
             time.sleep(_FRAME_PERIOD)
 
     # ------------------------------------------------------------------ plans
+    def choose_grasp(self, index: int) -> None:
+        """Show the plan of grasp ``index`` (of :attr:`grasps`) at the step shown now (clamped)."""
+        if not 0 <= index < len(self.grasps) or index == self.grasp:
+            return
+        with self._lock:
+            step = self.step
+            self._playing.clear()
+            self.grasp = index
+            option = self.grasps[index]
+            self.server.gui.reset()
+            self.server.scene.reset()
+            self._load(option.plan, option.program, self.hand_model)
+            self.set_step(step)
+
     def update(self, plan: Plan, program: Program | None, hand_model: Any) -> None:
-        """Replace the shown plan (scene and GUI are rebuilt) and go to its last step."""
+        """Replace the shown plan (scene and GUI are rebuilt) and go to its last step; a new
+        plan replaces the grasps to choose from, too."""
         with self._lock:
             self._playing.clear()
+            self.grasps, self.grasp, self.hand_model = (), 0, hand_model
             self.server.gui.reset()
             self.server.scene.reset()
             self._load(plan, program, hand_model)
@@ -360,19 +414,22 @@ def start_preview(
     *,
     host: str = DEFAULT_HOST,
     port: int = DEFAULT_PORT,
+    grasps: Sequence[GraspOption] = (),
 ) -> PreviewServer:
     """Start a Viser server on ``host:port`` (the next free port if taken) showing ``plan``.
 
     ``plan`` is the plan's records (``dexlang.runtime.plan_program`` or ``dexlang.plan.read_plan``),
     ``program`` the compiled program (for the URDF of a URDF hand; may be None), ``hand_model`` its
     :class:`dexlang.kinematics.HandModel`.
+    ``grasps``: the top grasps to switch between (the first is ``plan``'s), none for a program
+    whose grasp was not chosen.
     """
     check_listen(host, port)
     with contextlib.redirect_stdout(io.StringIO()):  # viser prints a banner; callers print the URL
         server = viser.ViserServer(host=host, port=port, verbose=False)
     try:
         server.gui.configure_theme(control_width="large", show_logo=False, show_share_button=False)
-        return PreviewServer(server, plan, program, hand_model, requested_port=port)
+        return PreviewServer(server, plan, program, hand_model, requested_port=port, grasps=grasps)
     except BaseException:
         server.stop()
         raise

@@ -447,7 +447,9 @@ class ReplCore:
         if self.preview is None:
             from dexlang.preview import start_preview
 
-            self.preview = start_preview(self.plan, self.program, self.moves.hand_model(self.program), port=port)
+            self.preview = start_preview(
+                self.plan, self.program, self.moves.hand_model(self.program), port=port
+            )
             self.preview.set_step(self.preview.step_count - 1)
             notices = self.preview.notices()
         return "\n".join([*notices, f"preview at {self.preview.url} (follows the session)"])

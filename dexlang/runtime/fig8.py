@@ -34,8 +34,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dexlang.contacts import ContactSpec, contact_model, split_force
 from dexlang.colors import finger_color, margin_color
+from dexlang.contacts import ContactSpec, contact_model, split_force
 
 if TYPE_CHECKING:
     from matplotlib.artist import Artist

@@ -113,3 +113,75 @@ def test_dex_preview_refuses_what_it_cannot_listen_on(option, message) -> None:
         timeout=60,
     )
     assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr
+
+
+TABLE = "programs/table_approach.dex"
+
+
+def _dex(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "dexlang", *args], cwd=cwd, capture_output=True, text=True, timeout=180
+    )
+
+
+@pytest.fixture(scope="module")
+def table_plan(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The plan file ``dex run --json`` writes for programs/table_approach.dex."""
+    out = tmp_path_factory.mktemp("plans") / "table.json"
+    done = _dex("run", TABLE, "--json", str(out))
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def test_a_plan_file_is_shown_as_it_was_planned(table_plan: Path, tmp_path: Path) -> None:
+    """``dex preview PLAN.json`` shows the plan read back, not planned again: the preview's
+    fingertips at each step are the plan file's; the hand comes from the program it records."""
+    import json
+
+    import numpy as np
+
+    from dexlang.preview.cli import plan_file_for_preview
+    from dexlang.preview.server import start_preview
+
+    data = json.loads(table_plan.read_text())
+    assert data["program"] == TABLE  # relative to the folder dex ran in
+    plan, program, hand = plan_file_for_preview(str(table_plan), str(ROOT / TABLE))
+    assert plan.step_count == len(data["steps"]) and program.hand.name == data["hand"]["name"]
+    preview = start_preview(plan, program, hand, port=0)
+    try:
+        for step in (0, plan.step_count // 2, plan.step_count - 1):
+            preview.set_step(step)
+            shown = [preview.node_pose(f"/hand/{f}/tip")[1] for f in preview.view.finger_names]
+            want = [f["position"] for f in data["steps"][step]["fingertips"]]
+            np.testing.assert_allclose(shown, want, atol=1e-12)
+    finally:
+        preview.stop()
+    out = tmp_path / "table.viser"
+    done = _dex("preview", str(table_plan), "--record", str(out))
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == f"wrote {out} ({len(data['steps'])} steps)\n"
+
+
+def test_a_plan_files_program_must_be_found_and_hold_its_hand(table_plan: Path, tmp_path: Path) -> None:
+    import json
+
+    moved = tmp_path / "moved.json"
+    moved.write_text(json.dumps(dict(json.loads(table_plan.read_text()), program="gone/table.dex")))
+    done = _dex("preview", str(moved), "--record", str(tmp_path / "x.viser"))
+    assert (done.returncode, done.stderr) == (
+        1,
+        f"error: {moved}: the plan's program 'gone/table.dex' is not found; give the program it was "
+        "made from with --program FILE\n",
+    )
+    done = _dex("preview", str(moved), "--program", TABLE, "--record", str(tmp_path / "x.viser"))
+    assert done.returncode == 0, done.stderr
+    done = _dex("preview", str(table_plan), "--program", "programs/urdf_hand_ball.dex", "--port", "0")
+    assert done.returncode == 1 and "Traceback" not in done.stderr
+    assert done.stderr.startswith(
+        f"error: {table_plan}: the plan was made for hand 'karlsruhe' (fingers f1, f2, f3), but "
+        "programs/urdf_hand_ball.dex defines hand "
+    ), done.stderr
+    assert done.stderr.endswith("give the program the plan was made from with --program FILE\n")
+    done = _dex("preview", TABLE, "--program", TABLE, "--port", "0")
+    assert done.returncode == 2
+    assert "--program is for a plan file (.json): a .dex FILE is its own program" in done.stderr

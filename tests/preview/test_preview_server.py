@@ -76,6 +76,36 @@ def test_status_text_names_the_move_kind_and_its_events_in_move_time(peg_plan: P
     )
 
 
+def test_the_status_gives_the_plans_verdict_and_what_an_infeasible_step_breaks(peg_plan: Plan) -> None:
+    """The preview says what ``dex run`` says (issue 9): ok for the sec. 7 plan; for the same task
+    with slippery fingertips, infeasible with the plan's counts, and at each infeasible step the
+    constraints it breaks and by how much, as the plan records them."""
+    from dexlang.compiler import compile_file
+    from dexlang.runtime import plan_program
+
+    from .conftest import ROOT
+
+    ok = PlanView.from_plan(peg_plan[0])
+    assert ok.status_text(0).startswith("`FREE_MOVE`  \nplan **ok**: every step within every limit")
+    assert "infeasible" not in ok.status_text(ok.step_count - 1)
+    plan = plan_program(compile_file(str(ROOT / "tests" / "native" / "run" / "slippery_peg.dex")), "lp")
+    assert plan.status == "infeasible" and plan.verdict is not None
+    view = PlanView.from_plan(plan)
+    verdict = plan.verdict
+    expected = (
+        f"plan **infeasible**: {verdict.infeasible_steps} of {verdict.total_steps} steps break a limit, "
+        f"the worst step {verdict.worst_step} (margin {verdict.worst_margin:.4g} N)"
+    )
+    feasible = plan.column("feasible")
+    bad, good = int(np.flatnonzero(~feasible)[0]), int(np.flatnonzero(feasible)[0])
+    assert expected in view.status_text(good) and expected in view.status_text(bad)
+    assert "this step is infeasible" not in view.status_text(good)
+    step = plan.step(bad)
+    assert step.violations
+    for v in step.violations:
+        assert f"{v.finger} {v.constraint} by {v.excess:.4g} {v.unit}" in view.status_text(bad)
+
+
 def test_scene_has_hand_links_contacts_object_and_environment(preview: PreviewServer, peg_plan: Plan) -> None:
     names = set(preview.node_names())
     hand = peg_plan[2]

@@ -122,6 +122,8 @@ def test_embedded_cluster_rows_match_in_process_plans(tmp_path: Path) -> None:
 def test_scheduler_and_worker_processes_with_samples(tmp_path: Path, dask_cluster: str) -> None:
     from scipy.stats import qmc
 
+    from dexlang.preview.cli import plan_file_for_preview
+
     out, plans = tmp_path / "s.parquet", tmp_path / "plans"
     result = dex(
         "sweep",
@@ -160,6 +162,10 @@ def test_scheduler_and_worker_processes_with_samples(tmp_path: Path, dask_cluste
         assert plan["format"] == "dexlang.plan/1"
         assert plan["program"] == str(QUICK)
         assert _expected_row(plan)["least_margin"] == row["least_margin"]
+    kept = plans / "point-000000.json"  # a kept point opens in dex preview
+    shown, program, _ = plan_file_for_preview(kept)
+    assert program.file == str(QUICK)
+    assert shown.step_count == len(json.loads(kept.read_text())["steps"])
     assert (tmp_path / "figs" / "margin_map.png").stat().st_size > 10_000
 
 
