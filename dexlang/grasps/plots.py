@@ -42,7 +42,7 @@ def write_plot(result: SearchResult, top: int, folder: Path) -> Path | None:
         ax.text(
             move.t_start,
             0.98,
-            move_label({"index": move.index, "kind": move.kind, "line": move.line}),
+            move_label(move),
             transform=offset_copy(ax.get_xaxis_transform(), fig=fig, x=4, units="dots"),
             rotation=90,
             ha="left",

@@ -47,7 +47,11 @@ def test_null_space_dimension_and_squeeze(seed, fno, sf):
     g = grip_matrix(pos, rot, specs)
     m = sum(s.cmod for s in specs)
     n, ndim = null_space(g)
-    # generic contacts: rank 6 for fno >= 3 (5 for two PF contacts: the axis through them is free)
+    # generic contacts: rank 6 for fno >= 3 (5 for two PF contacts: the axis through them is free);
+    # on a sphere three distinct points are never collinear, so well-separated contacts are
+    # generic (seed 184 puts two PF contacts 0.4 mm apart: rightly a rank-5 grip)
+    p = geom.contact_positions
+    assume(min(np.linalg.norm(p[i] - p[j]) for i in range(fno) for j in range(i)) > 0.005)
     rank = 6 if (fno >= 3 or sf) else 5
     assert ndim == m - rank
     assert np.abs(g @ n).max() < 1e-12

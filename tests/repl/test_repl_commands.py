@@ -16,6 +16,8 @@ from dexlang.repl.core import ReplCore, help_text
 from dexlang.runtime import plan_program
 from dexlang.runtime.report import summary_table, verdict_text
 
+from .repl_testlib import table_rows
+
 ROOT = Path(__file__).resolve().parents[2]
 PEG = ROOT / "programs" / "peg_in_hole.dex"
 
@@ -83,7 +85,7 @@ def test_reset_forgets_the_moves_and_keeps_the_definitions(core: ReplCore) -> No
     assert "FREE_MOVE before any grasp" in core.feed_line("approach(5 mm)")  # the grasp is gone too
     core.feed_line("grasp tripod")
     out = core.feed_line("approach(5 mm)")
-    assert out.splitlines()[2].split()[:2] == ["0", "FREE_MOVE"]  # numbered from 0 again
+    assert table_rows(out)[0][:2] == ["0", "FREE_MOVE"]  # numbered from 0 again
     assert core.plan.moves[0].t_start == 0.0
 
 

@@ -9,6 +9,8 @@ import pytest
 from dexlang.compiler import compile_file
 from dexlang.repl.core import CONTINUATION_PROMPT, PROMPT, ReplCore, help_text
 
+from .repl_testlib import table_rows
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -278,7 +280,7 @@ def test_load_resolves_a_urdf_hands_file_and_save_keeps_it_valid(tmp_path) -> No
         "loaded urdf_upright_hand.dex",
         "defined hand upright, object ball, grasp tripod, task main",
     ]
-    assert "0 FREE_MOVE" in core.feed_line("main()")  # the hand's URDF is found, and planned
+    assert table_rows(core.feed_line("main()"))[0][:2] == ["0", "FREE_MOVE"]  # the URDF is found, planned
     saved = tmp_path / "s.dex"
     core.feed_line(f":save {saved}")
     assert (

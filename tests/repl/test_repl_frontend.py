@@ -13,6 +13,8 @@ import pytest
 from dexlang.repl.core import ReplCore
 from dexlang.repl.frontend import HISTORY_ENV, history_path, run_plain
 
+from .repl_testlib import table_rows
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -137,4 +139,4 @@ def test_ctrl_c_on_a_piped_session_stops_the_plan_and_the_script_goes_on(tmp_pat
     assert "Traceback" not in err, err
     lines = out.splitlines()
     assert lines[0].startswith("interrupted: the entry was stopped at move 0 (FREE_MOVE, line 3), step ")
-    assert lines[3].split()[:3] == ["0", "FREE_MOVE", "66"]  # move 0: nothing of the stopped entry kept
+    assert table_rows(out)[0][:3] == ["0", "FREE_MOVE", "66"]  # move 0: nothing of the stopped entry kept

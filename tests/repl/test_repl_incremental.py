@@ -90,8 +90,9 @@ def test_the_issues_case_the_guard_fires_as_in_the_file(file_plan: Plan) -> None
     core.feed_line("approach(10 mm)")
     out = core.feed_line("touch()")
     (fired,) = file_plan.moves[1].events
-    assert (fired.kind, fired.message) == ("guard_fired", "guard 'object.fz > 200 mN' fired at t = 3.3058 s")
-    assert fired.message in out.splitlines()[2]
+    assert (fired.kind, fired.message) == ("guard_fired", "guard 'object.fz > 200 mN' fired")
+    assert fired.t == pytest.approx(3.3058, abs=5e-5)
+    assert f"+{fired.t - file_plan.moves[1].t_start:.3f} s  {fired.message}" in out
     (typed,) = core.plan.moves[1].events
     assert (typed.kind, typed.step, typed.t) == (fired.kind, fired.step, pytest.approx(fired.t, abs=1e-12))
 

@@ -11,6 +11,8 @@ import pytest
 
 from dexlang.repl.core import ReplCore
 
+from .repl_testlib import table_rows
+
 ROOT = Path(__file__).resolve().parents[2]
 INTERNAL = ("__repl__", "<run>", "\0", "repl_session")
 
@@ -107,7 +109,7 @@ def test_physics_at_a_move_of_a_task_typed_earlier(core: ReplCore) -> None:
     assert lines[head].startswith("<repl>:5:3: error: the object hits 'hole1' during a FREE_MOVE (step=23, ")
     assert lines[head + 1] == "      FREE_MOVE translate (0, 0, -300) mm in hand over 1 s force weight"
     assert lines[head + 2] == "      " + "^" * 65
-    assert lines[0].split()[:3] == ["#", "kind", "line"] and lines[2].split()[:3] == ["0", "FREE_MOVE", "5"]
+    assert table_rows(out)[0][:3] == ["0", "FREE_MOVE", "5"]
 
 
 def test_a_plan_calls_errors_are_under_the_command_line(core: ReplCore) -> None:

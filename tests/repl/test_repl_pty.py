@@ -148,7 +148,7 @@ def test_ctrl_c_stops_the_plan_and_keeps_the_session_and_ctrl_d_leaves(tmp_path:
         assert time.monotonic() - started < 10
         child.expect("dex>")
         child.send("approach(5 mm)\r")  # the definitions and the grasp are still there
-        child.expect(r" 0 FREE_MOVE +66 ")  # move 0 again: nothing of the stopped entry was kept
+        child.expect(r"\n0 +FREE_MOVE +66 ")  # move 0 again: nothing of the stopped entry was kept
         child.expect("dex>")
         child.send("task t() {\r")
         child.expect(r"\.\.\.")
@@ -185,4 +185,4 @@ def test_piped_input_shows_no_progress(tmp_path: Path) -> None:
     )
     assert done.returncode == 0, done.stderr
     assert done.stderr == "" and "\x1b" not in done.stdout and "Ctrl-C" not in done.stdout
-    assert "guard 'object.fz > 200 mN' fired at t = 3.3058 s" in done.stdout
+    assert "+1.306 s  guard 'object.fz > 200 mN' fired" in done.stdout

@@ -164,7 +164,7 @@ def test_scheduler_and_worker_processes_with_samples(tmp_path: Path, dask_cluste
         assert _expected_row(plan)["least_margin"] == row["least_margin"]
     kept = plans / "point-000000.json"  # a kept point opens in dex preview
     shown, program, _ = plan_file_for_preview(kept)
-    assert program.file == str(QUICK)
+    assert Path(program.file).resolve() == QUICK.resolve()
     assert shown.step_count == len(json.loads(kept.read_text())["steps"])
     assert (tmp_path / "figs" / "margin_map.png").stat().st_size > 10_000
 
