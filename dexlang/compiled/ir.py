@@ -37,6 +37,9 @@ from dexlang.errors import SourceSpan
 from dexlang.source import line_text, text_of
 
 __all__ = [
+    "Profile",
+    "MotionKind",
+    "MotionFrame",
     "Transform",
     "JointDef",
     "FingerDef",
@@ -262,6 +265,13 @@ class GraspDef:
         return any(c.ranges is not None for c in self.contacts)
 
 
+#: A time law's profile (:class:`TimeLaw`), a motion's kind and the frame of its axis
+#: (:class:`MotionSpec`): the grammar's words.
+Profile = Literal["linear", "trapezoidal", "quintic"]
+MotionKind = Literal["translate", "rotate", "screw"]
+MotionFrame = Literal["hand", "object"]
+
+
 @dataclass(frozen=True)
 class TimeLaw:
     """How progress ``sigma(t)`` in [0, 1] runs over ``duration`` s.
@@ -272,7 +282,7 @@ class TimeLaw:
     """
 
     duration: float
-    profile: Literal["linear", "trapezoidal", "quintic"]
+    profile: Profile
     dt: float
     accel_fraction: float = 0.25
 
@@ -286,8 +296,8 @@ class MotionSpec:
     report's form: axis in ``C_o`` at the move's start) or ``"hand"`` (axis in ``C_h``).
     """
 
-    kind: Literal["translate", "rotate", "screw"]
-    frame: Literal["hand", "object"]
+    kind: MotionKind
+    frame: MotionFrame
     point: np.ndarray
     direction: np.ndarray
     angle: float

@@ -152,7 +152,7 @@ def _block(steps: list[dict[str, Any]], hand: HandInfo, lambda_basis: str) -> St
         lam_size=np.array([len(x) for x in lams], dtype=int),
         margin=np.array([s["margin"] for s in steps], dtype=float),
         feasible=np.array([s.get("feasible", s["margin"] >= 0) for s in steps], dtype=bool),
-        binding_contact=np.array([contact_index.get(b.get("finger"), 0) for b in binding], dtype=int),
+        binding_contact=np.array([contact_index.get(b.get("finger", ""), 0) for b in binding], dtype=int),
         binding_row=np.array([b.get("row", 0) for b in binding], dtype=int),
         binding_vertex=np.array([b.get("vertex", 0) for b in binding], dtype=int),
         binding_name=np.array([b.get("row_name", "") for b in binding], dtype=object),

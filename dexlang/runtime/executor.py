@@ -264,6 +264,7 @@ class Executor:
                 runner.keep(chunk, stop.end)
             self._record(record, runner, chunk, first, stop.end)
             state = self.state
+            assert state is not None  # the chunk recorded its last state
             if stop.error is not None:
                 raise stop.error
             if stop.done:

@@ -543,7 +543,7 @@ class DefinitionReader:
         at = self._vector(
             self._need(found, "at", owner, node.name.span, "(0, 0, -160) mm"), LENGTH, "the object position"
         )
-        rotation = np.eye(3)
+        rotation: np.ndarray | None = np.eye(3)
         if len(node.rotations) > 1:
             self.diag.error("the rotation is given twice", node.rotations[1].span)
             return None
@@ -551,29 +551,34 @@ class DefinitionReader:
             rotation = self.v.rotation(node.rotations[0], self.scope, "the object rotation")
         if dims is None or mass is None or at is None or rotation is None or ("com" in found and com is None):
             return None
+        radius, length, half_extents = dims
         return ObjectDef(
             node.name.name,
             shape,
             mass,
             np.zeros(3) if com is None else com,
             Transform(at, rotation),
+            radius=radius,
+            length=length,
+            half_extents=half_extents,
             span=node.span,
-            **dims,
         )
 
     def _shape_dims(
         self, shape: ShapeKind, found: dict[str, ast.Prop], owner: str, span: SourceSpan
-    ) -> dict[str, float | np.ndarray] | None:
+    ) -> tuple[float | None, float | None, np.ndarray | None] | None:
+        """The shape's ``(radius, length, half_extents)``, each None where the shape has none
+        (see :class:`~dexlang.compiled.ir.ObjectDef`); None after an error."""
         if shape in (ShapeKind.SPHERE, ShapeKind.CYLINDER):
             radius = self._scalar(
                 self._need(found, "radius", owner, span, "10 mm"), LENGTH, "the radius", positive=True
             )
             if shape == ShapeKind.SPHERE:
-                return None if radius is None else {"radius": radius}
+                return None if radius is None else (radius, None, None)
             length = self._scalar(
                 self._need(found, "length", owner, span, "120 mm"), LENGTH, "the length", positive=True
             )
-            return None if radius is None or length is None else {"radius": radius, "length": length}
+            return None if radius is None or length is None else (radius, length, None)
         key = "size" if shape == ShapeKind.BOX else "semi_axes"
         vec = self._vector(self._need(found, key, owner, span, "(40, 30, 20) mm"), LENGTH, f"the {key}")
         if vec is None:
@@ -581,7 +586,7 @@ class DefinitionReader:
         if np.any(vec <= 0):
             self.diag.error(f"every component of the {key} must be positive", found[key].span)
             return None
-        return {"half_extents": vec / 2 if shape == ShapeKind.BOX else vec}
+        return None, None, vec / 2 if shape == ShapeKind.BOX else vec
 
     # ------------------------------------------------------------------ environment
     def env_part(self, node: ast.EnvPartAst) -> TablePlane | HoleBlock | None:
@@ -652,7 +657,15 @@ class DefinitionReader:
             found.get(k) is None or v is not None
             for k, v in (("axis", axis), ("chamfer", width), ("size", size))
         )
-        if any(x is None for x in (at, diameter, depth, stiffness, mu, angle)) or not optional_ok:
+        if (
+            at is None
+            or diameter is None
+            or depth is None
+            or stiffness is None
+            or mu is None
+            or angle is None
+            or not optional_ok
+        ):
             return None
         if size is not None and (np.any(size <= 0) or size[0] <= diameter or size[1] <= diameter):
             self.diag.error(
@@ -891,6 +904,7 @@ class DefinitionReader:
     ) -> bool:
         """Range checks of ranged surface parameters: every point they span lies on the object
         (each domain is convex, so its corners suffice), an angle range spans at most a turn."""
+        radius, length, half_extents = _dimensions(obj)
         message, span = None, node.span
         if name in ("sphere", "ellipsoid", "side") and u[1] - u[0] > 2 * math.pi + 1e-12:
             message = f"an angle range spans at most 360 deg, this one {fmt(u[1] - u[0], ANGLE)}"
@@ -898,20 +912,20 @@ class DefinitionReader:
         elif name in ("sphere", "ellipsoid") and max(abs(w[0]), abs(w[1])) > math.pi / 2 + 1e-12:
             message = f"the latitude range [{fmt(w[0], ANGLE)}, {fmt(w[1], ANGLE)}] leaves [-90, 90] deg"
             span = node.v.span
-        elif name == "side" and max(abs(w[0]), abs(w[1])) > obj.length / 2 + 1e-12:
+        elif name == "side" and max(abs(w[0]), abs(w[1])) > length / 2 + 1e-12:
             message = (
                 f"the height range [{fmt(w[0], LENGTH)}, {fmt(w[1], LENGTH)}] goes off the cylinder, "
-                f"whose side spans [{fmt(-obj.length / 2, LENGTH)}, {fmt(obj.length / 2, LENGTH)}]"
+                f"whose side spans [{fmt(-length / 2, LENGTH)}, {fmt(length / 2, LENGTH)}]"
             )
             span = node.v.span
-        elif name in ("top", "bottom") and max(math.hypot(a, b) for a in u for b in w) > obj.radius + 1e-12:
+        elif name in ("top", "bottom") and max(math.hypot(a, b) for a in u for b in w) > radius + 1e-12:
             message = (
-                f"the ranges span points outside the cap of radius {fmt(obj.radius, LENGTH)}: "
+                f"the ranges span points outside the cap of radius {fmt(radius, LENGTH)}: "
                 "every corner of the ranges must lie on it"
             )
         elif obj.shape == ShapeKind.BOX:
             axis = "xyz".index(name[1])
-            half = [h for i, h in enumerate(obj.half_extents) if i != axis]
+            half = [h for i, h in enumerate(half_extents) if i != axis]
             for values, h, expr in ((u, half[0], node.u), (w, half[1], node.v)):
                 if max(abs(values[0]), abs(values[1])) > h + 1e-12:
                     message = (
@@ -927,19 +941,20 @@ class DefinitionReader:
 
     def _on_surface(self, name: str, u: float, w: float, obj: ObjectDef, node: ast.SurfaceAst) -> bool:
         """Range checks of surface parameters: a point that lies on the object."""
+        radius, length, half_extents = _dimensions(obj)
         message = None
         if name in ("sphere", "ellipsoid") and abs(w) > math.pi / 2 + 1e-12:
             message = f"the latitude must be within [-90, 90] deg, got {fmt(w, ANGLE)}"
-        elif name == "side" and abs(w) > obj.length / 2 + 1e-12:
+        elif name == "side" and abs(w) > length / 2 + 1e-12:
             message = (
                 f"the height {fmt(w, LENGTH)} is off the cylinder, whose side spans "
-                f"[{fmt(-obj.length / 2, LENGTH)}, {fmt(obj.length / 2, LENGTH)}]"
+                f"[{fmt(-length / 2, LENGTH)}, {fmt(length / 2, LENGTH)}]"
             )
-        elif name in ("top", "bottom") and math.hypot(u, w) > obj.radius + 1e-12:
-            message = f"the point is outside the cap of radius {fmt(obj.radius, LENGTH)}"
+        elif name in ("top", "bottom") and math.hypot(u, w) > radius + 1e-12:
+            message = f"the point is outside the cap of radius {fmt(radius, LENGTH)}"
         elif obj.shape == ShapeKind.BOX:
             axis = "xyz".index(name[1])
-            half = [h for i, h in enumerate(obj.half_extents) if i != axis]
+            half = [h for i, h in enumerate(half_extents) if i != axis]
             if abs(u) > half[0] + 1e-12 or abs(w) > half[1] + 1e-12:
                 message = (
                     f"the point is off face {name}, which spans "
@@ -1017,3 +1032,13 @@ def _joint_problem(joint: UrdfJoint, finger: str, owners: dict[str, str]) -> str
             "each finger must be a branch of its own from the palm"
         )
     return None
+
+
+def _dimensions(obj: ObjectDef) -> tuple[float, float, np.ndarray]:
+    """``(radius, length, half_extents)`` of ``obj``, zero where its shape has none: a surface
+    is only checked against the dimensions of the shape it belongs to."""
+    return (
+        obj.radius or 0.0,
+        obj.length or 0.0,
+        obj.half_extents if obj.half_extents is not None else np.zeros(3),
+    )

@@ -15,9 +15,12 @@ from dexlang.compiled.ir import (
     EnvironmentPart,
     GraspDef,
     HandDef,
+    MotionFrame,
+    MotionKind,
     MoveKind,
     MoveSpec,
     ObjectDef,
+    Profile,
     SpectrumRef,
 )
 from dexlang.errors import SourceError, SourceSpan
@@ -96,8 +99,8 @@ class Diagnostics:
 class MotionPlan:
     """A checked motion spec before its time law is resolved (speeds need the motion module)."""
 
-    kind: str
-    frame: str
+    kind: MotionKind
+    frame: MotionFrame
     point: np.ndarray
     direction: np.ndarray
     angle: float
@@ -105,7 +108,7 @@ class MotionPlan:
     duration: float | None
     linear_speed: float | None
     angular_speed: float | None
-    profile: str
+    profile: Profile
     dt: float | None
     linear_step: float | None
     angular_step: float | None

@@ -14,6 +14,8 @@ from dexlang.compiled.ir import (
     FreeSpec,
     GuardedSpec,
     HoleBlock,
+    MotionFrame,
+    MotionKind,
     MoveKind,
     MoveSpec,
     SensorExpr,
@@ -158,8 +160,10 @@ class MoveReader:
         if geometry is None or law is None:
             return None
         point, direction, angle, distance = geometry
-        frame = node.frame.name if node.frame is not None else "hand"
-        return MotionPlan(node.kind, frame, point, direction, angle, distance, **law)
+        # the kind and the frame are the grammar's words (translate|rotate|screw, in hand|object)
+        kind = cast(MotionKind, node.kind)
+        frame = cast(MotionFrame, node.frame.name if node.frame is not None else "hand")
+        return MotionPlan(kind, frame, point, direction, angle, distance, **law)
 
     def _geometry(self, node: ast.MotionAst, scope: Mapping[str, Quantity]) -> tuple | None:
         point: np.ndarray | None = np.zeros(3)

@@ -381,7 +381,7 @@ class TaskWalker:
         line = self.diag.line(span) or ""
         text = (
             line[span.column - 1 :]
-            if span.end_line != span.line
+            if span.end_line != span.line or span.end_column is None
             else line[span.column - 1 : span.end_column - 1]
         )
         inside = text[text.find("(") + 1 :]

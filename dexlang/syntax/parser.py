@@ -656,7 +656,7 @@ def _token_error(parser: Lark, exc: UnexpectedToken, text: str, filename: str) -
     return SourceError(
         message,
         span,
-        hint=_token_hint(value, tok.type, expected, text, tok),
+        hint=_token_hint(value, tok.type, expected, text, tok.line, tok.column),
         source_line=_source_line(text, tok.line),
     )
 
@@ -672,20 +672,21 @@ _MOVES = ("FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE")
 _TOP_WORDS = ("use", "const", "hand", "object", "environment", "grasp", "task", "run")
 
 
-def _word_before(text: str, tok: Token) -> str:
-    """The text on the token's line just before it (for hints)."""
-    return _source_line(text, tok.line)[: tok.column - 1].rstrip()
+def _word_before(text: str, line: int, column: int) -> str:
+    """The text on ``line`` just before ``column`` (for hints)."""
+    return _source_line(text, line)[: column - 1].rstrip()
 
 
-def _token_hint(value: str, kind: str, expected: set[str], text: str, tok: Token) -> str | None:
-    before = _word_before(text, tok)
+def _token_hint(value: str, kind: str, expected: set[str], text: str, line: int, column: int) -> str | None:
+    """A likely fix for an unexpected token ``value`` of terminal ``kind`` at ``line:column``."""
+    before = _word_before(text, line, column)
     previous = before.split()[-1] if before.split() else ""
     for word in (value, previous):
         if word.upper() in _MOVES and word != word.upper():
             return f"move keywords are written in capitals: {word.upper()}"
     if kind == "NAME" and value.isalpha() and ("UNIT" in expected or before[-1:].isdigit()):
         return f"'{value}' is not a unit; units are: {' '.join(UNIT_NAMES)}"
-    if before.strip() in _TOP_WORDS and before == before.strip() and tok.line > 1:
+    if before.strip() in _TOP_WORDS and before == before.strip() and line > 1:
         return f"'{before}' was read as a name continuing the line above; is that line incomplete?"
     if value in ("at", "rotation") and "ROOT" in expected:
         return "place a URDF hand's root link with 'root at (x, y, z) mm rotation ANGLE about AXIS'"
@@ -697,7 +698,7 @@ def _token_hint(value: str, kind: str, expected: set[str], text: str, tok: Token
         return "properties are written without '=', e.g. 'mass 50 g'"
     if kind in {"RBRACE", "RPAR", "RSQB"}:
         return "this closing bracket has no matching opening bracket, or something is missing before it"
-    if "SEMICOLON" not in expected and value == ";" and tok.column > 1:
+    if "SEMICOLON" not in expected and value == ";" and column > 1:
         return "';' may only end a statement"
     return None
 
