@@ -83,6 +83,13 @@ class GraspOption:
     program: Program | None
 
 
+def _set_value(handle: Any, value: object) -> None:
+    """Set a GUI input's value, as a person would (its ``on_update`` callbacks run).  Through
+    ``Any``: viser's typing declares ``value`` read-only on the props the handles inherit, while
+    the handle's own setter is what runs."""
+    handle.value = value
+
+
 class _Timeline:
     """The timeline controls in the GUI panel.  ``on_step`` is called with the chosen step."""
 
@@ -130,7 +137,7 @@ class _Timeline:
         if 0 <= index < len(self.view.moves) and self.jump.value != self.labels[index]:
             self._following = True  # viser calls on_update synchronously: this is not a choice
             try:
-                self.jump.value = self.labels[index]
+                _set_value(self.jump, self.labels[index])
             finally:
                 self._following = False
 
@@ -246,7 +253,7 @@ class PreviewServer:
         step = int(np.clip(step, 0, self.step_count - 1))
         with self._lock:
             self._show(step, panels=True)
-            self.timeline.slider.value = step
+            _set_value(self.timeline.slider, step)
 
     def _show(self, step: int, panels: bool = True) -> None:
         """Move scene and status to ``step``; refresh the plots and Fig. 8 when ``panels``."""
@@ -302,7 +309,7 @@ class PreviewServer:
                     step = self.view.step_at_time(plan_time)
                     if step != self.step:
                         self._show(step, panels=False)
-                        self.timeline.slider.value = step
+                        _set_value(self.timeline.slider, step)
                     if step >= self.step_count - 1:
                         self._playing.clear()
                         self.timeline.show_playing(False)
