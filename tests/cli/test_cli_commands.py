@@ -21,6 +21,7 @@ def dex(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]
     )
 
 
+@pytest.mark.slow
 def test_check_ok() -> None:
     result = dex("check", str(PEG), str(ROOT / "stdlib" / "hands" / "karlsruhe.dex"))
     assert result.returncode == 0, result.stderr
@@ -54,6 +55,7 @@ def test_syntax_error_exit_1_without_traceback(tmp_path: Path) -> None:
     assert "Traceback" not in result.stderr
 
 
+@pytest.mark.slow
 def test_usage_errors_exit_2(tmp_path: Path) -> None:
     missing = dex("check", "missing.dex", cwd=tmp_path)
     assert missing.returncode == 2
@@ -63,6 +65,7 @@ def test_usage_errors_exit_2(tmp_path: Path) -> None:
     assert dex("compile").returncode == 2
 
 
+@pytest.mark.slow
 def test_files_that_are_not_utf8_are_program_errors_at_the_first_bad_byte(tmp_path: Path) -> None:
     """Main file or import alike: exit status 1 and the place of the byte, its line drawn."""
     (tmp_path / "latin1.dex").write_bytes(b"const a = 1\nconst caf\xe9 = 1\n")
@@ -79,6 +82,7 @@ def test_files_that_are_not_utf8_are_program_errors_at_the_first_bad_byte(tmp_pa
     assert (result.returncode, result.stderr.splitlines()) == (1, expected)
 
 
+@pytest.mark.slow
 def test_compile_summary_and_json_file(tmp_path: Path) -> None:
     out = tmp_path / "peg.json"
     result = dex("compile", str(PEG), "--json", str(out))
@@ -97,6 +101,7 @@ def test_compile_summary_and_json_file(tmp_path: Path) -> None:
     assert len(data["moves"]) == 3
 
 
+@pytest.mark.slow
 def test_compile_json_to_stdout() -> None:
     result = dex("compile", str(PEG), "--json", "-")
     assert result.returncode == 0, result.stderr
@@ -105,6 +110,7 @@ def test_compile_json_to_stdout() -> None:
     assert "COMPLIANT_MOVE" in result.stderr  # the summary goes to stderr then
 
 
+@pytest.mark.slow
 def test_compile_a_library_is_an_error(tmp_path: Path) -> None:
     (tmp_path / "lib.dex").write_text("const x = 1 mm\n")
     result = dex("compile", "lib.dex", cwd=tmp_path)

@@ -52,6 +52,7 @@ DEEP = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(DEEP))
 def test_deep_nesting_is_a_positioned_error(tmp_path: Path, name: str) -> None:
     done = dex("check", write(tmp_path, DEEP[name]), cwd=tmp_path)
@@ -64,6 +65,7 @@ def test_long_flat_sums_and_sign_chains_just_work(tmp_path: Path) -> None:
     assert dex("check", write(tmp_path, text), cwd=tmp_path).returncode == 0
 
 
+@pytest.mark.slow
 def test_a_chain_of_326_task_calls_is_one_error(tmp_path: Path) -> None:
     tasks = "".join(f"task t{i}() {{ t{i + 1}() }}\n" for i in range(326)) + f"task t326() {{ {MOVE} }}\n"
     done = dex("check", write(tmp_path, program("t0()", tasks)), cwd=tmp_path)
@@ -72,6 +74,7 @@ def test_a_chain_of_326_task_calls_is_one_error(tmp_path: Path) -> None:
     assert done.stderr.count("error:") == 1
 
 
+@pytest.mark.slow
 def test_a_move_shorter_than_its_default_step_compiles(tmp_path: Path) -> None:
     body = "FREE_MOVE translate (0,0,-1) mm over 5 ms force weight"
     done = dex("compile", write(tmp_path, program(body)), cwd=tmp_path)
@@ -84,6 +87,7 @@ def test_a_tiny_speed_is_refused_at_check(tmp_path: Path) -> None:
     assert done.returncode == 1 and "error: the speed is too small to be used" in done.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("body", ["repeat 1000000000 { }", "repeat 1000000000 { grasp g }"])
 @pytest.mark.parametrize("command", ["check", "compile", "run"])
 def test_huge_repeats_end_at_check(tmp_path: Path, body: str, command: str) -> None:
@@ -120,6 +124,7 @@ FILE_CARET = "                     ^^^^^^^^"  # under "h.urdf"
 FINGER_CARET = " " * 51 + "^^^^"  # under "l1"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("urdf", "message", "caret"),
     [
@@ -162,6 +167,7 @@ def test_bad_urdf_hands_end_at_check_with_a_caret(
     assert "urdfdom" not in done.stderr and "model.cpp" not in done.stderr
 
 
+@pytest.mark.slow
 def test_paths_too_long_are_errors(tmp_path: Path) -> None:
     """They raised OSError ENAMETOOLONG."""
     done = dex("check", write(tmp_path, f'use "{"x" * 300}.dex"\n'), cwd=tmp_path)
@@ -170,6 +176,7 @@ def test_paths_too_long_are_errors(tmp_path: Path) -> None:
     assert done.returncode == 2 and done.stderr.startswith("error: a name in the path is too long")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("option", "message"),
     [
@@ -196,12 +203,14 @@ def test_an_unwritable_json_target_is_a_usage_error_before_compiling(tmp_path: P
     assert "error: --json /proc/self/c.json: the folder /proc/self is not writable" in done.stderr
 
 
+@pytest.mark.slow
 def test_dex_preview_checks_its_recording_before_planning(tmp_path: Path) -> None:
     (tmp_path / "out").mkdir()
     done = dex("preview", write(tmp_path, program(MOVE)), "--record", "out", cwd=tmp_path)
     assert done.returncode == 2 and "error: --record out: is a folder, not a file" in done.stderr
 
 
+@pytest.mark.slow
 def test_non_ascii_file_names_under_an_ascii_terminal(tmp_path: Path) -> None:
     """`ok: café.dex` raised UnicodeEncodeError under PYTHONIOENCODING=ascii."""
     env = {"PYTHONIOENCODING": "ascii"}

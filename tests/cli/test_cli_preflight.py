@@ -49,6 +49,7 @@ def test_an_object_inside_a_table_fails_the_check_without_a_hand_model(tmp_path:
     ]
 
 
+@pytest.mark.slow
 def test_plain_check_loads_no_hand_model_and_no_optimiser() -> None:
     code = (
         "import sys; from dexlang.cli import main; status = main(['check', sys.argv[1]]); "
@@ -61,6 +62,7 @@ def test_plain_check_loads_no_hand_model_and_no_optimiser() -> None:
     assert result.stdout.splitlines()[-1] == "0 []", result.stderr
 
 
+@pytest.mark.slow
 def test_kinematics_reports_each_fingers_closest_joint_limit() -> None:
     result = dex("check", "--kinematics", str(PEG))
     assert result.returncode == 0, result.stderr
@@ -81,6 +83,7 @@ def test_kinematics_reports_each_fingers_closest_joint_limit() -> None:
         assert margins.min() > 0  # the grasp is within the limits
 
 
+@pytest.mark.slow
 def test_kinematics_reports_a_contact_out_of_reach_at_the_contact(tmp_path: Path) -> None:
     path = peg_variant(tmp_path, PEG_AT, "  at (250, 0, -145) mm\n")
     assert dex("check", str(path)).returncode == 0  # no hand model: nothing to say
@@ -101,6 +104,7 @@ def test_kinematics_reports_a_contact_out_of_reach_at_the_contact(tmp_path: Path
     assert hint == "hint: choose a contact point nearer the finger, or move the object towards it"
 
 
+@pytest.mark.slow
 def test_kinematics_reports_a_finger_inside_the_environment(tmp_path: Path) -> None:
     ceiling = "  table ceiling at (0, 0, -82) mm normal (0, 0, -1) stiffness 20 N/mm mu 0.5\n"
     path = peg_variant(tmp_path, BENCH, BENCH + ceiling)  # the finger bases are at z = -80 mm

@@ -15,6 +15,8 @@ import sysconfig
 import venv
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 
 PROGRAM = """use hands.karlsruhe
@@ -36,6 +38,7 @@ def _run(*args: str | Path, cwd: Path) -> subprocess.CompletedProcess[str]:
     return subprocess.run([str(a) for a in args], capture_output=True, text=True, cwd=cwd, timeout=300)
 
 
+@pytest.mark.slow
 def test_wheel_installs_and_checks_a_stdlib_program(tmp_path: Path) -> None:
     dist = tmp_path / "dist"
     # With the build backend at hand, build without an isolated (downloaded) build environment.

@@ -77,6 +77,7 @@ def test_a_program_with_the_new_model_checks_plans_and_records_it():
     )
 
 
+@pytest.mark.slow
 def test_the_figures_and_the_preview_draw_the_octagon_from_its_rows():
     """Fig. 8 and the preview's pyramid come from the model's own rows: an octagon for PF8."""
     from dexlang.preview import meshes

@@ -79,6 +79,7 @@ def _kinds() -> dict[str, str]:
     return {t.name: t.pattern.value for t in grammar_parser().terminals if t.pattern.type == "str"}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", FILES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_every_token_the_parser_reads_has_its_scope(tokenized: dict, path: Path) -> None:
     text = path.read_text(encoding="utf-8")
@@ -182,6 +183,7 @@ def test_the_manifest_declares_the_language_and_starts_dex_lsp() -> None:
     assert {p["open"] for p in configuration["autoClosingPairs"]} == {"{", "[", "(", '"'}
 
 
+@pytest.mark.slow
 def test_the_server_starts_as_the_extension_starts_it() -> None:
     """``dex lsp --stdio`` (vscode-languageclient adds ``--stdio`` for the stdio transport)."""
     dex = Path(sys.executable).with_name("dex")

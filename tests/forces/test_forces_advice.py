@@ -28,6 +28,7 @@ def _scan(make, start, stop, step):
     return None
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["lp", "hooke-jeeves"])
 def test_factors_hold_the_whole_move_and_are_not_far_above_the_least(method):
     batch, specs = _batch()

@@ -139,6 +139,7 @@ def test_symmetric_three_finger_grasp_analytic():
         assert solve_step(geom, specs2, weight(), weight()[0]).feasible is ok
 
 
+@pytest.mark.slow
 def test_hooke_jeeves_within_one_percent_of_lp():
     compared = 0
     for geom, specs, verts in _grasps():
@@ -184,6 +185,7 @@ def test_lp_tie_break_keeps_margin_and_lowers_grip_force():
         assert -(n_fz @ a.lambda_).sum() <= -(n_fz @ b.lambda_).sum() + 1e-9
 
 
+@pytest.mark.slow
 def test_hooke_jeeves_within_one_percent_on_soft_finger_and_five_finger_grasps():
     rng = np.random.default_rng(9)
     verts = box_vertices([-0.1] * 3 + [-0.001] * 3, [0.1] * 3 + [0.001] * 3)

@@ -1,6 +1,7 @@
 """The report's sec. 5 grasp force planner against the LP and analytic cases."""
 
 import numpy as np
+import pytest
 
 from dexlang.forces import prepare, solve_step
 from dexlang.forces.examples import antipodal_grasp, peg_force_area, peg_grasp
@@ -25,6 +26,7 @@ def _cases():
     return out
 
 
+@pytest.mark.slow
 def test_planner_and_lp_agree_on_feasibility():
     agree = {True: 0, False: 0}
     for geom, specs, verts in _cases():
@@ -37,6 +39,7 @@ def test_planner_and_lp_agree_on_feasibility():
     assert agree[True] >= 5 and agree[False] >= 5
 
 
+@pytest.mark.slow
 def test_true_cone_planner_success_implies_true_cone_feasible():
     for geom, specs, verts in _cases()[::2]:
         pl = solve_step(geom, specs, verts, verts[0], method="planning")

@@ -14,6 +14,9 @@ import pytest
 from fuzz_testlib import Case, cases, run_case, run_feed
 from hypothesis import HealthCheck, given, seed, settings
 
+pytestmark = pytest.mark.slow
+
+
 SEED = 20260610
 _COMMON = {
     "deadline": None,

@@ -18,6 +18,7 @@ from dexlang.cli import main
 from dexlang.grasps.report import GRASPS_FORMAT, ranking_table, search_to_json
 
 
+@pytest.mark.slow
 def test_the_table_ranks_the_top_with_where_they_bind(choice_search: Any) -> None:
     lines = ranking_table(choice_search, 3).splitlines()
     assert re.fullmatch(
@@ -36,6 +37,7 @@ def test_the_table_ranks_the_top_with_where_they_bind(choice_search: Any) -> Non
     assert lines[-1] == "rejected: screen 1 (not pursued; most: the grip cannot balance the external wrench)"
 
 
+@pytest.mark.slow
 def test_the_json_has_every_candidate_in_si(choice_search: Any) -> None:
     data = search_to_json(choice_search)
     json.dumps(data, allow_nan=False)
@@ -61,6 +63,7 @@ def test_the_json_has_every_candidate_in_si(choice_search: Any) -> None:
     assert set(data["timings"]["screen"]) == {"wall", "cpu"}
 
 
+@pytest.mark.slow
 def test_dex_grasps_prints_the_ranking_and_writes_json_and_the_figure(tmp_path: Path, capsys: Any) -> None:
     out, figures = tmp_path / "grasps.json", tmp_path / "figures"
     argv = [
@@ -105,6 +108,7 @@ def test_usage_errors(args: list[str], message: str, capsys: Any) -> None:
     assert capsys.readouterr().err.startswith(f"error: {message}")
 
 
+@pytest.mark.slow
 def test_dex_run_plans_with_the_best_grasp_and_records_it(tmp_path: Path, capsys: Any) -> None:
     out = tmp_path / "plan.json"
     assert main(["run", str(CHOICE), "--candidates", "8", "--json", str(out)]) == 0
@@ -153,6 +157,7 @@ def test_when_no_candidate_can_reach_every_one_is_rejected_at_reach(tmp_path: Pa
     assert "rejected: reach 16 (most: f1 cannot reach its contact" in captured.out
 
 
+@pytest.mark.slow
 def test_on_a_dask_cluster_the_search_finds_what_it_finds_here(tmp_path: Path, capsys: Any) -> None:
     """--workers 2 (dex sweep's embedded cluster): the same candidates, margins and ranking."""
     here, there = tmp_path / "here.json", tmp_path / "there.json"

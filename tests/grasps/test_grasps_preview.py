@@ -45,6 +45,7 @@ def test_the_options_are_the_ranking_best_first(options: list[Any], choice_searc
         assert f"{result.planned.margin:.4g} N" in option.label
 
 
+@pytest.mark.slow
 def test_the_dropdown_switches_the_plan_at_the_same_step(preview: PreviewServer, options: list[Any]) -> None:
     assert preview.grasp_menu.options == tuple(o.label for o in options)
     step = preview.step_count // 2
@@ -62,6 +63,7 @@ def test_the_dropdown_switches_the_plan_at_the_same_step(preview: PreviewServer,
     np.testing.assert_allclose(_tips(preview), first, atol=1e-12)
 
 
+@pytest.mark.slow
 @pytest.mark.browser
 def test_a_person_switches_grasps_in_the_browser(
     browser: Any, preview: PreviewServer, options: list[Any]

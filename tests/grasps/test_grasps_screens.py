@@ -35,6 +35,7 @@ def test_the_rolling_screen_gives_the_full_plans_task_margin(choice_search: Any)
         assert r.rolling.margin == pytest.approx(r.planned.margin, abs=0.05 + 0.02 * abs(r.planned.margin))
 
 
+@pytest.mark.slow
 def test_the_rolling_screen_follows_poor_candidates_too(choice_search: Any) -> None:
     """Sampled candidates well away from the best, rolled and planned: same margin, same verdict."""
     job = choice_search.job
@@ -75,6 +76,7 @@ def _unreachable(tmp_path: Path) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_unreachable_contacts_are_rejected_at_once_as_the_planner_rejects_them(
     tmp_path: Path, choice_search: Any
 ) -> None:
@@ -91,6 +93,7 @@ def test_unreachable_contacts_are_rejected_at_once_as_the_planner_rejects_them(
     assert full.status == "failed" and full.rejected.startswith("f1: contact out of reach")
 
 
+@pytest.mark.slow
 def test_a_grip_that_cannot_balance_the_task_is_rejected(choice_search: Any) -> None:
     job = choice_search.job
     pinch = Candidate(("pinch",), job.space.nominal().values)

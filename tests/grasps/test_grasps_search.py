@@ -49,6 +49,7 @@ def test_the_ranking_is_of_full_plans_by_their_task_margin(choice_search: Any) -
             assert abs(top[i] - top[j]).max() >= 0.25
 
 
+@pytest.mark.slow
 def test_the_chosen_plan_passes_the_runtime_invariants(choice_search: Any) -> None:
     best = choice_search.best
     program = choice_search.job.space.resolve(best.candidate)
@@ -91,6 +92,7 @@ def test_every_stage_is_accounted_for(choice_search: Any) -> None:
     assert {"reference", "screen", "rolling", "refine", "plan"} <= set(choice_search.timings)
 
 
+@pytest.mark.slow
 def test_the_search_is_deterministic() -> None:
     program = compile_file(CHOICE)
     a = search(program, candidates=8, seed=5, top=1, refine_evaluations=6)

@@ -90,6 +90,7 @@ def four_finger():
 # ---------------------------------------------------------------------- the table
 
 
+@pytest.mark.slow
 def test_the_karlsruhe_table_has_the_definitions_numbers(karlsruhe):
     hand, _ = karlsruhe
     result = dex("show", "hand", "karlsruhe")
@@ -119,6 +120,7 @@ def test_the_karlsruhe_table_has_the_definitions_numbers(karlsruhe):
     assert all(n[5:7] == [-1.5, 1.5] for rows in joints.values() for _, n in rows)
 
 
+@pytest.mark.slow
 def test_the_urdf_hand_table_has_the_urdf_files_numbers():
     result = dex("show", "hand", "urdf.four_finger")
     assert result.returncode == 0, result.stderr
@@ -139,6 +141,7 @@ def test_the_urdf_hand_table_has_the_urdf_files_numbers():
         assert [j for j, _ in joints[name]] == [f"{name}_{k}" for k in ("abduction", "proximal", "distal")]
 
 
+@pytest.mark.slow
 def test_a_placed_urdf_hand_shows_where_it_sits_and_what_the_program_sets():
     result = dex("show", "hand", "programs/urdf_upright_hand.dex")
     assert result.returncode == 0, result.stderr
@@ -163,6 +166,7 @@ def test_a_placed_urdf_hand_shows_where_it_sits_and_what_the_program_sets():
     assert "root    default (the URDF's root link 'palm' is the hand frame)" in shipped
 
 
+@pytest.mark.slow
 def test_a_program_shows_the_hand_it_imports():
     result = dex("show", "hand", "programs/urdf_hand_ball.dex")
     assert result.returncode == 0, result.stderr
@@ -170,6 +174,7 @@ def test_a_program_shows_the_hand_it_imports():
     assert list(parse_tables(result.stdout)[0]) == ["index", "middle", "ring", "thumb"]
 
 
+@pytest.mark.slow
 def test_a_zero_pose_outside_a_range_is_noted(tmp_path):
     source = (ROOT / "stdlib" / "hands" / "karlsruhe.dex").read_text()
     (tmp_path / "bent.dex").write_text(source.replace("limits [-135, 135] deg", "limits [10, 135] deg", 1))
@@ -182,6 +187,7 @@ def test_a_zero_pose_outside_a_range_is_noted(tmp_path):
     assert "note: finger f2" not in result.stdout
 
 
+@pytest.mark.slow
 def test_an_ascii_terminal_gets_the_same_table():
     result = subprocess.run(
         [sys.executable, "-m", "dexlang", "show", "hand", "karlsruhe"],
@@ -196,6 +202,7 @@ def test_an_ascii_terminal_gets_the_same_table():
     assert parse_tables(result.stdout) == parse_tables(dex("show", "hand", "karlsruhe").stdout)
 
 
+@pytest.mark.slow
 def test_usage_and_program_errors(tmp_path):
     typo = dex("show", "hand", "karlsruh")
     assert typo.returncode == 2
@@ -285,6 +292,7 @@ def _finger_pixels(image: np.ndarray, rgb: tuple[int, int, int]) -> tuple[int, i
     return exact, shades
 
 
+@pytest.mark.slow
 def test_the_picture_shows_every_finger_and_its_workspace(tmp_path):
     result = dex("show", "hand", "karlsruhe", "--plot", str(tmp_path / "figs"))
     assert result.returncode == 0, result.stderr

@@ -4,8 +4,11 @@ friction cone: between the wall's and the chamfer's normals, widened by atan(mu)
 import math
 
 import numpy as np
+import pytest
 
 from dexlang.insertion import Compliance, InitialError, PegHoleGeometry, Phase, simulate_insertion
+
+pytestmark = pytest.mark.slow
 
 
 def test_pinned_corner_reactions_lie_in_the_edge_cone():

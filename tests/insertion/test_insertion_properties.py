@@ -5,12 +5,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dexlang.insertion import Compliance, PegHoleGeometry, Phase
 from dexlang.insertion.simulator import simulate_batch
 from dexlang.insertion.statics import penetration
+
+pytestmark = pytest.mark.slow
 
 
 @settings(max_examples=15, deadline=None)

@@ -36,6 +36,7 @@ def _reached(b):
     return m
 
 
+@pytest.mark.slow
 def test_sweep_covers_all_phases(sweep):
     counts = sweep.phase_counts()
     for ph in ("FREE", "CHAMFER", "ONE_POINT", "TWO_POINT"):
@@ -116,6 +117,7 @@ def test_contacts_touch_and_nothing_penetrates(sweep):
         assert np.all(zeta >= -1e-9)
 
 
+@pytest.mark.slow
 def test_sweep_matches_single_runs(sweep):
     b = sweep.batch
     for k in (0, 3, 17, 41):

@@ -81,6 +81,7 @@ def test_rotated_object_pose_is_used(karlsruhe_model: HandModel) -> None:
     np.testing.assert_allclose(state.object_rotation, rot)
 
 
+@pytest.mark.slow
 def test_direct_and_numerical_ik_agree(karlsruhe_model: HandModel) -> None:
     hm = karlsruhe_model
     rng = np.random.default_rng(11)
@@ -139,6 +140,7 @@ def test_partial_grasp_keeps_other_fingers(karlsruhe_model: HandModel) -> None:
     assert s.fingertip_positions.shape == (3, 3) and len(s.jacobians) == 2
 
 
+@pytest.mark.slow
 def test_out_of_reach_reports_the_true_distance_to_the_reachable_set(karlsruhe_model: HandModel) -> None:
     """The shortfall is the distance from the needed fingertip centre to what the finger reaches
     within its joint limits: a dense grid over the joint box (forward kinematics only) cannot

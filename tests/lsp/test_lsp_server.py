@@ -53,6 +53,7 @@ def position(diagnostic: dict) -> tuple[int, int, int, int]:
     return r["start"]["line"], r["start"]["character"], r["end"]["line"], r["end"]["character"]
 
 
+@pytest.mark.slow
 def test_a_diagnostic_has_the_message_and_the_carets_of_dex_check(client: LspClient, workspace: Path) -> None:
     good = (workspace / PEG).read_text()
     bad = good.replace("contact f3 on side(330", "contact f4 on side(330")
@@ -74,6 +75,7 @@ def test_a_diagnostic_has_the_message_and_the_carets_of_dex_check(client: LspCli
     assert client.diagnostics(document, 2) == []
 
 
+@pytest.mark.slow
 def test_columns_after_characters_beyond_the_bmp_are_utf16_units(client: LspClient, workspace: Path) -> None:
     text = 'hand h from urdf "hand\U0001f600\U0001f916.urdf" { finger ff tip_frame "tip" radius 8 zz }\n'
     path = workspace / "programs/emoji.dex"
@@ -245,6 +247,7 @@ def test_a_placed_urdf_hand_hovers_and_outlines(client: LspClient, workspace: Pa
     ]
 
 
+@pytest.mark.slow
 def test_unsaved_imports_are_read_from_the_editor(client: LspClient, workspace: Path) -> None:
     moves = (workspace / MOVES).read_text()
     library = client.open(workspace / MOVES, moves.replace("task lift(", "task raise(", 1), version=1)
@@ -308,6 +311,7 @@ def test_an_untitled_document_imports_relative_to_the_working_directory(client: 
     assert position(diagnostic) == (3, 2, 3, 6)
 
 
+@pytest.mark.slow
 def test_changes_are_checked_once_typing_pauses(client: LspClient, workspace: Path) -> None:
     text = (workspace / PEG).read_text()
     path = workspace / "programs/typing.dex"
@@ -321,6 +325,7 @@ def test_changes_are_checked_once_typing_pauses(client: LspClient, workspace: Pa
     assert client.published_versions(document) == []  # versions 2-5 were never checked
 
 
+@pytest.mark.slow
 def test_a_client_without_related_information_gets_the_hint_in_the_message(workspace: Path) -> None:
     capabilities = default_capabilities(related_information=False)
     capabilities["general"] = {"positionEncodings": ["utf-8", "utf-16"]}

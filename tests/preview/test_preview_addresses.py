@@ -66,6 +66,7 @@ def test_loopback_hosts() -> None:
     assert not is_loopback("no-such-host.invalid")
 
 
+@pytest.mark.slow
 def test_every_interface_is_printed_as_such_and_warned_about(tmp_path: Path) -> None:
     """`--host 0.0.0.0` listened everywhere but printed http://127.0.0.1:PORT/."""
     line, err = preview(tmp_path, "--host", "0.0.0.0", "--port", "0")
@@ -77,6 +78,7 @@ def test_every_interface_is_printed_as_such_and_warned_about(tmp_path: Path) -> 
     ) in err.splitlines()
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not _ipv6_loopback(), reason="no IPv6 loopback on this machine")
 def test_an_ipv6_address_is_printed_in_brackets(tmp_path: Path) -> None:
     """`--host ::1` printed http://::1:PORT/."""
@@ -85,6 +87,7 @@ def test_an_ipv6_address_is_printed_in_brackets(tmp_path: Path) -> None:
     assert "warning" not in err
 
 
+@pytest.mark.slow
 def test_a_busy_port_is_said_to_be_busy(tmp_path: Path) -> None:
     """A busy port silently moved to another."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as busy:

@@ -25,7 +25,7 @@ from PIL import Image
 
 from dexlang.preview.server import PreviewServer, start_preview
 
-pytestmark = pytest.mark.browser
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 Plan = tuple[dict[str, Any], Any, Any]
 

@@ -96,6 +96,7 @@ def test_dex_preview_usage_errors() -> None:
     assert "fastest" in done.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("option", "message"),
     [
@@ -133,6 +134,7 @@ def table_plan(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_a_plan_file_is_shown_as_it_was_planned(table_plan: Path, tmp_path: Path) -> None:
     """``dex preview PLAN.json`` shows the plan read back, not planned again: the preview's
     fingertips at each step are the plan file's; the hand comes from the program it records."""
@@ -162,6 +164,7 @@ def test_a_plan_file_is_shown_as_it_was_planned(table_plan: Path, tmp_path: Path
     assert done.stdout == f"wrote {out} ({len(data['steps'])} steps)\n"
 
 
+@pytest.mark.slow
 def test_a_plan_files_program_must_be_found_and_hold_its_hand(table_plan: Path, tmp_path: Path) -> None:
     import json
 

@@ -26,6 +26,7 @@ def preview(peg_plan: Plan) -> Iterator[PreviewServer]:
     running.stop()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("step", [0, 362, 512])
 def test_force_arrows_leave_the_contact_outward_inside_its_cone(
     preview: PreviewServer, peg_json: dict[str, Any], step: int
@@ -47,6 +48,7 @@ def test_force_arrows_leave_the_contact_outward_inside_its_cone(
         assert direction @ normal > np.cos(np.arctan(contact["mu"]))
 
 
+@pytest.mark.slow
 def test_force_arrows_are_as_thick_as_the_links(preview: PreviewServer) -> None:
     link = preview.scene.scales.link_radius
     for finger in preview.view.contacts:

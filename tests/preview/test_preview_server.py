@@ -76,6 +76,7 @@ def test_status_text_names_the_move_kind_and_its_events_in_move_time(peg_plan: P
     )
 
 
+@pytest.mark.slow
 def test_the_status_gives_the_plans_verdict_and_what_an_infeasible_step_breaks(peg_plan: Plan) -> None:
     """The preview says what ``dex run`` says (issue 9): ok for the sec. 7 plan; for the same task
     with slippery fingertips, infeasible with the plan's counts, and at each infeasible step the
@@ -106,6 +107,7 @@ def test_the_status_gives_the_plans_verdict_and_what_an_infeasible_step_breaks(p
         assert f"{v.finger} {v.constraint} by {v.excess:.4g} {v.unit}" in view.status_text(bad)
 
 
+@pytest.mark.slow
 def test_scene_has_hand_links_contacts_object_and_environment(preview: PreviewServer, peg_plan: Plan) -> None:
     names = set(preview.node_names())
     hand = peg_plan[2]
@@ -206,6 +208,7 @@ def test_fig8_and_plots_follow_the_plan(preview: PreviewServer, peg_plan: Plan) 
     assert len(torque.labels) == sum(peg_plan[2].jno)
 
 
+@pytest.mark.slow
 def test_record_writes_a_viser_recording(preview: PreviewServer, tmp_path: Path) -> None:
     out = preview.record(tmp_path / "peg.viser")
     data = out.read_bytes()
@@ -213,6 +216,7 @@ def test_record_writes_a_viser_recording(preview: PreviewServer, tmp_path: Path)
     assert preview.step == preview.step_count - 1
 
 
+@pytest.mark.slow
 def test_update_swaps_the_plan(preview: PreviewServer, peg_plan: Plan) -> None:
     plan, program, hand = peg_plan
     first = plan.moves[0]
@@ -240,6 +244,7 @@ def _row_fields(block: Any) -> list[Any]:
     ]
 
 
+@pytest.mark.slow
 def test_a_step_update_is_cheap(preview: PreviewServer) -> None:
     """Moving the whole scene (poses, arrows, colours in one atomic block) takes milliseconds."""
     n = preview.step_count

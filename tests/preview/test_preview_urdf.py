@@ -6,11 +6,15 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+import pytest
 import viser.transforms as vtf
 
 from dexlang.preview.cli import plan_for_preview
 from dexlang.preview.server import start_preview
 from dexlang.preview.skeleton import load_urdf_visuals
+
+pytestmark = pytest.mark.slow
+
 
 PROGRAM = """
 use hands.urdf.four_finger

@@ -138,6 +138,7 @@ def _slippery(tmp_path: Path) -> Path:
     return variant
 
 
+@pytest.mark.slow
 def test_an_infeasible_entry_says_so_with_dex_runs_verdict(tmp_path: Path) -> None:
     variant = _slippery(tmp_path)
     core = ReplCore(tmp_path)

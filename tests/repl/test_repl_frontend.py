@@ -59,6 +59,7 @@ def test_enter_submits_only_complete_entries() -> None:
     assert core.entry_is_complete(":show peg")
 
 
+@pytest.mark.slow
 def test_dex_repl_reads_a_pipe_and_places_errors_at_its_lines(tmp_path: Path) -> None:
     env = dict(os.environ, **{HISTORY_ENV: str(tmp_path / "hist")})
     done = subprocess.run(
@@ -90,6 +91,7 @@ def test_importing_the_cli_modules_loads_no_heavy_front_end() -> None:
     assert done.stdout.strip() == "[]"
 
 
+@pytest.mark.slow
 def test_files_on_the_command_line_are_not_lines_of_the_session(tmp_path: Path) -> None:
     done = subprocess.run(
         [sys.executable, "-m", "dexlang", "repl", "programs/peg_in_hole.dex"],

@@ -36,6 +36,7 @@ def test_a_deep_expression_is_a_diagnostic_and_the_session_goes_on(tmp_path: Pat
     )
 
 
+@pytest.mark.slow
 def test_piped_and_loaded_deep_expressions_exit_0(tmp_path: Path) -> None:
     """Piped in or :loaded, a 600-level expression exited the REPL with status 3."""
     (tmp_path / "deep.dex").write_text(DEEP + "\n")
@@ -79,6 +80,7 @@ def test_a_deep_expression_typed_at_the_terminal(tmp_path: Path) -> None:
     assert "Traceback" not in re.sub(r"\x1b\[[0-9;?]*[A-Za-z]", "", child.before or "")
 
 
+@pytest.mark.slow
 def test_pasting_many_definitions_costs_the_same_per_line(tmp_path: Path) -> None:
     """4,000 pasted definitions slowed from 4 ms to 23 ms a line; the work no longer grows."""
     core = ReplCore(tmp_path)

@@ -84,6 +84,7 @@ def assert_same_plan(plan: Plan, reference: Plan) -> None:
         ]
 
 
+@pytest.mark.slow
 def test_the_issues_case_the_guard_fires_as_in_the_file(file_plan: Plan) -> None:
     core = _loaded()
     assert core.feed_line("grasp tripod") == "ok (no moves)"
@@ -151,6 +152,7 @@ def test_a_failed_entry_is_undone_and_the_session_goes_on_as_the_file(file_plan:
     assert_same_plan(core.plan, file_plan)
 
 
+@pytest.mark.slow
 def test_ctrl_c_during_a_plan_keeps_the_session_and_the_plan_goes_on_as_the_file(file_plan: Plan) -> None:
     """Ctrl-C arrives as KeyboardInterrupt wherever the plan is; here after 130 steps of touch()."""
     stop_after = [None]
@@ -207,6 +209,7 @@ def test_ctrl_c_while_definitions_are_checked_leaves_nothing_behind(monkeypatch:
     assert core.feed_line("task lower() { approach(1 mm) }") == "defined task lower"  # the name is free
 
 
+@pytest.mark.slow
 def test_a_part_defined_after_the_moves_plans_them_again_as_the_file_would() -> None:
     """The world is the program's: a table defined after two moves is there for them too."""
     table = "environment { table low at (0, 0, -400) mm normal (0, 0, 1) stiffness 20 N/mm mu 0.5 }"
@@ -225,6 +228,7 @@ def test_a_part_defined_after_the_moves_plans_them_again_as_the_file_would() -> 
     assert [p["name"] for p in core.plan.environment] == ["bench", "hole1", "low"]
 
 
+@pytest.mark.slow
 def test_another_method_plans_the_session_again_with_it() -> None:
     core = _loaded()
     core.feed_line("grasp tripod")

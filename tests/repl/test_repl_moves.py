@@ -85,6 +85,7 @@ def test_a_physics_error_prints_its_caret_and_keeps_the_session(repl: ReplCore) 
     assert _rows(repl.feed_line("approach(2 mm)"))[0].split()[:2] == ["1", "FREE_MOVE"]
 
 
+@pytest.mark.slow
 def test_plan_command_prints_the_runtime_table(repl: ReplCore) -> None:
     out = repl.feed_line(":plan main()")
     expected = summary_table(plan_program(compile_file(PEG), "lp"))
@@ -95,6 +96,7 @@ def test_plan_command_prints_the_runtime_table(repl: ReplCore) -> None:
     assert repl.feed_line(":show plan") == out
 
 
+@pytest.mark.slow
 def test_method_changes_the_planner(repl: ReplCore) -> None:
     repl.feed_line(":method hooke-jeeves")
     repl.feed_line("grasp tripod")
@@ -102,6 +104,7 @@ def test_method_changes_the_planner(repl: ReplCore) -> None:
     assert repl.plan.method == "hooke-jeeves"
 
 
+@pytest.mark.slow
 def test_preview_follows_the_session(repl: ReplCore) -> None:
     repl.preview_port = 0
     repl.feed_line("grasp tripod")

@@ -85,6 +85,7 @@ def plans(tmp_path_factory) -> list[Plan]:
     ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("rows", [1, 7, 4096])
 def test_written_steps_are_the_records_steps_in_chunks_of_any_size(plans, rows, monkeypatch):
     monkeypatch.setattr(writer, "CHUNK_ROWS", rows)
@@ -110,6 +111,7 @@ def test_written_steps_are_the_records_steps_in_chunks_of_any_size(plans, rows, 
     }  # every kind was written
 
 
+@pytest.mark.slow
 def test_a_written_plan_reads_back_into_the_same_arrays(plans, tmp_path):
     for plan in plans:
         path = tmp_path / "plan.json"

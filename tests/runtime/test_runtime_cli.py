@@ -55,6 +55,7 @@ def dex(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
     )
 
 
+@pytest.mark.slow
 def test_run_writes_the_plan_and_figures(tmp_path):
     out = tmp_path / "plan.json"
     result = dex("run", "programs/peg_in_hole.dex", "--json", str(out), "--plot", str(tmp_path / "fig"))
@@ -77,6 +78,7 @@ def test_the_cli_knows_the_force_core_methods():
     assert method_names() == CLI_METHODS
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["hooke-jeeves", "planning", "socp"])
 def test_other_methods_plan_a_short_program(tmp_path, method):
     out = tmp_path / "plan.json"
@@ -86,6 +88,7 @@ def test_other_methods_plan_a_short_program(tmp_path, method):
     assert plan["method"] == method and all(s["margin"] > 0 for s in plan["steps"])
 
 
+@pytest.mark.slow
 def test_physics_error_exits_1_with_the_step_and_writes_the_partial_plan(tmp_path):
     out = tmp_path / "plan.json"
     result = dex("run", str(PROGRAMS / "free_collision.dex"), "--json", str(out))
@@ -98,6 +101,7 @@ def test_physics_error_exits_1_with_the_step_and_writes_the_partial_plan(tmp_pat
     assert plan["status"] == "failed" and plan["error"]["step"] == len(plan["steps"]) - 1
 
 
+@pytest.mark.slow
 def test_an_infeasible_plan_exits_1_with_its_verdict_and_writes_the_plan(tmp_path):
     """A plan that breaks a limit is a failed plan: exit 1, status infeasible, one summary line
     naming the first and the worst infeasible step with the move's line and a caret, and the
@@ -123,6 +127,7 @@ def test_an_infeasible_plan_exits_1_with_its_verdict_and_writes_the_plan(tmp_pat
     assert plan["verdict"]["infeasible_steps"] == len(bad)
 
 
+@pytest.mark.slow
 def test_usage_and_program_errors(tmp_path):
     missing = dex("run", "no/such.dex")
     assert missing.returncode == 2 and "no such file: no/such.dex" in missing.stderr

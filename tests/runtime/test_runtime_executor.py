@@ -51,6 +51,7 @@ def _contact_arrays(step):
     return forces, points, normals
 
 
+@pytest.mark.slow
 def test_peg_plan_completes_with_the_three_moves(peg):
     _, _plan, data = peg
     assert data["format"] == "dexlang.plan/1" and data["status"] == "ok"
@@ -62,6 +63,7 @@ def test_peg_plan_completes_with_the_three_moves(peg):
     assert {"chamfer", "one_point"} <= phases
 
 
+@pytest.mark.slow
 def test_object_is_in_equilibrium_at_every_step(any_program):
     _, _, data = any_program
     for step in data["steps"]:
@@ -76,6 +78,7 @@ def test_object_is_in_equilibrium_at_every_step(any_program):
         assert np.abs(net_moment).max() < 1e-9 * scale
 
 
+@pytest.mark.slow
 def test_every_contact_force_lies_in_its_friction_cone_and_under_fmax(any_program):
     _, _, data = any_program
     for step in data["steps"]:
@@ -417,6 +420,7 @@ def test_two_finger_grasp_in_any_contact_order_reports_torques_per_hand_finger(t
             np.testing.assert_allclose(step["joint_torques"][i], jac[:3].T @ np.array(c["force"]), atol=1e-12)
 
 
+@pytest.mark.slow
 def test_a_grasp_too_slippery_for_its_force_area_is_an_infeasible_result_with_fixes(tmp_path):
     """Infeasibility is a result, not a crash: the plan completes, the move's event names the
     worst finger, constraint and vertex, the best margin, and what would fix it."""

@@ -20,6 +20,7 @@ def _split(program, k):
     return replace(program, moves=program.moves[:k]), replace(program, moves=program.moves[k:])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", PROGRAMS, ids=lambda p: p.name)
 def test_a_plan_extended_move_by_move_is_the_plan_of_all_the_moves(path: Path) -> None:
     program = compile_file(path)
@@ -31,6 +32,7 @@ def test_a_plan_extended_move_by_move_is_the_plan_of_all_the_moves(path: Path) -
     assert plan_to_json(executor.plan) == whole
 
 
+@pytest.mark.slow
 def test_an_extension_undone_leaves_the_plan_as_it_was_and_it_goes_on_the_same() -> None:
     program = compile_file(PROGRAMS[0])
     whole = plan_to_json(plan_program(program))
@@ -46,6 +48,7 @@ def test_an_extension_undone_leaves_the_plan_as_it_was_and_it_goes_on_the_same()
     assert plan_to_json(executor.plan) == whole
 
 
+@pytest.mark.slow
 def test_an_extension_stopped_midway_is_undone() -> None:
     """An exception out of the executor's loop (Ctrl-C) mid-move: restore() takes it all back."""
     program = compile_file(PROGRAMS[0])

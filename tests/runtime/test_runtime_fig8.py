@@ -28,6 +28,7 @@ def radius(line) -> float:
     return float(r[0])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("step", [0, 250, 512])
 def test_each_cell_draws_the_plans_cone_pyramid_and_tangential_force(planned, plan_json, step):
     view = Fig8(planned(PEG))
@@ -69,6 +70,7 @@ def test_a_finger_that_lets_go_says_so_and_a_soft_finger_keeps_its_cone(planned)
     assert cells["f1"].axes.get_xlim() == pytest.approx((-1.15 * 0.9 * 6, 1.15 * 0.9 * 6))
 
 
+@pytest.mark.slow
 def test_a_contact_without_a_cone_draws_none():
     text = PEG.read_text().replace("model PF mu 0.4", "model P")
     plan = plan_program(
@@ -100,6 +102,7 @@ def test_the_pyramid_section_is_the_models_rows_inscribed_in_the_cone(model):
     assert spec.kind.pyramid_section(spec, 0.0).size == 0
 
 
+@pytest.mark.slow
 def test_the_fast_image_of_a_step_is_the_full_drawing_of_it(planned):
     """The image blits each step's artists over a background drawn once: it must equal the
     figure drawn from scratch at that step (what savefig writes)."""
@@ -114,6 +117,7 @@ def test_the_fast_image_of_a_step_is_the_full_drawing_of_it(planned):
     assert not np.array_equal(view.image(10), view.image(400))
 
 
+@pytest.mark.slow
 def test_a_plan_read_back_draws_the_same_fig8(planned, plan_json):
     fresh, read = Fig8(planned(PEG), dpi=60), Fig8(read_plan(plan_json(PEG)), dpi=60)
     np.testing.assert_array_equal(fresh.image(300), read.image(300))

@@ -93,6 +93,7 @@ def peg_export(tmp_path_factory):
     return json.loads((out / "plan.json").read_text()), *read_mcap(out / "p.mcap")
 
 
+@pytest.mark.slow
 def test_the_file_has_one_message_per_step_on_each_channel(peg_export):
     plan, facts, messages, _ = peg_export
     steps = len(plan["steps"])
@@ -108,6 +109,7 @@ def test_the_file_has_one_message_per_step_on_each_channel(peg_export):
     assert meta["program"] == plan["program"] and meta["method"] == "lp" and meta["fingers"] == "f1,f2,f3"
 
 
+@pytest.mark.slow
 def test_messages_are_valid_against_the_embedded_schemas(peg_export):
     _, _, messages, schemas = peg_export
     assert schemas == SCHEMAS
@@ -184,6 +186,7 @@ def test_contact_arrows_end_on_the_contact_and_scale_with_the_force(peg_export):
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("name", "fingers"),
     [
@@ -213,6 +216,7 @@ def test_a_urdf_hand_exports_its_link_tree(planned, plan_json, tmp_path, name, f
         write_mcap(planned(path), tmp_path / "v.mcap", other)
 
 
+@pytest.mark.slow
 def test_a_failed_plan_exports_its_steps_and_bad_paths_are_usage_errors(tmp_path):
     out = tmp_path / "f.mcap"
     result = dex(

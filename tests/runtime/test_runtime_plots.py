@@ -48,6 +48,7 @@ def colour_pixels(path: Path, rgb: tuple[int, int, int]) -> int:
     return int(np.all(np.abs(pixels - np.array(rgb)) <= 1.0, axis=-1).sum())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("path", "expected"),
     [
@@ -74,6 +75,7 @@ def test_a_plan_without_steps_has_no_figures(plan_json, tmp_path):
     assert figures(plan) == {} and write_plots(plan, tmp_path) == []
 
 
+@pytest.mark.slow
 def test_every_figure_is_titled_with_the_program(planned):
     for name, fig in figures(planned(PEG)).items():
         title = fig.get_suptitle()
@@ -141,6 +143,7 @@ def test_the_guard_figure_draws_the_sensor_against_its_threshold(planned, plan_j
     assert sensor.get_ydata()[-1] == pytest.approx(0.2, abs=1e-6)
 
 
+@pytest.mark.slow
 def test_the_figures_use_the_preview_finger_colours(planned, tmp_path):
     plan = planned(PEG)
     written = {p.name: p for p in write_plots(plan, tmp_path)}
@@ -152,6 +155,7 @@ def test_the_figures_use_the_preview_finger_colours(planned, tmp_path):
         assert colour_pixels(written[name], finger_color(3)) == 0  # no fourth finger
 
 
+@pytest.mark.slow
 def test_a_guard_on_a_finger_is_drawn_in_that_fingers_colour(planned, tmp_path):
     plan = planned(ROOT / "programs" / "table_approach.dex")
     fig = figures(plan)["guard.png"]
@@ -166,6 +170,7 @@ def test_a_guard_on_a_finger_is_drawn_in_that_fingers_colour(planned, tmp_path):
     assert path.name == "guard.png" and colour_pixels(path, finger_color(0)) > 100
 
 
+@pytest.mark.slow
 def test_a_grasp_change_is_followed_by_finger(planned, tmp_path):
     plan = planned(PROGRAMS / "regrasp_pair.dex")
     first, second = plan.moves
@@ -183,6 +188,7 @@ def test_a_grasp_change_is_followed_by_finger(planned, tmp_path):
         assert colour_pixels(write_plots(plan, tmp_path)[0], finger_color(i)) > 100
 
 
+@pytest.mark.slow
 def test_a_reaction_outside_the_force_area_is_marked(planned):
     plan = planned(PROGRAMS / "peg_jam.dex")
     fx = figures(plan)["insertion_force.png"].axes[1]

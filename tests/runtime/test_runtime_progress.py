@@ -70,6 +70,7 @@ def test_no_bar_off_a_terminal():
     assert log.getvalue() == ""
 
 
+@pytest.mark.slow
 def test_dex_run_shows_the_bar_on_a_terminal_then_the_table():
     """The slow 'planning' method (sec. 5) takes seconds on the table program: the bar shows
     while it plans, and is gone when the table is printed."""

@@ -19,6 +19,7 @@ def guarded(plan) -> list:
     return [m for m in plan.moves if m.kind == "GUARDED_MOVE"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "path",
     [
@@ -57,6 +58,7 @@ def test_the_guard_of_the_table_program_reads_object_fz(planned):
     assert series.t[-1] - move.t_start == pytest.approx(1.0 + 0.3 / 20e3 / 0.01, abs=1e-6)
 
 
+@pytest.mark.slow
 def test_compound_conditions_come_back_from_the_plan_file(plan_json):
     data = plan_json(ROOT / "programs" / "table_approach.dex")
     plan = read_plan(data)

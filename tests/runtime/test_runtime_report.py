@@ -43,6 +43,7 @@ def test_the_table_is_the_golden_one(path, name):
     golden(name, summary_table(plan_program(compile_file(path))))
 
 
+@pytest.mark.slow
 def test_an_infeasible_plan_says_which_moves_and_why(tmp_path):
     variant = tmp_path / "slippery.dex"
     variant.write_text(PEG.read_text().replace("model PF mu 0.4 fmax 10 N", "model PF mu 0.05 fmax 10 N"))
@@ -74,6 +75,7 @@ def test_the_legend_explains_margin_and_the_lambda_basis():
     assert "lambda basis pairwise-squeeze = the internal forces as squeezes between pairs of contacts" in text
 
 
+@pytest.mark.slow
 def test_dex_run_prints_the_table_under_its_headline():
     result = subprocess.run(
         [sys.executable, "-m", "dexlang", "run", "programs/peg_in_hole.dex"],

@@ -6,6 +6,7 @@ import contextlib
 import re
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -99,6 +100,7 @@ def test_mutated_programs(text: str) -> None:
     attempt(text)
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(
     st.sampled_from(TEXTS),
@@ -111,6 +113,7 @@ def test_numbers_replaced(text: str, index: int, replacement: str) -> None:
     attempt(text[: match.start()] + replacement + text[match.end() :])
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(st.lists(mutated(), min_size=1, max_size=3))
 def test_session_feeds_and_compiles(texts: list[str]) -> None:

@@ -145,6 +145,7 @@ def test_a_rejected_feed_leaves_nothing_behind(session: Session) -> None:
     assert {"a", "b", "c"} <= set(session.kinds())
 
 
+@pytest.mark.slow
 def test_feeding_costs_the_same_however_long_the_session(tmp_path: Path) -> None:
     """Pasting 4,000 definitions slowed from 4 ms to 23 ms a line: every feed re-checked the
     whole session.  Now the 2,000th feed costs what the 20th did (medians, generous bound)."""

@@ -8,6 +8,7 @@ from typing import Any
 import matplotlib.image as mpimg
 import numpy as np
 import pyarrow as pa
+import pytest
 
 from dexlang.sweep.plots import OUTCOME_COLOURS, sweep_grid, write_plots
 from dexlang.sweep.point import OUTCOMES, RESULT_COLUMNS
@@ -82,6 +83,7 @@ def _has_colour(image: np.ndarray, colour: str) -> bool:
     return bool((np.abs(image[:, :, :3] - rgb).max(axis=2) < 0.02).any())
 
 
+@pytest.mark.slow
 def test_figures(tmp_path: Path) -> None:
     (two,) = write_plots(_table(), [X, MU], tmp_path / "two")
     assert two == tmp_path / "two" / "margin_map.png"

@@ -65,6 +65,7 @@ def test_the_statements_and_expression_entries_are_bounded_too() -> None:
         parse_expression("(" * 600 + "1" + ")" * 600)
 
 
+@pytest.mark.slow
 def test_a_long_flat_sum_just_works() -> None:
     text = BASE + "const d = " + " + ".join(["1 mm"] * 5000) + " - 4990 mm\n"
     text += "task main() { grasp g\n FREE_MOVE translate (0, 0, -d) over 1 s force weight }\nrun main()\n"
