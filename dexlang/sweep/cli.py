@@ -34,6 +34,7 @@ from typing import Any
 
 from dexlang.errors import UsageError
 from dexlang.runtime.cli import METHODS
+from dexlang.runtime.progress import DelayedBar
 
 __all__ = ["add_parser", "run_sweep", "MAX_CORNERS"]
 
@@ -183,11 +184,12 @@ class _Sink:
         self.results = results
         self.keep_plans = keep_plans
         self.done = 0
-        self.bar = None
-        if sys.stderr.isatty():
-            from tqdm import tqdm
+        self.bar = DelayedBar(total, "sweeping", "points", sys.stderr, delay=0.0)
+        self.advance = self.bar.advance
 
-            self.bar = tqdm(total=total, unit="point", file=sys.stderr, dynamic_ncols=True)
+    def start(self) -> None:
+        """Show the progress bar (on a terminal), once the sweep is under way."""
+        self.bar.start()
 
     def __call__(self, chunk: list[Any]) -> None:
         self.results.append([r.row for r in chunk])
@@ -197,12 +199,10 @@ class _Sink:
                     target = self.keep_plans / f"point-{r.row['point']:06d}.json"
                     target.write_text(json.dumps(r.plan, separators=(",", ":")) + "\n", encoding="utf-8")
         self.done += len(chunk)
-        if self.bar is not None:
-            self.bar.update(len(chunk))
+        self.advance(len(chunk))
 
     def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
+        self.bar.close()
 
 
 def _folder(option: str, name: str | None) -> Path | None:
@@ -297,6 +297,7 @@ def _sweep(
                     file=out,
                     flush=True,
                 )
+                sink.start()
                 engine.run(job, points[todo], todo, sink)
         else:
             print(f"dex sweep: all {total} points are in {args.out} already", file=out)

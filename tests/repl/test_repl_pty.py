@@ -142,7 +142,7 @@ def test_ctrl_c_stops_the_plan_and_keeps_the_session_and_ctrl_d_leaves(tmp_path:
         child.expect("no moves")
         child.send(LONG_MOVE + "\r")  # line 3
         child.expect(
-            r"planning move 0.* [1-9]\d*/10001\S* steps\S* \S*0:00:\d\d\S* \(Ctrl-C stops it\)"
+            r"planning move 0.* [1-9]\d*/10001\S* steps\S* \S*0:00:\d\d.* \(Ctrl-C stops it\)"
         )  # the bar
         started = time.monotonic()
         child.send("\x03")

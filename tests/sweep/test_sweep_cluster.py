@@ -254,7 +254,8 @@ def test_ctrl_c_leaves_a_readable_file_and_resume_completes_it_with_a_progress_b
         dimensions=(24, 120),
     )
     terminal.expect(f"dex sweep: {144 - done} of 144 points")
-    terminal.expect(rf"100%\|[^\r\n]*\| {144 - done}/{144 - done} \[")  # tqdm, on standard error
+    # the bar, on standard error (its colours between the words)
+    terminal.expect(rf"sweeping [^\r\n]* (\x1b\[[0-9;]*m)?{144 - done}/{144 - done}(\x1b\[[0-9;]*m)? points")
     terminal.expect(pexpect.EOF)
     terminal.close()
     assert terminal.exitstatus == 0
