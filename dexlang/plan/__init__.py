@@ -22,9 +22,10 @@ from dexlang.plan.records import (
     Verdict,
     Violation,
 )
-from dexlang.plan.writer import NonFiniteError, plan_to_json, write_plan
+from dexlang.plan.writer import NonFiniteError, check_finite, plan_to_json, write_plan
 
 __all__ = [
+    "check_finite",
     "PLAN_FORMAT",
     "Status",
     "Event",

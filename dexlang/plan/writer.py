@@ -25,7 +25,7 @@ import orjson
 from dexlang.compiled.ir import to_jsonable
 from dexlang.plan.records import PLAN_FORMAT, Event, MoveRecord, Plan, StepBlock
 
-__all__ = ["plan_to_json", "write_plan", "move_json", "NonFiniteError", "CHUNK_ROWS"]
+__all__ = ["plan_to_json", "write_plan", "move_json", "check_finite", "NonFiniteError", "CHUNK_ROWS"]
 
 
 class NonFiniteError(RuntimeError):
@@ -56,6 +56,17 @@ def _check_block(block: StepBlock, first: int) -> None:
         mask = np.arange(lam.shape[1])[None, :] < block.lam_size[:, None]
         if not np.isfinite(np.where(mask, lam, 0.0)).all():
             raise NonFiniteError(f"non-finite lambda in the steps from {first}")
+
+
+def check_finite(plan: Plan) -> None:
+    """Raise :class:`NonFiniteError` if a step of ``plan`` holds a NaN or an infinity, as the
+    writer would (for readers of the records that write no JSON, e.g. a sweep's rows)."""
+    first = 0
+    for block in plan.blocks:
+        _check_block(block, first)
+        first += len(block)
+    for move in plan.moves:
+        _finite(move.least_margin)
 
 
 def event_json(event: Event) -> dict[str, Any]:

@@ -2,8 +2,9 @@
 
 :func:`evaluate_chunk` is what a Dask worker runs: a :class:`SweepJob` (the program bundle,
 the method, the swept names and the fixed overrides) and a chunk of points; it returns one
-:class:`PointResult` per point.  A row (:data:`RESULT_COLUMNS`) is read from the plan's JSON
-form ``dexlang.plan/1`` (docs/plan-format.md), never re-derived from the planner:
+:class:`PointResult` per point.  A row (:data:`RESULT_COLUMNS`) is read from the plan's records
+(:class:`dexlang.plan.Plan`, the plan ``dexlang.plan/1`` holds: docs/plan-format.md), never
+re-derived from the planner; the plan's JSON is made only for a sweep that keeps plans:
 
 * ``status``: the plan's ``status`` (``ok``, ``failed``, ``infeasible``); ``failed`` too for a
   point whose program does not check with its values (a :class:`~dexlang.errors.DexError`),
@@ -25,11 +26,16 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from dexlang.errors import DexError
 from dexlang.semantics.units import Dim, Quantity
 from dexlang.sweep.bundle import Bundle, Prepared, prepared
+
+if TYPE_CHECKING:
+    from dexlang.plan import Plan
 
 __all__ = [
     "RESULT_COLUMNS",
@@ -111,59 +117,60 @@ class PointResult:
     plan: dict[str, Any] | None = None
 
 
-def _least_margin(plan: dict[str, Any]) -> dict[str, Any]:
-    steps = plan["steps"]
-    margins = [(s["margin"], k) for k, s in enumerate(steps) if s["margin"] is not None]
-    if not margins:
+def _least_margin(plan: Plan) -> dict[str, Any]:
+    margins = plan.margins()
+    if not np.isfinite(margins).any():
         return dict.fromkeys(RESULT_COLUMNS[1:6])
-    margin, k = min(margins)
-    binding = steps[k]["binding"] or {}
+    k = int(np.nanargmin(np.where(np.isfinite(margins), margins, np.nan)))
+    step = plan.step(k)
     return {
-        "least_margin": margin,
-        "binding_move": plan["moves"][steps[k]["move"]]["index"],
+        "least_margin": step.margin,
+        "binding_move": plan.moves[step.move].index,
         "binding_step": k,
-        "binding_finger": binding.get("finger"),
-        "binding_constraint": binding.get("row_name"),
+        "binding_finger": step.binding["finger"],
+        "binding_constraint": step.binding["row_name"],
     }
 
 
-def _insertion(plan: dict[str, Any]) -> dict[str, Any]:
-    events = [e for m in plan["moves"] for e in m["events"] if e["kind"] in _INSERTION_EVENTS]
-    stuck = [e for e in events if e["kind"] != "inserted"]
+def _insertion(plan: Plan) -> dict[str, Any]:
+    events = [e for m in plan.moves for e in m.events if e.kind in _INSERTION_EVENTS]
+    stuck = [e for e in events if e.kind != "inserted"]
     event = stuck[0] if stuck else (events[-1] if events else None)
     if event is None:
         return {"insertion": None, "insertion_phase": None, "insertion_depth": None}
     return {
-        "insertion": event["kind"],
-        "insertion_phase": event.get("phase"),
-        "insertion_depth": event.get("depth"),
+        "insertion": event.kind,
+        "insertion_phase": event.data.get("phase"),
+        "insertion_depth": event.data.get("depth"),
     }
 
 
-def torque_ratio(plan: dict[str, Any]) -> float | None:
-    """The largest ``|tau_j| / |limit_j|`` of the plan (None without steps); the limit is the
-    joint's upper one for a positive torque, its lower one for a negative torque."""
-    limits = plan["hand"]["torque_limits"]
-    worst: float | None = None
-    for step in plan["steps"]:
-        for finger, taus in enumerate(step["joint_torques"]):
-            if taus is None:  # a finger without contact
-                continue
-            for tau, (lo, hi) in zip(taus, limits[finger], strict=True):
-                bound = abs(hi if tau >= 0 else lo)
-                ratio = abs(tau) / bound if bound > 0 else (math.inf if tau else 0.0)
-                worst = ratio if worst is None else max(worst, ratio)
-    return worst
+def torque_ratio(torques: np.ndarray, limits: np.ndarray) -> float | None:
+    """The largest ``|tau_j| / |limit_j|`` of ``torques`` (steps, nq) N·m, NaN for joints of
+    fingers without contact, against ``limits`` (nq, 2): the joint's upper limit for a positive
+    torque, its lower one for a negative torque (a torque against a zero limit: infinity).
+    None when no joint carries a torque (no steps, no contacts)."""
+    tau = np.asarray(torques, dtype=float)
+    bound = np.abs(np.where(tau >= 0, limits[:, 1], limits[:, 0]))
+    carried = ~np.isnan(tau)
+    if not carried.any():
+        return None
+    magnitude = np.abs(tau[carried])
+    bound = bound[carried]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(bound > 0, magnitude / bound, np.where(magnitude > 0, math.inf, 0.0))
+    return float(ratio.max())
 
 
-def row_from_plan(plan: dict[str, Any]) -> dict[str, Any]:
-    """The result columns (all but ``wall_time``) of a plan in its JSON form."""
-    error = plan.get("error")
+def row_from_plan(plan: Plan) -> dict[str, Any]:
+    """The result columns (all but ``wall_time``) of a plan's records (:class:`dexlang.plan.Plan`)."""
+    error = plan.error_info()
+    limits = np.concatenate([f.torque_limits for f in plan.hand.fingers]).reshape(-1, 2)
     return {
-        "status": plan["status"],
+        "status": plan.status,
         **_least_margin(plan),
         **_insertion(plan),
-        "torque_ratio": torque_ratio(plan),
+        "torque_ratio": torque_ratio(plan.joint_torque_column(), limits),
         "error": error["message"] if error else None,
     }
 
@@ -176,7 +183,7 @@ def _failed(status: str, message: str) -> dict[str, Any]:
 
 def evaluate_point(program: Prepared, job: SweepJob, index: int, point: tuple[float, ...]) -> PointResult:
     """Plan one point; never raises (but for KeyboardInterrupt and the like)."""
-    from dexlang.plan import plan_to_json
+    from dexlang.plan import check_finite, plan_to_json
     from dexlang.runtime import plan_program
 
     start = time.perf_counter()
@@ -184,9 +191,11 @@ def evaluate_point(program: Prepared, job: SweepJob, index: int, point: tuple[fl
     try:
         compiled = program.compile(job.values(point))
         result = plan_program(compiled, job.method, hand_model=program.hand_model(compiled))
-        plan = plan_to_json(result)
-        plan["program"] = job.bundle.origin
-        columns = row_from_plan(plan)
+        result.program = job.bundle.origin
+        check_finite(result)  # as writing the plan would: a NaN is a bug, an 'error' row
+        columns = row_from_plan(result)
+        if job.keep_plans:
+            plan = plan_to_json(result)
     except DexError as exc:
         columns = _failed("failed", program.tidy(exc.render()))
     except Exception as exc:  # a bug in dexlang: a row that says so, and the sweep goes on

@@ -1,14 +1,16 @@
-"""One point: its row read from the plan JSON, failures as rows, and chunk sizes."""
+"""One point: its row read from the plan's records, failures as rows, and chunk sizes."""
 
 from __future__ import annotations
 
 import math
 from typing import Any
 
+import numpy as np
 import pytest
 from sweep_testlib import QUICK, expected_plan
 
 from dexlang.compiler import compile_file
+from dexlang.plan import read_plan
 from dexlang.runtime import plan_program
 from dexlang.semantics.units import ANGLE, LENGTH
 from dexlang.sweep.bundle import Prepared, make_bundle
@@ -24,23 +26,27 @@ from dexlang.sweep.point import (
 )
 
 
-def _plan(taus: list[Any], limits: list[Any]) -> dict[str, Any]:
-    return {"hand": {"torque_limits": limits}, "steps": [{"joint_torques": t} for t in taus]}
+def _ratio(taus: list[Any], limits: list[Any]) -> float | None:
+    """torque_ratio of per-step joint torques (NaN: a finger without contact) and limits."""
+    return torque_ratio(np.array(taus, dtype=float).reshape(-1, len(limits)), np.array(limits, dtype=float))
 
 
 def test_torque_ratio_against_the_limit_on_the_torques_side() -> None:
-    limits = [[[-1.0, 2.0], [-0.5, 0.5]], [[-1.0, 1.0]]]
-    assert torque_ratio(_plan([[[1.5, 0.1], None]], limits)) == 0.75  # 1.5 of +2
-    assert torque_ratio(_plan([[[-0.9, 0.1], None]], limits)) == pytest.approx(0.9)  # -0.9 of -1
-    assert torque_ratio(_plan([[[0.2, -0.45], [0.3]], [[0.0, 0.0], [-1.2]]], limits)) == pytest.approx(1.2)
-    assert torque_ratio(_plan([[[0.0, 0.0], [0.0]]], [[[0.0, 1.0], [-1.0, 1.0]], [[0.0, 0.0]]])) == 0.0
-    assert torque_ratio(_plan([[[-0.1, 0.0], None]], [[[0.0, 1.0], [-1.0, 1.0]], [[0.0, 0.0]]])) == math.inf
-    assert torque_ratio(_plan([], limits)) is None
+    nan = math.nan
+    limits = [[-1.0, 2.0], [-0.5, 0.5], [-1.0, 1.0]]  # two joints of one finger, one of another
+    assert _ratio([[1.5, 0.1, nan]], limits) == 0.75  # 1.5 of +2
+    assert _ratio([[-0.9, 0.1, nan]], limits) == pytest.approx(0.9)  # -0.9 of -1
+    assert _ratio([[0.2, -0.45, 0.3], [0.0, 0.0, -1.2]], limits) == pytest.approx(1.2)
+    zero = [[0.0, 1.0], [-1.0, 1.0], [0.0, 0.0]]
+    assert _ratio([[0.0, 0.0, 0.0]], zero) == 0.0
+    assert _ratio([[-0.1, 0.0, nan]], zero) == math.inf  # a torque against a zero limit
+    assert _ratio([], limits) is None
+    assert _ratio([[nan, nan, nan]], limits) is None  # no finger in contact
 
 
 def test_the_row_of_a_real_plan() -> None:
     plan = expected_plan(-0.003, math.radians(4))
-    row = row_from_plan(plan)
+    row = row_from_plan(read_plan(plan))
     margins = [s["margin"] for s in plan["steps"]]
     k = margins.index(min(margins))
     assert row["status"] == "ok"
@@ -57,12 +63,12 @@ def test_the_row_of_a_real_plan() -> None:
     assert 0.0 < row["torque_ratio"] < 1.0
     assert row["error"] is None
     infeasible = expected_plan(-0.005, -math.radians(4))
-    assert row_from_plan(infeasible)["status"] == infeasible["status"] == "infeasible"
-    assert row_from_plan(infeasible)["least_margin"] < 0
+    assert row_from_plan(read_plan(infeasible))["status"] == infeasible["status"] == "infeasible"
+    assert row_from_plan(read_plan(infeasible))["least_margin"] < 0
 
 
 def test_the_row_of_a_plan_that_failed_before_its_first_step() -> None:
-    row = row_from_plan(expected_plan(-0.008, 0.0))
+    row = row_from_plan(read_plan(expected_plan(-0.008, 0.0)))
     assert row == {
         "status": "failed",
         "least_margin": None,
