@@ -27,7 +27,8 @@ from dexlang.preview.server import PreviewServer, start_preview
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
-Plan = tuple[dict[str, Any], Any, Any]
+#: ``(Plan, Program, HandModel)`` of the sec. 7 task (the conftest's ``peg_plan``).
+Planned = tuple[Any, Any, Any]
 
 
 def _pixels(png: bytes) -> np.ndarray:
@@ -49,7 +50,7 @@ def _wait_for(condition: Any, timeout: float, what: str) -> None:
 
 
 @pytest.fixture(scope="module")
-def preview(peg_plan: Plan) -> Iterator[PreviewServer]:
+def preview(peg_plan: Planned) -> Iterator[PreviewServer]:
     plan, program, hand = peg_plan
     running = start_preview(plan, program, hand, port=0)
     yield running
