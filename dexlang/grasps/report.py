@@ -2,9 +2,10 @@
 
 The table lists the top ``K`` (full plans): rank, task margin (N), the plan's status, where the
 margin binds (move, step, finger, constraint), the joint closest to a limit and the joint torque
-closest to its limit, and each candidate's contacts in the program's units; then how many
-candidates each stage rejected, with the most frequent reason.  Angles and lengths are shown as
-the program writes them (deg, mm), everything in the JSON is SI.
+closest to its limit (rad and N·m of room, as ``dex run`` says them), and each candidate's
+contacts as program text to paste into a grasp (``side(117.1 deg, 3.522 mm)``: the language's
+units, as diagnostics quote the program); then how many candidates each stage rejected, with
+the most frequent reason.  Everything in the JSON is SI.
 
 The JSON (``dexlang.grasps/1``): ``program``, ``method``, ``settings``, ``space`` (the choices and
 the ranges, SI), ``ranking`` (candidate indices, best first), ``rejections`` (per stage),
@@ -24,7 +25,6 @@ import numpy as np
 
 from dexlang.grasps.screen import Screened
 from dexlang.grasps.search import STAGES, CandidateResult, SearchResult
-from dexlang.quantities import show
 
 __all__ = ["GRASPS_FORMAT", "ranking_table", "search_to_json", "binding_text"]
 
@@ -41,13 +41,13 @@ def binding_text(binding: dict[str, Any] | None) -> str:
 def _joint_text(limit: dict[str, Any] | None) -> str:
     if not limit:
         return "-"
-    return f"{limit['finger']} {limit['joint']} {show(limit['margin'], 'angle', 3)} (move {limit['move']})"
+    return f"{limit['finger']} {limit['joint']} {limit['margin']:.3g} rad (move {limit['move']})"
 
 
 def _torque_text(limit: dict[str, Any] | None) -> str:
     if not limit:
         return "-"
-    return f"{limit['finger']} {limit['joint']} {limit['margin']:.3g} N*m (step {limit['step']})"
+    return f"{limit['finger']} {limit['joint']} {limit['margin']:.3g} N·m (step {limit['step']})"
 
 
 def ranking_table(result: SearchResult, top: int) -> str:
@@ -58,7 +58,7 @@ def ranking_table(result: SearchResult, top: int) -> str:
     lines = [
         f"{job.program.file}: {settings['candidates']} candidates (seed {settings['seed']}), "
         f"{len(result.candidates)} evaluated, {len(planned)} planned in full, method {settings['method']}",
-        f"{'rank':>4} {'task margin':>12}  {'status':<10} {'binds at':<30} {'closest joint limit':<24} "
+        f"{'rank':>4} {'task margin':>12}  {'status':<10} {'binds at':<30} {'closest joint limit':<26} "
         "closest torque limit",
         "-" * 110,
     ]
@@ -67,7 +67,7 @@ def ranking_table(result: SearchResult, top: int) -> str:
         margin = f"{r.planned.margin:.4g} N" if r.planned.margin is not None else "-"
         lines.append(
             f"{rank:>4} {margin:>12}  {r.planned.status:<10} {binding_text(r.planned.binding):<30} "
-            f"{_joint_text(r.planned.joint_limit):<24} {_torque_text(r.planned.torque_limit)}"
+            f"{_joint_text(r.planned.joint_limit):<26} {_torque_text(r.planned.torque_limit)}"
         )
         lines.append(f"{'':>6}{r.text or 'the program as written'}  [{r.candidate.origin}]")
         if r.planned.rejected:
