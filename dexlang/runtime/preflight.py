@@ -137,6 +137,6 @@ def initial_grasp_report(hand: HandModel, program: Program) -> list[str]:
         j = int(np.argmin(margins))
         lines.append(
             f"  {hand.finger_names[finger]}: closest joint limit {hand.joint_names[finger][j]} "
-            f"{Physical(float(margins[j]), 'angle')} away"
+            f"{float(margins[j]):.4f} rad away"
         )
     return lines

@@ -72,14 +72,14 @@ def test_kinematics_reports_each_fingers_closest_joint_limit() -> None:
     hand = HandModel.from_def(program.hand, PEG.parent)
     state = initial_state(hand, program.object, program.object.pose, program.grasps["tripod"])
     for line, finger in zip(lines[2:], state.contact_fingers, strict=True):
-        found = re.fullmatch(r"  (\w+): closest joint limit (\w+) ([\d.]+) deg away", line)
+        found = re.fullmatch(r"  (\w+): closest joint limit (\w+) ([\d.]+) rad away", line)
         assert found is not None, line
         name, joint, shown = found.groups()
         assert name == hand.finger_names[finger]
         q, limits = state.q[hand.joint_slices[finger]], hand.limits[finger]
-        margins = np.rad2deg(np.minimum(q - limits[:, 0], limits[:, 1] - q))
+        margins = np.minimum(q - limits[:, 0], limits[:, 1] - q)
         assert joint == hand.joint_names[finger][int(np.argmin(margins))]
-        assert float(shown) == pytest.approx(margins.min(), rel=1e-3)
+        assert float(shown) == pytest.approx(margins.min(), abs=5e-5)
         assert margins.min() > 0  # the grasp is within the limits
 
 
