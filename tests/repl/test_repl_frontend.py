@@ -128,7 +128,8 @@ def test_ctrl_c_on_a_piped_session_stops_the_plan_and_the_script_goes_on(tmp_pat
     )
     assert child.stdin is not None and child.stdout is not None
     child.stdin.write(":load programs/peg_in_hole.dex\ngrasp tripod\n")
-    child.stdin.write("FREE_MOVE translate (0, 0, -5) mm in hand over 100 s step 10 ms force weight\n")
+    # 100,001 steps: still planning when Ctrl-C comes 3 s later, however fast the machine
+    child.stdin.write("FREE_MOVE translate (0, 0, -5) mm in hand over 1000 s step 10 ms force weight\n")
     child.stdin.flush()
     for _ in range(4):  # loaded, defined, has run, ok (no moves): the long move is planning now
         child.stdout.readline()
