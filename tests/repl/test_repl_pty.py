@@ -126,8 +126,8 @@ def test_dex_repl_in_a_terminal(tmp_path: Path) -> None:
         again.close(force=True)
 
 
-#: A long move (10,001 steps, tens of seconds to plan): time to see its progress and stop it.
-LONG_MOVE = "FREE_MOVE translate (0, 0, -5) mm in hand over 100 s step 10 ms force weight"
+#: A long move (100,001 steps, tens of seconds to plan): time to see its progress and stop it.
+LONG_MOVE = "FREE_MOVE translate (0, 0, -5) mm in hand over 1000 s step 10 ms force weight"
 
 
 @pytest.mark.slow
@@ -142,7 +142,7 @@ def test_ctrl_c_stops_the_plan_and_keeps_the_session_and_ctrl_d_leaves(tmp_path:
         child.expect("no moves")
         child.send(LONG_MOVE + "\r")  # line 3
         child.expect(
-            r"planning move 0.* [1-9]\d*/10001\S* steps\S* \S*0:00:\d\d.* \(Ctrl-C stops it\)"
+            r"planning move 0.* [1-9]\d*/100001\S* steps\S* \S*0:00:\d\d.* \(Ctrl-C stops it\)"
         )  # the bar
         started = time.monotonic()
         child.send("\x03")
