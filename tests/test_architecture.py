@@ -19,7 +19,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "dexlang"
 #: The layers from the bottom up; a module may import its own layer and the ones below.
 LAYERS: tuple[tuple[str, frozenset[str]], ...] = (
     # what every stage shares: errors, lines, limits, shown units, colours, the IR and the
-    # declarations of sensors and contact models
+    # declarations of sensors and contact models; rotations, box corners and the unit table
     (
         "foundation",
         frozenset(
@@ -36,6 +36,9 @@ LAYERS: tuple[tuple[str, frozenset[str]], ...] = (
                 "sensors",
                 "contacts",
                 "plan",
+                "rotations",
+                "boxes",
+                "dimensions",
             }
         ),
     ),

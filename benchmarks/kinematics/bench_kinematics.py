@@ -28,10 +28,10 @@ import pinocchio as pin
 from dexlang.compiled.ir import MotionSpec, Program, Transform
 from dexlang.compiler import compile_file
 from dexlang.kinematics import HandModel, RollingIntegrator, initial_state, object_surface
-from dexlang.kinematics.spatial import skew
 from dexlang.kinematics.surfaces import Surface, fingertip_surface
 from dexlang.motion import ScrewPath
 from dexlang.motion.timelaw import dt_for_resolution, sample_times
+from dexlang.rotations import skew
 
 ROOT = Path(__file__).resolve().parents[2]
 Pose = tuple[np.ndarray, np.ndarray, np.ndarray]

@@ -6,8 +6,9 @@ frame ``b`` (moment about ``b``'s origin) by
     ``T_a,b = [[A_a,b, 0], [S(b r_a,b) A_a,b, A_a,b]]``         (6 x 6)
 
 where ``A_a,b`` rotates ``a`` components into ``b`` components and ``b r_a,b`` is the origin of
-``a`` seen from ``b``.  ``S(r)`` is the cross-product matrix, ``S(r) v = r x v``.  With a
-contact matrix ``Q_i`` the reduced transform is ``T~_a,b = T_a,b Q_i`` (6 x cmod_i).
+``a`` seen from ``b``.  ``S(r)`` is the cross-product matrix, ``S(r) v = r x v``
+(:func:`dexlang.rotations.skew`).  With a contact matrix ``Q_i`` the reduced transform is
+``T~_a,b = T_a,b Q_i`` (6 x cmod_i).
 All functions broadcast over leading axes (fingers, steps).
 """
 
@@ -15,20 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["skew", "wrench_transform", "reduced_wrench_transform", "rotate_wrench"]
+from dexlang.rotations import skew
 
-
-def skew(r: np.ndarray) -> np.ndarray:
-    """``S(r)`` (..., 3, 3) for ``r`` (..., 3): ``S(r) @ v == cross(r, v)``."""
-    r = np.asarray(r, dtype=float)
-    s = np.zeros(r.shape[:-1] + (3, 3))
-    s[..., 0, 1] = -r[..., 2]
-    s[..., 0, 2] = r[..., 1]
-    s[..., 1, 0] = r[..., 2]
-    s[..., 1, 2] = -r[..., 0]
-    s[..., 2, 0] = -r[..., 1]
-    s[..., 2, 1] = r[..., 0]
-    return s
+__all__ = ["wrench_transform", "reduced_wrench_transform", "rotate_wrench"]
 
 
 def wrench_transform(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:

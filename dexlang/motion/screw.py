@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from dexlang.rotations import axis_angle_matrix
+
 __all__ = ["screw_translation", "screw_rotation", "screw_pose"]
 
 
@@ -49,14 +51,10 @@ def screw_translation(point: np.ndarray, direction: np.ndarray, phi: np.ndarray 
 def screw_rotation(direction: np.ndarray, phi: np.ndarray | float) -> np.ndarray:
     """``R(a, phi)`` of report sec. 3.1: (N, 3, 3) for N angles (or (3, 3) for a scalar).
 
-    The corrected component formulas are ``c phi I + s phi [r]x + v phi r r^T`` (Rodrigues),
-    evaluated in that form, vectorised over the angles.
+    The corrected component formulas are ``c phi I + s phi [r]x + v phi r r^T`` (Rodrigues):
+    :func:`dexlang.rotations.axis_angle_matrix`, the one implementation of it.
     """
-    r = np.asarray(direction, dtype=float)
-    phi_arr = np.asarray(phi, dtype=float)
-    s, c = np.sin(phi_arr)[..., None, None], np.cos(phi_arr)[..., None, None]
-    skew = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
-    return c * np.eye(3) + s * skew + (1.0 - c) * np.outer(r, r)
+    return axis_angle_matrix(direction, phi)
 
 
 def screw_pose(

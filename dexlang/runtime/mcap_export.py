@@ -44,6 +44,7 @@ from mcap.writer import Writer
 from dexlang.colors import finger_color
 from dexlang.errors import DexError
 from dexlang.kinematics import HandModel
+from dexlang.rotations import rotation_between
 from dexlang.runtime.foxglove_schemas import SCHEMAS
 
 __all__ = ["FORCE_SCALE", "HAND_FRAME", "OBJECT_FRAME", "TOPICS", "frame_names", "write_mcap"]
@@ -64,6 +65,7 @@ _SHAFT_DIAMETER = 0.002  # m
 _HEAD_DIAMETER = 0.005  # m
 _HEAD_FRACTION = 0.25  # of the arrow's length, at most _HEAD_LENGTH
 _HEAD_LENGTH = 0.012  # m
+_EX = np.array([1.0, 0.0, 0.0])  # an arrow mesh points along +x
 
 
 def _time(ns: int) -> dict[str, int]:
@@ -141,13 +143,8 @@ class _Frames:
 
 
 def _arrow_orientation(direction: np.ndarray) -> np.ndarray:
-    """The rotation taking ``+x`` onto the unit ``direction``."""
-    ex = np.array([1.0, 0.0, 0.0])
-    axis = np.cross(ex, direction)
-    sine, cosine = float(np.linalg.norm(axis)), float(ex @ direction)
-    if sine < 1e-12:
-        return np.eye(3) if cosine > 0 else np.diag([-1.0, -1.0, 1.0])  # half a turn about z
-    return pin.exp3(axis / sine * np.arctan2(sine, cosine))  # Rodrigues: rotation vector -> matrix
+    """The rotation taking ``+x`` onto the unit ``direction`` (half a turn about z for ``-x``)."""
+    return rotation_between(_EX, direction)
 
 
 def _arrow(contact: dict[str, Any], colour: tuple[int, int, int]) -> list[dict[str, Any]]:

@@ -16,6 +16,7 @@ import numpy as np
 
 from dexlang.errors import SourceError, SourceSpan
 from dexlang.limits import MIN_POSITIVE
+from dexlang.rotations import axis_angle_matrix
 from dexlang.semantics.evaluate import evaluate
 from dexlang.semantics.model import Diagnostics
 from dexlang.semantics.units import (
@@ -29,7 +30,7 @@ from dexlang.semantics.units import (
 )
 from dexlang.syntax import ast
 
-__all__ = ["Values", "fmt", "axis_rotation", "rotation_between"]
+__all__ = ["Values", "fmt"]
 
 
 def fmt(value: float, dim: Dim | None) -> str:
@@ -46,33 +47,6 @@ def fmt(value: float, dim: Dim | None) -> str:
 
 def _known(value: float | np.ndarray) -> bool:
     return not bool(np.any(np.isnan(value)))
-
-
-def axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rotation matrix for ``angle`` about unit ``axis`` (Rodrigues)."""
-    x, y, z = axis
-    c, s, v = math.cos(angle), math.sin(angle), 1.0 - math.cos(angle)
-    return np.array(
-        [
-            [x * x * v + c, x * y * v - z * s, x * z * v + y * s],
-            [x * y * v + z * s, y * y * v + c, y * z * v - x * s],
-            [x * z * v - y * s, y * z * v + x * s, z * z * v + c],
-        ]
-    )
-
-
-def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The smallest rotation taking unit vector ``a`` to unit vector ``b``."""
-    axis = np.cross(a, b)
-    s = float(np.linalg.norm(axis))
-    c = float(np.dot(a, b))
-    if s < 1e-12:
-        if c > 0:
-            return np.eye(3)
-        helper = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        perp = np.cross(a, helper)
-        return axis_rotation(perp / np.linalg.norm(perp), math.pi)
-    return axis_rotation(axis / s, math.atan2(s, c))
 
 
 class Values:
@@ -221,7 +195,7 @@ class Values:
             axis = self.vector(rot.axis, scope, DIMENSIONLESS, f"the axis of {what}", unit=True)
             if angle is None or axis is None:
                 return None
-            return axis_rotation(axis, angle) if _known(axis) and _known(angle) else np.eye(3)
+            return axis_angle_matrix(axis, angle) if _known(axis) and _known(angle) else np.eye(3)
         q = self.eval(rot.value, scope)
         if q is None:
             return None

@@ -10,7 +10,8 @@ from dexlang.forces import StepGeometry, solve_step
 from dexlang.forces.examples import frame_from_normal, peg_force_area, peg_grasp, random_grasp
 from dexlang.forces.grip import RCOND, ContactLayout, grip_matrix, null_space, right_inverse
 from dexlang.forces.internal_basis import internal_basis, pair_list
-from dexlang.forces.transforms import skew, wrench_transform
+from dexlang.forces.transforms import wrench_transform
+from dexlang.rotations import skew
 
 
 def object_wrench_from_result(geom: StepGeometry, res) -> np.ndarray:

@@ -20,7 +20,7 @@ from dexlang.compiled.ir import (
     ShapeKind,
     Transform,
 )
-from dexlang.kinematics.spatial import axis_angle_matrix, skew
+from dexlang.rotations import axis_angle_matrix, skew
 
 C30 = np.cos(np.radians(30.0))
 S30 = np.sin(np.radians(30.0))

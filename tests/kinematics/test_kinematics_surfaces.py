@@ -145,7 +145,7 @@ def test_normal_frames_at_the_poles_and_report_axis_angle() -> None:
     np.testing.assert_allclose(a[0], np.eye(3))
     np.testing.assert_allclose(a[1], np.diag([1.0, -1.0, -1.0]))
     # Sec. 3.3: R(d, delta) with d = z x n / sin(delta), delta = acos(z . n).
-    from dexlang.kinematics.spatial import axis_angle_matrix
+    from dexlang.rotations import axis_angle_matrix
 
     n = np.array([0.3, -0.4, np.sqrt(1 - 0.25)])
     d = np.cross([0, 0, 1.0], n)
