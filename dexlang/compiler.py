@@ -10,12 +10,12 @@ hull's facets in that ``k``-dimensional subspace (scipy's qhull).
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
+from dexlang.boxes import box_corners, wide_axes
 from dexlang.compiled.ir import (
     ForceArea,
     ForceSpec,
@@ -52,11 +52,8 @@ def force_area(lo: np.ndarray, hi: np.ndarray) -> ForceArea:
     lo = np.asarray(lo, dtype=float)
     hi = np.asarray(hi, dtype=float)
     size = max(1.0, float(np.max(np.abs(np.concatenate([lo, hi])))))
-    axes = tuple(int(i) for i in np.flatnonzero(hi - lo > DEGENERATE_WIDTH * size))
-    corners = np.array(list(itertools.product((0, 1), repeat=len(axes))), dtype=float)
-    vertices = np.tile(lo, (len(corners), 1))
-    for column, axis in enumerate(axes):
-        vertices[:, axis] = lo[axis] + corners[:, column] * (hi[axis] - lo[axis])
+    axes = tuple(int(i) for i in wide_axes(lo, hi, DEGENERATE_WIDTH * size))
+    vertices = box_corners(lo, hi, axes)
     equations = None
     if len(axes) >= 2:
         from scipy.spatial import ConvexHull  # qhull: only programs with a force box pay its import

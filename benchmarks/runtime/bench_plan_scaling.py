@@ -91,14 +91,14 @@ def child(program_file: Path, out_file: Path) -> None:
     vertices = 0
     if plan.blocks:
         # the compliant move's force area: its box corners plus the step's own wrench
-        from dexlang.runtime.evaluation import box_corners
+        from dexlang.runtime.evaluation import area_corners
 
         move = plan.moves[-1]
         if move.force_area is not None:
             import numpy as np
 
             lo, hi = (np.array(move.force_area[k])[None] for k in ("lo", "hi"))
-            vertices = box_corners(lo, hi).shape[1]
+            vertices = area_corners(lo, hi).shape[1]
     print(
         json.dumps(
             {

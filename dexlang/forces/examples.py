@@ -27,8 +27,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from dexlang.boxes import box_corners, wide_axes
 from dexlang.contacts import ContactSpec
-from dexlang.forces.force_area import box_vertices
 from dexlang.forces.geometry import StepGeometry
 
 __all__ = [
@@ -140,9 +140,9 @@ def peg_force_area(vertices: int = 8, extra: bool = False) -> np.ndarray:
     if vertices == 8:
         if extra:
             raise ValueError("the 8-vertex area has only the report's three non-zero axes")
-        return box_vertices(lo, hi, unique=True)
+        return box_corners(lo, hi, wide_axes(lo, hi))
     if vertices == 64:
-        return box_vertices(lo, hi)
+        return box_corners(lo, hi)
     raise ValueError("vertices must be 8 or 64")
 
 

@@ -34,31 +34,16 @@ space, measured with the same weights), or left as they are when that is zero to
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 
 import numpy as np
 
 __all__ = [
-    "box_vertices",
     "manipulation_forces",
     "RobustSystem",
     "robust_system",
     "interior_points",
 ]
-
-
-def box_vertices(lo: np.ndarray, hi: np.ndarray, unique: bool = False) -> np.ndarray:
-    """The ``2^6 = 64`` vertices (64, 6) of the wrench box ``[lo, hi]`` (axis order
-    fx, fy, fz, mx, my, mz).  Zero-width axes give duplicate vertices unless ``unique``
-    (then ``2^(number of non-degenerate axes)``, e.g. the report's 8)."""
-    lo = np.asarray(lo, dtype=float)
-    hi = np.asarray(hi, dtype=float)
-    corners = np.array(list(itertools.product((0, 1), repeat=6)), dtype=float)
-    v = lo + corners * (hi - lo)
-    if unique:
-        v = np.unique(v, axis=0)
-    return v
 
 
 def manipulation_forces(g_star: np.ndarray, wrenches: np.ndarray) -> np.ndarray:

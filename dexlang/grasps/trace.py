@@ -38,7 +38,7 @@ from scipy.spatial.transform import Rotation
 from dexlang.compiled.ir import Move, MoveKind, Program, Trajectory, Transform
 from dexlang.motion import ObjectPath, SampledPath, ScrewPath
 from dexlang.plan import Plan
-from dexlang.runtime.evaluation import box_corners
+from dexlang.runtime.evaluation import area_corners
 from dexlang.runtime.world import weight_wrenches_object
 
 __all__ = ["MoveTrace", "TaskTrace", "task_trace", "KINK_JUMP", "KINK_NEIGHBOURS", "ROLLING_SAMPLES"]
@@ -173,7 +173,7 @@ def _move_trace(
     base = np.broadcast_to(move.force.constant, (len(steps), 6)).copy()
     if move.force.weight:
         base += weight_wrenches_object(program.object, rot)
-    area = base[:, None, :] + box_corners(np.tile(lo, (len(steps), 1)), np.tile(hi, (len(steps), 1)))
+    area = base[:, None, :] + area_corners(lo, hi)  # (2^k, 6), the same at every step
     # the samples the path runs through: the start, then the move's steps
     all_t = np.concatenate([[0.0], times]) if first > 0 else times
     all_p = np.concatenate([start.position[None], pos]) if first > 0 else pos

@@ -17,12 +17,12 @@ or wedge ends a run at its event, whose state is included).
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from dexlang.boxes import box_corners, wide_axes
 from dexlang.errors import PhysicsError
 from dexlang.insertion.geometry import Compliance, PegHoleGeometry, Phase
 from dexlang.insertion.simulator import BatchResult, _wrench6, simulate_batch
@@ -90,12 +90,10 @@ class SweepResult:
         """``(2^k, 6)`` corners of the box, ``k`` = number of components with
         ``hi - lo > tol``; degenerate components take their (single) value."""
         lo, hi = self.box_lo, self.box_hi
-        free = np.nonzero(hi - lo > tol)[0]
-        out = np.tile(0.5 * (lo + hi), (2**free.size, 1))
-        for row, bits in enumerate(itertools.product((0, 1), repeat=free.size)):
-            for j, bit in zip(free.tolist(), bits, strict=True):
-                out[row, j] = hi[j] if bit else lo[j]
-        return out
+        free = wide_axes(lo, hi, tol)
+        base = 0.5 * (lo + hi)
+        base[free] = lo[free]
+        return box_corners(base, hi, free)
 
     def phase_counts(self) -> dict[str, int]:
         """Number of reached samples in each phase over the sweep."""
@@ -111,7 +109,7 @@ def _run_points(box: dict[str, tuple[float, float]], runs: int | dict[str, int],
     hi = np.array([float(box.get(a, (0.0, 0.0))[1]) for a in AXES])
     if np.any(hi < lo):
         raise PhysicsError("sweep box bounds must satisfy lo <= hi")
-    free = np.nonzero(hi > lo)[0]
+    free = wide_axes(lo, hi)
     if isinstance(runs, dict):
         for key in runs:
             if key not in AXES:
@@ -125,10 +123,7 @@ def _run_points(box: dict[str, tuple[float, float]], runs: int | dict[str, int],
         grid = np.meshgrid(*axes, indexing="ij")
         return np.stack([g.ravel() for g in grid], axis=1)
     n = int(runs)
-    corners = np.tile(lo, (2**free.size, 1))
-    for row, bits in enumerate(itertools.product((0, 1), repeat=free.size)):
-        for j, bit in zip(free.tolist(), bits, strict=True):
-            corners[row, j] = hi[j] if bit else lo[j]
+    corners = box_corners(lo, hi, free)
     if n < corners.shape[0]:
         raise PhysicsError("a sweep needs at least the box's corners", runs=n, corners=corners.shape[0])
     rng = np.random.default_rng(seed)

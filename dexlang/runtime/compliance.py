@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from dexlang.boxes import box_corners
 from dexlang.compiled.ir import (
     CompliantSpec,
     EnvironmentPart,
@@ -49,7 +50,6 @@ from dexlang.compiled.ir import (
     Transform,
 )
 from dexlang.errors import PhysicsError
-from dexlang.forces.force_area import box_vertices
 from dexlang.insertion import (
     Compliance,
     InitialError,
@@ -123,7 +123,7 @@ class CompliantExecution:
         box of its rotated corners), or zeros when the move has no spectrum."""
         if self.spectrum_lo is None or self.spectrum_hi is None:
             return np.zeros((len(rotations), 6)), np.zeros((len(rotations), 6))
-        corners = box_vertices(self.spectrum_lo, self.spectrum_hi)
+        corners = box_corners(self.spectrum_lo, self.spectrum_hi)
         to_object_t = self.hole.pose.rotation.T @ rotations  # (S, 3, 3): to_object transposed
         rotated = np.concatenate([corners[:, :3] @ to_object_t, corners[:, 3:] @ to_object_t], axis=2)
         return rotated.min(axis=1), rotated.max(axis=1)

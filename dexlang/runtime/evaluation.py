@@ -9,13 +9,13 @@ over the area and the step's actual wrench (always held too, :mod:`dexlang.force
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from dexlang.boxes import box_corners, wide_axes
 from dexlang.compiled.ir import ForceSpec, ObjectDef
 from dexlang.contacts import ContactSpec
 from dexlang.forces.geometry import StepGeometries
@@ -27,7 +27,7 @@ from dexlang.sensors import SensorReadings
 if TYPE_CHECKING:
     from dexlang.runtime.moves.base import MoveRunner
 
-__all__ = ["Chunk", "Evaluator", "DEGENERATE_BOX"]
+__all__ = ["Chunk", "Evaluator", "DEGENERATE_BOX", "area_corners"]
 
 #: Box axes narrower than this (N or N·m) after summing and rotating are flat: round-off of the
 #: rotation is no tolerance.
@@ -115,14 +115,10 @@ def _with_row(target: Any, k: int, source: Any, j: int) -> Any:
     return replace(target, **values)
 
 
-def box_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """The distinct corners (S, 2^k, 6) of boxes ``[lo, hi]`` (S, 6), over the ``k`` axes that are
-    not flat at any step, in lexicographic order of the axes (``x_lo`` before ``x_hi``)."""
-    axes = np.flatnonzero((hi - lo > DEGENERATE_BOX).any(axis=0))
-    pick = np.array(list(itertools.product((0, 1), repeat=len(axes))), dtype=float)
-    corners = np.repeat(lo[:, None, :], len(pick), axis=1)
-    corners[:, :, axes] = lo[:, None, axes] + pick[None] * (hi - lo)[:, None, axes]
-    return corners
+def area_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The distinct corners (S, 2^k, 6) of the force-area boxes ``[lo, hi]`` (S, 6) of a chunk's
+    steps, over the ``k`` axes wider than :data:`DEGENERATE_BOX` at some step (N, N·m)."""
+    return box_corners(lo, hi, wide_axes(lo, hi, DEGENERATE_BOX))
 
 
 class Evaluator:
@@ -156,7 +152,7 @@ class Evaluator:
         spectrum = runner.spectrum_box(rotations) if spec.spectrum is not None else None
         if spectrum is not None:
             lo, hi = lo + spectrum[0], hi + spectrum[1]
-        return base[:, None, :] + box_corners(lo, hi)
+        return base[:, None, :] + area_corners(lo, hi)
 
     def evaluate(
         self,

@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
+from dexlang.boxes import box_corners
 from dexlang.contacts import ContactSpec
 from dexlang.contacts.point_friction import linearised_mu
 from dexlang.forces import prepare, solve_step
 from dexlang.forces.examples import peg_force_area, peg_grasp, random_grasp
-from dexlang.forces.force_area import box_vertices, interior_points
+from dexlang.forces.force_area import interior_points
 
 
 def in_true_cone(spec, f):
@@ -91,8 +92,8 @@ def test_vertex_collapse_is_needed():
     assert d < single.margin - 1e-6
 
 
-def test_box_vertices():
-    v = box_vertices(np.zeros(6), np.arange(1, 7))
+def test_box_corners():
+    v = box_corners(np.zeros(6), np.arange(1, 7))
     assert v.shape == (64, 6) and len(np.unique(v, axis=0)) == 64
     assert peg_force_area(8).shape == (8, 6)
     assert len(np.unique(peg_force_area(64), axis=0)) == 8
@@ -121,7 +122,7 @@ def test_random_grasps_contacts_in_cones():
     checked = 0
     for _ in range(30):
         geom, specs = random_grasp(rng, 3, mu=0.9, f_max=20.0)
-        w = box_vertices([-0.2, -0.2, -0.2, -0.002, -0.002, -0.002], [0.2, 0.2, 0.2, 0.002, 0.002, 0.002])
+        w = box_corners([-0.2, -0.2, -0.2, -0.002, -0.002, -0.002], [0.2, 0.2, 0.2, 0.002, 0.002, 0.002])
         res = solve_step(geom, specs, w, w[17])
         if not res.feasible:
             continue

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from dexlang.boxes import box_corners
 from dexlang.compiler import compile_file
 from dexlang.forces import solve_step
 from dexlang.forces.examples import peg_force_area, peg_grasp, random_grasp
-from dexlang.forces.force_area import box_vertices
 from dexlang.forces.methods import (
     get_method,
     method_names,
@@ -48,7 +48,7 @@ def test_the_default_dual_simplex_finds_the_same_optimum_as_highs():
     rng = np.random.default_rng(4)
     for _ in range(8):
         geom, specs = random_grasp(rng, 3, mu=0.6, f_max=10.0, torque_limit=1.0)
-        verts = box_vertices([-0.3, -0.3, -0.3, -0.01, -0.01, -0.01], [0.3, 0.3, 0.3, 0.01, 0.01, 0.01])
+        verts = box_corners([-0.3, -0.3, -0.3, -0.01, -0.01, -0.01], [0.3, 0.3, 0.3, 0.01, 0.01, 0.01])
         lp = solve_step(geom, specs, verts, verts[3])
         highs = solve_step(geom, specs, verts, verts[3], method="highs")
         assert highs.margin == pytest.approx(lp.margin, rel=1e-7, abs=1e-9)

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from dexlang.boxes import box_corners
 from dexlang.contacts import ContactSpec
 from dexlang.contacts.point_friction import linearised_mu
 from dexlang.forces import StepGeometry, prepare, solve_step, solve_steps
@@ -13,7 +14,6 @@ from dexlang.forces.examples import (
     peg_grasp,
     random_grasp,
 )
-from dexlang.forces.force_area import box_vertices
 from dexlang.forces.robust_lp import linprog_stacked, solve_maxmin
 
 W = 2.0  # N, the weight
@@ -30,7 +30,7 @@ def _grasps():
         out.append(peg_grasp(mu=mu) + (peg_force_area(64, extra=True),))
     for _ in range(8):
         g, s = random_grasp(rng, int(rng.integers(3, 5)), mu=0.8, f_max=15.0, torque_limit=3.0)
-        out.append((g, s, box_vertices([-0.3] * 3 + [-0.003] * 3, [0.3] * 3 + [0.003] * 3)))
+        out.append((g, s, box_corners([-0.3] * 3 + [-0.003] * 3, [0.3] * 3 + [0.003] * 3)))
     return out
 
 
@@ -52,7 +52,7 @@ def test_batched_steps_equal_single_steps():
     for _ in range(25):
         g, specs = random_grasp(rng, 3, mu=0.7, f_max=12.0, torque_limit=2.0)
         geoms.append(g)
-    verts = box_vertices([-0.2] * 3 + [-0.002] * 3, [0.2] * 3 + [0.002] * 3)
+    verts = box_corners([-0.2] * 3 + [-0.002] * 3, [0.2] * 3 + [0.002] * 3)
     actual = rng.uniform(-0.2, 0.2, size=(25, 6)) * [1, 1, 1, 0.01, 0.01, 0.01]
     many = solve_steps(geoms, specs, verts, actual)
     for k in range(0, 25, 6):
@@ -186,7 +186,7 @@ def test_lp_tie_break_keeps_margin_and_lowers_grip_force():
 
 def test_hooke_jeeves_within_one_percent_on_soft_finger_and_five_finger_grasps():
     rng = np.random.default_rng(9)
-    verts = box_vertices([-0.1] * 3 + [-0.001] * 3, [0.1] * 3 + [0.001] * 3)
+    verts = box_corners([-0.1] * 3 + [-0.001] * 3, [0.1] * 3 + [0.001] * 3)
     done = 0
     while done < 5:
         fno = int(rng.integers(3, 6))
@@ -205,7 +205,7 @@ def test_adaptive_internal_force_never_loses_to_the_constant_one_and_follows_the
     gains = 0
     for _ in range(12):
         geom, specs = random_grasp(rng, 3, mu=0.7, f_max=10.0)
-        verts = box_vertices([-0.5, -0.5, -0.5, -0.01, -0.01, -0.01], [0.5, 0.5, 0.5, 0.01, 0.01, 0.01])
+        verts = box_corners([-0.5, -0.5, -0.5, -0.01, -0.01, -0.01], [0.5, 0.5, 0.5, 0.01, 0.01, 0.01])
         lp = solve_step(geom, specs, verts, verts[7])
         ad = solve_step(geom, specs, verts, verts[7], method="adaptive")
         assert ad.margin >= lp.margin - 1e-9

@@ -18,10 +18,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from dexlang.boxes import box_corners
 from dexlang.contacts import ContactSpec
 from dexlang.forces import StepGeometry, solve_step
 from dexlang.forces.examples import frame_from_normal, random_grasp
-from dexlang.forces.force_area import box_vertices
 from dexlang.forces.grip import grip_matrix, right_inverse
 from dexlang.forces.methods import method_names
 
@@ -53,7 +53,7 @@ def four_soft_fingers_on_a_ball(radius: float = 0.045, mu: float = 0.5, mu_n: fl
 
 def test_soft_finger_ball_holds_its_box_with_the_unit_consistent_inverse():
     geom, specs = four_soft_fingers_on_a_ball()
-    area = box_vertices([-0.2] * 3 + [-0.005] * 3, [0.2] * 3 + [0.005] * 3)
+    area = box_corners([-0.2] * 3 + [-0.005] * 3, [0.2] * 3 + [0.005] * 3)
     res = solve_step(geom, specs, area, np.zeros(6))
     assert res.feasible and res.margin > 1.0
     # with the plain pseudo-inverse (N·m weighed like N) the same grasp looks far worse: the
@@ -70,7 +70,7 @@ def test_soft_finger_ball_holds_its_box_with_the_unit_consistent_inverse():
 @pytest.mark.parametrize("k", [2.0**-10, 2.0**10, 32.0])
 def test_every_method_is_unit_invariant(method, k):
     geom, specs = four_soft_fingers_on_a_ball()
-    area = box_vertices([-0.2, -0.2, -0.2, -0.005, -0.005, -0.005], [0.2, 0.3, 0.2, 0.005, 0.005, 0.004])
+    area = box_corners([-0.2, -0.2, -0.2, -0.005, -0.005, -0.005], [0.2, 0.3, 0.2, 0.005, 0.005, 0.004])
     actual = area[5]
     a = solve_step(geom, specs, area, actual, method=method)
     g2, s2 = rescaled(geom, specs, k)
@@ -87,7 +87,7 @@ def test_every_method_is_unit_invariant(method, k):
 @pytest.mark.parametrize("method", ["lp", "adaptive", "socp"])
 def test_margins_are_unit_invariant_in_millimetres(method):
     geom, specs = four_soft_fingers_on_a_ball()
-    area = box_vertices([-0.2, -0.2, -0.2, -0.005, -0.005, -0.005], [0.2, 0.3, 0.2, 0.005, 0.005, 0.004])
+    area = box_corners([-0.2, -0.2, -0.2, -0.005, -0.005, -0.005], [0.2, 0.3, 0.2, 0.005, 0.005, 0.004])
     a = solve_step(geom, specs, area, area[5], method=method)
     g2, s2 = rescaled(geom, specs, 1000.0)
     b = solve_step(g2, s2, scale_wrenches(area, 1000.0), scale_wrenches(area[5], 1000.0), method=method)
@@ -100,7 +100,7 @@ def test_lp_is_unit_invariant_on_random_mixed_grasps(seed, k, fno):
     rng = np.random.default_rng(seed)
     models = list(rng.choice(["P", "PF", "SF"], size=fno))
     geom, specs = random_grasp(rng, fno, models, mu=0.7, f_max=10.0, torque_limit=2.0)
-    area = box_vertices(
+    area = box_corners(
         -rng.uniform(0, 0.3, 6) * [1, 1, 1, 0.01, 0.01, 0.01],
         rng.uniform(0, 0.3, 6) * [1, 1, 1, 0.01, 0.01, 0.01],
     )
@@ -126,7 +126,7 @@ def test_rescaled_mu_n_with_torsion_rescaled_gives_the_same_margins():
         [geom.torque_limits[i] for i in keep],
     )
     two = [specs[i] for i in keep]
-    twist = box_vertices([0, 0, -0.3, -0.002, 0, 0], [0, 0, 0.3, 0.002, 0, 0])
+    twist = box_corners([0, 0, -0.3, -0.002, 0, 0], [0, 0, 0.3, 0.002, 0, 0])
     a = solve_step(pair, two, twist, twist[0])
     doubled = [ContactSpec(s.model, s.mu, 2 * s.mu_n, s.f_max) for s in two]
     twice = np.array(twist)
