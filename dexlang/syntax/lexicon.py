@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from lark import Lark
 
+from dexlang.dimensions import UNITS
 from dexlang.source import split_lines
 
 __all__ = [
@@ -15,24 +16,9 @@ __all__ = [
     "without_comment",
 ]
 
-#: The unit names the lexer knows (compound units join them with ``*``, ``·`` or ``/``).
-UNIT_NAMES: tuple[str, ...] = (
-    "um",
-    "mm",
-    "cm",
-    "m",
-    "deg",
-    "rad",
-    "ms",
-    "s",
-    "min",
-    "mN",
-    "N",
-    "kN",
-    "mg",
-    "g",
-    "kg",
-)
+#: The unit names the lexer knows, in the unit table's order (:data:`dexlang.dimensions.UNITS`,
+#: their source); compound units join them with ``*``, ``·`` or ``/``.
+UNIT_NAMES: tuple[str, ...] = tuple(UNITS)
 
 #: Regex terminals of the grammar, described in words.
 KEYWORD_TERMINALS: dict[str, str] = {
