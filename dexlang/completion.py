@@ -44,11 +44,7 @@ from lark import Token
 from lark.exceptions import UnexpectedInput
 
 from dexlang.contacts import contact_model, contact_model_names
-from dexlang.semantics.definitions import HOLE_ERROR_AXES, SENSOR_KINDS, SURFACES
-from dexlang.semantics.evaluate import FUNCTIONS
-from dexlang.semantics.modules import stdlib_modules
-from dexlang.semantics.moves import POSE_AXES, SENSOR_FIELDS, WRENCH_AXES
-from dexlang.semantics.units import (
+from dexlang.dimensions import (
     ANGLE,
     ANGULAR_SPEED,
     ANGULAR_STIFFNESS,
@@ -66,6 +62,10 @@ from dexlang.semantics.units import (
     display_unit,
     unit_value,
 )
+from dexlang.semantics.definitions import HOLE_ERROR_AXES, SENSOR_KINDS, SURFACES
+from dexlang.semantics.evaluate import FUNCTIONS
+from dexlang.semantics.modules import stdlib_modules
+from dexlang.semantics.moves import POSE_AXES, SENSOR_FIELDS, WRENCH_AXES
 from dexlang.syntax.lexicon import UNIT_NAMES
 from dexlang.syntax.parser import grammar_parser
 

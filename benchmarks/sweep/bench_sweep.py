@@ -28,10 +28,10 @@ from typing import Any
 
 import numpy as np
 
+from dexlang.dimensions import ANGLE, LENGTH
 from dexlang.kinematics import HandModel
 from dexlang.plan import plan_to_json
 from dexlang.runtime import plan_program
-from dexlang.semantics.units import ANGLE, LENGTH
 from dexlang.sweep.bundle import Prepared, make_bundle
 from dexlang.sweep.engine import ChunkSizer, Engine
 from dexlang.sweep.point import PointResult, SweepJob

@@ -201,8 +201,8 @@ def _show_param(contact: ContactDef, index: int) -> str:
 
 def _surface_quantities(surface: str) -> tuple[str, str]:
     """What a surface's two parameters are (``angle`` or ``length``), as the language checks them."""
+    from dexlang.dimensions import ANGLE
     from dexlang.semantics.definitions import SURFACES
-    from dexlang.semantics.units import ANGLE
 
     dims = next(table[surface] for table in SURFACES.values() if surface in table)
     return tuple("angle" if d == ANGLE else "length" for d in dims)  # type: ignore[return-value]

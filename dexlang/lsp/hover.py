@@ -24,12 +24,13 @@ import numpy as np
 from dexlang.compiled.ir import HandDef, Transform
 from dexlang.completion import describe_component, describe_unit, si_unit
 from dexlang.contacts import contact_model, contact_model_names
+from dexlang.dimensions import ANGLE, LENGTH, dim_name, display_unit, unit_value
 from dexlang.lsp.documents import Checked
 from dexlang.lsp.index import Occurrence, Symbol
 from dexlang.semantics.definitions import SURFACES
 from dexlang.semantics.modules import display_name
 from dexlang.semantics.moves import SENSOR_FIELDS
-from dexlang.semantics.units import ANGLE, LENGTH, Quantity, dim_name, display_unit, unit_value
+from dexlang.semantics.units import Quantity
 from dexlang.semantics.values import fmt
 from dexlang.syntax import ast
 

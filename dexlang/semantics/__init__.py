@@ -1,6 +1,7 @@
 """Semantics: names, units and dimensions, ranges, tasks; the incremental :class:`Session`.
 
-* :mod:`~dexlang.semantics.units` - dimensions and :class:`~dexlang.semantics.units.Quantity`;
+* :mod:`~dexlang.semantics.units` - :class:`~dexlang.semantics.units.Quantity` (dimensions and the
+  unit table: :mod:`dexlang.dimensions`);
 * :mod:`~dexlang.semantics.evaluate` - expressions to quantities;
 * :mod:`~dexlang.semantics.modules` - imports (stdlib and relative paths, cycles), reading sources;
 * :mod:`~dexlang.semantics.definitions` - hands, objects, environment, grasps to IR;

@@ -26,22 +26,13 @@ from dexlang.compiled.ir import (
     Transform,
 )
 from dexlang.contacts import contact_model, contact_model_names
+from dexlang.dimensions import ANGLE, DIMENSIONLESS, FORCE, LENGTH, LINEAR_STIFFNESS, MASS, MOMENT, Dim
 from dexlang.errors import SourceSpan
 from dexlang.paths import path_problem
 from dexlang.rotations import rotation_between
 from dexlang.semantics.evaluate import did_you_mean
 from dexlang.semantics.model import Definitions, Diagnostics
-from dexlang.semantics.units import (
-    ANGLE,
-    DIMENSIONLESS,
-    FORCE,
-    LENGTH,
-    LINEAR_STIFFNESS,
-    MASS,
-    MOMENT,
-    Dim,
-    Quantity,
-)
+from dexlang.semantics.units import Quantity
 from dexlang.semantics.urdf import FINGER_JOINT_TYPES, UrdfJoint, UrdfProblem, UrdfTree, read_urdf
 from dexlang.semantics.values import Values, fmt
 from dexlang.syntax import ast

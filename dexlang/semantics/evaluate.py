@@ -13,9 +13,10 @@ from typing import Any
 
 import numpy as np
 
+from dexlang.dimensions import ANGLE, DIMENSIONLESS, Dim, dim_name, unit_value
 from dexlang.errors import SourceError, SourceSpan
 from dexlang.limits import MAX_MAGNITUDE
-from dexlang.semantics.units import ANGLE, DIMENSIONLESS, Dim, Quantity, dim_name, unit_value
+from dexlang.semantics.units import Quantity
 from dexlang.syntax import ast
 
 __all__ = ["UNKNOWN", "evaluate", "did_you_mean", "FUNCTIONS", "unknown_of"]

@@ -22,11 +22,7 @@ from dexlang.compiled.ir import (
     SpectrumRef,
     StiffnessSpec,
 )
-from dexlang.limits import MAX_SPECTRUM_RUNS
-from dexlang.motion.timelaw import duration_for_speed
-from dexlang.semantics.evaluate import did_you_mean
-from dexlang.semantics.model import Definitions, Diagnostics, ForcePlan, MotionPlan, MovePlan
-from dexlang.semantics.units import (
+from dexlang.dimensions import (
     ANGLE,
     ANGULAR_SPEED,
     ANGULAR_STIFFNESS,
@@ -38,9 +34,13 @@ from dexlang.semantics.units import (
     MOMENT,
     TIME,
     Dim,
-    Quantity,
     dim_name,
 )
+from dexlang.limits import MAX_SPECTRUM_RUNS
+from dexlang.motion.timelaw import duration_for_speed
+from dexlang.semantics.evaluate import did_you_mean
+from dexlang.semantics.model import Definitions, Diagnostics, ForcePlan, MotionPlan, MovePlan
+from dexlang.semantics.units import Quantity
 from dexlang.semantics.values import Values, fmt
 from dexlang.sensors import fields_of, heads, sensor_field
 from dexlang.syntax import ast

@@ -25,12 +25,13 @@ from collections import ChainMap
 from collections.abc import Generator, Iterable, Iterator, Mapping
 from typing import Any, NamedTuple
 
+from dexlang.dimensions import Dim, dim_name, unit_value
 from dexlang.errors import SourceSpan
 from dexlang.limits import MAX_CALL_DEPTH, MAX_ITERATIONS, MAX_MOVES
 from dexlang.semantics.evaluate import did_you_mean, unknown_of
 from dexlang.semantics.model import Definitions, Diagnostics, MovePlan
 from dexlang.semantics.moves import MoveReader
-from dexlang.semantics.units import Dim, Quantity, dim_name, unit_value
+from dexlang.semantics.units import Quantity
 from dexlang.semantics.values import Values
 from dexlang.syntax import ast
 

@@ -1,8 +1,7 @@
-"""Dimensioned values (:class:`Quantity`), the checker's view of units.
+"""Dimensioned values: :class:`Quantity`, a value in SI (m, kg, s, rad) with its dimension.
 
 The dimensions, their names in words and the unit table are :mod:`dexlang.dimensions` (the one
-list of unit names, shared with the syntax stage); they are re-exported here, where the checker
-and the front ends read them.  Values are stored in SI (m, kg, s, rad).
+list of unit names, shared with the syntax stage).
 """
 
 from __future__ import annotations
@@ -11,44 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dexlang.dimensions import (
-    ANGLE,
-    ANGULAR_SPEED,
-    ANGULAR_STIFFNESS,
-    DIMENSIONLESS,
-    FORCE,
-    LENGTH,
-    LINEAR_SPEED,
-    LINEAR_STIFFNESS,
-    MASS,
-    MOMENT,
-    TIME,
-    UNITS,
-    Dim,
-    dim_name,
-    display_unit,
-    unit_value,
-)
+from dexlang.dimensions import Dim, dim_name
 
-__all__ = [
-    "Dim",
-    "DIMENSIONLESS",
-    "LENGTH",
-    "MASS",
-    "TIME",
-    "ANGLE",
-    "FORCE",
-    "MOMENT",
-    "LINEAR_STIFFNESS",
-    "ANGULAR_STIFFNESS",
-    "LINEAR_SPEED",
-    "ANGULAR_SPEED",
-    "UNITS",
-    "Quantity",
-    "unit_value",
-    "dim_name",
-    "display_unit",
-]
+__all__ = ["Quantity"]
 
 
 @dataclass(frozen=True, slots=True, eq=False)

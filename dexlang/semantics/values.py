@@ -14,20 +14,13 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from dexlang.dimensions import ANGLE, DIMENSIONLESS, Dim, dim_name, display_unit, unit_value
 from dexlang.errors import SourceError, SourceSpan
 from dexlang.limits import MIN_POSITIVE
 from dexlang.rotations import axis_angle_matrix
 from dexlang.semantics.evaluate import evaluate
 from dexlang.semantics.model import Diagnostics
-from dexlang.semantics.units import (
-    ANGLE,
-    DIMENSIONLESS,
-    Dim,
-    Quantity,
-    dim_name,
-    display_unit,
-    unit_value,
-)
+from dexlang.semantics.units import Quantity
 from dexlang.syntax import ast
 
 __all__ = ["Values", "fmt"]

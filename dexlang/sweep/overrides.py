@@ -21,10 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dexlang.dimensions import DIMENSIONLESS, Dim, dim_name, display_unit, unit_value
 from dexlang.errors import SourceSpan, UsageError
 from dexlang.semantics.checker import Analysis
 from dexlang.semantics.evaluate import did_you_mean, evaluate
-from dexlang.semantics.units import DIMENSIONLESS, Dim, Quantity, dim_name, display_unit, unit_value
+from dexlang.semantics.units import Quantity
 from dexlang.syntax import ast
 
 __all__ = ["Sweepable", "sweepables", "check_override", "override_modules", "literal"]

@@ -27,8 +27,9 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+from dexlang.dimensions import Dim
 from dexlang.errors import DexError
-from dexlang.semantics.units import Dim, Quantity
+from dexlang.semantics.units import Quantity
 from dexlang.sweep.bundle import Bundle, Prepared, prepared
 
 __all__ = [

@@ -19,8 +19,9 @@ import math
 import warnings
 from dataclasses import dataclass
 
+from dexlang.dimensions import DIMENSIONLESS, Dim, dim_name, display_unit, unit_value
 from dexlang.errors import DexError, SourceError, SourceErrors, UsageError
-from dexlang.semantics.units import DIMENSIONLESS, Dim, Quantity, dim_name, display_unit, unit_value
+from dexlang.semantics.units import Quantity
 from dexlang.syntax import ast
 
 __all__ = [

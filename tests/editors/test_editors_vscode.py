@@ -24,7 +24,7 @@ from dexlang.completion import keywords
 from dexlang.lsp.index import ProgramIndex
 from dexlang.lsp.positions import code_units
 from dexlang.semantics.evaluate import FUNCTIONS
-from dexlang.semantics.units import UNITS
+from dexlang.dimensions import UNITS
 from dexlang.syntax import parse
 from dexlang.syntax.lexicon import UNIT_NAMES
 from dexlang.syntax.parser import grammar_parser

@@ -12,9 +12,9 @@ from pathlib import Path
 import pytest
 
 from dexlang.completion import expected_dims
+from dexlang.dimensions import unit_value
 from dexlang.lsp.documents import check_document
 from dexlang.semantics.modules import read_source
-from dexlang.semantics.units import unit_value
 from dexlang.syntax.parser import grammar_parser
 
 ROOT = Path(__file__).resolve().parents[2]

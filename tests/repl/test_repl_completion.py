@@ -13,9 +13,9 @@ from prompt_toolkit.completion import CompleteEvent
 from prompt_toolkit.document import Document
 
 from dexlang.completion import Scope, complete, describe_unit, expected_dims, keywords, units_of
+from dexlang.dimensions import ANGLE, FORCE, LENGTH, LINEAR_SPEED, MASS, MOMENT, TIME
 from dexlang.repl.completion import COMMANDS, DexCompleter, commands, session_scope
 from dexlang.repl.core import ReplCore
-from dexlang.semantics.units import ANGLE, FORCE, LENGTH, LINEAR_SPEED, MASS, MOMENT, TIME
 from dexlang.syntax.lexicon import UNIT_NAMES
 
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"

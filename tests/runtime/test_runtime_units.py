@@ -19,11 +19,11 @@ import numpy as np
 import pytest
 
 from dexlang.compiler import compile_file
+from dexlang.dimensions import unit_value
 from dexlang.forces.methods import method_names
 from dexlang.plan import plan_to_json
 from dexlang.resources import stdlib_dir
 from dexlang.runtime import plan_program
-from dexlang.semantics.units import unit_value
 from dexlang.syntax import ast, parse
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -7,9 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from dexlang.errors import SourceError
-from dexlang.semantics.evaluate import UNKNOWN, evaluate, unknown_of
-from dexlang.semantics.units import (
+from dexlang.dimensions import (
     ANGLE,
     ANGULAR_SPEED,
     ANGULAR_STIFFNESS,
@@ -21,10 +19,12 @@ from dexlang.semantics.units import (
     MASS,
     MOMENT,
     TIME,
-    Quantity,
     dim_name,
     unit_value,
 )
+from dexlang.errors import SourceError
+from dexlang.semantics.evaluate import UNKNOWN, evaluate, unknown_of
+from dexlang.semantics.units import Quantity
 from dexlang.syntax import parse_expression
 
 

@@ -9,10 +9,11 @@ import pytest
 from sweep_testlib import QUICK
 
 from dexlang.compiler import compile_file
+from dexlang.dimensions import DIMENSIONLESS, LENGTH
 from dexlang.plan import plan_to_json
 from dexlang.resources import stdlib_dir
 from dexlang.runtime import plan_program
-from dexlang.semantics.units import DIMENSIONLESS, LENGTH, Quantity
+from dexlang.semantics.units import Quantity
 from dexlang.sweep.bundle import Prepared, cache_info, make_bundle, prepared
 from dexlang.sweep.point import SweepJob, evaluate_chunk
 

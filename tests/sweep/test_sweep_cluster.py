@@ -272,7 +272,8 @@ def test_a_chunk_whose_worker_dies_is_planned_again_point_by_point() -> None:
     import dask
     from distributed import Client, LocalCluster
 
-    from dexlang.semantics.units import ANGLE, DIMENSIONLESS, LENGTH, Quantity
+    from dexlang.dimensions import ANGLE, DIMENSIONLESS, LENGTH
+    from dexlang.semantics.units import Quantity
     from dexlang.sweep.bundle import Prepared, make_bundle
     from dexlang.sweep.engine import Engine
     from dexlang.sweep.point import PointResult, SweepJob

@@ -12,18 +12,10 @@ from hypothesis import strategies as st
 from sweep_testlib import QUICK
 
 from dexlang.compiler import compile_file
+from dexlang.dimensions import ANGLE, ANGULAR_STIFFNESS, DIMENSIONLESS, FORCE, LENGTH, TIME, Dim
 from dexlang.errors import SourceErrors, SourceSpan, UsageError
 from dexlang.semantics.evaluate import evaluate
-from dexlang.semantics.units import (
-    ANGLE,
-    ANGULAR_STIFFNESS,
-    DIMENSIONLESS,
-    FORCE,
-    LENGTH,
-    TIME,
-    Dim,
-    Quantity,
-)
+from dexlang.semantics.units import Quantity
 from dexlang.sweep.bundle import Prepared
 from dexlang.sweep.overrides import check_override, literal
 

@@ -9,8 +9,8 @@ import pytest
 from sweep_testlib import QUICK, expected_plan
 
 from dexlang.compiler import compile_file
+from dexlang.dimensions import ANGLE, LENGTH
 from dexlang.runtime import plan_program
-from dexlang.semantics.units import ANGLE, LENGTH
 from dexlang.sweep.bundle import Prepared, make_bundle
 from dexlang.sweep.engine import MAX_CHUNK, ChunkSizer
 from dexlang.sweep.point import (

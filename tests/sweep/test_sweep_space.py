@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.stats import qmc
 
+from dexlang.dimensions import ANGLE, DIMENSIONLESS, LENGTH, LINEAR_STIFFNESS
 from dexlang.errors import UsageError
 from dexlang.semantics.evaluate import evaluate
-from dexlang.semantics.units import ANGLE, DIMENSIONLESS, LENGTH, LINEAR_STIFFNESS
 from dexlang.sweep.space import grid, parse_fixed, parse_range, sobol
 from dexlang.syntax.parser import parse_expression
 
