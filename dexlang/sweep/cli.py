@@ -24,7 +24,6 @@ for usage errors.
 from __future__ import annotations
 
 import argparse
-import itertools
 import json
 import signal
 import sys
@@ -141,10 +140,14 @@ def _check_names(ranges: list[Any], fixed: list[Any]) -> None:
 
 
 def _corners(ranges: list[Any]) -> list[tuple[float, ...]]:
-    bounds = [(r.lo, r.hi) for r in ranges]
+    """The corners of the swept box (:func:`dexlang.boxes.box_corners`' order), or its two
+    extreme corners where it has more than :data:`MAX_CORNERS`."""
+    from dexlang.boxes import box_corners
+
+    lo, hi = [r.lo for r in ranges], [r.hi for r in ranges]
     if 2 ** len(ranges) <= MAX_CORNERS:
-        return list(itertools.product(*bounds))
-    return [tuple(b[0] for b in bounds), tuple(b[1] for b in bounds)]
+        return [tuple(c) for c in box_corners(lo, hi).tolist()]
+    return [tuple(lo), tuple(hi)]
 
 
 def _check_corners(program: Any, job: Any, ranges: list[Any]) -> None:
