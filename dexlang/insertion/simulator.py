@@ -31,7 +31,7 @@ Algorithm
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -47,6 +47,7 @@ from dexlang.insertion.statics import State, evaluate, two_point_tilt
 
 __all__ = [
     "InsertionEvent",
+    "InsertionSamples",
     "InsertionResult",
     "simulate_insertion",
     "simulate_batch",
@@ -106,8 +107,9 @@ class InsertionEvent:
 
 
 @dataclass
-class InsertionResult:
-    """Per-sample outputs of one insertion (arrays of length ``N`` = ``len(depths)``).
+class InsertionSamples:
+    """The samples of an insertion, shared by :class:`InsertionResult` (one run: arrays of length
+    ``N`` = ``len(depths)``, the shapes below) and :class:`BatchResult` (``runs`` ahead of them).
 
     Attributes
     ----------
@@ -137,13 +139,6 @@ class InsertionResult:
     valid:
         Sample reached before the insertion ended (event or bottom); later samples hold the
         final state.
-    event:
-        The jam/wedge that ended the insertion, or ``None``.
-    geometry, compliance, error:
-        The inputs.
-    time:
-        ``(N,)`` [s] time of each sample, ``(s - s[0]) / insertion_speed``, when a speed was
-        given (else ``None``); the forces do not depend on it (quasi-static).
     """
 
     command: np.ndarray
@@ -163,6 +158,23 @@ class InsertionResult:
     tangential_force: np.ndarray
     sliding: np.ndarray
     valid: np.ndarray
+
+
+@dataclass
+class InsertionResult(InsertionSamples):
+    """Per-sample outputs of one insertion (the :class:`InsertionSamples` of one run).
+
+    Attributes
+    ----------
+    event:
+        The jam/wedge that ended the insertion, or ``None``.
+    geometry, compliance, error:
+        The inputs.
+    time:
+        ``(N,)`` [s] time of each sample, ``(s - s[0]) / insertion_speed``, when a speed was
+        given (else ``None``); the forces do not depend on it (quasi-static).
+    """
+
     event: InsertionEvent | None
     geometry: PegHoleGeometry
     compliance: Compliance
@@ -212,27 +224,10 @@ def _wrench6(fx: np.ndarray, fz: np.ndarray, my: np.ndarray, tilt: np.ndarray, h
 
 
 @dataclass
-class BatchResult:
-    """Outputs of :func:`simulate_batch`: the :class:`InsertionResult` fields as ``(runs, N)``
-    arrays (contacts ``(runs, N, 2, 2)``), plus per-run event data."""
+class BatchResult(InsertionSamples):
+    """Outputs of :func:`simulate_batch`: the :class:`InsertionSamples` as ``(runs, N)`` arrays
+    (contacts ``(runs, N, 2, 2)``), plus per-run event data."""
 
-    command: np.ndarray
-    depth: np.ndarray
-    fx: np.ndarray
-    fz: np.ndarray
-    my: np.ndarray
-    phase: np.ndarray
-    tilt: np.ndarray
-    tip_x: np.ndarray
-    lateral_deflection: np.ndarray
-    angular_deflection: np.ndarray
-    contact_point: np.ndarray
-    contact_normal: np.ndarray
-    contact_tangent: np.ndarray
-    normal_force: np.ndarray
-    tangential_force: np.ndarray
-    sliding: np.ndarray
-    valid: np.ndarray
     event_kind: np.ndarray  # (runs,) object: None / "jam" / "wedge"
     event_depth: np.ndarray
     event_command: np.ndarray
@@ -586,23 +581,7 @@ def simulate_insertion(
         depths,
     )
     return InsertionResult(
-        command=b.command[0],
-        depth=b.depth[0],
-        fx=b.fx[0],
-        fz=b.fz[0],
-        my=b.my[0],
-        phase=b.phase[0],
-        tilt=b.tilt[0],
-        tip_x=b.tip_x[0],
-        lateral_deflection=b.lateral_deflection[0],
-        angular_deflection=b.angular_deflection[0],
-        contact_point=b.contact_point[0],
-        contact_normal=b.contact_normal[0],
-        contact_tangent=b.contact_tangent[0],
-        normal_force=b.normal_force[0],
-        tangential_force=b.tangential_force[0],
-        sliding=b.sliding[0],
-        valid=b.valid[0],
+        **{f.name: getattr(b, f.name)[0] for f in fields(InsertionSamples)},
         event=_event_of(geom, b, 0),
         geometry=geom,
         compliance=compliance,
