@@ -66,7 +66,7 @@ from dexlang.semantics.definitions import HOLE_ERROR_AXES, SENSOR_KINDS, SURFACE
 from dexlang.semantics.evaluate import FUNCTIONS
 from dexlang.semantics.modules import stdlib_modules
 from dexlang.semantics.moves import POSE_AXES, SENSOR_FIELDS, WRENCH_AXES
-from dexlang.syntax.lexicon import UNIT_NAMES
+from dexlang.syntax.lexicon import UNIT_NAMES, line_state
 from dexlang.syntax.parser import grammar_parser
 
 __all__ = [
@@ -803,19 +803,6 @@ def path_candidates(base: Path, partial: str, suffix: str) -> tuple[str, list[Ca
     return stem, out
 
 
-def _line_state(line: str) -> str:
-    """Where the end of a line is: in ``code``, a ``string`` or a ``comment``."""
-    in_string = False
-    for col, ch in enumerate(line):
-        if in_string:
-            in_string = ch != '"'
-        elif ch == '"':
-            in_string = True
-        elif ch == "#" or line.startswith("//", col):
-            return "comment"
-    return "string" if in_string else "code"
-
-
 # ---------------------------------------------------------------------- completing
 
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*$")
@@ -886,7 +873,7 @@ def complete(text: str, cursor: int, scope: Scope, *, starts: tuple[str, ...] = 
     """
     before = text[:cursor]
     line = before.rpartition("\n")[2]
-    state = _line_state(line)
+    state = line_state(line)
     if state == "comment":
         return Completion("")
     if state == "string":

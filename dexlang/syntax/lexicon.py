@@ -1,6 +1,9 @@
-"""Words for the parser's messages: terminal names in human words, units, open brackets."""
+"""Words for the parser's messages: terminal names in human words, units, open brackets, and
+where a line's code, strings and comment are (one scanner, :func:`_scan`, for all of them)."""
 
 from __future__ import annotations
+
+from collections.abc import Iterator
 
 from lark import Lark
 
@@ -14,6 +17,7 @@ __all__ = [
     "unclosed_bracket",
     "bracket_balance",
     "without_comment",
+    "line_state",
 ]
 
 #: The unit names the lexer knows, in the unit table's order (:data:`dexlang.dimensions.UNITS`,
@@ -50,33 +54,38 @@ _PAIRS = {"(": ")", "[": "]", "{": "}"}
 _CLOSERS = {v: k for k, v in _PAIRS.items()}
 
 
-def _code(line: str, *, strings: bool = False) -> str:
-    """A line without its comment, and without the text of its strings unless ``strings``."""
-    out, in_string = [], False
+def _scan(line: str) -> Iterator[tuple[int, str, bool]]:
+    """``(column from 0, character, inside a string)`` for each character of a line before its
+    comment (``//`` or ``#`` outside a string); a string's quotes count as inside it."""
+    in_string = False
     for col, ch in enumerate(line):
-        if in_string:
-            in_string = ch != '"'
-            if strings:
-                out.append(ch)
-        elif ch == '"':
-            in_string = True
-            if strings:
-                out.append(ch)
+        if ch == '"':
+            in_string = not in_string
+            yield col, ch, True
+        elif in_string:
+            yield col, ch, True
         elif ch == "#" or line.startswith("//", col):
-            break
+            return
         else:
-            out.append(ch)
-    return "".join(out)
+            yield col, ch, False
+
+
+def line_state(line: str) -> str:
+    """Where the end of a line is: in ``code``, a ``string`` or a ``comment``."""
+    kept = [ch for _, ch, _ in _scan(line)]
+    if len(kept) < len(line):
+        return "comment"
+    return "string" if kept.count('"') % 2 else "code"
 
 
 def without_comment(line: str) -> str:
     """A line without its trailing comment (``//`` or ``#`` outside a string)."""
-    return _code(line, strings=True)
+    return "".join(ch for _, ch, _ in _scan(line))
 
 
 def bracket_balance(line: str) -> int:
     """Opening minus closing brackets on a line (outside strings and comments)."""
-    code = _code(line)
+    code = "".join(ch for _, ch, quoted in _scan(line) if not quoted)
     return sum(code.count(c) for c in _PAIRS) - sum(code.count(c) for c in _CLOSERS)
 
 
@@ -87,16 +96,11 @@ def unclosed_bracket(text: str) -> tuple[str, int, int] | None:
     """
     stack: list[tuple[str, int, int]] = []
     for line_no, line in enumerate(split_lines(text), start=1):
-        in_string = False
-        for col, ch in enumerate(line, start=1):
-            if in_string:
-                in_string = ch != '"'
-            elif ch == '"':
-                in_string = True
-            elif ch == "#" or line.startswith("//", col - 1):
-                break
-            elif ch in _PAIRS:
-                stack.append((ch, line_no, col))
+        for col, ch, quoted in _scan(line):
+            if quoted:
+                continue
+            if ch in _PAIRS:
+                stack.append((ch, line_no, col + 1))
             elif ch in _CLOSERS and stack and stack[-1][0] == _CLOSERS[ch]:
                 stack.pop()
     return stack[-1] if stack else None
