@@ -117,7 +117,8 @@ def _with_row(target: Any, k: int, source: Any, j: int) -> Any:
 
 def area_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """The distinct corners (S, 2^k, 6) of the force-area boxes ``[lo, hi]`` (S, 6) of a chunk's
-    steps, over the ``k`` axes wider than :data:`DEGENERATE_BOX` at some step (N, N·m)."""
+    steps (or (2^k, 6) of one box (6,)), over the ``k`` axes wider than :data:`DEGENERATE_BOX` at
+    some step (N, N·m)."""
     return box_corners(lo, hi, wide_axes(lo, hi, DEGENERATE_BOX))
 
 
