@@ -63,3 +63,12 @@ def test_rotation_between_parallel_and_antiparallel():
     # b = -a: half a turn about a x e_y for a near e_x (about z), about a x e_x otherwise (about y)
     np.testing.assert_allclose(rotation_between(ex, -ex), np.diag([-1.0, -1.0, 1.0]), atol=1e-15)
     np.testing.assert_allclose(rotation_between(ez, -ez), np.diag([-1.0, 1.0, -1.0]), atol=1e-15)
+
+
+@pytest.mark.parametrize("offset", [1e-4, 1e-7, 1e-11])
+def test_rotation_between_keeps_its_digits_near_antiparallel(offset):
+    a = np.array([1.0, 0.0, 0.0])
+    b = np.array([-1.0, offset, 0.0]) / np.hypot(1.0, offset)
+    rot = rotation_between(a, b)
+    np.testing.assert_allclose(rot @ a, b, atol=1e-15)
+    np.testing.assert_allclose(rot @ rot.T, np.eye(3), atol=1e-15)

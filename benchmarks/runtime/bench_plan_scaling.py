@@ -73,7 +73,7 @@ def child(program_file: Path, out_file: Path) -> None:
     sys.path.insert(0, str(Path(__file__).parent))
     from stages import StageClock
 
-    import dexlang.compiled
+    import dexlang.compiler
     import dexlang.kinematics.hand_model
     import dexlang.plan.writer
     import dexlang.runtime.executor
@@ -81,7 +81,7 @@ def child(program_file: Path, out_file: Path) -> None:
     clock = StageClock()
     with clock.installed():
         t0, c0 = time.perf_counter(), time.process_time()
-        program = dexlang.compiled.compile_file(program_file)
+        program = dexlang.compiler.compile_file(program_file)
         hand = dexlang.kinematics.hand_model.HandModel.from_def(program.hand, program_file.parent)
         plan = dexlang.runtime.executor.plan_program(program, hand_model=hand)
         with out_file.open("w", encoding="utf-8") as out:

@@ -22,7 +22,7 @@ __all__ = ["STAGES", "StageClock"]
 #: stage -> the functions charged to it, as ``module:attribute`` or ``module:Class.method``.
 #: A name imported into another module is patched where it is used.
 STAGES: dict[str, tuple[str, ...]] = {
-    "compile": ("dexlang.compiled:compile_file",),
+    "compile": ("dexlang.compiler:compile_file",),
     "hand model": ("dexlang.kinematics.hand_model:HandModel.from_def",),
     "path": (
         "dexlang.motion.path:ScrewPath.sample",
