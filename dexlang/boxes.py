@@ -9,9 +9,12 @@ so :func:`box_corners` takes the axes and :func:`wide_axes` finds them.
 
 Decision: the corners are ordered as ``itertools.product((0, 1), repeat=k)`` over the axes in
 the order given, the first axis varying slowest, ``lo`` before ``hi`` (for ascending axes and
-``lo < hi`` this is the rows' lexicographic order, as ``np.unique`` sorts them); a corner takes
-``hi`` exactly, not ``lo + (hi - lo)``.  A foundation module (numpy only): the compiler, the
-forces, the insertion sweeps and the runtime need it, and the compiler is the lowest of them.
+``lo < hi`` this is the rows' lexicographic order, as ``np.unique`` sorts them); a corner's
+coordinate is ``lo + 1 * (hi - lo)``, as the compiler and the runtime have always computed it
+(it may differ from ``hi`` in the last bit; the plans' bindings at tied margins follow that
+bit, so the exact ``hi`` would relabel some of them).  A foundation module (numpy only): the
+compiler, the forces, the insertion sweeps and the runtime need it, and the compiler is the
+lowest of them.
 """
 
 from __future__ import annotations
@@ -40,5 +43,5 @@ def box_corners(lo: np.ndarray, hi: np.ndarray, axes: Sequence[int] | np.ndarray
     k = picked.size
     bits = ((np.arange(2**k)[:, None] >> np.arange(k - 1, -1, -1)) & 1).astype(bool)  # (2^k, k)
     corners = np.repeat(lo[..., None, :], 2**k, axis=-2)
-    corners[..., picked] = np.where(bits, hi[..., None, picked], lo[..., None, picked])
+    corners[..., picked] = lo[..., None, picked] + bits * (hi - lo)[..., None, picked]
     return corners

@@ -24,10 +24,10 @@ def test_wide_axes_and_their_corners():
     expected = np.tile(LO, (8, 1))  # written out: itertools' order, hi where the bit is set
     for row, bits in enumerate(itertools.product((0, 1), repeat=3)):
         for axis, bit in zip(axes, bits, strict=True):
-            expected[row, axis] = HI[axis] if bit else LO[axis]
+            expected[row, axis] = LO[axis] + bit * (HI[axis] - LO[axis])
     np.testing.assert_array_equal(corners, expected)
-    # the hi corner is hi exactly (not lo + (hi - lo))
-    np.testing.assert_array_equal(box_corners([0.1], [0.7])[-1], [0.7])
+    # a coordinate at hi is lo + (hi - lo), the arithmetic the plans were made with
+    np.testing.assert_array_equal(box_corners([0.1], [0.7]), [[0.1], [0.1 + (0.7 - 0.1)]])
 
 
 def test_no_wide_axis_is_the_one_point():
