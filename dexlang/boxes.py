@@ -22,18 +22,19 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["box_corners", "wide_axes"]
 
 
-def wide_axes(lo: np.ndarray, hi: np.ndarray, tol: float = 0.0) -> np.ndarray:
+def wide_axes(lo: ArrayLike, hi: ArrayLike, tol: float = 0.0) -> np.ndarray:
     """The axes (ascending ints) on which ``hi - lo > tol`` for any of the boxes ``[lo, hi]``
     (..., n); ``tol`` in the boxes' units."""
     width = np.asarray(hi, dtype=float) - np.asarray(lo, dtype=float)
     return np.flatnonzero((width.reshape(-1, width.shape[-1]) > tol).any(axis=0))
 
 
-def box_corners(lo: np.ndarray, hi: np.ndarray, axes: Sequence[int] | np.ndarray | None = None) -> np.ndarray:
+def box_corners(lo: ArrayLike, hi: ArrayLike, axes: Sequence[int] | np.ndarray | None = None) -> np.ndarray:
     """The ``2^k`` corners (..., 2^k, n) of the boxes ``[lo, hi]`` (..., n, broadcast together)
     over the ``k`` given ``axes`` (all ``n`` when None), every other axis at ``lo``.
 
