@@ -163,7 +163,11 @@ def test_plans_are_those_of_the_reference_code(tmp_path: Path) -> None:
     _plan_all(None, items, tmp_path / "after")
     failures = []
     for k, item in enumerate(items):
-        before = json.loads((tmp_path / "before" / f"{k}.json").read_text())
+        # a file the reference plan names in the reference tree (a stdlib URDF in hand.sources)
+        # is the checkout's file of the same name
+        before = json.loads(
+            (tmp_path / "before" / f"{k}.json").read_text().replace(str(reference), str(ROOT))
+        )
         after = json.loads((tmp_path / "after" / f"{k}.json").read_text())
         assert before["steps"], f"{item}: the reference plan has no steps"
         found: list[str] = []
