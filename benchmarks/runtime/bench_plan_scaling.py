@@ -73,7 +73,7 @@ def child(program_file: Path, out_file: Path) -> None:
     sys.path.insert(0, str(Path(__file__).parent))
     from stages import StageClock
 
-    import dexlang.compiled
+    import dexlang.compiler
     import dexlang.kinematics.hand_model
     import dexlang.plan.writer
     import dexlang.runtime.executor
@@ -81,7 +81,7 @@ def child(program_file: Path, out_file: Path) -> None:
     clock = StageClock()
     with clock.installed():
         t0, c0 = time.perf_counter(), time.process_time()
-        program = dexlang.compiled.compile_file(program_file)
+        program = dexlang.compiler.compile_file(program_file)
         hand = dexlang.kinematics.hand_model.HandModel.from_def(program.hand, program_file.parent)
         plan = dexlang.runtime.executor.plan_program(program, hand_model=hand)
         with out_file.open("w", encoding="utf-8") as out:
@@ -91,14 +91,14 @@ def child(program_file: Path, out_file: Path) -> None:
     vertices = 0
     if plan.blocks:
         # the compliant move's force area: its box corners plus the step's own wrench
-        from dexlang.runtime.evaluation import box_corners
+        from dexlang.runtime.evaluation import area_corners
 
         move = plan.moves[-1]
         if move.force_area is not None:
             import numpy as np
 
             lo, hi = (np.array(move.force_area[k])[None] for k in ("lo", "hi"))
-            vertices = box_corners(lo, hi).shape[1]
+            vertices = area_corners(lo, hi).shape[1]
     print(
         json.dumps(
             {

@@ -30,8 +30,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from dexlang.dimensions import Dim
 from dexlang.errors import DexError
-from dexlang.semantics.units import Dim, Quantity
+from dexlang.semantics.units import Quantity
 from dexlang.sweep.bundle import Bundle, Prepared, prepared
 
 if TYPE_CHECKING:
