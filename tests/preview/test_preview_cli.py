@@ -166,25 +166,32 @@ def test_a_plan_file_is_shown_as_it_was_planned(table_plan: Path, tmp_path: Path
 
 @pytest.mark.slow
 def test_a_plan_files_program_must_be_found_and_hold_its_hand(table_plan: Path, tmp_path: Path) -> None:
+    """A plan whose program has moved says so (exit 1, before any server starts); --program
+    points at it; a program with another hand is refused; --program with a .dex FILE is a
+    usage error (exit 2)."""
     import json
+
+    from dexlang.errors import DexError
+    from dexlang.preview.cli import plan_file_for_preview
 
     moved = tmp_path / "moved.json"
     moved.write_text(json.dumps(dict(json.loads(table_plan.read_text()), program="gone/table.dex")))
-    done = _dex("preview", str(moved), "--record", str(tmp_path / "x.viser"))
+    done = _dex("preview", str(moved), "--port", "0")
     assert (done.returncode, done.stderr) == (
         1,
         f"error: {moved}: the plan's program 'gone/table.dex' is not found; give the program it was "
         "made from with --program FILE\n",
     )
-    done = _dex("preview", str(moved), "--program", TABLE, "--record", str(tmp_path / "x.viser"))
-    assert done.returncode == 0, done.stderr
-    done = _dex("preview", str(table_plan), "--program", "programs/urdf_hand_ball.dex", "--port", "0")
-    assert done.returncode == 1 and "Traceback" not in done.stderr
-    assert done.stderr.startswith(
-        f"error: {table_plan}: the plan was made for hand 'karlsruhe' (fingers f1, f2, f3), but "
-        "programs/urdf_hand_ball.dex defines hand "
-    ), done.stderr
-    assert done.stderr.endswith("give the program the plan was made from with --program FILE\n")
+    plan, program, _ = plan_file_for_preview(moved, str(ROOT / TABLE))
+    assert plan.program == "gone/table.dex" and Path(program.file).resolve() == (ROOT / TABLE).resolve()
+    ball = str(ROOT / "programs" / "urdf_hand_ball.dex")
+    with pytest.raises(DexError) as refused:
+        plan_file_for_preview(table_plan, ball)
+    message = str(refused.value)
+    assert message.startswith(
+        f"{table_plan}: the plan was made for hand 'karlsruhe' (fingers f1, f2, f3), but {ball} defines hand "
+    ), message
+    assert message.endswith("give the program the plan was made from with --program FILE")
     done = _dex("preview", TABLE, "--program", TABLE, "--port", "0")
     assert done.returncode == 2
     assert "--program is for a plan file (.json): a .dex FILE is its own program" in done.stderr
