@@ -14,6 +14,9 @@ import pytest
 from dexlang.compiler import compile_file
 from dexlang.kinematics import HandModel, initial_state
 
+pytestmark = pytest.mark.slow
+
+
 ROOT = Path(__file__).resolve().parents[2]
 PEG = ROOT / "programs" / "peg_in_hole.dex"
 PEG_AT = (

@@ -115,6 +115,7 @@ def test_every_token_the_parser_reads_has_its_scope(tokenized: dict, path: Path)
     assert checked > 20
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", FILES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_comments_and_definition_names_have_their_scopes(tokenized: dict, path: Path) -> None:
     text = path.read_text(encoding="utf-8")

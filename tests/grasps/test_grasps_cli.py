@@ -88,6 +88,7 @@ def test_dex_grasps_prints_the_ranking_and_writes_json_and_the_figure(tmp_path: 
     assert image.shape[0] > 400 and image.shape[1] > 800 and image.std() > 10
 
 
+@pytest.mark.slow
 def test_a_program_without_ranges_ranks_its_own_grasp(capsys: Any) -> None:
     assert main(["grasps", str(PEG), "--candidates", "4", "--top", "1"]) == 0
     text = capsys.readouterr().out

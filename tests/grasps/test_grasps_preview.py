@@ -16,6 +16,8 @@ from dexlang.kinematics import HandModel
 from dexlang.preview.cli import grasp_options
 from dexlang.preview.server import PreviewServer, start_preview
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def options(choice_search: Any) -> list[Any]:

@@ -43,6 +43,7 @@ def test_sweep_covers_all_phases(sweep):
         assert counts[ph] > 0, counts
 
 
+@pytest.mark.slow
 def test_peg_force_balance_at_every_sample(sweep):
     b = sweep.batch
     m = _reached(b) & (b.phase != Phase.FREE)

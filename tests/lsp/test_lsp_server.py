@@ -87,6 +87,7 @@ def test_columns_after_characters_beyond_the_bmp_are_utf16_units(client: LspClie
     assert position(diagnostic) == (0, column - 1 + 2, 0, column - 1 + 2 + width)  # two surrogate pairs
 
 
+@pytest.mark.slow
 def test_hover_shows_a_constant_with_its_value_and_where_it_is_defined(
     client: LspClient, workspace: Path
 ) -> None:
@@ -343,6 +344,7 @@ def test_a_client_without_related_information_gets_the_hint_in_the_message(works
         assert lsp.close() == 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv", [["lsp", "--help"]])
 def test_dex_lsp_is_a_subcommand(argv: list[str]) -> None:
     run = subprocess.run(

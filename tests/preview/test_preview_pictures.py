@@ -57,6 +57,7 @@ def test_force_arrows_are_as_thick_as_the_links(preview: PreviewServer) -> None:
         assert preview.scene.node(f"/hand/{finger}/tip").opacity < 0.5  # see-through: the arrows show
 
 
+@pytest.mark.slow
 def test_the_hole_error_shows_where_the_program_believes_the_hole_is(
     preview: PreviewServer, peg_json: dict[str, Any]
 ) -> None:

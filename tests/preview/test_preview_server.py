@@ -124,6 +124,7 @@ def test_scene_has_hand_links_contacts_object_and_environment(preview: PreviewSe
         assert f"/environment/{part['name']}" in names
 
 
+@pytest.mark.slow
 def test_set_step_moves_fingers_and_object_as_planned(
     preview: PreviewServer, peg_json: dict[str, Any]
 ) -> None:

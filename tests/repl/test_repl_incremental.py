@@ -98,6 +98,7 @@ def test_the_issues_case_the_guard_fires_as_in_the_file(file_plan: Plan) -> None
     assert (typed.kind, typed.step, typed.t) == (fired.kind, fired.step, pytest.approx(fired.t, abs=1e-12))
 
 
+@pytest.mark.slow
 def test_moves_typed_one_by_one_give_the_files_plan_step_for_step(file_plan: Plan) -> None:
     core = _loaded()
     for entry in ("grasp tripod", "approach(10 mm)", "touch()", "insert()"):
@@ -140,6 +141,7 @@ def test_an_entry_compiles_and_plans_only_its_own_moves(monkeypatch: pytest.Monk
     assert [total for _, total, _ in planned] == [101, 401, 101]
 
 
+@pytest.mark.slow
 def test_a_failed_entry_is_undone_and_the_session_goes_on_as_the_file(file_plan: Plan) -> None:
     core = _loaded()
     core.feed_line("grasp tripod")

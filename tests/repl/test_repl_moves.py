@@ -45,6 +45,7 @@ def test_a_typed_move_runs_at_once_and_prints_its_row(repl: ReplCore) -> None:
     assert "2 move(s) run in this session" in repl.feed_line(":list")
 
 
+@pytest.mark.slow
 def test_moves_continue_where_the_last_one_ended(repl: ReplCore) -> None:
     repl.feed_line("grasp tripod")
     repl.feed_line("approach(5 mm)")

@@ -124,6 +124,7 @@ def test_a_written_plan_reads_back_into_the_same_arrays(plans, tmp_path):
                 np.testing.assert_array_equal(getattr(b, name), getattr(a, name), err_msg=name)
 
 
+@pytest.mark.slow
 def test_indent_writes_the_same_plan_indented(plans):
     out, indented = io.StringIO(), io.StringIO()
     write_plan(plans[0], out)

@@ -91,6 +91,7 @@ def test_every_contact_force_lies_in_its_friction_cone_and_under_fmax(any_progra
             assert f_n <= c["fmax"] * (1 + 1e-9)
 
 
+@pytest.mark.slow
 def test_joint_torques_are_the_jacobian_transpose_of_the_contact_forces(any_program):
     program, _, data = any_program
     hand = HandModel.from_def(program.hand, ROOT / "programs")
@@ -129,6 +130,7 @@ def test_torque_limits_hold(any_program):
             )
 
 
+@pytest.mark.slow
 def test_fingertips_stay_on_the_object_with_antiparallel_normals(any_program):
     _, _, data = any_program
     radii = {f["name"]: f["tip_radius"] for f in data["hand"]["fingers"]}

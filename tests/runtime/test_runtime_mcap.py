@@ -123,6 +123,7 @@ def test_messages_are_valid_against_the_embedded_schemas(peg_export):
         jsonschema.validate(broken, schemas["foxglove.FrameTransforms"])
 
 
+@pytest.mark.slow
 def test_joint_states_are_the_plans_angles_and_torques(peg_export):
     plan, _, messages, _ = peg_export
     names = [f"{f['name']}/{j}" for f in plan["hand"]["fingers"] for j in f["joints"]]

@@ -13,6 +13,9 @@ from dexlang.colors import finger_color
 from dexlang.plan import read_plan
 from dexlang.runtime.plots import figures, move_label, write_plots
 
+pytestmark = pytest.mark.slow
+
+
 ROOT = Path(__file__).resolve().parents[2]
 PROGRAMS = Path(__file__).parent / "programs"
 PEG = ROOT / "programs" / "peg_in_hole.dex"

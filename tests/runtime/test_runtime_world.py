@@ -221,6 +221,7 @@ def test_hole_block_outer_faces_push_outwards():
     np.testing.assert_allclose(n[2], [1, 0, 0], atol=1e-12)
 
 
+@pytest.mark.slow
 @settings(max_examples=60)
 @given(
     st.floats(-0.03, 0.03),

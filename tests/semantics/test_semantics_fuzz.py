@@ -94,6 +94,7 @@ def mutated(draw: st.DrawFn) -> str:
     return " ".join(tokens)
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(mutated())
 def test_mutated_programs(text: str) -> None:

@@ -126,6 +126,7 @@ def test_program_errors_exit_1(tmp_path: Path) -> None:
     )
 
 
+@pytest.mark.slow
 def test_an_unreachable_scheduler_is_a_usage_error(tmp_path: Path) -> None:
     status, err = _run(
         Q, "--param", "mu=0.2..0.6:2", "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path / "r.jsonl")
