@@ -12,26 +12,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from dexlang.contacts import Cone, ContactModel, ContactSpec
+from dexlang.contacts import ContactSpec
+from dexlang.contacts.point_friction import PointFrictionContact
 
 _ANGLES = np.arange(8) * np.pi / 4
 
 
-class OctagonalPointFriction(ContactModel):
-    """PF with an octagonal friction pyramid."""
+class OctagonalPointFriction(PointFrictionContact):
+    """PF with an octagonal friction pyramid: PF's contact matrix, parameters and cone, its own
+    pyramid rows."""
 
     name = "PF8"
     title = "point contact with friction, octagonal pyramid (test model)"
-    cmod = 3
-    parameters = ("mu",)
-    normal = 2
-    squeeze_basis = True
-    draws_cone = True
-
-    def contact_matrix(self) -> np.ndarray:
-        q = np.zeros((6, 3))
-        q[:3] = np.eye(3)
-        return q
 
     def pyramid_rows(
         self, spec: ContactSpec, pyramid_mu: float | None = None
@@ -46,9 +38,6 @@ class OctagonalPointFriction(ContactModel):
 
     def row_names(self) -> tuple[str, ...]:
         return ("unilateral", *(f"cone {k * 45} deg" for k in range(8)), "fmax")
-
-    def cones(self, spec: ContactSpec) -> tuple[Cone, ...]:
-        return (Cone(2, (0, 1)),)
 
 
 #: Registered by the tests that use it, only while they run (tests/contacts/test_contacts_extension.py).

@@ -55,3 +55,14 @@ def browser() -> Iterator[Any]:
             yield chromium
         finally:
             chromium.close()
+
+
+@pytest.fixture(scope="module")
+def preview(peg_plan: tuple[Any, Any, Any]) -> Iterator[Any]:
+    """A preview server of ``peg_plan`` on loopback (a free port), one per test module."""
+    from dexlang.preview.server import start_preview
+
+    plan, program, hand = peg_plan
+    running = start_preview(plan, program, hand, port=0)
+    yield running
+    running.stop()

@@ -15,7 +15,6 @@ import os
 import shutil
 import threading
 import time
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -23,12 +22,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from dexlang.preview.server import PreviewServer, start_preview
+from dexlang.preview.server import PreviewServer
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
-
-#: ``(Plan, Program, HandModel)`` of the sec. 7 task (the conftest's ``peg_plan``).
-Planned = tuple[Any, Any, Any]
 
 
 def _pixels(png: bytes) -> np.ndarray:
@@ -47,14 +43,6 @@ def _wait_for(condition: Any, timeout: float, what: str) -> None:
         if time.monotonic() > deadline:
             raise AssertionError(f"timed out waiting for {what}")
         time.sleep(0.1)
-
-
-@pytest.fixture(scope="module")
-def preview(peg_plan: Planned) -> Iterator[PreviewServer]:
-    plan, program, hand = peg_plan
-    running = start_preview(plan, program, hand, port=0)
-    yield running
-    running.stop()
 
 
 def test_browser_shows_the_plan_and_follows_the_timeline(

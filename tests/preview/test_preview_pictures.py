@@ -5,7 +5,6 @@ the move dropdown following the scrubber, and the key to the scene's colours."""
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -13,17 +12,9 @@ import pytest
 import viser.transforms as vtf
 
 from dexlang.preview.plots import guard_spec, insertion_spec
-from dexlang.preview.server import HOLE_LEGEND, LEGEND, PreviewServer, start_preview
+from dexlang.preview.server import HOLE_LEGEND, LEGEND, PreviewServer
 
 Plan = tuple[Any, Any, Any]
-
-
-@pytest.fixture(scope="module")
-def preview(peg_plan: Plan) -> Iterator[PreviewServer]:
-    plan, program, hand = peg_plan
-    running = start_preview(plan, program, hand, port=0)
-    yield running
-    running.stop()
 
 
 @pytest.mark.slow

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -15,18 +14,10 @@ from dexlang.errors import DexError
 from dexlang.plan import PlanFormatError, read_plan
 from dexlang.preview.plan_view import PlanView
 from dexlang.preview.plots import plot_specs
-from dexlang.preview.server import PreviewServer, start_preview
+from dexlang.preview.server import PreviewServer
 from dexlang.runtime.fig8 import Fig8
 
 Plan = tuple[Any, Any, Any]
-
-
-@pytest.fixture(scope="module")
-def preview(peg_plan: Plan) -> Iterator[PreviewServer]:
-    plan, program, hand = peg_plan
-    running = start_preview(plan, program, hand, port=0)
-    yield running
-    running.stop()
 
 
 def test_plan_view_reads_the_real_plan(peg_plan: Plan, peg_json: dict[str, Any]) -> None:
