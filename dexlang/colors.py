@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
+    "unit_rgb",
     "PALM",
     "LINK",
     "JOINT",
@@ -68,6 +69,11 @@ def margin_color(fraction: float) -> Rgb:
         return (round(240 * (1 - s) + 40 * s), round(200 * (1 - s) + 180 * s), 40)
     s = f / 0.5
     return (round(220 * (1 - s) + 240 * s), round(30 * (1 - s) + 200 * s), 40)
+
+
+def unit_rgb(rgb: Rgb) -> tuple[float, float, float]:
+    """An 8-bit colour as the 0-1 triple matplotlib and Foxglove take."""
+    return (rgb[0] / 255.0, rgb[1] / 255.0, rgb[2] / 255.0)
 
 
 def finger_color(index: int) -> Rgb:

@@ -33,6 +33,7 @@ from dexlang.semantics.checker import check_path, check_text
 from dexlang.semantics.model import CheckedProgram, Diagnostics, ForcePlan, MotionPlan, MovePlan
 
 __all__ = [
+    "end_pose",
     "compile_file",
     "compile_source",
     "compile_checked",
@@ -82,7 +83,8 @@ def _force_spec(force: ForcePlan) -> ForceSpec:
     return ForceSpec(force.constant, force.weight, area, force.spectrum)
 
 
-def _end_pose(trajectory: Trajectory) -> Transform:
+def end_pose(trajectory: Trajectory) -> Transform:
+    """Where a move's trajectory leaves the object: its last pose (a copy)."""
     return Transform(trajectory.positions[-1].copy(), trajectory.rotations[-1].copy())
 
 
@@ -174,7 +176,7 @@ def compile_checked(
         assert law is not None
         total += sample_count(law)
         move = _move(index, plan, pose, law)
-        pose = _end_pose(move.trajectory)
+        pose = end_pose(move.trajectory)
         moves.append(move)
     return Program(
         checked.file,

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from dexlang.contacts.model import split_force
+from dexlang.contacts.registry import contact_model
 
 __all__ = [
     "SensorReadings",
@@ -94,11 +95,11 @@ class SensorKind:
 
 
 def _contact_force_bound(contact: Any, _limits: Any) -> tuple[float, float] | None:
-    """A contact force component lies within the cone at ``f_max``: ``|f| <= f_max sqrt(1 + mu^2)``."""
+    """A contact force component lies within the cone at ``f_max``: ``|f|`` is at most the
+    contact model's longest admissible force (:meth:`~dexlang.contacts.ContactModel.longest_force`)."""
     if contact is None:
         return None
-    mu = contact.mu if contact.model != "P" else 0.0
-    bound = float(contact.f_max * np.hypot(1.0, mu))
+    bound = contact_model(contact.model).longest_force(contact)
     return -bound, bound
 
 

@@ -16,12 +16,13 @@ from dexlang.contacts.registry import (
     register_contact_model,
     unregister_contact_model,
 )
-from dexlang.contacts.spec import ContactSpec, omega_max
+from dexlang.contacts.spec import ContactSpec, contact_specs, omega_max
 
 __all__ = [
     "Cone",
     "ContactModel",
     "ContactSpec",
+    "contact_specs",
     "omega_max",
     "split_force",
     "contact_model",

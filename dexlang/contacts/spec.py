@@ -8,11 +8,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 from dexlang.contacts.model import ContactModel
 from dexlang.contacts.registry import contact_model
 
-__all__ = ["ContactSpec", "omega_max"]
+if TYPE_CHECKING:
+    from dexlang.compiled.ir import GraspDef
+
+__all__ = ["ContactSpec", "contact_specs", "omega_max"]
 
 
 @dataclass(frozen=True)
@@ -52,3 +56,8 @@ class ContactSpec:
 def omega_max(specs: Sequence[ContactSpec]) -> float:
     """``Omega_max = sum_i sqrt((mu_i f_max,i)^2 + f_max,i^2)`` of sec. 5 (N)."""
     return float(sum(s.kind.longest_force(s) for s in specs))
+
+
+def contact_specs(grasp: GraspDef) -> tuple[ContactSpec, ...]:
+    """The force core's contact specs of a grasp, in its contacts' order."""
+    return tuple(ContactSpec(c.model, c.mu, c.mu_n, c.f_max, c.finger) for c in grasp.contacts)

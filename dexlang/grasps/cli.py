@@ -20,7 +20,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from dexlang.errors import UsageError
 from dexlang.forces.methods import method_names, method_summary
 
 __all__ = ["add_parser", "run_grasps", "positive_int"]
@@ -96,14 +95,13 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def _check_outputs(args: argparse.Namespace) -> None:
-    if args.json and args.json != "-":
-        out = Path(args.json)
-        if out.is_dir():
-            raise UsageError(f"--json {args.json}: is a folder (give a file name, e.g. grasps.json)")
-        if not out.resolve().parent.is_dir():
-            raise UsageError(f"--json {args.json}: no folder {out.parent}")
-    if args.plot and Path(args.plot).exists() and not Path(args.plot).is_dir():
-        raise UsageError(f"--plot {args.plot}: is a file, not a folder")
+    """The output paths, checked before anything is planned (as ``dex run`` checks them)."""
+    from dexlang.paths import output_file, output_folder
+
+    if args.json is not None:
+        output_file(args.json, "--json")
+    if args.plot is not None:
+        output_folder(args.plot, "--plot")
 
 
 def _on_cluster(
@@ -132,10 +130,9 @@ def run_grasps(args: argparse.Namespace) -> int:
     from dexlang.compiler import compile_file
     from dexlang.grasps.report import ranking_table, search_to_json
     from dexlang.grasps.search import search
+    from dexlang.paths import input_file
 
-    path = Path(args.file)
-    if not path.is_file():
-        raise UsageError(f"no such file: {args.file}")
+    path = input_file(args.file)
     _check_outputs(args)
     program = compile_file(path)
     text_out = sys.stderr if args.json == "-" else sys.stdout

@@ -74,13 +74,6 @@ def plan_json(job: GraspJob, candidates: list[Candidate]) -> list[dict[str, Any]
     return out
 
 
-def _error(err: Any) -> tuple[str, dict[str, Any]]:
-    """A plan's error as ``(message, data)``: a PhysicsError here, a dict in a plan read back."""
-    if isinstance(err, dict):
-        return str(err.get("message", "")), err
-    return err.message, err.data
-
-
 def _binding(plan: Plan) -> tuple[float | None, dict[str, Any] | None]:
     margins = plan.margins()
     if not margins.size:
@@ -148,7 +141,8 @@ def planned_result(plan: Plan) -> Planned:
         step, move = unbalanced, plan.step(unbalanced).move
         rejected, margin = f"{UNBALANCED} at step {step}", None
     elif plan.error is not None:
-        message, data = _error(plan.error)
+        data = plan.error_info() or {}
+        message = str(data.get("message", ""))
         move, step, finger = data.get("move"), data.get("step"), data.get("finger")
         where = f" at step {step}" if step is not None else ""
         rejected = f"{finger}: {message}{where}" if finger else f"{message}{where}"

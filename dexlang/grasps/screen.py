@@ -39,7 +39,7 @@ import numpy as np
 import pinocchio as pin
 
 from dexlang.compiled.ir import GraspDef, Program, Transform
-from dexlang.contacts import ContactSpec
+from dexlang.contacts import ContactSpec, contact_specs
 from dexlang.errors import PhysicsError
 from dexlang.forces import StepGeometry, solve_steps
 from dexlang.grasps.job import GraspJob
@@ -58,7 +58,7 @@ from dexlang.kinematics.inverse_kinematics import direct_solutions
 from dexlang.quantities import Physical
 from dexlang.runtime.preflight import check_grasp_against_environment
 
-__all__ = ["Screened", "screen", "rolling", "reaches", "contact_specs", "UNBALANCED"]
+__all__ = ["Screened", "screen", "rolling", "reaches", "UNBALANCED"]
 
 #: Why a grasp whose contacts cannot balance the task's wrenches at all is rejected (the grip
 #: matrix cannot produce them, report sec. 4.2: no internal force helps).
@@ -97,11 +97,6 @@ class _Sample:
     specs: tuple[ContactSpec, ...]
     area: np.ndarray
     actual: np.ndarray
-
-
-def contact_specs(grasp: GraspDef) -> tuple[ContactSpec, ...]:
-    """The force core's contact specs of a grasp, in its contacts' order."""
-    return tuple(ContactSpec(c.model, c.mu, c.mu_n, c.f_max, c.finger) for c in grasp.contacts)
 
 
 def _segments(job: GraspJob, program: Program) -> list[tuple[GraspDef, list[MoveTrace]]]:

@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from dexlang.colors import finger_color
+from dexlang.colors import finger_color, unit_rgb
 from dexlang.handview.layout import HandLayout
 from dexlang.handview.workspace import FingerWorkspace
 
@@ -33,11 +33,6 @@ def figure_name(layout: HandLayout) -> str:
     return f"hand_{layout.name}.png"
 
 
-def _rgb(index: int) -> tuple[float, float, float]:
-    r, g, b = finger_color(index)
-    return (r / 255.0, g / 255.0, b / 255.0)
-
-
 def draw_hand(layout: HandLayout, workspaces: Sequence[FingerWorkspace], source: str, out_dir: Path) -> Path:
     """Write the picture of ``layout`` and its ``workspaces`` into ``out_dir``; its path."""
     from matplotlib.figure import Figure
@@ -47,7 +42,7 @@ def draw_hand(layout: HandLayout, workspaces: Sequence[FingerWorkspace], source:
     axes = fig.subplots(1, 2)
     for ax, (title, (a, b)) in zip(axes, _VIEWS, strict=True):
         for i, (finger, cloud) in enumerate(zip(layout.fingers, workspaces, strict=True)):
-            colour = _rgb(i)
+            colour = unit_rgb(finger_color(i))
             ax.scatter(
                 cloud.points[:, a],
                 cloud.points[:, b],

@@ -185,10 +185,6 @@ class ProgramIndex:
             found, key=lambda o: ((o.span.end_line or o.span.line) - o.span.line, o.span.end_column or 0)
         )
 
-    def symbols_in(self, file: str) -> list[Symbol]:
-        """The symbols defined in one file, in source order."""
-        return [s for s in self.symbols if s.span.file == file]
-
     def resolve(self, occurrence: Occurrence) -> Symbol | None:
         """The definition an occurrence names, or None (keywords, surfaces, built-ins, unknown)."""
         role, name = occurrence.role, occurrence.name

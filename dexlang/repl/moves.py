@@ -28,7 +28,7 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from dexlang.compiled.ir import Transform
-from dexlang.compiler import compile_checked, sample_count
+from dexlang.compiler import compile_checked, end_pose, sample_count
 from dexlang.repl.progress import Progress, no_progress
 from dexlang.semantics.session import Session
 from dexlang.semantics.tasks import NO_GRASP
@@ -65,10 +65,9 @@ class Continuation:
         """Where statements go on after ``program`` (compiled from here), which ended in ``grasp``."""
         if not program.moves:
             return replace(self, grasp=grasp)
-        end = program.moves[-1].trajectory
         return Continuation(
             grasp,
-            Transform(end.positions[-1].copy(), end.rotations[-1].copy()),
+            end_pose(program.moves[-1].trajectory),
             self.moves + len(program.moves),
             self.samples + sum(sample_count(m.motion.time_law) for m in program.moves),
         )

@@ -50,6 +50,7 @@ from dexlang.compiled.ir import (
     Transform,
 )
 from dexlang.errors import PhysicsError
+from dexlang.forces.transforms import rotate_wrench
 from dexlang.insertion import (
     Compliance,
     InitialError,
@@ -112,11 +113,7 @@ class CompliantExecution:
         """The hole's wrenches on the peg (S, 6) at ``times`` in the object frames
         ``rotations`` (S, 3, 3), moment about the object's origin."""
         w = self._wrenches[_sample_index(self.times, times)]
-        to_object = np.swapaxes(rotations, 1, 2) @ self.hole.pose.rotation
-        return np.concatenate(
-            [np.einsum("sij,sj->si", to_object, w[:, :3]), np.einsum("sij,sj->si", to_object, w[:, 3:])],
-            axis=1,
-        )
+        return rotate_wrench(np.swapaxes(rotations, 1, 2) @ self.hole.pose.rotation, w)
 
     def spectrum_boxes_object(self, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The spectrum's box (S, 6) lo and hi in the object frames ``rotations`` (the bounding

@@ -45,7 +45,7 @@ from dexlang.compiled.ir import (
     Transform,
     to_jsonable,
 )
-from dexlang.contacts import ContactSpec
+from dexlang.contacts import ContactSpec, contact_specs
 from dexlang.errors import PhysicsError
 from dexlang.forces import advise, prepare
 from dexlang.forces.geometry import StepGeometries
@@ -298,7 +298,7 @@ class Executor:
         self.integrator = RollingIntegrator(self.hand, self.program.object, grasp)
         self.state = initial_state(self.hand, self.program.object, self.pose, grasp)
         check_grasp_against_environment(self.hand, self.world, self.state, grasp, object_too=first_grasp)
-        self.specs = tuple(ContactSpec(c.model, c.mu, c.mu_n, c.f_max, c.finger) for c in grasp.contacts)
+        self.specs = contact_specs(grasp)
         self.evaluator = Evaluator(
             self.program.object, self.specs, self.hand.torque_limits, self.method, self.options
         )

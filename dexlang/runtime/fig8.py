@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dexlang.colors import finger_color, margin_color
+from dexlang.colors import finger_color, margin_color, unit_rgb
 from dexlang.contacts import ContactSpec, contact_model, split_force
 
 if TYPE_CHECKING:
@@ -54,15 +54,6 @@ _PYRAMID = "0.25"
 _CIRCLE = np.linspace(0.0, 2.0 * np.pi, 181)
 #: Headroom around a cell's largest circle or arrow.
 _HEADROOM = 1.15
-
-
-def _unit(rgb: tuple[int, int, int]) -> tuple[float, float, float]:
-    """An 8-bit colour as matplotlib's 0-1 triple."""
-    return (rgb[0] / 255.0, rgb[1] / 255.0, rgb[2] / 255.0)
-
-
-def _rgb(index: int) -> tuple[float, float, float]:
-    return _unit(finger_color(index))
 
 
 def friction_margin(
@@ -93,7 +84,7 @@ class ConeTrack:
 
     @property
     def colour(self) -> tuple[float, float, float]:
-        return _rgb(self.index)
+        return unit_rgb(finger_color(self.index))
 
     def margin(self, step: int) -> float:
         """The friction margin at ``step`` (see :func:`friction_margin`)."""
@@ -257,10 +248,10 @@ class Fig8:
         from matplotlib.colors import ListedColormap, Normalize
         from matplotlib.lines import Line2D
 
-        ramp = ListedColormap([_unit(margin_color(x)) for x in np.linspace(0, 1, 64)])
+        ramp = ListedColormap([unit_rgb(margin_color(x)) for x in np.linspace(0, 1, 64)])
         handles = [
             Line2D([], [], color=_RIM, lw=1.4, label="cone at f_max"),
-            Line2D([], [], color=_unit(margin_color(1.0)), lw=3.0, label="cone at f_n"),
+            Line2D([], [], color=unit_rgb(margin_color(1.0)), lw=3.0, label="cone at f_n"),
             Line2D([], [], color=_PYRAMID, lw=1.2, ls="--", label="pyramid at f_n"),
             Line2D([], [], color="0.2", lw=2.5, marker=">", label="tangential force"),
         ]
@@ -322,7 +313,7 @@ class Fig8:
         cell.rim.set_data(rim * np.cos(_CIRCLE), rim * np.sin(_CIRCLE))
         cell.cone.set_data(radius * np.cos(_CIRCLE), radius * np.sin(_CIRCLE))
         margin = track.margin(step)
-        cell.cone.set_color(_unit(margin_color(margin)))
+        cell.cone.set_color(unit_rgb(margin_color(margin)))
         spec = ContactSpec(info.model, info.mu, info.mu_n, info.fmax, info.finger)
         section = spec.kind.pyramid_section(spec, f_n)
         closed = np.vstack([section, section[:1]])

@@ -42,7 +42,7 @@ import numpy as np
 import pinocchio as pin
 from mcap.writer import Writer
 
-from dexlang.colors import finger_color
+from dexlang.colors import finger_color, unit_rgb
 from dexlang.contacts import split_force
 from dexlang.errors import DexError
 from dexlang.kinematics import HandModel
@@ -154,7 +154,7 @@ def _arrow_orientation(direction: np.ndarray) -> np.ndarray:
 def _arrow(point: np.ndarray, force: np.ndarray, colour: tuple[int, int, int]) -> list[dict[str, Any]]:
     """The contact's force arrow, its head on the contact ``point`` (none for a zero force)."""
     magnitude = float(np.linalg.norm(force))
-    r, g, b = colour
+    r, g, b = unit_rgb(colour)
     arrows = []
     if magnitude > 0.0:
         length = FORCE_SCALE * magnitude
@@ -168,7 +168,7 @@ def _arrow(point: np.ndarray, force: np.ndarray, colour: tuple[int, int, int]) -
                 "shaft_diameter": _SHAFT_DIAMETER,
                 "head_length": head,
                 "head_diameter": _HEAD_DIAMETER,
-                "color": {"r": r / 255.0, "g": g / 255.0, "b": b / 255.0, "a": 1.0},
+                "color": {"r": r, "g": g, "b": b, "a": 1.0},
             }
         )
     return arrows

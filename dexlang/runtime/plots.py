@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dexlang.colors import finger_color
+from dexlang.colors import finger_color, unit_rgb
 from dexlang.compiled.ir import condition_text
 from dexlang.contacts import split_force
 from dexlang.plan import MoveRecord, Plan
@@ -86,8 +86,7 @@ def _figure(width: float, height: float) -> Figure:
 def _rgb(plan: Plan, finger: str) -> tuple[float, float, float]:
     """The finger's colour (as in the preview), by its index in the plan's hand."""
     names = [f.name for f in plan.hand.fingers]
-    r, g, b = finger_color(names.index(finger))
-    return (r / 255.0, g / 255.0, b / 255.0)
+    return unit_rgb(finger_color(names.index(finger)))
 
 
 def _program(plan: Plan) -> str:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from dexlang.contacts import ContactSpec
+from dexlang.forces.grip import contact_to_hand
 from dexlang.forces.solve import StepForces
 from dexlang.kinematics import StateStack
 from dexlang.plan import ContactInfo, StepBlock, Violation
@@ -82,7 +83,7 @@ class BlockRecorder:
             "xi": st.xi[rows],
             "gamma": st.gamma[rows],
             "gap": st.gap[rows],
-            "frame": np.einsum("sab,snbc->snac", rot, st.contact_rotations[rows]),
+            "frame": contact_to_hand(st.contact_rotations[rows], rot),
             "force": fo.forces_hand[rows],
             "force_manipulation": fo.manipulation_hand[rows],
             "torque_normal": fo.torque_normal[rows],

@@ -101,7 +101,7 @@ def test_a_program_without_ranges_ranks_its_own_grasp(capsys: Any) -> None:
     [
         (["--candidates", "0"], "argument --candidates: expected at least 1, got 0"),
         (["--top", "two"], "argument --top: expected a whole number, got 'two'"),
-        (["--json", "."], "--json .: is a folder (give a file name, e.g. grasps.json)"),
+        (["--json", "."], "--json .: is a folder, not a file"),  # as dex run says it (dexlang.paths)
     ],
 )
 def test_usage_errors(args: list[str], message: str, capsys: Any) -> None:

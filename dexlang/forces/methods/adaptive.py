@@ -73,7 +73,6 @@ class AdaptiveMethod(ForceMethod):
 
     name = "adaptive"
     summary = "the exact best internal force that follows the load linearly (beyond the report)"
-    adapts = True
 
     def solve(self, batch: StepBatch, options: dict[str, Any]) -> MethodSolution:
         nd, k_count = batch.ndim, batch.vertices.shape[1]

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -30,7 +30,6 @@ class MethodSolution:
     details: list[dict[str, Any]]
     lam_vertices: np.ndarray | None = None
     verdict: np.ndarray | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 class ForceMethod(ABC):
@@ -41,8 +40,6 @@ class ForceMethod(ABC):
     summary: str
     #: Which constraint set the verdict uses: the linearised pyramid of sec. 6.1 or the true cones.
     cones: Literal["pyramid", "true"] = "pyramid"
-    #: Whether the internal force depends on the external wrench (the plan then records it per step).
-    adapts: bool = False
 
     @abstractmethod
     def solve(self, batch: StepBatch, options: dict[str, Any]) -> MethodSolution:

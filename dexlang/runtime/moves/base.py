@@ -16,6 +16,7 @@ import numpy as np
 
 from dexlang.compiled.ir import Move, Transform
 from dexlang.errors import PhysicsError
+from dexlang.forces.transforms import rotate_wrench
 from dexlang.motion import ObjectPath, ScrewPath, sample_times
 from dexlang.plan import Event
 
@@ -66,7 +67,7 @@ class MoveRunner:
         and the penetration (S,) at the chunk's poses (the world's friction advances)."""
         self._anchors = self.ex.world.snapshot()
         wrench, depth = self.ex.world.reaction(positions, rotations)
-        return _to_object(wrench, rotations), depth
+        return rotate_wrench(np.swapaxes(rotations, -1, -2), wrench), depth
 
     def environment_at(self, chunk: Chunk, k: int, position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
         """The environment's wrench (6,) object frame at a trial pose between rows ``k - 1`` and
@@ -77,7 +78,7 @@ class MoveRunner:
         world.reaction(chunk.positions[:k], chunk.rotations[:k])
         wrench, _ = world.reaction(position[None], rotation[None], commit=False)
         world.restore(kept)
-        return _to_object(wrench, rotation[None])[0]
+        return rotate_wrench(rotation.T, wrench[0])
 
     def keep(self, chunk: Chunk, end: int) -> None:
         """Only the chunk's rows up to ``end`` are kept: the world's friction as after them."""
@@ -101,14 +102,3 @@ class MoveRunner:
     def finish(self, step: int, t_plan: float, t_move: float) -> list[Event]:
         """The events the move ends with (at plan step ``step``)."""
         return []
-
-
-def _to_object(wrench_hand: np.ndarray, rotations: np.ndarray) -> np.ndarray:
-    """Hand-frame wrenches (S, 6) in the object frames ``A_o,h`` (S, 3, 3), same reference point."""
-    return np.concatenate(
-        [
-            np.einsum("sji,sj->si", rotations, wrench_hand[:, :3]),
-            np.einsum("sji,sj->si", rotations, wrench_hand[:, 3:]),
-        ],
-        axis=1,
-    )

@@ -68,14 +68,17 @@ class GuardedRunner(MoveRunner):
                 ))  # fmt: skip
         timeout = self.sensor.timeout
         for k in range(first, len(chunk)):
-            comparison, value = closest_comparison(condition, readings, k)
+            # which comparison is closest is read only where it is needed: a new closest margin
+            # or the row the move ends at (each reading is over the whole chunk)
             if self.closest is None or margins[k] > self.closest[0]:
+                comparison, value = closest_comparison(condition, readings, k)
                 self.closest = (float(margins[k]), comparison.text, value)
             if holds[k]:
                 self._locate(chunk, k, float(margins[k - 1]), float(margins[k]))
                 self.fired_at, self.ended = self.ex.t + float(chunk.times[k]), "fired"
                 return Stop(k, done=True)
             if timeout is not None and chunk.times[k] > timeout:
+                comparison, value = closest_comparison(condition, readings, k)
                 return self._missed(chunk, k, first, "timeout", comparison, value)
         if last_chunk:
             comparison, value = closest_comparison(condition, readings, len(chunk) - 1)
