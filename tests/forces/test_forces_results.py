@@ -26,7 +26,16 @@ def test_result_fields():
     assert set(res.binding) == {"finger", "row", "row_name", "vertex"}
     assert res.feasible and res.violations == ()
     # the manipulation part balances the external wrench on its own; the rest is internal
+    # (the peg's frame is the hand's here: positions about its origin, no rotation)
     assert res.manipulation_hand.shape == (3, 3)
+    assert np.allclose(geom.object_rotation, np.eye(3))
+    fp, fh = res.manipulation_hand, res.forces_hand - res.manipulation_hand
+    np.testing.assert_allclose(fp.sum(axis=0), -res.external_wrench_hand[:3], atol=1e-12)
+    np.testing.assert_allclose(
+        np.cross(geom.contact_positions, fp).sum(axis=0), -res.external_wrench_hand[3:], atol=1e-12
+    )
+    np.testing.assert_allclose(fh.sum(axis=0), 0.0, atol=1e-12)
+    np.testing.assert_allclose(np.cross(geom.contact_positions, fh).sum(axis=0), 0.0, atol=1e-12)
 
 
 def test_infeasible_is_a_result_with_the_violated_constraints():

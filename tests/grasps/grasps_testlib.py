@@ -106,5 +106,5 @@ def check_pure_rolling(data: dict[str, Any]) -> None:
             )
             size = float(np.linalg.norm(d_obj))
             rolled += size
-            assert np.linalg.norm(d_obj - d_tip) <= 2e-2 * size + 1e-10, (a["t"], ca["finger"])
+            assert np.linalg.norm(d_obj - d_tip) <= 1e-2 * size + 1e-10, (a["t"], ca["finger"])
     assert rolled > 1e-4  # the contacts did move on the surfaces

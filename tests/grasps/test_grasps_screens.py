@@ -41,15 +41,19 @@ def test_the_rolling_screen_follows_poor_candidates_too(choice_search: Any) -> N
     job = choice_search.job
     picks = [c.candidate for c in choice_search.candidates if c.candidate.origin == "sample"]
     tripods = [c for c in picks if c.picks == ("tripod",)][:4]
+    assert len(tripods) == 4
     rolled = screens.rolling(job, tripods)
+    compared = 0
     for candidate, found in zip(tripods, rolled, strict=True):
         full = evaluate(job, candidate)
         if full.margin is None:  # the plan stopped: the rolling screen rejected it as well
             assert found.rejected is not None
             continue
+        compared += 1
         assert found.rejected is None and found.margin is not None
         assert found.margin == pytest.approx(full.margin, abs=0.1 + 0.05 * abs(full.margin))
         assert (found.margin >= 0) == (full.status == "ok")
+    assert compared >= 2  # the margins were compared, not only rejections
 
 
 def test_the_screen_is_exact_at_the_first_step(choice_search: Any) -> None:

@@ -89,6 +89,8 @@ def test_every_contact_force_lies_in_its_friction_cone_and_under_fmax(any_progra
             assert f_n > 0
             assert tangential <= c["mu"] * f_n * (1 + 1e-9)
             assert f_n <= c["fmax"] * (1 + 1e-9)
+            if c["model"] == "SF":  # the soft finger's torsion: |m_n| <= mu_n f_n
+                assert abs(c["torque_normal"]) <= c["mu_n"] * f_n * (1 + 1e-9)
 
 
 @pytest.mark.slow
@@ -185,18 +187,19 @@ def test_the_sec7_insertion_stays_inside_its_programmed_force_area(tmp_path):
 
 def test_force_split_adds_up_and_grasp_part_is_internal(any_program):
     _, _, data = any_program
-    for step in data["steps"][::25]:
+    for step in data["steps"]:
         forces, points, _ = _contact_arrays(step)
         fp = np.array([c["force_manipulation"] for c in step["contacts"]])
         fh = np.array([c["force_grasp"] for c in step["contacts"]])
         np.testing.assert_allclose(fp + fh, forces, atol=1e-12)
         origin = np.array(step["object_pose"]["position"])
         wrench = np.array(step["external_wrench"])
-        # the manipulation part alone balances the external force (report sec. 4.3: f_p = G* w)
+        # the manipulation part alone balances the external wrench (report sec. 4.3: f_p = G* w)
         np.testing.assert_allclose(fp.sum(axis=0), -wrench[:3], atol=1e-9)
         np.testing.assert_allclose(fh.sum(axis=0), 0.0, atol=1e-9)
-        if all(c["model"] != "SF" for c in step["contacts"]):  # SF grasp parts also carry torsion
+        if all(c["model"] != "SF" for c in step["contacts"]):  # SF parts also carry torsion
             np.testing.assert_allclose(np.cross(points - origin, fh).sum(axis=0), 0.0, atol=1e-9)
+            np.testing.assert_allclose(np.cross(points - origin, fp).sum(axis=0), -wrench[3:], atol=1e-9)
 
 
 def run(name: str):
@@ -330,6 +333,7 @@ def test_insertion_with_the_simulators_spectrum_as_force_area(peg):
     # the step's own wrench, so every one of those 9 vertices is balanced within the cones
     block, _ = plan.locate(move.first_step)
     rows = block.move == move.index
+    assert rows.sum() == move.steps
     assert block.feasible[rows].all() and (block.binding_vertex[rows] < 9).all()
 
 
@@ -446,7 +450,7 @@ def test_a_grasp_too_slippery_for_its_force_area_is_an_infeasible_result_with_fi
     cured = tmp_path / "cured.dex"
     cured.write_text(text.replace("model PF mu 0.4 fmax 10 N", f"model PF mu {0.05 * factor:.6g} fmax 10 N"))
     again = plan_program(compile_file(cured))
-    assert all(again.moves[i].infeasible_steps == 0 for i in range(len(again.moves)) if i == worst.index)
+    assert again.moves[worst.index].infeasible_steps == 0
 
 
 def test_a_single_fingertip_cannot_hold_a_ball_and_says_so(tmp_path):
