@@ -85,9 +85,9 @@ def run_check(args: argparse.Namespace) -> int:
     status = 0
     for path in _existing(args.files):
         try:
-            analysis = check_path(path, compile_mode=False)
+            analysis = check_path(path, compile_mode=args.kinematics)  # --kinematics compiles it
             analysis.raise_errors()
-            report = _preflight(analysis, path, kinematics=args.kinematics)
+            report = _preflight(analysis, kinematics=args.kinematics)
         except DexError as err:
             print(err.render(), file=sys.stderr)
             status = max(status, err.exit_status)
@@ -98,11 +98,11 @@ def run_check(args: argparse.Namespace) -> int:
     return status
 
 
-def _preflight(analysis: Any, path: Path, *, kinematics: bool) -> list[str]:
+def _preflight(analysis: Any, *, kinematics: bool) -> list[str]:
     """The pre-flight physics of a checked program (nothing for a library): the object's start
     without a hand model; with ``kinematics`` the first grasp through the hand model (its lines)."""
     from dexlang.errors import PhysicsError
-    from dexlang.source import line_text
+    from dexlang.semantics.model import Diagnostics
 
     checked = analysis.program
     if checked is None:
@@ -115,16 +115,15 @@ def _preflight(analysis: Any, path: Path, *, kinematics: bool) -> list[str]:
             pose = checked.object.pose
             check_object_start(World(checked.environment, checked.object), pose.position, pose.rotation)
             return []
-        from dexlang.compiler import compile_file
+        from dexlang.compiler import compile_checked
         from dexlang.kinematics import HandModel
         from dexlang.runtime.preflight import initial_grasp_report
 
-        program = compile_file(path)
+        program = compile_checked(checked, analysis.sources)
         return initial_grasp_report(HandModel.from_def(program.hand, Path(program.file).parent), program)
     except PhysicsError as err:
         if err.span is not None and err.source_line is None:
-            text = analysis.sources.get(err.span.file)
-            err.source_line = None if text is None else line_text(text, err.span.line)
+            err.source_line = Diagnostics(analysis.sources).line(err.span)
         raise
 
 
