@@ -27,7 +27,7 @@ from dexlang.sensors import SensorReadings
 if TYPE_CHECKING:
     from dexlang.runtime.moves.base import MoveRunner
 
-__all__ = ["Chunk", "Evaluator", "DEGENERATE_BOX", "area_corners"]
+__all__ = ["Chunk", "Evaluator", "DEGENERATE_BOX", "area_box", "area_corners"]
 
 #: Box axes narrower than this (N or N·m) after summing and rotating are flat: round-off of the
 #: rotation is no tolerance.
@@ -122,6 +122,22 @@ def area_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return box_corners(lo, hi, wide_axes(lo, hi, DEGENERATE_BOX))
 
 
+def area_box(
+    spec: ForceSpec, runner: MoveRunner, rotations: np.ndarray
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The box ``(lo, hi)`` (S, 6) of a move's force area in the object frames ``rotations``:
+    the spec's box and the move's spectrum box summed; None when the move has neither."""
+    spectrum = runner.spectrum_box(rotations) if spec.spectrum is not None else None
+    if spec.area is None and spectrum is None:
+        return None
+    lo, hi = np.zeros((len(rotations), 6)), np.zeros((len(rotations), 6))
+    if spec.area is not None:
+        lo, hi = lo + spec.area.lo, hi + spec.area.hi
+    if spectrum is not None:
+        lo, hi = lo + spectrum[0], hi + spectrum[1]
+    return lo, hi
+
+
 class Evaluator:
     """Evaluates chunks for one move with one grasp."""
 
@@ -145,14 +161,9 @@ class Evaluator:
         """The force-area vertices (S, K, 6), object frame: the spec's constant wrench and (when
         ``weight``) the weight at each step, plus the corners of the spec's box and the move's
         spectrum box summed."""
-        s_count = len(rotations)
-        base = np.broadcast_to(spec.constant, (s_count, 6)) + (weight if spec.weight else 0.0)
-        lo, hi = np.zeros((s_count, 6)), np.zeros((s_count, 6))
-        if spec.area is not None:
-            lo, hi = lo + spec.area.lo, hi + spec.area.hi
-        spectrum = runner.spectrum_box(rotations) if spec.spectrum is not None else None
-        if spectrum is not None:
-            lo, hi = lo + spectrum[0], hi + spectrum[1]
+        base = np.broadcast_to(spec.constant, (len(rotations), 6)) + (weight if spec.weight else 0.0)
+        box = area_box(spec, runner, rotations)
+        lo, hi = box if box is not None else (np.zeros((len(rotations), 6)),) * 2
         return base[:, None, :] + area_corners(lo, hi)
 
     def evaluate(

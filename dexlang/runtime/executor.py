@@ -51,7 +51,7 @@ from dexlang.forces import advise, prepare
 from dexlang.forces.geometry import StepGeometries
 from dexlang.kinematics import HandModel, KinematicState, RollingIntegrator, initial_state
 from dexlang.plan import Event, FingerInfo, HandInfo, MoveRecord, Plan, StepBlock, Verdict
-from dexlang.runtime.evaluation import Chunk, Evaluator
+from dexlang.runtime.evaluation import Chunk, Evaluator, area_box
 from dexlang.runtime.moves import RUNNERS, MoveRunner
 from dexlang.runtime.preflight import check_grasp_against_environment
 from dexlang.runtime.recorder import BlockRecorder, ChunkRows
@@ -446,16 +446,8 @@ def hand_info(hand: HandModel) -> HandInfo:
 def _force_area_box(move: Move, runner: MoveRunner, start: Transform) -> dict[str, Any] | None:
     """The move's force area as one box ``{lo, hi}`` (object frame, at the move's start): the
     spec's box and its spectrum's box summed (the runtime's area, without weight and constant)."""
-    area = move.force.area
-    spectrum = runner.spectrum_box(start.rotation[None]) if move.force.spectrum is not None else None
-    if area is None and spectrum is None:
-        return None
-    lo, hi = np.zeros(6), np.zeros(6)
-    if area is not None:
-        lo, hi = lo + area.lo, hi + area.hi
-    if spectrum is not None:
-        lo, hi = lo + spectrum[0][0], hi + spectrum[1][0]
-    return {"lo": lo.tolist(), "hi": hi.tolist()}
+    box = area_box(move.force, runner, start.rotation[None])
+    return None if box is None else {"lo": box[0][0].tolist(), "hi": box[1][0].tolist()}
 
 
 def _named_binding(binding: dict[str, Any], specs: tuple[ContactSpec, ...]) -> dict[str, Any]:
