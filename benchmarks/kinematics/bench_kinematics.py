@@ -201,8 +201,14 @@ class OneStep:
         self.half, self.end = path(t + 0.5 * dt), path(t + dt)
 
     def batched(self) -> object:
-        """The kernel: the batched integrator's step with the poses sampled beforehand."""
-        return self.integ._advance(self.state, self.t, self.dt, self.half, self.end, 1, None)
+        """The kernel: the batched integrator's step with the poses sampled beforehand, as a
+        run makes it (four evaluations, the start's Gram matrix and the drift correction; a
+        run checks its steps after, all at once)."""
+        ev = self.state.cache
+        ev.gram = None  # every step computes its start's Gram matrix once
+        return self.integ._advance_evaluation(
+            ev, self.state.twist, self.t, self.dt, self.half, self.end, 1, None
+        )
 
 
 def batched_step_us(

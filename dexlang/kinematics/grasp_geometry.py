@@ -595,7 +595,7 @@ class GraspGeometry:
     def rates_y(self, ev: Evaluation, twist: np.ndarray) -> np.ndarray:
         """``y_dot = (theta_dot, eta_dot, xi_dot)`` stacked, from ``*M'_i R'_i (v, w)`` (sec. 3.3)."""
         if self._fast and ev.system is not None:
-            return self._solve(ev.system, ev.gram, twist)
+            return self._solve(ev.system, self._gram(ev), twist)
         b = self.rhs(ev, twist)
         nq, n = self.hand.nq, self.n
         ydot = np.zeros(nq + 4 * n)
@@ -642,6 +642,19 @@ class GraspGeometry:
                     a = gram[blocks]  # the diagonal blocks (M'_i^T M'_i, dimensionless)
                 ev_ = np.linalg.eigvalsh(a)
                 out[g.rows] = np.sqrt(np.maximum(ev_[:, 0], 0.0))
+        return out
+
+    def sigma_min_many(self, evs: Sequence[Evaluation]) -> np.ndarray:
+        """:meth:`sigma_min` (S, n) of many evaluations: one eigenvalue call for all of them."""
+        if not evs:
+            return np.empty((0, self.n))
+        if any(g.underdetermined for g in self.groups) or any(ev.system is None for ev in evs):
+            return np.array([self.sigma_min(ev) for ev in evs]).reshape(len(evs), self.n)
+        grams = np.array([self._gram(ev).ravel() for ev in evs]).reshape(len(evs), -1)
+        out = np.empty((len(evs), self.n))
+        for g, blocks in zip(self.groups, self._gram_blocks, strict=True):
+            lam = np.linalg.eigvalsh(grams[:, blocks])
+            out[:, g.rows] = np.sqrt(np.maximum(lam[..., 0], 0.0))
         return out
 
     def residual(self, ev: Evaluation) -> np.ndarray:

@@ -14,11 +14,15 @@ fixed, minimum-norm dimensionless correction, see
 :meth:`~dexlang.kinematics.grasp_geometry.GraspGeometry.newton_correction`).  Pure rolling
 itself (equal velocities of the contact points) is non-holonomic and is only integrated.
 
-Checks after every step (a :class:`~dexlang.errors.PhysicsError` with ``step``, ``time``,
+Checks of every step (a :class:`~dexlang.errors.PhysicsError` with ``step``, ``time``,
 ``finger`` and ``value``; the run stops there, never with NaNs): a joint beyond its limits;
 loss of reach (the fingertip cannot be brought back onto the object, or the contact left the
 fingertip hemisphere or the object surface patch); a singular finger (the smallest singular
-value of the dimensionless ``M'_i`` below ``singular_threshold``).
+value of the dimensionless ``M'_i`` below ``singular_threshold``).  The loss of reach by the
+drift correction is found as the step is made; the other checks do not feed back into the
+integration, and :meth:`RollingIntegrator.run` makes them for all its steps at once (one
+eigenvalue call for every step's ``sigma_min``): the run stops at the same step with the same
+error as a check after every step would, and the states before it are the same.
 """
 
 from __future__ import annotations
@@ -144,8 +148,13 @@ class RollingIntegrator:
     def _settle(
         self, ev: Evaluation, twist: np.ndarray, t: float, step: int | None, move: int | None
     ) -> KinematicState:
+        return self._checked_state(self._correct(ev, t, step, move), twist, t, step, move)
+
+    def _checked_state(
+        self, ev: Evaluation, twist: np.ndarray, t: float, step: int | None, move: int | None
+    ) -> KinematicState:
+        """The state of a corrected evaluation, after the checks of the module docstring."""
         g = self.geometry
-        ev = self._correct(ev, t, step, move)
         sigma = g.sigma_min(ev)
         self._check(ev, sigma, t, step, move)
         return g.make_state(ev, t, twist, sigma)
@@ -198,6 +207,23 @@ class RollingIntegrator:
             or any(x < thr for x in sigma.tolist())
         ):
             self._check_all(ev, sigma, t, step, move)
+
+    def _first_failing(self, evs: list[Evaluation], sigmas: np.ndarray) -> int | None:
+        """The index of the first of ``evs`` that fails a check (:meth:`_check`'s conditions,
+        vectorised over the evaluations; ``sigmas`` (S, n) their ``sigma_min``), or None."""
+        if not evs:
+            return None
+        tol = self.limit_tol
+        q = np.array([ev.q for ev in evs])[:, self._contact_q]
+        bad = ((q < self._lower_c - tol) | (q > self._upper_c + tol)).any(axis=1)
+        bad |= (np.abs(np.array([ev.eta for ev in evs])) > np.pi / 2).any(axis=(1, 2))
+        xi = np.array([ev.xi for ev in evs])
+        for surface, rows in self.geometry.surface_groups:
+            margins = surface.margin(xi[:, rows].reshape(-1, 2)).reshape(len(evs), -1)
+            bad |= (margins < 0.0).any(axis=1)
+        bad |= (sigmas < self.singular_threshold).any(axis=1)
+        found = np.flatnonzero(bad)
+        return int(found[0]) if found.size else None
 
     def _check_all(
         self, ev: Evaluation, sigma: np.ndarray, t: float, step: int | None, move: int | None
@@ -316,16 +342,34 @@ class RollingIntegrator:
         step: int | None,
         move: int | None,
     ) -> KinematicState:
-        """RK4 with the object's pose and twist at ``t + dt/2`` (``half``) and ``t + dt`` (``end``)."""
-        g = self.geometry
+        """One RK4 step (:meth:`_advance_evaluation`) to the checked state at ``t + dt``."""
         ev1 = state.cache
         if not isinstance(ev1, Evaluation):
+            g = self.geometry
             ev1 = g.evaluate(state.q, state.eta, state.xi, state.object_position, state.object_rotation)
-        y = ev1.y if ev1.y is not None else g.stack(state.q, state.eta, state.xi)
+        ev = self._advance_evaluation(ev1, state.twist, t, dt, half, end, step, move)
+        return self._checked_state(ev, end[2], t + dt, step, move)
+
+    def _advance_evaluation(
+        self,
+        ev1: Evaluation,
+        twist: np.ndarray,
+        t: float,
+        dt: float,
+        half: tuple[np.ndarray, np.ndarray, np.ndarray],
+        end: tuple[np.ndarray, np.ndarray, np.ndarray],
+        step: int | None,
+        move: int | None,
+    ) -> Evaluation:
+        """RK4 from the evaluation ``ev1`` at ``t`` (object twist ``twist``) with the object's
+        pose and twist at ``t + dt/2`` (``half``) and ``t + dt`` (``end``), then the drift
+        correction: the corrected evaluation at ``t + dt``, not yet checked."""
+        g = self.geometry
+        y = ev1.y if ev1.y is not None else g.stack(ev1.q, ev1.eta, ev1.xi)
         h = 0.5 * dt
         p_h, r_h, w_h = half
         p_e, r_e, w_e = end
-        k1 = self._rates(ev1, state.twist, t, step, move)
+        k1 = self._rates(ev1, twist, t, step, move)
         if g._fast:
             # The stages need only the rates: no Evaluation is built for them.
             k2 = self._stage(y + h * k1, half, t + h, step, move)
@@ -337,12 +381,12 @@ class RollingIntegrator:
             yn += k4
             yn *= dt / 6.0
             yn += y
-            return self._settle(g._evaluate_y(yn, p_e, r_e), w_e, t + dt, step, move)
-        k2 = self._rates(g.evaluate(*g.split(y + h * k1), p_h, r_h), w_h, t + h, step, move)
-        k3 = self._rates(g.evaluate(*g.split(y + h * k2), p_h, r_h), w_h, t + h, step, move)
-        k4 = self._rates(g.evaluate(*g.split(y + dt * k3), p_e, r_e), w_e, t + dt, step, move)
-        yn = y + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
-        return self.settle(*g.split(yn), p_e, r_e, w_e, t + dt, step, move)
+        else:
+            k2 = self._rates(g.evaluate(*g.split(y + h * k1), p_h, r_h), w_h, t + h, step, move)
+            k3 = self._rates(g.evaluate(*g.split(y + h * k2), p_h, r_h), w_h, t + h, step, move)
+            k4 = self._rates(g.evaluate(*g.split(y + dt * k3), p_e, r_e), w_e, t + dt, step, move)
+            yn = y + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+        return self._correct(g._evaluate_y(yn, p_e, r_e), t + dt, step, move)
 
     def run(
         self,
@@ -358,6 +402,11 @@ class RollingIntegrator:
         state is re-evaluated on the path's pose and twist at ``times[0]``, corrected and
         checked (a singular or out-of-limit start fails at ``step_offset``).  Raises
         :class:`PhysicsError` at the first failing step.
+
+        The steps are integrated first and checked after, all at once (:meth:`_first_failing`:
+        the checks do not feed back into the integration, so the states before the first
+        failing one are those a check after every step gives); a step that failed its check
+        stops the run there, before any later failure of the integration itself.
         """
         times = np.asarray(times, dtype=float)
         if times.ndim != 1 or times.size == 0:
@@ -365,19 +414,43 @@ class RollingIntegrator:
         if np.any(np.diff(times) <= 0.0):
             raise ValueError("times must increase strictly")
         poses = _PoseTable(path, times)
-        state = self.settle(state0.q, state0.eta, state0.xi, *poses.at(0), float(times[0]), step_offset, move)
-        states = [state]
+        start = self.settle(state0.q, state0.eta, state0.xi, *poses.at(0), float(times[0]), step_offset, move)
+        evs: list[Evaluation] = []
+        failure: Exception | None = None
+        ev, twist = start.cache, start.twist
         try:
-            for k in range(1, times.size):
-                t = float(times[k - 1])
-                state = self._advance(
-                    state, t, float(times[k]) - t, poses.half(k - 1), poses.at(k), step_offset + k, move
-                )
-                states.append(state)
-        except PhysicsError as err:
-            # The steps that did succeed, for a plan that shows where the move stopped.
-            err.partial_run = self._make_run(states, step_offset, move)  # type: ignore[attr-defined]
-            raise
+            # past a step that fails its check the integration may meet NaNs before the
+            # checks stop the run there: no warnings for them (a NaN never passes _correct)
+            with np.errstate(all="ignore"):
+                for k in range(1, times.size):
+                    t = float(times[k - 1])
+                    end = poses.at(k)
+                    ev = self._advance_evaluation(
+                        ev, twist, t, float(times[k]) - t, poses.half(k - 1), end, step_offset + k, move
+                    )
+                    twist = end[2]
+                    evs.append(ev)
+        except Exception as err:  # the steps before it are checked first: an earlier failure wins
+            failure = err
+        sigmas = self.geometry.sigma_min_many(evs)
+        bad = self._first_failing(evs, sigmas)
+        count = len(evs) if bad is None else bad
+        states = [start] + [
+            self.geometry.make_state(evs[k], float(times[k + 1]), poses.twists[k + 1], sigmas[k])
+            for k in range(count)
+        ]
+        if bad is not None:
+            try:
+                self._check_all(evs[bad], sigmas[bad], float(times[bad + 1]), step_offset + bad + 1, move)
+            except PhysicsError as err:
+                failure = err
+            else:  # pragma: no cover - the vectorised and the full check ask the same
+                raise AssertionError("a step failed the vectorised check but not the full one")
+        if failure is not None:
+            if isinstance(failure, PhysicsError):
+                # The steps that did succeed, for a plan that shows where the move stopped.
+                failure.partial_run = self._make_run(states, step_offset, move)  # type: ignore[attr-defined]
+            raise failure
         return self._make_run(states, step_offset, move)
 
     def _make_run(self, states: list[KinematicState], step_offset: int, move: int | None) -> KinematicRun:

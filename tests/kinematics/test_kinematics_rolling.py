@@ -219,6 +219,71 @@ def test_joint_limit_is_reported(karlsruhe_model: HandModel) -> None:
     assert "joint limit" in e.render() and "step=" in e.render()
 
 
+def _stepwise(
+    integ: RollingIntegrator, s0: KinematicState, path, times: np.ndarray
+) -> tuple[PhysicsError, list]:
+    """The run of ``times`` checked after every step (``step``): its error and its states."""
+    state = integ.settle(s0.q, s0.eta, s0.xi, *path(float(times[0])), float(times[0]), 0)
+    states = [state]
+    try:
+        for k in range(1, len(times)):
+            state = integ.step(state, path, float(times[k - 1]), float(times[k] - times[k - 1]), step=k)
+            states.append(state)
+    except PhysicsError as err:
+        return err, states
+    raise AssertionError("the stepwise run did not fail")
+
+
+def _failing_runs(hm: HandModel) -> list[tuple[RollingIntegrator, KinematicState, object, np.ndarray]]:
+    obj, grasp = peg(), side_grasp()
+    th3 = start(hm, obj, grasp).q[2]
+    limited = HandModel.from_def(
+        karlsruhe_hand(((-np.pi / 2, np.pi / 2), (-np.pi / 2, np.pi / 2), (th3 - 0.02, th3 + 0.02)))
+    )
+    q = hm.neutral()
+    q[0:3] = [0.0, 0.5, -0.4]
+    c, rot = hm.fingertip_pose(q, 0)
+    d = rot[:, 0]
+    ball = sphere_object(0.02, c + 0.03 * d)
+    one = GraspDef("one", (contact("f1", "sphere", (np.arctan2(-d[1], -d[0]), np.arcsin(-d[2]))),))
+    return [
+        (
+            RollingIntegrator(limited, obj, grasp),
+            start(limited, obj, grasp),
+            screw_path(obj, [0, 0, 1.0], 0.0, -0.02, smooth=False),
+            np.linspace(0, 1, 201),
+        ),
+        (
+            RollingIntegrator(hm, ball, one),
+            start(hm, ball, one),
+            screw_path(ball, d, 0.0, 0.05),
+            np.linspace(0, 1, 201),
+        ),
+    ]
+
+
+@pytest.mark.parametrize("case", [0, 1], ids=["joint limit", "singularity"])
+def test_a_run_checked_at_its_end_fails_where_a_check_after_every_step_does(
+    karlsruhe_model: HandModel, case: int
+) -> None:
+    """run() integrates a chunk and checks all its steps after (one batched check): the error,
+    its step and data, and the states before it are those of checking after every step."""
+    integ, s0, path, times = _failing_runs(karlsruhe_model)[case]
+    expected, states = _stepwise(integ, s0, path, times)
+    with pytest.raises(PhysicsError) as err:
+        integ.run(s0, path, times)
+    got = err.value
+    assert got.message == expected.message and got.render() == expected.render()
+    assert got.step == expected.step and got.finger == expected.finger and 0 < got.step < 200
+    run = got.partial_run
+    assert len(run.states) == len(states) == got.step
+    for a, b in zip(run.states, states, strict=True):
+        assert a.t == b.t
+        np.testing.assert_array_equal(a.q, b.q)
+        np.testing.assert_array_equal(a.xi, b.xi)
+        np.testing.assert_array_equal(a.sigma_min, b.sigma_min)
+
+
 def test_contact_leaving_the_object_surface_is_loss_of_reach(karlsruhe_model: HandModel) -> None:
     obj = peg(length=8 * MM)
     grasp = side_grasp()
