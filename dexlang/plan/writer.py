@@ -156,25 +156,25 @@ def _mapped(values: list[Any]) -> list[bytes]:
 
 
 class _StepText:
-    """The JSON text of a block's steps: one template per block (keys, contact constants) with
-    ``%b`` slots, filled for a chunk of rows at a time from columns made of the block's arrays."""
+    """The JSON text of a block's steps: one template per block (keys, contact constants): its
+    constant texts between slots, the slots filled for a chunk of rows at a time from columns
+    made of the block's arrays (``texts[0] slot[0] texts[1] ... slot[m-1] texts[m]``)."""
 
     def __init__(self, plan: Plan, block: StepBlock) -> None:
         self.block = block
         self.slices = plan.hand.joint_slices
         self.has = block.has_contact(len(self.slices)).tolist()
-        self.parts: list[bytes] = []
+        self.texts: list[bytes] = [b""]
         self.slots: list[tuple[str, int]] = []
         self._layout()
-        self.template = b"".join(self.parts)
 
     def _text(self, text: str) -> None:
-        self.parts.append(text.replace("%", "%%").encode())
+        self.texts[-1] += text.encode()
 
     def _slot(self, name: str, j: int = 0, before: str = "", after: str = "") -> None:
         self._text(before)
-        self.parts.append(b"%b")
         self.slots.append((name, j))
+        self.texts.append(b"")
         self._text(after)
 
     def _rotation(self, name: str, k: int) -> None:
@@ -284,11 +284,20 @@ class _StepText:
         ]
 
     def chunks(self) -> Iterator[bytes]:
-        """The steps' texts, ``,``-separated, a chunk of rows at a time."""
+        """The steps' texts, ``,``-separated, a chunk of rows at a time: the template's texts
+        and the slots' columns interleaved into one list (a slice assignment each), joined."""
+        texts, width = self.texts, 2 * len(self.slots) + 1
         for lo in range(0, len(self.block), CHUNK_ROWS):
-            cols = self._columns(slice(lo, min(lo + CHUNK_ROWS, len(self.block))))
-            ordered = [cols[name][j] for name, j in self.slots]
-            yield b",".join(self.template % parts for parts in zip(*ordered, strict=True))
+            hi = min(lo + CHUNK_ROWS, len(self.block))
+            cols = self._columns(slice(lo, hi))
+            flat = [b""] * ((hi - lo) * width)
+            for j, text in enumerate(texts[:-1]):
+                flat[2 * j :: width] = [text] * (hi - lo)
+            for j, (name, k) in enumerate(self.slots):
+                flat[2 * j + 1 :: width] = cols[name][k]
+            flat[width - 1 :: width] = [texts[-1] + b","] * (hi - lo)
+            flat[-1] = texts[-1]
+            yield b"".join(flat)
 
 
 def _head(plan: Plan) -> dict[str, Any]:
@@ -346,7 +355,26 @@ def write_plan(plan: Plan, out: IO[str], *, indent: int | None = None) -> None:
         json.dump(plan_to_json(plan), out, indent=indent, allow_nan=False)
         out.write("\n")
         return
-    out.write(_json(_head(plan))[:-1].decode() + ',"steps":[')
+    buffer = _utf8_buffer(out)
+    if buffer is None:
+        out.write(_json(_head(plan))[:-1].decode() + ',"steps":[')
+        for k, chunk in enumerate(_step_chunks(plan)):
+            out.write(("," if k else "") + chunk.decode())
+        out.write("]}\n")
+        return
+    out.flush()
+    buffer.write(_json(_head(plan))[:-1] + b',"steps":[')
     for k, chunk in enumerate(_step_chunks(plan)):
-        out.write(("," if k else "") + chunk.decode())
-    out.write("]}\n")
+        if k:
+            buffer.write(b",")
+        buffer.write(chunk)
+    buffer.write(b"]}\n")
+    buffer.flush()
+
+
+def _utf8_buffer(out: IO[str]) -> IO[bytes] | None:
+    """The binary buffer under a UTF-8 text stream (the JSON text is UTF-8 bytes already: no
+    decoding and encoding again), or None."""
+    buffer = getattr(out, "buffer", None)
+    encoding = (getattr(out, "encoding", None) or "").lower().replace("-", "").replace("_", "")
+    return buffer if buffer is not None and encoding == "utf8" else None

@@ -125,6 +125,22 @@ def test_a_written_plan_reads_back_into_the_same_arrays(plans, tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("encoding", ["utf-8", "latin-1"])
+def test_a_binary_stream_gets_the_text_of_a_text_stream(plans, encoding):
+    """Under a UTF-8 text stream the bytes are written to its buffer (after what the stream
+    held); any other stream gets the same text through its own encoding."""
+    for plan in plans:
+        text = io.StringIO()  # no buffer: the text path
+        write_plan(plan, text)
+        raw = io.BytesIO()
+        stream = io.TextIOWrapper(raw, encoding=encoding, newline="")
+        stream.write("before ")
+        write_plan(plan, stream)
+        stream.flush()
+        assert raw.getvalue().decode(encoding) == "before " + text.getvalue()
+
+
+@pytest.mark.slow
 def test_indent_writes_the_same_plan_indented(plans):
     out, indented = io.StringIO(), io.StringIO()
     write_plan(plans[0], out)
