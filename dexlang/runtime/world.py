@@ -315,12 +315,27 @@ def _lower_bounds(part: HoleBlock, middle: np.ndarray, spread: np.ndarray) -> np
     """Lower bounds of the signed distance to a hole block of every point in the boxes
     ``middle +- spread`` (..., 3), hole frame about the block's box centre: the distance
     outside the block's box, and in the bore's void (closer to the axis than its wall, above
-    its floor) the smaller of the two clearances."""
+    its floor) the smaller of the two clearances.
+
+    With a chamfer, the void side of the chamfer's line: in the (rho, z) half plane the whole
+    solid but a blind hole's floor lies beyond the line through the chamfer (``rho = r_bore +
+    (z + h) tan(alpha)``, ``h`` the chamfer's height, ``alpha`` its angle from the axis), so a
+    box wholly on the axis side of it is at least its distance from the line away (``(rho_line
+    - rho) cos(alpha)`` at the box's widest ``rho`` and lowest ``z``), or its height above the
+    floor.  That is what rules out the samples over the chamfer that do not touch it."""
     excess = np.abs(middle) - spread - part.size
     bound = np.maximum(np.maximum(excess[..., 0], excess[..., 1]), excess[..., 2])  # <= d_box
     floor = min(part.depth, 2.0 * part.size[2]) - part.size[2]  # the floor below the box centre
     rho = np.hypot(np.abs(middle[..., 0]) + spread[..., 0], np.abs(middle[..., 1]) + spread[..., 1])
-    clearance = np.minimum(0.5 * part.diameter - rho, middle[..., 2] - spread[..., 2] + floor)
+    lowest = middle[..., 2] - spread[..., 2]
+    radial = 0.5 * part.diameter - rho
+    if part.chamfer_width > 0.0 and 0.0 < part.chamfer_angle < 0.5 * np.pi:
+        tan = np.tan(part.chamfer_angle)
+        height = part.chamfer_width / tan
+        # the line at the box's lowest z (hole frame: the box centre is size_z below the top)
+        line = 0.5 * part.diameter + (lowest - part.size[2] + height) * tan - rho
+        radial = np.where(line > 0.0, np.maximum(radial, line * np.cos(part.chamfer_angle)), radial)
+    clearance = np.minimum(radial, lowest + floor)
     return np.maximum(bound, clearance)
 
 

@@ -7,8 +7,11 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from dexlang.compiled.ir import HoleBlock, ObjectDef, ShapeKind, TablePlane, Transform
+from dexlang.runtime import world
 from dexlang.runtime.world import (
     World,
+    _box_centre,
+    _lower_bounds,
     actual_environment,
     hole_block_signed_distance,
     object_surface_samples,
@@ -247,6 +250,47 @@ def test_contact_only_is_exact_where_the_peg_touches(x, y, dz, tilt, hole):
     np.testing.assert_allclose(culled.normal[touching], exact.normal[touching], rtol=0, atol=1e-15)
     assert np.all(culled.depth[~touching] <= 0.0)
     assert np.all(culled.depth[~touching] >= exact.depth[~touching] - 1e-15)  # a bound on the clearance
+
+
+HOLE60_THROUGH = HoleBlock(
+    "through", HOLE.pose, 0.0162, 0.08, 0.004, np.deg2rad(60), np.array([0.05, 0.05, 0.03]), 1e4, 0.3
+)
+
+
+@settings(max_examples=200)
+@given(
+    st.lists(st.floats(-0.016, 0.016), min_size=2, max_size=2),
+    st.floats(-0.012, 0.004),
+    st.lists(st.floats(0.0, 0.003), min_size=3, max_size=3),
+    st.sampled_from([HOLE, HOLE30, HOLE60_THROUGH]),
+)
+def test_the_culling_bound_is_below_the_signed_distance_everywhere_in_its_box(xy, z, spread, hole):
+    """The lower bound of a box (the chamfer's line included) is at most the exact signed
+    distance at every point of a grid over the box, near the mouth, the chamfer and the bore."""
+    middle_hole = np.array([xy[0], xy[1], z])
+    spread = np.array(spread)
+    bound = _lower_bounds(hole, (middle_hole - _box_centre(hole))[None], spread[None])[0]
+    g = np.linspace(-1.0, 1.0, 5)
+    grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+    sdf = hole_block_signed_distance(hole, middle_hole + grid * spread)[0]
+    assert bound <= sdf.min() + 1e-15
+
+
+def test_a_peg_over_the_chamfer_that_does_not_touch_it_is_not_probed(monkeypatch):
+    """The peg 1.5 mm off the axis, its tip 1 mm into the mouth: its rim is beyond the bore's
+    radius, but on the axis side of the chamfer (0.4 mm from it): no sample is probed."""
+    probed = []
+    exact = world.hole_block_signed_distance
+    monkeypatch.setattr(
+        world, "hole_block_signed_distance", lambda b, p: probed.append(len(p)) or exact(b, p)
+    )
+    top = HOLE.pose.position[2]
+    position = np.array([[0.0015, 0.0, top + PEG.length / 2 - 0.001]])
+    samples = object_surface_samples(PEG)
+    c = part_contacts(HOLE, PEG, position, np.eye(3)[None], samples, contact_only=True)
+    assert not probed and c.depth[0] < 0.0
+    full = part_contacts(HOLE, PEG, position, np.eye(3)[None], samples)
+    assert -4.3e-4 < full.depth[0] < -4.1e-4  # the gap to the chamfer: (10.1 - 9.5) mm cos 45 deg
 
 
 def test_contact_only_probes_no_sample_far_from_the_block():
