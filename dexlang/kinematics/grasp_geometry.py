@@ -644,18 +644,26 @@ class GraspGeometry:
                 out[g.rows] = np.sqrt(np.maximum(ev_[:, 0], 0.0))
         return out
 
-    def sigma_min_many(self, evs: Sequence[Evaluation]) -> np.ndarray:
-        """:meth:`sigma_min` (S, n) of many evaluations: one eigenvalue call for all of them."""
+    def singular_free(self, evs: Sequence[Evaluation], threshold: float) -> bool:
+        """Whether no finger of any of ``evs`` has ``sigma_min`` below ``threshold`` (sure when
+        True; when False at least one may, and :meth:`sigma_min` tells): the diagonal Gram
+        blocks minus a little more than ``threshold**2`` have a Cholesky factor, one batched
+        call (no eigenvalues).  Every group must have full column rank."""
         if not evs:
-            return np.empty((0, self.n))
+            return True
         if any(g.underdetermined for g in self.groups) or any(ev.system is None for ev in evs):
-            return np.array([self.sigma_min(ev) for ev in evs]).reshape(len(evs), self.n)
-        grams = np.array([self._gram(ev).ravel() for ev in evs]).reshape(len(evs), -1)
-        out = np.empty((len(evs), self.n))
-        for g, blocks in zip(self.groups, self._gram_blocks, strict=True):
-            lam = np.linalg.eigvalsh(grams[:, blocks])
-            out[:, g.rows] = np.sqrt(np.maximum(lam[..., 0], 0.0))
-        return out
+            return False
+        grams = np.array([self._gram(ev) for ev in evs]).reshape(len(evs), -1)
+        # the margin keeps rounding (about 1e-16 of the blocks' norm) from deciding the boundary
+        shift = 1.01 * threshold**2
+        try:
+            for blocks in self._gram_blocks:
+                a = grams[:, blocks]
+                a -= shift * np.eye(a.shape[-1])
+                np.linalg.cholesky(a)
+        except np.linalg.LinAlgError:
+            return False
+        return True
 
     def residual(self, ev: Evaluation) -> np.ndarray:
         """Contact residual (n, 6): point mismatch (fingertip - object, m) and ``n_t + n_o``."""
@@ -687,8 +695,9 @@ class GraspGeometry:
     def make_state(
         self, ev: Evaluation, t: float, twist: np.ndarray, sigma: np.ndarray | None = None
     ) -> KinematicState:
-        """The :class:`KinematicState` of ``ev`` (derived contact data computed on first use)."""
-        return KinematicState(t, twist, self.sigma_min(ev) if sigma is None else sigma, self, ev)
+        """The :class:`KinematicState` of ``ev`` (``sigma`` and the derived contact data computed
+        on first use when not given)."""
+        return KinematicState(t, twist, sigma, self, ev)
 
     def derive(self, states: Sequence[KinematicState]) -> dict[str, Any]:
         """Contact frames ``A_o_i,o``, ``A_t_i,f`` (sec. 3.3), ``gamma_i``, ``A_o,t`` (sec. 3.4),

@@ -20,8 +20,9 @@ loss of reach (the fingertip cannot be brought back onto the object, or the cont
 fingertip hemisphere or the object surface patch); a singular finger (the smallest singular
 value of the dimensionless ``M'_i`` below ``singular_threshold``).  The loss of reach by the
 drift correction is found as the step is made; the other checks do not feed back into the
-integration, and :meth:`RollingIntegrator.run` makes them for all its steps at once (one
-eigenvalue call for every step's ``sigma_min``): the run stops at the same step with the same
+integration, and :meth:`RollingIntegrator.run` makes them for all its steps at once (a
+singular finger ruled out by one batched Cholesky factorisation, the singular values computed
+only where it cannot): the run stops at the same step with the same
 error as a check after every step would, and the states before it are the same.
 """
 
@@ -208,9 +209,11 @@ class RollingIntegrator:
         ):
             self._check_all(ev, sigma, t, step, move)
 
-    def _first_failing(self, evs: list[Evaluation], sigmas: np.ndarray) -> int | None:
+    def _first_failing(self, evs: list[Evaluation]) -> int | None:
         """The index of the first of ``evs`` that fails a check (:meth:`_check`'s conditions,
-        vectorised over the evaluations; ``sigmas`` (S, n) their ``sigma_min``), or None."""
+        vectorised over the evaluations), or None.  The singular values are computed only
+        when the Cholesky test of :meth:`GraspGeometry.singular_free` cannot rule a singular
+        finger out."""
         if not evs:
             return None
         tol = self.limit_tol
@@ -221,7 +224,9 @@ class RollingIntegrator:
         for surface, rows in self.geometry.surface_groups:
             margins = surface.margin(xi[:, rows].reshape(-1, 2)).reshape(len(evs), -1)
             bad |= (margins < 0.0).any(axis=1)
-        bad |= (sigmas < self.singular_threshold).any(axis=1)
+        if not self.geometry.singular_free(evs, self.singular_threshold):
+            sigmas = np.array([self.geometry.sigma_min(ev) for ev in evs])
+            bad |= (sigmas < self.singular_threshold).any(axis=1)
         found = np.flatnonzero(bad)
         return int(found[0]) if found.size else None
 
@@ -432,16 +437,16 @@ class RollingIntegrator:
                     evs.append(ev)
         except Exception as err:  # the steps before it are checked first: an earlier failure wins
             failure = err
-        sigmas = self.geometry.sigma_min_many(evs)
-        bad = self._first_failing(evs, sigmas)
+        bad = self._first_failing(evs)
         count = len(evs) if bad is None else bad
+        g = self.geometry
         states = [start] + [
-            self.geometry.make_state(evs[k], float(times[k + 1]), poses.twists[k + 1], sigmas[k])
-            for k in range(count)
+            g.make_state(evs[k], float(times[k + 1]), poses.twists[k + 1]) for k in range(count)
         ]
         if bad is not None:
             try:
-                self._check_all(evs[bad], sigmas[bad], float(times[bad + 1]), step_offset + bad + 1, move)
+                sigma = g.sigma_min(evs[bad])
+                self._check_all(evs[bad], sigma, float(times[bad + 1]), step_offset + bad + 1, move)
             except PhysicsError as err:
                 failure = err
             else:  # pragma: no cover - the vectorised and the full check ask the same

@@ -69,18 +69,20 @@ class KinematicState:
       finger of the hand;
     * ``jacobians``: per contact, the (6, jno) Jacobian of the fingertip body point at the
       contact (linear rows 0-2, angular rows 3-5, hand frame);
-    * ``sigma_min`` (n,): the smallest singular value of each finger's dimensionless ``M'_i``.
+    * ``sigma_min`` (n,): the smallest singular value of each finger's dimensionless ``M'_i``
+      (computed on first access when the state was made without it: a run decides that no
+      step is singular without the singular values themselves).
     """
 
     __slots__ = (
         "_derived",
+        "_sigma_min",
         "cache",
         "eta",
         "geometry",
         "object_position",
         "object_rotation",
         "q",
-        "sigma_min",
         "t",
         "twist",
         "xi",
@@ -90,7 +92,7 @@ class KinematicState:
         self,
         t: float,
         twist: np.ndarray,
-        sigma_min: np.ndarray,
+        sigma_min: np.ndarray | None,
         geometry: GraspGeometry,
         cache: Evaluation,
     ) -> None:
@@ -101,10 +103,17 @@ class KinematicState:
         self.object_position = cache.position
         self.object_rotation = cache.rotation
         self.twist = np.asarray(twist, dtype=float)
-        self.sigma_min = sigma_min
+        self._sigma_min = sigma_min
         self.geometry = geometry
         self.cache = cache
         self._derived: tuple[dict[str, Any], int] | None = None  # (derivation's arrays, row)
+
+    @property
+    def sigma_min(self) -> np.ndarray:
+        """(n,) the smallest singular value of each finger's dimensionless ``M'_i``."""
+        if self._sigma_min is None:
+            self._sigma_min = self.geometry.sigma_min(self.cache)
+        return self._sigma_min
 
     # ------------------------------------------------------------------ bookkeeping
     @property

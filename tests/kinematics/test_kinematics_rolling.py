@@ -181,6 +181,29 @@ def test_singular_finger_is_reported(karlsruhe_model: HandModel) -> None:
     assert e.finger == "f1" and e.step == 7 and e.time == 0.0 and e.value < 1e-3
 
 
+def test_the_cholesky_test_rules_out_a_singular_finger_exactly_where_the_singular_values_do(
+    karlsruhe_model: HandModel,
+) -> None:
+    """singular_free(evs, thr) is True only when every sigma_min >= thr: just below a state's
+    smallest sigma it holds, just above it (0.1 %) it does not, and a stretched finger fails."""
+    obj, grasp = peg(), side_grasp()
+    s0 = start(karlsruhe_model, obj, grasp)
+    geometry = RollingIntegrator(karlsruhe_model, obj, grasp).geometry
+    least = float(s0.sigma_min.min())
+    assert geometry.singular_free([s0.cache], 0.99 * least)
+    assert not geometry.singular_free([s0.cache], 1.001 * least)
+    assert not geometry.singular_free([s0.cache, s0.cache], 1.001 * least)
+    hm = karlsruhe_model
+    q = hm.neutral()
+    q[0:3] = [0.0, 0.5, 0.0]
+    c, rot = hm.fingertip_pose(q, 0)
+    d = rot[:, 0]
+    ball = sphere_object(0.02, c + 0.03 * d)
+    one = GraspDef("one", (contact("f1", "sphere", (np.arctan2(-d[1], -d[0]), np.arcsin(-d[2]))),))
+    stretched = start(hm, ball, one)
+    assert not RollingIntegrator(hm, ball, one).geometry.singular_free([stretched.cache], 1e-3)
+
+
 def test_approaching_singularity_stops_before_nans(karlsruhe_model: HandModel) -> None:
     hm = karlsruhe_model
     q = hm.neutral()
