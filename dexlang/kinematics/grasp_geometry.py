@@ -442,8 +442,8 @@ class GraspGeometry:
         # The scatter's sources side by side: each group's K Q, then ht, h_o and J.
         np.matmul(tip_h, tip4, out=ht)  # hand frame [[p_c, n_t, A_f dn/de1, A_f dn/de2], [1, 0, 0, 0]]
         np.dot(rotation, obj_2d, out=h_o_2d)  # hand-frame [A r, A J_r, A n, A J_n]
-        jflat = data.J.ravel(order="F")  # (6, nv) column-major: a view, J[r, c] at 6 c + r
-        j_dst[:] = jflat
+        jflat = j_dst  # J (6, nv) column-major, J[r, c] at 6 c + r
+        np.copyto(j_dst.reshape(-1, 6), data.J.T)
         for g, kidx, ksign, part, qm in zip(self.groups, self._kidx, self._ksign, parts, qms, strict=True):
             # [S(w_j) | v_j] [p_c; 1] = J_c column, [S(w_j) | v_j] [n_t; 0] = -S(n_t) w_j
             np.matmul(jflat[kidx] * ksign, ht[g.rows][:, :, 0:2] if qm is None else qm, out=part)

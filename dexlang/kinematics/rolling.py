@@ -161,8 +161,13 @@ class RollingIntegrator:
         return g.make_state(ev, t, twist, sigma)
 
     def _residual_size(self, ev: Evaluation) -> tuple[float, float]:
-        res = np.abs(self.geometry.residual(ev)).reshape(-1, 2, 3).max(axis=(0, 2))
-        return float(res[0]), float(res[1])
+        """The largest point mismatch (m) and normal mismatch ``|n_t + n_o|`` component of the
+        contacts (:meth:`GraspGeometry.residual`); NaN when any is not finite."""
+        points = (ev.tip_point - ev.obj_point).ravel().tolist()
+        normals = (ev.tip_normal + ev.obj_normal).ravel().tolist()
+        if not (all(map(math.isfinite, points)) and all(map(math.isfinite, normals))):
+            return math.nan, math.nan
+        return max(map(abs, points)), max(map(abs, normals))
 
     def _correct(self, ev: Evaluation, t: float, step: int | None, move: int | None) -> Evaluation:
         g = self.geometry
