@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -75,31 +76,102 @@ class FingerGroup:
     all_rows: bool  # the group holds every contact (no row selection needed)
 
 
-@dataclass(eq=False, slots=True)
 class Evaluation:
-    """Geometry and the rolling system at one configuration and object pose (all contacts)."""
+    """Geometry and the rolling system at one configuration and object pose (all contacts).
 
-    q: np.ndarray
-    eta: np.ndarray
-    xi: np.ndarray
-    position: np.ndarray
-    rotation: np.ndarray
-    tip_pos: np.ndarray  # (n, 3) C_f origins of the contact fingers
-    tip_rot: np.ndarray  # (n, 3, 3)
-    tip_pack: np.ndarray  # (n, 3, 3) [n_t, dn_t/de1, dn_t/de2] in C_f
-    tip_normal: np.ndarray  # (n, 3) hand
-    tip_point: np.ndarray  # (n, 3) hand, contact point on the fingertip
-    obj_pack: np.ndarray  # (n, 3, 6) object surface pack in C_o
-    obj_point: np.ndarray  # (n, 3) hand, contact point on the object
-    obj_vec: np.ndarray  # (n, 3) A_o o r_o_i,o (hand-frame vector from the object origin)
-    obj_normal: np.ndarray  # (n, 3) hand
-    skews: np.ndarray  # (2, n, 3, 3): S(A_o r_o), S(n_o) for R'
-    lin: list[np.ndarray]  # per group (n_g, 3, jno) contact-point linear Jacobian
-    ang: list[np.ndarray]  # per group (n_g, 3, jno) angular Jacobian
-    M: list[np.ndarray]  # per group (n_g, 9, jno + 4), in SI
-    system: np.ndarray | None = None  # (9 n, cols + 6): block-diagonal M' (SI) and R' stacked
-    gram: np.ndarray | None = None  # the dimensionless system's Gram matrix, once computed
-    y: np.ndarray | None = None  # the stacked (q, eta, xi) when q, eta, xi are views of it
+    Holds the arrays the grasp's system was filled into (:meth:`GraspGeometry._system`: the
+    packs, the scatter's sources, the stacked system and the fingertip placements) and makes
+    the named views of them on first access, through the grasp's layout (the same views that
+    :meth:`GraspGeometry.derive` makes of many evaluations at once).
+    """
+
+    def __init__(
+        self,
+        geometry: GraspGeometry,
+        q: np.ndarray,
+        eta: np.ndarray,
+        xi: np.ndarray,
+        position: np.ndarray,
+        rotation: np.ndarray,
+        raw: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+        y: np.ndarray | None,
+    ) -> None:
+        self.geometry = geometry
+        self.q, self.eta, self.xi = q, eta, xi
+        self.position, self.rotation = position, rotation
+        self.packs, self.src, self.buf, self.tip_h = raw  # (34 n,), (src,), (buf,), (n, 4, 4)
+        self.y = y  # the stacked (q, eta, xi) when q, eta, xi are views of it
+        self.gram: np.ndarray | None = None  # the dimensionless system's Gram matrix, once computed
+
+    @cached_property
+    def tip_pos(self) -> np.ndarray:
+        """(n, 3) ``C_f`` origins of the contact fingers."""
+        return self.tip_h[:, :3, 3]
+
+    @cached_property
+    def tip_rot(self) -> np.ndarray:
+        """(n, 3, 3) ``C_f`` orientations."""
+        return self.tip_h[:, :3, :3]
+
+    @cached_property
+    def tip_pack(self) -> np.ndarray:
+        """(n, 3, 3) ``[n_t, dn_t/de1, dn_t/de2]`` in ``C_f``."""
+        return self.geometry._tip4(self.packs)[:, :3, 1:4]
+
+    @cached_property
+    def tip_normal(self) -> np.ndarray:
+        """(n, 3) the fingertip normal, hand frame."""
+        return self.geometry._ht(self.src)[:, :3, 1]
+
+    @cached_property
+    def tip_point(self) -> np.ndarray:
+        """(n, 3) the contact point on the fingertip, hand frame."""
+        return self.geometry._ht(self.src)[:, :3, 0]
+
+    @cached_property
+    def obj_pack(self) -> np.ndarray:
+        """(n, 3, 6) the object surface pack in ``C_o``."""
+        return self.geometry._obj_pack(self.packs)
+
+    @cached_property
+    def obj_vec(self) -> np.ndarray:
+        """(n, 3) ``A_o o r_o_i,o``, the hand-frame vector from the object origin."""
+        return self.geometry._h_o(self.src)[:, :, 0]
+
+    @cached_property
+    def obj_point(self) -> np.ndarray:
+        """(n, 3) the contact point on the object, hand frame."""
+        return self.position + self.obj_vec
+
+    @cached_property
+    def obj_normal(self) -> np.ndarray:
+        """(n, 3) the object's outward normal, hand frame."""
+        return self.geometry._h_o(self.src)[:, :, 3]
+
+    @cached_property
+    def skews(self) -> np.ndarray:
+        """(2, n, 3, 3) ``S(A_o r_o)``, ``S(n_o)`` for ``R'``."""
+        return self.geometry._skews(self.buf)
+
+    @cached_property
+    def lin(self) -> list[np.ndarray]:
+        """Per group (n_g, 3, jno): the contact point's linear Jacobian."""
+        return self.geometry._lins(self.src)
+
+    @cached_property
+    def ang(self) -> list[np.ndarray]:
+        """Per group (n_g, 3, jno): the angular Jacobian."""
+        return self.geometry._angs(self.buf)
+
+    @cached_property
+    def M(self) -> list[np.ndarray]:  # noqa: N802 - the report's name
+        """Per group (n_g, 9, jno + 4): ``M'_i`` in SI."""
+        return [self.buf[idx] for idx in self.geometry._m_index]
+
+    @cached_property
+    def system(self) -> np.ndarray:
+        """(9 n, cols + 6): the block-diagonal ``M'`` (SI) and the ``R'`` stacked."""
+        return self.geometry._system_of(self.buf)
 
 
 class GraspGeometry:
@@ -423,10 +495,9 @@ class GraspGeometry:
         pin.computeJointJacobians(model, data, q)
         ufp = pin.updateFramePlacement
         tip_h = np.array([ufp(model, data, f).homogeneous for f in self._tip_frames])  # C_f in C_h
-        # The stages' systems are consumed at once: they reuse one workspace.
-        packs, src, buf, tip4, obj_pack, obj_2d, ht, h_o, h_o_2d, j_dst, parts, qms = (
-            self._ws if scaled else self._workspace()
-        )
+        # Every system is filled into one workspace: a stage's is consumed at once, an
+        # evaluation copies its arrays (_evaluation).
+        packs, src, buf, tip4, obj_pack, obj_2d, ht, h_o, h_o_2d, j_dst, parts, qms = self._ws
         f = self._f
         np.cos(z, out=self._f_cos)
         np.sin(z, out=self._f_sin)
@@ -461,27 +532,70 @@ class GraspGeometry:
         packs = np.empty(34 * n)
         src = np.empty(self._src_len)
         buf = np.empty(self._buf_size)
-        ht = src[self._src_ht : self._src_ht + 16 * n].reshape(n, 4, 4)
-        obj_2d = packs[16 * n :].reshape(3, 6 * n)
-        h_o_2d = src[self._src_ho : self._src_ho + 18 * n].reshape(3, 6 * n)
-        parts = [
-            src[o : o + shape[0] * shape[1] * 2].reshape(shape[0], shape[1], 2)
-            for o, shape in self._src_parts
-        ]
+        ht = self._ht(src)
         return (
             packs,
             src,
             buf,
-            packs[: 16 * n].reshape(n, 4, 4),
-            obj_2d.reshape(3, n, 6).transpose(1, 0, 2),
-            obj_2d,
+            self._tip4(packs),
+            self._obj_pack(packs),
+            packs[16 * n :].reshape(3, 6 * n),
             ht,
-            h_o_2d.reshape(3, n, 6).transpose(1, 0, 2),
-            h_o_2d,
+            self._h_o(src),
+            src[self._src_ho : self._src_ho + 18 * n].reshape(3, 6 * n),
             src[self._src_j :],
-            parts,
+            self._parts(src),
             [ht[:, :, 0:2] if g.all_rows else None for g in self.groups],
         )
+
+    # The layout of the system's arrays: views of one evaluation's (packs (34 n,), src, buf) or,
+    # with leading axes, of many stacked (derive).
+    def _tip4(self, packs: np.ndarray) -> np.ndarray:
+        """(..., n, 4, 4) the fingertip packs (rows 0-2 ``[r n, n, dn/de1, dn/de2]``)."""
+        return packs[..., : 16 * self.n].reshape(packs.shape[:-1] + (self.n, 4, 4))
+
+    def _obj_pack(self, packs: np.ndarray) -> np.ndarray:
+        """(..., n, 3, 6) the object packs ``[r, J_r, n, J_n]`` in ``C_o``."""
+        n = self.n
+        return np.swapaxes(packs[..., 16 * n :].reshape(packs.shape[:-1] + (3, n, 6)), -3, -2)
+
+    def _ht(self, src: np.ndarray) -> np.ndarray:
+        """(..., n, 4, 4) hand-frame ``[[p_c, n_t, A_f dn/de1, A_f dn/de2], [1, 0, 0, 0]]``."""
+        return src[..., self._src_ht : self._src_ht + 16 * self.n].reshape(src.shape[:-1] + (self.n, 4, 4))
+
+    def _h_o(self, src: np.ndarray) -> np.ndarray:
+        """(..., n, 3, 6) hand-frame ``[A r, A J_r, A n, A J_n]``."""
+        n, o = self.n, self._src_ho
+        return np.swapaxes(src[..., o : o + 18 * n].reshape(src.shape[:-1] + (3, n, 6)), -3, -2)
+
+    def _parts(self, src: np.ndarray) -> list[np.ndarray]:
+        """Per group (..., n_g, 3 jno, 2) the products ``K Q``."""
+        return [
+            src[..., o : o + a * b * 2].reshape(src.shape[:-1] + (a, b, 2)) for o, (a, b) in self._src_parts
+        ]
+
+    def _lins(self, src: np.ndarray) -> list[np.ndarray]:
+        """Per group (..., n_g, 3, jno) the contact point's linear Jacobian."""
+        return [
+            np.swapaxes(p.reshape(p.shape[:-3] + (p.shape[-3], g.jno, 3, 2))[..., 0], -1, -2)
+            for p, g in zip(self._parts(src), self.groups, strict=True)
+        ]
+
+    def _angs(self, buf: np.ndarray) -> list[np.ndarray]:
+        """Per group (..., n_g, 3, jno) the angular Jacobian."""
+        return [
+            buf[..., o : o + g.v_index.shape[0] * 3 * g.jno].reshape(buf.shape[:-1] + (-1, 3, g.jno))
+            for g, o in zip(self.groups, self._off_ang, strict=True)
+        ]
+
+    def _skews(self, buf: np.ndarray) -> np.ndarray:
+        """(..., 2, n, 3, 3) ``S(A_o r_o)``, ``S(n_o)``."""
+        n = self.n
+        return buf[..., self._off_skew : self._off_skew + 18 * n].reshape(buf.shape[:-1] + (2, n, 3, 3))
+
+    def _system_of(self, buf: np.ndarray) -> np.ndarray:
+        """(..., 9 n, nt) the stacked system."""
+        return buf[..., : 9 * self.n * self._nt].reshape(buf.shape[:-1] + (9 * self.n, self._nt))
 
     def evaluate(
         self, q: np.ndarray, eta: np.ndarray, xi: np.ndarray, position: np.ndarray, rotation: np.ndarray
@@ -505,41 +619,10 @@ class GraspGeometry:
         rotation: np.ndarray,
         y: np.ndarray | None,
     ) -> Evaluation:
-        tip_h, tip4, ht, obj_pack, h_o, parts, buf = self._system(q, z, position, rotation)
-        n = self.n
-        obj_vec = h_o[:, :, 0]
-        ms = [buf[idx] for idx in self._m_index]
-        lins = [
-            p.reshape(-1, g.jno, 3, 2)[..., 0].transpose(0, 2, 1)
-            for p, g in zip(parts, self.groups, strict=True)
-        ]
-        angs = [
-            buf[o : o + g.v_index.shape[0] * 3 * g.jno].reshape(-1, 3, g.jno)
-            for g, o in zip(self.groups, self._off_ang, strict=True)
-        ]
-        skews = buf[self._off_skew : self._off_skew + 18 * n].reshape(2, n, 3, 3)
+        tip_h = self._system(q, z, position, rotation)[0]
+        packs, src, buf = self._ws[:3]
         return Evaluation(
-            q,
-            eta,
-            xi,
-            position,
-            rotation,
-            tip_h[:, :3, 3],
-            tip_h[:, :3, :3],
-            tip4[:, :3, 1:4],
-            ht[:, :3, 1],
-            ht[:, :3, 0],
-            obj_pack,
-            position + obj_vec,
-            obj_vec,
-            h_o[:, :, 3],
-            skews,
-            lins,
-            angs,
-            ms,
-            buf[: 9 * n * self._nt].reshape(9 * n, self._nt),
-            None,
-            y,
+            self, q, eta, xi, position, rotation, (packs.copy(), src.copy(), buf.copy(), tip_h), y
         )
 
     def _stage_rates(
@@ -708,28 +791,34 @@ class GraspGeometry:
         hand = self.hand
         evs = [st.cache for st in states]
         big, n = len(evs), self.n
-        obj_n = np.array([e.obj_pack[:, :, 3] for e in evs]).reshape(-1, 3)
-        tip_n = np.array([e.tip_pack[:, :, 0] for e in evs]).reshape(-1, 3)
+        # the evaluations' arrays stacked, and the views of them for all at once
+        packs = np.array([e.packs for e in evs])
+        src = np.array([e.src for e in evs])
+        buf = np.array([e.buf for e in evs])
+        tip_h = np.array([e.tip_h for e in evs])
+        obj_pack = self._obj_pack(packs)
+        h_o = self._h_o(src)
+        obj_n = obj_pack[..., 3].reshape(-1, 3)
+        tip_n = self._tip4(packs)[..., :3, 1].reshape(-1, 3)
         frames = normal_frames(np.concatenate([obj_n, tip_n])).reshape(2, big, n, 3, 3)
         a_oi, a_ti = frames[0], frames[1]
         rot = np.array([e.rotation for e in evs])
-        tip_rot = np.array([e.tip_rot for e in evs])
-        tip_pos = np.array([e.tip_pos for e in evs])
+        tip_rot = np.ascontiguousarray(tip_h[..., :3, :3])
+        tip_pos = np.ascontiguousarray(tip_h[..., :3, 3])
         x_o = a_oi[..., 0] @ rot.transpose(0, 2, 1)
         ht = tip_rot @ a_ti
         gamma = contact_angles(ht[..., 0].reshape(-1, 3), ht[..., 1].reshape(-1, 3), x_o.reshape(-1, 3))
         a_ot = contact_rotation_ot(gamma).reshape(big, n, 3, 3)
         gamma = gamma.reshape(big, n)
-        obj_point = np.array([e.obj_point for e in evs])
-        tip_point = np.array([e.tip_point for e in evs])
-        obj_normal = np.array([e.obj_normal for e in evs])
+        position = np.array([e.position for e in evs])
+        obj_point = position[:, None, :] + h_o[..., 0]
+        tip_point = np.ascontiguousarray(self._ht(src)[..., :3, 0])
+        obj_normal = np.ascontiguousarray(h_o[..., 3])
         gap = ((tip_pos - obj_point) * obj_normal).sum(axis=2) - self.radius
         d = tip_point - obj_point
         mismatch = np.sqrt((d * d).sum(axis=2))
         jacobians: list[np.ndarray] = [np.empty(0)] * n
-        for gi, g in enumerate(self.groups):
-            lin = np.array([e.lin[gi] for e in evs])
-            ang = np.array([e.ang[gi] for e in evs])
+        for g, lin, ang in zip(self.groups, self._lins(src), self._angs(buf), strict=True):
             jac = np.concatenate([lin, ang], axis=2)  # (big, n_g, 6, jno)
             for j, r in enumerate(np.arange(n)[g.rows]):
                 jacobians[int(r)] = jac[:, j]
@@ -755,12 +844,12 @@ class GraspGeometry:
             "q": np.array([e.q for e in evs]),
             "eta": np.array([e.eta for e in evs]),
             "xi": np.array([e.xi for e in evs]),
-            "object_position": np.array([e.position for e in evs]),
+            "object_position": position,
             "object_rotation": rot,
             "contact_points": obj_point,
             "normals": obj_normal,
             "tip_centers": tip_pos,
-            "contact_points_object": np.array([e.obj_pack[:, :, 0] for e in evs]),
+            "contact_points_object": np.ascontiguousarray(obj_pack[..., 0]),
         }
 
 
