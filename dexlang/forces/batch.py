@@ -146,7 +146,7 @@ def _assemble(
     (``inverse``: ``(G*, rank)`` for this layout when known already)."""
     pos, rot = base.positions, base.rotations
     g_star, rank = inverse or right_inverse(base.g, column_scale=layout.column_scale, length=base.length)
-    n, basis_name, ndim = internal_basis(base.g, pos, rot, layout, prefer=base.basis_preference)
+    n, basis_name, ndim = internal_basis(base.g, pos, rot, layout, prefer=base.basis_preference, rank=rank)
     n_star = basis_pseudo_inverse(n, layout.metric) if ndim else np.zeros((base.steps, 0, layout.ncomp))
     system = robust_system(h, gvec, n, g_star, verts, metric=layout.metric)
     return replace(

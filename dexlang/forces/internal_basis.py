@@ -57,13 +57,24 @@ def internal_basis(
     rotations: np.ndarray,
     layout: ContactLayout,
     prefer: str = "pairwise-squeeze",
+    rank: np.ndarray | None = None,
 ) -> tuple[np.ndarray, str, int]:
     """``(N, basis_name, ndim)`` for a batch of grips ``G`` (S, 6, m).
 
     The squeeze basis is used when ``prefer == "pairwise-squeeze"``, every contact is PF, the
     number of pairs equals ``ndim`` and the squeezes have full rank ``ndim`` at every step;
-    otherwise the orthonormal basis."""
-    n_orth, ndim = null_space(g, column_scale=layout.column_scale, length=grip_length(positions))
+    otherwise the orthonormal basis.  ``rank`` (S,): the grips' rank in the layout's scales
+    when known already (:func:`~dexlang.forces.grip.right_inverse` gives it); then the null
+    space's own decomposition is made only for the orthonormal basis."""
+
+    def orthonormal() -> tuple[np.ndarray, int]:
+        return null_space(g, column_scale=layout.column_scale, length=grip_length(positions))
+
+    n_orth = None
+    if rank is not None and rank.size and (rank == rank.flat[0]).all():
+        ndim = np.asarray(g).shape[-1] - int(rank.flat[0])
+    else:  # the null space's own rank (it refuses ranks that differ between steps)
+        n_orth, ndim = orthonormal()
     specs = layout.specs
     fno = len(specs)
     if (
@@ -77,6 +88,8 @@ def internal_basis(
         sv = np.linalg.svd(sq, compute_uv=False)
         if np.all(sv[..., -1] > 1e-8 * sv[..., 0]):
             return sq, "pairwise-squeeze", ndim
+    if n_orth is None:
+        n_orth, ndim = orthonormal()
     return n_orth, "orthonormal", ndim
 
 

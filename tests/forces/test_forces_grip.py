@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from dexlang.contacts import ContactSpec
 from dexlang.forces import StepGeometry, solve_step
 from dexlang.forces.examples import frame_from_normal, peg_force_area, peg_grasp, random_grasp
-from dexlang.forces.grip import RCOND, ContactLayout, grip_matrix, null_space, right_inverse
+from dexlang.forces.grip import RCOND, ContactLayout, grip_length, grip_matrix, null_space, right_inverse
 from dexlang.forces.internal_basis import internal_basis, pair_list
 from dexlang.forces.transforms import wrench_transform
 from dexlang.rotations import skew
@@ -69,6 +69,11 @@ def test_null_space_dimension_and_squeeze(seed, fno, sf):
     assert name == ("pairwise-squeeze" if (not sf and fno in (2, 3, 4)) else "orthonormal")
     assert np.abs(g @ nb).max() < 1e-12
     assert np.linalg.matrix_rank(nb[0]) == ndim
+    # with the rank the right inverse found (the batch's path), the same basis
+    rank_g = right_inverse(g, column_scale=lay.column_scale, length=grip_length(pos))[1]
+    nr, name_r, nd_r = internal_basis(g, pos, rot, lay, rank=rank_g)
+    assert (name_r, nd_r) == (name, nd2)
+    np.testing.assert_array_equal(nr, nb)
 
 
 @settings(max_examples=30, deadline=None)
