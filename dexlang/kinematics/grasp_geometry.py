@@ -32,7 +32,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -80,10 +79,31 @@ class Evaluation:
     """Geometry and the rolling system at one configuration and object pose (all contacts).
 
     Holds the arrays the grasp's system was filled into (:meth:`GraspGeometry._system`: the
-    packs, the scatter's sources, the stacked system and the fingertip placements) and makes
-    the named views of them on first access, through the grasp's layout (the same views that
-    :meth:`GraspGeometry.derive` makes of many evaluations at once).
+    packs, the scatter's sources, the stacked system and the fingertip placements); what every
+    step reads is viewed at once, the rest on access, through the grasp's layout (the same
+    views that :meth:`GraspGeometry.derive` makes of many evaluations at once).
     """
+
+    __slots__ = (
+        "buf",
+        "eta",
+        "geometry",
+        "gram",
+        "obj_normal",
+        "obj_point",
+        "obj_vec",
+        "packs",
+        "position",
+        "q",
+        "rotation",
+        "src",
+        "system",
+        "tip_h",
+        "tip_normal",
+        "tip_point",
+        "xi",
+        "y",
+    )
 
     def __init__(
         self,
@@ -102,76 +122,54 @@ class Evaluation:
         self.packs, self.src, self.buf, self.tip_h = raw  # (34 n,), (src,), (buf,), (n, 4, 4)
         self.y = y  # the stacked (q, eta, xi) when q, eta, xi are views of it
         self.gram: np.ndarray | None = None  # the dimensionless system's Gram matrix, once computed
+        # what every step reads (the residual, the next step's rates) is made at once
+        ht, h_o = geometry._ht(self.src), geometry._h_o(self.src)
+        self.tip_point = ht[:, :3, 0]  # (n, 3) the contact point on the fingertip, hand frame
+        self.tip_normal = ht[:, :3, 1]  # (n, 3) the fingertip normal, hand frame
+        self.obj_vec = h_o[:, :, 0]  # (n, 3) A_o o r_o_i,o, hand-frame vector from the object origin
+        self.obj_point = position + self.obj_vec  # (n, 3) the contact point on the object, hand frame
+        self.obj_normal = h_o[:, :, 3]  # (n, 3) the object's outward normal, hand frame
+        self.system = geometry._system_of(self.buf)  # (9 n, cols + 6): M' (SI) and R' stacked
 
-    @cached_property
+    @property
     def tip_pos(self) -> np.ndarray:
         """(n, 3) ``C_f`` origins of the contact fingers."""
         return self.tip_h[:, :3, 3]
 
-    @cached_property
+    @property
     def tip_rot(self) -> np.ndarray:
         """(n, 3, 3) ``C_f`` orientations."""
         return self.tip_h[:, :3, :3]
 
-    @cached_property
+    @property
     def tip_pack(self) -> np.ndarray:
         """(n, 3, 3) ``[n_t, dn_t/de1, dn_t/de2]`` in ``C_f``."""
         return self.geometry._tip4(self.packs)[:, :3, 1:4]
 
-    @cached_property
-    def tip_normal(self) -> np.ndarray:
-        """(n, 3) the fingertip normal, hand frame."""
-        return self.geometry._ht(self.src)[:, :3, 1]
-
-    @cached_property
-    def tip_point(self) -> np.ndarray:
-        """(n, 3) the contact point on the fingertip, hand frame."""
-        return self.geometry._ht(self.src)[:, :3, 0]
-
-    @cached_property
+    @property
     def obj_pack(self) -> np.ndarray:
         """(n, 3, 6) the object surface pack in ``C_o``."""
         return self.geometry._obj_pack(self.packs)
 
-    @cached_property
-    def obj_vec(self) -> np.ndarray:
-        """(n, 3) ``A_o o r_o_i,o``, the hand-frame vector from the object origin."""
-        return self.geometry._h_o(self.src)[:, :, 0]
-
-    @cached_property
-    def obj_point(self) -> np.ndarray:
-        """(n, 3) the contact point on the object, hand frame."""
-        return self.position + self.obj_vec
-
-    @cached_property
-    def obj_normal(self) -> np.ndarray:
-        """(n, 3) the object's outward normal, hand frame."""
-        return self.geometry._h_o(self.src)[:, :, 3]
-
-    @cached_property
+    @property
     def skews(self) -> np.ndarray:
         """(2, n, 3, 3) ``S(A_o r_o)``, ``S(n_o)`` for ``R'``."""
         return self.geometry._skews(self.buf)
 
-    @cached_property
+    @property
     def lin(self) -> list[np.ndarray]:
         """Per group (n_g, 3, jno): the contact point's linear Jacobian."""
         return self.geometry._lins(self.src)
 
-    @cached_property
+    @property
     def ang(self) -> list[np.ndarray]:
         """Per group (n_g, 3, jno): the angular Jacobian."""
         return self.geometry._angs(self.buf)
 
-    @cached_property
+    @property
     def M(self) -> list[np.ndarray]:  # noqa: N802 - the report's name
         """Per group (n_g, 9, jno + 4): ``M'_i`` in SI."""
         return [self.buf[idx] for idx in self.geometry._m_index]
-
-    @cached_property
-    def system(self) -> np.ndarray:
-        """(9 n, cols + 6): the block-diagonal ``M'`` (SI) and the ``R'`` stacked."""
-        return self.geometry._system_of(self.buf)
 
 
 class GraspGeometry:
