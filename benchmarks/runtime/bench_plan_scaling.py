@@ -1,11 +1,13 @@
 """The whole plan against its kernels: the report's sec. 7 task from 500 to 100,000 steps (issue 15).
 
-    .venv/bin/python benchmarks/runtime/bench_plan_scaling.py [--factors 1 10 100 200] [--no-dex-run]
+    .venv/bin/python benchmarks/runtime/bench_plan_scaling.py [--factors 1 10 100 200] [--repeat 2] [--no-dex-run]
 
 ``programs/peg_in_hole.dex`` with every move's step divided by a factor (approach 20 ms,
 touch 5 ms, insert 20 ms at factor 1: 513 steps; factor 10: about 5,000; 100: about 50,000;
 200: about 100,000).  Each size is planned in a fresh process (so that its peak memory is its
-own): compile, hand model, plan, JSON written to a file.  Printed per size, in wall time and
+own): compile, hand model, plan, JSON written to a file; ``--repeat`` times, the sizes
+interleaved, keeping per size the run of least CPU time (and for ``dex run`` the least wall
+time).  Printed per size, in wall time and
 in the process's CPU time (on a machine shared with other work the CPU time is the steadier
 measure of what the plan costs): steps, the whole-plan time (compile to written JSON, in the
 process), the breakdown by stage
@@ -241,6 +243,7 @@ def print_verdict(
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--factors", type=float, nargs="+", default=[1, 10, 100, 200])
+    ap.add_argument("--repeat", type=int, default=2, help="plans per size (the least CPU time is kept)")
     ap.add_argument("--no-dex-run", action="store_true", help="skip the dex run whole-process timings")
     ap.add_argument("--child", nargs=2, metavar=("PROGRAM", "OUT"), help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -249,7 +252,10 @@ def main() -> None:
         return
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
-        results = [run_size(f, tmp) for f in args.factors]
+        # each size planned --repeat times, the sizes interleaved; per size the run of least CPU
+        # time (the VM's speed drifts over minutes: interleaving spreads the drift over all sizes)
+        rounds = [[run_size(f, tmp) for f in args.factors] for _ in range(args.repeat)]
+        results = [min(runs, key=lambda r: r["whole_cpu"]) for runs in zip(*rounds, strict=True)]
         print("sec. 7 task (programs/peg_in_hole.dex) with its steps refined, one process per size")
         marginals = {}
         for clock in CLOCKS:
@@ -259,7 +265,8 @@ def main() -> None:
         if not args.no_dex_run:
             print("\nwhole process: python -m dexlang run FILE --json OUT")
             for factor in (1, 4, 20):
-                steps, seconds = dex_run_seconds(factor, tmp)
+                runs = [dex_run_seconds(factor, tmp) for _ in range(args.repeat)]
+                steps, seconds = runs[0][0], min(r[1] for r in runs)
                 goal = "  (goal < 3 s)" if factor == 20 else ""
                 print(f"  steps / {factor:<3g} {steps:>7} steps {seconds:>7.2f} s{goal}")
 
