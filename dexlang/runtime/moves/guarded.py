@@ -32,7 +32,7 @@ if TYPE_CHECKING:
 __all__ = ["GuardedRunner", "GUARD_TIME_TOL", "GUARD_MAX_ITERATIONS", "GUARD_CHUNK"]
 
 GUARD_TIME_TOL = 1e-9  # s, how closely a guard's firing instant is located
-GUARD_CHUNK = 64  # steps integrated before the guard is looked at
+GUARD_CHUNK = 128  # steps integrated before the guard is looked at (at most that many past it)
 GUARD_MAX_ITERATIONS = 60
 
 
