@@ -525,7 +525,7 @@ class GraspGeometry:
         return tip_h, tip4, ht, obj_pack, h_o, parts, buf
 
     def _workspace(self) -> tuple[Any, ...]:
-        """Fresh arrays for :meth:`_system` and the views into them it fills."""
+        """The workspace of :meth:`_system` (made once): its arrays and the views it fills."""
         n = self.n
         packs = np.empty(34 * n)
         src = np.empty(self._src_len)
