@@ -24,6 +24,7 @@ from dexlang.compiler import compile_file, compile_source
 from dexlang.plan import Plan
 from dexlang.repl.core import ReplCore
 from dexlang.runtime import plan_program
+from dexlang.runtime.moves.guarded import GUARD_CHUNK
 from dexlang.semantics.session import Session
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -175,9 +176,11 @@ def test_ctrl_c_during_a_plan_keeps_the_session_and_the_plan_goes_on_as_the_file
     core.feed_line("approach(10 mm)")
     stop_after[0] = 130
     out = core.feed_line("touch()")
+    # the plan sees it when a chunk of the guarded move is recorded: after 130 steps rounded up
+    done = -(-130 // GUARD_CHUNK) * GUARD_CHUNK
     assert out == (
         f"interrupted: the entry was stopped at move 1 (GUARDED_MOVE, line {line_of('GUARDED_MOVE')}), "
-        "step 293, t = 2.96 s; "
+        f"step {101 + done}, t = {2.0 + 0.005 * done:.2f} s; "  # approach: 101 steps, 2 s; touch: 5 ms a step
         "nothing of it is kept, and the session is as it was before it"
     )
     assert (
