@@ -3,8 +3,12 @@
 Each subcommand is registered by a function ``add(subparsers)`` that adds its parser and sets
 ``handler`` (``handler(args) -> int``) as the parser default; :data:`REGISTRARS` lists them, and
 further front ends (``run``, ``repl``, ``preview``) register the same way, e.g.
-``register(dexlang.preview.cli.add_parser)``.  Exit statuses: 0 ok, 1 program errors, 2 usage
-errors.  A :class:`~dexlang.errors.DexError` is printed without a traceback; any other
+``register(dexlang.preview.cli.add_parser)``.  The front ends' registrars are
+:class:`FrontEnd` s, ``module:function`` names imported when their subcommand is built, and
+``dex NAME ...`` builds only the parser of NAME (:func:`build_parser` with ``command``), so that
+a command starts without importing (or building the parsers of) the others; ``dex --help``
+and a command line that does not start with a known command build them all.  Exit statuses:
+0 ok, 1 program errors, 2 usage errors.  A :class:`~dexlang.errors.DexError` is printed without a traceback; any other
 exception is a bug and is reported as an internal error (exit status 3; the traceback only
 with ``DEX_DEBUG=1``).  Paths are checked (:mod:`dexlang.paths`) before any work: inputs
 must exist, outputs must be writable.  Standard output and error never fail on characters
@@ -18,25 +22,51 @@ import os
 import sys
 import traceback
 from collections.abc import Callable, Sequence
+from importlib import import_module
 from pathlib import Path
 from typing import Any, TextIO
 
 from dexlang import __version__
 from dexlang.errors import DexError, UsageError
 
-__all__ = ["main", "build_parser", "register", "REGISTRARS", "summary"]
+__all__ = ["main", "build_parser", "register", "FrontEnd", "REGISTRARS", "summary"]
 
 Registrar = Callable[[Any], Any]
 
 #: Functions that add a subcommand to the ``dex`` parser, in help order.
 REGISTRARS: list[Registrar] = []
 
+#: The registrar of each subcommand whose name is known before it is built.
+_BY_COMMAND: dict[str, Registrar] = {}
 
-def register(registrar: Registrar) -> Registrar:
-    """Add a subcommand registrar (usable as a decorator); each is applied once."""
+
+def register(registrar: Registrar, command: str | None = None) -> Registrar:
+    """Add a subcommand registrar (usable as a decorator); each is applied once.  ``command``
+    (or a :class:`FrontEnd`'s own) names the subcommand it adds: ``dex COMMAND ...`` then builds
+    that registrar's parser alone."""
     if registrar not in REGISTRARS:
         REGISTRARS.append(registrar)
+    command = command or getattr(registrar, "command", None)
+    if command is not None:
+        _BY_COMMAND[command] = registrar
     return registrar
+
+
+class FrontEnd:
+    """The registrar of the subcommand ``command``: the function ``target``
+    (``"package.module:function"``), imported only when the subcommand's parser is built."""
+
+    def __init__(self, command: str, target: str) -> None:
+        self.command = command
+        self.target = target
+
+    def __call__(self, subparsers: Any) -> Any:
+        """Import the registrar and add the subcommand to ``subparsers``."""
+        module, function = self.target.split(":")
+        return getattr(import_module(module), function)(subparsers)
+
+    def __repr__(self) -> str:
+        return f"FrontEnd({self.command!r}, {self.target!r})"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -56,7 +86,6 @@ def _existing(paths: Sequence[str]) -> list[Path]:
 # ---------------------------------------------------------------------- dex check
 
 
-@register
 def add_check(subparsers: Any) -> argparse.ArgumentParser:
     """``dex check FILE...``: check programs and libraries, print ``ok: FILE`` or the errors."""
     parser = subparsers.add_parser(
@@ -130,7 +159,6 @@ def _preflight(analysis: Any, *, kinematics: bool) -> list[str]:
 # ---------------------------------------------------------------------- dex compile
 
 
-@register
 def add_compile(subparsers: Any) -> argparse.ArgumentParser:
     """``dex compile FILE [--json OUT]``: compile a program and print a summary of its moves."""
     parser = subparsers.add_parser(
@@ -213,39 +241,42 @@ def summary(program: Any) -> str:
 
 # ---------------------------------------------------------------------- front ends
 # ``dex run`` (runtime), ``dex grasps``, ``dex sweep``, ``dex repl``, ``dex preview``, ``dex show`` and
-# ``dex lsp``: their registrars import nothing heavy, so ``dex check`` starts without numpy-heavy
-# stages, Dask, Viser or pygls.
+# ``dex lsp``: their registrars import nothing heavy, so ``dex --help`` starts without numpy-heavy
+# stages, Dask, Viser or pygls; and ``dex check`` does not even import them.
 
-from dexlang.grasps.cli import add_parser as _add_grasps  # noqa: E402
-from dexlang.handview.cli import add_parser as _add_show  # noqa: E402
-from dexlang.lsp.cli import add_parser as _add_lsp  # noqa: E402
-from dexlang.preview.cli import add_parser as _add_preview  # noqa: E402
-from dexlang.repl.cli import add_parser as _add_repl  # noqa: E402
-from dexlang.runtime.cli import add_parser as _add_run  # noqa: E402
-from dexlang.sweep.cli import add_parser as _add_sweep  # noqa: E402
-
-register(_add_run)
-register(_add_grasps)
-register(_add_sweep)
-register(_add_repl)
-register(_add_preview)
-register(_add_show)
-register(_add_lsp)
+register(add_check, "check")
+register(add_compile, "compile")
+register(FrontEnd("run", "dexlang.runtime.cli:add_parser"))
+register(FrontEnd("grasps", "dexlang.grasps.cli:add_parser"))
+register(FrontEnd("sweep", "dexlang.sweep.cli:add_parser"))
+register(FrontEnd("repl", "dexlang.repl.cli:add_parser"))
+register(FrontEnd("preview", "dexlang.preview.cli:add_parser"))
+register(FrontEnd("show", "dexlang.handview.cli:add_parser"))
+register(FrontEnd("lsp", "dexlang.lsp.cli:add_parser"))
 
 
 # ---------------------------------------------------------------------- main
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``dex`` parser with every registered subcommand."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``dex`` parser with every registered subcommand, or only with ``command``'s when that
+    is a known subcommand (the parser of ``dex command ...``: the same parse, the same errors,
+    without building the others)."""
     parser = _Parser(
         prog="dex", description="dexlang: task-level programming of dextrous multi-finger robot hands"
     )
     parser.add_argument("--version", action="version", version=f"dexlang {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True, parser_class=_Parser)
-    for registrar in REGISTRARS:
+    only = _BY_COMMAND.get(command) if command is not None else None
+    for registrar in [only] if only is not None else REGISTRARS:
         registrar(subparsers)
     return parser
+
+
+def _command(argv: Sequence[str] | None) -> str | None:
+    """The subcommand a command line starts with (``None`` for ``--help``, ``--version``...)."""
+    words = sys.argv[1:] if argv is None else argv
+    return words[0] if words and not words[0].startswith("-") else None
 
 
 def _tolerant_streams() -> None:
@@ -262,7 +293,7 @@ def main(argv: Sequence[str] | None = None, *, stderr: TextIO | None = None) -> 
     _tolerant_streams()
     err = stderr or sys.stderr
     try:
-        args = build_parser().parse_args(argv)
+        args = build_parser(_command(argv)).parse_args(argv)
         return int(args.handler(args))
     except DexError as exc:
         print(exc.render(), file=err)

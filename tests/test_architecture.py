@@ -19,7 +19,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "dexlang"
 #: The layers from the bottom up; a module may import its own layer and the ones below.
 LAYERS: tuple[tuple[str, frozenset[str]], ...] = (
     # what every stage shares: errors, lines, limits, shown units, colours, the IR and the
-    # declarations of sensors and contact models; rotations, box corners and the unit table
+    # declarations of sensors and contact models; rotations, box corners and the unit table;
+    # the frozen dataclasses of the AST and the IR
     (
         "foundation",
         frozenset(
@@ -39,6 +40,7 @@ LAYERS: tuple[tuple[str, frozenset[str]], ...] = (
                 "rotations",
                 "boxes",
                 "dimensions",
+                "frozen",
             }
         ),
     ),

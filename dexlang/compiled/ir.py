@@ -23,17 +23,21 @@ Decisions the report leaves open, made here:
 * The object frame's origin is the shape's geometric centre; ``com`` is the centre of mass in
   that frame (the report puts ``C_o`` at the centre of mass: with ``com = 0`` they coincide).
   External moments are always about the object frame's origin.
+
+The classes are frozen dataclasses (:func:`dexlang.frozen.frozen`, made at half
+``dataclass``'s import cost), without slots.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, is_dataclass
+from dataclasses import field, fields, is_dataclass
 from enum import Enum
 from typing import Any, Literal
 
 import numpy as np
 
 from dexlang.errors import SourceSpan
+from dexlang.frozen import frozen
 from dexlang.source import line_text, text_of
 
 __all__ = [
@@ -75,7 +79,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class Transform:
     """A rigid transform: ``position`` (3,) in m and ``rotation`` (3, 3) of a child frame in its parent."""
 
@@ -94,7 +98,7 @@ class Transform:
         return m
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class JointDef:
     """A revolute joint (report sec. 3.2, Fig. 3).
 
@@ -109,7 +113,7 @@ class JointDef:
     torque_limits: tuple[float, float]
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class FingerDef:
     """One finger: base transform ``A_b,h``/``h r_b,h`` (report sec. 3.2), joints, tip.
 
@@ -127,7 +131,7 @@ class FingerDef:
     span: SourceSpan | None = None
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class HandDef:
     """A hand: fingers as branches from ``C_h``.
 
@@ -163,7 +167,7 @@ class ShapeKind(str, Enum):
     ELLIPSOID = "ellipsoid"
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class ObjectDef:
     """The manipulated object.
 
@@ -183,7 +187,7 @@ class ObjectDef:
     span: SourceSpan | None = None
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class TablePlane:
     """A table: the half space below the plane through ``point`` with unit upward ``normal``."""
 
@@ -195,7 +199,7 @@ class TablePlane:
     span: SourceSpan | None = None
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class HoleBlock:
     """A block with a chamfered cylindrical hole.
 
@@ -225,7 +229,7 @@ class HoleBlock:
 EnvironmentPart = TablePlane | HoleBlock
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class ContactDef:
     """A pre-selected contact (report sec. 3, 4.1).
 
@@ -253,7 +257,7 @@ class ContactDef:
     ranges: tuple[tuple[float, float], tuple[float, float]] | None = None
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class GraspDef:
     name: str
     contacts: tuple[ContactDef, ...]
@@ -272,7 +276,7 @@ MotionKind = Literal["translate", "rotate", "screw"]
 MotionFrame = Literal["hand", "object"]
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class TimeLaw:
     """How progress ``sigma(t)`` in [0, 1] runs over ``duration`` s.
 
@@ -287,7 +291,7 @@ class TimeLaw:
     accel_fraction: float = 0.25
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class MotionSpec:
     """A screw motion (report sec. 3.1): rotation by ``angle`` about the axis through ``point``
     with unit ``direction``, and translation by ``distance`` along it.
@@ -305,7 +309,7 @@ class MotionSpec:
     time_law: TimeLaw
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class Trajectory:
     """A sampled object trajectory in the hand frame.
 
@@ -320,7 +324,7 @@ class Trajectory:
     twists: np.ndarray
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class ForceArea:
     """A 6-D box of external wrenches on the object (report sec. 5, 7): [fx fy fz mx my mz].
 
@@ -337,7 +341,7 @@ class ForceArea:
     axes: tuple[int, ...]
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class SpectrumRef:
     """``spectrum(...)`` in a force spec: the insertion simulator's reaction spectrum.
 
@@ -351,7 +355,7 @@ class SpectrumRef:
     span: SourceSpan | None = None
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class ForceSpec:
     """The sum of a constant wrench (e.g. the weight), a force area and a spectrum reference.
 
@@ -365,7 +369,7 @@ class ForceSpec:
     spectrum: SpectrumRef | None
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class SensorRef:
     """One sensor reading: a field of a declared sensor kind (:mod:`dexlang.sensors`), e.g.
     ``kind = "contact_force"``, ``field = "normal"``, ``finger = "f1"``; ``joint`` counts from 0."""
@@ -377,7 +381,7 @@ class SensorRef:
     span: SourceSpan | None = None
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class Comparison:
     sensor: SensorRef
     op: Literal["<", "<=", ">", ">="]
@@ -386,7 +390,7 @@ class Comparison:
     span: SourceSpan | None = None
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class BoolOp:
     op: Literal["and", "or"]
     operands: tuple[SensorExpr, ...]
@@ -404,7 +408,7 @@ def condition_text(expr: SensorExpr) -> str:
     )
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class SensorSpec:
     """A guard: its condition, an optional ``timeout`` (s, from the move's start), and whether a
     guard that never holds (or times out) is accepted (``else continue``) instead of an error."""
@@ -414,7 +418,7 @@ class SensorSpec:
     accept_miss: bool = False
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class StiffnessSpec:
     """The compliance law of a COMPLIANT_MOVE.
 
@@ -437,19 +441,19 @@ class MoveKind(str, Enum):
     COMPLIANT = "COMPLIANT_MOVE"
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class FreeSpec:
     """FREE_MOVE (report sec. 2): unconstrained, nothing beyond the motion and force specs."""
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class GuardedSpec:
     """GUARDED_MOVE: the motion under the supervision of ``sensor``."""
 
     sensor: SensorSpec
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class CompliantSpec:
     """COMPLIANT_MOVE: the motion follows the ``stiffness`` law, into ``hole`` when given."""
 
@@ -461,7 +465,7 @@ class CompliantSpec:
 MoveSpec = FreeSpec | GuardedSpec | CompliantSpec
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class Move:
     """One move after task expansion; ``spec`` holds what its kind needs.
 
@@ -485,7 +489,7 @@ class Move:
     grasp_choice: tuple[str, ...] = ()
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class Program:
     """A whole checked and compiled program."""
 

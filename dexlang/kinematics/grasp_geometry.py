@@ -36,7 +36,6 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg.lapack import dposv as _dposv
 
 from dexlang.compiled.ir import GraspDef, ObjectDef
 from dexlang.errors import DexError
@@ -57,6 +56,18 @@ from dexlang.kinematics.surfaces import (
 )
 
 __all__ = ["GraspGeometry", "Evaluation", "FingerGroup", "truncated_lstsq", "ROLLING_RANK", "CONTACT_RANK"]
+
+
+def _dposv(a: np.ndarray, b: np.ndarray) -> Any:
+    """LAPACK ``dposv`` (Cholesky solve) from ``scipy.linalg.lapack``, imported at the first
+    solve: scipy.linalg costs 0.1-0.2 s to import, which the commands that load a hand without
+    rolling it (``dex check --kinematics``, ``dex show``, a plan's preview) need not pay.  The
+    first call puts scipy's function in this name's place, so later solves call it directly."""
+    global _dposv  # noqa: PLW0603 - the name the solver calls, replaced once
+    from scipy.linalg.lapack import dposv
+
+    _dposv = dposv
+    return dposv(a, b)
 
 
 @dataclass(frozen=True)

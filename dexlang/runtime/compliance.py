@@ -37,7 +37,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from dexlang.boxes import box_corners
 from dexlang.compiled.ir import (
@@ -425,5 +424,7 @@ def _angular_rates(rotations: np.ndarray, times: np.ndarray) -> np.ndarray:
     last = len(times) - 1
     a = np.clip(np.arange(len(times)) - 1, 0, last)
     b = np.clip(np.arange(len(times)) + 1, 0, last)
+    from scipy.spatial.transform import Rotation  # lazily: scipy.spatial only for the moves that need it
+
     delta = Rotation.from_matrix(rotations[b] @ np.swapaxes(rotations[a], 1, 2)).as_rotvec()
     return delta / (times[b] - times[a])[:, None]

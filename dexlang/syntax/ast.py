@@ -1,4 +1,4 @@
-"""The abstract syntax tree of dexlang, one frozen dataclass per construct.
+"""The abstract syntax tree of dexlang, one frozen dataclass per construct (:func:`dexlang.frozen.frozen`).
 
 Every node carries the :class:`~dexlang.errors.SourceSpan` of the text it came from, so that the
 checker can point at it.  Names that a diagnostic may point at on their own are :class:`Ident`
@@ -8,9 +8,8 @@ arithmetic are resolved by :mod:`dexlang.semantics`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from dexlang.errors import SourceSpan
+from dexlang.frozen import frozen
 
 __all__ = [
     "Ident",
@@ -70,7 +69,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Ident:
     """A name as written, e.g. a finger, task or constant name."""
 
@@ -81,7 +80,7 @@ class Ident:
 # ------------------------------------------------------------------ expressions
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Number:
     """A numeric literal with an optional unit: ``20``, ``20 mm``, ``0.5 N*mm/rad``."""
 
@@ -91,7 +90,7 @@ class Number:
     is_integer: bool = False
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Name:
     """A reference to a constant or task parameter."""
 
@@ -99,7 +98,7 @@ class Name:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Call:
     """A built-in function call in an expression: ``cos(30 deg)``."""
 
@@ -108,7 +107,7 @@ class Call:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Paren:
     """``(expr)`` optionally followed by a unit, ``(a + b) mm``."""
 
@@ -117,7 +116,7 @@ class Paren:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class VectorLit:
     """``(x, y, z)`` optionally followed by a unit."""
 
@@ -126,7 +125,7 @@ class VectorLit:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class ListLit:
     """``[a, b]`` (an interval) or ``[[..], [..], [..]]`` (a matrix), optional unit."""
 
@@ -135,7 +134,7 @@ class ListLit:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Chain:
     """A left-associative chain of one precedence level: ``a + b - c`` (``ops`` among ``+ -``)
     or ``a * b / c`` (among ``* /``), evaluated left to right; ``ops[k]`` joins the result so far
@@ -152,7 +151,7 @@ class Chain:
         return SourceSpan(self.span.file, self.span.line, self.span.column, end.end_line, end.end_column)
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Neg:
     """Unary minus (a chain of signs is read as one: ``- - x`` is ``x``)."""
 
@@ -163,7 +162,7 @@ class Neg:
 Expr = Number | Name | Call | Paren | VectorLit | ListLit | Chain | Neg
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Prop:
     """A ``key value`` property (``mass 50 g``); ``value`` is an Expr or an Ident (``model PF``)."""
 
@@ -175,7 +174,7 @@ class Prop:
 # ------------------------------------------------------------------ top-level items
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Use:
     """``use hands.karlsruhe`` (``is_path`` False) or ``use "lib/peg.dex"`` (True)."""
 
@@ -184,7 +183,7 @@ class Use:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Const:
     """``const NAME = EXPR``."""
 
@@ -193,7 +192,7 @@ class Const:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Rotation:
     """``rotation M`` (a 3x3 matrix) or ``rotation ANGLE about AXIS``; also ``turn`` in fingers."""
 
@@ -202,7 +201,7 @@ class Rotation:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Base:
     """A finger's ``base at P [rotation R]``: its frame in the hand frame."""
 
@@ -211,7 +210,7 @@ class Base:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Link:
     """A fixed translation in a finger chain: a length along x, or a vector."""
 
@@ -219,7 +218,7 @@ class Link:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Turn:
     """A fixed rotation in a finger chain (same forms as :class:`Rotation`)."""
 
@@ -227,7 +226,7 @@ class Turn:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Tip:
     """``tip hemisphere radius R``: the end of the chain."""
 
@@ -235,7 +234,7 @@ class Tip:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class JointAst:
     """``joint NAME { axis .. limits .. torque .. }``."""
 
@@ -244,7 +243,7 @@ class JointAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class FingerAst:
     """A finger: its base, then joints and fixed ``link``/``turn`` elements in chain order."""
 
@@ -253,7 +252,7 @@ class FingerAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class HandAst:
     """A hand with explicit finger chains; ``sensors`` None means all sensors."""
 
@@ -263,7 +262,7 @@ class HandAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class UrdfFingerAst:
     """``finger NAME tip_frame "LINK" radius R [offset V] [rotation ..]`` of a URDF hand:
     ``props`` holds ``radius`` and ``offset`` (as :class:`Prop` s, in source order),
@@ -277,7 +276,7 @@ class UrdfFingerAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class UrdfRootAst:
     """``root at P [rotation R]`` or ``root rotation R``: the URDF's root link in the hand frame."""
 
@@ -286,7 +285,7 @@ class UrdfRootAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class UrdfHandAst:
     """``hand NAME from urdf "FILE" { fingers, root, joints, sensors }``; ``roots`` every
     ``root`` clause given, ``joints`` the ``joint NAME { torque .. }`` overrides."""
@@ -301,7 +300,7 @@ class UrdfHandAst:
     joints: tuple[JointAst, ...] = ()
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class ObjectAst:
     """An object: ``shape`` keyword, then properties (radius, length, size, mass, com, at ...)."""
 
@@ -312,7 +311,7 @@ class ObjectAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class HoleErrorAst:
     """``error x 2 mm, phi_y 1 deg`` on a hole: where the real hole lies, as the peg's error."""
 
@@ -320,7 +319,7 @@ class HoleErrorAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class EnvPartAst:
     """``table NAME ...`` or ``hole NAME ...`` with its properties."""
 
@@ -331,7 +330,7 @@ class EnvPartAst:
     errors: tuple[HoleErrorAst, ...] = ()
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class EnvAst:
     """``environment { parts }``."""
 
@@ -339,7 +338,7 @@ class EnvAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class SurfaceAst:
     """``side(0 deg, 10 mm)``, ``sphere(lon, lat)``, ``+x(u, v)`` ..."""
 
@@ -349,7 +348,7 @@ class SurfaceAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class ContactAst:
     """``contact FINGER on SURFACE props``."""
 
@@ -359,7 +358,7 @@ class ContactAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class GraspAst:
     """``grasp NAME { contacts }``."""
 
@@ -371,7 +370,7 @@ class GraspAst:
 # ------------------------------------------------------------------ moves
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class TimeLawAst:
     """``over T`` (``duration``) or ``at SPEED[, SPEED]`` (``speeds``), profile, ``step``."""
 
@@ -382,7 +381,7 @@ class TimeLawAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class MotionAst:
     """``translate V``, ``rotate A about D [through P]``, ``screw axis D [through P] angle A
     distance S``, each ``[in hand|object]`` and a time law."""
@@ -398,7 +397,7 @@ class MotionAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Entry:
     """``name value`` inside ``box {..}``, ``spectrum(..)`` and ``error ..``."""
 
@@ -407,7 +406,7 @@ class Entry:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class ForceTerm:
     """One summand of a force spec: ``weight``, ``none``, ``box``, ``spectrum``, ``wrench``."""
 
@@ -418,7 +417,7 @@ class ForceTerm:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class ForceSpecAst:
     """``force TERM + TERM ...``."""
 
@@ -426,7 +425,7 @@ class ForceSpecAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class SensorAst:
     """``object.FIELD``, ``finger(F).FIELD`` or ``joint(F, N).FIELD``."""
 
@@ -437,7 +436,7 @@ class SensorAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class CompareAst:
     """``SENSOR OP THRESHOLD``."""
 
@@ -447,7 +446,7 @@ class CompareAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class CondAst:
     """``and`` / ``or`` of conditions."""
 
@@ -459,7 +458,7 @@ class CondAst:
 Cond = CompareAst | CondAst
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class SensorSpecAst:
     """``until CONDITION [timeout T] [else continue]`` (``accept_miss``: the ``else continue``)."""
 
@@ -469,7 +468,7 @@ class SensorSpecAst:
     accept_miss: Ident | None = None
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class StiffItem:
     """``lateral K``, ``angular K``, ``center P`` or ``diagonal T, R``."""
 
@@ -478,7 +477,7 @@ class StiffItem:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class IntoAst:
     """``into HOLE [error NAME VALUE, ...]``."""
 
@@ -487,7 +486,7 @@ class IntoAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class StiffnessSpecAst:
     """``stiffness ITEMS [into ...]``."""
 
@@ -496,7 +495,7 @@ class StiffnessSpecAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class MoveAst:
     """A ``FREE_MOVE``, ``GUARDED_MOVE`` or ``COMPLIANT_MOVE`` with its specs."""
 
@@ -511,7 +510,7 @@ class MoveAst:
 # ------------------------------------------------------------------ tasks
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class GraspStmt:
     """``grasp NAME`` in a task: the grasp of the moves that follow.
 
@@ -523,7 +522,7 @@ class GraspStmt:
     choice: tuple[Ident, ...] = ()
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class CallStmt:
     """``TASK(args)`` in a task."""
 
@@ -532,7 +531,7 @@ class CallStmt:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class RepeatStmt:
     """``repeat N { body }``."""
 
@@ -544,7 +543,7 @@ class RepeatStmt:
 Stmt = GraspStmt | CallStmt | RepeatStmt | MoveAst
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Param:
     """A task parameter, optionally annotated with a unit that fixes its dimension: ``h: mm``."""
 
@@ -553,7 +552,7 @@ class Param:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class TaskAst:
     """``task NAME(params) { body }``."""
 
@@ -563,7 +562,7 @@ class TaskAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class RunAst:
     """``run TASK(args)``: the program entry."""
 
@@ -575,7 +574,7 @@ class RunAst:
 Item = Use | Const | HandAst | UrdfHandAst | ObjectAst | EnvAst | GraspAst | TaskAst | RunAst
 
 
-@dataclass(frozen=True, slots=True)
+@frozen
 class Module:
     """One parsed source file."""
 

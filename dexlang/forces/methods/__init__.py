@@ -5,7 +5,8 @@ A method chooses the internal force ``lambda`` of every step of a
 defines one :class:`~dexlang.forces.methods.base.ForceMethod` named after the module (``lp``,
 ``hooke_jeeves`` -> ``hooke-jeeves``, ...) as ``METHOD``; the module's first docstring line is
 its summary.  Listing the methods (``dex run --help``) reads the package's modules and their
-docstrings without importing them, so front ends build their parsers without numerics.
+docstrings without importing them (only each module's first token is parsed), so front ends
+build their parsers without numerics.
 
 A method defined elsewhere (a plug-in, a test) is added with :func:`register_method`.
 Adding one: ``docs/extending.md``.
@@ -16,6 +17,7 @@ from __future__ import annotations
 import ast
 import importlib
 import pkgutil
+import tokenize
 from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -59,8 +61,20 @@ def method_summary(name: str) -> str:
     if name in _REGISTERED:
         return _REGISTERED[name].summary
     module = _builtin_modules()[name]
-    tree = ast.parse((_PACKAGE / f"{module}.py").read_text(encoding="utf-8"))
-    return (ast.get_docstring(tree) or name).splitlines()[0].rstrip(".")
+    return (_docstring(_PACKAGE / f"{module}.py") or name).splitlines()[0].rstrip(".")
+
+
+_SKIPPED = {tokenize.ENCODING, tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE}
+
+
+def _docstring(path: Path) -> str | None:
+    """The docstring of the module in ``path`` as :func:`ast.get_docstring` reads it, from the
+    module's first token alone (the rest of the file is not parsed)."""
+    with path.open("rb") as source:
+        for token in tokenize.tokenize(source.readline):
+            if token.type not in _SKIPPED:
+                return ast.get_docstring(ast.parse(token.string)) if token.type == tokenize.STRING else None
+    return None
 
 
 def get_method(name: str) -> ForceMethod:
