@@ -53,19 +53,6 @@ def test_an_object_inside_a_table_fails_the_check_without_a_hand_model(tmp_path:
 
 
 @pytest.mark.slow
-def test_plain_check_loads_no_hand_model_and_no_optimiser() -> None:
-    code = (
-        "import sys; from dexlang.cli import main; status = main(['check', sys.argv[1]]); "
-        "heavy = [m for m in ('pinocchio', 'scipy.optimize') if m in sys.modules]; "
-        "print(status, heavy)"
-    )
-    result = subprocess.run(
-        [sys.executable, "-c", code, str(PEG)], capture_output=True, text=True, timeout=120
-    )
-    assert result.stdout.splitlines()[-1] == "0 []", result.stderr
-
-
-@pytest.mark.slow
 def test_kinematics_reports_each_fingers_closest_joint_limit() -> None:
     result = dex("check", "--kinematics", str(PEG))
     assert result.returncode == 0, result.stderr

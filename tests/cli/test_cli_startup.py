@@ -1,0 +1,119 @@
+"""What ``dex check`` and ``dex run`` import before they work (issue 15, start-up): each command
+runs in a fresh process, which then reports ``sys.modules``.
+
+``dex check`` loads neither a hand model (Pinocchio) nor any of scipy, nor the stages after the
+checker, nor the other subcommands' front ends; ``dex check --kinematics`` adds the hand model
+and still no scipy; ``dex run`` has, when its plan starts (``Executor.run`` entered: the program
+compiled, the hand model built), imported Pinocchio but no scipy: scipy's parts are imported by
+the steps that use them (the rolling solver's ``dposv`` at the first step, splines and rotations
+at the moves that need them).  The times are in ``benchmarks/cli/bench_startup.py``.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.slow
+
+ROOT = Path(__file__).resolve().parents[2]
+PEG = ROOT / "programs" / "peg_in_hole.dex"
+BULB = ROOT / "programs" / "light_bulb.dex"
+
+#: Packages ``dex check`` must not import (a module counts when its name starts with one).
+NOT_IN_CHECK = (
+    "pinocchio",
+    "scipy",
+    "matplotlib",
+    "rich",
+    "dask",
+    "distributed",
+    "viser",
+    "pygls",
+    "orjson",
+    "dexlang.compiler",
+    "dexlang.kinematics",
+    "dexlang.forces",
+    "dexlang.insertion",
+    "dexlang.plan",
+    "dexlang.grasps",
+    "dexlang.sweep",
+    "dexlang.repl",
+    "dexlang.preview",
+    "dexlang.lsp",
+    "dexlang.handview",
+    "dexlang.runtime.cli",
+    "dexlang.runtime.executor",
+    "dexlang.runtime.moves",
+)
+
+_MODULES_AFTER = (
+    "import json, sys\n"
+    "from dexlang.cli import main\n"
+    "status = main(sys.argv[1:])\n"
+    "print(json.dumps({'status': status, 'modules': sorted(sys.modules)}))\n"
+)
+
+#: ``dex run FILE`` stopped where its plan starts, reporting the modules imported by then.
+_RUN_UNTIL_PLAN = (
+    "import json, os, sys\n"
+    "from dexlang.runtime import executor\n"
+    "def stop(self):\n"
+    "    print(json.dumps({'status': None, 'modules': sorted(sys.modules)}))\n"
+    "    sys.stdout.flush()\n"
+    "    os._exit(0)\n"
+    "executor.Executor.run = stop\n" + _MODULES_AFTER
+)
+
+
+def imported(code: str, *args: str) -> tuple[int | None, set[str]]:
+    """The exit status of ``code`` run with ``args`` in a fresh process and its modules then."""
+    done = subprocess.run(
+        [sys.executable, "-c", code, *args],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout.splitlines()[-1])
+    return report["status"], set(report["modules"])
+
+
+def among(modules: set[str], packages: tuple[str, ...]) -> list[str]:
+    """The modules of ``modules`` that are (in) one of ``packages``."""
+    return sorted(m for m in modules if any(m == p or m.startswith(p + ".") for p in packages))
+
+
+@pytest.mark.parametrize("program", [PEG, BULB], ids=lambda p: p.name)
+def test_check_imports_no_hand_model_no_scipy_and_no_later_stage(program: Path) -> None:
+    status, modules = imported(_MODULES_AFTER, "check", str(program))
+    assert status == 0
+    assert among(modules, NOT_IN_CHECK) == []
+    assert {"numpy", "lark", "dexlang.semantics.checker", "dexlang.runtime.preflight"} <= modules
+
+
+def test_check_with_kinematics_adds_the_hand_model_but_no_scipy() -> None:
+    status, modules = imported(_MODULES_AFTER, "check", "--kinematics", str(PEG))
+    assert status == 0
+    assert {"pinocchio", "dexlang.kinematics.hand_model", "dexlang.compiler"} <= modules
+    assert among(modules, ("scipy", "dexlang.runtime.executor", "dexlang.forces.robust_lp")) == []
+
+
+def test_run_has_the_hand_model_and_no_scipy_when_its_plan_starts() -> None:
+    _, modules = imported(_RUN_UNTIL_PLAN, "run", str(PEG))
+    assert {"pinocchio", "dexlang.kinematics.grasp_geometry", "dexlang.runtime.executor"} <= modules
+    assert among(modules, ("scipy", "matplotlib", "rich", "dask", "viser", "pygls")) == []
+    assert among(modules, ("dexlang.sweep", "dexlang.repl", "dexlang.preview", "dexlang.lsp")) == []
+
+
+def test_a_command_imports_no_other_commands_front_end() -> None:
+    _, modules = imported(_MODULES_AFTER, "show", "hand", "karlsruhe")
+    assert "dexlang.handview.cli" in modules
+    fronts = ("dexlang.runtime.cli", "dexlang.grasps.cli", "dexlang.sweep", "dexlang.repl", "dexlang.preview")
+    assert among(modules, (*fronts, "dexlang.lsp", "scipy")) == []
