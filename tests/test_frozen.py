@@ -5,6 +5,7 @@ functions), and on the AST and IR classes themselves."""
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import inspect
 import pickle
@@ -90,7 +91,20 @@ def _own_hash() -> type:
 #: One NaN for both twins' examples (a NaN's hash is its identity's).
 NAN = float("nan")
 
-BODIES = [_plain, _with_field_options, _one_field, _no_field, _own_methods, _own_hash]
+
+def _post_init() -> type:
+    class Checked:
+        low: float
+        high: float = 1.0
+
+        def __post_init__(self) -> None:
+            if self.low > self.high:
+                raise ValueError(f"low {self.low} above high {self.high}")
+
+    return Checked
+
+
+BODIES = [_plain, _with_field_options, _one_field, _no_field, _own_methods, _own_hash, _post_init]
 
 
 def _examples(cls: type) -> list[Any]:
@@ -102,6 +116,8 @@ def _examples(cls: type) -> list[Any]:
         return [cls("a"), cls("a", 1, "n", 2.0, {"k": 1}), cls("a", note="other"), cls("b", weight=3.0)]
     if name == "One":
         return [cls(1), cls(1), cls((1, 2)), cls("x")]
+    if name == "Checked":
+        return [cls(0.5), cls(0.5, 1.0), cls(-1.0, high=2.0)]
     if name == "Empty":
         return [cls(), cls()]
     return [cls(1), cls(1), cls(2)]
@@ -117,16 +133,17 @@ def test_the_twins_agree(body: Callable[[], type], slots: bool) -> None:
     assert [[x != y for y in a] for x in a] == [[x != y for y in b] for x in b]
     assert [hash(x) for x in a] == [hash(x) for x in b]
     assert a[0].__eq__(object()) is NotImplemented or body is _own_methods
-    assert inspect.signature(mine) == inspect.signature(theirs)
+    assert str(inspect.signature(mine)) == str(inspect.signature(theirs))  # '<factory>' is a repr
+    assert mine.__init__.__annotations__ == theirs.__init__.__annotations__
     assert [(f.name, f.repr, f.compare, f.hash) for f in dataclasses.fields(mine)] == [
         (f.name, f.repr, f.compare, f.hash) for f in dataclasses.fields(theirs)
     ]
     assert mine.__match_args__ == theirs.__match_args__
     assert hasattr(mine, "__slots__") == hasattr(theirs, "__slots__") == slots
     assert mine.__doc__ == theirs.__doc__
-    assert [x.__reduce_ex__(4)[2] for x in a if body is not _with_field_options] == [
-        x.__reduce_ex__(4)[2] for x in b if body is not _with_field_options
-    ]
+    assert [x.__reduce_ex__(4)[2] for x in a] == [x.__reduce_ex__(4)[2] for x in b]
+    assert repr(mine.__dataclass_params__) == repr(theirs.__dataclass_params__)
+    assert [repr(copy.deepcopy(x)) for x in a] == [repr(x) for x in b]
 
 
 def test_the_methods_are_named_as_dataclass_names_them() -> None:
@@ -223,3 +240,55 @@ def test_an_object_of_a_subclass_is_not_equal_as_in_dataclass() -> None:
         assert cls(1.0, 2.0) != sub(1.0, 2.0)
         assert cls(1.0, 2.0).__eq__(sub(1.0, 2.0)) is NotImplemented
         assert sub(1.0, 2.0) == sub(1.0, 2.0)
+
+
+@pytest.mark.parametrize("slots", [True, False])
+def test_post_init_runs_last_and_other_attributes_fail_as_in_dataclass(slots: bool) -> None:
+    outcomes = []
+    for cls in twins(_post_init, slots):
+        with pytest.raises(ValueError, match=r"low 2\.0 above high 1\.0"):
+            cls(2.0)
+        point = cls(0.5)
+        try:
+            point.other = 1
+        except Exception as exc:  # the same kind of error, whatever 3.11's dataclass raises here
+            outcomes.append((type(exc), str(exc)))
+    assert len(outcomes) == 2 and outcomes[0] == outcomes[1]
+
+
+def test_what_frozen_does_not_make_is_refused_at_the_class() -> None:
+    class Keyword:
+        a: int = dataclasses.field(kw_only=True)
+
+    class Hidden:
+        a: int = dataclasses.field(init=False, default=0)
+
+    class Base:
+        a: int
+
+    with pytest.raises(
+        TypeError, match=r"@frozen class .*Keyword: only plain fields .*kw_only fields: \['a'\]"
+    ):
+        frozen(Keyword)
+    with pytest.raises(TypeError, match=r"init=False or kw_only fields: \['a'\]"):
+        frozen(Hidden)
+    with pytest.raises(TypeError, match=r"dataclass bases: \['Base'\]"):
+        frozen(type("Derived", (dataclasses.dataclass(Base),), {"__annotations__": {"b": "int"}}))
+    with pytest.raises(TypeError, match="cannot inherit non-frozen dataclass from a frozen one"):
+        frozen(type("Derived", (frozen(Base),), {"__annotations__": {"b": "int"}}))  # dataclass's own check
+
+
+def test_a_field_without_default_after_one_with_fails_as_in_dataclass() -> None:
+    def body() -> type:
+        class Order:
+            a: int = 0
+            b: int
+
+        return Order
+
+    messages = []
+    for make in (frozen, dataclasses.dataclass(frozen=True, slots=True)):
+        with pytest.raises(TypeError) as caught:
+            make(body())
+        messages.append(str(caught.value))
+    assert messages[0] == messages[1] == "non-default argument 'b' follows default argument"

@@ -24,6 +24,7 @@ from dexlang.compiled.ir import (
     SpectrumRef,
 )
 from dexlang.errors import SourceError, SourceSpan
+from dexlang.frozen import frozen
 from dexlang.semantics.units import Quantity
 from dexlang.source import split_lines, text_of
 from dexlang.syntax import ast
@@ -95,7 +96,7 @@ class Diagnostics:
         return " ".join(part.strip() for part in chunk)
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class MotionPlan:
     """A checked motion spec before its time law is resolved (speeds need the motion module)."""
 
@@ -114,7 +115,7 @@ class MotionPlan:
     angular_step: float | None
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class ForcePlan:
     """A checked force spec: constant wrench, weight flag, box ``lo``/``hi`` and spectrum."""
 
@@ -124,7 +125,7 @@ class ForcePlan:
     spectrum: SpectrumRef | None
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class MovePlan:
     """One move after expansion, checked, before sampling."""
 
@@ -163,7 +164,7 @@ class Definitions:
         return next(iter(self.objects.values())) if len(self.objects) == 1 else None
 
 
-@dataclass(frozen=True)
+@frozen(slots=False)
 class CheckedProgram:
     """A checked program ready to compile: one hand, one object, and the expanded moves."""
 
