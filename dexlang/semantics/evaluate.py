@@ -6,7 +6,6 @@ Dimension errors, unknown names and units, bad shapes and division by zero raise
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any
@@ -32,6 +31,8 @@ def unknown_of(dim: Dim | None) -> Quantity:
 
 def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
     """A ``did you mean 'x'?`` hint for the closest candidate, or None."""
+    import difflib  # lazily: only a program with an unknown name pays its import
+
     close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
     return f"did you mean '{close[0]}'?" if close else None
 
