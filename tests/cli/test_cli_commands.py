@@ -6,10 +6,12 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from dexlang.cli import REGISTRARS, build_parser, main
+from dexlang.errors import UsageError
 
 ROOT = Path(__file__).resolve().parents[2]
 PEG = ROOT / "programs" / "peg_in_hole.dex"
@@ -129,3 +131,49 @@ def test_subcommands_are_registered() -> None:
     choices = parser._subparsers._group_actions[0].choices
     assert {"check", "compile", "run", "repl", "preview"} <= set(choices)
     assert len(REGISTRARS) >= 2
+
+
+def _outcome(parser: Any, argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[str, str]:
+    """What parsing ``argv`` prints (help) or raises (a usage error), as text."""
+    try:
+        parser.parse_args(argv)
+    except SystemExit:
+        return "exit", capsys.readouterr().out
+    except UsageError as err:
+        return "usage error", str(err)
+    return "parsed", ""
+
+
+COMMAND_LINES = [
+    ["check", "--help"],
+    ["compile", "--help"],
+    ["run", "--help"],
+    ["run", "--method", "nope", "f.dex"],
+    ["run", "f.dex", "--candidates", "0"],
+    ["grasps", "--help"],
+    ["sweep", "--help"],
+    ["repl", "--help"],
+    ["preview", "--help"],
+    ["show", "hand", "--help"],
+    ["show", "nope"],
+    ["lsp", "--help"],
+    ["check"],
+]
+
+
+@pytest.mark.parametrize("argv", COMMAND_LINES, ids=" ".join)
+def test_the_parser_of_one_command_parses_as_the_whole_parser(
+    argv: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    whole = _outcome(build_parser(), argv, capsys)
+    alone = _outcome(build_parser(argv[0]), argv, capsys)
+    assert alone == whole and whole[0] != "parsed"
+    assert f"dex {argv[0]}" in whole[1]
+
+
+def test_only_the_command_asked_for_is_built() -> None:
+    def commands(parser: Any) -> set[str]:
+        return set(parser._subparsers._group_actions[0].choices)
+
+    assert commands(build_parser("check")) == {"check"}
+    assert commands(build_parser("nope")) == commands(build_parser()) == commands(build_parser(None))

@@ -1,6 +1,7 @@
 """The force-method seam: a method added in one file (tests/forces/method_highs.py) is selectable
 by name everywhere a method is (the force core, the runtime), and agrees with the default LP."""
 
+import ast
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -9,7 +10,7 @@ import pytest
 
 from dexlang.boxes import box_corners
 from dexlang.compiler import compile_file
-from dexlang.forces import solve_step
+from dexlang.forces import methods, solve_step
 from dexlang.forces.examples import peg_force_area, peg_grasp, random_grasp
 from dexlang.forces.methods import (
     get_method,
@@ -65,3 +66,29 @@ def test_the_runtime_plans_with_a_registered_method():
     assert plan.method == "highs" and plan.step_count == 60
     reference = plan_program(program, "lp", max_steps=60)
     np.testing.assert_allclose(plan.margins(), reference.margins(), rtol=1e-7, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        '"""One line."""\nx = 1\n',
+        '# -*- coding: utf-8 -*-\n# a comment\n\n"""\n    Indented first line.\n\n    More.\n"""\n',
+        "r'''Raw \\n text.'''\n",
+        "from os import path\n",
+        "",
+        '"""Implicit """ "concatenation."\n',
+        '("""In """\n "brackets.")\nx = 1\n',
+        "@decorator\ndef f():\n    '''Not the module's.'''\n",
+    ],
+)
+def test_a_summary_is_read_from_the_first_token_as_ast_reads_the_docstring(text: str, tmp_path: Path) -> None:
+    source = tmp_path / "module.py"
+    source.write_text(text, encoding="utf-8")
+    assert methods._docstring(source) == ast.get_docstring(ast.parse(text))
+
+
+def test_every_builtin_method_summary_is_its_docstrings_first_line() -> None:
+    for name, module in methods._builtin_modules().items():
+        text = (Path(methods.__file__).parent / f"{module}.py").read_text(encoding="utf-8")
+        expected = ast.get_docstring(ast.parse(text)).splitlines()[0].rstrip(".")
+        assert method_summary(name) == expected

@@ -5,7 +5,7 @@ A method chooses the internal force ``lambda`` of every step of a
 defines one :class:`~dexlang.forces.methods.base.ForceMethod` named after the module (``lp``,
 ``hooke_jeeves`` -> ``hooke-jeeves``, ...) as ``METHOD``; the module's first docstring line is
 its summary.  Listing the methods (``dex run --help``) reads the package's modules and their
-docstrings without importing them (only each module's first token is parsed), so front ends
+docstrings without importing them (only each module's first line is parsed), so front ends
 build their parsers without numerics.
 
 A method defined elsewhere (a plug-in, a test) is added with :func:`register_method`.
@@ -64,17 +64,20 @@ def method_summary(name: str) -> str:
     return (_docstring(_PACKAGE / f"{module}.py") or name).splitlines()[0].rstrip(".")
 
 
-_SKIPPED = {tokenize.ENCODING, tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE}
+_SKIPPED = {tokenize.COMMENT, tokenize.NL}
 
 
 def _docstring(path: Path) -> str | None:
     """The docstring of the module in ``path`` as :func:`ast.get_docstring` reads it, from the
-    module's first token alone (the rest of the file is not parsed)."""
-    with path.open("rb") as source:
-        for token in tokenize.tokenize(source.readline):
-            if token.type not in _SKIPPED:
-                return ast.get_docstring(ast.parse(token.string)) if token.type == tokenize.STRING else None
-    return None
+    module's first logical line alone (the rest of the file is not parsed)."""
+    with tokenize.open(path) as source:
+        lines = source.readlines()
+    tokens = tokenize.generate_tokens(iter(lines).__next__)
+    first = next((t for t in tokens if t.type not in _SKIPPED), None)
+    if first is None or not (first.type == tokenize.STRING or first.string == "("):
+        return None
+    end = next(t for t in tokens if t.type in (tokenize.NEWLINE, tokenize.ENDMARKER)).end[0]
+    return ast.get_docstring(ast.parse("".join(lines[:end])))
 
 
 def get_method(name: str) -> ForceMethod:
