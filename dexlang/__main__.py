@@ -1,8 +1,6 @@
 """``python -m dexlang``: the ``dex`` command line."""
 
-import sys
-
-from dexlang.cli import main
+from dexlang.cli import entry
 
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

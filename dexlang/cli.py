@@ -18,18 +18,19 @@ their encoding lacks: they are written as backslash escapes.
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import sys
 import traceback
 from collections.abc import Callable, Sequence
 from importlib import import_module
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any, NoReturn, TextIO
 
 from dexlang import __version__
 from dexlang.errors import DexError, UsageError
 
-__all__ = ["main", "build_parser", "register", "FrontEnd", "REGISTRARS", "summary"]
+__all__ = ["main", "entry", "build_parser", "register", "FrontEnd", "REGISTRARS", "summary"]
 
 Registrar = Callable[[Any], Any]
 
@@ -316,3 +317,25 @@ def main(argv: Sequence[str] | None = None, *, stderr: TextIO | None = None) -> 
         if os.environ.get("DEX_DEBUG"):
             traceback.print_exc(file=err)
         return 3
+
+
+#: The commands whose work is over when :func:`main` returns: every file they write is closed
+#: by then and they leave no server, worker or thread behind.
+_DONE_AT_RETURN = frozenset({"check", "compile", "run", "show"})
+
+
+def entry() -> NoReturn:
+    """The ``dex`` console script and ``python -m dexlang``: :func:`main` with the process's
+    arguments, then exit with its status.
+
+    After ``dex check``, ``compile``, ``run`` and ``show`` the objects the command made are
+    frozen (:func:`gc.freeze`) before the interpreter exits: its final collection would otherwise
+    traverse all of them (numpy's, Lark's tables, the AST, the plan: about 20 ms after a check,
+    70 ms after a plan) to free what the end of the process frees anyway.  Nothing is lost: the
+    command's files are closed when ``main`` returns, the standard streams are flushed and the
+    ``atexit`` functions run as at any exit.  :func:`main` itself (called in-process by tests and by
+    programs that embed dexlang) leaves the collector alone."""
+    status = main()
+    if _command(None) in _DONE_AT_RETURN:
+        gc.freeze()
+    sys.exit(status)

@@ -6,7 +6,9 @@ checker, nor the other subcommands' front ends; ``dex check --kinematics`` adds 
 and still no scipy; ``dex run`` has, when its plan starts (``Executor.run`` entered: the program
 compiled, the hand model built), imported Pinocchio but no scipy: scipy's parts are imported by
 the steps that use them (the rolling solver's ``dposv`` at the first step, splines and rotations
-at the moves that need them).  The times are in ``benchmarks/cli/bench_startup.py``.
+at the moves that need them).  A finished command's objects are frozen before the process
+exits (no final traversal by the garbage collector), with the ``atexit`` functions still run and
+the files complete.  The times are in ``benchmarks/cli/bench_startup.py``.
 """
 
 from __future__ import annotations
@@ -117,3 +119,46 @@ def test_a_command_imports_no_other_commands_front_end() -> None:
     assert "dexlang.handview.cli" in modules
     fronts = ("dexlang.runtime.cli", "dexlang.grasps.cli", "dexlang.sweep", "dexlang.repl", "dexlang.preview")
     assert among(modules, (*fronts, "dexlang.lsp", "scipy")) == []
+
+
+_FROZEN_AT_EXIT = (
+    "import atexit, gc, sys\n"
+    "atexit.register(lambda: print('frozen', gc.get_freeze_count() > 0))\n"
+    "sys.argv = ['dex', *sys.argv[1:]]\n"
+    "from dexlang.cli import entry\n"
+    "entry()\n"
+)
+
+
+@pytest.mark.parametrize(
+    ("argv", "frozen"),
+    [
+        (["check", str(PEG)], True),
+        (["compile", str(BULB)], True),
+        (["lsp", "--help"], False),
+        (["check"], True),
+    ],
+    ids=["check", "compile", "lsp", "usage-error"],
+)
+def test_the_objects_of_a_finished_command_are_frozen_before_the_exit(argv: list[str], frozen: bool) -> None:
+    command = [sys.executable, "-c", _FROZEN_AT_EXIT, *argv]
+    done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, timeout=120, check=False)
+    assert done.stdout.splitlines()[-1] == f"frozen {frozen}"  # atexit functions still run
+    assert done.returncode == (2 if argv == ["check"] else 0), done.stderr
+    if argv[0] == "compile":
+        assert done.stdout.startswith("programs/light_bulb.dex: hand karlsruhe (3 fingers), object bulb")
+
+
+def test_a_plan_written_by_a_finished_command_is_complete(tmp_path: Path) -> None:
+    out = tmp_path / "plan.json"
+    done = subprocess.run(
+        [sys.executable, "-m", "dexlang", "run", str(BULB), "--json", str(out)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    plan = json.loads(out.read_text(encoding="utf-8"))
+    assert plan["format"] == "dexlang.plan/1" and len(plan["steps"]) > 100
