@@ -173,12 +173,27 @@ def _modules(tree: Tree) -> tuple[set[str], set[str]]:
 
 
 def _top(names: set[str]) -> list[str]:
-    """The packages (first two name parts for dexlang and scipy) of a set of module names."""
+    """A set of module names shortened: dexlang's whole, scipy's to two parts, others' to one."""
     tops = set()
     for name in names:
         parts = name.split(".")
-        tops.add(".".join(parts[:2]) if parts[0] in ("dexlang", "scipy") else parts[0])
+        tops.add(name if parts[0] == "dexlang" else ".".join(parts[:2]) if parts[0] == "scipy" else parts[0])
     return sorted(tops)
+
+
+def _print_modules(trees: list[Tree]) -> None:
+    """How many modules ``dex check`` and ``dex run`` (at the plan's start) import in each tree,
+    the packages dex run adds to the check's, and what the first tree no longer imports (or
+    imports anew) against each other tree."""
+    found = {tree.label: _modules(tree) for tree in trees}
+    for label, (check, run) in found.items():
+        print(f"\n{label}: dex check imports {len(check)} modules, dex run {len(run)} by the plan's start")
+        print("  dex run's beyond the check:", ", ".join(_top(run - check)))
+    (mine, (my_check, my_run)), *others = found.items()
+    for label, (check, run) in others:
+        for name, ours, theirs in (("dex check", my_check, check), ("dex run", my_run, run)):
+            print(f"\n{name}, {label} but not {mine}:", ", ".join(_top(theirs - ours)) or "-")
+            print(f"{name}, {mine} but not {label}:", ", ".join(_top(ours - theirs)) or "-")
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -207,13 +222,7 @@ def main(argv: list[str] | None = None) -> None:
         for tree in trees:
             _report(tree, args.runs)
         if args.modules:
-            for tree in trees:
-                check, run = _modules(tree)
-                print(
-                    f"\n{tree.label}: {len(check)} modules at the check's end, {len(run)} when the plan starts"
-                )
-                print("  dex check imports:", ", ".join(_top(check)))
-                print("  dex run adds before planning:", ", ".join(_top(run - check)))
+            _print_modules([tree for tree in trees if tree.dir.name.endswith("-" + modes[0])])
 
 
 if __name__ == "__main__":
