@@ -6,13 +6,13 @@ further front ends (``run``, ``repl``, ``preview``) register the same way, e.g.
 ``register(dexlang.preview.cli.add_parser)``.  The front ends' registrars are
 :class:`FrontEnd` s, ``module:function`` names imported when their subcommand is built, and
 ``dex NAME ...`` builds only the parser of NAME (:func:`build_parser` with ``command``), so that
-a command starts without importing (or building the parsers of) the others; ``dex --help``
-and a command line that does not start with a known command build them all.  Exit statuses:
-0 ok, 1 program errors, 2 usage errors.  A :class:`~dexlang.errors.DexError` is printed without a traceback; any other
-exception is a bug and is reported as an internal error (exit status 3; the traceback only
-with ``DEX_DEBUG=1``).  Paths are checked (:mod:`dexlang.paths`) before any work: inputs
-must exist, outputs must be writable.  Standard output and error never fail on characters
-their encoding lacks: they are written as backslash escapes.
+a command starts without importing (or building the parsers of) the others; ``dex --help`` and
+a command line that does not start with a known command build them all.  Exit statuses: 0 ok,
+1 program errors, 2 usage errors.  A :class:`~dexlang.errors.DexError` is printed without a
+traceback; any other exception is a bug and is reported as an internal error (exit status 3;
+the traceback only with ``DEX_DEBUG=1``).  Paths are checked (:mod:`dexlang.paths`) before any
+work: inputs must exist, outputs must be writable.  Standard output and error never fail on
+characters their encoding lacks: they are written as backslash escapes.
 """
 
 from __future__ import annotations
