@@ -18,8 +18,7 @@ grammar, which no loader completes, is held to the table in the same way.  A fou
 from __future__ import annotations
 
 import math
-
-from dexlang.frozen import frozen
+from dataclasses import dataclass
 
 __all__ = [
     "Dim",
@@ -41,7 +40,7 @@ __all__ = [
 ]
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Dim:
     """Exponents of length, mass, time and angle."""
 

@@ -24,9 +24,9 @@ from a program or a command line cannot hide itself or drive the terminal.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
-from dexlang.frozen import frozen
 from dexlang.source import printable, render_caret
 
 __all__ = [
@@ -52,7 +52,7 @@ class DexError(Exception):
         return printable(f"error: {self}")
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class SourceSpan:
     """A region of a source file; lines and columns count from 1, ``end_*`` is exclusive."""
 

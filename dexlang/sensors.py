@@ -19,13 +19,13 @@ joint torques are ``tau = J^T f`` (N·m); the object position is its origin in t
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from dexlang.contacts.model import split_force
 from dexlang.contacts.registry import contact_model
-from dexlang.frozen import frozen
 
 __all__ = [
     "SensorReadings",
@@ -40,7 +40,7 @@ __all__ = [
 ]
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class SensorReadings:
     """What the simulated sensors report at ``S`` instants (SI).
 
@@ -68,7 +68,7 @@ Range = Callable[[Any, Any], tuple[float, float] | None]
 SI_UNITS = {"force": "N", "moment": "N·m", "length": "m"}
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class SensorField:
     """One readable value of a sensor kind: its name, physical quantity and reader."""
 
@@ -83,7 +83,7 @@ class SensorField:
         return SI_UNITS[self.quantity]
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class SensorKind:
     """A kind of sensor: its language head, the hand capability, arguments and fields."""
 

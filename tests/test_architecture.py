@@ -19,8 +19,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "dexlang"
 #: The layers from the bottom up; a module may import its own layer and the ones below.
 LAYERS: tuple[tuple[str, frozenset[str]], ...] = (
     # what every stage shares: errors, lines, limits, shown units, colours, the IR and the
-    # declarations of sensors and contact models; rotations, box corners and the unit table;
-    # the frozen dataclasses of the AST and the IR
+    # declarations of sensors and contact models; rotations, box corners and the unit table
     (
         "foundation",
         frozenset(
@@ -40,7 +39,6 @@ LAYERS: tuple[tuple[str, frozenset[str]], ...] = (
                 "rotations",
                 "boxes",
                 "dimensions",
-                "frozen",
             }
         ),
     ),

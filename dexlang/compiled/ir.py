@@ -23,21 +23,17 @@ Decisions the report leaves open, made here:
 * The object frame's origin is the shape's geometric centre; ``com`` is the centre of mass in
   that frame (the report puts ``C_o`` at the centre of mass: with ``com = 0`` they coincide).
   External moments are always about the object frame's origin.
-
-The classes are frozen dataclasses (:func:`dexlang.frozen.frozen`, made at half
-``dataclass``'s import cost), without slots.
 """
 
 from __future__ import annotations
 
-from dataclasses import field, fields, is_dataclass
+from dataclasses import dataclass, field, fields, is_dataclass
 from enum import Enum
 from typing import Any, Literal
 
 import numpy as np
 
 from dexlang.errors import SourceSpan
-from dexlang.frozen import frozen
 from dexlang.source import line_text, text_of
 
 __all__ = [
@@ -79,7 +75,7 @@ __all__ = [
 ]
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class Transform:
     """A rigid transform: ``position`` (3,) in m and ``rotation`` (3, 3) of a child frame in its parent."""
 
@@ -98,7 +94,7 @@ class Transform:
         return m
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class JointDef:
     """A revolute joint (report sec. 3.2, Fig. 3).
 
@@ -113,7 +109,7 @@ class JointDef:
     torque_limits: tuple[float, float]
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class FingerDef:
     """One finger: base transform ``A_b,h``/``h r_b,h`` (report sec. 3.2), joints, tip.
 
@@ -131,7 +127,7 @@ class FingerDef:
     span: SourceSpan | None = None
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class HandDef:
     """A hand: fingers as branches from ``C_h``.
 
@@ -167,7 +163,7 @@ class ShapeKind(str, Enum):
     ELLIPSOID = "ellipsoid"
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class ObjectDef:
     """The manipulated object.
 
@@ -187,7 +183,7 @@ class ObjectDef:
     span: SourceSpan | None = None
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class TablePlane:
     """A table: the half space below the plane through ``point`` with unit upward ``normal``."""
 
@@ -199,7 +195,7 @@ class TablePlane:
     span: SourceSpan | None = None
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class HoleBlock:
     """A block with a chamfered cylindrical hole.
 
@@ -229,7 +225,7 @@ class HoleBlock:
 EnvironmentPart = TablePlane | HoleBlock
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class ContactDef:
     """A pre-selected contact (report sec. 3, 4.1).
 
@@ -257,7 +253,7 @@ class ContactDef:
     ranges: tuple[tuple[float, float], tuple[float, float]] | None = None
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class GraspDef:
     name: str
     contacts: tuple[ContactDef, ...]
@@ -276,7 +272,7 @@ MotionKind = Literal["translate", "rotate", "screw"]
 MotionFrame = Literal["hand", "object"]
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class TimeLaw:
     """How progress ``sigma(t)`` in [0, 1] runs over ``duration`` s.
 
@@ -291,7 +287,7 @@ class TimeLaw:
     accel_fraction: float = 0.25
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class MotionSpec:
     """A screw motion (report sec. 3.1): rotation by ``angle`` about the axis through ``point``
     with unit ``direction``, and translation by ``distance`` along it.
@@ -309,7 +305,7 @@ class MotionSpec:
     time_law: TimeLaw
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class Trajectory:
     """A sampled object trajectory in the hand frame.
 
@@ -324,7 +320,7 @@ class Trajectory:
     twists: np.ndarray
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class ForceArea:
     """A 6-D box of external wrenches on the object (report sec. 5, 7): [fx fy fz mx my mz].
 
@@ -341,7 +337,7 @@ class ForceArea:
     axes: tuple[int, ...]
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class SpectrumRef:
     """``spectrum(...)`` in a force spec: the insertion simulator's reaction spectrum.
 
@@ -355,7 +351,7 @@ class SpectrumRef:
     span: SourceSpan | None = None
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class ForceSpec:
     """The sum of a constant wrench (e.g. the weight), a force area and a spectrum reference.
 
@@ -369,7 +365,7 @@ class ForceSpec:
     spectrum: SpectrumRef | None
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class SensorRef:
     """One sensor reading: a field of a declared sensor kind (:mod:`dexlang.sensors`), e.g.
     ``kind = "contact_force"``, ``field = "normal"``, ``finger = "f1"``; ``joint`` counts from 0."""
@@ -381,7 +377,7 @@ class SensorRef:
     span: SourceSpan | None = None
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class Comparison:
     sensor: SensorRef
     op: Literal["<", "<=", ">", ">="]
@@ -390,7 +386,7 @@ class Comparison:
     span: SourceSpan | None = None
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class BoolOp:
     op: Literal["and", "or"]
     operands: tuple[SensorExpr, ...]
@@ -408,7 +404,7 @@ def condition_text(expr: SensorExpr) -> str:
     )
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class SensorSpec:
     """A guard: its condition, an optional ``timeout`` (s, from the move's start), and whether a
     guard that never holds (or times out) is accepted (``else continue``) instead of an error."""
@@ -418,7 +414,7 @@ class SensorSpec:
     accept_miss: bool = False
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class StiffnessSpec:
     """The compliance law of a COMPLIANT_MOVE.
 
@@ -441,19 +437,19 @@ class MoveKind(str, Enum):
     COMPLIANT = "COMPLIANT_MOVE"
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class FreeSpec:
     """FREE_MOVE (report sec. 2): unconstrained, nothing beyond the motion and force specs."""
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class GuardedSpec:
     """GUARDED_MOVE: the motion under the supervision of ``sensor``."""
 
     sensor: SensorSpec
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class CompliantSpec:
     """COMPLIANT_MOVE: the motion follows the ``stiffness`` law, into ``hole`` when given."""
 
@@ -465,7 +461,7 @@ class CompliantSpec:
 MoveSpec = FreeSpec | GuardedSpec | CompliantSpec
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class Move:
     """One move after task expansion; ``spec`` holds what its kind needs.
 
@@ -489,7 +485,7 @@ class Move:
     grasp_choice: tuple[str, ...] = ()
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class Program:
     """A whole checked and compiled program."""
 

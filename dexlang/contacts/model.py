@@ -26,11 +26,10 @@ and ``|f_z| = -f_z`` is the normal force.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-
-from dexlang.frozen import frozen
 
 if TYPE_CHECKING:
     from dexlang.contacts.spec import ContactSpec
@@ -51,7 +50,7 @@ def split_force(force: np.ndarray, normal: np.ndarray) -> tuple[np.ndarray, np.n
     return f_n, force + f_n[..., None] * normal
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class Cone:
     """A Coulomb cone ``mu |f[normal]| >= |(f[a], f[b])|`` on a contact's components."""
 

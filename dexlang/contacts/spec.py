@@ -7,12 +7,11 @@ in the registry (so this module sits above both).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from dexlang.contacts.model import ContactModel
 from dexlang.contacts.registry import contact_model
-from dexlang.frozen import frozen
 
 if TYPE_CHECKING:
     from dexlang.compiled.ir import GraspDef
@@ -20,7 +19,7 @@ if TYPE_CHECKING:
 __all__ = ["ContactSpec", "contact_specs", "omega_max"]
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class ContactSpec:
     """One finger contact (report sec. 4.1): its model's name and parameters (SI).
 

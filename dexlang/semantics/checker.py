@@ -21,7 +21,6 @@ from pathlib import Path
 from typing import Any
 
 from dexlang.errors import SourceError, SourceErrors, UsageError
-from dexlang.frozen import frozen
 from dexlang.semantics.definitions import DefinitionReader
 from dexlang.semantics.evaluate import FUNCTIONS, UNKNOWN
 from dexlang.semantics.model import CheckedProgram, Definitions, Diagnostics, MovePlan
@@ -194,7 +193,7 @@ def _one(defs: Definitions, diag: Diagnostics, run: ast.RunAst) -> bool:
     return ok
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class _Mark:
     """The sizes of a :class:`Checker`'s tables at some point (see :meth:`Checker.mark`)."""
 

@@ -24,7 +24,6 @@ from dexlang.compiled.ir import (
     SpectrumRef,
 )
 from dexlang.errors import SourceError, SourceSpan
-from dexlang.frozen import frozen
 from dexlang.semantics.units import Quantity
 from dexlang.source import split_lines, text_of
 from dexlang.syntax import ast
@@ -96,7 +95,7 @@ class Diagnostics:
         return " ".join(part.strip() for part in chunk)
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class MotionPlan:
     """A checked motion spec before its time law is resolved (speeds need the motion module)."""
 
@@ -115,7 +114,7 @@ class MotionPlan:
     angular_step: float | None
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class ForcePlan:
     """A checked force spec: constant wrench, weight flag, box ``lo``/``hi`` and spectrum."""
 
@@ -125,7 +124,7 @@ class ForcePlan:
     spectrum: SpectrumRef | None
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class MovePlan:
     """One move after expansion, checked, before sampling."""
 
@@ -164,7 +163,7 @@ class Definitions:
         return next(iter(self.objects.values())) if len(self.objects) == 1 else None
 
 
-@frozen(slots=False)
+@dataclass(frozen=True)
 class CheckedProgram:
     """A checked program ready to compile: one hand, one object, and the expanded moves."""
 

@@ -1,4 +1,4 @@
-"""The abstract syntax tree of dexlang, one frozen dataclass per construct (:func:`dexlang.frozen.frozen`).
+"""The abstract syntax tree of dexlang, one frozen dataclass per construct.
 
 Every node carries the :class:`~dexlang.errors.SourceSpan` of the text it came from, so that the
 checker can point at it.  Names that a diagnostic may point at on their own are :class:`Ident`
@@ -8,8 +8,9 @@ arithmetic are resolved by :mod:`dexlang.semantics`.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from dexlang.errors import SourceSpan
-from dexlang.frozen import frozen
 
 __all__ = [
     "Ident",
@@ -69,7 +70,7 @@ __all__ = [
 ]
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Ident:
     """A name as written, e.g. a finger, task or constant name."""
 
@@ -80,7 +81,7 @@ class Ident:
 # ------------------------------------------------------------------ expressions
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Number:
     """A numeric literal with an optional unit: ``20``, ``20 mm``, ``0.5 N*mm/rad``."""
 
@@ -90,7 +91,7 @@ class Number:
     is_integer: bool = False
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Name:
     """A reference to a constant or task parameter."""
 
@@ -98,7 +99,7 @@ class Name:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Call:
     """A built-in function call in an expression: ``cos(30 deg)``."""
 
@@ -107,7 +108,7 @@ class Call:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Paren:
     """``(expr)`` optionally followed by a unit, ``(a + b) mm``."""
 
@@ -116,7 +117,7 @@ class Paren:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class VectorLit:
     """``(x, y, z)`` optionally followed by a unit."""
 
@@ -125,7 +126,7 @@ class VectorLit:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class ListLit:
     """``[a, b]`` (an interval) or ``[[..], [..], [..]]`` (a matrix), optional unit."""
 
@@ -134,7 +135,7 @@ class ListLit:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Chain:
     """A left-associative chain of one precedence level: ``a + b - c`` (``ops`` among ``+ -``)
     or ``a * b / c`` (among ``* /``), evaluated left to right; ``ops[k]`` joins the result so far
@@ -151,7 +152,7 @@ class Chain:
         return SourceSpan(self.span.file, self.span.line, self.span.column, end.end_line, end.end_column)
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Neg:
     """Unary minus (a chain of signs is read as one: ``- - x`` is ``x``)."""
 
@@ -162,7 +163,7 @@ class Neg:
 Expr = Number | Name | Call | Paren | VectorLit | ListLit | Chain | Neg
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Prop:
     """A ``key value`` property (``mass 50 g``); ``value`` is an Expr or an Ident (``model PF``)."""
 
@@ -174,7 +175,7 @@ class Prop:
 # ------------------------------------------------------------------ top-level items
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Use:
     """``use hands.karlsruhe`` (``is_path`` False) or ``use "lib/peg.dex"`` (True)."""
 
@@ -183,7 +184,7 @@ class Use:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Const:
     """``const NAME = EXPR``."""
 
@@ -192,7 +193,7 @@ class Const:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Rotation:
     """``rotation M`` (a 3x3 matrix) or ``rotation ANGLE about AXIS``; also ``turn`` in fingers."""
 
@@ -201,7 +202,7 @@ class Rotation:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Base:
     """A finger's ``base at P [rotation R]``: its frame in the hand frame."""
 
@@ -210,7 +211,7 @@ class Base:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Link:
     """A fixed translation in a finger chain: a length along x, or a vector."""
 
@@ -218,7 +219,7 @@ class Link:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Turn:
     """A fixed rotation in a finger chain (same forms as :class:`Rotation`)."""
 
@@ -226,7 +227,7 @@ class Turn:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Tip:
     """``tip hemisphere radius R``: the end of the chain."""
 
@@ -234,7 +235,7 @@ class Tip:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class JointAst:
     """``joint NAME { axis .. limits .. torque .. }``."""
 
@@ -243,7 +244,7 @@ class JointAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class FingerAst:
     """A finger: its base, then joints and fixed ``link``/``turn`` elements in chain order."""
 
@@ -252,7 +253,7 @@ class FingerAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class HandAst:
     """A hand with explicit finger chains; ``sensors`` None means all sensors."""
 
@@ -262,7 +263,7 @@ class HandAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class UrdfFingerAst:
     """``finger NAME tip_frame "LINK" radius R [offset V] [rotation ..]`` of a URDF hand:
     ``props`` holds ``radius`` and ``offset`` (as :class:`Prop` s, in source order),
@@ -276,7 +277,7 @@ class UrdfFingerAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class UrdfRootAst:
     """``root at P [rotation R]`` or ``root rotation R``: the URDF's root link in the hand frame."""
 
@@ -285,7 +286,7 @@ class UrdfRootAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class UrdfHandAst:
     """``hand NAME from urdf "FILE" { fingers, root, joints, sensors }``; ``roots`` every
     ``root`` clause given, ``joints`` the ``joint NAME { torque .. }`` overrides."""
@@ -300,7 +301,7 @@ class UrdfHandAst:
     joints: tuple[JointAst, ...] = ()
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class ObjectAst:
     """An object: ``shape`` keyword, then properties (radius, length, size, mass, com, at ...)."""
 
@@ -311,7 +312,7 @@ class ObjectAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class HoleErrorAst:
     """``error x 2 mm, phi_y 1 deg`` on a hole: where the real hole lies, as the peg's error."""
 
@@ -319,7 +320,7 @@ class HoleErrorAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class EnvPartAst:
     """``table NAME ...`` or ``hole NAME ...`` with its properties."""
 
@@ -330,7 +331,7 @@ class EnvPartAst:
     errors: tuple[HoleErrorAst, ...] = ()
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class EnvAst:
     """``environment { parts }``."""
 
@@ -338,7 +339,7 @@ class EnvAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class SurfaceAst:
     """``side(0 deg, 10 mm)``, ``sphere(lon, lat)``, ``+x(u, v)`` ..."""
 
@@ -348,7 +349,7 @@ class SurfaceAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class ContactAst:
     """``contact FINGER on SURFACE props``."""
 
@@ -358,7 +359,7 @@ class ContactAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class GraspAst:
     """``grasp NAME { contacts }``."""
 
@@ -370,7 +371,7 @@ class GraspAst:
 # ------------------------------------------------------------------ moves
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class TimeLawAst:
     """``over T`` (``duration``) or ``at SPEED[, SPEED]`` (``speeds``), profile, ``step``."""
 
@@ -381,7 +382,7 @@ class TimeLawAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class MotionAst:
     """``translate V``, ``rotate A about D [through P]``, ``screw axis D [through P] angle A
     distance S``, each ``[in hand|object]`` and a time law."""
@@ -397,7 +398,7 @@ class MotionAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Entry:
     """``name value`` inside ``box {..}``, ``spectrum(..)`` and ``error ..``."""
 
@@ -406,7 +407,7 @@ class Entry:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class ForceTerm:
     """One summand of a force spec: ``weight``, ``none``, ``box``, ``spectrum``, ``wrench``."""
 
@@ -417,7 +418,7 @@ class ForceTerm:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class ForceSpecAst:
     """``force TERM + TERM ...``."""
 
@@ -425,7 +426,7 @@ class ForceSpecAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class SensorAst:
     """``object.FIELD``, ``finger(F).FIELD`` or ``joint(F, N).FIELD``."""
 
@@ -436,7 +437,7 @@ class SensorAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class CompareAst:
     """``SENSOR OP THRESHOLD``."""
 
@@ -446,7 +447,7 @@ class CompareAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class CondAst:
     """``and`` / ``or`` of conditions."""
 
@@ -458,7 +459,7 @@ class CondAst:
 Cond = CompareAst | CondAst
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class SensorSpecAst:
     """``until CONDITION [timeout T] [else continue]`` (``accept_miss``: the ``else continue``)."""
 
@@ -468,7 +469,7 @@ class SensorSpecAst:
     accept_miss: Ident | None = None
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class StiffItem:
     """``lateral K``, ``angular K``, ``center P`` or ``diagonal T, R``."""
 
@@ -477,7 +478,7 @@ class StiffItem:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class IntoAst:
     """``into HOLE [error NAME VALUE, ...]``."""
 
@@ -486,7 +487,7 @@ class IntoAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class StiffnessSpecAst:
     """``stiffness ITEMS [into ...]``."""
 
@@ -495,7 +496,7 @@ class StiffnessSpecAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class MoveAst:
     """A ``FREE_MOVE``, ``GUARDED_MOVE`` or ``COMPLIANT_MOVE`` with its specs."""
 
@@ -510,7 +511,7 @@ class MoveAst:
 # ------------------------------------------------------------------ tasks
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class GraspStmt:
     """``grasp NAME`` in a task: the grasp of the moves that follow.
 
@@ -522,7 +523,7 @@ class GraspStmt:
     choice: tuple[Ident, ...] = ()
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class CallStmt:
     """``TASK(args)`` in a task."""
 
@@ -531,7 +532,7 @@ class CallStmt:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class RepeatStmt:
     """``repeat N { body }``."""
 
@@ -543,7 +544,7 @@ class RepeatStmt:
 Stmt = GraspStmt | CallStmt | RepeatStmt | MoveAst
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Param:
     """A task parameter, optionally annotated with a unit that fixes its dimension: ``h: mm``."""
 
@@ -552,7 +553,7 @@ class Param:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class TaskAst:
     """``task NAME(params) { body }``."""
 
@@ -562,7 +563,7 @@ class TaskAst:
     span: SourceSpan
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class RunAst:
     """``run TASK(args)``: the program entry."""
 
@@ -574,7 +575,7 @@ class RunAst:
 Item = Use | Const | HandAst | UrdfHandAst | ObjectAst | EnvAst | GraspAst | TaskAst | RunAst
 
 
-@frozen
+@dataclass(frozen=True, slots=True)
 class Module:
     """One parsed source file."""
 
