@@ -305,7 +305,7 @@ class SampleGroups:
             pts = samples[group]
             order = group[np.argsort(pts[:, int(np.argmax(np.ptp(pts, axis=0)))], kind="stable")]
             todo += [order[: len(order) // 2], order[len(order) // 2 :]]
-        index = np.array([np.pad(g, (0, size - len(g)), mode="edge") for g in groups])
+        index = np.array([g[np.minimum(np.arange(size), len(g) - 1)] for g in groups])  # edge-padded
         valid = np.arange(size)[None, :] < np.array([len(g) for g in groups])[:, None]
         lo, hi = samples[index].min(axis=1), samples[index].max(axis=1)
         return cls(index, valid, 0.5 * (lo + hi), 0.5 * (hi - lo))
