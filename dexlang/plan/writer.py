@@ -142,6 +142,16 @@ def _pieces(array: np.ndarray) -> list[list[bytes]]:
     return [texts[j::lead] for j in range(lead)]
 
 
+def _matrices(array: np.ndarray) -> list[list[bytes]]:
+    """The JSON texts of ``array`` (S, L, 3, 3) as L columns of S texts ``a,b,c],[d,e,f],[g,h,i``
+    (a matrix without its outer brackets): one ``orjson`` call, split at the matrices."""
+    s_count, lead = array.shape[:2]
+    if not s_count:
+        return [[] for _ in range(lead)]
+    texts = _json(np.ascontiguousarray(array).reshape(s_count * lead, 3, 3))[3:-3].split(b"]],[[")
+    return [texts[j::lead] for j in range(lead)]
+
+
 def _scalars(array: np.ndarray) -> list[list[bytes]]:
     """The JSON texts of ``array`` (S, L) as L columns of S numbers."""
     lead = array.shape[1]
@@ -178,9 +188,7 @@ class _StepText:
         self._text(after)
 
     def _rotation(self, name: str, k: int) -> None:
-        self._slot(name, 3 * k, "[[", "],")
-        self._slot(name, 3 * k + 1, "[", "],")
-        self._slot(name, 3 * k + 2, "[", "]]")
+        self._slot(name, k, "[[", "]]")
 
     def _layout(self) -> None:
         """The template: ``docs/plan-format.md``'s step, key by key."""
@@ -240,7 +248,7 @@ class _StepText:
             cols[name] = _pieces(getattr(b, name)[rows, None])
         for name in ("object_rotation", "fingertip_rotation", "frame"):
             value = getattr(b, name)[rows]
-            cols[name] = _pieces(value.reshape(len(value), -1, 3))
+            cols[name] = _matrices(value.reshape(len(value), -1, 3, 3))
         for name in ("fingertip_position", "point", "normal", "tip_center", "eta", "xi", "force"):
             cols[name] = _pieces(getattr(b, name)[rows])
         cols["force_manipulation"] = _pieces(b.force_manipulation[rows])
