@@ -479,7 +479,8 @@ class GraspGeometry:
                     idx.append(cols[:, None] * nt + cols[None, :])
             self._gram_blocks.append(np.array(idx))
         self._ws = self._workspace()
-        self._ws_system = self._ws[2][: 9 * n * nt].reshape(9 * n, nt)
+        self._buf, self._buf_w = self._template.copy(), self._template_w.copy()  # SI, dimensionless
+        self._ws_system = self._system_of(self._buf_w)
 
     # ------------------------------------------------------------------ evaluation
     def object_pack(self, xi: np.ndarray) -> np.ndarray:
@@ -506,7 +507,7 @@ class GraspGeometry:
         tip_h = np.array([ufp(model, data, f).homogeneous for f in self._tip_frames])  # C_f in C_h
         # Every system is filled into one workspace: a stage's is consumed at once, an
         # evaluation copies its arrays (_evaluation).
-        packs, src, buf, tip4, obj_pack, obj_2d, ht, h_o, h_o_2d, j_dst, parts, qms = self._ws
+        packs, src, tip4, obj_pack, obj_2d, ht, h_o, h_o_2d, j_dst, parts, qms = self._ws
         f = self._f
         np.cos(z, out=self._f_cos)
         np.sin(z, out=self._f_sin)
@@ -527,25 +528,22 @@ class GraspGeometry:
         for g, kidx, ksign, part, qm in zip(self.groups, self._kidx, self._ksign, parts, qms, strict=True):
             # [S(w_j) | v_j] [p_c; 1] = J_c column, [S(w_j) | v_j] [n_t; 0] = -S(n_t) w_j
             np.matmul(jflat[kidx] * ksign, ht[g.rows][:, :, 0:2] if qm is None else qm, out=part)
-        if scaled:
-            np.copyto(buf, self._template_w)
-            buf[self._dst] = src[self._src] * self._coef_w
-        else:
-            np.copyto(buf, self._template)
-            buf[self._dst] = src[self._src] * self._coef
+        # the stacked system: its constant entries are in place (each buffer was filled with
+        # its template once, and only the scatter's entries change)
+        buf = self._buf_w if scaled else self._buf
+        buf[self._dst] = src[self._src] * (self._coef_w if scaled else self._coef)
         return tip_h, tip4, ht, obj_pack, h_o, parts, buf
 
     def _workspace(self) -> tuple[Any, ...]:
-        """The workspace of :meth:`_system` (made once): its arrays and the views it fills."""
+        """The workspace of :meth:`_system` (made once): its packs and sources and the views it
+        fills (the stacked systems are ``_buf`` and ``_buf_w``)."""
         n = self.n
         packs = np.empty(34 * n)
         src = np.empty(self._src_len)
-        buf = np.empty(self._buf_size)
         ht = self._ht(src)
         return (
             packs,
             src,
-            buf,
             self._tip4(packs),
             self._obj_pack(packs),
             packs[16 * n :].reshape(3, 6 * n),
@@ -629,7 +627,7 @@ class GraspGeometry:
         y: np.ndarray | None,
     ) -> Evaluation:
         tip_h = self._system(q, z, position, rotation)[0]
-        packs, src, buf = self._ws[:3]
+        packs, src, buf = self._ws[0], self._ws[1], self._buf
         return Evaluation(
             self, q, eta, xi, position, rotation, (packs.copy(), src.copy(), buf.copy(), tip_h), y
         )
