@@ -738,7 +738,9 @@ class GraspGeometry:
         """Whether no finger of any of ``evs`` has ``sigma_min`` below ``threshold`` (sure when
         True; when False at least one may, and :meth:`sigma_min` tells): the diagonal Gram
         blocks minus a little more than ``threshold**2`` have a Cholesky factor, one batched
-        call (no eigenvalues).  Every group must have full column rank."""
+        call (no eigenvalues).  Every group must have full column rank.  The margin (1 % of
+        ``threshold**2``) must exceed the rounding of the blocks (about 1e-16 of their norm, of
+        order 1): it does for the default threshold 1e-3, not for thresholds below about 1e-6."""
         if not evs:
             return True
         if any(g.underdetermined for g in self.groups) or any(ev.system is None for ev in evs):

@@ -41,13 +41,17 @@ from dexlang.kinematics.state import KinematicState
 from dexlang.motion.path import ObjectPath
 from dexlang.quantities import Physical
 
-__all__ = ["ObjectPath", "RollingIntegrator", "DEFAULT_SINGULAR_THRESHOLD"]
+__all__ = ["ObjectPath", "RollingIntegrator", "DEFAULT_SINGULAR_THRESHOLD", "CHECK_BLOCK"]
 
 # ObjectPath (dexlang.motion): path(t) -> (position (3,), rotation (3, 3), twist (6,)), hand frame,
 # twist = (v of the object origin, w); with a ``duration``.
 
 DEFAULT_SINGULAR_THRESHOLD = 1e-3
 """Default bound on the smallest singular value of the dimensionless ``M'_i``."""
+
+CHECK_BLOCK = 64
+"""Steps a run integrates before it checks them (all at once): a failing step stops the run
+at most this many steps later (the steps after it are not kept)."""
 
 
 def _pose(path: ObjectPath, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -214,11 +218,12 @@ class RollingIntegrator:
         ):
             self._check_all(ev, sigma, t, step, move)
 
-    def _first_failing(self, evs: list[Evaluation]) -> int | None:
-        """The index of the first of ``evs`` that fails a check (:meth:`_check`'s conditions,
-        vectorised over the evaluations), or None.  The singular values are computed only
-        when the Cholesky test of :meth:`GraspGeometry.singular_free` cannot rule a singular
-        finger out."""
+    def _first_failing(self, evs: list[Evaluation], start: int = 0) -> int | None:
+        """The index of the first of ``evs[start:]`` that fails a check (:meth:`_check`'s
+        conditions, vectorised over the evaluations), or None.  The singular values are
+        computed only when the Cholesky test of :meth:`GraspGeometry.singular_free` cannot
+        rule a singular finger out."""
+        offset, evs = start, evs[start:]
         if not evs:
             return None
         tol = self.limit_tol
@@ -233,7 +238,7 @@ class RollingIntegrator:
             sigmas = np.array([self.geometry.sigma_min(ev) for ev in evs])
             bad |= (sigmas < self.singular_threshold).any(axis=1)
         found = np.flatnonzero(bad)
-        return int(found[0]) if found.size else None
+        return offset + int(found[0]) if found.size else None
 
     def _check_all(
         self, ev: Evaluation, sigma: np.ndarray, t: float, step: int | None, move: int | None
@@ -413,10 +418,10 @@ class RollingIntegrator:
         checked (a singular or out-of-limit start fails at ``step_offset``).  Raises
         :class:`PhysicsError` at the first failing step.
 
-        The steps are integrated first and checked after, all at once (:meth:`_first_failing`:
-        the checks do not feed back into the integration, so the states before the first
-        failing one are those a check after every step gives); a step that failed its check
-        stops the run there, before any later failure of the integration itself.
+        The steps are integrated first and checked after, :data:`CHECK_BLOCK` at a time
+        (:meth:`_first_failing`: the checks do not feed back into the integration, so the states
+        before the first failing one are those a check after every step gives); a step that
+        failed its check stops the run there, before any later failure of the integration.
         """
         times = np.asarray(times, dtype=float)
         if times.ndim != 1 or times.size == 0:
@@ -427,6 +432,8 @@ class RollingIntegrator:
         start = self.settle(state0.q, state0.eta, state0.xi, *poses.at(0), float(times[0]), step_offset, move)
         evs: list[Evaluation] = []
         failure: Exception | None = None
+        bad: int | None = None
+        checked = 0  # evs[:checked] passed their checks
         ev, twist = start.cache, start.twist
         try:
             # past a step that fails its check the integration may meet NaNs before the
@@ -440,9 +447,15 @@ class RollingIntegrator:
                     )
                     twist = end[2]
                     evs.append(ev)
+                    if len(evs) - checked == CHECK_BLOCK:
+                        bad = self._first_failing(evs, checked)
+                        if bad is not None:
+                            break
+                        checked = len(evs)
         except Exception as err:  # the steps before it are checked first: an earlier failure wins
             failure = err
-        bad = self._first_failing(evs)
+        if bad is None:
+            bad = self._first_failing(evs, checked)
         count = len(evs) if bad is None else bad
         g = self.geometry
         states = [start] + [

@@ -376,13 +376,13 @@ def write_plan(plan: Plan, out: IO[str], *, indent: int | None = None) -> None:
         if k:
             buffer.write(b",")
         buffer.write(chunk)
-    buffer.write(b"]}\n")
-    buffer.flush()
+    buffer.write(b"]}")
+    out.write("\n")  # the one line end, through the stream's own newline translation
 
 
 def _utf8_buffer(out: IO[str]) -> IO[bytes] | None:
     """The binary buffer under a UTF-8 text stream (the JSON text is UTF-8 bytes already: no
-    decoding and encoding again), or None."""
+    decoding and encoding again; it holds no line end), or None."""
     buffer = getattr(out, "buffer", None)
     encoding = (getattr(out, "encoding", None) or "").lower().replace("-", "").replace("_", "")
     return buffer if buffer is not None and encoding == "utf8" else None

@@ -312,10 +312,13 @@ class SampleGroups:
 
 
 def _lower_bounds(part: HoleBlock, middle: np.ndarray, spread: np.ndarray) -> np.ndarray:
-    """Lower bounds of the signed distance to a hole block of every point in the boxes
-    ``middle +- spread`` (..., 3), hole frame about the block's box centre: the distance
-    outside the block's box, and in the bore's void (closer to the axis than its wall, above
-    its floor) the smaller of the two clearances.
+    """Bounds of the signed distance to a hole block of the points in the boxes ``middle +-
+    spread`` (..., 3), hole frame about the block's box centre: a positive bound is a lower
+    bound of every point's distance, so that a box with a bound above :data:`NEAR_BOX` holds
+    no sample that touches (inside the solid a negative bound may exceed the exact distance;
+    only positive bounds cull).  The terms: the distance outside the block's box, and in the
+    bore's void (closer to the axis than its wall, above its floor) the smaller of the two
+    clearances.
 
     With a chamfer, the void side of the chamfer's line: in the (rho, z) half plane the whole
     solid but a blind hole's floor lies beyond the line through the chamfer (``rho = r_bore +

@@ -27,6 +27,7 @@ from kinematics_testlib import (
 from dexlang.compiled.ir import ObjectDef
 from dexlang.errors import PhysicsError
 from dexlang.kinematics import HandModel, KinematicRun, KinematicState, RollingIntegrator, initial_state
+from dexlang.kinematics.rolling import CHECK_BLOCK
 
 CASES = [
     ("sphere", sphere_object(), sphere_grasp()),
@@ -181,6 +182,20 @@ def test_singular_finger_is_reported(karlsruhe_model: HandModel) -> None:
     assert e.finger == "f1" and e.step == 7 and e.time == 0.0 and e.value < 1e-3
 
 
+def test_a_failing_step_stops_the_integration_within_a_check_block(
+    karlsruhe_model: HandModel, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The joint-limit run fails at step 10 of 200: at most CHECK_BLOCK steps are integrated
+    past it before the checks stop the run."""
+    integ, s0, path, times = _failing_runs(karlsruhe_model)[0]
+    made = []
+    advance = integ._advance_evaluation
+    monkeypatch.setattr(integ, "_advance_evaluation", lambda *a: made.append(1) or advance(*a))
+    with pytest.raises(PhysicsError, match="joint limit") as err:
+        integ.run(s0, path, times)
+    assert err.value.step <= len(made) <= max(err.value.step, CHECK_BLOCK) < len(times) - 1
+
+
 def test_the_cholesky_test_rules_out_a_singular_finger_exactly_where_the_singular_values_do(
     karlsruhe_model: HandModel,
 ) -> None:
@@ -282,10 +297,16 @@ def _failing_runs(hm: HandModel) -> list[tuple[RollingIntegrator, KinematicState
             screw_path(ball, d, 0.0, 0.05),
             np.linspace(0, 1, 201),
         ),
+        (  # the integration itself fails: coarse steps, no drift correction, a tight reach
+            RollingIntegrator(hm, obj, grasp, max_newton=0, reach_tol=1e-10),
+            start(hm, obj, grasp),
+            screw_path(obj, [0.3, 1.0, 0.2], np.radians(20.0), 0.01, duration=1.0, smooth=False),
+            np.linspace(0, 1, 11),
+        ),
     ]
 
 
-@pytest.mark.parametrize("case", [0, 1], ids=["joint limit", "singularity"])
+@pytest.mark.parametrize("case", [0, 1, 2], ids=["joint limit", "singularity", "loss of reach"])
 def test_a_run_checked_at_its_end_fails_where_a_check_after_every_step_does(
     karlsruhe_model: HandModel, case: int
 ) -> None:
@@ -297,7 +318,8 @@ def test_a_run_checked_at_its_end_fails_where_a_check_after_every_step_does(
         integ.run(s0, path, times)
     got = err.value
     assert got.message == expected.message and got.render() == expected.render()
-    assert got.step == expected.step and got.finger == expected.finger and 0 < got.step < 200
+    assert got.step == expected.step and got.finger == expected.finger and 0 < got.step < len(times) - 1
+    assert got.message.startswith(("joint limit", "singular finger", "loss of reach")[case])
     run = got.partial_run
     assert len(run.states) == len(states) == got.step
     for a, b in zip(run.states, states, strict=True):

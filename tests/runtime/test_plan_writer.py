@@ -125,19 +125,21 @@ def test_a_written_plan_reads_back_into_the_same_arrays(plans, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("encoding", ["utf-8", "latin-1"])
-def test_a_binary_stream_gets_the_text_of_a_text_stream(plans, encoding):
+@pytest.mark.parametrize(("encoding", "newline"), [("utf-8", ""), ("latin-1", ""), ("utf-8", "\r\n")])
+def test_a_binary_stream_gets_the_text_of_a_text_stream(plans, encoding, newline):
     """Under a UTF-8 text stream the bytes are written to its buffer (after what the stream
-    held); any other stream gets the same text through its own encoding."""
+    held, the line end through its newline translation); any other stream gets the same text
+    through its own encoding."""
     for plan in plans:
         text = io.StringIO()  # no buffer: the text path
         write_plan(plan, text)
         raw = io.BytesIO()
-        stream = io.TextIOWrapper(raw, encoding=encoding, newline="")
+        stream = io.TextIOWrapper(raw, encoding=encoding, newline=newline)
         stream.write("before ")
         write_plan(plan, stream)
         stream.flush()
-        assert raw.getvalue().decode(encoding) == "before " + text.getvalue()
+        expected = "before " + text.getvalue()
+        assert raw.getvalue().decode(encoding) == (expected.replace("\n", "\r\n") if newline else expected)
 
 
 @pytest.mark.slow

@@ -260,20 +260,21 @@ HOLE60_THROUGH = HoleBlock(
 @settings(max_examples=200)
 @given(
     st.lists(st.floats(-0.016, 0.016), min_size=2, max_size=2),
-    st.floats(-0.012, 0.004),
+    st.floats(-0.045, 0.004),  # the blind holes' floor is at -40 mm
     st.lists(st.floats(0.0, 0.003), min_size=3, max_size=3),
     st.sampled_from([HOLE, HOLE30, HOLE60_THROUGH]),
 )
 def test_the_culling_bound_is_below_the_signed_distance_everywhere_in_its_box(xy, z, spread, hole):
-    """The lower bound of a box (the chamfer's line included) is at most the exact signed
-    distance at every point of a grid over the box, near the mouth, the chamfer and the bore."""
+    """A box's positive bound (the chamfer's line included) is at most the exact signed
+    distance at every point of a grid over the box: near the mouth, the chamfer, the bore and
+    a blind hole's floor (only positive bounds cull)."""
     middle_hole = np.array([xy[0], xy[1], z])
     spread = np.array(spread)
     bound = _lower_bounds(hole, (middle_hole - _box_centre(hole))[None], spread[None])[0]
     g = np.linspace(-1.0, 1.0, 5)
     grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
     sdf = hole_block_signed_distance(hole, middle_hole + grid * spread)[0]
-    assert bound <= sdf.min() + 1e-15
+    assert bound <= 0.0 or bound <= sdf.min() + 1e-15
 
 
 def test_a_peg_over_the_chamfer_that_does_not_touch_it_is_not_probed(monkeypatch):
