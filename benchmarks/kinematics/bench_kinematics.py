@@ -232,7 +232,7 @@ def main() -> None:
     y0 = (state.q, state.eta, state.xi)
     pose0 = (state.object_position, state.object_rotation, state.twist)
     loop = median_us(lambda: base.step(y0, pose0, half, end, dt), 100, args.repeat)
-    ours = integ._advance(state, t, dt, half, end, 1, None)
+    ours = integ.step(state, path, t, dt, 1)  # the poses of half, end
     theirs = base.step(y0, pose0, half, end, dt)
     agree = max(float(np.max(np.abs(ours.q - theirs[0]))), float(np.max(np.abs(ours.eta - theirs[1]))))
     print("one RK4 step, 3 fingers, 4 evaluations (median of", args.repeat, "runs)")

@@ -344,25 +344,12 @@ class RollingIntegrator:
         step: int | None = None,
         move: int | None = None,
     ) -> KinematicState:
-        """One RK4 step from ``state`` (at time ``t``) to ``t + dt``, then drift correction."""
-        return self._advance(state, t, dt, _pose(path, t + 0.5 * dt), _pose(path, t + dt), step, move)
-
-    def _advance(
-        self,
-        state: KinematicState,
-        t: float,
-        dt: float,
-        half: tuple[np.ndarray, np.ndarray, np.ndarray],
-        end: tuple[np.ndarray, np.ndarray, np.ndarray],
-        step: int | None,
-        move: int | None,
-    ) -> KinematicState:
-        """One RK4 step (:meth:`_advance_evaluation`) to the checked state at ``t + dt``."""
-        ev1 = state.cache
-        if not isinstance(ev1, Evaluation):
-            g = self.geometry
-            ev1 = g.evaluate(state.q, state.eta, state.xi, state.object_position, state.object_rotation)
-        ev = self._advance_evaluation(ev1, state.twist, t, dt, half, end, step, move)
+        """One RK4 step from ``state`` (at time ``t``) to ``t + dt``, then drift correction and
+        the checks of the module docstring."""
+        end = _pose(path, t + dt)
+        ev = self._advance_evaluation(
+            state.cache, state.twist, t, dt, _pose(path, t + 0.5 * dt), end, step, move
+        )
         return self._checked_state(ev, end[2], t + dt, step, move)
 
     def _advance_evaluation(

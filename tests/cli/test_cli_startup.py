@@ -72,16 +72,16 @@ _RUN_UNTIL_PLAN = (
 )
 
 
+def python(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    """``python ARGS`` in a fresh process in the checkout, its output captured."""
+    return subprocess.run(
+        [sys.executable, *args], capture_output=True, text=True, cwd=ROOT, timeout=timeout, check=False
+    )
+
+
 def imported(code: str, *args: str) -> tuple[int | None, set[str]]:
     """The exit status of ``code`` run with ``args`` in a fresh process and its modules then."""
-    done = subprocess.run(
-        [sys.executable, "-c", code, *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=120,
-        check=False,
-    )
+    done = python("-c", code, *args)
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout.splitlines()[-1])
     return report["status"], set(report["modules"])
@@ -141,8 +141,7 @@ _FROZEN_AT_EXIT = (
     ids=["check", "compile", "lsp", "usage-error"],
 )
 def test_the_objects_of_a_finished_command_are_frozen_before_the_exit(argv: list[str], frozen: bool) -> None:
-    command = [sys.executable, "-c", _FROZEN_AT_EXIT, *argv]
-    done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, timeout=120, check=False)
+    done = python("-c", _FROZEN_AT_EXIT, *argv)
     assert done.stdout.splitlines()[-1] == f"frozen {frozen}"  # atexit functions still run
     assert done.returncode == (2 if argv == ["check"] else 0), done.stderr
     if argv[0] == "compile":
@@ -151,14 +150,7 @@ def test_the_objects_of_a_finished_command_are_frozen_before_the_exit(argv: list
 
 def test_a_plan_written_by_a_finished_command_is_complete(tmp_path: Path) -> None:
     out = tmp_path / "plan.json"
-    done = subprocess.run(
-        [sys.executable, "-m", "dexlang", "run", str(BULB), "--json", str(out)],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
-        check=False,
-    )
+    done = python("-m", "dexlang", "run", str(BULB), "--json", str(out), timeout=300)
     assert done.returncode == 0, done.stderr
     plan = json.loads(out.read_text(encoding="utf-8"))
     assert plan["format"] == "dexlang.plan/1" and len(plan["steps"]) > 100
