@@ -130,7 +130,6 @@ class RollingIntegrator:
         self._upper = hand_model.upper
         self._lower_c = self._lower[self._contact_q]
         self._upper_c = self._upper[self._contact_q]
-        self._bounds: tuple[float, list[float], list[float]] = (float("nan"), [], [])
 
     # ------------------------------------------------------------------ building states
     def settle(
@@ -159,10 +158,9 @@ class RollingIntegrator:
         self, ev: Evaluation, twist: np.ndarray, t: float, step: int | None, move: int | None
     ) -> KinematicState:
         """The state of a corrected evaluation, after the checks of the module docstring."""
-        g = self.geometry
-        sigma = g.sigma_min(ev)
-        self._check(ev, sigma, t, step, move)
-        return g.make_state(ev, t, twist, sigma)
+        if self._first_failing([ev]) is not None:
+            self._check_all(ev, self.geometry.sigma_min(ev), t, step, move)
+        return self.geometry.make_state(ev, t, twist)
 
     def _residual_size(self, ev: Evaluation) -> tuple[float, float]:
         """The largest point mismatch (m) and normal mismatch ``|n_t + n_o|`` component of the
@@ -197,29 +195,8 @@ class RollingIntegrator:
             )
         return ev
 
-    def _check(self, ev: Evaluation, sigma: np.ndarray, t: float, step: int | None, move: int | None) -> None:
-        # Fast pass over a few floats (the same conditions); on any violation the full check
-        # below finds and reports it.
-        tol = self.limit_tol
-        if self._bounds[0] != tol:
-            self._bounds = (tol, (self._lower_c - tol).tolist(), (self._upper_c + tol).tolist())
-        _, lo, hi = self._bounds
-        half_pi = np.pi / 2
-        thr = self.singular_threshold
-        if (
-            any(a < b or a > c for a, b, c in zip(ev.q[self._contact_q].tolist(), lo, hi, strict=True))
-            or any(abs(e) > half_pi for e in ev.eta.ravel().tolist())
-            or any(
-                m < 0.0
-                for surface, rows in self.geometry.surface_groups
-                for m in surface.margin(ev.xi[rows]).tolist()
-            )
-            or any(x < thr for x in sigma.tolist())
-        ):
-            self._check_all(ev, sigma, t, step, move)
-
     def _first_failing(self, evs: list[Evaluation], start: int = 0) -> int | None:
-        """The index of the first of ``evs[start:]`` that fails a check (:meth:`_check`'s
+        """The index of the first of ``evs[start:]`` that fails a check (:meth:`_check_all`'s
         conditions, vectorised over the evaluations), or None.  The singular values are
         computed only when the Cholesky test of :meth:`GraspGeometry.singular_free` cannot
         rule a singular finger out."""

@@ -260,12 +260,14 @@ def test_joint_limit_is_reported(karlsruhe_model: HandModel) -> None:
 def _stepwise(
     integ: RollingIntegrator, s0: KinematicState, path, times: np.ndarray
 ) -> tuple[PhysicsError, list]:
-    """The run of ``times`` checked after every step (``step``): its error and its states."""
+    """The run of ``times`` checked after every step (``step``, and the full check of every state
+    on its own, not the vectorised one): its error and its states."""
     state = integ.settle(s0.q, s0.eta, s0.xi, *path(float(times[0])), float(times[0]), 0)
     states = [state]
     try:
         for k in range(1, len(times)):
             state = integ.step(state, path, float(times[k - 1]), float(times[k] - times[k - 1]), step=k)
+            integ._check_all(state.cache, state.sigma_min, state.t, k, None)
             states.append(state)
     except PhysicsError as err:
         return err, states
