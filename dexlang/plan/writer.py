@@ -15,7 +15,7 @@ move without steps has a ``least_margin`` of ``null``).  The format is documente
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import asdict
 from typing import IO, Any
 
@@ -25,7 +25,15 @@ import orjson
 from dexlang.compiled.ir import to_jsonable
 from dexlang.plan.records import PLAN_FORMAT, Event, MoveRecord, Plan, StepBlock
 
-__all__ = ["plan_to_json", "write_plan", "move_json", "check_finite", "NonFiniteError", "CHUNK_ROWS"]
+__all__ = [
+    "plan_to_json",
+    "write_plan",
+    "move_json",
+    "check_finite",
+    "NonFiniteError",
+    "CHUNK_ROWS",
+    "WRITE_PIECE",
+]
 
 
 class NonFiniteError(RuntimeError):
@@ -365,19 +373,37 @@ def write_plan(plan: Plan, out: IO[str], *, indent: int | None = None) -> None:
         return
     buffer = _utf8_buffer(out)
     if buffer is None:
-        out.write(_json(_head(plan))[:-1].decode() + ',"steps":[')
-        for k, chunk in enumerate(_step_chunks(plan)):
-            out.write(("," if k else "") + chunk.decode())
-        out.write("]}\n")
-        return
-    out.flush()
-    buffer.write(_json(_head(plan))[:-1] + b',"steps":[')
+        for text in _plan_texts(plan):
+            _write_pieces(out.write, text.decode())
+    else:
+        out.flush()
+        for text in _plan_texts(plan):
+            _write_pieces(buffer.write, memoryview(text))
+    out.write("\n")  # the one line end, through the stream's own newline translation
+
+
+def _plan_texts(plan: Plan) -> Iterator[bytes]:
+    """The compact JSON text of ``plan`` (without its line end), in pieces: the head, then the
+    steps chunk by chunk."""
+    yield _json(_head(plan))[:-1] + b',"steps":['
     for k, chunk in enumerate(_step_chunks(plan)):
         if k:
-            buffer.write(b",")
-        buffer.write(chunk)
-    buffer.write(b"]}")
-    out.write("\n")  # the one line end, through the stream's own newline translation
+            yield b","
+        yield chunk
+    yield b"]}"
+
+
+#: The most bytes (or characters) handed to one ``write`` call.  A chunk of steps is about 9 MB
+#: of text; on this project's VM (ext4, Linux 6.18) a new file took 0.46 s for the 44 MB of a
+#: 10,000-step plan written a chunk per call, 0.20 s in pieces of 1 MiB, the formatting alone
+#: 0.18 s (``benchmarks/runtime/bench_file_writes.py``).
+WRITE_PIECE = 1 << 20
+
+
+def _write_pieces(write: Callable[[Any], Any], data: str | memoryview) -> None:
+    """``write(data)`` in pieces of at most :data:`WRITE_PIECE`."""
+    for start in range(0, len(data), WRITE_PIECE):
+        write(data[start : start + WRITE_PIECE])
 
 
 def _utf8_buffer(out: IO[str]) -> IO[bytes] | None:

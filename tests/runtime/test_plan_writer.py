@@ -142,6 +142,34 @@ def test_a_binary_stream_gets_the_text_of_a_text_stream(plans, encoding, newline
         assert raw.getvalue().decode(encoding) == (expected.replace("\n", "\r\n") if newline else expected)
 
 
+class _RecordingBytes(io.BytesIO):
+    """A binary stream that remembers the size of every ``write``."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.sizes: list[int] = []
+
+    def write(self, data) -> int:  # type: ignore[override]
+        self.sizes.append(len(data))
+        return super().write(data)
+
+
+@pytest.mark.parametrize("encoding", ["utf-8", "latin-1"])
+def test_no_write_call_gets_more_than_a_piece(plans, monkeypatch, encoding):
+    """The steps reach the stream in pieces of at most WRITE_PIECE bytes (one chunk of steps
+    handed over whole is many MB, which a new file on ext4 takes far more slowly), and the text
+    is the same as written whole."""
+    whole = io.StringIO()
+    write_plan(plans[1], whole)
+    monkeypatch.setattr(writer, "WRITE_PIECE", 4096)
+    raw = _RecordingBytes()
+    stream = io.TextIOWrapper(raw, encoding=encoding, write_through=True)
+    write_plan(plans[1], stream)
+    stream.flush()
+    assert raw.getvalue().decode(encoding) == whole.getvalue()
+    assert len(raw.getvalue()) > 100 * 4096 and max(raw.sizes) <= 4096
+
+
 @pytest.mark.slow
 def test_indent_writes_the_same_plan_indented(plans):
     out, indented = io.StringIO(), io.StringIO()
