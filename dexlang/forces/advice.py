@@ -20,7 +20,7 @@ feasible up to :data:`MAX_FACTOR` is reported as such ("no friction factor up to
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -87,14 +87,20 @@ class Advice:
         return out
 
 
-def _lp_feasible(batch: StepBatch) -> bool:
-    """Whether the exact robust LP holds every step of ``batch``."""
-    sys = batch.system
-    tol = 1e-9 * max(s.f_max for s in batch.layout.specs)
-    return bool((solve_maxmin(sys.a, np.where(sys.finite, sys.b, -np.inf)).t >= -tol).all())
+#: One move's steps in groups of equal grip rank (:func:`~dexlang.forces.batch.prepare_by_rank`).
+Groups = list[StepBatch]
 
 
-def _bisect(make: Callable[[float], StepBatch], lo: float, hi: float, grows: bool) -> float | None:
+def _lp_feasible(groups: Groups) -> bool:
+    """Whether the exact robust LP holds every step of ``groups``."""
+    tol = 1e-9 * max(s.f_max for s in groups[0].layout.specs)
+    return all(
+        bool((solve_maxmin(b.system.a, np.where(b.system.finite, b.system.b, -np.inf)).t >= -tol).all())
+        for b in groups
+    )
+
+
+def _bisect(make: Callable[[float], Groups], lo: float, hi: float, grows: bool) -> float | None:
     """The least (``grows``: feasibility grows with the factor) or largest factor in ``[lo, hi]``
     at which the LP holds every step; ``None`` when even the far end does not."""
     if not _lp_feasible(make(hi if grows else lo)):
@@ -109,25 +115,31 @@ def _bisect(make: Callable[[float], StepBatch], lo: float, hi: float, grows: boo
 
 
 def _verify(
-    make: Callable[[float], StepBatch], factor: float, method: str, options: dict[str, Any], grows: bool
+    make: Callable[[float], Groups], factor: float, method: str, options: dict[str, Any], grows: bool
 ) -> float | None:
     """The first factor from ``factor`` on (stepping 10 %) at which ``method`` holds every step."""
     while (factor <= MAX_FACTOR) if grows else (factor >= MIN_AREA):
-        if all(r.feasible for r in solve_batch(make(factor), method, **options)):
+        if all(r.feasible for b in make(factor) for r in solve_batch(b, method, **options)):
             return factor
         factor = round_up(factor * 1.1) if grows else round_down(factor * 0.9)
     return None
 
 
-def advise(batch: StepBatch, method: str = "lp", **options: Any) -> Advice:
-    """Verified advice for the (infeasible) steps of ``batch``, one move's, solved with ``method``."""
-    specs = batch.layout.specs
-    area = batch.vertices[:, : batch.area_count]
-    centre = area.mean(axis=1, keepdims=True)
-    makers: dict[str, tuple[Callable[[float], StepBatch], bool]] = {
-        "friction": (lambda x: batch.with_specs([s.scaled(friction=x) for s in specs]), True),
-        "force": (lambda x: batch.with_specs([s.scaled(force=x) for s in specs]), True),
-        "area": (lambda x: batch.with_area(centre + x * (area - centre)), False),
+def advise(batches: StepBatch | Sequence[StepBatch], method: str = "lp", **options: Any) -> Advice:
+    """Verified advice for the (infeasible) steps of one move, solved with ``method``: one
+    batch, or the move's steps in groups of equal grip rank (a batch holds one rank), every
+    factor found and verified for all groups at once."""
+    groups = [batches] if isinstance(batches, StepBatch) else list(batches)
+    specs = groups[0].layout.specs
+    areas = [b.vertices[:, : b.area_count] for b in groups]
+    centres = [a.mean(axis=1, keepdims=True) for a in areas]
+    makers: dict[str, tuple[Callable[[float], Groups], bool]] = {
+        "friction": (lambda x: [b.with_specs([s.scaled(friction=x) for s in specs]) for b in groups], True),
+        "force": (lambda x: [b.with_specs([s.scaled(force=x) for s in specs]) for b in groups], True),
+        "area": (
+            lambda x: [b.with_area(c + x * (a - c)) for b, a, c in zip(groups, areas, centres, strict=True)],
+            False,
+        ),
     }
     frictionless = all(s.mu == 0.0 for s in specs)
     found: dict[str, float | None] = {}
@@ -141,13 +153,14 @@ def advise(batch: StepBatch, method: str = "lp", **options: Any) -> Advice:
             continue
         start = round_up(exact) if grows else round_down(exact)
         found[name] = _verify(make, start, method, options, grows)
-    rows = batch.layout.row_names
+    layout = groups[0].layout
     torque_rows = tuple(
         sorted(
             {
-                f"finger '{specs[int(batch.layout.row_finger[r])].finger}' joint {rows[r].split('j')[-1]}"
-                for r in _binding_rows(batch)
-                if rows[r].startswith("tau")
+                f"finger '{specs[int(layout.row_finger[r])].finger}' joint {layout.row_names[r].split('j')[-1]}"
+                for b in groups
+                for r in _binding_rows(b)
+                if layout.row_names[r].startswith("tau")
             }
         )
     )

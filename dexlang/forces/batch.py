@@ -33,7 +33,7 @@ from dexlang.forces.grip import (
 )
 from dexlang.forces.internal_basis import basis_pseudo_inverse, internal_basis
 
-__all__ = ["StepBatch", "prepare", "vertices_array"]
+__all__ = ["StepBatch", "prepare", "prepare_by_rank", "vertices_array"]
 
 
 @dataclass
@@ -219,3 +219,36 @@ def prepare(
     )
     inverse = None if grip is None else (grip[1], grip[2])
     return _assemble(shell, layout, h, gvec, verts, area.shape[1], inverse)
+
+
+def prepare_by_rank(
+    geoms: Sequence[StepGeometry] | StepGeometries,
+    contacts: Sequence[ContactSpec],
+    area_vertices: Any,
+    actual: np.ndarray,
+    basis: str = "pairwise-squeeze",
+) -> list[tuple[np.ndarray, StepBatch]]:
+    """:func:`prepare` in groups of steps whose grip matrices have the same rank: ``(rows,
+    batch)`` pairs, ``rows`` indexing the steps, in increasing rank.  A batch holds one null
+    space dimension for all its steps, and the rank of ``G`` may change along a move (contacts
+    that come to lie on one line, two contacts at one point); the grip matrix and its right
+    inverse, which decide the rank, are computed once for all steps."""
+    st = as_stacked(geoms)
+    specs = tuple(contacts)
+    s_count = st.steps
+    verts = vertices_array(area_vertices, s_count)
+    actual = np.asarray(actual, dtype=float).reshape(s_count, 6)
+    g = grip_matrix(st.positions, st.rotations, specs)
+    column_scale = np.concatenate([s.kind.column_scale(s) for s in specs])
+    g_star, rank = right_inverse(g, column_scale=column_scale, length=grip_length(st.positions))
+    groups = []
+    for r in np.unique(rank):
+        rows = np.nonzero(rank == r)[0]
+        if len(rows) == s_count:
+            groups.append((rows, prepare(st, specs, verts, actual, basis, grip=(g, g_star, rank))))
+        else:
+            grip = (g[rows], g_star[rows], rank[rows])
+            groups.append(
+                (rows, prepare(st.subset(rows), specs, verts[rows], actual[rows], basis, grip=grip))
+            )
+    return groups

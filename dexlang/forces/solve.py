@@ -22,9 +22,9 @@ from typing import Any
 import numpy as np
 
 from dexlang.contacts import ContactSpec
-from dexlang.forces.batch import StepBatch, prepare, vertices_array
+from dexlang.forces.batch import StepBatch, prepare_by_rank
 from dexlang.forces.geometry import StepGeometries, StepGeometry, as_stacked
-from dexlang.forces.grip import ContactLayout, grip_length, grip_matrix, right_inverse
+from dexlang.forces.grip import ContactLayout
 from dexlang.forces.methods import get_method
 from dexlang.forces.methods.base import ForceMethod
 from dexlang.forces.result import ForceResult, Violation
@@ -376,33 +376,15 @@ def solve_forces(
     **options: Any,
 ) -> StepForces:
     """:func:`solve_steps` with the results as arrays (:class:`StepForces`), for many steps
-    (the runtime's chunks).  The grip matrix and its right inverse, needed to group the steps
-    by rank, are computed once and handed to :func:`~dexlang.forces.batch.prepare`."""
+    (the runtime's chunks), solved in groups of equal grip rank
+    (:func:`~dexlang.forces.batch.prepare_by_rank`)."""
     solver = get_method(method)
     st = as_stacked(geoms)
-    s_count = st.steps
-    if s_count == 0:
+    if st.steps == 0:
         raise ValueError("no steps to solve")
-    actual = np.asarray(actual_wrenches, dtype=float).reshape(s_count, 6)
-    verts = vertices_array(area_vertices, s_count)
-    specs = tuple(contacts)
-    g = grip_matrix(st.positions, st.rotations, specs)
-    column_scale = np.concatenate([s.kind.column_scale(s) for s in specs])
-    g_star, rank = right_inverse(g, column_scale=column_scale, length=grip_length(st.positions))
-    parts = []
-    for r in np.unique(rank):
-        idx = np.nonzero(rank == r)[0]
-        whole = len(idx) == s_count
-        batch = prepare(
-            st if whole else st.subset(idx),
-            specs,
-            verts if whole else verts[idx],
-            actual if whole else actual[idx],
-            basis=basis,
-            grip=(g, g_star, rank) if whole else (g[idx], g_star[idx], rank[idx]),
-        )
-        parts.append((idx, solve_prepared(batch, solver, **options)))
-    return StepForces.join(parts, s_count)
+    groups = prepare_by_rank(st, contacts, area_vertices, actual_wrenches, basis)
+    parts = [(rows, solve_prepared(batch, solver, **options)) for rows, batch in groups]
+    return StepForces.join(parts, st.steps)
 
 
 def solve_step(

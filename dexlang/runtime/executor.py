@@ -47,7 +47,8 @@ from dexlang.compiled.ir import (
 )
 from dexlang.contacts import ContactSpec, contact_specs
 from dexlang.errors import PhysicsError
-from dexlang.forces import advise, prepare
+from dexlang.forces import advise
+from dexlang.forces.batch import prepare_by_rank
 from dexlang.forces.geometry import StepGeometries
 from dexlang.kinematics import HandModel, KinematicState, RollingIntegrator, initial_state
 from dexlang.plan import Event, FingerInfo, HandInfo, MoveRecord, Plan, StepBlock, Verdict
@@ -394,13 +395,14 @@ class Executor:
     def _advise(self, record: MoveRecord) -> None:
         """Verified advice for the move's infeasible steps (:mod:`dexlang.forces.advice`)."""
         geoms, areas, actual = zip(*self._infeasible, strict=True)
-        batch = prepare(
+        groups = prepare_by_rank(
             StepGeometries.join(geoms),
             self.specs,
             [a for part in areas for a in part],
             np.concatenate(actual),
         )
-        record.advice = tuple(advise(batch, self.method, **self.options).phrases())
+        batches = [batch for _, batch in groups]
+        record.advice = tuple(advise(batches, self.method, **self.options).phrases())
         event = next(e for e in record.events if e.kind == "infeasible")
         steps = record.last_step - record.first_step + 1
         event.message = (

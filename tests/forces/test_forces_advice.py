@@ -5,6 +5,7 @@ import pytest
 
 from dexlang.forces import advise, prepare, solve_batch
 from dexlang.forces.advice import MAX_FACTOR, round_down, round_up
+from dexlang.forces.batch import prepare_by_rank
 from dexlang.forces.examples import antipodal_grasp, peg_force_area, peg_grasp
 
 
@@ -71,3 +72,26 @@ def test_rounding_is_to_the_safe_side():
     assert round_up(3.6873) == pytest.approx(3.7) and round_up(1.0) == pytest.approx(1.0)
     assert round_up(12.01) == pytest.approx(13.0)
     assert round_down(0.4571) == pytest.approx(0.45) and round_down(0.5) == pytest.approx(0.5)
+
+
+def test_advice_over_groups_of_different_grip_rank_holds_every_group():
+    """A move whose grip loses a rank (two contacts come to one point): its steps are prepared
+    in groups of equal rank, and one factor is found and verified for all of them: the worst
+    group's."""
+    full, specs = peg_grasp(mu=0.3, f_max=10.0)
+    two_at_one, _ = peg_grasp(mu=0.3, f_max=10.0, angles_deg=(90.0, 210.0, 210.0))
+    # forces along x through the centre: no moment about the line of the two contact points,
+    # so the rank-5 grip can hold them too
+    area = np.array([[0.0, 0, 0, 0, 0, 0], [12.0, 0, 0, 0, 0, 0]])
+    groups = prepare_by_rank([full, two_at_one, full], specs, area, area.mean(axis=0)[None].repeat(3, 0))
+    assert [(rows.tolist(), int(b.rank[0])) for rows, b in groups] == [([1], 5), ([0, 2], 6)]
+    batches = [b for _, b in groups]
+    assert not any(_all_feasible(b) for b in batches)
+    advice = advise(batches)
+    alone = [advise(b) for b in batches]
+    for name, worst in (("friction", max), ("force", max), ("area", min)):
+        found = [getattr(a, name) for a in alone]
+        assert getattr(advice, name) == (None if None in found else worst(found)), name
+    assert advice.friction is not None
+    for b in batches:
+        assert _all_feasible(b.with_specs([s.scaled(friction=advice.friction) for s in specs]))

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
 from dexlang.compiler import compile_source
 
 NO_CHAMFER = """use hands.karlsruhe
@@ -32,3 +34,42 @@ def test_a_hole_without_a_chamfer_plans_finite_numbers() -> None:
     plan = plan_program(compile_source(NO_CHAMFER, "no_chamfer.dex"), max_steps=5)
     json.dumps(plan_to_json(plan), allow_nan=False)  # ValueError on NaN
     assert plan.error is None
+
+
+TWO_AT_ONE_POINT = """use hands.karlsruhe
+object crate { box size (40, 40, 40) mm mass 100 g at (0, 0, -140) mm }
+environment { table desk at (0, 0, -190) mm normal (0, 0, 1) stiffness 10 N/mm mu 0.3 }
+grasp pinch {
+  contact f1 on +y(0 mm, 0 mm)   model PF mu 0.5 fmax 12 N
+  contact f2 on -y(12 mm, 0 mm)  model PF mu 0.5 fmax 12 N
+  contact f3 on -y(12 mm, 0 mm)  model PF mu 0.5 fmax 12 N
+}
+task main() { grasp pinch
+  GUARDED_MOVE translate (0, 0, -35) mm in hand at 10 mm/s linear step 2 ms force weight
+               until object.fz > 300 mN or (finger(f1).magnitude > 10 N and joint(f1, 2).torque > 0.8 N*m)
+               timeout 3.5 s
+  COMPLIANT_MOVE translate (15, 0, 0) mm in hand over 3 s linear step 10 ms
+                 force weight + box { fx [-150, 0] mN  fz [0, 500] mN }
+                 stiffness diagonal (0.5, 0.5, 0.2) N/mm, (300, 300, 300) N*mm/rad center (0, 0, -20) mm
+}
+run main()
+"""
+
+
+def test_two_fingers_at_one_point_fail_with_advice_not_an_internal_error() -> None:
+    """Two contacts at one point (a deleted '-' in table_approach.dex): the grip matrix has rank 5
+    at some steps of a move and 6 at others as the fingertips roll apart.  The move's advice
+    is computed over its steps in groups of equal rank (it raised 'the grip matrix rank
+    differs between steps' from inside the planner)."""
+    from dexlang.runtime import plan_program
+
+    plan = plan_program(compile_source(TWO_AT_ONE_POINT, "two_at_one_point.dex"))
+    assert plan.error is None and plan.status == "infeasible"
+    sizes = np.concatenate([block.lam_size for block in plan.blocks])
+    feasible = np.concatenate([block.feasible for block in plan.blocks])
+    guarded = plan.moves[0]
+    rows = slice(guarded.first_step, guarded.last_step + 1)
+    # internal forces of 3 and 4 dimensions among the move's infeasible steps: grip ranks 6 and 5
+    assert set(sizes[rows][~feasible[rows]].tolist()) == {3, 4}
+    assert guarded.infeasible_steps == guarded.last_step + 1 - guarded.first_step and guarded.advice
+    assert all(move.advice for move in plan.moves if move.infeasible_steps)
