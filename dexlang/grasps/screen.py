@@ -10,8 +10,9 @@ steps of one move), whatever candidate they belong to.
    sec. 7 type by the closed form alone, so an unreachable contact costs a few microseconds; for
    others by the initial configuration of :func:`dexlang.kinematics.initial_state`), the
    fingertip must face the contact, and no finger may start inside the environment
-   (:func:`dexlang.runtime.preflight.check_grasp_against_environment`) - exactly what a plan
-   checks when it takes the grasp.
+   (:func:`dexlang.runtime.preflight.check_grasp_against_environment`) nor two fingertips
+   inside each other (:func:`~dexlang.runtime.preflight.check_fingertips_apart`) - exactly what
+   a plan checks when it takes the grasp.
 2. **screen** (:func:`screen`, approximate): the contacts held fixed on the object at a few key
    poses of each move (its first and last step, the reference's worst, and the fifth step of the
    task for the limits in the first steps), the fingers placed by the closed form (the branch
@@ -56,7 +57,7 @@ from dexlang.kinematics import (
 )
 from dexlang.kinematics.inverse_kinematics import direct_solutions
 from dexlang.quantities import Physical
-from dexlang.runtime.preflight import check_grasp_against_environment
+from dexlang.runtime.preflight import check_fingertips_apart, check_grasp_against_environment
 
 __all__ = ["Screened", "screen", "rolling", "reaches", "UNBALANCED"]
 
@@ -143,6 +144,7 @@ def _start(
     try:
         state = initial_state(hand, job.program.object, pose, grasp)
         check_grasp_against_environment(hand, job.world, state, grasp, object_too=first)
+        check_fingertips_apart(hand, state, grasp)
     except PhysicsError as err:
         finger = err.data.get("finger")
         raise _Rejected("reach", f"{finger}: {err.message}" if finger else err.message, move, step) from None

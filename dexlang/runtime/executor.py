@@ -54,7 +54,7 @@ from dexlang.kinematics import HandModel, KinematicState, RollingIntegrator, ini
 from dexlang.plan import Event, FingerInfo, HandInfo, MoveRecord, Plan, StepBlock, Verdict
 from dexlang.runtime.evaluation import Chunk, Evaluator, area_box
 from dexlang.runtime.moves import RUNNERS, MoveRunner
-from dexlang.runtime.preflight import check_grasp_against_environment
+from dexlang.runtime.preflight import check_fingertips_apart, check_grasp_against_environment
 from dexlang.runtime.recorder import BlockRecorder, ChunkRows
 from dexlang.runtime.world import World
 
@@ -299,6 +299,7 @@ class Executor:
         self.integrator = RollingIntegrator(self.hand, self.program.object, grasp)
         self.state = initial_state(self.hand, self.program.object, self.pose, grasp)
         check_grasp_against_environment(self.hand, self.world, self.state, grasp, object_too=first_grasp)
+        check_fingertips_apart(self.hand, self.state, grasp)
         self.specs = contact_specs(grasp)
         self.evaluator = Evaluator(
             self.program.object, self.specs, self.hand.torque_limits, self.method, self.options

@@ -1,4 +1,5 @@
-"""Checks before a grasp is used: nothing of the hand or the object starts inside the world.
+"""Checks before a grasp is used: nothing of the hand or the object starts inside the world, and
+no two fingertips start inside each other.
 
 Two levels: :func:`check_object_start` needs no hand model (``dex check`` runs it on every
 program); :func:`check_grasp_against_environment` and :func:`initial_grasp_report` load the hand
@@ -15,6 +16,13 @@ may find it pressed against a part on purpose, after a guarded contact).  The ha
 every grasp: each finger of the grasp as the segments through its joint origins to the fingertip
 centre (sampled every 2 mm) and its fingertip sphere; a penetration deeper than
 :data:`START_TOLERANCE` is an error.
+
+Two fingertips are spheres of their tip radii about their centres (the report's hemispherical
+tips, sec. 3.2, taken whole: the back half lies inside the finger's last link anyway).  The
+report does not consider fingers touching each other; dexlang decides that two fingertips of a
+grasp overlapping by more than :data:`START_TOLERANCE` at its start are an error at the second
+of the two contacts (two contacts at one point on a face, fingertips side by side closer than
+their radii): no finger can be there, and the grip would be planned as if they could.
 """
 
 from __future__ import annotations
@@ -36,6 +44,7 @@ __all__ = [
     "START_TOLERANCE",
     "check_object_start",
     "check_grasp_against_environment",
+    "check_fingertips_apart",
     "finger_points",
     "initial_grasp_report",
 ]
@@ -113,6 +122,27 @@ def check_grasp_against_environment(
                 )
 
 
+def check_fingertips_apart(hand: HandModel, state: KinematicState, grasp: GraspDef) -> None:
+    """Raise :class:`PhysicsError` (at the later contact) when two fingertips of the grasp start
+    inside each other: their centres closer than the sum of their tip radii."""
+    centres, fingers = state.tip_centers, state.contact_fingers
+    radii = np.asarray(hand.tip_radius, dtype=float)[list(fingers)]
+    gaps = np.linalg.norm(centres[:, None] - centres[None], axis=2) - (radii[:, None] + radii[None])
+    first, second = np.triu_indices(len(fingers), 1)
+    overlaps = -gaps[first, second]
+    if overlaps.size and overlaps.max() > START_TOLERANCE:
+        k = int(np.argmax(overlaps))
+        a, b = (hand.finger_names[fingers[i]] for i in (first[k], second[k]))
+        raise PhysicsError(
+            f"the fingertips of '{a}' and '{b}' start inside each other with this grasp",
+            span=grasp.contacts[int(second[k])].span or grasp.span,
+            hint=f"move the contacts of '{a}' and '{b}' apart: the fingertips overlap by "
+            f"{Physical(float(overlaps[k]), 'length')}",
+            fingers=f"{a}, {b}",
+            overlap=Physical(float(overlaps[k]), "length"),
+        )
+
+
 def initial_grasp_report(hand: HandModel, program: Program) -> list[str]:
     """The kinematic pre-flight of ``dex check --kinematics``: the program's first grasp at the
     object's declared pose - every contact reached within the joint limits, nothing of the hand or
@@ -129,6 +159,7 @@ def initial_grasp_report(hand: HandModel, program: Program) -> list[str]:
     check_object_start(world, pose.position, pose.rotation, grasp.span)  # before the hand: it needs none
     state = initial_state(hand, program.object, pose, grasp)
     check_grasp_against_environment(hand, world, state, grasp, object_too=False)
+    check_fingertips_apart(hand, state, grasp)
     lines = [f"grasp '{grasp.name}' at the object's declared pose: every contact reached"]
     for finger in state.contact_fingers:
         q = state.q[hand.joint_slices[finger]]

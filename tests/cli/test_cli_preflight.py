@@ -104,3 +104,35 @@ def test_kinematics_reports_a_finger_inside_the_environment(tmp_path: Path) -> N
         f"{path}:59:3: error: the finger of 'f1' starts inside 'ceiling' with this grasp "
         "(finger=f1, part=ceiling, penetration=2 mm)"
     )
+
+
+TABLE = ROOT / "programs" / "table_approach.dex"
+F2 = "  contact f2 on -y(-12 mm, 0 mm)  model PF mu 0.5 fmax 12 N\n"
+
+
+def table_variant(tmp_path: Path, f2_x_mm: float) -> Path:
+    """``table_approach.dex`` with f2's contact at ``(f2_x_mm, 0)`` on the -y face (f3 is at 12 mm)."""
+    text = TABLE.read_text(encoding="utf-8")
+    assert F2 in text
+    path = tmp_path / "table.dex"
+    path.write_text(text.replace(F2, F2.replace("-12 mm", f"{f2_x_mm:g} mm")), encoding="utf-8")
+    (tmp_path / "lib").mkdir(exist_ok=True)
+    (tmp_path / "lib" / "moves.dex").write_text((TABLE.parent / "lib" / "moves.dex").read_text())
+    return path
+
+
+def test_fingertips_inside_each_other_fail_the_kinematic_check_and_the_run(tmp_path: Path) -> None:
+    path = table_variant(tmp_path, 12)  # f2 and f3 at one point: both tips (r = 10 mm) in one place
+    expected = [
+        f"{path}:27:3: error: the fingertips of 'f2' and 'f3' start inside each other with this grasp "
+        "(fingers=f2, f3, overlap=20 mm)",
+        "      contact f3 on -y(12 mm, 0 mm)   model PF mu 0.5 fmax 12 N",
+        "      ^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^",
+        "hint: move the contacts of 'f2' and 'f3' apart: the fingertips overlap by 20 mm",
+    ]
+    assert dex("check", str(path)).returncode == 0  # no hand model: nothing to say
+    check = dex("check", "--kinematics", str(path))
+    assert check.returncode == 1 and check.stderr.splitlines() == expected
+    run = dex("run", str(path))
+    assert run.returncode == 1
+    assert run.stderr.splitlines()[0] == expected[0].replace("overlap=20 mm)", "overlap=20 mm, move=0)")

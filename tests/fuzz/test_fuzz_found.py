@@ -56,13 +56,25 @@ run main()
 """
 
 
-def test_two_fingers_at_one_point_fail_with_advice_not_an_internal_error() -> None:
-    """Two contacts at one point (a deleted '-' in table_approach.dex): the grip matrix has rank 5
-    at some steps of a move and 6 at others as the fingertips roll apart.  The move's advice
-    is computed over its steps in groups of equal rank (it raised 'the grip matrix rank
-    differs between steps' from inside the planner)."""
+def test_two_fingers_at_one_point_are_an_error_at_the_grasp() -> None:
+    """Two contacts at one point (a deleted '-' in table_approach.dex): the fingertips would be
+    inside each other, an error at the later contact (it was an internal error: 'the grip matrix
+    rank differs between steps')."""
     from dexlang.runtime import plan_program
 
+    plan = plan_program(compile_source(TWO_AT_ONE_POINT, "two_at_one_point.dex"))
+    assert plan.status == "failed" and plan.error is not None
+    assert plan.error.message == "the fingertips of 'f2' and 'f3' start inside each other with this grasp"
+    assert (plan.error.span.line, plan.error.span.column) == (7, 3)
+
+
+def test_a_grip_that_changes_rank_along_a_move_gets_advice(monkeypatch) -> None:
+    """The same grasp with the fingertip check taken out (it stops this grasp first): the grip
+    matrix has rank 5 at some steps of the first move and 6 at others as the fingertips roll
+    apart.  The move's advice is computed over its steps in groups of equal rank."""
+    from dexlang.runtime import executor, plan_program
+
+    monkeypatch.setattr(executor, "check_fingertips_apart", lambda *args: None)
     plan = plan_program(compile_source(TWO_AT_ONE_POINT, "two_at_one_point.dex"))
     assert plan.error is None and plan.status == "infeasible"
     sizes = np.concatenate([block.lam_size for block in plan.blocks])
