@@ -572,11 +572,10 @@ class DefinitionReader:
             )
             return None if radius is None or length is None else (radius, length, None)
         key = "size" if shape == ShapeKind.BOX else "semi_axes"
-        vec = self._vector(self._need(found, key, owner, span, "(40, 30, 20) mm"), LENGTH, f"the {key}")
+        vec = self._vector(
+            self._need(found, key, owner, span, "(40, 30, 20) mm"), LENGTH, f"the {key}", positive=True
+        )
         if vec is None:
-            return None
-        if np.any(vec <= 0):
-            self.diag.error(f"every component of the {key} must be positive", found[key].span)
             return None
         return None, None, vec / 2 if shape == ShapeKind.BOX else vec
 

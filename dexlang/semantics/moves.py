@@ -638,15 +638,15 @@ class MoveReader:
                 "e.g. 'diagonal (0.5, 0.5, 5) N/mm, (200, 200, 200) N*mm/rad'",
             )
             return None
-        trans = self.v.vector(item.values[0], scope, LINEAR_STIFFNESS, "the translational diagonal")
-        rot = self.v.vector(item.values[1], scope, ANGULAR_STIFFNESS, "the rotational diagonal")
+        trans = self.v.vector(
+            item.values[0], scope, LINEAR_STIFFNESS, "the translational diagonal", positive=True
+        )
+        rot = self.v.vector(
+            item.values[1], scope, ANGULAR_STIFFNESS, "the rotational diagonal", positive=True
+        )
         if trans is None or rot is None:
             return None
-        diagonal = np.concatenate([trans, rot])
-        if not np.any(np.isnan(diagonal)) and np.any(diagonal <= 0):
-            self.diag.error("every stiffness on the diagonal must be positive", item.span)
-            return None
-        return diagonal
+        return np.concatenate([trans, rot])
 
     def into(self, node: ast.IntoAst) -> str | None:
         """The hole of ``into``.  An ``error`` here is refused: where the real hole lies is a

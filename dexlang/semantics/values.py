@@ -123,8 +123,10 @@ class Values:
         *,
         nonzero: bool = False,
         unit: bool = False,
+        positive: bool = False,
     ) -> np.ndarray | None:
-        """A 3-vector of dimension ``dim``; ``unit`` normalises it (and implies ``nonzero``)."""
+        """A 3-vector of dimension ``dim``; ``unit`` normalises it (and implies ``nonzero``);
+        ``positive``: every component at least :data:`~dexlang.limits.MIN_POSITIVE` (sizes)."""
         q = self.eval(expr, scope)
         if q is None:
             return None
@@ -141,6 +143,17 @@ class Values:
         value = np.array(q.value, dtype=float)
         if not _known(value):
             return value
+        if positive and np.any(value < MIN_POSITIVE):
+            k = int(np.argmin(value))
+            shown = fmt(float(value[k]), dim)
+            if value[k] <= 0:
+                self.diag.error(f"every component of {what} must be positive, got {shown}", expr.span)
+            else:
+                self.diag.error(
+                    f"{what} is too small to be used: {shown} (every component at least {MIN_POSITIVE:g} in SI units)",
+                    expr.span,
+                )
+            return None
         norm = float(np.linalg.norm(value))
         if (nonzero or unit) and norm < 1e-12:
             self.diag.error(f"{what} must not be zero", expr.span)

@@ -163,6 +163,41 @@ def test_tiny_positive_values_are_refused_at_check_time(motion: str, column: int
 
 
 @pytest.mark.parametrize(
+    ("old", "new", "expected"),
+    [
+        (
+            "cylinder radius 9 mm length 120 mm",
+            "ellipsoid semi_axes (1e-320, 30, 40) mm",
+            "lim.dex:2:34: error: the semi_axes is too small to be used: 9.88131e-321 mm "
+            "(every component at least 1e-12 in SI units)",
+        ),
+        (
+            "cylinder radius 9 mm length 120 mm",
+            "box size (40, 0, 40) mm",
+            "lim.dex:2:23: error: every component of the size must be positive, got 0 mm",
+        ),
+        (
+            "cylinder radius 9 mm length 120 mm",
+            "box size (40, 40, -1) mm",
+            "lim.dex:2:23: error: every component of the size must be positive, got -1 mm",
+        ),
+    ],
+)
+def test_tiny_or_negative_sizes_are_refused_at_check_time(old: str, new: str, expected: str) -> None:
+    """A semi-axis of 1e-320 mm overflowed the ellipsoid's normal (1 / a) at the first grasp
+    (found by the fuzz test); every component of a size is at least MIN_POSITIVE."""
+    assert rendered(program(MOVE).replace(old, new)).splitlines()[0] == expected
+
+
+def test_a_stiffness_diagonal_needs_every_component_positive() -> None:
+    stiff = "stiffness diagonal (0.5, 0, 0.2) N/mm, (300, 300, 300) N*mm/rad"
+    move = f"COMPLIANT_MOVE translate (0, 0, -1) mm over 1 s force weight {stiff}"
+    assert rendered(program(move)).splitlines()[0] == (
+        "lim.dex:10:81: error: every component of the translational diagonal must be positive, got 0 N/mm"
+    )
+
+
+@pytest.mark.parametrize(
     ("motion", "samples"),
     [
         ("rotate 10 deg about (0, 0, 1) at 1e-9 deg/s", "1.87e+12"),
