@@ -322,6 +322,8 @@ def main(argv: Sequence[str] | None = None, *, stderr: TextIO | None = None) -> 
 #: The commands whose work is over when :func:`main` returns: every file they write is closed
 #: by then and they leave no server, worker or thread behind.
 _DONE_AT_RETURN = frozenset({"check", "compile", "run", "show"})
+#: The short commands that run without the cyclic collector (see :func:`entry`).
+_WITHOUT_COLLECTOR = frozenset({"check", "compile"})
 
 
 def entry() -> NoReturn:
@@ -334,8 +336,17 @@ def entry() -> NoReturn:
     70 ms after a plan) to free what the end of the process frees anyway.  Nothing is lost: the
     command's files are closed when ``main`` returns, the standard streams are flushed and the
     ``atexit`` functions run as at any exit.  :func:`main` itself (called in-process by tests and by
-    programs that embed dexlang) leaves the collector alone."""
+    programs that embed dexlang) leaves the collector alone.
+
+    ``dex check`` and ``dex compile`` run without the cyclic collector (:func:`gc.disable`):
+    what they allocate - modules, Lark's tables, the AST, the checked program - stays alive to
+    the end, and their garbage in cycles is a few hundred objects (415 after checking
+    ``peg_in_hole.dex``), so the collections during their imports and checks (a dozen, about
+    10-15 ms) found nothing to free."""
+    command = _command(None)
+    if command in _WITHOUT_COLLECTOR:
+        gc.disable()
     status = main()
-    if _command(None) in _DONE_AT_RETURN:
+    if command in _DONE_AT_RETURN:
         gc.freeze()
     sys.exit(status)

@@ -8,7 +8,8 @@ compiled, the hand model built), imported Pinocchio but no scipy: scipy's parts 
 the steps that use them (the rolling solver's ``dposv`` at the first step, splines and rotations
 at the moves that need them).  A finished command's objects are frozen before the process
 exits (no final traversal by the garbage collector), with the ``atexit`` functions still run and
-the files complete.  The times are in ``benchmarks/cli/bench_startup.py``.
+the files complete; a check and a compile run without the cyclic collector, having little
+garbage in cycles.  The times are in ``benchmarks/cli/bench_startup.py``.
 """
 
 from __future__ import annotations
@@ -154,3 +155,41 @@ def test_a_plan_written_by_a_finished_command_is_complete(tmp_path: Path) -> Non
     assert done.returncode == 0, done.stderr
     plan = json.loads(out.read_text(encoding="utf-8"))
     assert plan["format"] == "dexlang.plan/1" and len(plan["steps"]) > 100
+
+
+_COLLECTOR_AT_EXIT = (
+    "import atexit, gc, sys\n"
+    "atexit.register(lambda: print('collector', gc.isenabled()))\n"
+    "sys.argv = ['dex', *sys.argv[1:]]\n"
+    "from dexlang.cli import entry\n"
+    "entry()\n"
+)
+#: ``main`` (which leaves the collector alone) run with the collector off; then what it left in
+#: reference cycles.
+_GARBAGE_AFTER = (
+    "import gc, sys\n"
+    "gc.disable()\n"
+    "from dexlang.cli import main\n"
+    "status = main(sys.argv[1:])\n"
+    "print('garbage', gc.collect())\n"
+)
+
+
+@pytest.mark.parametrize(
+    ("argv", "without"),
+    [(["check", str(PEG)], True), (["compile", str(BULB)], True), (["lsp", "--help"], False)],
+    ids=["check", "compile", "lsp"],
+)
+def test_check_and_compile_run_without_the_collector_and_leave_little_garbage(
+    argv: list[str], without: bool
+) -> None:
+    """What a check or a compile leaves in reference cycles is a few hundred objects, so they run
+    without the cyclic collector; a command that may run long (a server) keeps it."""
+    done = python("-c", _COLLECTOR_AT_EXIT, *argv)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == f"collector {not without}"
+    if without:
+        done = python("-c", _GARBAGE_AFTER, *argv)
+        assert done.returncode == 0, done.stderr
+        garbage = int(done.stdout.splitlines()[-1].split()[1])
+        assert 0 < garbage < 2000
