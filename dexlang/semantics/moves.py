@@ -180,11 +180,11 @@ class MoveReader:
             return point, vec / norm if norm > 0 else np.array([0.0, 0.0, 1.0]), 0.0, norm
         assert node.axis is not None and node.angle is not None  # rotate and screw have both
         direction = self.v.vector(node.axis, scope, DIMENSIONLESS, "the axis", unit=True)
-        angle = self.v.scalar(node.angle, scope, ANGLE, "the angle")
+        angle = self.v.scalar(node.angle, scope, ANGLE, "the angle", signed_amount=True)
         distance: float | None = 0.0
         if node.kind == "screw":
             assert node.distance is not None
-            distance = self.v.scalar(node.distance, scope, LENGTH, "the screw distance")
+            distance = self.v.scalar(node.distance, scope, LENGTH, "the screw distance", signed_amount=True)
         if direction is None or angle is None or distance is None:
             return None
         if angle == 0 and distance == 0:

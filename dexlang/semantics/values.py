@@ -76,8 +76,11 @@ class Values:
         *,
         positive: bool = False,
         nonnegative: bool = False,
+        signed_amount: bool = False,
     ) -> float | None:
-        """A single number of dimension ``dim``."""
+        """A single number of dimension ``dim``; ``positive`` and ``nonnegative`` bound its sign,
+        and those and ``signed_amount`` (an angle or a distance to move, of either sign) refuse a
+        value closer to 0 than :data:`~dexlang.limits.MIN_POSITIVE` that is not 0."""
         q = self.eval(expr, scope)
         if q is None:
             return None
@@ -94,11 +97,9 @@ class Values:
             if nonnegative and value < 0:
                 self.diag.error(f"{what} must not be negative, got {fmt(value, dim)}", expr.span)
                 return None
-            if (positive or nonnegative) and 0 < value < MIN_POSITIVE:
-                self.diag.error(
-                    f"{what} is too small to be used: {fmt(value, dim)} (at least {MIN_POSITIVE:g} in SI units)",
-                    expr.span,
-                )
+            if (positive or nonnegative or signed_amount) and 0 < abs(value) < MIN_POSITIVE:
+                least = f"at least {MIN_POSITIVE:g} in SI units" + (" in size, or 0" if signed_amount else "")
+                self.diag.error(f"{what} is too small to be used: {fmt(value, dim)} ({least})", expr.span)
                 return None
         return value
 

@@ -163,6 +163,30 @@ def test_tiny_positive_values_are_refused_at_check_time(motion: str, column: int
 
 
 @pytest.mark.parametrize(
+    ("motion", "column", "what", "value"),
+    [
+        ("rotate 1e-320 deg about (0, 0, 1) at 20 deg/s", 18, "angle", "9.90602e-321 deg"),
+        ("rotate -1e-320 deg about (0, 0, 1) over 1 s", 18, "angle", "-9.90602e-321 deg"),
+        (
+            "screw axis (0, 0, 1) angle 10 deg distance 1e-320 mm over 1 s",
+            54,
+            "screw distance",
+            "9.88131e-321 mm",
+        ),
+    ],
+)
+def test_tiny_angles_and_screw_distances_are_refused_at_check_time(
+    motion: str, column: int, what: str, value: str
+) -> None:
+    """`rotate 1e-320 deg at 20 deg/s` lasted 3e-323 s and its rate overflowed to infinity in the
+    time law (found by the fuzz test); an amount to move is 0 or at least MIN_POSITIVE in size."""
+    assert rendered(program(f"FREE_MOVE {motion} force weight")).splitlines()[0] == (
+        f"lim.dex:10:{column}: error: the {what} is too small to be used: {value} "
+        "(at least 1e-12 in SI units in size, or 0)"
+    )
+
+
+@pytest.mark.parametrize(
     ("old", "new", "expected"),
     [
         (
