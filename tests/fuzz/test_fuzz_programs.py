@@ -1,7 +1,7 @@
 """Issue 10, made to stay fixed: mutated shipped programs through check, compile and a short
 run (and through a REPL session), failing on any exception that is not a DexError, an exit
-status other than 1 or 2, a NaN or infinity in a compiled program or a plan, and a caret
-under text that is not its line (``fuzz_testlib``).  Seeded, each case time-bounded.
+status other than 1 or 2, a NaN or infinity in a compiled program or a plan, a numpy
+RuntimeWarning, and a caret under text that is not its line (``fuzz_testlib``).  Seeded, each case time-bounded.
 
 The fast variant (a few hundred cases) runs in every test run; the ``slow`` one runs 10,000
 cases (about three minutes on one core: most cases end at check, each distinct compiled program
@@ -14,7 +14,9 @@ import pytest
 from fuzz_testlib import Case, cases, run_case, run_feed
 from hypothesis import HealthCheck, given, seed, settings
 
-pytestmark = pytest.mark.slow
+#: A numpy RuntimeWarning inside dexlang (an overflow, a division by zero, an invalid value) is a
+#: NaN or an infinity on its way, or a user's stderr full of warnings: an error of the case.
+pytestmark = [pytest.mark.slow, pytest.mark.filterwarnings("error::RuntimeWarning")]
 
 
 SEED = 20260610
