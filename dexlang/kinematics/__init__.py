@@ -29,7 +29,9 @@ Decisions (beyond :mod:`dexlang.compiled.ir`):
   ``finger``, ``value``): ``joint limit`` (also ``joint``, ``limit``), ``singular finger``
   (``sigma_min`` of the dimensionless ``M'_i`` below ``singular_threshold`` = 1e-3; also
   ``threshold``), ``loss of reach`` (contact off the tip hemisphere or the object patch, or
-  the fingertip cannot follow), ``numerical failure``; ``contact out of reach`` (``finger``,
+  the fingertip cannot follow), ``fingertips collide`` (two fingertips rolled into each other:
+  ``fingers``, ``overlap``; :mod:`~dexlang.kinematics.fingertips`), ``numerical failure``;
+  ``contact out of reach`` (``finger``,
   ``distance``) from :func:`initial_state`.  A failing run's error has ``partial_run``.
 """
 

@@ -17,8 +17,9 @@ itself (equal velocities of the contact points) is non-holonomic and is only int
 Checks of every step (a :class:`~dexlang.errors.PhysicsError` with ``step``, ``time``,
 ``finger`` and ``value``; the run stops there, never with NaNs): a joint beyond its limits;
 loss of reach (the fingertip cannot be brought back onto the object, or the contact left the
-fingertip hemisphere or the object surface patch); a singular finger (the smallest singular
-value of the dimensionless ``M'_i`` below ``singular_threshold``).  The loss of reach by the
+fingertip hemisphere or the object surface patch); two fingertips rolled into each other
+(:mod:`~dexlang.kinematics.fingertips`); a singular finger (the smallest singular value of the
+dimensionless ``M'_i`` below ``singular_threshold``).  The loss of reach by the
 drift correction is found as the step is made; the other checks do not feed back into the
 integration, and :meth:`RollingIntegrator.run` makes them for all its steps at once (a
 singular finger ruled out by one batched Cholesky factorisation, the singular values computed
@@ -34,6 +35,7 @@ import numpy as np
 
 from dexlang.compiled.ir import GraspDef, ObjectDef
 from dexlang.errors import PhysicsError
+from dexlang.kinematics.fingertips import TIP_OVERLAP_TOL, FingertipPairs
 from dexlang.kinematics.grasp_geometry import Evaluation, GraspGeometry
 from dexlang.kinematics.hand_model import HandModel
 from dexlang.kinematics.run import KinematicRun
@@ -130,6 +132,7 @@ class RollingIntegrator:
         self._upper = hand_model.upper
         self._lower_c = self._lower[self._contact_q]
         self._upper_c = self._upper[self._contact_q]
+        self._tips = FingertipPairs(hand_model.tip_radius[list(g.contact_fingers)])
 
     # ------------------------------------------------------------------ building states
     def settle(
@@ -211,6 +214,7 @@ class RollingIntegrator:
         for surface, rows in self.geometry.surface_groups:
             margins = surface.margin(xi[:, rows].reshape(-1, 2)).reshape(len(evs), -1)
             bad |= (margins < 0.0).any(axis=1)
+        bad |= (self._tips.overlaps(np.array([ev.tip_pos for ev in evs])) > TIP_OVERLAP_TOL).any(axis=1)
         if not self.geometry.singular_free(evs, self.singular_threshold):
             sigmas = np.array([self.geometry.sigma_min(ev) for ev in evs])
             bad |= (sigmas < self.singular_threshold).any(axis=1)
@@ -263,6 +267,20 @@ class RollingIntegrator:
                     finger=g.contact_finger_names[k],
                     value=float(margin.min()),
                 )
+        overlaps = self._tips.overlaps(ev.tip_pos)
+        if (overlaps > TIP_OVERLAP_TOL).any():
+            k = int(np.argmax(overlaps))
+            a, b = (g.contact_finger_names[i] for i in (self._tips.first[k], self._tips.second[k]))
+            raise PhysicsError(
+                f"fingertips collide: '{a}' and '{b}' roll into each other",
+                hint="choose contacts farther apart, or a motion that rolls the fingertips less",
+                step=step,
+                time=t,
+                move=move,
+                finger=a,
+                fingers=f"{a}, {b}",
+                overlap=Physical(float(overlaps[k]), "length"),
+            )
         if (sigma < self.singular_threshold).any():
             k = int(np.argmin(sigma))
             raise PhysicsError(

@@ -17,12 +17,8 @@ every grasp: each finger of the grasp as the segments through its joint origins 
 centre (sampled every 2 mm) and its fingertip sphere; a penetration deeper than
 :data:`START_TOLERANCE` is an error.
 
-Two fingertips are spheres of their tip radii about their centres (the report's hemispherical
-tips, sec. 3.2, taken whole: the back half lies inside the finger's last link anyway).  The
-report does not consider fingers touching each other; dexlang decides that two fingertips of a
-grasp overlapping by more than :data:`START_TOLERANCE` at its start are an error at the second
-of the two contacts (two contacts at one point on a face, fingertips side by side closer than
-their radii): no finger can be there, and the grip would be planned as if they could.
+Two fingertips of a grasp starting inside each other are an error at the later of the two
+contacts (the decision and the geometry: :mod:`dexlang.kinematics.fingertips`).
 """
 
 from __future__ import annotations
@@ -124,18 +120,18 @@ def check_grasp_against_environment(
 
 def check_fingertips_apart(hand: HandModel, state: KinematicState, grasp: GraspDef) -> None:
     """Raise :class:`PhysicsError` (at the later contact) when two fingertips of the grasp start
-    inside each other: their centres closer than the sum of their tip radii."""
-    centres, fingers = state.tip_centers, state.contact_fingers
-    radii = np.asarray(hand.tip_radius, dtype=float)[list(fingers)]
-    gaps = np.linalg.norm(centres[:, None] - centres[None], axis=2) - (radii[:, None] + radii[None])
-    first, second = np.triu_indices(len(fingers), 1)
-    overlaps = -gaps[first, second]
-    if overlaps.size and overlaps.max() > START_TOLERANCE:
+    inside each other (:mod:`dexlang.kinematics.fingertips`)."""
+    from dexlang.kinematics.fingertips import TIP_OVERLAP_TOL, FingertipPairs
+
+    fingers = state.contact_fingers
+    pairs = FingertipPairs(np.asarray(hand.tip_radius, dtype=float)[list(fingers)])
+    overlaps = pairs.overlaps(state.tip_centers)
+    if overlaps.size and overlaps.max() > TIP_OVERLAP_TOL:
         k = int(np.argmax(overlaps))
-        a, b = (hand.finger_names[fingers[i]] for i in (first[k], second[k]))
+        a, b = (hand.finger_names[fingers[i]] for i in (pairs.first[k], pairs.second[k]))
         raise PhysicsError(
             f"the fingertips of '{a}' and '{b}' start inside each other with this grasp",
-            span=grasp.contacts[int(second[k])].span or grasp.span,
+            span=grasp.contacts[int(pairs.second[k])].span or grasp.span,
             hint=f"move the contacts of '{a}' and '{b}' apart: the fingertips overlap by "
             f"{Physical(float(overlaps[k]), 'length')}",
             fingers=f"{a}, {b}",

@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
-
 from dexlang.compiler import compile_source
 
 NO_CHAMFER = """use hands.karlsruhe
@@ -66,22 +64,3 @@ def test_two_fingers_at_one_point_are_an_error_at_the_grasp() -> None:
     assert plan.status == "failed" and plan.error is not None
     assert plan.error.message == "the fingertips of 'f2' and 'f3' start inside each other with this grasp"
     assert (plan.error.span.line, plan.error.span.column) == (7, 3)
-
-
-def test_a_grip_that_changes_rank_along_a_move_gets_advice(monkeypatch) -> None:
-    """The same grasp with the fingertip check taken out (it stops this grasp first): the grip
-    matrix has rank 5 at some steps of the first move and 6 at others as the fingertips roll
-    apart.  The move's advice is computed over its steps in groups of equal rank."""
-    from dexlang.runtime import executor, plan_program
-
-    monkeypatch.setattr(executor, "check_fingertips_apart", lambda *args: None)
-    plan = plan_program(compile_source(TWO_AT_ONE_POINT, "two_at_one_point.dex"))
-    assert plan.error is None and plan.status == "infeasible"
-    sizes = np.concatenate([block.lam_size for block in plan.blocks])
-    feasible = np.concatenate([block.feasible for block in plan.blocks])
-    guarded = plan.moves[0]
-    rows = slice(guarded.first_step, guarded.last_step + 1)
-    # internal forces of 3 and 4 dimensions among the move's infeasible steps: grip ranks 6 and 5
-    assert set(sizes[rows][~feasible[rows]].tolist()) == {3, 4}
-    assert guarded.infeasible_steps == guarded.last_step + 1 - guarded.first_step and guarded.advice
-    assert all(move.advice for move in plan.moves if move.infeasible_steps)
