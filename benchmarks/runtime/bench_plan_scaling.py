@@ -253,6 +253,17 @@ def print_verdict(
         )
 
 
+def machine_speed() -> float:
+    """Seconds of CPU time for ten million additions in a pure-Python loop: this machine's speed
+    at the moment, printed before and after the benchmark so that a run in a slow phase shows
+    as one (on the project's 2-core VM it took 0.29 to 0.47 s within one minute)."""
+    start = time.process_time()
+    total = 0
+    for i in range(10_000_000):
+        total += i
+    return time.process_time() - start
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--factors", type=float, nargs="+", default=[1, 10, 100, 200])
@@ -263,6 +274,7 @@ def main() -> None:
     if args.child:
         child(Path(args.child[0]), Path(args.child[1]))
         return
+    print(f"machine speed before: {machine_speed():.2f} s for 10 million Python additions")
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
         # each size planned --repeat times, the sizes interleaved; per size the run of least CPU
@@ -281,6 +293,7 @@ def main() -> None:
                 runs = [dex_run_seconds(factor, tmp) for _ in range(args.repeat)]
                 steps, seconds = runs[0][0], min(r[1] for r in runs)
                 print(f"  steps / {factor:<5g} {steps:>7} steps {seconds:>7.2f} s  {note}".rstrip())
+    print(f"machine speed after: {machine_speed():.2f} s for 10 million Python additions")
 
 
 if __name__ == "__main__":
