@@ -32,3 +32,16 @@ class FingertipPairs:
         centres (..., n, 3), hand frame."""
         gaps = np.linalg.norm(centres[..., self.first, :] - centres[..., self.second, :], axis=-1)
         return self._reach - gaps
+
+    def collide(self, centres: np.ndarray) -> np.ndarray:
+        """(...) whether any two fingertips overlap by more than :data:`TIP_OVERLAP_TOL`."""
+        return np.asarray((self.overlaps(centres) > TIP_OVERLAP_TOL).any(axis=-1))
+
+    def worst(self, centres: np.ndarray) -> tuple[int, int, float] | None:
+        """The two fingertips ``(i, j)`` of one configuration (centres (n, 3)) that overlap the
+        most and by how much (m), when that is more than :data:`TIP_OVERLAP_TOL`; else None."""
+        overlaps = self.overlaps(centres)
+        if not overlaps.size or overlaps.max() <= TIP_OVERLAP_TOL:
+            return None
+        k = int(np.argmax(overlaps))
+        return int(self.first[k]), int(self.second[k]), float(overlaps[k])

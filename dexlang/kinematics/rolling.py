@@ -35,7 +35,7 @@ import numpy as np
 
 from dexlang.compiled.ir import GraspDef, ObjectDef
 from dexlang.errors import PhysicsError
-from dexlang.kinematics.fingertips import TIP_OVERLAP_TOL, FingertipPairs
+from dexlang.kinematics.fingertips import FingertipPairs
 from dexlang.kinematics.grasp_geometry import Evaluation, GraspGeometry
 from dexlang.kinematics.hand_model import HandModel
 from dexlang.kinematics.run import KinematicRun
@@ -214,7 +214,7 @@ class RollingIntegrator:
         for surface, rows in self.geometry.surface_groups:
             margins = surface.margin(xi[:, rows].reshape(-1, 2)).reshape(len(evs), -1)
             bad |= (margins < 0.0).any(axis=1)
-        bad |= (self._tips.overlaps(np.array([ev.tip_pos for ev in evs])) > TIP_OVERLAP_TOL).any(axis=1)
+        bad |= self._tips.collide(np.array([ev.tip_pos for ev in evs]))
         if not self.geometry.singular_free(evs, self.singular_threshold):
             sigmas = np.array([self.geometry.sigma_min(ev) for ev in evs])
             bad |= (sigmas < self.singular_threshold).any(axis=1)
@@ -267,10 +267,9 @@ class RollingIntegrator:
                     finger=g.contact_finger_names[k],
                     value=float(margin.min()),
                 )
-        overlaps = self._tips.overlaps(ev.tip_pos)
-        if (overlaps > TIP_OVERLAP_TOL).any():
-            k = int(np.argmax(overlaps))
-            a, b = (g.contact_finger_names[i] for i in (self._tips.first[k], self._tips.second[k]))
+        worst = self._tips.worst(ev.tip_pos)
+        if worst is not None:
+            a, b = g.contact_finger_names[worst[0]], g.contact_finger_names[worst[1]]
             raise PhysicsError(
                 f"fingertips collide: '{a}' and '{b}' roll into each other",
                 hint="choose contacts farther apart, or a motion that rolls the fingertips less",
@@ -279,7 +278,7 @@ class RollingIntegrator:
                 move=move,
                 finger=a,
                 fingers=f"{a}, {b}",
-                overlap=Physical(float(overlaps[k]), "length"),
+                overlap=Physical(worst[2], "length"),
             )
         if (sigma < self.singular_threshold).any():
             k = int(np.argmin(sigma))

@@ -121,21 +121,20 @@ def check_grasp_against_environment(
 def check_fingertips_apart(hand: HandModel, state: KinematicState, grasp: GraspDef) -> None:
     """Raise :class:`PhysicsError` (at the later contact) when two fingertips of the grasp start
     inside each other (:mod:`dexlang.kinematics.fingertips`)."""
-    from dexlang.kinematics.fingertips import TIP_OVERLAP_TOL, FingertipPairs
+    from dexlang.kinematics.fingertips import FingertipPairs
 
     fingers = state.contact_fingers
-    pairs = FingertipPairs(np.asarray(hand.tip_radius, dtype=float)[list(fingers)])
-    overlaps = pairs.overlaps(state.tip_centers)
-    if overlaps.size and overlaps.max() > TIP_OVERLAP_TOL:
-        k = int(np.argmax(overlaps))
-        a, b = (hand.finger_names[fingers[i]] for i in (pairs.first[k], pairs.second[k]))
+    worst = FingertipPairs(np.asarray(hand.tip_radius, dtype=float)[list(fingers)]).worst(state.tip_centers)
+    if worst is not None:
+        i, j, overlap = worst
+        a, b = hand.finger_names[fingers[i]], hand.finger_names[fingers[j]]
         raise PhysicsError(
             f"the fingertips of '{a}' and '{b}' start inside each other with this grasp",
-            span=grasp.contacts[int(pairs.second[k])].span or grasp.span,
+            span=grasp.contacts[j].span or grasp.span,
             hint=f"move the contacts of '{a}' and '{b}' apart: the fingertips overlap by "
-            f"{Physical(float(overlaps[k]), 'length')}",
+            f"{Physical(overlap, 'length')}",
             fingers=f"{a}, {b}",
-            overlap=Physical(float(overlaps[k]), "length"),
+            overlap=Physical(overlap, "length"),
         )
 
 

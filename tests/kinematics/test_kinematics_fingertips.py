@@ -35,6 +35,12 @@ def test_each_pair_overlaps_by_its_radii_minus_its_distance(points, radii):
     ]
     assert overlaps.shape == (2, n * (n - 1) // 2)
     np.testing.assert_allclose(overlaps[1], expected, atol=1e-15)
+    pairs_ij = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    worst = pairs.worst(centres)
+    assert bool(pairs.collide(centres)) == (worst is not None) == (max(expected) > TIP_OVERLAP_TOL)
+    if worst is not None:  # the pair that overlaps most (of pairs that tie, either)
+        assert worst[2] == pytest.approx(max(expected), abs=1e-15)
+        assert expected[pairs_ij.index(worst[:2])] == pytest.approx(max(expected), abs=1e-15)
 
 
 def test_fingertips_that_roll_into_each_other_fail_the_plan_at_that_step():
