@@ -35,13 +35,13 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 from typing import Any
 
 from lark import Token
 from lark.exceptions import UnexpectedInput
+from msgspec import Struct, field
 
 from dexlang.contacts import contact_model, contact_model_names
 from dexlang.dimensions import (
@@ -86,8 +86,7 @@ __all__ = [
 Dims = frozenset[Dim]
 
 
-@dataclass(frozen=True)
-class Candidate:
+class Candidate(Struct, frozen=True):
     """One thing that may be typed: ``label`` replaces the word before the cursor.
 
     ``kind``: keyword, unit, module, file, folder, function, component, field, surface,
@@ -101,8 +100,7 @@ class Candidate:
     detail: str = ""
 
 
-@dataclass(frozen=True)
-class Completion:
+class Completion(Struct, frozen=True):
     """The word before the cursor that the candidates replace, and the candidates in order."""
 
     prefix: str
@@ -114,8 +112,7 @@ class Completion:
         return [c.label for c in self.candidates]
 
 
-@dataclass(frozen=True)
-class Scope:
+class Scope(Struct, frozen=True):
     """What a program defines, as completion needs it.
 
     ``kinds``: each defined name with its kind word; ``fingers``: the hand's fingers;
@@ -271,8 +268,7 @@ _MOVE_KINDS = ("FREE_MOVE", "GUARDED_MOVE", "COMPLIANT_MOVE")
 _MOTIONS = ("TRANSLATE", "ROTATE", "SCREW")
 
 
-@dataclass
-class _Parsed:
+class _Parsed(Struct):
     """The tokens before the cursor under one start symbol, and what the grammar accepts next
     (None: the text does not parse, every keyword may follow)."""
 

@@ -18,7 +18,8 @@ grammar, which no loader completes, is held to the table in the same way.  A fou
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+
+from msgspec import Struct
 
 __all__ = [
     "Dim",
@@ -40,8 +41,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True, slots=True)
-class Dim:
+class Dim(Struct, frozen=True):
     """Exponents of length, mass, time and angle."""
 
     length: int = 0

@@ -24,8 +24,9 @@ from a program or a command line cannot hide itself or drive the terminal.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
+
+from msgspec import Struct
 
 from dexlang.source import printable, render_caret
 
@@ -52,8 +53,7 @@ class DexError(Exception):
         return printable(f"error: {self}")
 
 
-@dataclass(frozen=True)
-class SourceSpan:
+class SourceSpan(Struct, frozen=True):
     """A region of a source file; lines and columns count from 1, ``end_*`` is exclusive."""
 
     file: str

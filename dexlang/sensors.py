@@ -19,10 +19,10 @@ joint torques are ``tau = J^T f`` (N·m); the object position is its origin in t
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.contacts.model import split_force
 from dexlang.contacts.registry import contact_model
@@ -40,8 +40,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class SensorReadings:
+class SensorReadings(Struct, frozen=True):
     """What the simulated sensors report at ``S`` instants (SI).
 
     ``object_wrench`` (S, 6) environment on object, object frame; ``contact_forces`` (S, n, 3)
@@ -68,8 +67,7 @@ Range = Callable[[Any, Any], tuple[float, float] | None]
 SI_UNITS = {"force": "N", "moment": "N·m", "length": "m"}
 
 
-@dataclass(frozen=True)
-class SensorField:
+class SensorField(Struct, frozen=True):
     """One readable value of a sensor kind: its name, physical quantity and reader."""
 
     name: str
@@ -83,8 +81,7 @@ class SensorField:
         return SI_UNITS[self.quantity]
 
 
-@dataclass(frozen=True)
-class SensorKind:
+class SensorKind(Struct, frozen=True):
     """A kind of sensor: its language head, the hand capability, arguments and fields."""
 
     name: str

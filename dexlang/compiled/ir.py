@@ -27,11 +27,11 @@ Decisions the report leaves open, made here:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, is_dataclass
 from enum import Enum
 from typing import Any, Literal
 
 import numpy as np
+from msgspec import Struct, field
 
 from dexlang.errors import SourceSpan
 from dexlang.source import line_text, text_of
@@ -75,8 +75,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class Transform:
+class Transform(Struct, frozen=True):
     """A rigid transform: ``position`` (3,) in m and ``rotation`` (3, 3) of a child frame in its parent."""
 
     position: np.ndarray
@@ -94,8 +93,7 @@ class Transform:
         return m
 
 
-@dataclass(frozen=True)
-class JointDef:
+class JointDef(Struct, frozen=True):
     """A revolute joint (report sec. 3.2, Fig. 3).
 
     ``origin``: the joint frame in the previous frame at zero angle; ``axis``: unit rotation
@@ -109,8 +107,7 @@ class JointDef:
     torque_limits: tuple[float, float]
 
 
-@dataclass(frozen=True)
-class FingerDef:
+class FingerDef(Struct, frozen=True):
     """One finger: base transform ``A_b,h``/``h r_b,h`` (report sec. 3.2), joints, tip.
 
     In a URDF hand (:class:`HandDef` ``urdf``) ``base`` is the identity and ``joints`` is empty
@@ -127,8 +124,7 @@ class FingerDef:
     span: SourceSpan | None = None
 
 
-@dataclass(frozen=True)
-class HandDef:
+class HandDef(Struct, frozen=True):
     """A hand: fingers as branches from ``C_h``.
 
     ``urdf``: when the hand comes from a URDF file (absolute path), ``fingers`` still lists
@@ -163,8 +159,7 @@ class ShapeKind(str, Enum):
     ELLIPSOID = "ellipsoid"
 
 
-@dataclass(frozen=True)
-class ObjectDef:
+class ObjectDef(Struct, frozen=True):
     """The manipulated object.
 
     Dimensions by shape: sphere ``radius``; cylinder ``radius`` and ``length`` (axis = object
@@ -183,8 +178,7 @@ class ObjectDef:
     span: SourceSpan | None = None
 
 
-@dataclass(frozen=True)
-class TablePlane:
+class TablePlane(Struct, frozen=True):
     """A table: the half space below the plane through ``point`` with unit upward ``normal``."""
 
     name: str
@@ -195,8 +189,7 @@ class TablePlane:
     span: SourceSpan | None = None
 
 
-@dataclass(frozen=True)
-class HoleBlock:
+class HoleBlock(Struct, frozen=True):
     """A block with a chamfered cylindrical hole.
 
     ``pose``: the hole frame in the hand frame; its origin is the centre of the hole's mouth on
@@ -225,8 +218,7 @@ class HoleBlock:
 EnvironmentPart = TablePlane | HoleBlock
 
 
-@dataclass(frozen=True)
-class ContactDef:
+class ContactDef(Struct, frozen=True):
     """A pre-selected contact (report sec. 3, 4.1).
 
     ``surface``: which analytic surface of the object: ``"sphere"``, ``"side"``, ``"top"``,
@@ -253,8 +245,7 @@ class ContactDef:
     ranges: tuple[tuple[float, float], tuple[float, float]] | None = None
 
 
-@dataclass(frozen=True)
-class GraspDef:
+class GraspDef(Struct, frozen=True):
     name: str
     contacts: tuple[ContactDef, ...]
     span: SourceSpan | None = None
@@ -272,8 +263,7 @@ MotionKind = Literal["translate", "rotate", "screw"]
 MotionFrame = Literal["hand", "object"]
 
 
-@dataclass(frozen=True)
-class TimeLaw:
+class TimeLaw(Struct, frozen=True):
     """How progress ``sigma(t)`` in [0, 1] runs over ``duration`` s.
 
     ``profile``: ``linear`` (constant speed), ``trapezoidal`` (``accel_fraction`` of the time
@@ -287,8 +277,7 @@ class TimeLaw:
     accel_fraction: float = 0.25
 
 
-@dataclass(frozen=True)
-class MotionSpec:
+class MotionSpec(Struct, frozen=True):
     """A screw motion (report sec. 3.1): rotation by ``angle`` about the axis through ``point``
     with unit ``direction``, and translation by ``distance`` along it.
 
@@ -305,8 +294,7 @@ class MotionSpec:
     time_law: TimeLaw
 
 
-@dataclass(frozen=True)
-class Trajectory:
+class Trajectory(Struct, frozen=True):
     """A sampled object trajectory in the hand frame.
 
     ``times`` (N,) s from the move's start; ``positions`` (N, 3) ``h r_o,h``; ``rotations``
@@ -320,8 +308,7 @@ class Trajectory:
     twists: np.ndarray
 
 
-@dataclass(frozen=True)
-class ForceArea:
+class ForceArea(Struct, frozen=True):
     """A 6-D box of external wrenches on the object (report sec. 5, 7): [fx fy fz mx my mz].
 
     ``lo``/``hi`` (6,) N and N·m, in the object frame, moments about its origin.  ``vertices``
@@ -337,8 +324,7 @@ class ForceArea:
     axes: tuple[int, ...]
 
 
-@dataclass(frozen=True)
-class SpectrumRef:
+class SpectrumRef(Struct, frozen=True):
     """``spectrum(...)`` in a force spec: the insertion simulator's reaction spectrum.
 
     ``hole``: the environment part; ``tolerances``: name -> [lo, hi] in SI, names among
@@ -351,8 +337,7 @@ class SpectrumRef:
     span: SourceSpan | None = None
 
 
-@dataclass(frozen=True)
-class ForceSpec:
+class ForceSpec(Struct, frozen=True):
     """The sum of a constant wrench (e.g. the weight), a force area and a spectrum reference.
 
     ``constant`` (6,): external wrench in the object frame at the move's start (the weight
@@ -365,8 +350,7 @@ class ForceSpec:
     spectrum: SpectrumRef | None
 
 
-@dataclass(frozen=True)
-class SensorRef:
+class SensorRef(Struct, frozen=True):
     """One sensor reading: a field of a declared sensor kind (:mod:`dexlang.sensors`), e.g.
     ``kind = "contact_force"``, ``field = "normal"``, ``finger = "f1"``; ``joint`` counts from 0."""
 
@@ -377,8 +361,7 @@ class SensorRef:
     span: SourceSpan | None = None
 
 
-@dataclass(frozen=True)
-class Comparison:
+class Comparison(Struct, frozen=True):
     sensor: SensorRef
     op: Literal["<", "<=", ">", ">="]
     threshold: float
@@ -386,8 +369,7 @@ class Comparison:
     span: SourceSpan | None = None
 
 
-@dataclass(frozen=True)
-class BoolOp:
+class BoolOp(Struct, frozen=True):
     op: Literal["and", "or"]
     operands: tuple[SensorExpr, ...]
 
@@ -404,8 +386,7 @@ def condition_text(expr: SensorExpr) -> str:
     )
 
 
-@dataclass(frozen=True)
-class SensorSpec:
+class SensorSpec(Struct, frozen=True):
     """A guard: its condition, an optional ``timeout`` (s, from the move's start), and whether a
     guard that never holds (or times out) is accepted (``else continue``) instead of an error."""
 
@@ -414,8 +395,7 @@ class SensorSpec:
     accept_miss: bool = False
 
 
-@dataclass(frozen=True)
-class StiffnessSpec:
+class StiffnessSpec(Struct, frozen=True):
     """The compliance law of a COMPLIANT_MOVE.
 
     ``diagonal`` (6,): translational N/m (x, y, z) and rotational N·m/rad (about x, y, z),
@@ -437,20 +417,17 @@ class MoveKind(str, Enum):
     COMPLIANT = "COMPLIANT_MOVE"
 
 
-@dataclass(frozen=True)
-class FreeSpec:
+class FreeSpec(Struct, frozen=True):
     """FREE_MOVE (report sec. 2): unconstrained, nothing beyond the motion and force specs."""
 
 
-@dataclass(frozen=True)
-class GuardedSpec:
+class GuardedSpec(Struct, frozen=True):
     """GUARDED_MOVE: the motion under the supervision of ``sensor``."""
 
     sensor: SensorSpec
 
 
-@dataclass(frozen=True)
-class CompliantSpec:
+class CompliantSpec(Struct, frozen=True):
     """COMPLIANT_MOVE: the motion follows the ``stiffness`` law, into ``hole`` when given."""
 
     stiffness: StiffnessSpec
@@ -461,8 +438,7 @@ class CompliantSpec:
 MoveSpec = FreeSpec | GuardedSpec | CompliantSpec
 
 
-@dataclass(frozen=True)
-class Move:
+class Move(Struct, frozen=True):
     """One move after task expansion; ``spec`` holds what its kind needs.
 
     ``trajectory``: the nominal sampled trajectory, anchored at the nominal pose that the
@@ -485,8 +461,7 @@ class Move:
     grasp_choice: tuple[str, ...] = ()
 
 
-@dataclass(frozen=True)
-class Program:
+class Program(Struct, frozen=True):
     """A whole checked and compiled program."""
 
     file: str
@@ -496,7 +471,7 @@ class Program:
     grasps: dict[str, GraspDef]
     moves: tuple[Move, ...]
     #: the text of every source file (file -> text), for messages with a caret; not part of the IR's JSON
-    sources: dict[str, str] = field(default_factory=dict, repr=False, compare=False)
+    sources: dict[str, str] = field(default_factory=dict)
 
     def grasp_of(self, move: Move) -> GraspDef:
         return self.grasps[move.grasp]
@@ -531,9 +506,9 @@ class Program:
 
 
 def to_jsonable(value: Any) -> Any:
-    """Convert IR values (dataclasses, arrays, enums, tuples, dicts) to plain JSON data."""
-    if is_dataclass(value) and not isinstance(value, type):
-        return {f.name: to_jsonable(getattr(value, f.name)) for f in fields(value)}
+    """Convert IR values (structs, arrays, enums, tuples, dicts) to plain JSON data."""
+    if isinstance(value, Struct):
+        return {name: to_jsonable(getattr(value, name)) for name in value.__struct_fields__}
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, Enum):

@@ -26,10 +26,10 @@ and ``|f_z| = -f_z`` is the normal force.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from msgspec import Struct
 
 if TYPE_CHECKING:
     from dexlang.contacts.spec import ContactSpec
@@ -50,8 +50,7 @@ def split_force(force: np.ndarray, normal: np.ndarray) -> tuple[np.ndarray, np.n
     return f_n, force + f_n[..., None] * normal
 
 
-@dataclass(frozen=True)
-class Cone:
+class Cone(Struct, frozen=True):
     """A Coulomb cone ``mu |f[normal]| >= |(f[a], f[b])|`` on a contact's components."""
 
     normal: int

@@ -7,8 +7,10 @@ in the registry (so this module sits above both).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
+
+from msgspec import Struct
+from msgspec.structs import replace
 
 from dexlang.contacts.model import ContactModel
 from dexlang.contacts.registry import contact_model
@@ -19,8 +21,7 @@ if TYPE_CHECKING:
 __all__ = ["ContactSpec", "contact_specs", "omega_max"]
 
 
-@dataclass(frozen=True)
-class ContactSpec:
+class ContactSpec(Struct, frozen=True):
     """One finger contact (report sec. 4.1): its model's name and parameters (SI).
 
     ``mu`` the tangential Coulomb coefficient ``mu_t`` (true cone); ``mu_n`` (m) the torsion

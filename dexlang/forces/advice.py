@@ -21,10 +21,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.forces.batch import StepBatch
 from dexlang.forces.robust_lp import solve_maxmin
@@ -55,8 +55,7 @@ def round_down(x: float, digits: int = 2) -> float:
     return math.floor(round(x / 10.0**e, 9)) * 10.0**e
 
 
-@dataclass(frozen=True)
-class Advice:
+class Advice(Struct, frozen=True):
     """Verified factors for a whole move (``None``: no such factor suffices)."""
 
     friction: float | None

@@ -14,10 +14,11 @@ what really acts (vertex index ``K``; ``area_count = K``).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
+from msgspec import Struct
+from msgspec.structs import replace
 
 from dexlang.contacts import ContactSpec
 from dexlang.forces.force_area import RobustSystem, robust_system
@@ -36,8 +37,7 @@ from dexlang.forces.internal_basis import basis_pseudo_inverse, internal_basis
 __all__ = ["StepBatch", "prepare", "prepare_by_rank", "vertices_array"]
 
 
-@dataclass
-class StepBatch:
+class StepBatch(Struct):
     """Everything the methods need for a batch of steps with one layout and one ``ndim``."""
 
     layout: ContactLayout

@@ -34,9 +34,8 @@ space, measured with the same weights), or left as they are when that is zero to
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+from msgspec import Struct
 
 __all__ = [
     "manipulation_forces",
@@ -54,8 +53,7 @@ def manipulation_forces(g_star: np.ndarray, wrenches: np.ndarray) -> np.ndarray:
     return -np.einsum("smj,skj->skm", g_star, w)
 
 
-@dataclass
-class RobustSystem:
+class RobustSystem(Struct):
     """The normalised robust system ``A lambda - t >= b`` for a batch of steps.
 
     ``a`` (S, R, ndim) and ``b`` (S, R): normalised rows and worst-case right-hand sides;

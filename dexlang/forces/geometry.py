@@ -3,16 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from msgspec import Struct, field
 
 __all__ = ["StepGeometry", "StepGeometries", "as_stacked"]
 
 
-@dataclass
-class StepGeometry:
+class StepGeometry(Struct):
     """One motion step.
 
     ``contact_positions`` (n, 3): contact points ``o r_oi,o`` in the OBJECT frame, m.
@@ -68,8 +67,7 @@ class StepGeometry:
         return tuple(j.shape[1] for j in self.jacobians)
 
 
-@dataclass
-class StepGeometries:
+class StepGeometries(Struct):
     """Steps with one finger layout, stacked (leading axis ``S``): what the force core computes
     on.  The fields of :class:`StepGeometry`, each with the steps first: ``positions`` (S, n, 3),
     ``rotations`` (S, n, 3, 3), ``jacobians`` per contact (S, 6, jno_i), ``object_rotation``

@@ -32,9 +32,9 @@ All functions take batched geometry: a leading step axis ``S`` (use ``S = 1`` fo
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.contacts import ContactSpec
 from dexlang.forces.transforms import reduced_wrench_transform
@@ -53,8 +53,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class ContactLayout:
+class ContactLayout(Struct, frozen=True):
     """Where each finger's components and constraint rows sit in the stacked vectors.
 
     ``col[i]`` is the slice of finger ``i`` in ``f`` (length ``cmod_i``); ``row[i]`` its slice

@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from msgspec import Struct, field
 
 __all__ = ["ForceResult", "Violation"]
 
 
-@dataclass(frozen=True)
-class Violation:
+class Violation(Struct, frozen=True):
     """A constraint the step's forces break: by how much, in its own unit.
 
     ``contact`` is the contact's index in the grasp (``-1``: none); ``constraint`` the row's
@@ -27,8 +26,7 @@ class Violation:
     vertex: int
 
 
-@dataclass
-class ForceResult:
+class ForceResult(Struct):
     """Forces, torques and the quality of one step's grasp (SI units).
 
     ``lambda_`` (ndim,) internal forces for the actual wrench in basis ``lambda_basis`` (see

@@ -33,15 +33,13 @@ problem with one row per (constraint, vertex), ``R K`` rows, as a direct transcr
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+from msgspec import Struct
 
 __all__ = ["LPSolution", "solve_maxmin", "linprog_stacked"]
 
 
-@dataclass
-class LPSolution:
+class LPSolution(Struct):
     """Batched LP result: ``lam`` (S, ndim), ``t`` (S,), ``basis`` (S, ndim+1) row indices
     (``>= R`` are artificial), ``y`` (S, ndim+1) dual weights, ``iterations`` (S,),
     ``unbounded`` (S,) bool, ``converged`` (S,) bool."""
@@ -224,9 +222,7 @@ def solve_maxmin(
         )
         for k in range(s_count)
     ]
-    return LPSolution(
-        *(np.concatenate([getattr(p, f) for p in parts]) for f in LPSolution.__dataclass_fields__)
-    )
+    return LPSolution(*(np.concatenate([getattr(p, f) for p in parts]) for f in LPSolution.__struct_fields__))
 
 
 def _solve_highs(a: np.ndarray, b: np.ndarray, big: float) -> LPSolution:

@@ -16,10 +16,10 @@ would fix a whole move is :mod:`dexlang.forces.advice`'s business.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.contacts import ContactSpec
 from dexlang.forces.batch import StepBatch, prepare_by_rank
@@ -113,8 +113,7 @@ def _true_violations(batch: StepBatch, k: int, f_vertices: np.ndarray, tol: floa
     return out
 
 
-@dataclass
-class StepForces:
+class StepForces(Struct):
     """The force core's results for ``S`` steps as arrays (what :class:`ForceResult` holds per
     step, with the steps first), and :meth:`result` for one step as a :class:`ForceResult`.
 
@@ -210,29 +209,29 @@ class StepForces:
         first = parts[0][1]
         width = max(p.lam.shape[1] for _, p in parts)
         out: dict[str, Any] = {}
-        for f in fields(StepForces):
-            value = getattr(first, f.name)
-            if f.name == "lam":
-                out[f.name] = np.zeros((s_count, width))
-            elif f.name == "vertices":
-                out[f.name] = np.zeros((s_count, *value.shape[1:]))
+        for name in StepForces.__struct_fields__:
+            value = getattr(first, name)
+            if name == "lam":
+                out[name] = np.zeros((s_count, width))
+            elif name == "vertices":
+                out[name] = np.zeros((s_count, *value.shape[1:]))
             elif isinstance(value, np.ndarray):
-                out[f.name] = np.empty((s_count, *value.shape[1:]), dtype=value.dtype)
-            elif f.name == "joint_torques":
-                out[f.name] = [np.empty((s_count, *t.shape[1:])) for t in value]
+                out[name] = np.empty((s_count, *value.shape[1:]), dtype=value.dtype)
+            elif name == "joint_torques":
+                out[name] = [np.empty((s_count, *t.shape[1:])) for t in value]
             else:
-                out[f.name] = value
+                out[name] = value
         details: list[dict[str, Any]] = [{}] * s_count
         out["violations"] = {}
         for rows, p in parts:
-            for f in fields(StepForces):
-                value = getattr(p, f.name)
-                if f.name == "lam":
+            for name in StepForces.__struct_fields__:
+                value = getattr(p, name)
+                if name == "lam":
                     out["lam"][rows, : value.shape[1]] = value
                 elif isinstance(value, np.ndarray):
-                    out[f.name][rows] = value
-                elif f.name == "joint_torques":
-                    for target, t in zip(out[f.name], value, strict=True):
+                    out[name][rows] = value
+                elif name == "joint_torques":
+                    for target, t in zip(out[name], value, strict=True):
                         target[rows] = t
             out["violations"].update({int(rows[k]): v for k, v in p.violations.items()})
             for k, d in zip(rows, p.details, strict=True):

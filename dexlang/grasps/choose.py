@@ -10,8 +10,9 @@ that says which grasp was chosen and how.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
+
+from msgspec import Struct
 
 from dexlang.compiled.ir import Program
 from dexlang.grasps.defaults import DEFAULT_CANDIDATES, DEFAULT_TOP
@@ -22,8 +23,7 @@ from dexlang.plan import Plan
 __all__ = ["Chosen", "choose_grasp", "choice_record", "choice_text"]
 
 
-@dataclass
-class Chosen:
+class Chosen(Struct):
     """The chosen grasp's plan, the program resolved to it, the whole search, and what to say."""
 
     plan: Plan

@@ -22,10 +22,10 @@ the force core at every step and force-area vertex, every limit), and reads the 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.grasps.job import GraspJob
 from dexlang.grasps.screen import UNBALANCED
@@ -36,8 +36,7 @@ from dexlang.runtime import plan_program
 __all__ = ["Planned", "evaluate", "plan_json", "planned_result"]
 
 
-@dataclass
-class Planned:
+class Planned(Struct):
     """A candidate's full plan read: see the module's doc (``status`` the plan's ``ok``,
     ``infeasible`` or ``failed``; ``plan`` the plan itself, for figures and the preview)."""
 

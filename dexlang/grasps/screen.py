@@ -33,11 +33,11 @@ reference plan); the screens' rejections are approximate too, and say so (``stag
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from msgspec import Struct
 
 from dexlang.compiled.ir import GraspDef, Program, Transform
 from dexlang.contacts import ContactSpec, contact_specs
@@ -66,8 +66,7 @@ __all__ = ["Screened", "screen", "rolling", "reaches", "UNBALANCED"]
 UNBALANCED = "the grip cannot balance the external wrench (no internal force can)"
 
 
-@dataclass
-class Screened:
+class Screened(Struct):
     """What a stage found for one candidate: the least ``margin`` (N) over the steps it
     evaluated and where it binds (``binding``: ``{move, step, t, finger, constraint, vertex}``,
     ``step`` a step of the reference plan), or why it was ``rejected`` (``move``, ``step``);
@@ -87,8 +86,7 @@ class _Rejected(Exception):
         self.result = Screened(stage, rejected=reason, move=move, step=step)
 
 
-@dataclass(frozen=True)
-class _Sample:
+class _Sample(Struct, frozen=True):
     """One step to solve: the candidate's geometry there and the step's force area."""
 
     move: int

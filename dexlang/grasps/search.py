@@ -33,10 +33,10 @@ import math
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from msgspec import Struct, field
 
 from dexlang.compiled.ir import Program
 from dexlang.errors import DexError
@@ -73,8 +73,7 @@ REFERENCE_TRIES = 4
 DISTINCT = 0.25
 
 
-@dataclass(eq=False)
-class CandidateResult:
+class CandidateResult(Struct, eq=False):
     """One candidate and what each stage it went through found."""
 
     index: int
@@ -124,8 +123,7 @@ class CandidateResult:
         return found.margin
 
 
-@dataclass
-class SearchResult:
+class SearchResult(Struct):
     """The search's every candidate, the ranking of the planned ones (best first), the
     number of candidates each stage rejected, and each stage's time: ``{stage: (wall s, CPU s)}``
     (CPU: this process's, the candidates are evaluated in it)."""

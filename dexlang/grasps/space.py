@@ -18,12 +18,12 @@ equal parts, one per grasp) and one per range (linear from ``lo`` to ``hi``).  T
 
 from __future__ import annotations
 
-import dataclasses
 import warnings
-from dataclasses import dataclass
 from typing import Any, Literal
 
+import msgspec.structs
 import numpy as np
+from msgspec import Struct
 
 from dexlang.compiled.ir import ContactDef, GraspDef, Program
 from dexlang.quantities import show
@@ -34,8 +34,7 @@ __all__ = ["ContactRange", "Candidate", "GraspSpace", "Origin"]
 Origin = Literal["nominal", "sample", "refined"]
 
 
-@dataclass(frozen=True)
-class ContactRange:
+class ContactRange(Struct, frozen=True):
     """One ranged contact parameter: ``grasp``'s contact of ``finger``, parameter ``index`` (0
     or 1) of its surface, within ``[lo, hi]`` (SI); ``quantity`` ``angle`` or ``length``."""
 
@@ -47,8 +46,7 @@ class ContactRange:
     quantity: str
 
 
-@dataclass(frozen=True)
-class Candidate:
+class Candidate(Struct, frozen=True):
     """Every decision fixed: ``picks`` one grasp per choice, ``values`` one per range (SI), in
     the order of :attr:`GraspSpace.choices` and :attr:`GraspSpace.ranges`."""
 
@@ -148,12 +146,12 @@ class GraspSpace:
         grasps = {name: _placed(g, values) for name, g in program.grasps.items()}
         picks = dict(zip(self.choices, candidate.picks, strict=True))
         moves = tuple(
-            dataclasses.replace(
+            msgspec.structs.replace(
                 m, grasp=picks[m.grasp_choice] if len(m.grasp_choice) > 1 else m.grasp, grasp_choice=()
             )
             for m in program.moves
         )
-        return dataclasses.replace(program, grasps=grasps, moves=moves)
+        return msgspec.structs.replace(program, grasps=grasps, moves=moves)
 
     def describe(self, candidate: Candidate) -> dict[str, Any]:
         """The candidate as JSON data (SI): the grasp picked for each choice, and each used
@@ -229,5 +227,5 @@ def _placed(grasp: GraspDef, values: dict[tuple[str, str, int], float]) -> Grasp
             values.get((grasp.name, c.finger, 0), c.params[0]),
             values.get((grasp.name, c.finger, 1), c.params[1]),
         )
-        contacts.append(dataclasses.replace(c, params=params, ranges=None))
-    return dataclasses.replace(grasp, contacts=tuple(contacts))
+        contacts.append(msgspec.structs.replace(c, params=params, ranges=None))
+    return msgspec.structs.replace(grasp, contacts=tuple(contacts))

@@ -30,9 +30,8 @@ the task depends on the grasp, which the full plans then settle):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+from msgspec import Struct
 from scipy.spatial.transform import Rotation
 
 from dexlang.compiled.ir import Move, MoveKind, Program, Trajectory, Transform
@@ -54,8 +53,7 @@ ROLLING_SAMPLES = 4
 FIRST_STEPS = 5
 
 
-@dataclass(frozen=True)
-class MoveTrace:
+class MoveTrace(Struct, frozen=True):
     """One move as the reference executed it.
 
     ``steps`` (S,): the plan step indices of the move's own steps; ``times`` (S,) on the move's
@@ -82,8 +80,7 @@ class MoveTrace:
     worst: int
 
 
-@dataclass(frozen=True)
-class TaskTrace:
+class TaskTrace(Struct, frozen=True):
     """The moves of the reference plan, in order; ``complete`` when the plan ran to the end of
     the program (else the moves it reached); ``steps``: the plan's number of steps."""
 

@@ -20,17 +20,15 @@ says which joints it leaves (:attr:`FingerLayout.zero_outside`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
+from msgspec import Struct, field
 
 from dexlang.kinematics import HandModel
 
 __all__ = ["JointLayout", "FingerLayout", "HandLayout", "hand_layout"]
 
 
-@dataclass(frozen=True)
-class JointLayout:
+class JointLayout(Struct, frozen=True):
     """One revolute joint: ``axis`` unit (3,) in ``C_h`` at the zero pose, ``limits`` [lo, hi]
     rad, ``torque_limits`` [lo, hi] N·m, ``origin`` (3,) m in ``C_h`` at the zero pose."""
 
@@ -41,8 +39,7 @@ class JointLayout:
     torque_limits: tuple[float, float]
 
 
-@dataclass(frozen=True)
-class FingerLayout:
+class FingerLayout(Struct, frozen=True):
     """One finger at the zero pose (hand frame ``C_h``, m).
 
     ``base`` (3,) the first joint's origin; ``tip`` (3,) the fingertip centre; ``direction``
@@ -68,8 +65,7 @@ class FingerLayout:
         return tuple(j.name for j in self.joints if not j.limits[0] <= 0.0 <= j.limits[1])
 
 
-@dataclass(frozen=True)
-class HandLayout:
+class HandLayout(Struct, frozen=True):
     """A hand's fingers at the zero pose; ``sources`` where the values of a URDF hand came from
     (:attr:`HandModel.sources <dexlang.kinematics.HandModel>`, empty for other hands)."""
 

@@ -14,10 +14,9 @@ boundary of the joint box - where the workspace's outline usually lies - is alwa
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pinocchio as pin
+from msgspec import Struct
 
 from dexlang.handview import DEFAULT_SAMPLES
 from dexlang.kinematics import HandModel
@@ -25,8 +24,7 @@ from dexlang.kinematics import HandModel
 __all__ = ["FingerWorkspace", "grid_size", "finger_workspace", "hand_workspace"]
 
 
-@dataclass(frozen=True)
-class FingerWorkspace:
+class FingerWorkspace(Struct, frozen=True):
     """``configurations`` (N, jno) rad and the fingertip centres they reach, ``points`` (N, 3)
     m in ``C_h``."""
 

@@ -22,10 +22,10 @@ peg's own x axis ``b = (cos theta, -sin theta)``; ``theta > 0`` leans the peg's 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.errors import PhysicsError
 
@@ -38,8 +38,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class PegHoleGeometry:
+class PegHoleGeometry(Struct, frozen=True):
     """Peg, hole and friction.
 
     Attributes
@@ -135,8 +134,7 @@ class PegHoleGeometry:
         return depth / (2.0 * self.peg_radius * self.mu)
 
 
-@dataclass(frozen=True)
-class Compliance:
+class Compliance(Struct, frozen=True):
     """The peg's compliant support (the hand's stiffness spec), a diagonal stiffness at the
     compliance centre.
 
@@ -182,8 +180,7 @@ class Compliance:
             )
 
 
-@dataclass(frozen=True)
-class InitialError:
+class InitialError(Struct, frozen=True):
     """Positioning errors of the commanded peg pose relative to the hole.
 
     Attributes

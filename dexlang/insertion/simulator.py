@@ -31,9 +31,9 @@ Algorithm
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
 
 import numpy as np
+from msgspec import Struct, field
 
 from dexlang.errors import PhysicsError
 from dexlang.insertion.geometry import (
@@ -59,8 +59,7 @@ _GRID_STEP = 1e-4  # m, internal tip-depth grid spacing
 _GRID_MAX = 4000
 
 
-@dataclass(frozen=True)
-class InsertionEvent:
+class InsertionEvent(Struct, frozen=True):
     """A jam or a wedge that ends the insertion.
 
     Attributes
@@ -106,8 +105,7 @@ class InsertionEvent:
     message: str
 
 
-@dataclass
-class InsertionSamples:
+class InsertionSamples(Struct):
     """The samples of an insertion, shared by :class:`InsertionResult` (one run: arrays of length
     ``N`` = ``len(depths)``, the shapes below) and :class:`BatchResult` (``runs`` ahead of them).
 
@@ -160,7 +158,6 @@ class InsertionSamples:
     valid: np.ndarray
 
 
-@dataclass
 class InsertionResult(InsertionSamples):
     """Per-sample outputs of one insertion (the :class:`InsertionSamples` of one run).
 
@@ -223,7 +220,6 @@ def _wrench6(fx: np.ndarray, fz: np.ndarray, my: np.ndarray, tilt: np.ndarray, h
     return out
 
 
-@dataclass
 class BatchResult(InsertionSamples):
     """Outputs of :func:`simulate_batch`: the :class:`InsertionSamples` as ``(runs, N)`` arrays
     (contacts ``(runs, N, 2, 2)``), plus per-run event data."""
@@ -581,7 +577,7 @@ def simulate_insertion(
         depths,
     )
     return InsertionResult(
-        **{f.name: getattr(b, f.name)[0] for f in fields(InsertionSamples)},
+        **{name: getattr(b, name)[0] for name in InsertionSamples.__struct_fields__},
         event=_event_of(geom, b, 0),
         geometry=geom,
         compliance=compliance,

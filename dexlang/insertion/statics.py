@@ -98,9 +98,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, fields
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.insertion.geometry import Compliance, PegHoleGeometry, Phase
 
@@ -145,8 +145,7 @@ MODE_PHASE = np.array(
 """Phase of each mode code (index = mode)."""
 
 
-@dataclass
-class State:
+class State(Struct):
     """The equilibrium at ``n`` samples (all arrays have leading length ``n``).
 
     ``fx, fz, my``: wrench of the hole on the peg [N, N, N m], moment about the tip.
@@ -188,8 +187,7 @@ class State:
         return ph
 
 
-@dataclass
-class _Cand:
+class _Cand(Struct):
     """One mode's candidate solution in canonical (right-side) coordinates."""
 
     own: np.ndarray
@@ -693,7 +691,9 @@ def evaluate(
         )
         for k in range(0, l.shape[0], EVALUATE_BATCH)
     ]
-    return State(**{f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(State)})
+    return State(
+        **{name: np.concatenate([getattr(p, name) for p in parts]) for name in State.__struct_fields__}
+    )
 
 
 def _evaluate(

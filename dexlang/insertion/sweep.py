@@ -18,9 +18,9 @@ or wedge ends a run at its event, whose state is included).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.boxes import box_corners, wide_axes
 from dexlang.errors import PhysicsError
@@ -44,8 +44,7 @@ AXES = ("lateral", "tilt", "axial")
 """Names of the error axes of a sweep box: ``lateral`` [m], ``tilt`` [rad], ``axial`` [m]."""
 
 
-@dataclass
-class SweepResult:
+class SweepResult(Struct):
     """The wrench spectrum of a tolerance sweep.
 
     Attributes

@@ -31,11 +31,11 @@ solve.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from msgspec import Struct
 
 from dexlang.compiled.ir import GraspDef, ObjectDef
 from dexlang.errors import DexError
@@ -70,8 +70,7 @@ def _dposv(a: np.ndarray, b: np.ndarray) -> Any:
     return dposv(a, b)
 
 
-@dataclass(frozen=True)
-class FingerGroup:
+class FingerGroup(Struct, frozen=True):
     """Contacts whose fingers have the same number of joints ``jno`` (solved as one batch)."""
 
     rows: np.ndarray | slice  # contact rows of this group

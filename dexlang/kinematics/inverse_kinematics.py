@@ -15,10 +15,9 @@ whose fingertip hemisphere actually faces the contact.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pinocchio as pin
+from msgspec import Struct
 
 from dexlang.kinematics.hand_model import HandModel
 
@@ -34,8 +33,7 @@ __all__ = [
 _TOL = 1e-12
 
 
-@dataclass(frozen=True)
-class KarlsruheChain:
+class KarlsruheChain(Struct, frozen=True):
     """A finger of the sec. 7 type: base transform (4, 4) in ``C_h`` and link lengths (m)."""
 
     base: np.ndarray
@@ -44,8 +42,7 @@ class KarlsruheChain:
     l3: float
 
 
-@dataclass(frozen=True)
-class IKResult:
+class IKResult(Struct, frozen=True):
     """Finger joint solutions reaching the target (each (jno,)), and the best distance missed (m)."""
 
     solutions: list[np.ndarray]

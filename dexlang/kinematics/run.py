@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.kinematics.state import KinematicState
 
@@ -20,8 +20,7 @@ class JointLimitMargin(NamedTuple):
     margin: float
 
 
-@dataclass(frozen=True, eq=False)
-class KinematicRun:
+class KinematicRun(Struct, frozen=True, eq=False):
     """States of one move, ``states[k]`` at plan step ``first_step + k``.
 
     ``finger_names`` / ``joint_names`` / ``limits`` describe the hand (as in

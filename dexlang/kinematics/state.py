@@ -21,10 +21,10 @@ and SI units unless the name says otherwise.  Treat states as immutable: arrays 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from msgspec import Struct
 
 if TYPE_CHECKING:
     from dexlang.kinematics.grasp_geometry import Evaluation, GraspGeometry
@@ -257,8 +257,7 @@ class KinematicState:
         }
 
 
-@dataclass(frozen=True)
-class StateStack:
+class StateStack(Struct, frozen=True):
     """Consecutive :class:`KinematicState` s as arrays, one row per state (``S`` rows, the
     states' fields of the same names): ``t`` (S,), ``q`` (S, nq), ``eta``, ``xi`` (S, n, 2),
     ``object_position`` (S, 3), ``object_rotation`` (S, 3, 3), ``contact_points``, ``normals``,
@@ -295,7 +294,7 @@ class StateStack:
             arrays, rows = first[0], slice(first[1], first[1] + len(states))
         else:
             arrays, rows = states[0].geometry.derive(list(states)), slice(None)
-        values = {f.name: arrays[f.name] for f in fields(cls)}
+        values = {name: arrays[name] for name in cls.__struct_fields__}
         values["jacobians"] = tuple(j[rows] for j in values["jacobians"])
         return cls(**{k: v if k == "jacobians" else v[rows] for k, v in values.items()})
 

@@ -23,9 +23,9 @@ Parameterisations (in the surface owner's frame, ``C_f`` or ``C_o``):
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.compiled.ir import ObjectDef, ShapeKind
 from dexlang.errors import DexError
@@ -46,8 +46,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class SurfacePoint:
+class SurfacePoint(Struct, frozen=True):
     """Surface data at m parameter pairs: ``r`` (m, 3), ``n`` (m, 3), ``J_r`` / ``J_n`` (m, 3, 2)."""
 
     r: np.ndarray

@@ -12,10 +12,10 @@ information; an error without a place is shown at the start of the document.
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 from lsprotocol import types
+from msgspec.structs import replace
 from pygls.uris import from_fs_path
 
 from dexlang.errors import SourceError, SourceSpan

@@ -40,6 +40,7 @@ def document_path(uri: str) -> Path | None:
     return Path(path).resolve() if path else None
 
 
+# a dataclass, not a Struct as elsewhere: `index` is derived (init=False), which Structs do not have
 @dataclass
 class Checked:
     """One check of a document's text.

@@ -13,11 +13,13 @@ share one namespace, so a use in one file resolves to a definition in an importe
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+import msgspec
+from msgspec import Struct
 
 from dexlang.errors import SourceSpan
 from dexlang.semantics.checker import KIND_WORDS
@@ -48,6 +50,8 @@ _ROLES: dict[tuple[type, str], str] = {
 _TOP_ROLES = ("grasp", "task", "hole")
 
 
+# dataclasses, not Structs as elsewhere: `node` and `parent` stay out of comparison and repr
+# (msgspec has no per-field options)
 @dataclass(frozen=True)
 class Symbol:
     """A named definition: ``name_span`` is its name, ``span`` the whole definition;
@@ -138,7 +142,7 @@ class _Walker:
             for child in node:
                 self._walk(child)
             return
-        if not dataclasses.is_dataclass(node):
+        if not isinstance(node, Struct):
             return
         if isinstance(node, ast.Name):
             self.occurrences.append(Occurrence(node.name, "value", node.span, self.task, node))
@@ -146,9 +150,9 @@ class _Walker:
         unit = getattr(node, "unit", None)
         if unit:
             self.occurrences.append(Occurrence(unit, "unit", _unit_span(node), self.task, node))
-        for f in dataclasses.fields(node):
-            value = getattr(node, f.name)
-            role = _ROLES.get((type(node), f.name))
+        for name in node.__struct_fields__:
+            value = getattr(node, name)
+            role = _ROLES.get((type(node), name))
             if role is not None and isinstance(value, ast.Ident):
                 self.occurrences.append(Occurrence(value.name, role, value.span, self.task, node))
             elif role is not None and isinstance(value, tuple):
@@ -160,13 +164,12 @@ class _Walker:
                 self._walk(value)
 
 
-@dataclass
-class ProgramIndex:
+class ProgramIndex(Struct):
     """The symbols and occurrences of all modules of one program."""
 
     modules: list[ast.Module]
-    symbols: list[Symbol] = field(default_factory=list)
-    occurrences: list[Occurrence] = field(default_factory=list)
+    symbols: list[Symbol] = msgspec.field(default_factory=list)
+    occurrences: list[Occurrence] = msgspec.field(default_factory=list)
 
     def __post_init__(self) -> None:
         for module in self.modules:

@@ -12,10 +12,10 @@ Everything is SI (m, rad, s, N, N·m, kg) and in the hand frame unless a field s
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
+from msgspec import Struct, field
 
 from dexlang.compiled.ir import SensorSpec
 from dexlang.errors import SourceSpan
@@ -44,8 +44,7 @@ PLAN_FORMAT = "dexlang.plan/1"
 Status = Literal["ok", "infeasible", "failed"]
 
 
-@dataclass
-class Event:
+class Event(Struct):
     """Something that happened during a move (``kind`` as in docs/plan-format.md)."""
 
     kind: str
@@ -55,8 +54,7 @@ class Event:
     data: dict[str, Any] = field(default_factory=dict)
 
 
-@dataclass(frozen=True)
-class ContactInfo:
+class ContactInfo(Struct, frozen=True):
     """A contact of a grasp: the finger, its model and parameters (SI)."""
 
     finger: str
@@ -66,8 +64,7 @@ class ContactInfo:
     fmax: float
 
 
-@dataclass(frozen=True)
-class FingerInfo:
+class FingerInfo(Struct, frozen=True):
     """A finger of the hand: name, joint names, tip radius (m), joint and torque limits."""
 
     name: str
@@ -77,8 +74,7 @@ class FingerInfo:
     torque_limits: np.ndarray  # (jno, 2) N·m
 
 
-@dataclass(frozen=True)
-class HandInfo:
+class HandInfo(Struct, frozen=True):
     """The hand a plan was made for; ``sources`` says where each part came from (for URDF hands)."""
 
     name: str
@@ -99,8 +95,7 @@ class HandInfo:
         return sum(len(f.joints) for f in self.fingers)
 
 
-@dataclass(frozen=True)
-class Violation:
+class Violation(Struct, frozen=True):
     """A constraint a step's forces break (see :class:`dexlang.forces.result.Violation`), with
     the finger named: ``excess`` beyond the limit in ``unit`` at force-area ``vertex``."""
 
@@ -111,8 +106,7 @@ class Violation:
     vertex: int
 
 
-@dataclass
-class StepBlock:
+class StepBlock(Struct):
     """Consecutive steps with the same grasp, as arrays with one row per step.
 
     Shapes: ``S`` steps, ``n`` contacts (``contacts``, ``contact_fingers`` the hand finger of
@@ -180,8 +174,7 @@ class StepBlock:
         return out
 
 
-@dataclass(frozen=True)
-class ContactView:
+class ContactView(Struct, frozen=True):
     """One contact at one step (a view into a :class:`StepBlock`)."""
 
     finger: str
@@ -203,8 +196,7 @@ class ContactView:
     torque_normal: float
 
 
-@dataclass(frozen=True)
-class StepView:
+class StepView(Struct, frozen=True):
     """One step of a plan (a view into its :class:`StepBlock`; ``index`` counts over the plan)."""
 
     index: int
@@ -228,8 +220,7 @@ class StepView:
     violations: tuple[Violation, ...]
 
 
-@dataclass
-class MoveRecord:
+class MoveRecord(Struct):
     """One executed move.  ``first_step``/``last_step`` index the plan's steps (``last_step <
     first_step`` for a move that failed before its first step); ``span`` its source location."""
 
@@ -265,8 +256,7 @@ class MoveRecord:
         return max(0, self.last_step - self.first_step + 1)
 
 
-@dataclass(frozen=True)
-class Verdict:
+class Verdict(Struct, frozen=True):
     """Why a plan is infeasible: how many steps break a limit, the first and the worst of them
     (plan step indices) and the moves they belong to."""
 
@@ -279,8 +269,7 @@ class Verdict:
     worst_margin: float
 
 
-@dataclass
-class Plan:
+class Plan(Struct):
     """A planned program: moves, steps (in blocks), and how it ended."""
 
     program: str

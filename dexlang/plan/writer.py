@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable, Iterator
-from dataclasses import asdict
 from typing import IO, Any
 
 import numpy as np
 import orjson
+from msgspec.structs import asdict
 
 from dexlang.compiled.ir import to_jsonable
 from dexlang.plan.records import PLAN_FORMAT, Event, MoveRecord, Plan, StepBlock

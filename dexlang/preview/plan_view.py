@@ -8,9 +8,8 @@ has no contact) for the scene, the timeline and the charts.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+from msgspec import Struct
 
 from dexlang.contacts import contact_model, split_force
 from dexlang.errors import DexError
@@ -20,8 +19,7 @@ from dexlang.runtime.fig8 import friction_margin
 __all__ = ["ContactTrack", "PlanView"]
 
 
-@dataclass(frozen=True)
-class ContactTrack:
+class ContactTrack(Struct, frozen=True):
     """One finger's contact over the whole plan (rows where it is absent are NaN / False).
 
     ``normal_force`` is the pushing normal component ``-f . n`` (N, >= 0 when feasible) and

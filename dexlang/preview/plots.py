@@ -12,10 +12,9 @@ insertion and guard charts read the plan as the PNG figures do (:mod:`dexlang.ru
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import viser
+from msgspec import Struct
 from viser import uplot
 
 from dexlang.colors import finger_color
@@ -37,8 +36,7 @@ _THRESHOLD = "rgb(110, 110, 110)"
 _DASH = (6.0, 4.0)
 
 
-@dataclass(frozen=True)
-class PlotSpec:
+class PlotSpec(Struct, frozen=True):
     """One chart: its title and named series (each a per-step array with its SI unit, a CSS
     colour and whether it is drawn dashed: limits and thresholds)."""
 

@@ -24,13 +24,13 @@ Scene node names (server side, stable, used by the tests):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
 import trimesh
 import viser
 import viser.transforms as vtf
+from msgspec import Struct, field
 
 from dexlang import colors
 from dexlang.contacts import ContactSpec
@@ -61,8 +61,7 @@ def _finite(vector: np.ndarray) -> bool:
     return bool(np.all(np.isfinite(vector)))
 
 
-@dataclass(frozen=True)
-class SceneScales:
+class SceneScales(Struct, frozen=True):
     """Sizes derived from the plan: lengths in m, arrow scales in m/N and m/(N·m)."""
 
     extent: float
@@ -93,8 +92,7 @@ class SceneScales:
         )
 
 
-@dataclass
-class _ContactNodes:
+class _ContactNodes(Struct):
     """The scene nodes of one finger's contact."""
 
     frame: viser.FrameHandle
@@ -108,8 +106,7 @@ class _ContactNodes:
     last_color: tuple[int, int, int] | None = None
 
 
-@dataclass
-class _Visibility:
+class _Visibility(Struct):
     """Display options and problems met while building."""
 
     frames: bool = False

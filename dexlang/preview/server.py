@@ -28,12 +28,12 @@ import socket
 import threading
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import viser
+from msgspec import Struct
 
 from dexlang.compiled.ir import Program
 from dexlang.errors import DexError, UsageError
@@ -72,8 +72,7 @@ HOLE_LEGEND = (
 )
 
 
-@dataclass(frozen=True)
-class GraspOption:
+class GraspOption(Struct, frozen=True):
     """One of the top grasps: its dropdown ``label`` (unique), a ``summary`` for a person, its
     plan (:class:`dexlang.plan.Plan`) and the program resolved to it."""
 

@@ -10,19 +10,18 @@ reported).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 import trimesh
+from msgspec import Struct
 
 __all__ = ["LinkGeometry", "VisualMesh", "HandSkeleton", "load_urdf_visuals"]
 
 
-@dataclass(frozen=True)
-class LinkGeometry:
+class LinkGeometry(Struct, frozen=True):
     """One link: ``vector`` from its joint's origin to its far end, and the joint ``axis``,
     both in the joint frame of Pinocchio joint ``joint_id``."""
 
@@ -33,8 +32,7 @@ class LinkGeometry:
     axis: np.ndarray
 
 
-@dataclass(frozen=True)
-class VisualMesh:
+class VisualMesh(Struct, frozen=True):
     """A URDF visual mesh attached to Pinocchio joint ``joint_id`` at ``placement`` (4x4)."""
 
     name: str

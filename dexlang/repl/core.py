@@ -28,11 +28,13 @@ kept, and the definitions and moves before it stay.  The last plan can be shown 
 
 from __future__ import annotations
 
-import dataclasses
 import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+import msgspec.structs
+from msgspec import Struct
 
 from dexlang.compiled.ir import Program
 from dexlang.compiler import compile_checked
@@ -80,8 +82,7 @@ def help_text(method: str | None = None) -> str:
     return "\n".join(lines)
 
 
-@dataclasses.dataclass
-class _Entry:
+class _Entry(Struct):
     """One accepted definitions input: its text as typed or read, and where it came from."""
 
     text: str
@@ -255,7 +256,7 @@ class ReplCore:
             return "ok (no moves)"
         assert program is not None  # the entry's, compiled before it was planned
         new = [m for m in plan.moves if m.index >= outcome.first]
-        lines = [*_replanned(outcome), summary_table(dataclasses.replace(plan, moves=new))]
+        lines = [*_replanned(outcome), summary_table(msgspec.structs.replace(plan, moves=new))]
         if outcome.kept:
             self._adopt(plan, program)
         if plan.status == "failed" or any(m.infeasible_steps for m in new):

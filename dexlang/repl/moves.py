@@ -24,8 +24,10 @@ session's line numbers, however long ago it was typed.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
+
+from msgspec import Struct
+from msgspec.structs import replace
 
 from dexlang.compiled.ir import Transform
 from dexlang.compiler import compile_checked, end_pose, sample_count
@@ -50,8 +52,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class Continuation:
+class Continuation(Struct, frozen=True):
     """Where statements typed after earlier ones go on: the grasp the earlier ones ended with
     (``""``: none yet), the nominal object pose their last move ends in (None: the object's
     declared pose), and how many moves and trajectory samples they made."""
@@ -85,8 +86,7 @@ def continue_statements(
     return program, after.after(program, run.grasp)
 
 
-@dataclass(frozen=True)
-class Typed:
+class Typed(Struct, frozen=True):
     """An entry as typed: its ``text`` and the session line its first line is on (from 1)."""
 
     text: str
@@ -99,8 +99,7 @@ class Typed:
         return "\n" * (self.line - 1) + self.text
 
 
-@dataclass(frozen=True)
-class Outcome:
+class Outcome(Struct, frozen=True):
     """What planning an entry gave.
 
     ``plan``: the session's plan with the entry's moves (when they failed: the plan as it

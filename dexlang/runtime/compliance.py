@@ -34,9 +34,8 @@ Decisions:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+from msgspec import Struct
 
 from dexlang.boxes import box_corners
 from dexlang.compiled.ir import (
@@ -93,25 +92,25 @@ def _hole(environment: tuple[EnvironmentPart, ...], name: str) -> HoleBlock:
     raise PhysicsError(f"COMPLIANT_MOVE into '{name}', which is not a hole of the environment")
 
 
-@dataclass
-class CompliantExecution:
-    """A compliant insertion: the executed path and the simulator's per-sample results."""
+class CompliantExecution(Struct):
+    """A compliant insertion: the executed path and the simulator's per-sample results.
+
+    ``wrenches`` (N, 6): the hole's wrench on the peg at each of the simulator's samples, in
+    the hole's frame, the moment about the peg's centre (the object's origin):
+    :func:`~dexlang.insertion.simulator.wrench_about` half the peg's length above its tip."""
 
     path: SampledPath
     times: np.ndarray
     result: InsertionResult
     hole: HoleBlock
-    peg_length: float
+    wrenches: np.ndarray
     spectrum_lo: np.ndarray | None
     spectrum_hi: np.ndarray | None
-
-    def __post_init__(self) -> None:
-        self._wrenches = wrench_about(self.result, 0.5 * self.peg_length)  # about the object centre
 
     def reactions_object(self, times: np.ndarray, rotations: np.ndarray) -> np.ndarray:
         """The hole's wrenches on the peg (S, 6) at ``times`` in the object frames
         ``rotations`` (S, 3, 3), moment about the object's origin."""
-        w = self._wrenches[_sample_index(self.times, times)]
+        w = self.wrenches[_sample_index(self.times, times)]
         return rotate_wrench(np.swapaxes(rotations, 1, 2) @ self.hole.pose.rotation, w)
 
     def spectrum_boxes_object(self, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -265,7 +264,8 @@ def plan_compliant_path(
     path = SampledPath(
         _executed_trajectory(result, hole, start, tip_local, error.tilt, half, times, geom.chamfer_height)
     )
-    return CompliantExecution(path, times, result, hole, obj.length, spectrum_lo, spectrum_hi)
+    wrenches = wrench_about(result, 0.5 * obj.length)
+    return CompliantExecution(path, times, result, hole, wrenches, spectrum_lo, spectrum_hi)
 
 
 def _executed_trajectory(
@@ -299,8 +299,7 @@ def _executed_trajectory(
     return Trajectory(times, positions, rotations, np.hstack([velocities, omegas]))
 
 
-@dataclass
-class CompliantContact:
+class CompliantContact(Struct):
     """A COMPLIANT_MOVE against the environment without a hole (e.g. sliding on a table).
 
     The stiffness law of report sec. 2: the object is held by a 6-D spring of diagonal

@@ -10,10 +10,11 @@ over the area and the step's actual wrench (always held too, :mod:`dexlang.force
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from msgspec import Struct
+from msgspec.structs import replace
 
 from dexlang.boxes import box_corners, wide_axes
 from dexlang.compiled.ir import ForceSpec, ObjectDef
@@ -34,8 +35,7 @@ __all__ = ["Chunk", "Evaluator", "DEGENERATE_BOX", "area_box", "area_corners"]
 DEGENERATE_BOX = 1e-12
 
 
-@dataclass
-class Chunk:
+class Chunk(Struct):
     """The evaluated states of a chunk (``S`` rows; ``times`` on the move's clock), as arrays:
     the states stacked (``stack``), the force core's input (``geometry``) and results
     (``forces``), one row per state."""
@@ -87,11 +87,11 @@ class Chunk:
 
 
 def _with_row(target: Any, k: int, source: Any, j: int) -> Any:
-    """A copy of ``target`` (a dataclass of arrays with the rows first: a :class:`StateStack`,
+    """A copy of ``target`` (a struct of arrays with the rows first: a :class:`StateStack`,
     :class:`StepGeometries` or :class:`StepForces`) whose row ``k`` is row ``j`` of ``source``."""
     values: dict[str, Any] = {}
-    for f in fields(target):
-        a, b = getattr(target, f.name), getattr(source, f.name)
+    for name in target.__struct_fields__:
+        a, b = getattr(target, name), getattr(source, name)
         if isinstance(a, np.ndarray) and a.ndim:
             width = tuple(max(x, y) for x, y in zip(a.shape[1:], b.shape[1:], strict=True))  # lambda
             out = np.zeros((a.shape[0], *width), dtype=a.dtype)
@@ -100,18 +100,18 @@ def _with_row(target: Any, k: int, source: Any, j: int) -> Any:
             out[head] = a
             out[k] = 0
             out[row] = b[j]
-            values[f.name] = out
+            values[name] = out
         elif isinstance(a, (list, tuple)) and a and isinstance(a[0], np.ndarray):
             rows = [x.copy() for x in a]
             for x, y in zip(rows, b, strict=True):
                 x[k] = y[j]
-            values[f.name] = type(a)(rows)
+            values[name] = type(a)(rows)
         elif isinstance(a, dict):  # violations: step -> ...
-            values[f.name] = {**{r: v for r, v in a.items() if r != k}, **({k: b[j]} if j in b else {})}
+            values[name] = {**{r: v for r, v in a.items() if r != k}, **({k: b[j]} if j in b else {})}
         elif isinstance(a, list):  # details
-            values[f.name] = [*a[:k], b[j], *a[k + 1 :]]
+            values[name] = [*a[:k], b[j], *a[k + 1 :]]
         else:
-            values[f.name] = a
+            values[name] = a
     return replace(target, **values)
 
 

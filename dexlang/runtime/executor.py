@@ -29,11 +29,11 @@ are each planned once), and an extension that failed or was interrupted can be u
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.compiled.ir import (
     GraspDef,
@@ -79,8 +79,7 @@ def plan_program(
     return Executor(program, method, on_step, hand_model=hand_model, max_steps=max_steps, **options).run()
 
 
-@dataclass(frozen=True)
-class Checkpoint:
+class Checkpoint(Struct, frozen=True):
     """An executor as it was (:meth:`Executor.checkpoint`): its attributes, and copies of what
     it changes in place (the plan's lists and verdict, the open block, the world's friction)."""
 

@@ -29,10 +29,10 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.colors import finger_color, margin_color, unit_rgb
 from dexlang.contacts import ContactSpec, contact_model, split_force
@@ -67,8 +67,7 @@ def friction_margin(
         return np.where(capacity > 0.0, 1.0 - size / np.where(capacity > 0.0, capacity, 1.0), 0.0)
 
 
-@dataclass(frozen=True)
-class ConeTrack:
+class ConeTrack(Struct, frozen=True):
     """One finger's contact over the whole plan, as Fig. 8 shows it (NaN / False where the
     finger has no contact): ``normal_force`` (S,) N, ``tangential`` (S, 2) N in the contact
     frame's x and y, ``mu``, ``fmax`` (S,) and ``limit``, the cell's half-width (N)."""
@@ -117,8 +116,7 @@ def cone_tracks(plan: Plan) -> list[ConeTrack]:
     return tracks
 
 
-@dataclass
-class _Cell:
+class _Cell(Struct):
     """The artists of one finger's cell, moved to a step by :meth:`Fig8.show`."""
 
     track: ConeTrack

@@ -19,9 +19,8 @@ instead of the executor, so they show what the plan says.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+from msgspec import Struct
 
 from dexlang.compiled.ir import Comparison, ObjectDef, SensorExpr, ShapeKind, Transform
 from dexlang.forces.transforms import rotate_wrench
@@ -86,8 +85,7 @@ def comparisons(expr: SensorExpr) -> list[Comparison]:
     return [c for operand in expr.operands for c in comparisons(operand)]
 
 
-@dataclass(frozen=True)
-class GuardSeries:
+class GuardSeries(Struct, frozen=True):
     """A guarded move's sensors over its steps: ``t`` (N,) s since the plan's start, per
     comparison its ``values`` (N,) SI and whether it ``held``, and the condition's ``margin``
     (N,) (>= 0 where it holds)."""

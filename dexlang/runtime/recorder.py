@@ -8,9 +8,9 @@ per step.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
-
 import numpy as np
+from msgspec import Struct, field
+from msgspec.structs import replace
 
 from dexlang.contacts import ContactSpec
 from dexlang.forces.grip import contact_to_hand
@@ -21,8 +21,7 @@ from dexlang.plan import ContactInfo, StepBlock, Violation
 __all__ = ["BlockRecorder", "ChunkRows"]
 
 
-@dataclass
-class ChunkRows:
+class ChunkRows(Struct):
     """The rows ``rows`` of one chunk to record: its stacked states and force results, the
     rows' plan times, and the move's extras (``phase`` per row, ``insertion`` (S, 6) with
     ``has_insertion``)."""
@@ -44,8 +43,7 @@ _FIELDS = (
 )  # fmt: skip
 
 
-@dataclass
-class BlockRecorder:
+class BlockRecorder(Struct):
     """The block of steps of one grasp being recorded."""
 
     specs: tuple[ContactSpec, ...]

@@ -31,9 +31,9 @@ Everything is vectorised over a leading axis of ``S`` object poses.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-
 import numpy as np
+from msgspec import Struct
+from msgspec.structs import replace
 
 from dexlang.compiled.ir import EnvironmentPart, HoleBlock, ObjectDef, ShapeKind, TablePlane, Transform
 from dexlang.motion.screw import screw_rotation
@@ -210,8 +210,7 @@ def hole_block_signed_distance(block: HoleBlock, points_hole: np.ndarray) -> tup
     return np.maximum(d_prof, d_box), normals
 
 
-@dataclass(frozen=True)
-class Contacts:
+class Contacts(Struct, frozen=True):
     """One environment part against the object at ``S`` poses (hand frame): the contact point
     (S, 3), the part's outward unit normal (S, 3) and the penetration ``depth`` (S,) m (<= 0:
     no contact)."""
@@ -282,8 +281,7 @@ def _hole_contacts(
     return _deepest(points, -sdf, normals_local @ hole_rot.T, np.arange(s_count) * len(samples))
 
 
-@dataclass(frozen=True)
-class SampleGroups:
+class SampleGroups(Struct, frozen=True):
     """The object's surface samples in small groups of neighbours (object frame): each group's
     sample indices ``index`` (G, B) (short groups repeat their last sample) and the box around
     it (``centre``, ``half`` extents, (G, 3)), so that a whole group can be ruled out at once."""

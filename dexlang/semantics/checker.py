@@ -16,9 +16,10 @@ from __future__ import annotations
 
 from collections import ChainMap
 from collections.abc import Callable, Collection, Iterator, Mapping
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+from msgspec import Struct, field
 
 from dexlang.errors import SourceError, SourceErrors, UsageError
 from dexlang.semantics.definitions import DefinitionReader
@@ -51,8 +52,7 @@ KIND_WORDS: dict[type, str] = {
 }
 
 
-@dataclass
-class Analysis:
+class Analysis(Struct):
     """The result of checking: definitions, the program (when there is a ``run`` and no
     error) and the errors found."""
 
@@ -193,8 +193,7 @@ def _one(defs: Definitions, diag: Diagnostics, run: ast.RunAst) -> bool:
     return ok
 
 
-@dataclass(frozen=True)
-class _Mark:
+class _Mark(Struct, frozen=True):
     """The sizes of a :class:`Checker`'s tables at some point (see :meth:`Checker.mark`)."""
 
     sizes: tuple[int, ...]
@@ -202,8 +201,7 @@ class _Mark:
     memo_size: int
 
 
-@dataclass
-class Checker:
+class Checker(Struct):
     """Definitions checked so far, which further modules are checked against."""
 
     defs: Definitions = field(default_factory=Definitions)

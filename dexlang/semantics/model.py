@@ -7,9 +7,9 @@ The compiler (:mod:`dexlang.compiler`) turns a :class:`CheckedProgram` into the 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 
 import numpy as np
+from msgspec import Struct, field
 
 from dexlang.compiled.ir import (
     EnvironmentPart,
@@ -95,8 +95,7 @@ class Diagnostics:
         return " ".join(part.strip() for part in chunk)
 
 
-@dataclass(frozen=True)
-class MotionPlan:
+class MotionPlan(Struct, frozen=True):
     """A checked motion spec before its time law is resolved (speeds need the motion module)."""
 
     kind: MotionKind
@@ -114,8 +113,7 @@ class MotionPlan:
     angular_step: float | None
 
 
-@dataclass(frozen=True)
-class ForcePlan:
+class ForcePlan(Struct, frozen=True):
     """A checked force spec: constant wrench, weight flag, box ``lo``/``hi`` and spectrum."""
 
     constant: np.ndarray
@@ -124,8 +122,7 @@ class ForcePlan:
     spectrum: SpectrumRef | None
 
 
-@dataclass(frozen=True)
-class MovePlan:
+class MovePlan(Struct, frozen=True):
     """One move after expansion, checked, before sampling."""
 
     kind: MoveKind
@@ -138,8 +135,7 @@ class MovePlan:
     grasp_choice: tuple[str, ...] = ()  # `grasp best of ...`: the alternatives (grasp: the first)
 
 
-@dataclass
-class Definitions:
+class Definitions(Struct):
     """Every top-level definition in scope, resolved."""
 
     consts: dict[str, Quantity] = field(default_factory=dict)
@@ -163,8 +159,7 @@ class Definitions:
         return next(iter(self.objects.values())) if len(self.objects) == 1 else None
 
 
-@dataclass(frozen=True)
-class CheckedProgram:
+class CheckedProgram(Struct, frozen=True):
     """A checked program ready to compile: one hand, one object, and the expanded moves."""
 
     file: str

@@ -18,9 +18,10 @@ from __future__ import annotations
 import codecs
 import os
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
+
+from msgspec import Struct, field
 
 from dexlang.errors import SourceError, SourceErrors, SourceSpan, UsageError
 from dexlang.limits import MAX_SOURCE_SIZE
@@ -46,8 +47,7 @@ __all__ = [
 SOURCE_SUFFIX = ".dex"
 
 
-@dataclass
-class LoadedProgram:
+class LoadedProgram(Struct):
     """The main module and all modules it imports (dependencies first, main last)."""
 
     modules: list[ast.Module] = field(default_factory=list)

@@ -20,10 +20,11 @@ refused at the call that goes too deep.
 
 from __future__ import annotations
 
-import dataclasses
 from collections import ChainMap
 from collections.abc import Generator, Iterable, Iterator, Mapping
 from typing import Any, NamedTuple
+
+import msgspec.structs
 
 from dexlang.dimensions import Dim, dim_name, unit_value
 from dexlang.errors import SourceSpan
@@ -319,7 +320,7 @@ class TaskWalker:
         plan = self.reader.move(stmt, scope, grasp if grasp != ANY_GRASP else "", stack)
         if plan is not None and CHOICE_SEP in grasp:
             choice = tuple(grasp.split(CHOICE_SEP))
-            plan = dataclasses.replace(plan, grasp=choice[0], grasp_choice=choice)
+            plan = msgspec.structs.replace(plan, grasp=choice[0], grasp_choice=choice)
         if plan is not None and self.compile_mode:
             self.moves.append(plan)
 

@@ -6,17 +6,15 @@ list of unit names, shared with the syntax stage).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+from msgspec import Struct
 
 from dexlang.dimensions import Dim, dim_name
 
 __all__ = ["Quantity"]
 
 
-@dataclass(frozen=True, slots=True, eq=False)
-class Quantity:
+class Quantity(Struct, frozen=True, eq=False):
     """A dimensioned value in SI.
 
     ``kind``: ``scalar`` (``value`` a float), ``vector`` (``(a, b, c)``, a 1-D array),

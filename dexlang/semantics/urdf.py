@@ -22,9 +22,10 @@ from __future__ import annotations
 
 import math
 import stat
-from dataclasses import dataclass, field
 from pathlib import Path
 from xml.parsers import expat
+
+from msgspec import Struct, field
 
 from dexlang.errors import DexError
 from dexlang.limits import MAX_MAGNITUDE, MAX_URDF_JOINTS, MAX_URDF_LINKS, MAX_URDF_SIZE
@@ -63,8 +64,7 @@ class UrdfProblem(DexError):
     """What is wrong with a URDF file (the checker reports it at the ``from urdf`` clause)."""
 
 
-@dataclass
-class UrdfJoint:
+class UrdfJoint(Struct):
     """A ``<joint>``: its name, type, parent and child links, limits (rad or m), effort
     (N·m or N) and line."""
 
@@ -79,8 +79,7 @@ class UrdfJoint:
     line: int = 0
 
 
-@dataclass
-class UrdfTree:
+class UrdfTree(Struct):
     """The links (name -> line) and joints of a checked URDF file."""
 
     links: dict[str, int] = field(default_factory=dict)

@@ -21,9 +21,10 @@ import tempfile
 import threading
 from collections import OrderedDict
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from msgspec import Struct
 
 from dexlang.errors import SourceError, SourceErrors, SourceSpan
 from dexlang.semantics.checker import Analysis, analyse
@@ -41,8 +42,7 @@ _LOCK = threading.Lock()
 _STATS = {"prepared": 0, "reused": 0}
 
 
-@dataclass(frozen=True)
-class Bundle:
+class Bundle(Struct, frozen=True):
     """A program's source files. ``main`` is the main file's key in ``files`` (relative,
     ``/``-separated); ``origin`` the main file as the user named it and ``origin_dir`` the
     files' common folder as seen there (both for messages and the plans' ``program``)."""

@@ -15,11 +15,11 @@ unit (``err_x: mm``), else that of the argument the ``run`` call passes.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
-from dataclasses import dataclass
 
+import msgspec.structs
 import numpy as np
+from msgspec import Struct
 
 from dexlang.dimensions import DIMENSIONLESS, Dim, dim_name, display_unit, unit_value
 from dexlang.errors import SourceSpan, UsageError
@@ -31,8 +31,7 @@ from dexlang.syntax import ast
 __all__ = ["Sweepable", "sweepables", "check_override", "override_modules", "literal"]
 
 
-@dataclass(frozen=True)
-class Sweepable:
+class Sweepable(Struct, frozen=True):
     """A name a sweep may set: a ``constant`` or a ``parameter`` of the run task (its
     ``index`` in the run call).  ``value`` is the program's own (the constant's value or the
     run call's argument); ``dim`` the dimension an override must have."""
@@ -159,12 +158,12 @@ def _with_const(module: ast.Module, values: Mapping[str, Quantity]) -> ast.Modul
     if not any(isinstance(item, ast.Const) and item.name.name in values for item in module.items):
         return module
     items = tuple(
-        dataclasses.replace(item, value=literal(values[item.name.name], item.value.span))
+        msgspec.structs.replace(item, value=literal(values[item.name.name], item.value.span))
         if isinstance(item, ast.Const) and item.name.name in values
         else item
         for item in module.items
     )
-    return dataclasses.replace(module, items=items)
+    return msgspec.structs.replace(module, items=items)
 
 
 def _with_args(module: ast.Module, args: Mapping[int, Quantity]) -> ast.Module:
@@ -172,9 +171,9 @@ def _with_args(module: ast.Module, args: Mapping[int, Quantity]) -> ast.Module:
         if not isinstance(item, ast.RunAst):
             return item
         new = tuple(literal(args[k], arg.span) if k in args else arg for k, arg in enumerate(item.args))
-        return dataclasses.replace(item, args=new)
+        return msgspec.structs.replace(item, args=new)
 
-    return dataclasses.replace(module, items=tuple(replaced(item) for item in module.items))
+    return msgspec.structs.replace(module, items=tuple(replaced(item) for item in module.items))
 
 
 def override_modules(

@@ -15,11 +15,11 @@ only, with the non-interactive Agg backend.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.sweep.point import OUTCOMES
 from dexlang.sweep.space import ParamRange
@@ -31,8 +31,7 @@ __all__ = ["write_plots", "OUTCOME_COLOURS", "SweepGrid", "sweep_grid"]
 OUTCOME_COLOURS = {"ok": "tab:green", "jam": "tab:orange", "infeasible": "tab:purple", "failed": "tab:red"}
 
 
-@dataclass(frozen=True)
-class SweepGrid:
+class SweepGrid(Struct, frozen=True):
     """Rows on a grid of two parameters: ``x`` and ``y`` in display units, ``margin[j, i]``
     (N; NaN where none) and ``outcome[j, i]`` (index into ``OUTCOMES``) at ``(x[i], y[j])``."""
 

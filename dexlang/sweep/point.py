@@ -25,10 +25,10 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.dimensions import Dim
 from dexlang.errors import DexError
@@ -82,8 +82,7 @@ def outcome(status: str | None, insertion: str | None) -> str:
     return "jam" if insertion in ("jam", "wedge") else "ok"
 
 
-@dataclass(frozen=True)
-class SweepJob:
+class SweepJob(Struct, frozen=True):
     """What every point of a sweep shares: the program, the internal-force method, the
     swept names (in column order) with their dimensions, and the fixed overrides."""
 
@@ -110,8 +109,7 @@ class SweepJob:
         return row
 
 
-@dataclass(frozen=True)
-class PointResult:
+class PointResult(Struct, frozen=True):
     """A finished point: its row, and its plan's JSON when the sweep keeps plans."""
 
     row: dict[str, Any]

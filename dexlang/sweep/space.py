@@ -17,7 +17,8 @@ from __future__ import annotations
 import itertools
 import math
 import warnings
-from dataclasses import dataclass
+
+from msgspec import Struct
 
 from dexlang.dimensions import DIMENSIONLESS, Dim, dim_name, display_unit, unit_value
 from dexlang.errors import DexError, SourceError, SourceErrors, UsageError
@@ -41,8 +42,7 @@ MIN_POINTS = 2
 _RANGE_FORM = "NAME=LO..HI:N, e.g. err_x=-5mm..5mm:21"
 
 
-@dataclass(frozen=True)
-class ParamRange:
+class ParamRange(Struct, frozen=True):
     """A swept parameter: ``n`` values from ``lo`` to ``hi`` (SI), shown in ``unit``.
 
     ``n`` is None when only a sample is drawn (``--samples``) and no count was given."""
@@ -76,8 +76,7 @@ class ParamRange:
         return [float(f"{lo + k * step:.15g}") * self.scale for k in range(self.n)]
 
 
-@dataclass(frozen=True)
-class FixedValue:
+class FixedValue(Struct, frozen=True):
     """A fixed override ``--set NAME=VALUE`` (SI)."""
 
     name: str

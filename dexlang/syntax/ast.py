@@ -1,4 +1,4 @@
-"""The abstract syntax tree of dexlang, one frozen dataclass per construct.
+"""The abstract syntax tree of dexlang, one frozen :class:`msgspec.Struct` per construct.
 
 Every node carries the :class:`~dexlang.errors.SourceSpan` of the text it came from, so that the
 checker can point at it.  Names that a diagnostic may point at on their own are :class:`Ident`
@@ -8,7 +8,7 @@ arithmetic are resolved by :mod:`dexlang.semantics`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from msgspec import Struct
 
 from dexlang.errors import SourceSpan
 
@@ -70,8 +70,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True, slots=True)
-class Ident:
+class Ident(Struct, frozen=True):
     """A name as written, e.g. a finger, task or constant name."""
 
     name: str
@@ -81,8 +80,7 @@ class Ident:
 # ------------------------------------------------------------------ expressions
 
 
-@dataclass(frozen=True, slots=True)
-class Number:
+class Number(Struct, frozen=True):
     """A numeric literal with an optional unit: ``20``, ``20 mm``, ``0.5 N*mm/rad``."""
 
     value: float
@@ -91,16 +89,14 @@ class Number:
     is_integer: bool = False
 
 
-@dataclass(frozen=True, slots=True)
-class Name:
+class Name(Struct, frozen=True):
     """A reference to a constant or task parameter."""
 
     name: str
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class Call:
+class Call(Struct, frozen=True):
     """A built-in function call in an expression: ``cos(30 deg)``."""
 
     func: Ident
@@ -108,8 +104,7 @@ class Call:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class Paren:
+class Paren(Struct, frozen=True):
     """``(expr)`` optionally followed by a unit, ``(a + b) mm``."""
 
     expr: Expr
@@ -117,8 +112,7 @@ class Paren:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class VectorLit:
+class VectorLit(Struct, frozen=True):
     """``(x, y, z)`` optionally followed by a unit."""
 
     items: tuple[Expr, ...]
@@ -126,8 +120,7 @@ class VectorLit:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class ListLit:
+class ListLit(Struct, frozen=True):
     """``[a, b]`` (an interval) or ``[[..], [..], [..]]`` (a matrix), optional unit."""
 
     items: tuple[Expr, ...]
@@ -135,8 +128,7 @@ class ListLit:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class Chain:
+class Chain(Struct, frozen=True):
     """A left-associative chain of one precedence level: ``a + b - c`` (``ops`` among ``+ -``)
     or ``a * b / c`` (among ``* /``), evaluated left to right; ``ops[k]`` joins the result so far
     with ``operands[k + 1]``.  One node however long, so a 5,000-term sum nests nothing."""
@@ -152,8 +144,7 @@ class Chain:
         return SourceSpan(self.span.file, self.span.line, self.span.column, end.end_line, end.end_column)
 
 
-@dataclass(frozen=True, slots=True)
-class Neg:
+class Neg(Struct, frozen=True):
     """Unary minus (a chain of signs is read as one: ``- - x`` is ``x``)."""
 
     operand: Expr
@@ -163,8 +154,7 @@ class Neg:
 Expr = Number | Name | Call | Paren | VectorLit | ListLit | Chain | Neg
 
 
-@dataclass(frozen=True, slots=True)
-class Prop:
+class Prop(Struct, frozen=True):
     """A ``key value`` property (``mass 50 g``); ``value`` is an Expr or an Ident (``model PF``)."""
 
     key: Ident
@@ -175,8 +165,7 @@ class Prop:
 # ------------------------------------------------------------------ top-level items
 
 
-@dataclass(frozen=True, slots=True)
-class Use:
+class Use(Struct, frozen=True):
     """``use hands.karlsruhe`` (``is_path`` False) or ``use "lib/peg.dex"`` (True)."""
 
     module: str
@@ -184,8 +173,7 @@ class Use:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class Const:
+class Const(Struct, frozen=True):
     """``const NAME = EXPR``."""
 
     name: Ident
@@ -193,8 +181,7 @@ class Const:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class Rotation:
+class Rotation(Struct, frozen=True):
     """``rotation M`` (a 3x3 matrix) or ``rotation ANGLE about AXIS``; also ``turn`` in fingers."""
 
     value: Expr
@@ -202,8 +189,7 @@ class Rotation:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class Base:
+class Base(Struct, frozen=True):
     """A finger's ``base at P [rotation R]``: its frame in the hand frame."""
 
     position: Expr
@@ -211,32 +197,28 @@ class Base:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class Link:
+class Link(Struct, frozen=True):
     """A fixed translation in a finger chain: a length along x, or a vector."""
 
     value: Expr
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class Turn:
+class Turn(Struct, frozen=True):
     """A fixed rotation in a finger chain (same forms as :class:`Rotation`)."""
 
     rotation: Rotation
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class Tip:
+class Tip(Struct, frozen=True):
     """``tip hemisphere radius R``: the end of the chain."""
 
     radius: Expr
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class JointAst:
+class JointAst(Struct, frozen=True):
     """``joint NAME { axis .. limits .. torque .. }``."""
 
     name: Ident
@@ -244,8 +226,7 @@ class JointAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class FingerAst:
+class FingerAst(Struct, frozen=True):
     """A finger: its base, then joints and fixed ``link``/``turn`` elements in chain order."""
 
     name: Ident
@@ -253,8 +234,7 @@ class FingerAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class HandAst:
+class HandAst(Struct, frozen=True):
     """A hand with explicit finger chains; ``sensors`` None means all sensors."""
 
     name: Ident
@@ -263,8 +243,7 @@ class HandAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class UrdfFingerAst:
+class UrdfFingerAst(Struct, frozen=True):
     """``finger NAME tip_frame "LINK" radius R [offset V] [rotation ..]`` of a URDF hand:
     ``props`` holds ``radius`` and ``offset`` (as :class:`Prop` s, in source order),
     ``rotations`` every ``rotation`` given."""
@@ -277,8 +256,7 @@ class UrdfFingerAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class UrdfRootAst:
+class UrdfRootAst(Struct, frozen=True):
     """``root at P [rotation R]`` or ``root rotation R``: the URDF's root link in the hand frame."""
 
     position: Expr | None
@@ -286,8 +264,7 @@ class UrdfRootAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class UrdfHandAst:
+class UrdfHandAst(Struct, frozen=True):
     """``hand NAME from urdf "FILE" { fingers, root, joints, sensors }``; ``roots`` every
     ``root`` clause given, ``joints`` the ``joint NAME { torque .. }`` overrides."""
 
@@ -301,8 +278,7 @@ class UrdfHandAst:
     joints: tuple[JointAst, ...] = ()
 
 
-@dataclass(frozen=True, slots=True)
-class ObjectAst:
+class ObjectAst(Struct, frozen=True):
     """An object: ``shape`` keyword, then properties (radius, length, size, mass, com, at ...)."""
 
     name: Ident
@@ -312,16 +288,14 @@ class ObjectAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class HoleErrorAst:
+class HoleErrorAst(Struct, frozen=True):
     """``error x 2 mm, phi_y 1 deg`` on a hole: where the real hole lies, as the peg's error."""
 
     entries: tuple[Entry, ...]
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class EnvPartAst:
+class EnvPartAst(Struct, frozen=True):
     """``table NAME ...`` or ``hole NAME ...`` with its properties."""
 
     kind: Ident
@@ -331,16 +305,14 @@ class EnvPartAst:
     errors: tuple[HoleErrorAst, ...] = ()
 
 
-@dataclass(frozen=True, slots=True)
-class EnvAst:
+class EnvAst(Struct, frozen=True):
     """``environment { parts }``."""
 
     parts: tuple[EnvPartAst, ...]
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class SurfaceAst:
+class SurfaceAst(Struct, frozen=True):
     """``side(0 deg, 10 mm)``, ``sphere(lon, lat)``, ``+x(u, v)`` ..."""
 
     name: Ident
@@ -349,8 +321,7 @@ class SurfaceAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class ContactAst:
+class ContactAst(Struct, frozen=True):
     """``contact FINGER on SURFACE props``."""
 
     finger: Ident
@@ -359,8 +330,7 @@ class ContactAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class GraspAst:
+class GraspAst(Struct, frozen=True):
     """``grasp NAME { contacts }``."""
 
     name: Ident
@@ -371,8 +341,7 @@ class GraspAst:
 # ------------------------------------------------------------------ moves
 
 
-@dataclass(frozen=True, slots=True)
-class TimeLawAst:
+class TimeLawAst(Struct, frozen=True):
     """``over T`` (``duration``) or ``at SPEED[, SPEED]`` (``speeds``), profile, ``step``."""
 
     duration: Expr | None
@@ -382,8 +351,7 @@ class TimeLawAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class MotionAst:
+class MotionAst(Struct, frozen=True):
     """``translate V``, ``rotate A about D [through P]``, ``screw axis D [through P] angle A
     distance S``, each ``[in hand|object]`` and a time law."""
 
@@ -398,8 +366,7 @@ class MotionAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class Entry:
+class Entry(Struct, frozen=True):
     """``name value`` inside ``box {..}``, ``spectrum(..)`` and ``error ..``."""
 
     name: Ident
@@ -407,8 +374,7 @@ class Entry:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class ForceTerm:
+class ForceTerm(Struct, frozen=True):
     """One summand of a force spec: ``weight``, ``none``, ``box``, ``spectrum``, ``wrench``."""
 
     kind: str
@@ -418,16 +384,14 @@ class ForceTerm:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class ForceSpecAst:
+class ForceSpecAst(Struct, frozen=True):
     """``force TERM + TERM ...``."""
 
     terms: tuple[ForceTerm, ...]
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class SensorAst:
+class SensorAst(Struct, frozen=True):
     """``object.FIELD``, ``finger(F).FIELD`` or ``joint(F, N).FIELD``."""
 
     kind: str
@@ -437,8 +401,7 @@ class SensorAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class CompareAst:
+class CompareAst(Struct, frozen=True):
     """``SENSOR OP THRESHOLD``."""
 
     sensor: SensorAst
@@ -447,8 +410,7 @@ class CompareAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class CondAst:
+class CondAst(Struct, frozen=True):
     """``and`` / ``or`` of conditions."""
 
     op: str
@@ -459,8 +421,7 @@ class CondAst:
 Cond = CompareAst | CondAst
 
 
-@dataclass(frozen=True, slots=True)
-class SensorSpecAst:
+class SensorSpecAst(Struct, frozen=True):
     """``until CONDITION [timeout T] [else continue]`` (``accept_miss``: the ``else continue``)."""
 
     condition: Cond
@@ -469,8 +430,7 @@ class SensorSpecAst:
     accept_miss: Ident | None = None
 
 
-@dataclass(frozen=True, slots=True)
-class StiffItem:
+class StiffItem(Struct, frozen=True):
     """``lateral K``, ``angular K``, ``center P`` or ``diagonal T, R``."""
 
     key: Ident
@@ -478,8 +438,7 @@ class StiffItem:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class IntoAst:
+class IntoAst(Struct, frozen=True):
     """``into HOLE [error NAME VALUE, ...]``."""
 
     hole: Ident
@@ -487,8 +446,7 @@ class IntoAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class StiffnessSpecAst:
+class StiffnessSpecAst(Struct, frozen=True):
     """``stiffness ITEMS [into ...]``."""
 
     items: tuple[StiffItem, ...]
@@ -496,8 +454,7 @@ class StiffnessSpecAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class MoveAst:
+class MoveAst(Struct, frozen=True):
     """A ``FREE_MOVE``, ``GUARDED_MOVE`` or ``COMPLIANT_MOVE`` with its specs."""
 
     kind: Ident
@@ -511,8 +468,7 @@ class MoveAst:
 # ------------------------------------------------------------------ tasks
 
 
-@dataclass(frozen=True, slots=True)
-class GraspStmt:
+class GraspStmt(Struct, frozen=True):
     """``grasp NAME`` in a task: the grasp of the moves that follow.
 
     ``grasp best of A, B``: ``choice`` lists the grasps the planner chooses from (``grasp`` is
@@ -523,8 +479,7 @@ class GraspStmt:
     choice: tuple[Ident, ...] = ()
 
 
-@dataclass(frozen=True, slots=True)
-class CallStmt:
+class CallStmt(Struct, frozen=True):
     """``TASK(args)`` in a task."""
 
     task: Ident
@@ -532,8 +487,7 @@ class CallStmt:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class RepeatStmt:
+class RepeatStmt(Struct, frozen=True):
     """``repeat N { body }``."""
 
     count: Expr
@@ -544,8 +498,7 @@ class RepeatStmt:
 Stmt = GraspStmt | CallStmt | RepeatStmt | MoveAst
 
 
-@dataclass(frozen=True, slots=True)
-class Param:
+class Param(Struct, frozen=True):
     """A task parameter, optionally annotated with a unit that fixes its dimension: ``h: mm``."""
 
     name: Ident
@@ -553,8 +506,7 @@ class Param:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class TaskAst:
+class TaskAst(Struct, frozen=True):
     """``task NAME(params) { body }``."""
 
     name: Ident
@@ -563,8 +515,7 @@ class TaskAst:
     span: SourceSpan
 
 
-@dataclass(frozen=True, slots=True)
-class RunAst:
+class RunAst(Struct, frozen=True):
     """``run TASK(args)``: the program entry."""
 
     task: Ident
@@ -575,8 +526,7 @@ class RunAst:
 Item = Use | Const | HandAst | UrdfHandAst | ObjectAst | EnvAst | GraspAst | TaskAst | RunAst
 
 
-@dataclass(frozen=True, slots=True)
-class Module:
+class Module(Struct, frozen=True):
     """One parsed source file."""
 
     file: str

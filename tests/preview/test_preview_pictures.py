@@ -4,12 +4,12 @@ the move dropdown following the scrubber, and the key to the scene's colours."""
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 import numpy as np
 import pytest
 import viser.transforms as vtf
+from msgspec.structs import replace
 
 from dexlang.preview.plots import guard_spec, insertion_spec
 from dexlang.preview.server import HOLE_LEGEND, LEGEND, PreviewServer
@@ -112,7 +112,7 @@ def test_a_plan_without_an_insertion_or_a_guard_has_no_such_chart(peg_plan: Plan
 
     table = plan_program(compile_file(ROOT / "tests" / "runtime" / "programs" / "guarded_table.dex"))
     assert insertion_spec(table) is None and guard_spec(table) is not None
-    free_only = dataclasses.replace(peg_plan[0], moves=peg_plan[0].moves[:1])
+    free_only = replace(peg_plan[0], moves=peg_plan[0].moves[:1])
     assert guard_spec(free_only) is None
 
 

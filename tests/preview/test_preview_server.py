@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from msgspec.structs import replace
 
 from dexlang.errors import DexError
 from dexlang.plan import PlanFormatError, read_plan
@@ -213,12 +213,10 @@ def test_update_swaps_the_plan(preview: PreviewServer, peg_plan: Plan) -> None:
     plan, program, hand = peg_plan
     first = plan.moves[0]
     block = plan.blocks[0]
-    shorter = dataclasses.replace(
+    shorter = replace(
         plan,
-        moves=[dataclasses.replace(first, last_step=4, events=[])],
-        blocks=[
-            dataclasses.replace(block, **{f.name: getattr(block, f.name)[:5] for f in _row_fields(block)})
-        ],
+        moves=[replace(first, last_step=4, events=[])],
+        blocks=[replace(block, **{name: getattr(block, name)[:5] for name in _row_fields(block)})],
     )
     preview.update(shorter, program, hand)
     assert preview.step_count == 5 and preview.step == 4
@@ -227,12 +225,12 @@ def test_update_swaps_the_plan(preview: PreviewServer, peg_plan: Plan) -> None:
     assert preview.step_count == plan.step_count
 
 
-def _row_fields(block: Any) -> list[Any]:
+def _row_fields(block: Any) -> list[str]:
     """The fields of a block that hold one row per step."""
     return [
-        f
-        for f in dataclasses.fields(block)
-        if isinstance(getattr(block, f.name), np.ndarray) and len(getattr(block, f.name)) == len(block)
+        name
+        for name in block.__struct_fields__
+        if isinstance(getattr(block, name), np.ndarray) and len(getattr(block, name)) == len(block)
     ]
 
 

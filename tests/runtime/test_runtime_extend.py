@@ -2,10 +2,10 @@
 the plan of all the moves at once, to the last number of its JSON; an extension undone
 (checkpoint, restore) leaves nothing behind."""
 
-from dataclasses import replace
 from pathlib import Path
 
 import pytest
+from msgspec.structs import replace
 
 from dexlang.compiler import compile_file
 from dexlang.plan import plan_to_json

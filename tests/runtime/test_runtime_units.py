@@ -11,12 +11,12 @@ agree to 1e-9 relative.
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from msgspec import Struct
 
 from dexlang.compiler import compile_file
 from dexlang.dimensions import unit_value
@@ -44,15 +44,15 @@ def si_unit(unit: str) -> str:
 
 
 def _nodes(node: Any):
-    """Every AST node under ``node`` (dataclasses), depth first."""
+    """Every AST node under ``node`` (structs), depth first."""
     stack = [node]
     while stack:
         item = stack.pop()
         if isinstance(item, tuple):
             stack.extend(item)
-        elif dataclasses.is_dataclass(item) and not isinstance(item, type):
+        elif isinstance(item, Struct):
             yield item
-            stack.extend(getattr(item, f.name) for f in dataclasses.fields(item))
+            stack.extend(getattr(item, name) for name in item.__struct_fields__)
 
 
 def _scaled_literals(expr: Any) -> list[Any]:

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
+from msgspec import Struct
 
 if TYPE_CHECKING:
     from dexlang.forces.batch import StepBatch
@@ -14,8 +14,7 @@ if TYPE_CHECKING:
 __all__ = ["ForceMethod", "MethodSolution"]
 
 
-@dataclass
-class MethodSolution:
+class MethodSolution(Struct):
     """What a method returns for a batch of ``S`` steps.
 
     ``lam`` (S, ndim): the internal force for each step's actual wrench.  ``lam_vertices``

@@ -26,10 +26,10 @@ Each evaluation of ``d`` is vectorised over all rows (and so all force-area vert
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.forces.methods.base import ForceMethod, MethodSolution
 
@@ -39,8 +39,7 @@ if TYPE_CHECKING:
 __all__ = ["HJResult", "hooke_jeeves", "softmin", "maximise_min_distance", "HookeJeevesMethod", "METHOD"]
 
 
-@dataclass
-class HJResult:
+class HJResult(Struct):
     """``x`` the best point, ``value`` its objective, ``evaluations`` and ``restarts`` used."""
 
     x: np.ndarray

@@ -72,10 +72,10 @@ reasoning are in ``tests/forces/test_forces_sec7_peg.py``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from msgspec import Struct, field
 
 from dexlang.contacts import omega_max
 from dexlang.forces.force_area import manipulation_forces
@@ -105,8 +105,7 @@ __all__ = [
 MIN_STABILITY = 0.5
 
 
-@dataclass
-class PlanningResult:
+class PlanningResult(Struct):
     """Outcome of the sec. 5 planner for one step."""
 
     success: bool
@@ -225,8 +224,7 @@ def applicable_candidates(
     return lam[ok], f_h[ok], box
 
 
-@dataclass
-class PlannerTables:
+class PlannerTables(Struct):
     """Candidates and their scores for one step: ``lam`` (C, ndim), ``f_h`` (C, m), ``f_p``
     (K, m), ``psi`` (C, K) = ``Psi(f_p^k + f_h^c)``, ``omega`` (C,) = ``Omega(f_h^c)``."""
 

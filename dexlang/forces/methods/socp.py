@@ -19,10 +19,10 @@ so there is one 3-dimensional second-order cone per (vertex, contact).  Solved w
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.forces.force_area import manipulation_forces
 from dexlang.forces.methods.base import ForceMethod, MethodSolution
@@ -33,8 +33,7 @@ if TYPE_CHECKING:
 __all__ = ["SOCPResult", "solve_true_cones", "SOCPMethod", "METHOD"]
 
 
-@dataclass
-class SOCPResult:
+class SOCPResult(Struct):
     """``lam`` the internal force, ``t`` the optimal true-cone stability (N), solver ``status``."""
 
     lam: np.ndarray

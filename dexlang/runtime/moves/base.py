@@ -9,10 +9,10 @@ says when it ends.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from msgspec import Struct
 
 from dexlang.compiled.ir import Move, Transform
 from dexlang.errors import PhysicsError
@@ -27,8 +27,7 @@ if TYPE_CHECKING:
 __all__ = ["Stop", "MoveRunner", "LONG_CHUNK"]
 
 
-@dataclass(frozen=True)
-class Stop:
+class Stop(Struct, frozen=True):
     """Where a chunk's recording ends (``end``, an index into the chunk, inclusive), whether
     the move ends there (``done``), and the physics error that ends the plan there, if any."""
 
