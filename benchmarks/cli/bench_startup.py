@@ -15,7 +15,8 @@ goal beside each figure:
   read, checked, compiled, hand model built, every module the planner imports at its top
   imported) and up to its first recorded chunk of steps (the first progress callback).  The
   process stops itself there (``os._exit``), through a probe that replaces those two methods
-  before calling ``dexlang.cli.main``; ``dex`` has no flag for it.  Goal for the start of the
+  before calling ``dexlang.cli.entry`` (the ``dex`` script's own function, so with its handling of
+  the cyclic collector); ``dex`` has no flag for it.  Goal for the start of the
   plan: the check's time plus the hand model (pinocchio's import, building the model) plus
   compiling the moves, the last two measured inside the same probe.
 
@@ -54,8 +55,11 @@ _COPIED = ("dexlang", "grammar", "stdlib", "programs")
 #: recorded chunk (``chunk``) and prints, as JSON, the in-process time of compiling the program
 #: and of building the hand model (s) and the modules imported by then.
 _RUN_PROBE = r"""
-import json, os, sys, time
+import gc, json, os, sys, time
 stop_at, file = sys.argv[1], sys.argv[2]
+from dexlang import cli
+if "run" in getattr(cli, "_COLLECTOR_AFTER_START", ()):  # as entry() will: the probe's imports too
+    gc.disable()
 from dexlang import compiler
 from dexlang.kinematics import hand_model
 from dexlang.runtime import executor, progress
@@ -81,8 +85,8 @@ if stop_at == "plan":
     executor.Executor.run = stop
 else:
     progress.DelayedBar.advance = stop
-from dexlang.cli import main
-main(["run", file])
+sys.argv = ["dex", "run", file]
+cli.entry()
 """
 
 #: ``python -c`` of ``dex check FILE`` that prints the modules imported by its end.

@@ -87,6 +87,7 @@ def write_plan_file(plan, target: str, log) -> None:
 def run_run(args: argparse.Namespace) -> int:
     """Handler of ``dex run``: the outputs are checked before anything is planned, and the
     verdict is printed before they are written (a failure to write them cannot hide it)."""
+    from dexlang.cli import work_begins
     from dexlang.compiler import compile_file
     from dexlang.kinematics import HandModel
     from dexlang.paths import input_file, output_file, output_folder
@@ -103,6 +104,7 @@ def run_run(args: argparse.Namespace) -> int:
         output_file(args.mcap, "--mcap", stdout=False)
     program = compile_file(path)
     hand = HandModel.from_def(program.hand, Path(program.file).parent)
+    work_begins()
     text_out = sys.stderr if args.json == "-" else sys.stdout
     if program.grasp_open:  # contact ranges or `grasp best of`: plan with the best grasp
         from dexlang.grasps.choose import choose_grasp

@@ -9,7 +9,8 @@ the steps that use them (the rolling solver's ``dposv`` at the first step, splin
 at the moves that need them).  A finished command's objects are frozen before the process
 exits (no final traversal by the garbage collector), with the ``atexit`` functions still run and
 the files complete; a check and a compile run without the cyclic collector, having little
-garbage in cycles.  The times are in ``benchmarks/cli/bench_startup.py``.
+garbage in cycles, and so does the start of ``dex run``, which turns it on, with what the start
+made frozen, when its plan starts.  The times are in ``benchmarks/cli/bench_startup.py``.
 """
 
 from __future__ import annotations
@@ -193,3 +194,51 @@ def test_check_and_compile_run_without_the_collector_and_leave_little_garbage(
         assert done.returncode == 0, done.stderr
         garbage = int(done.stdout.splitlines()[-1].split()[1])
         assert 0 < garbage < 2000
+
+
+#: ``dex run FILE`` through ``entry`` (or ``main`` with ``main`` as the first argument), stopped
+#: where its plan starts: is the collector on, and is what the start made frozen?
+_COLLECTOR_AT_PLAN = (
+    "import gc, os, sys\n"
+    "from dexlang.runtime import executor\n"
+    "def stop(self):\n"
+    "    print('collector', gc.isenabled(), 'frozen', gc.get_freeze_count() > 0)\n"
+    "    sys.stdout.flush()\n"
+    "    os._exit(0)\n"
+    "executor.Executor.run = stop\n"
+    "from dexlang.cli import entry, main\n"
+    "if sys.argv[1] == 'main':\n"
+    "    main(sys.argv[2:])\n"
+    "sys.argv = ['dex', *sys.argv[1:]]\n"
+    "entry()\n"
+)
+#: The start of ``dex run FILE`` without the collector, then what it left in reference cycles.
+_GARBAGE_AT_PLAN = (
+    "import gc, os, sys\n"
+    "gc.disable()\n"
+    "from dexlang.runtime import executor\n"
+    "def stop(self):\n"
+    "    print('garbage', gc.collect())\n"
+    "    sys.stdout.flush()\n"
+    "    os._exit(0)\n"
+    "executor.Executor.run = stop\n"
+    "from dexlang.cli import main\n"
+    "main(sys.argv[1:])\n"
+)
+
+
+@pytest.mark.parametrize("program", [PEG, BULB], ids=lambda p: p.name)
+def test_run_starts_without_the_collector_and_plans_with_it_and_the_start_frozen(program: Path) -> None:
+    """The start of ``dex run`` (imports, check, compile, hand model) runs without the cyclic
+    collector: it leaves a few hundred objects in cycles, which its freezing keeps.  Its planning
+    runs with the collector on; ``main`` called in-process leaves the collector alone."""
+    done = python("-c", _COLLECTOR_AT_PLAN, "run", str(program))
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "collector True frozen True"
+    done = python("-c", _COLLECTOR_AT_PLAN, "main", "run", str(program))
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "collector True frozen False"
+    done = python("-c", _GARBAGE_AT_PLAN, "run", str(program))
+    assert done.returncode == 0, done.stderr
+    garbage = int(done.stdout.splitlines()[-1].split()[1])
+    assert 0 < garbage < 2000
