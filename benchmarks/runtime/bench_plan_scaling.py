@@ -19,7 +19,8 @@ memory and the JSON's size per step; then the marginal cost per step between con
 Beside them, in the same run, the kernels' own per-step figures on this task's grasp
 (``benchmarks/kinematics``: one batched RK4 step with pre-sampled poses; ``benchmarks/forces``:
 ``solve_steps`` per step over a 1,000-step batch, with this task's force-area vertex count and
-with 64), and the ratio of the marginal cost to their sum (goal <= 1.3x).  Last, the
+with 64), timed before the sizes are planned and after, and the ratio of the largest marginal
+cost to their sum against each (goal <= 1.3x).  Last, the
 whole-process time of ``dex run FILE --json OUT`` on the issue's variants (factors 1, 4 and 20:
 steps of 20 / 5 ms, 5 / 1.25 ms, 1 / 0.25 ms) and on the variant with about the issue's
 largest step count (factor 16.25: 8,309 steps; goal: under 3 s), see :data:`DEX_RUN_VARIANTS`.
@@ -140,18 +141,16 @@ def run_size(factor: float, tmp: Path) -> dict:
 
 
 # ----------------------------------------------------------------------------- kernels
-def kernels(vertex_count: int) -> dict[str, dict[str, float]]:
+def kernels() -> dict[str, dict[str, float]]:
     """The kernels' per-step figures (ms, per clock) on this task's grasp, from their own
-    benchmarks: medians of repeated runs."""
+    benchmarks: medians of repeated runs; the robust LP with 8 and with 64 vertices."""
     kin = _load(ROOT / "benchmarks" / "kinematics" / "bench_kinematics.py")
     lp = _load(ROOT / "benchmarks" / "forces" / "bench_robust_lp.py")
     out = {}
     for clock, timer in (("wall", time.perf_counter), ("cpu", time.process_time)):
         out[clock] = {
             "rk4": kin.batched_step_us(PROGRAM, repeat=7, timer=timer) * 1e-3,
-            "lp_task": lp.solve_steps_ms_per_step(
-                1000, 8 if vertex_count <= 8 else 64, repeats=5, timer=timer
-            ),
+            "lp_8": lp.solve_steps_ms_per_step(1000, 8, repeats=5, timer=timer),
             "lp_64": lp.solve_steps_ms_per_step(1000, 64, repeats=5, timer=timer),
         }
     return out
@@ -233,23 +232,31 @@ def print_marginals(results: list[dict], clock: str) -> list[float]:
 
 
 def print_verdict(
-    results: list[dict], marginals: dict[str, list[float]], kernel: dict[str, dict[str, float]]
+    results: list[dict], marginals: dict[str, list[float]], timed: dict[str, dict[str, dict[str, float]]]
 ) -> None:
+    """The marginal costs against the kernels, timed before the sizes were planned and after
+    (``timed``: moment -> clock -> kernel -> ms): the VM's speed drifts over the minutes the
+    sizes take, and the two ratios show by how much."""
     print()
+    vertices = results[-1]["vertices"]
+    lp = "lp_8" if vertices <= 8 else "lp_64"
     for clock, values in marginals.items():
-        k = kernel[clock]
-        kern = k["rk4"] + k["lp_task"]
-        print(
-            f"kernels per step ({clock}): RK4 step {k['rk4']:.3f} ms + robust LP solve_steps "
-            f"{k['lp_task']:.3f} ms ({results[-1]['vertices']} vertices + the actual wrench; "
-            f"{k['lp_64']:.3f} ms with 64) = {kern:.3f} ms"
-        )
+        ratios = []
+        for moment, kernel in timed.items():
+            k = kernel[clock]
+            kern = k["rk4"] + k[lp]
+            print(
+                f"kernels per step ({clock}, {moment}): RK4 step {k['rk4']:.3f} ms + robust LP "
+                f"solve_steps {k[lp]:.3f} ms ({vertices} vertices + the actual wrench; "
+                f"{k['lp_64']:.3f} ms with 64) = {kern:.3f} ms"
+            )
+            ratios.append(f"{max(values) / kern:.2f}x {moment}" if values else "")
         if not values:
             continue
         spread = max(values) / min(values) - 1.0 if min(values) > 0 else float("nan")
         print(
             f"  marginal per step: {min(values):.3f} .. {max(values):.3f} ms (goal <= 0.3 ms), "
-            f"spread {100 * spread:.0f} % (goal <= 20 %), whole/kernels {max(values) / kern:.2f}x (goal <= 1.3x)"
+            f"spread {100 * spread:.0f} % (goal <= 20 %), whole/kernels {', '.join(ratios)} (goal <= 1.3x)"
         )
 
 
@@ -275,6 +282,7 @@ def main() -> None:
         child(Path(args.child[0]), Path(args.child[1]))
         return
     print(f"machine speed before: {machine_speed():.2f} s for 10 million Python additions")
+    timed = {"before the sizes": kernels()}
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
         # each size planned --repeat times, the sizes interleaved; per size the run of least CPU
@@ -286,7 +294,8 @@ def main() -> None:
         for clock in CLOCKS:
             print_sizes(results, clock)
             marginals[clock] = print_marginals(results, clock)
-        print_verdict(results, marginals, kernels(max(results[-1]["vertices"], 1)))
+        timed["after"] = kernels()
+        print_verdict(results, marginals, timed)
         if not args.no_dex_run:
             print("\nwhole process: python -m dexlang run FILE --json OUT")
             for factor, note in DEX_RUN_VARIANTS:
