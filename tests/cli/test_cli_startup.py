@@ -114,6 +114,9 @@ def test_run_has_the_hand_model_and_no_scipy_when_its_plan_starts() -> None:
     assert {"pinocchio", "dexlang.kinematics.grasp_geometry", "dexlang.runtime.executor"} <= modules
     assert among(modules, ("scipy", "matplotlib", "rich", "dask", "viser", "pygls")) == []
     assert among(modules, ("dexlang.sweep", "dexlang.repl", "dexlang.preview", "dexlang.lsp")) == []
+    # the plan's records, but not its writer and reader (imported when the plan is written)
+    assert "dexlang.plan.records" in modules
+    assert among(modules, ("dexlang.plan.writer", "dexlang.plan.reader", "orjson")) == []
 
 
 def test_a_command_imports_no_other_commands_front_end() -> None:

@@ -202,3 +202,18 @@ def test_rows_with_fewer_internal_forces_than_their_block_write_only_theirs(plan
         block.lam_size[:] = kept
     assert steps[2]["lambda"] == [block.lam[2, 0]] and steps[5]["lambda"] == []
     assert steps[3]["lambda"] == block.lam[3].tolist() and len(steps[3]["lambda"]) == 3
+
+
+def test_the_packages_writer_and_reader_names_are_theirs() -> None:
+    """``dexlang.plan`` imports its writer and reader at their first use (PEP 562): the names it
+    gives are the modules' own, and a name it does not have is an AttributeError."""
+    import dexlang.plan
+    from dexlang.plan import reader, writer
+
+    for name in ("write_plan", "plan_to_json", "check_finite", "NonFiniteError"):
+        assert getattr(dexlang.plan, name) is getattr(writer, name)
+    for name in ("read_plan", "PlanFormatError"):
+        assert getattr(dexlang.plan, name) is getattr(reader, name)
+    assert set(dexlang.plan.__all__) <= set(dir(dexlang.plan)) | set(dexlang.plan._LATER)
+    with pytest.raises(AttributeError, match="has no attribute 'nothing'"):
+        dexlang.plan.nothing  # noqa: B018
