@@ -241,18 +241,17 @@ def print_verdict(
     vertices = results[-1]["vertices"]
     lp = "lp_8" if vertices <= 8 else "lp_64"
     for clock, values in marginals.items():
-        ratios = []
+        sums = {moment: kernel[clock]["rk4"] + kernel[clock][lp] for moment, kernel in timed.items()}
         for moment, kernel in timed.items():
             k = kernel[clock]
-            kern = k["rk4"] + k[lp]
             print(
                 f"kernels per step ({clock}, {moment}): RK4 step {k['rk4']:.3f} ms + robust LP "
                 f"solve_steps {k[lp]:.3f} ms ({vertices} vertices + the actual wrench; "
-                f"{k['lp_64']:.3f} ms with 64) = {kern:.3f} ms"
+                f"{k['lp_64']:.3f} ms with 64) = {sums[moment]:.3f} ms"
             )
-            ratios.append(f"{max(values) / kern:.2f}x {moment}" if values else "")
         if not values:
             continue
+        ratios = [f"{max(values) / kern:.2f}x {moment}" for moment, kern in sums.items()]
         spread = max(values) / min(values) - 1.0 if min(values) > 0 else float("nan")
         print(
             f"  marginal per step: {min(values):.3f} .. {max(values):.3f} ms (goal <= 0.3 ms), "
